@@ -1,0 +1,315 @@
+//! CSV: the project's simple documented table of point trajectories.
+//!
+//! ```text
+//! # units: m                      (optional comment; m, cm, mm or in; default m)
+//! time,hand.x,hand.y,hand.z,head.x,head.y,head.z[,pen_down]
+//! 0.000,0.1,1.2,0.0,0.0,1.7,0.0[,1]
+//! ```
+//! The first column is time in seconds (header `time`, `time_s` or `t`), then three columns per
+//! point named `<point>.x`, `<point>.y`, `<point>.z`. A point with only `.x` and `.y` columns is
+//! 2-D data with z = 0. An optional `pen_down` column (0/1) is the pen state of handwriting.
+//! Empty or `NaN` fields are gaps; other lines starting with `#` are comments. Time stamps must
+//! increase; when they are not evenly spaced (more than 1 % off the median step) the rows are
+//! resampled linearly onto the median rate.
+
+use std::fmt::Write as _;
+
+use super::error::{FormatError, FormatErrorKind};
+use super::text::{decode, is_missing_value, numbered_lines, parse_f64};
+use super::LengthUnit;
+use crate::motion::{Motion, UpAxis};
+
+struct Column {
+    point: usize,
+    axis: usize,
+}
+
+fn split(line: &str) -> Vec<&str> {
+    line.split(',')
+        .map(|f| f.trim().trim_matches('"'))
+        .collect()
+}
+
+/// Reads a CSV file's bytes.
+pub fn read(bytes: &[u8], name: &str) -> Result<Motion, FormatError> {
+    let text = decode(bytes);
+    let mut unit = LengthUnit::Metre;
+    let mut lines = numbered_lines(&text).filter(|(_, l)| !l.trim().is_empty());
+    let (header_line, header) = loop {
+        let (n, line) = lines.next().ok_or_else(|| {
+            FormatError::whole(FormatErrorKind::Missing {
+                what: "the header line (time,<point>.x,...)".into(),
+            })
+        })?;
+        let t = line.trim();
+        if let Some(comment) = t.strip_prefix('#') {
+            if let Some(u) = comment.trim().strip_prefix("units") {
+                let u = u.trim_start_matches([':', '=', ' ']);
+                unit = LengthUnit::parse(u).ok_or_else(|| {
+                    FormatError::at_line(
+                        n,
+                        FormatErrorKind::Unsupported {
+                            what: format!("units {u:?} (expected m, cm, mm or in)"),
+                        },
+                    )
+                })?;
+            }
+            continue;
+        }
+        break (n, t);
+    };
+    let cols = split(header);
+    if !["time", "time_s", "t"].contains(&cols[0].to_ascii_lowercase().as_str()) {
+        return Err(FormatError::at_line(
+            header_line,
+            FormatErrorKind::Unexpected {
+                expected: "a first column named time".into(),
+                found: cols[0].into(),
+            },
+        ));
+    }
+    let mut point_names: Vec<String> = Vec::new();
+    let mut columns: Vec<Option<Column>> = Vec::with_capacity(cols.len());
+    let mut pen_column = None;
+    for (idx, c) in cols.iter().enumerate().skip(1) {
+        if c.eq_ignore_ascii_case("pen_down") {
+            pen_column = Some(idx);
+            columns.push(None);
+            continue;
+        }
+        let (point, axis) = match c.rsplit_once('.') {
+            Some((p, a)) if !p.is_empty() => match a.to_ascii_lowercase().as_str() {
+                "x" => (p, 0),
+                "y" => (p, 1),
+                "z" => (p, 2),
+                _ => (c.as_ref(), 3),
+            },
+            _ => (c.as_ref(), 3),
+        };
+        if axis == 3 {
+            return Err(FormatError::at_line(
+                header_line,
+                FormatErrorKind::Unexpected {
+                    expected: "columns named <point>.x, <point>.y, <point>.z or pen_down".into(),
+                    found: c.to_string(),
+                },
+            ));
+        }
+        let point_idx = match point_names.iter().position(|n| n == point) {
+            Some(i) => i,
+            None => {
+                point_names.push(point.to_string());
+                point_names.len() - 1
+            }
+        };
+        columns.push(Some(Column {
+            point: point_idx,
+            axis,
+        }));
+    }
+    let n = point_names.len();
+    if n == 0 {
+        return Err(FormatError::at_line(
+            header_line,
+            FormatErrorKind::Missing {
+                what: "point columns".into(),
+            },
+        ));
+    }
+    // Every point needs x and y; z is optional (2-D data).
+    for (p, pname) in point_names.iter().enumerate() {
+        for axis in 0..2 {
+            if !columns
+                .iter()
+                .flatten()
+                .any(|c| c.point == p && c.axis == axis)
+            {
+                return Err(FormatError::at_line(
+                    header_line,
+                    FormatErrorKind::Missing {
+                        what: format!("column {pname}.{}", ["x", "y"][axis]),
+                    },
+                ));
+            }
+        }
+    }
+
+    let mut times: Vec<f64> = Vec::new();
+    let mut positions: Vec<f64> = Vec::new();
+    let mut present: Vec<bool> = Vec::new();
+    let mut pen: Vec<bool> = Vec::new();
+    for (line_no, line) in lines {
+        if line.trim_start().starts_with('#') {
+            continue;
+        }
+        let f = split(line);
+        if f.len() != cols.len() {
+            return Err(FormatError::at_line(
+                line_no,
+                FormatErrorKind::CountMismatch {
+                    what: "fields in the row (vs the header)".into(),
+                    declared: cols.len() as u64,
+                    found: f.len() as u64,
+                },
+            ));
+        }
+        let time = parse_f64(f[0], "time", line_no)?;
+        if let Some(&prev) = times.last() {
+            if time <= prev {
+                return Err(FormatError::at_line(
+                    line_no,
+                    FormatErrorKind::TimeNotIncreasing {
+                        previous_s: prev,
+                        current_s: time,
+                    },
+                ));
+            }
+        }
+        times.push(time);
+        let mut frame = vec![0.0; n * 3];
+        let mut missing = vec![false; n];
+        for (idx, col) in columns.iter().enumerate() {
+            let field = f[idx + 1];
+            let Some(col) = col else {
+                let v = parse_f64(field, "pen_down", line_no)?;
+                pen.push(v != 0.0);
+                continue;
+            };
+            if is_missing_value(field) {
+                missing[col.point] = true;
+            } else {
+                frame[col.point * 3 + col.axis] =
+                    parse_f64(field, &cols[idx + 1], line_no)? * unit.metres();
+            }
+        }
+        positions.extend(frame);
+        present.extend(missing.iter().map(|m| !m));
+    }
+    if times.is_empty() {
+        return Err(FormatError::at_line(
+            header_line,
+            FormatErrorKind::Missing {
+                what: "data rows".into(),
+            },
+        ));
+    }
+    let (fps, resample) = rate_from_times(&times);
+    let mut motion =
+        Motion::new(name, fps, point_names, positions, Some(present)).map_err(|e| {
+            FormatError::whole(FormatErrorKind::Invalid {
+                what: e.to_string(),
+            })
+        })?;
+    motion.source_units = unit.name().into();
+    motion.up_axis = UpAxis::Y;
+    motion.start_time_s = times[0];
+    if pen_column.is_some() {
+        motion = motion.with_pen_down(pen).map_err(|e| {
+            FormatError::whole(FormatErrorKind::Invalid {
+                what: e.to_string(),
+            })
+        })?;
+    }
+    if resample {
+        motion = resample_uneven(&motion, &times, fps);
+    }
+    Ok(motion)
+}
+
+/// The rate the time stamps stand for, and whether they are uneven enough to need resampling.
+fn rate_from_times(times: &[f64]) -> (f64, bool) {
+    if times.len() < 2 {
+        return (1.0, false);
+    }
+    let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
+    let uneven = steps.iter().any(|s| ((s - median) / median).abs() > 0.01);
+    (super::bvh::snap_rate(1.0 / median), uneven)
+}
+
+/// Linear resampling of rows with uneven time stamps onto `fps`.
+fn resample_uneven(motion: &Motion, times: &[f64], fps: f64) -> Motion {
+    let t0 = times[0];
+    let duration = times[times.len() - 1] - t0;
+    let frames = ((duration * fps + 1e-9).floor() as usize + 1).min(times.len() * 16);
+    let n = motion.point_count();
+    let mut positions = Vec::with_capacity(frames * n * 3);
+    let mut present = Vec::with_capacity(frames * n);
+    let mut pen = Vec::with_capacity(frames);
+    let mut seg = 0;
+    for k in 0..frames {
+        let t = t0 + k as f64 / fps;
+        while seg + 2 < times.len() && times[seg + 1] < t {
+            seg += 1;
+        }
+        let (ta, tb) = (times[seg], times[(seg + 1).min(times.len() - 1)]);
+        let a = if tb > ta {
+            ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let fb = (seg + 1).min(times.len() - 1);
+        for p in 0..n {
+            match (motion.position(seg, p), motion.position(fb, p)) {
+                (Some(x), Some(y)) => {
+                    positions.extend((0..3).map(|c| x[c] + a * (y[c] - x[c])));
+                    present.push(true);
+                }
+                _ => {
+                    positions.extend([0.0; 3]);
+                    present.push(false);
+                }
+            }
+        }
+        if let Some(src) = motion.pen_down() {
+            pen.push(if a < 0.5 { src[seg] } else { src[fb] });
+        }
+    }
+    // The inputs were validated above, so the only failure left is impossible shapes.
+    let mut out = match Motion::new(
+        motion.name.clone(),
+        fps,
+        motion.point_names().to_vec(),
+        positions,
+        Some(present),
+    ) {
+        Ok(m) => m,
+        Err(_) => return motion.clone(),
+    };
+    out.source_units = motion.source_units.clone();
+    out.up_axis = motion.up_axis;
+    out.start_time_s = motion.start_time_s;
+    if motion.pen_down().is_some() {
+        out = out.with_pen_down(pen).unwrap_or_else(|_| motion.clone());
+    }
+    out
+}
+
+/// Writes any motion as CSV in metres (gaps as empty fields).
+pub fn write(motion: &Motion) -> String {
+    let mut out = String::from("time");
+    for name in motion.point_names() {
+        let _ = write!(out, ",{name}.x,{name}.y,{name}.z");
+    }
+    if motion.pen_down().is_some() {
+        out.push_str(",pen_down");
+    }
+    out.push('\n');
+    for f in 0..motion.frame_count() {
+        let _ = write!(out, "{}", motion.start_time_s + f as f64 / motion.fps());
+        for p in 0..motion.point_count() {
+            match motion.position(f, p) {
+                Some([x, y, z]) => {
+                    let _ = write!(out, ",{x},{y},{z}");
+                }
+                None => out.push_str(",,,"),
+            }
+        }
+        if let Some(pen) = motion.pen_down() {
+            out.push_str(if pen[f] { ",1" } else { ",0" });
+        }
+        out.push('\n');
+    }
+    out
+}

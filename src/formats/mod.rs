@@ -1,0 +1,279 @@
+//! Motion file formats: BVH, C3D, TRC, CSV and UNIPEN readers; TRC, CSV and BVH writers.
+//!
+//! Every reader takes bytes and never panics: a malformed input gives a [`FormatError`] that says
+//! where (line or byte) and what. Counts in headers are checked against what the file holds
+//! before anything is allocated for them, so a header that claims 4 billion frames in a 1 kB
+//! file costs nothing. [`read_file`] adds the file name and detects the format from the content
+//! (the extension only breaks ties).
+
+pub mod bvh;
+pub mod c3d;
+pub mod csv;
+mod error;
+mod text;
+pub mod trc;
+pub mod unipen;
+
+pub use error::{FormatError, FormatErrorKind, Location, ReadError, WriteError};
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::motion::Motion;
+
+/// The largest file the readers accept.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
+/// A motion file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Format {
+    Bvh,
+    C3d,
+    Trc,
+    Csv,
+    Unipen,
+}
+
+impl Format {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Bvh => "bvh",
+            Self::C3d => "c3d",
+            Self::Trc => "trc",
+            Self::Csv => "csv",
+            Self::Unipen => "unipen",
+        }
+    }
+    /// The format a file extension stands for.
+    pub fn from_extension(path: &Path) -> Option<Self> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match ext.as_str() {
+            "bvh" => Self::Bvh,
+            "c3d" => Self::C3d,
+            "trc" => Self::Trc,
+            "csv" => Self::Csv,
+            "dat" | "unp" | "unipen" => Self::Unipen,
+            _ => return None,
+        })
+    }
+}
+
+impl fmt::Display for Format {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name().to_ascii_uppercase())
+    }
+}
+
+/// A length unit a file may use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LengthUnit {
+    Metre,
+    Centimetre,
+    Millimetre,
+    Inch,
+}
+
+impl LengthUnit {
+    pub fn metres(self) -> f64 {
+        match self {
+            Self::Metre => 1.0,
+            Self::Centimetre => 0.01,
+            Self::Millimetre => 0.001,
+            Self::Inch => 0.0254,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Metre => "m",
+            Self::Centimetre => "cm",
+            Self::Millimetre => "mm",
+            Self::Inch => "in",
+        }
+    }
+    /// Parses "mm", "cm", "m", "in", "meters", ... (case-insensitive).
+    pub fn parse(text: &str) -> Option<Self> {
+        Some(match text.trim().to_ascii_lowercase().as_str() {
+            "m" | "meter" | "meters" | "metre" | "metres" => Self::Metre,
+            "cm" | "centimeter" | "centimeters" | "centimetre" | "centimetres" => Self::Centimetre,
+            "mm" | "millimeter" | "millimeters" | "millimetre" | "millimetres" => Self::Millimetre,
+            "in" | "inch" | "inches" => Self::Inch,
+            _ => return None,
+        })
+    }
+}
+
+/// Choices a reader cannot make from the file alone.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReadOptions {
+    /// BVH length unit (BVH files do not state it); `None` guesses from the figure's size.
+    pub bvh_units: Option<LengthUnit>,
+    /// Folders to look in for UNIPEN `.INCLUDE` files besides the including file's ancestors.
+    pub unipen_include_dirs: Vec<PathBuf>,
+}
+
+/// Guesses the format from the first bytes, then from the extension.
+pub fn detect(bytes: &[u8], path: &Path) -> Option<Format> {
+    let by_ext = Format::from_extension(path);
+    // C3D: byte 1 is 0x50 and byte 0 points to the parameter block.
+    if bytes.len() >= 512 && bytes[1] == 0x50 && bytes[0] >= 1 {
+        return Some(Format::C3d);
+    }
+    if by_ext == Some(Format::C3d) {
+        return Some(Format::C3d);
+    }
+    let head = text::decode(&bytes[..bytes.len().min(4096)]);
+    let first = head
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty())
+        .unwrap_or("");
+    let first_upper = first.to_ascii_uppercase();
+    if first_upper.starts_with("HIERARCHY") {
+        return Some(Format::Bvh);
+    }
+    if first_upper.starts_with("PATHFILETYPE") {
+        return Some(Format::Trc);
+    }
+    if first.starts_with('.') && unipen::looks_like_unipen(&head) {
+        return Some(Format::Unipen);
+    }
+    if by_ext.is_some() {
+        return by_ext;
+    }
+    if first.contains(',') && first_upper.starts_with("TIME") {
+        return Some(Format::Csv);
+    }
+    None
+}
+
+/// Reads bytes in a known format. `name` becomes the motion's name; `path` (where known) lets
+/// UNIPEN follow `.INCLUDE`.
+pub fn read_bytes(
+    bytes: &[u8],
+    format: Format,
+    name: &str,
+    path: Option<&Path>,
+    options: &ReadOptions,
+) -> Result<Motion, FormatError> {
+    if bytes.is_empty() {
+        return Err(FormatError::whole(FormatErrorKind::Empty));
+    }
+    match format {
+        Format::Bvh => bvh::read(bytes, name, options),
+        Format::C3d => c3d::read(bytes, name),
+        Format::Trc => trc::read(bytes, name),
+        Format::Csv => csv::read(bytes, name),
+        Format::Unipen => unipen::read(bytes, name, path, options),
+    }
+}
+
+/// Reads the whole file (bounded by [`MAX_FILE_BYTES`]).
+pub(crate) fn read_bounded(path: &Path) -> Result<Vec<u8>, ReadError> {
+    let io = |source| ReadError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_dir() {
+        return Err(ReadError::IsDirectory {
+            path: path.to_path_buf(),
+        });
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(ReadError::TooLarge {
+            path: path.to_path_buf(),
+            size_bytes: meta.len(),
+            limit_bytes: MAX_FILE_BYTES,
+        });
+    }
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(ReadError::TooLarge {
+            path: path.to_path_buf(),
+            size_bytes: bytes.len() as u64,
+            limit_bytes: MAX_FILE_BYTES,
+        });
+    }
+    Ok(bytes)
+}
+
+/// Reads a motion file of any supported format, with default options.
+pub fn read_file(path: &Path) -> Result<(Format, Motion), ReadError> {
+    read_file_with(path, &ReadOptions::default())
+}
+
+/// Reads a motion file of any supported format.
+pub fn read_file_with(path: &Path, options: &ReadOptions) -> Result<(Format, Motion), ReadError> {
+    let bytes = read_bounded(path)?;
+    let format = if bytes.is_empty() {
+        Format::from_extension(path)
+    } else {
+        detect(&bytes, path)
+    };
+    let Some(format) = format else {
+        return Err(ReadError::UnknownFormat {
+            path: path.to_path_buf(),
+            hint: if bytes.is_empty() {
+                "the file is empty".into()
+            } else {
+                "the content matches none of them and the extension is not known".into()
+            },
+        });
+    };
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "motion".into());
+    let motion = read_bytes(&bytes, format, &name, Some(path), options).map_err(|error| {
+        ReadError::Format {
+            path: path.to_path_buf(),
+            format,
+            error,
+        }
+    })?;
+    Ok((format, motion))
+}
+
+/// Serialises a motion in `format` (TRC and CSV: any motion; BVH: motions with a hierarchy).
+pub fn write_string(motion: &Motion, format: Format) -> Result<String, WriteError> {
+    match format {
+        Format::Trc => Ok(trc::write(motion)),
+        Format::Csv => Ok(csv::write(motion)),
+        Format::Bvh => {
+            bvh::write(motion).map_err(|reason| WriteError::Unsupported { format, reason })
+        }
+        Format::C3d | Format::Unipen => Err(WriteError::Unsupported {
+            format,
+            reason: "only TRC, CSV and BVH can be written".into(),
+        }),
+    }
+}
+
+/// Writes a motion to `path` in the format its extension names, through a temporary file in the
+/// same folder and a rename, so that a crash never leaves a half-written file.
+pub fn write_file(motion: &Motion, path: &Path) -> Result<Format, WriteError> {
+    let format = match Format::from_extension(path) {
+        Some(f @ (Format::Trc | Format::Csv | Format::Bvh)) => f,
+        _ => {
+            return Err(WriteError::UnknownExtension {
+                path: path.to_path_buf(),
+            })
+        }
+    };
+    let text = write_string(motion, format)?;
+    crate::atomic_write::write_atomically(path, text.as_bytes()).map_err(|source| {
+        WriteError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    })?;
+    Ok(format)
+}

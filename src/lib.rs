@@ -1,0 +1,19 @@
+//! # hstmm — Hierarchical Spatio-Temporal Morphable Models
+//!
+//! An implementation of Ilg, Bakır, Mezger and Giese, *On the Representation, Learning and
+//! Transfer of Spatio-Temporal Movement Characteristics* (`../shared/docs/hstmm-paper.md`):
+//! motion-capture prototypes are cut into movement primitives, put into spatio-temporal
+//! correspondence, blended primitive by primitive and concatenated without seams.
+//!
+//! Modules, by part of the paper:
+//! - [`motion`]: the trajectories ζ(t) (section 2.3) as named 3-D points at a fixed rate.
+//! - [`formats`]: reading recordings (BVH, C3D, TRC, CSV, UNIPEN) and writing results.
+//! - [`cli`]: the `hstmm` command line.
+
+pub mod atomic_write;
+pub mod cli;
+pub mod formats;
+pub mod motion;
+
+pub use formats::{read_file, Format};
+pub use motion::Motion;

@@ -1,0 +1,182 @@
+//! The `hstmm` binary: `info`, its JSON, and exit code 2 with a one-line error on bad input.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+use common::fixtures;
+use hstmm::formats::{read_bytes, write_string, Format, ReadOptions};
+
+fn hstmm(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hstmm"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn info_json(path: &Path) -> serde_json::Value {
+    let out = hstmm(&["info", path.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}: {}",
+        path.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        text.trim().lines().count(),
+        1,
+        "one JSON object on one line"
+    );
+    serde_json::from_str(&text).unwrap()
+}
+
+#[test]
+fn info_json_for_every_format() {
+    let dir = tempfile::tempdir().unwrap();
+    let bvh = fixtures::bvh_text(24, "\r\n");
+    let m = read_bytes(
+        bvh.as_bytes(),
+        Format::Bvh,
+        "m",
+        None,
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    let frames = fixtures::c3d_frames();
+    let c3d = fixtures::c3d_bytes(&fixtures::C3dSpec {
+        processor: fixtures::Processor::Mips,
+        float: false,
+        labels: &["LHEE", "RHEE", "C7"],
+        frames: &frames,
+        rate_hz: 200.0,
+        scale: 0.1,
+        analog_channels: 4,
+        units: "mm",
+    });
+    let files: Vec<(&str, Vec<u8>, &str, usize, f64, usize, usize)> = vec![
+        ("walk.bvh", bvh.clone().into_bytes(), "bvh", 24, 120.0, 9, 0),
+        (
+            "walk.trc",
+            write_string(&m, Format::Trc).unwrap().into_bytes(),
+            "trc",
+            24,
+            120.0,
+            9,
+            0,
+        ),
+        (
+            "walk.csv",
+            write_string(&m, Format::Csv).unwrap().into_bytes(),
+            "csv",
+            24,
+            120.0,
+            9,
+            0,
+        ),
+        ("gait.c3d", c3d, "c3d", 40, 200.0, 3, 1),
+        (
+            "word.dat",
+            fixtures::unipen_text().into_bytes(),
+            "unipen",
+            0,
+            100.0,
+            1,
+            0,
+        ),
+    ];
+    for (name, bytes, format, frames, fps, points, gaps) in files {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let j = info_json(&path);
+        assert_eq!(j["format"], format, "{name}");
+        if frames > 0 {
+            assert_eq!(j["frames"], frames, "{name}");
+        }
+        assert_eq!(j["fps"].as_f64().unwrap(), fps, "{name}");
+        assert_eq!(j["points"].as_array().unwrap().len(), points, "{name}");
+        assert_eq!(j["gaps"], gaps, "{name}");
+        let duration = j["duration_s"].as_f64().unwrap();
+        let frames_seen = j["frames"].as_u64().unwrap() as f64;
+        assert!(
+            (duration - (frames_seen - 1.0) / fps).abs() < 1e-9,
+            "{name}"
+        );
+    }
+    // 3 strokes of 20 samples 10 ms apart with 0.2 s + 10 ms between them: 2.6 s of path.
+    let j = info_json(&dir.path().join("word.dat"));
+    assert_eq!(j["frames"], 1 + 3 * 19 + 2 * 21);
+    assert_eq!(j["labels"][0], "abc");
+}
+
+#[test]
+fn info_json_on_real_files() {
+    let Some(data) = common::shared_data("info_json_on_real_files") else {
+        return;
+    };
+    let j = info_json(&data.join("bandai-walk/data/dataset-1_walk_sad_001.bvh"));
+    assert_eq!(j["fps"].as_f64().unwrap(), 30.0);
+    assert_eq!(j["points"].as_array().unwrap().len(), 27);
+    let text =
+        std::fs::read_to_string(data.join("bandai-walk/data/dataset-1_walk_sad_001.bvh")).unwrap();
+    let frames: u64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("Frames:"))
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    assert_eq!(j["frames"].as_u64().unwrap(), frames);
+
+    for (file, frames, fps, points) in [
+        ("c3d/sample_01/Eb015vr.c3d", 450, 50.0, 26),
+        ("c3d/sample_02/sgi_real.c3d", 89, 50.0, 36),
+        ("c3d/sample_03/gait-pig.c3d", 142, 50.0, 77),
+        ("c3d/sample_06/newwalk.c3d", 360, 60.0, 25),
+    ] {
+        let j = info_json(&data.join(file));
+        assert_eq!(j["format"], "c3d");
+        assert_eq!(j["frames"], frames, "{file}");
+        assert_eq!(j["fps"].as_f64().unwrap(), fps, "{file}");
+        assert_eq!(j["points"].as_array().unwrap().len(), points, "{file}");
+    }
+    let j = info_json(&data.join("unipen/data/6/sie/word/gsaa/gsaa1007.dat"));
+    assert_eq!(j["format"], "unipen");
+    assert_eq!(j["labels"][0], "Hotel");
+}
+
+#[test]
+fn bad_files_exit_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("empty.bvh", vec![]),
+        ("cut.bvh", fixtures::bvh_text(5, "\n").into_bytes()[..300].to_vec()),
+        ("nan.csv", b"time,a.x,a.y,a.z\n0,1,2,3\n0.1,NaN,inf,3\n".to_vec()),
+        ("count.trc", b"PathFileType\t4\t(X/Y/Z)\tx.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n100\t100\t4000000000\t1\tmm\nFrame#\tTime\tA\nX1\tY1\tZ1\n1\t0\t1\t2\t3\n".to_vec()),
+        ("junk.c3d", vec![7u8; 2000]),
+        ("word.dat", b".COORD X Y T\n.PEN_DOWN\n1 2 3\n4 5\n".to_vec()),
+    ];
+    for (name, bytes) in cases {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let out = hstmm(&["info", path.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end().lines().count(), 1, "{name}: {err}");
+        assert!(
+            err.starts_with("error: ") && err.contains(name),
+            "{name}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+    let out = hstmm(&["info", dir.path().to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn no_arguments_prints_help() {
+    let out = hstmm(&[]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("info"));
+}

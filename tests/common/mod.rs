@@ -1,0 +1,64 @@
+//! Shared helpers of the integration tests: where the real recordings are, and fixtures the
+//! project generates itself (none of `../shared/data` is copied).
+#![allow(dead_code)]
+
+pub mod fixtures;
+
+use std::path::{Path, PathBuf};
+
+/// `../shared/data` beside the checkout, or `None` (and a note on stderr) when it is absent.
+pub fn shared_data(test: &str) -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("SKIPPED {test}: ../shared/data is not beside the checkout");
+        None
+    }
+}
+
+/// Files under `dir` (recursively) whose extension is `ext` (case-insensitive), sorted.
+pub fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p
+                .extension()
+                .and_then(|x| x.to_str())
+                .is_some_and(|x| x.eq_ignore_ascii_case(ext))
+            {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Largest absolute difference between the present samples of two motions of the same shape.
+pub fn max_position_difference(a: &hstmm::Motion, b: &hstmm::Motion) -> f64 {
+    assert_eq!(a.frame_count(), b.frame_count(), "frame counts");
+    assert_eq!(a.point_count(), b.point_count(), "point counts");
+    let mut worst: f64 = 0.0;
+    for f in 0..a.frame_count() {
+        for p in 0..a.point_count() {
+            match (a.position(f, p), b.position(f, p)) {
+                (Some(x), Some(y)) => {
+                    for c in 0..3 {
+                        worst = worst.max((x[c] - y[c]).abs());
+                    }
+                }
+                (None, None) => {}
+                _ => panic!("gap differs at frame {f}, point {p}"),
+            }
+        }
+    }
+    worst
+}
