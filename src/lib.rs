@@ -8,12 +8,18 @@
 //! Modules, by part of the paper:
 //! - [`motion`]: the trajectories ζ(t) (section 2.3) as named 3-D points at a fixed rate.
 //! - [`formats`]: reading recordings (BVH, C3D, TRC, CSV, UNIPEN) and writing results.
+//! - [`signal`]: Savitzky-Golay smoothing and velocity (footnote 5).
+//! - [`features`]: key features, the zero-velocity points of κ(t) (section 2.1).
+//! - [`segmentation`]: identification of movement primitives (section 2.2, eqs. 1-4).
 //! - [`cli`]: the `hstmm` command line.
 
 pub mod atomic_write;
 pub mod cli;
+pub mod features;
 pub mod formats;
 pub mod motion;
+pub mod segmentation;
+pub mod signal;
 
 pub use formats::{read_file, Format};
 pub use motion::Motion;

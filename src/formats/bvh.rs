@@ -523,11 +523,17 @@ mod tests {
         let m = read_str(text).unwrap();
         assert_eq!(m.fps(), 24.0);
         assert_eq!(m.frame_count(), 2);
-        assert_eq!(m.point_names(), ["mixamorig:Hips", "Left Up Leg", "Left Up Leg_End", "Prop"]);
+        assert_eq!(
+            m.point_names(),
+            ["mixamorig:Hips", "Left Up Leg", "Left Up Leg_End", "Prop"]
+        );
         assert_eq!(m.source_units, "cm");
         // Frame 0: hips rotated 90 deg about z, so the leg (0,-40,0) points along +x.
         let leg = m.position(0, 1).unwrap();
-        assert!((leg[0] - 0.4).abs() < 1e-12 && (leg[1] - 0.9).abs() < 1e-12, "{leg:?}");
+        assert!(
+            (leg[0] - 0.4).abs() < 1e-12 && (leg[1] - 0.9).abs() < 1e-12,
+            "{leg:?}"
+        );
         assert_eq!(m.position(1, 3).unwrap(), [0.04, 0.05, 0.06]);
         assert_eq!(m.edges, [[0, 1], [1, 2]]);
     }
@@ -536,11 +542,27 @@ mod tests {
     fn errors_say_where() {
         let e = read_str("HIERARCHY\nROOT a\n{\n OFFSET 0 0\n}\n").unwrap_err();
         assert_eq!(e.location, Location::Line(5));
-        let e = read_str("HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Wrotation\n}\n").unwrap_err();
-        assert!(e.to_string().contains("line 5") && e.to_string().contains("Wrotation"), "{e}");
+        let e = read_str(
+            "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Wrotation\n}\n",
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("line 5") && e.to_string().contains("Wrotation"),
+            "{e}"
+        );
         let e = read_str("HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 1 Xposition\n}\nMOTION\nFrames: 2\nFrame Time: 0\n1\n2\n").unwrap_err();
         assert!(e.to_string().contains("Frame Time"), "{e}");
         let e = read_str("HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 1 Xposition\n}\nMOTION\nFrames: 3\nFrame Time: 0.1\n1\n2\n").unwrap_err();
-        assert!(matches!(e.kind, FormatErrorKind::CountMismatch { declared: 3, found: 2, .. }), "{e}");
+        assert!(
+            matches!(
+                e.kind,
+                FormatErrorKind::CountMismatch {
+                    declared: 3,
+                    found: 2,
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 }

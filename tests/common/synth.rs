@@ -1,0 +1,180 @@
+//! Synthetic movement sequences with known primitives: minimum-jerk moves through via points,
+//! with random durations, time warps, amplitude changes, pauses and sensor noise.
+
+use hstmm::Motion;
+
+/// Deterministic random numbers (SplitMix64).
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+    pub fn normal(&mut self) -> f64 {
+        let (u, v) = (self.next_f64().max(1e-300), self.next_f64());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+/// One primitive: displacements of the hand between via points, and each move's share of time.
+#[derive(Clone, Debug)]
+pub struct Primitive {
+    pub moves: Vec<([f64; 3], f64)>,
+    pub duration_s: f64,
+}
+
+/// `count` distinct primitives of 2-4 moves of 12-35 cm each.
+pub fn library(count: usize, seed: u64) -> Vec<Primitive> {
+    let mut rng = Rng(seed);
+    (0..count)
+        .map(|_| {
+            let n = 2 + (rng.next_f64() * 3.0) as usize;
+            let moves = (0..n)
+                .map(|_| {
+                    // A reaching move of 12-35 cm in a random direction.
+                    let (az, el) = (rng.range(0.0, std::f64::consts::TAU), rng.range(-0.6, 0.6));
+                    let len = rng.range(0.12, 0.35);
+                    let d = [
+                        len * el.cos() * az.cos(),
+                        len * el.cos() * az.sin(),
+                        len * el.sin(),
+                    ];
+                    (d, rng.range(0.7, 1.3))
+                })
+                .collect();
+            Primitive {
+                moves,
+                duration_s: rng.range(0.8, 1.6),
+            }
+        })
+        .collect()
+}
+
+/// How to perform a sequence.
+#[derive(Clone, Copy, Debug)]
+pub struct Performance {
+    pub duration_jitter: f64,
+    pub warp: f64,
+    pub amplitude_jitter: f64,
+    pub max_pause_s: f64,
+    pub noise_m: f64,
+}
+
+pub const CLEAN: Performance = Performance {
+    duration_jitter: 0.0,
+    warp: 0.0,
+    amplitude_jitter: 0.0,
+    max_pause_s: 0.0,
+    noise_m: 0.0002,
+};
+
+/// Another performer: durations ±20 %, each move's timing and velocity profile warped ±15 %,
+/// amplitudes ±10 %, pauses up to 0.3 s, 0.5 mm noise.
+pub const SLOPPY: Performance = Performance {
+    duration_jitter: 0.2,
+    warp: 0.15,
+    amplitude_jitter: 0.1,
+    max_pause_s: 0.3,
+    noise_m: 0.0005,
+};
+
+/// A harsher performer (for measuring, not asserting): ±30 %, ±25 %, ±20 %, 0.4 s, 1 mm.
+pub const HARSH: Performance = Performance {
+    duration_jitter: 0.3,
+    warp: 0.25,
+    amplitude_jitter: 0.2,
+    max_pause_s: 0.4,
+    noise_m: 0.001,
+};
+
+/// The performed sequence: a motion with points `hand` and `shoulder` (fixed) and, per primitive,
+/// its true (start, end) frames and the pause (in frames) that precedes it.
+pub struct Performed {
+    pub motion: Motion,
+    pub cuts: Vec<(usize, usize)>,
+    pub pauses_before: Vec<usize>,
+}
+
+fn min_jerk(s: f64) -> f64 {
+    10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5)
+}
+
+pub fn perform(
+    prims: &[Primitive],
+    order: &[usize],
+    fps: f64,
+    how: Performance,
+    seed: u64,
+) -> Performed {
+    let mut rng = Rng(seed);
+    let mut pos = [0.0, 1.2, 0.3];
+    let mut hand: Vec<[f64; 3]> = vec![pos];
+    let mut cuts = Vec::new();
+    let mut pauses = Vec::new();
+    let rest = |hand: &mut Vec<[f64; 3]>, frames: usize, pos: [f64; 3]| {
+        for _ in 0..frames {
+            hand.push(pos);
+        }
+    };
+    rest(&mut hand, (0.3 * fps) as usize, pos);
+    for (k, &l) in order.iter().enumerate() {
+        let p = &prims[l];
+        let pause = if k == 0 {
+            0
+        } else {
+            (rng.range(0.0, how.max_pause_s) * fps) as usize
+        };
+        rest(&mut hand, pause, pos);
+        pauses.push(pause);
+        let start = hand.len() - 1;
+        let duration = p.duration_s * (1.0 + rng.range(-how.duration_jitter, how.duration_jitter));
+        let amp = 1.0 + rng.range(-how.amplitude_jitter, how.amplitude_jitter);
+        let total_share: f64 = p.moves.iter().map(|m| m.1).sum();
+        for (d, share) in &p.moves {
+            let warp = 1.0 + rng.range(-how.warp, how.warp);
+            let frames = ((duration * share / total_share * warp * fps).round() as usize).max(4);
+            let from = pos;
+            let to = [
+                from[0] + amp * d[0],
+                from[1] + amp * d[1],
+                from[2] + amp * d[2],
+            ];
+            // A warped minimum-jerk profile: s -> s^g keeps the move's ends and reshapes it.
+            let g = 1.0 + rng.range(-how.warp, how.warp);
+            for i in 1..=frames {
+                let s = min_jerk((i as f64 / frames as f64).powf(g));
+                hand.push([0, 1, 2].map(|c| from[c] + s * (to[c] - from[c])));
+            }
+            pos = to;
+        }
+        cuts.push((start, hand.len() - 1));
+    }
+    rest(&mut hand, (0.3 * fps) as usize, pos);
+    let mut positions = Vec::with_capacity(hand.len() * 6);
+    for h in &hand {
+        for c in 0..3 {
+            positions.push(h[c] + how.noise_m * rng.normal());
+        }
+        positions.extend([0.0, 1.4, 0.0].map(|v| v + how.noise_m * rng.normal()));
+    }
+    let motion = Motion::new(
+        "synthetic",
+        fps,
+        vec!["hand".into(), "shoulder".into()],
+        positions,
+        None,
+    )
+    .unwrap();
+    Performed {
+        motion,
+        cuts,
+        pauses_before: pauses,
+    }
+}

@@ -1,0 +1,141 @@
+//! Automatic segmentation (section 2.2) on sequences built from known primitives.
+
+mod common;
+
+use common::synth::{self, Performed};
+use hstmm::features::{parse_point_specs, reduced_trajectory};
+use hstmm::segmentation::{segment_sequence, templates_from_cuts, Segment, SegmentationParams};
+
+fn kappa(p: &Performed) -> Vec<f64> {
+    let specs = parse_point_specs(&p.motion, &["hand-shoulder"]).unwrap();
+    reduced_trajectory(&p.motion, &specs).unwrap()
+}
+
+/// Boundaries found right: within 5 % of the primitive's duration of the truth, or inside the
+/// pause between two primitives. Returns (right, total, descriptions of the wrong ones).
+fn check(found: &[Segment], truth: &Performed) -> (usize, usize, Vec<String>) {
+    let mut right = 0;
+    let mut wrong = Vec::new();
+    for (l, seg) in found.iter().enumerate() {
+        let (s, e) = truth.cuts[l];
+        let tol = ((e - s) as f64 * 0.05).ceil() as usize;
+        let pause_before = truth.pauses_before[l];
+        let pause_after = truth.pauses_before.get(l + 1).copied().unwrap_or(0);
+        let start_ok =
+            seg.start.abs_diff(s) <= tol || (seg.start <= s && seg.start + pause_before >= s);
+        let end_ok = seg.end.abs_diff(e) <= tol || (seg.end >= e && seg.end <= e + pause_after);
+        right += start_ok as usize + end_ok as usize;
+        if !start_ok || !end_ok {
+            wrong.push(format!("primitive {l}: found {}..{}, true {s}..{e} (tol {tol}, pauses {pause_before}/{pause_after})", seg.start, seg.end));
+        }
+    }
+    (right, 2 * found.len(), wrong)
+}
+
+/// Segments `trials` performances of each of `libraries` primitive libraries.
+fn run(
+    how: synth::Performance,
+    seeds: std::ops::Range<u64>,
+    trials: u64,
+) -> (usize, usize, usize, usize, Vec<String>) {
+    let fps = 120.0;
+    let params = SegmentationParams::default();
+    let (mut right, mut total, mut sequences, mut perfect, mut wrong) = (0, 0, 0, 0, Vec::new());
+    for seed in seeds {
+        let prims = synth::library(6, 100 + seed);
+        let order: Vec<usize> = (0..prims.len()).collect();
+        let template = synth::perform(&prims, &order, fps, synth::CLEAN, 1);
+        let templates =
+            templates_from_cuts(&kappa(&template), 3, fps, &template.cuts, &params).unwrap();
+        for trial in 0..trials {
+            let seq = synth::perform(&prims, &order, fps, how, 1000 * seed + trial);
+            let result = segment_sequence(&templates, &kappa(&seq), 3, fps, &params).unwrap();
+            assert_eq!(result.segments.len(), prims.len());
+            let (r, t, w) = check(&result.segments, &seq);
+            right += r;
+            total += t;
+            sequences += 1;
+            perfect += w.is_empty() as usize;
+            wrong.extend(
+                w.into_iter()
+                    .map(|w| format!("seed {seed} trial {trial}: {w}")),
+            );
+        }
+    }
+    (right, total, sequences, perfect, wrong)
+}
+
+/// Six primitives of 2-4 reaching moves, performed with other durations (±20 %), warped timing
+/// and velocity profiles (±15 %), other amplitudes (±10 %), pauses (0-0.3 s) and 0.5 mm noise,
+/// segmented from one clean hand-cut example each. At least 96 % of all boundaries (and every
+/// boundary of at least 75 % of the sequences) must be right; the numbers are printed. (The
+/// misses are mostly one whole move assigned to the neighbouring primitive.)
+#[test]
+fn finds_the_boundaries_of_sloppy_performances() {
+    let (right, total, sequences, perfect, wrong) = run(synth::SLOPPY, 0..24, 3);
+    eprintln!("sloppy: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right");
+    for w in &wrong {
+        eprintln!("  {w}");
+    }
+    assert!(right as f64 >= 0.96 * total as f64, "{right} of {total}");
+    assert!(
+        perfect as f64 >= 0.75 * sequences as f64,
+        "{perfect} of {sequences}"
+    );
+}
+
+/// The harsher performances are measured, and must still find most boundaries.
+#[test]
+fn harsh_performances_are_mostly_right() {
+    let (right, total, sequences, perfect, _) = run(synth::HARSH, 0..12, 3);
+    eprintln!("harsh: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right");
+    assert!(right as f64 >= 0.85 * total as f64, "{right} of {total}");
+}
+
+#[test]
+#[ignore]
+fn debug_features() {
+    let fps = 120.0;
+    let seed: u64 = std::env::var("SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(4);
+    let prims = synth::library(6, 100 + seed);
+    let order: Vec<usize> = (0..prims.len()).collect();
+    let template = synth::perform(&prims, &order, fps, synth::CLEAN, 1);
+    let trial: u64 = std::env::var("TRIAL")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let seq = synth::perform(&prims, &order, fps, synth::SLOPPY, 1000 * seed + trial);
+    let params = SegmentationParams::default();
+    let templates =
+        templates_from_cuts(&kappa(&template), 3, fps, &template.cuts, &params).unwrap();
+    for t in &templates {
+        eprintln!("template {:?}", t.features.frames);
+    }
+    let r = segment_sequence(&templates, &kappa(&seq), 3, fps, &params).unwrap();
+    eprintln!(
+        "seq cuts {:?}\n features {:?}",
+        seq.cuts, r.sequence_features.frames
+    );
+    for s in &r.segments {
+        eprintln!("{s:?}");
+    }
+    let (_, k) = hstmm::features::key_features(&kappa(&seq), 3, fps, &params.features).unwrap();
+    for f in (100..340).step_by(6) {
+        let v = &k.velocity[f * 3..f * 3 + 3];
+        eprint!("{f}:{:.3},{:.3},{:.3} ", v[0], v[1], v[2]);
+    }
+    eprintln!();
+    let which: usize = std::env::var("PRIM")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    for m in r.curves[which].iter() {
+        eprintln!(
+            "w{} d={:.3} {:?} {}..{}",
+            m.window_start, m.delta, m.matched, m.start_frame, m.end_frame
+        );
+    }
+}
