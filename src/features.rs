@@ -594,16 +594,19 @@ mod tests {
                 [v + n, 0.5, 0.0]
             })
             .collect();
-        let (features, _) = key_features(&kappa, 3, fps, &KeyFeatureParams::default()).unwrap();
-        // Ends, the reversal near frame 49, the rest's stop near 89 and start near 149.
+        let params = KeyFeatureParams::default();
+        let (features, k) = key_features(&kappa, 3, fps, &params).unwrap();
+        // Zero velocities: the reversal near frame 49, the rest's stop at 89 and start at 149
+        // (located within 3 frames although the speed threshold alone is 5-10 frames off).
+        let zeros = zero_velocity_frames(&k, fps, &params);
+        let near = |target: usize, tol: usize| zeros.iter().any(|&g| g.abs_diff(target) <= tol);
+        assert!(near(49, 3) && near(89, 3) && near(149, 3), "{zeros:?}");
+        assert_eq!(zeros.len(), 3, "{zeros:?}");
+        // As key features the rest is one event (its stop), between the recording's ends.
         let f = &features.frames;
-        assert_eq!(f.first(), Some(&0));
-        assert_eq!(f.last(), Some(&(x.len() - 1)));
-        let near = |target: usize, tol: usize| f.iter().any(|&g| g.abs_diff(target) <= tol);
-        assert!(near(49, 3), "{f:?}");
-        assert!(near(89, 8), "{f:?}");
-        assert!(near(149, 8), "{f:?}");
-        assert_eq!(f.len(), 5, "{f:?}");
+        assert_eq!(f.len(), 4, "{f:?}");
+        assert_eq!((f[0], f[3]), (0, x.len() - 1));
+        assert!(f[2].abs_diff(89) <= 3, "{f:?}");
         let d = features.difference(1);
         assert!((d[0] - 0.3).abs() < 0.01, "{d:?}");
     }

@@ -11,13 +11,24 @@
 //! - [`signal`]: Savitzky-Golay smoothing and velocity (footnote 5).
 //! - [`features`]: key features, the zero-velocity points of κ(t) (section 2.1).
 //! - [`segmentation`]: identification of movement primitives (section 2.2, eqs. 1-4).
+//! - [`correspondence`]: spatio-temporal correspondence τ(t), ξ(t) (section 2.3, eqs. 5-6).
+//! - [`reference`]: the reference trajectory ζ_0 (section 2.3, footnote 2).
+//! - [`morph`]: linear combination of the shifts (section 2.3, eq. 7).
+//! - [`hierarchy`]: the hierarchical model, normalisation, blend and concatenation (section 2.4,
+//!   eqs. 8-9).
+//! - [`rotation_blend`]: BVH joint rotations combined on the same correspondence.
 //! - [`cli`]: the `hstmm` command line.
 
 pub mod atomic_write;
 pub mod cli;
+pub mod correspondence;
 pub mod features;
 pub mod formats;
+pub mod hierarchy;
+pub mod morph;
 pub mod motion;
+pub mod reference;
+pub mod rotation_blend;
 pub mod segmentation;
 pub mod signal;
 

@@ -64,35 +64,36 @@ pub fn run(args: &InfoArgs) -> Result<(), String> {
     let info = Info::new(args.file.display().to_string(), format, &motion);
     if args.json {
         let text = serde_json::to_string(&info).map_err(|e| e.to_string())?;
-        println!("{text}");
+        say!("{text}");
         return Ok(());
     }
-    println!("file:      {}", info.file);
-    println!("format:    {}", info.format);
-    println!("frames:    {}", info.frames);
-    println!("rate:      {} Hz", info.fps);
-    println!(
+    say!("file:      {}", info.file);
+    say!("format:    {}", info.format);
+    say!("frames:    {}", info.frames);
+    say!("rate:      {} Hz", info.fps);
+    say!(
         "duration:  {:.3} s (starts at {:.3} s)",
-        info.duration_s, info.start_time_s
+        info.duration_s,
+        info.start_time_s
     );
-    println!("units:     {} (stored in metres)", info.units);
+    say!("units:     {} (stored in metres)", info.units);
     let total = info.frames * info.point_count;
     let pct = if total > 0 {
         100.0 * info.gaps as f64 / total as f64
     } else {
         0.0
     };
-    println!("gaps:      {} of {} samples ({pct:.1} %)", info.gaps, total);
+    say!("gaps:      {} of {} samples ({pct:.1} %)", info.gaps, total);
     if let Some(j) = info.joints {
-        println!("skeleton:  {j} joints (BVH hierarchy)");
+        say!("skeleton:  {j} joints (BVH hierarchy)");
     }
     if let Some(d) = info.pen_down_frames {
-        println!("pen down:  {d} of {} frames", info.frames);
+        say!("pen down:  {d} of {} frames", info.frames);
     }
     if !info.labels.is_empty() {
-        println!("labels:    {}", info.labels.join(", "));
+        say!("labels:    {}", info.labels.join(", "));
     }
-    println!(
+    say!(
         "points:    {} ({})",
         info.point_count,
         info.points.join(", ")

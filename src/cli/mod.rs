@@ -1,6 +1,17 @@
 //! The `hstmm` command line (clap). Exit codes: 0 success, 1 usage error, 2 bad input.
 
+/// `println!` that does not panic when stdout is closed (`hstmm info x | head`).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
 mod info;
+mod morph;
+mod parse;
+mod segment;
 
 use std::ffi::OsString;
 use std::process::ExitCode;
@@ -22,6 +33,10 @@ struct Cli {
 enum Command {
     /// Print what a motion file holds: format, frames, rate, duration, points, units, gaps.
     Info(info::InfoArgs),
+    /// Find a template's primitives in a sequence (section 2.2).
+    Segment(segment::SegmentArgs),
+    /// Morph prototypes, whole or primitive by primitive (sections 2.3-2.4).
+    Morph(morph::MorphArgs),
 }
 
 /// Parses `args` (including the program name) and runs the command.
@@ -39,10 +54,12 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     };
     let result = match cli.command {
         Some(Command::Info(args)) => info::run(&args),
+        Some(Command::Segment(args)) => segment::run(&args),
+        Some(Command::Morph(args)) => morph::run(&args),
         None => {
             // The editor arrives with the `gui` feature's viewer; until then, the help.
             let _ = Cli::command().print_help();
-            println!();
+            say!();
             Ok(())
         }
     };

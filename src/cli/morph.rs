@@ -1,0 +1,156 @@
+//! `hstmm morph A B [C ...] --weights ... [--cuts ...]... [--order ...] [--lambda X] --out FILE
+//! [--json]`: whole-file or hierarchical morphs (sections 2.3-2.4).
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use super::parse;
+use crate::formats::{read_file, write_file, Format};
+use crate::hierarchy::{HierarchicalModel, HierarchyParams, SegmentGuard};
+use crate::motion::Motion;
+use crate::rotation_blend::RotationModel;
+
+#[derive(Debug, clap::Args)]
+pub struct MorphArgs {
+    /// Prototype files (BVH, C3D, TRC, CSV, UNIPEN), at least two.
+    #[arg(required = true, num_args = 2..)]
+    prototypes: Vec<PathBuf>,
+    /// Weights: one list "w_A,w_B,..." for all primitives, or one per primitive separated by ';'.
+    #[arg(long)]
+    weights: String,
+    /// One per prototype, in order: its primitives as inclusive frames "s,e;s,e;...".
+    /// Without --cuts every file is one primitive.
+    #[arg(long)]
+    cuts: Vec<String>,
+    /// The primitives to concatenate, in this order (repeats allowed): "0,2,1,3".
+    #[arg(long)]
+    order: Option<String>,
+    /// λ of eq. 6 (normalised time squared against metres squared).
+    #[arg(long)]
+    lambda: Option<f64>,
+    /// Output file: .trc, .csv or .bvh.
+    #[arg(long)]
+    out: PathBuf,
+    /// Print a JSON summary.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    out: String,
+    format: Format,
+    frames: usize,
+    fps: f64,
+    duration_s: f64,
+    primitives: usize,
+    order: Vec<usize>,
+    /// First frame of each output segment, then the last frame.
+    boundaries: Vec<usize>,
+    /// Where the time-monotonicity guard held time back (weights outside [0, 1]).
+    guards: Vec<SegmentGuard>,
+    extrapolated: bool,
+}
+
+pub fn run(args: &MorphArgs) -> Result<(), String> {
+    let mut prototypes: Vec<Motion> = Vec::with_capacity(args.prototypes.len());
+    for path in &args.prototypes {
+        prototypes.push(read_file(path).map_err(|e| e.to_string())?.1);
+    }
+    let fps = prototypes[0].fps();
+    let mut cuts: Vec<Vec<(usize, usize)>> = if args.cuts.is_empty() {
+        prototypes
+            .iter()
+            .map(|m| vec![(0, m.frame_count().saturating_sub(1))])
+            .collect()
+    } else {
+        if args.cuts.len() != prototypes.len() {
+            return Err(format!(
+                "{} --cuts for {} prototypes (give one per prototype, in order)",
+                args.cuts.len(),
+                prototypes.len()
+            ));
+        }
+        args.cuts
+            .iter()
+            .map(|c| parse::cuts(c))
+            .collect::<Result<_, _>>()?
+    };
+    // Prototypes at another rate are resampled to the first one's, and their cuts with them.
+    for (p, m) in prototypes.iter_mut().enumerate().skip(1) {
+        if (m.fps() - fps).abs() > 1e-9 * fps {
+            let ratio = fps / m.fps();
+            *m = m
+                .resample_to_rate(fps)
+                .map_err(|e| format!("{}: {e}", args.prototypes[p].display()))?;
+            let last = m.frame_count().saturating_sub(1);
+            for c in cuts[p].iter_mut() {
+                *c = (
+                    ((c.0 as f64) * ratio).round() as usize,
+                    (((c.1 as f64) * ratio).round() as usize).min(last),
+                );
+            }
+        }
+    }
+    let weights = parse::weights(&args.weights)?;
+    let mut params = HierarchyParams::default();
+    if let Some(lambda) = args.lambda {
+        params.correspondence.lambda = lambda;
+    }
+    let model = HierarchicalModel::build(&prototypes, &cuts, &params).map_err(|e| e.to_string())?;
+    let order = match &args.order {
+        Some(o) => parse::order(o)?,
+        None => (0..model.primitives.len()).collect(),
+    };
+    let synthesis = model
+        .synthesize(&weights, &order)
+        .map_err(|e| e.to_string())?;
+    let mut result = model
+        .to_motion(&synthesis, "morph", &prototypes[0])
+        .map_err(|e| e.to_string())?;
+    let format = Format::from_extension(&args.out);
+    if format == Some(Format::Bvh) {
+        let rotations = RotationModel::build(&prototypes, &model)
+            .map_err(|e| format!("BVH output needs BVH prototypes with one hierarchy: {e}"))?;
+        let skeleton = rotations
+            .synthesize(&model, &synthesis, &weights, &order)
+            .map_err(|e| e.to_string())?;
+        result = result.with_skeleton(skeleton).map_err(|e| e.to_string())?;
+    }
+    let written = write_file(&result, &args.out).map_err(|e| e.to_string())?;
+    let extrapolated = model
+        .expand_weights(&weights)
+        .map(|lists| lists.iter().flatten().any(|w| !(0.0..=1.0).contains(w)))
+        .unwrap_or(false);
+    let summary = Summary {
+        out: args.out.display().to_string(),
+        format: written,
+        frames: result.frame_count(),
+        fps: result.fps(),
+        duration_s: result.duration_s(),
+        primitives: model.primitives.len(),
+        order,
+        boundaries: synthesis.boundaries.clone(),
+        guards: synthesis.guards.clone(),
+        extrapolated,
+    };
+    if args.json {
+        say!(
+            "{}",
+            serde_json::to_string(&summary).map_err(|e| e.to_string())?
+        );
+    } else {
+        say!(
+            "wrote {} ({} frames, {:.3} s at {} Hz)",
+            summary.out,
+            summary.frames,
+            summary.duration_s,
+            summary.fps
+        );
+        for g in &summary.guards {
+            say!("warning: segment {} (primitive {}): time held back from frame {} to {} to keep it running forward", g.segment, g.primitive, g.start_frame, g.end_frame);
+        }
+    }
+    Ok(())
+}

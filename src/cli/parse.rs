@@ -1,0 +1,81 @@
+//! Parsing of the command line's list arguments: cuts `"s,e;s,e"`, weights `"w,w;w,w"`,
+//! orders `"0,2,1"` and point lists `"A,B"`.
+
+/// `"s0,e0;s1,e1"` → inclusive frame ranges.
+pub fn cuts(text: &str) -> Result<Vec<(usize, usize)>, String> {
+    text.split(';')
+        .filter(|p| !p.trim().is_empty())
+        .enumerate()
+        .map(|(i, pair)| {
+            let (s, e) = pair
+                .split_once(',')
+                .ok_or_else(|| format!("cut {i} ({pair:?}): expected \"start,end\""))?;
+            let parse = |v: &str| {
+                v.trim()
+                    .parse::<usize>()
+                    .map_err(|_| format!("cut {i} ({pair:?}): {v:?} is not a frame index"))
+            };
+            let (s, e) = (parse(s)?, parse(e)?);
+            if e <= s {
+                return Err(format!("cut {i} ({pair:?}): end must be after start"));
+            }
+            Ok((s, e))
+        })
+        .collect()
+}
+
+/// `"w_A,w_B;w_A,w_B"` → one list per primitive (or one list for all).
+pub fn weights(text: &str) -> Result<Vec<Vec<f64>>, String> {
+    text.split(';')
+        .filter(|p| !p.trim().is_empty())
+        .enumerate()
+        .map(|(i, list)| {
+            list.split(',')
+                .map(|v| match v.trim().parse::<f64>() {
+                    Ok(w) if w.is_finite() => Ok(w),
+                    _ => Err(format!(
+                        "weight list {i} ({list:?}): {v:?} is not a finite number"
+                    )),
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `"0,2,1"` → primitive indices.
+pub fn order(text: &str) -> Result<Vec<usize>, String> {
+    text.split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<usize>()
+                .map_err(|_| format!("order: {v:?} is not a primitive index"))
+        })
+        .collect()
+}
+
+/// `"A,B"` → names.
+pub fn names(text: &str) -> Vec<String> {
+    text.split(',')
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lists() {
+        assert_eq!(cuts("0,10; 10,25;").unwrap(), [(0, 10), (10, 25)]);
+        assert!(cuts("5,5").is_err() && cuts("a,b").is_err() && cuts("3").is_err());
+        assert_eq!(
+            weights("0.5,0.5;1,0").unwrap(),
+            [vec![0.5, 0.5], vec![1.0, 0.0]]
+        );
+        assert!(weights("NaN,1").is_err() && weights("inf,0").is_err());
+        assert_eq!(order("0, 2,1").unwrap(), [0, 2, 1]);
+        assert!(order("0,-1").is_err());
+        assert_eq!(names("A, B,"), ["A", "B"]);
+    }
+}

@@ -1,0 +1,483 @@
+//! The hierarchical model (section 2.4, eqs. 8-9): prototypes cut into L movement primitives,
+//! each primitive an STMM (eq. 7) of its normalised segments, recombined with per-primitive
+//! weights and concatenated without seams.
+//!
+//! [`HierarchicalModel::build`] does the expensive part once per set of cuts: it normalises every
+//! segment (resampled to a fixed number of steps, the linear trend of eq. 8 subtracted), builds
+//! each primitive's reference and correspondences. [`HierarchicalModel::synthesize`] is what a
+//! weight change costs: eq. 7 per primitive, eq. 9 for start and end points and durations, the
+//! start/end pairs of neighbouring primitives averaged (or, where primitives are reassembled in a
+//! new order, the next one moved to start where the last one ended), un-normalisation and
+//! concatenation.
+
+use serde::Serialize;
+
+use crate::correspondence::{resample_curve, CorrespondenceError, CorrespondenceParams};
+use crate::morph::{blend, resample_blend, AlignedPrototypes};
+use crate::motion::{Motion, MotionError};
+use crate::reference::build_reference;
+use crate::signal::bridge_gaps;
+
+/// Model settings.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct HierarchyParams {
+    pub correspondence: CorrespondenceParams,
+    /// Normalised steps per primitive; 0 picks the longest segment's frame count (16..=400).
+    pub steps: usize,
+    /// Rounds of re-alignment of the reference.
+    pub reference_rounds: usize,
+}
+
+impl Default for HierarchyParams {
+    fn default() -> Self {
+        Self {
+            correspondence: CorrespondenceParams::default(),
+            steps: 0,
+            reference_rounds: 2,
+        }
+    }
+}
+
+/// Ways a hierarchical morph can fail.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MorphError {
+    #[error("a morph needs at least one prototype")]
+    NoPrototypes,
+    #[error("prototype {prototype} ({name}) has no point {point:?} that prototype 0 has")]
+    MissingPoint {
+        prototype: usize,
+        name: String,
+        point: String,
+    },
+    #[error("prototype {prototype}: {found} cuts, but prototype 0 has {expected}")]
+    CutCountMismatch {
+        prototype: usize,
+        expected: usize,
+        found: usize,
+    },
+    #[error("prototype {prototype}, cut {index}: {start}..{end} is not an interval inside its {frames} frames")]
+    BadCut {
+        prototype: usize,
+        index: usize,
+        start: usize,
+        end: usize,
+        frames: usize,
+    },
+    #[error("primitive {primitive}: {found} weights for {expected} prototypes")]
+    WrongWeightCount {
+        primitive: usize,
+        expected: usize,
+        found: usize,
+    },
+    #[error("primitive {primitive}, prototype {prototype}: weight {value} is not finite")]
+    NonFiniteWeight {
+        primitive: usize,
+        prototype: usize,
+        value: f64,
+    },
+    #[error(
+        "{found} weight lists for {expected} primitives (give one per primitive, or one for all)"
+    )]
+    WeightListCount { expected: usize, found: usize },
+    #[error("order entry {index} is primitive {value}, but there are {primitives}")]
+    BadOrder {
+        index: usize,
+        value: usize,
+        primitives: usize,
+    },
+    #[error("the order lists no primitive")]
+    EmptyOrder,
+    #[error("point {point:?} of prototype {prototype} has no valid sample")]
+    NoSamples { prototype: usize, point: String },
+    #[error("prototype {prototype}: sample rate {fps} differs from prototype 0's {expected}")]
+    RateMismatch {
+        prototype: usize,
+        fps: f64,
+        expected: f64,
+    },
+    #[error(transparent)]
+    Correspondence(#[from] CorrespondenceError),
+    #[error(transparent)]
+    Motion(#[from] MotionError),
+}
+
+/// One primitive of the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PrimitiveModel {
+    pub aligned: AlignedPrototypes,
+    /// ζ^s_{p,l} and ζ^e_{p,l}, `prototypes × dims`.
+    pub starts: Vec<f64>,
+    pub ends: Vec<f64>,
+    /// D_{p,l} in seconds.
+    pub durations_s: Vec<f64>,
+    /// Frames of the cut, per prototype.
+    pub cuts: Vec<(usize, usize)>,
+}
+
+/// The model of a set of prototypes cut into primitives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HierarchicalModel {
+    pub fps: f64,
+    pub point_names: Vec<String>,
+    pub dims: usize,
+    pub primitives: Vec<PrimitiveModel>,
+    pub prototype_count: usize,
+}
+
+/// A monotonicity guard that fired in one output segment.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SegmentGuard {
+    pub segment: usize,
+    pub primitive: usize,
+    /// First and last output frame where time was held back.
+    pub start_frame: usize,
+    pub end_frame: usize,
+}
+
+/// A synthesised motion and what happened on the way.
+#[derive(Debug, Clone)]
+pub struct Synthesis {
+    /// Positions, `frames × dims`.
+    pub positions: Vec<f64>,
+    pub frames: usize,
+    /// First frame of each output segment (and the last frame at the end).
+    pub boundaries: Vec<usize>,
+    pub guards: Vec<SegmentGuard>,
+    /// Per output segment, where its reference samples fall in output frames (fractional
+    /// reference sample for each output frame), for rotation blending and plots.
+    pub reference_position: Vec<Vec<f64>>,
+}
+
+/// Positions of `motion` (points in `names` order), gaps bridged, `frames × 3·names`.
+fn positions_in_order(
+    motion: &Motion,
+    names: &[String],
+    prototype: usize,
+) -> Result<Vec<f64>, MorphError> {
+    let frames = motion.frame_count();
+    let n = motion.point_count();
+    let dims = names.len() * 3;
+    let mut out = vec![0.0; frames * dims];
+    for (k, name) in names.iter().enumerate() {
+        let p = motion
+            .point_index(name)
+            .ok_or_else(|| MorphError::MissingPoint {
+                prototype,
+                name: motion.name.clone(),
+                point: name.clone(),
+            })?;
+        let present: Vec<bool> = (0..frames).map(|f| motion.is_present(f, p)).collect();
+        for axis in 0..3 {
+            let values: Vec<f64> = (0..frames)
+                .map(|f| motion.positions_m()[(f * n + p) * 3 + axis])
+                .collect();
+            let filled = bridge_gaps(&values, &present).ok_or_else(|| MorphError::NoSamples {
+                prototype,
+                point: name.clone(),
+            })?;
+            for f in 0..frames {
+                out[f * dims + k * 3 + axis] = filled[f];
+            }
+        }
+    }
+    Ok(out)
+}
+
+impl HierarchicalModel {
+    /// Builds the model. `cuts[p]` lists prototype p's primitives as inclusive frame ranges, the
+    /// same number for every prototype. All prototypes must share prototype 0's points and rate.
+    pub fn build(
+        prototypes: &[Motion],
+        cuts: &[Vec<(usize, usize)>],
+        params: &HierarchyParams,
+    ) -> Result<Self, MorphError> {
+        let first = prototypes.first().ok_or(MorphError::NoPrototypes)?;
+        let names = first.point_names().to_vec();
+        let dims = names.len() * 3;
+        let fps = first.fps();
+        let count = cuts.first().map_or(0, |c| c.len());
+        if cuts.len() != prototypes.len() {
+            return Err(MorphError::CutCountMismatch {
+                prototype: cuts.len().min(prototypes.len()),
+                expected: prototypes.len(),
+                found: cuts.len(),
+            });
+        }
+        let mut positions = Vec::with_capacity(prototypes.len());
+        for (p, m) in prototypes.iter().enumerate() {
+            if (m.fps() - fps).abs() > 1e-9 * fps {
+                return Err(MorphError::RateMismatch {
+                    prototype: p,
+                    fps: m.fps(),
+                    expected: fps,
+                });
+            }
+            if cuts[p].len() != count {
+                return Err(MorphError::CutCountMismatch {
+                    prototype: p,
+                    expected: count,
+                    found: cuts[p].len(),
+                });
+            }
+            for (index, &(start, end)) in cuts[p].iter().enumerate() {
+                if start >= end || end >= m.frame_count() {
+                    return Err(MorphError::BadCut {
+                        prototype: p,
+                        index,
+                        start,
+                        end,
+                        frames: m.frame_count(),
+                    });
+                }
+            }
+            positions.push(positions_in_order(m, &names, p)?);
+        }
+        let mut primitives = Vec::with_capacity(count);
+        for l in 0..count {
+            let longest = cuts.iter().map(|c| c[l].1 - c[l].0 + 1).max().unwrap_or(2);
+            let steps = if params.steps > 0 {
+                params.steps
+            } else {
+                longest.clamp(16, 400)
+            };
+            let mut normalised = Vec::with_capacity(prototypes.len());
+            let mut starts = Vec::with_capacity(prototypes.len() * dims);
+            let mut ends = Vec::with_capacity(prototypes.len() * dims);
+            let mut durations_s = Vec::with_capacity(prototypes.len());
+            let mut segment_cuts = Vec::with_capacity(prototypes.len());
+            for (p, pos) in positions.iter().enumerate() {
+                let (s, e) = cuts[p][l];
+                let segment = &pos[s * dims..(e + 1) * dims];
+                let start = &pos[s * dims..(s + 1) * dims];
+                let end = &pos[e * dims..(e + 1) * dims];
+                // Eq. 8 after re-sampling: subtract the linear trend from start to end.
+                let mut curve = resample_curve(segment, dims, steps);
+                let last = (steps - 1) as f64;
+                for k in 0..steps {
+                    let a = k as f64 / last;
+                    for c in 0..dims {
+                        curve[k * dims + c] -= start[c] + a * (end[c] - start[c]);
+                    }
+                }
+                normalised.push(curve);
+                starts.extend_from_slice(start);
+                ends.extend_from_slice(end);
+                durations_s.push((e - s) as f64 / fps);
+                segment_cuts.push((s, e));
+            }
+            let refs: Vec<&[f64]> = normalised.iter().map(|c| c.as_slice()).collect();
+            let model = build_reference(
+                &refs,
+                dims,
+                steps,
+                params.reference_rounds,
+                &params.correspondence,
+            )?;
+            let mut time_maps = Vec::with_capacity(prototypes.len() * steps);
+            let mut warped = Vec::with_capacity(prototypes.len() * steps * dims);
+            for c in &model.correspondences {
+                time_maps.extend_from_slice(&c.time_map);
+                warped.extend_from_slice(&c.warped);
+            }
+            primitives.push(PrimitiveModel {
+                aligned: AlignedPrototypes {
+                    dims,
+                    samples: steps,
+                    reference: model.reference,
+                    time_maps,
+                    warped,
+                },
+                starts,
+                ends,
+                durations_s,
+                cuts: segment_cuts,
+            });
+        }
+        Ok(Self {
+            fps,
+            point_names: names,
+            dims,
+            primitives,
+            prototype_count: prototypes.len(),
+        })
+    }
+
+    /// Checks weights (one list per primitive, or one list for all) and expands them.
+    pub fn expand_weights(&self, weights: &[Vec<f64>]) -> Result<Vec<Vec<f64>>, MorphError> {
+        let l = self.primitives.len();
+        let lists: Vec<Vec<f64>> = match weights.len() {
+            1 => vec![weights[0].clone(); l],
+            n if n == l => weights.to_vec(),
+            n => {
+                return Err(MorphError::WeightListCount {
+                    expected: l,
+                    found: n,
+                })
+            }
+        };
+        for (primitive, w) in lists.iter().enumerate() {
+            if w.len() != self.prototype_count {
+                return Err(MorphError::WrongWeightCount {
+                    primitive,
+                    expected: self.prototype_count,
+                    found: w.len(),
+                });
+            }
+            if let Some((prototype, &value)) = w.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(MorphError::NonFiniteWeight {
+                    primitive,
+                    prototype,
+                    value,
+                });
+            }
+        }
+        Ok(lists)
+    }
+
+    /// Synthesises the primitives listed in `order` (indices into the model's primitives, any
+    /// order, repeats allowed), primitive `order[i]` with weights `weights[order[i]]`.
+    pub fn synthesize(
+        &self,
+        weights: &[Vec<f64>],
+        order: &[usize],
+    ) -> Result<Synthesis, MorphError> {
+        let weights = self.expand_weights(weights)?;
+        if order.is_empty() {
+            return Err(MorphError::EmptyOrder);
+        }
+        if let Some((index, &value)) = order
+            .iter()
+            .enumerate()
+            .find(|(_, &v)| v >= self.primitives.len())
+        {
+            return Err(MorphError::BadOrder {
+                index,
+                value,
+                primitives: self.primitives.len(),
+            });
+        }
+        let dims = self.dims;
+        // Eq. 9: start and end points and durations per output segment.
+        let mut starts: Vec<Vec<f64>> = Vec::with_capacity(order.len());
+        let mut ends: Vec<Vec<f64>> = Vec::with_capacity(order.len());
+        let mut frames_of: Vec<usize> = Vec::with_capacity(order.len());
+        for &q in order {
+            let prim = &self.primitives[q];
+            let w = &weights[q];
+            let mut s = vec![0.0; dims];
+            let mut e = vec![0.0; dims];
+            let mut d = 0.0;
+            for (p, &wp) in w.iter().enumerate() {
+                for c in 0..dims {
+                    s[c] += wp * prim.starts[p * dims + c];
+                    e[c] += wp * prim.ends[p * dims + c];
+                }
+                d += wp * prim.durations_s[p];
+            }
+            // A segment lasts at least two frames, however the durations extrapolate.
+            frames_of.push(((d * self.fps).round().max(1.0) as usize) + 1);
+            starts.push(s);
+            ends.push(e);
+        }
+        // Continuity: natural neighbours meet at the average of their start and end; a
+        // primitive placed after one it did not follow in the prototypes starts where it ends.
+        for i in 1..order.len() {
+            if order[i] == order[i - 1] + 1 {
+                for c in 0..dims {
+                    let mid = 0.5 * (ends[i - 1][c] + starts[i][c]);
+                    ends[i - 1][c] = mid;
+                    starts[i][c] = mid;
+                }
+            } else {
+                for c in 0..dims {
+                    let shift = ends[i - 1][c] - starts[i][c];
+                    starts[i][c] += shift;
+                    ends[i][c] += shift;
+                }
+            }
+        }
+        let total_frames = frames_of.iter().map(|f| f - 1).sum::<usize>() + 1;
+        let mut positions = Vec::with_capacity(total_frames * dims);
+        let mut boundaries = Vec::with_capacity(order.len() + 1);
+        let mut guards = Vec::new();
+        let mut reference_position = Vec::with_capacity(order.len());
+        for (i, &q) in order.iter().enumerate() {
+            let prim = &self.primitives[q];
+            let b = blend(&prim.aligned, &weights[q]);
+            let n = frames_of[i];
+            let curve = resample_blend(&b, dims, n);
+            let first_frame = positions.len() / dims;
+            boundaries.push(first_frame);
+            for e in &b.guard {
+                guards.push(SegmentGuard {
+                    segment: i,
+                    primitive: q,
+                    start_frame: first_frame + (e.start_u * (n - 1) as f64).floor() as usize,
+                    end_frame: first_frame + (e.end_u * (n - 1) as f64).ceil() as usize,
+                });
+            }
+            // Un-normalise (eq. 8 backwards) and append, dropping the shared boundary frame.
+            let skip = usize::from(i > 0);
+            let last = (n - 1) as f64;
+            for k in skip..n {
+                let a = k as f64 / last;
+                for c in 0..dims {
+                    positions
+                        .push(curve[k * dims + c] + starts[i][c] + a * (ends[i][c] - starts[i][c]));
+                }
+            }
+            reference_position.push(output_to_reference(&b.times, n));
+        }
+        boundaries.push(total_frames - 1);
+        Ok(Synthesis {
+            positions,
+            frames: total_frames,
+            boundaries,
+            guards,
+            reference_position,
+        })
+    }
+
+    /// The synthesis as a motion named `name`, with the stick-figure edges of `like`.
+    pub fn to_motion(
+        &self,
+        synthesis: &Synthesis,
+        name: &str,
+        like: &Motion,
+    ) -> Result<Motion, MorphError> {
+        let mut m = Motion::new(
+            name,
+            self.fps,
+            self.point_names.clone(),
+            synthesis.positions.clone(),
+            None,
+        )?;
+        m.edges = like.edges.clone();
+        m.up_axis = like.up_axis;
+        m.source_units = like.source_units.clone();
+        Ok(m)
+    }
+}
+
+/// For each of `n` output samples (even steps of the blend's own time), the fractional reference
+/// sample it comes from (the inverse of the blend's time map).
+fn output_to_reference(times: &[f64], n: usize) -> Vec<f64> {
+    let m = times.len();
+    let mut seg = 0;
+    let last = (n - 1).max(1) as f64;
+    (0..n)
+        .map(|k| {
+            let t = k as f64 / last;
+            while seg + 2 < m && times[seg + 1] < t {
+                seg += 1;
+            }
+            let (t0, t1) = (times[seg], times[(seg + 1).min(m - 1)]);
+            let a = if t1 > t0 {
+                ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            seg as f64 + a
+        })
+        .collect()
+}

@@ -1,0 +1,202 @@
+//! Morphing motions with joint rotations (BVH): the joints' local rotations are combined on the
+//! same spatio-temporal correspondence as the positions (section 2.3), so the BVH result moves
+//! in step with the position morph.
+//!
+//! Per joint, the prototypes' unit quaternions at corresponding times are brought to the
+//! hemisphere of the most-weighted one (q and −q are the same rotation), summed with the
+//! weights and normalised. Joints whose translation moves over time (roots, and joints such as
+//! the hips of exporters that give every joint position channels) are placed where the position
+//! morph puts them, so the skeleton keeps the seam-free concatenation of section 2.4; constant
+//! translations (bone offsets) are combined linearly.
+
+use glam::{DQuat, DVec3};
+
+use crate::hierarchy::{HierarchicalModel, MorphError, Synthesis};
+use crate::motion::{Motion, Skeleton};
+
+type Pose = Vec<(DVec3, DQuat)>;
+
+/// Local poses of every prototype's segments, warped onto each primitive's reference axis.
+#[derive(Debug, Clone)]
+pub struct RotationModel {
+    /// `[primitive][prototype][reference sample]`.
+    warped: Vec<Vec<Vec<Pose>>>,
+    skeleton: Skeleton,
+    /// (joint, point) pairs of joints whose translation moves over time.
+    moving: Vec<(usize, usize)>,
+}
+
+/// Why a rotation model cannot be built (the position morph still works).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RotationError {
+    #[error("prototype {prototype} has no BVH hierarchy")]
+    NoSkeleton { prototype: usize },
+    #[error("prototype {prototype}'s hierarchy differs from prototype 0's: {what}")]
+    HierarchyDiffers { prototype: usize, what: String },
+}
+
+fn lerp_pose(a: &Pose, b: &Pose, t: f64) -> Pose {
+    a.iter()
+        .zip(b)
+        .map(|((ta, qa), (tb, qb))| {
+            let qb = if qa.dot(*qb) < 0.0 { -*qb } else { *qb };
+            (ta.lerp(*tb, t), qa.slerp(qb, t).normalize())
+        })
+        .collect()
+}
+
+/// Pose at fractional index `x` of `poses`.
+fn pose_at(poses: &[Pose], x: f64) -> Pose {
+    let last = poses.len() - 1;
+    let x = x.clamp(0.0, last as f64);
+    let i = (x.floor() as usize).min(last.saturating_sub(1));
+    if last == 0 {
+        return poses[0].clone();
+    }
+    lerp_pose(&poses[i], &poses[i + 1], x - i as f64)
+}
+
+impl RotationModel {
+    /// Builds the rotation model of `prototypes` for `model` (built from the same prototypes).
+    pub fn build(prototypes: &[Motion], model: &HierarchicalModel) -> Result<Self, RotationError> {
+        let skeletons: Vec<&Skeleton> = prototypes
+            .iter()
+            .enumerate()
+            .map(|(p, m)| {
+                m.skeleton()
+                    .ok_or(RotationError::NoSkeleton { prototype: p })
+            })
+            .collect::<Result<_, _>>()?;
+        let first = skeletons[0];
+        for (p, sk) in skeletons.iter().enumerate().skip(1) {
+            if sk.joints.len() != first.joints.len() {
+                return Err(RotationError::HierarchyDiffers {
+                    prototype: p,
+                    what: format!(
+                        "{} joints instead of {}",
+                        sk.joints.len(),
+                        first.joints.len()
+                    ),
+                });
+            }
+            for (a, b) in sk.joints.iter().zip(&first.joints) {
+                if a.name != b.name || a.channels != b.channels || a.parent != b.parent {
+                    return Err(RotationError::HierarchyDiffers {
+                        prototype: p,
+                        what: format!("joint {} vs {}", a.name, b.name),
+                    });
+                }
+            }
+        }
+        // Joints whose translation is not constant in prototype 0.
+        let first_poses: Vec<Pose> = (0..first.frame_count())
+            .map(|f| first.local_pose(f))
+            .collect();
+        let moving = (0..first.joints.len())
+            .filter(|&j| {
+                let t0 = first_poses.first().map_or(DVec3::ZERO, |p| p[j].0);
+                first_poses
+                    .iter()
+                    .any(|p| (p[j].0 - t0).length() > 1e-6 * (1.0 + t0.length()))
+            })
+            .filter_map(|j| {
+                model
+                    .point_names
+                    .iter()
+                    .position(|n| *n == first.joints[j].name)
+                    .map(|pi| (j, pi))
+            })
+            .collect();
+        let mut warped = Vec::with_capacity(model.primitives.len());
+        for prim in &model.primitives {
+            let m = prim.aligned.samples;
+            let mut per_proto = Vec::with_capacity(prototypes.len());
+            for (p, sk) in skeletons.iter().enumerate() {
+                let (s, e) = prim.cuts[p];
+                let frames: Vec<Pose> = (s..=e).map(|f| sk.local_pose(f)).collect();
+                let time_map = &prim.aligned.time_maps[p * m..(p + 1) * m];
+                let span = (e - s) as f64;
+                per_proto.push(
+                    time_map
+                        .iter()
+                        .map(|&t| pose_at(&frames, t * span))
+                        .collect(),
+                );
+            }
+            warped.push(per_proto);
+        }
+        Ok(Self {
+            warped,
+            skeleton: first.clone(),
+            moving,
+        })
+    }
+
+    /// The skeleton of a synthesis made with the same weights and order.
+    pub fn synthesize(
+        &self,
+        model: &HierarchicalModel,
+        synthesis: &Synthesis,
+        weights: &[Vec<f64>],
+        order: &[usize],
+    ) -> Result<Skeleton, MorphError> {
+        let weights = model.expand_weights(weights)?;
+        let dims = model.dims;
+        let mut poses: Vec<Pose> = Vec::with_capacity(synthesis.frames);
+        for (i, &q) in order.iter().enumerate() {
+            let w = &weights[q];
+            let pivot = (0..w.len())
+                .max_by(|&a, &b| w[a].abs().total_cmp(&w[b].abs()))
+                .unwrap_or(0);
+            let skip = usize::from(i > 0);
+            for &r in synthesis.reference_position[i].iter().skip(skip) {
+                let per: Vec<Pose> = self.warped[q]
+                    .iter()
+                    .map(|samples| pose_at(samples, r))
+                    .collect();
+                let pose: Pose = (0..self.skeleton.joints.len())
+                    .map(|j| {
+                        let reference = per[pivot][j].1;
+                        let mut t = DVec3::ZERO;
+                        let mut sum = glam::DVec4::ZERO;
+                        for (p, &wp) in w.iter().enumerate() {
+                            let (tp, qp) = per[p][j];
+                            let qp = if qp.dot(reference) < 0.0 { -qp } else { qp };
+                            t += wp * tp;
+                            sum += wp * glam::DVec4::new(qp.x, qp.y, qp.z, qp.w);
+                        }
+                        let len = sum.length();
+                        let q = if len > 1e-9 {
+                            DQuat::from_vec4(sum / len)
+                        } else {
+                            reference
+                        };
+                        (t, q)
+                    })
+                    .collect();
+                poses.push(pose);
+            }
+        }
+        // Moving joints go where the position morph puts them: t = R_parent⁻¹ (P − p_parent).
+        let joints = &self.skeleton.joints;
+        for (f, pose) in poses.iter_mut().enumerate() {
+            let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(joints.len());
+            for (j, joint) in joints.iter().enumerate() {
+                if let Some(&(_, point)) = self.moving.iter().find(|(mj, _)| *mj == j) {
+                    let p = &synthesis.positions[f * dims + point * 3..f * dims + point * 3 + 3];
+                    let target = DVec3::new(p[0], p[1], p[2]) / self.skeleton.metres_per_unit;
+                    pose[j].0 = match joint.parent {
+                        Some(parent) => world[parent].1.inverse() * (target - world[parent].0),
+                        None => target,
+                    };
+                }
+                let (t, q) = pose[j];
+                world.push(match joint.parent {
+                    Some(parent) => (world[parent].0 + world[parent].1 * t, world[parent].1 * q),
+                    None => (t, q),
+                });
+            }
+        }
+        Ok(self.skeleton.with_poses(&poses, 1.0 / model.fps))
+    }
+}

@@ -1,0 +1,353 @@
+//! Correspondence, reference, morphs and the hierarchical model (sections 2.3-2.4) on motions
+//! with known answers.
+
+mod common;
+
+use common::synth;
+use hstmm::correspondence::{correspond, CorrespondenceParams};
+use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
+use hstmm::reference::build_reference;
+use hstmm::Motion;
+use proptest::prelude::*;
+
+/// A 2-point figure tracing a shape φ ∈ [0, 1] → R⁶.
+fn shape(phi: f64) -> [f64; 6] {
+    let a = std::f64::consts::TAU * phi;
+    [
+        0.3 * a.sin(),
+        1.0 + 0.2 * (2.0 * a).cos(),
+        0.1 * phi,
+        0.5 * phi,
+        1.4 + 0.05 * a.sin(),
+        -0.2 * (1.5 * a).sin(),
+    ]
+}
+
+/// A motion tracing the shape along φ = warp(t / duration) at `fps`.
+fn traced(duration_s: f64, fps: f64, warp: impl Fn(f64) -> f64) -> Motion {
+    let frames = (duration_s * fps).round() as usize + 1;
+    let mut pos = Vec::new();
+    for f in 0..frames {
+        pos.extend(shape(warp(f as f64 / (frames - 1) as f64)));
+    }
+    Motion::new("traced", fps, vec!["a".into(), "b".into()], pos, None).unwrap()
+}
+
+fn range_of(m: &Motion) -> f64 {
+    let mut r: f64 = 0.0;
+    for c in 0..m.point_count() * 3 {
+        let v: Vec<f64> = (0..m.frame_count()).map(|f| m.frame(f)[c]).collect();
+        r = r.max(
+            v.iter().cloned().fold(f64::MIN, f64::max) - v.iter().cloned().fold(f64::MAX, f64::min),
+        );
+    }
+    r
+}
+
+fn rms(a: &[f64], b: &[f64]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+}
+
+fn whole(m: &Motion) -> Vec<(usize, usize)> {
+    vec![(0, m.frame_count() - 1)]
+}
+
+/// Monotone warps with fixed ends.
+fn warp_a(t: f64) -> f64 {
+    t + 0.12 * (std::f64::consts::PI * t).sin()
+}
+fn warp_b(t: f64) -> f64 {
+    t - 0.1 * (std::f64::consts::PI * t).sin() * (1.0 - 0.3 * t)
+}
+
+fn invert(w: impl Fn(f64) -> f64, y: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if w(mid) < y {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn unit_weights_reproduce_each_prototype_and_half_weights_average_duration() {
+    let fps = 100.0;
+    let a = traced(2.0, fps, warp_a);
+    let b = traced(3.0, fps, warp_b);
+    let model = HierarchicalModel::build(
+        &[a.clone(), b.clone()],
+        &[whole(&a), whole(&b)],
+        &HierarchyParams::default(),
+    )
+    .unwrap();
+    for (weights, proto) in [(vec![1.0, 0.0], &a), (vec![0.0, 1.0], &b)] {
+        let s = model.synthesize(&[weights.clone()], &[0]).unwrap();
+        assert_eq!(s.frames, proto.frame_count(), "{weights:?}");
+        let err = rms(&s.positions, proto.positions_m());
+        eprintln!(
+            "weights {weights:?}: rms {:.4} % of range",
+            100.0 * err / range_of(proto)
+        );
+        assert!(
+            err < 0.01 * range_of(proto),
+            "{weights:?}: rms {err} vs range {}",
+            range_of(proto)
+        );
+        assert!(s.guards.is_empty());
+    }
+    let half = model.synthesize(&[vec![0.5, 0.5]], &[0]).unwrap();
+    let duration = (half.frames - 1) as f64 / fps;
+    assert!((duration - 2.5).abs() <= 1.0 / fps, "{duration}");
+}
+
+/// Prototypes that are time warps of one shape: the half-way morph is the shape traced with
+/// the average of the two time maps (as functions of the shape's parameter), over the mean
+/// duration.
+#[test]
+fn recovers_the_in_between_of_known_time_warps() {
+    let fps = 100.0;
+    let a = traced(2.0, fps, warp_a);
+    let b = traced(3.0, fps, warp_b);
+    let params = HierarchyParams {
+        correspondence: CorrespondenceParams {
+            lambda: 0.0,
+            ..CorrespondenceParams::default()
+        },
+        ..HierarchyParams::default()
+    };
+    let model = HierarchicalModel::build(&[a.clone(), b.clone()], &[whole(&a), whole(&b)], &params)
+        .unwrap();
+    for wa in [0.5, 0.25] {
+        let s = model.synthesize(&[vec![wa, 1.0 - wa]], &[0]).unwrap();
+        // Expected: at parameter φ, normalised time wa·a⁻¹(φ) + (1 − wa)·b⁻¹(φ).
+        let n = s.frames;
+        let time_of = |phi: f64| wa * invert(warp_a, phi) + (1.0 - wa) * invert(warp_b, phi);
+        let mut expected = Vec::with_capacity(n * 6);
+        for f in 0..n {
+            let t = f as f64 / (n - 1) as f64;
+            expected.extend(shape(invert(time_of, t)));
+        }
+        let m = model.to_motion(&s, "m", &a).unwrap();
+        let err = rms(&s.positions, &expected);
+        eprintln!(
+            "in-between w = {wa}: rms {:.3} % of range",
+            100.0 * err / range_of(&m)
+        );
+        assert!(
+            err < 0.02 * range_of(&m),
+            "w = {wa}: rms {err}, range {}",
+            range_of(&m)
+        );
+        let duration = (n - 1) as f64 / fps;
+        assert!((duration - (wa * 2.0 + (1.0 - wa) * 3.0)).abs() <= 1.0 / fps);
+    }
+}
+
+/// Contiguous cuts of a performed sequence: primitive l from its start to the next one's start.
+fn contiguous_cuts(p: &synth::Performed) -> Vec<(usize, usize)> {
+    let mut cuts: Vec<(usize, usize)> = p.cuts.windows(2).map(|w| (w[0].0, w[1].0)).collect();
+    cuts.push(*p.cuts.last().unwrap());
+    cuts
+}
+
+#[test]
+fn hierarchical_morph_reproduces_and_has_no_seams() {
+    let fps = 120.0;
+    let prims = synth::library(5, 7);
+    let order: Vec<usize> = (0..5).collect();
+    let a = synth::perform(&prims, &order, fps, synth::SLOPPY, 11);
+    let b = synth::perform(&prims, &order, fps, synth::SLOPPY, 12);
+    let c = synth::perform(&prims, &order, fps, synth::SLOPPY, 13);
+    let cuts = [
+        contiguous_cuts(&a),
+        contiguous_cuts(&b),
+        contiguous_cuts(&c),
+    ];
+    let motions = [a.motion.clone(), b.motion.clone(), c.motion.clone()];
+    let model = HierarchicalModel::build(&motions, &cuts, &HierarchyParams::default()).unwrap();
+    // (1, 0, 0) everywhere gives prototype a between its first and last cut.
+    let s = model.synthesize(&[vec![1.0, 0.0, 0.0]], &order).unwrap();
+    let (first, last) = (cuts[0][0].0, cuts[0][4].1);
+    let expected = a.motion.slice(first, last + 1).unwrap();
+    assert_eq!(s.frames, expected.frame_count());
+    let err = rms(&s.positions, expected.positions_m());
+    eprintln!(
+        "hierarchical (1,0,0): rms {:.4} % of range",
+        100.0 * err / range_of(&expected)
+    );
+    assert!(err < 0.01 * range_of(&expected), "rms {err}");
+
+    // Different weights per primitive (a gradient from a to c, LC 2 of Fig. 4): no jump at a
+    // boundary larger than the largest step inside the primitives.
+    let weights: Vec<Vec<f64>> = (0..5)
+        .map(|l| {
+            vec![
+                1.0 - l as f64 / 4.0,
+                0.3 * (l % 2) as f64,
+                l as f64 / 4.0 - 0.3 * (l % 2) as f64,
+            ]
+        })
+        .collect();
+    let s = model.synthesize(&weights, &order).unwrap();
+    let dims = model.dims;
+    let step = |f: usize| {
+        rms(
+            &s.positions[f * dims..(f + 1) * dims],
+            &s.positions[(f + 1) * dims..(f + 2) * dims],
+        )
+    };
+    let boundary_frames: Vec<usize> = s.boundaries[1..s.boundaries.len() - 1].to_vec();
+    let inner = (0..s.frames - 1)
+        .filter(|f| !boundary_frames.iter().any(|b| f + 1 == *b || f == b))
+        .map(step)
+        .fold(0.0, f64::max);
+    let worst = boundary_frames
+        .iter()
+        .map(|&b| step(b - 1).max(step(b)))
+        .fold(0.0, f64::max);
+    eprintln!("largest step at a boundary {worst:.5}, inside primitives {inner:.5}");
+    for &b in &boundary_frames {
+        assert!(
+            step(b - 1) <= inner && step(b) <= inner,
+            "boundary {b}: {} / {} vs {inner}",
+            step(b - 1),
+            step(b)
+        );
+    }
+    // Cuts in the middle of movements (not at rests) are seamless too.
+    let shifted: Vec<Vec<(usize, usize)>> = cuts
+        .iter()
+        .map(|c| {
+            c.iter()
+                .enumerate()
+                .map(|(l, &(s, e))| {
+                    (
+                        if l == 0 { s } else { s + 20 },
+                        if l == 4 { e } else { e + 20 },
+                    )
+                })
+                .collect()
+        })
+        .collect();
+    let moving = HierarchicalModel::build(&motions, &shifted, &HierarchyParams::default()).unwrap();
+    let s2 = moving.synthesize(&weights, &order).unwrap();
+    let step2 = |f: usize| {
+        rms(
+            &s2.positions[f * dims..(f + 1) * dims],
+            &s2.positions[(f + 1) * dims..(f + 2) * dims],
+        )
+    };
+    let inner2 = (0..s2.frames - 1)
+        .filter(|f| !s2.boundaries.iter().any(|b| f + 1 == *b || f == b))
+        .map(step2)
+        .fold(0.0, f64::max);
+    for &b in &s2.boundaries[1..s2.boundaries.len() - 1] {
+        assert!(
+            step2(b - 1) <= inner2 && step2(b) <= inner2,
+            "cut in motion, boundary {b}: {} / {} vs {inner2}",
+            step2(b - 1),
+            step2(b)
+        );
+    }
+    // Reassembly in another order, with a repeat (the "IACR" of Fig. 12), stays continuous.
+    let s = model.synthesize(&weights, &[0, 2, 1, 3, 3]).unwrap();
+    for &b in &s.boundaries[1..s.boundaries.len() - 1] {
+        let jump = rms(
+            &s.positions[(b - 1) * dims..b * dims],
+            &s.positions[b * dims..(b + 1) * dims],
+        );
+        assert!(
+            jump <= inner * 1.5,
+            "reassembled boundary {b}: {jump} vs {inner}"
+        );
+    }
+}
+
+#[test]
+fn exaggeration_keeps_time_monotone_and_reports_the_guard() {
+    let fps = 100.0;
+    let a = traced(2.0, fps, warp_a);
+    let b = traced(2.0, fps, warp_b);
+    let model = HierarchicalModel::build(
+        &[a.clone(), b.clone()],
+        &[whole(&a), whole(&b)],
+        &HierarchyParams::default(),
+    )
+    .unwrap();
+    let s = model.synthesize(&[vec![-2.5, 3.5]], &[0]).unwrap();
+    assert!(!s.guards.is_empty(), "weights this far out make time stop");
+    for r in &s.reference_position {
+        assert!(
+            r.windows(2).all(|w| w[1] >= w[0]),
+            "time never runs backwards"
+        );
+    }
+    let mild = model.synthesize(&[vec![-0.3, 1.3]], &[0]).unwrap();
+    assert!(mild.guards.is_empty());
+    // Bad weights are errors, not panics.
+    assert!(model.synthesize(&[vec![0.5]], &[0]).is_err());
+    assert!(model.synthesize(&[vec![f64::NAN, 1.0]], &[0]).is_err());
+    assert!(model.synthesize(&[vec![0.5, 0.5]], &[1]).is_err());
+    assert!(model
+        .synthesize(&[vec![0.5, 0.5], vec![0.5, 0.5]], &[0])
+        .is_err());
+}
+
+#[test]
+fn reference_does_not_depend_on_prototype_order() {
+    let curves: Vec<Vec<f64>> = [warp_a as fn(f64) -> f64, warp_b, |t: f64| {
+        t * t * (3.0 - 2.0 * t)
+    }]
+    .iter()
+    .map(|w| (0..120).flat_map(|k| shape(w(k as f64 / 119.0))).collect())
+    .collect();
+    let params = CorrespondenceParams::default();
+    let r1 = build_reference(&[&curves[0], &curves[1], &curves[2]], 6, 120, 2, &params).unwrap();
+    let r2 = build_reference(&[&curves[2], &curves[0], &curves[1]], 6, 120, 2, &params).unwrap();
+    assert!(rms(&r1.reference, &r2.reference) < 1e-9);
+    // The time shifts average to (nearly) zero on the reference axis.
+    let mean_shift: f64 = r1
+        .correspondences
+        .iter()
+        .map(|c| c.temporal_shift().iter().map(|t| t.abs()).sum::<f64>() / 120.0)
+        .sum::<f64>()
+        / 3.0;
+    let mean_of_shifts: f64 = (0..120)
+        .map(|k| {
+            r1.correspondences
+                .iter()
+                .map(|c| c.temporal_shift()[k])
+                .sum::<f64>()
+                .abs()
+                / 3.0
+        })
+        .sum::<f64>()
+        / 120.0;
+    assert!(
+        mean_of_shifts < 0.2 * mean_shift,
+        "{mean_of_shifts} vs {mean_shift}"
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// t ↦ t + τ(t) is continuous, one-to-one and increasing, from 0 to 1, for any pair of
+    /// monotone warps and any λ.
+    #[test]
+    fn time_map_is_increasing(k1 in -0.15..0.15f64, k2 in -0.15..0.15f64, lambda in 0.0..1.0f64, n in 20usize..150) {
+        let a: Vec<f64> = (0..n).flat_map(|k| shape(k as f64 / (n - 1) as f64 + k1 * (std::f64::consts::PI * k as f64 / (n - 1) as f64).sin())).collect();
+        let m = n + 17;
+        let b: Vec<f64> = (0..m).flat_map(|k| shape(k as f64 / (m - 1) as f64 + k2 * (std::f64::consts::TAU * k as f64 / (m - 1) as f64).sin() / 2.0)).collect();
+        let c = correspond(&a, &b, 6, &CorrespondenceParams { lambda, ..CorrespondenceParams::default() }).unwrap();
+        prop_assert_eq!(c.time_map[0], 0.0);
+        prop_assert!((c.time_map[n - 1] - 1.0).abs() < 1e-12);
+        prop_assert!(c.time_map.windows(2).all(|w| w[1] > w[0]));
+        // Continuity: no step of the map larger than max_step even steps of the prototype.
+        prop_assert!(c.time_map.windows(2).all(|w| w[1] - w[0] <= 3.0 / (n - 1) as f64 + 1e-9));
+    }
+}
