@@ -66,20 +66,38 @@ pub struct DtwPath {
     pub cost: f64,
 }
 
-#[inline]
+#[inline(always)]
 fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
-    // Four accumulators let the compiler vectorise long vectors.
-    let mut acc = [0.0f64; 4];
-    let chunks = a.len() / 4;
-    for k in 0..chunks {
-        for l in 0..4 {
-            let d = a[4 * k + l] - b[4 * k + l];
+    if a.len() == 3 && b.len() == 3 {
+        let (x, y, z) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+        return x * x + y * y + z * z;
+    }
+    // Sixteen independent accumulators (four 256-bit registers) let the compiler vectorise
+    // long vectors without waiting on one addition chain.
+    let mut acc = [0.0f64; 16];
+    let mut ca = a.chunks_exact(16);
+    let mut cb = b.chunks_exact(16);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for l in 0..16 {
+            let d = x[l] - y[l];
             acc[l] += d * d;
         }
     }
-    let mut sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for k in 4 * chunks..a.len() {
-        let d = a[k] - b[k];
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    let mut ca4 = ra.chunks_exact(4);
+    let mut cb4 = rb.chunks_exact(4);
+    for (x, y) in (&mut ca4).zip(&mut cb4) {
+        for l in 0..4 {
+            let d = x[l] - y[l];
+            acc[l] += d * d;
+        }
+    }
+    let mut sum = 0.0;
+    for l in 0..4 {
+        sum += (acc[l] + acc[l + 4]) + (acc[l + 8] + acc[l + 12]);
+    }
+    for (x, y) in ca4.remainder().iter().zip(cb4.remainder()) {
+        let d = x - y;
         sum += d * d;
     }
     sum
@@ -105,7 +123,7 @@ pub fn dtw(
     if !(lambda.is_finite() && lambda >= 0.0) {
         return Err(CorrespondenceError::BadLambda { lambda });
     }
-    if max_step < 2 {
+    if !(2..=8).contains(&max_step) {
         return Err(CorrespondenceError::BadStep { max_step });
     }
     if n - 1 > max_step * (m - 1) || m - 1 > max_step * (n - 1) {
@@ -115,57 +133,205 @@ pub fn dtw(
             max_step,
         });
     }
-    // Steps (di, dj) with weight (di + dj) / 2.
-    let mut steps: Vec<(usize, usize, f64)> = vec![(1, 1, 1.0)];
-    for k in 2..=max_step {
-        steps.push((1, k, (1 + k) as f64 / 2.0));
-        steps.push((k, 1, (1 + k) as f64 / 2.0));
-    }
-    let rows = max_step + 1;
-    let mut acc = vec![f64::INFINITY; rows * m];
     let mut back = vec![0u8; n * m];
-    let du = 1.0 / (n - 1) as f64;
-    let dv = 1.0 / (m - 1) as f64;
-    for i in 0..n {
-        let row = (i % rows) * m;
-        let r = &reference[i * dims..(i + 1) * dims];
-        let u = i as f64 * du;
-        for j in 0..m {
-            let p = &prototype[j * dims..(j + 1) * dims];
-            let dt = u - j as f64 * dv;
-            let local = squared_distance(r, p) + lambda * dt * dt;
-            if i == 0 && j == 0 {
-                acc[row] = local;
-                continue;
-            }
-            let mut best = f64::INFINITY;
-            let mut arg = 0u8;
-            for (s, &(di, dj, w)) in steps.iter().enumerate() {
-                if di > i || dj > j {
-                    continue;
-                }
-                let prev = acc[((i - di) % rows) * m + (j - dj)];
-                let c = prev + w * local;
-                if c < best {
-                    best = c;
-                    arg = s as u8;
-                }
-            }
-            acc[row + j] = best;
-            back[i * m + j] = arg;
+    let cost = fill(
+        reference, prototype, dims, lambda, max_step, n, m, &mut back,
+    );
+    // Back-pointer codes: 0 = (1,1); 2k-3 = (1,k); 2k-2 = (k,1) for k >= 2.
+    let step_of = |code: u8| -> (usize, usize) {
+        match code {
+            0 => (1, 1),
+            c if c % 2 == 1 => (1, (c as usize + 3) / 2),
+            c => ((c as usize + 2) / 2, 1),
         }
-    }
-    let cost = acc[((n - 1) % rows) * m + (m - 1)];
+    };
     let mut path = vec![(n - 1, m - 1)];
     let (mut i, mut j) = (n - 1, m - 1);
     while i > 0 || j > 0 {
-        let (di, dj, _) = steps[back[i * m + j] as usize];
+        let (di, dj) = step_of(back[i * m + j]);
         i -= di;
         j -= dj;
         path.push((i, j));
     }
     path.reverse();
     Ok(DtwPath { path, cost })
+}
+
+/// Fills the accumulated-cost rows and the back-pointers; returns the cost of the full path.
+#[allow(clippy::too_many_arguments)]
+fn fill(
+    a: &[f64],
+    b: &[f64],
+    dims: usize,
+    lambda: f64,
+    max_step: usize,
+    n: usize,
+    m: usize,
+    back: &mut [u8],
+) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if dims >= 8
+            && std::is_x86_feature_detected!("avx2")
+            && std::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports the features the function is compiled for.
+            return unsafe { fill_avx2(a, b, dims, lambda, max_step, n, m, back) };
+        }
+    }
+    fill_with(a, b, dims, lambda, max_step, n, m, back, squared_distance)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn fill_avx2(
+    a: &[f64],
+    b: &[f64],
+    dims: usize,
+    lambda: f64,
+    max_step: usize,
+    n: usize,
+    m: usize,
+    back: &mut [u8],
+) -> f64 {
+    // SAFETY: this function only runs where AVX2 and FMA are available.
+    fill_with(a, b, dims, lambda, max_step, n, m, back, |x, y| unsafe {
+        squared_distance_avx2(x, y)
+    })
+}
+
+/// Squared distance with 256-bit registers: four independent FMA chains of four lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn squared_distance_avx2(a: &[f64], b: &[f64]) -> f64 {
+    use std::arch::x86_64::*;
+    let len = a.len().min(b.len());
+    let (pa, pb) = (a.as_ptr(), b.as_ptr());
+    let mut acc = [_mm256_setzero_pd(); 4];
+    let mut k = 0;
+    // SAFETY: every load reads 4 doubles at k..k+4 < len from both slices.
+    unsafe {
+        while k + 16 <= len {
+            for (l, accumulator) in acc.iter_mut().enumerate() {
+                let d = _mm256_sub_pd(
+                    _mm256_loadu_pd(pa.add(k + 4 * l)),
+                    _mm256_loadu_pd(pb.add(k + 4 * l)),
+                );
+                *accumulator = _mm256_fmadd_pd(d, d, *accumulator);
+            }
+            k += 16;
+        }
+        while k + 4 <= len {
+            let d = _mm256_sub_pd(_mm256_loadu_pd(pa.add(k)), _mm256_loadu_pd(pb.add(k)));
+            acc[0] = _mm256_fmadd_pd(d, d, acc[0]);
+            k += 4;
+        }
+        let sum4 = _mm256_add_pd(_mm256_add_pd(acc[0], acc[1]), _mm256_add_pd(acc[2], acc[3]));
+        let mut lanes = [0.0f64; 4];
+        _mm256_storeu_pd(lanes.as_mut_ptr(), sum4);
+        let mut sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+        while k < len {
+            let d = a[k] - b[k];
+            sum += d * d;
+            k += 1;
+        }
+        sum
+    }
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn fill_with(
+    a: &[f64],
+    b: &[f64],
+    dims: usize,
+    lambda: f64,
+    max_step: usize,
+    n: usize,
+    m: usize,
+    back: &mut [u8],
+    distance: impl Fn(&[f64], &[f64]) -> f64,
+) -> f64 {
+    let rows = max_step + 1;
+    let mut acc = vec![f64::INFINITY; rows * m];
+    let du = 1.0 / (n - 1) as f64;
+    let dv = 1.0 / (m - 1) as f64;
+    let weight: Vec<f64> = (0..=max_step).map(|k| (1 + k) as f64 / 2.0).collect();
+    let mut prev = vec![0usize; max_step + 1];
+    // Local costs are computed for blocks of reference rows at a time, so that each prototype
+    // sample is read from memory once per block rather than once per cell.
+    const BLOCK: usize = 8;
+    let mut local = vec![0.0f64; BLOCK * m];
+    for block_start in (0..n).step_by(BLOCK) {
+        let block_end = (block_start + BLOCK).min(n);
+        for j in 0..m {
+            let q = &b[j * dims..(j + 1) * dims];
+            let v = j as f64 * dv;
+            for i in block_start..block_end {
+                let dt = i as f64 * du - v;
+                local[(i - block_start) * m + j] =
+                    distance(&a[i * dims..(i + 1) * dims], q) + lambda * dt * dt;
+            }
+        }
+        for i in block_start..block_end {
+            let cur = (i % rows) * m;
+            let row_local = &local[(i - block_start) * m..(i - block_start + 1) * m];
+            for (k, p) in prev.iter_mut().enumerate() {
+                *p = ((i + rows - k) % rows) * m;
+            }
+            let p1 = prev[1];
+            if i == 0 {
+                acc[cur] = row_local[0];
+                for v in acc[cur + 1..cur + m].iter_mut() {
+                    *v = f64::INFINITY;
+                }
+                continue;
+            }
+            acc[cur] = f64::INFINITY;
+            // Near the first row and column some steps do not exist; inside, all do and the
+            // minimum is taken with selects rather than unpredictable branches.
+            let edge = max_step.min(m);
+            for j in 1..m {
+                let local = row_local[j];
+                let mut best = acc[p1 + j - 1] + local;
+                let mut code = 0u8;
+                if i >= max_step && j >= edge {
+                    for k in 2..=max_step {
+                        let w = weight[k] * local;
+                        let c = acc[p1 + j - k] + w;
+                        code = if c < best { (2 * k - 3) as u8 } else { code };
+                        best = best.min(c);
+                        let c = acc[prev[k] + j - 1] + w;
+                        code = if c < best { (2 * k - 2) as u8 } else { code };
+                        best = best.min(c);
+                    }
+                } else {
+                    for k in 2..=max_step {
+                        let w = weight[k] * local;
+                        if j >= k {
+                            let c = acc[p1 + j - k] + w;
+                            if c < best {
+                                best = c;
+                                code = (2 * k - 3) as u8;
+                            }
+                        }
+                        if i >= k {
+                            let c = acc[prev[k] + j - 1] + w;
+                            if c < best {
+                                best = c;
+                                code = (2 * k - 2) as u8;
+                            }
+                        }
+                    }
+                }
+                acc[cur + j] = best;
+                back[i * m + j] = code;
+            }
+        }
+    }
+    acc[((n - 1) % rows) * m + (m - 1)]
 }
 
 /// The correspondence of a prototype to a reference on normalised time.

@@ -95,6 +95,8 @@ pub enum MorphError {
         fps: f64,
         expected: f64,
     },
+    #[error("a worker thread of the synthesis failed")]
+    WorkerFailed,
     #[error(transparent)]
     Correspondence(#[from] CorrespondenceError),
     #[error(transparent)]
@@ -397,36 +399,81 @@ impl HierarchicalModel {
             }
         }
         let total_frames = frames_of.iter().map(|f| f - 1).sum::<usize>() + 1;
+        // Each output segment is independent now: blend, resample and un-normalise them on all
+        // cores, then concatenate.
+        let segment = |i: usize| -> SegmentOut {
+            let q = order[i];
+            let b = blend(&self.primitives[q].aligned, &weights[q]);
+            let n = frames_of[i];
+            let curve = resample_blend(&b, dims, n);
+            // Un-normalise (eq. 8 backwards), dropping the boundary frame the previous segment
+            // already ends on.
+            let skip = usize::from(i > 0);
+            let last = (n - 1) as f64;
+            let mut positions = Vec::with_capacity((n - skip) * dims);
+            for k in skip..n {
+                let a = k as f64 / last;
+                let row = &curve[k * dims..(k + 1) * dims];
+                positions.extend(
+                    row.iter()
+                        .zip(&starts[i])
+                        .zip(&ends[i])
+                        .map(|((v, s), e)| v + s + a * (e - s)),
+                );
+            }
+            SegmentOut {
+                positions,
+                guard: b.guard.iter().map(|e| (e.start_u, e.end_u)).collect(),
+                reference_position: output_to_reference(&b.times, n),
+            }
+        };
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |t| t.get())
+            .min(order.len())
+            .max(1);
+        let outs: Vec<SegmentOut> = if threads == 1 || total_frames * dims < 200_000 {
+            (0..order.len()).map(segment).collect()
+        } else {
+            let chunk = order.len().div_ceil(threads);
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = (0..order.len())
+                    .step_by(chunk)
+                    .map(|from| {
+                        let segment = &segment;
+                        scope.spawn(move || {
+                            (from..(from + chunk).min(order.len()))
+                                .map(segment)
+                                .collect::<Vec<_>>()
+                        })
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .flat_map(|h| h.join().unwrap_or_default())
+                    .collect()
+            })
+        };
+        if outs.len() != order.len() {
+            return Err(MorphError::WorkerFailed);
+        }
         let mut positions = Vec::with_capacity(total_frames * dims);
         let mut boundaries = Vec::with_capacity(order.len() + 1);
         let mut guards = Vec::new();
         let mut reference_position = Vec::with_capacity(order.len());
-        for (i, &q) in order.iter().enumerate() {
-            let prim = &self.primitives[q];
-            let b = blend(&prim.aligned, &weights[q]);
+        for (i, out) in outs.into_iter().enumerate() {
+            let first_frame = (positions.len() / dims).saturating_sub(usize::from(i > 0));
             let n = frames_of[i];
-            let curve = resample_blend(&b, dims, n);
-            let first_frame = positions.len() / dims;
             boundaries.push(first_frame);
-            for e in &b.guard {
+            for (start_u, end_u) in out.guard {
                 guards.push(SegmentGuard {
                     segment: i,
-                    primitive: q,
-                    start_frame: first_frame + (e.start_u * (n - 1) as f64).floor() as usize,
-                    end_frame: first_frame + (e.end_u * (n - 1) as f64).ceil() as usize,
+                    primitive: order[i],
+                    start_frame: first_frame + (start_u * (n - 1) as f64).floor() as usize,
+                    end_frame: first_frame + (end_u * (n - 1) as f64).ceil() as usize,
                 });
             }
-            // Un-normalise (eq. 8 backwards) and append, dropping the shared boundary frame.
-            let skip = usize::from(i > 0);
-            let last = (n - 1) as f64;
-            for k in skip..n {
-                let a = k as f64 / last;
-                for c in 0..dims {
-                    positions
-                        .push(curve[k * dims + c] + starts[i][c] + a * (ends[i][c] - starts[i][c]));
-                }
-            }
-            reference_position.push(output_to_reference(&b.times, n));
+            positions.extend(out.positions);
+            reference_position.push(out.reference_position);
         }
         boundaries.push(total_frames - 1);
         Ok(Synthesis {
@@ -457,6 +504,13 @@ impl HierarchicalModel {
         m.source_units = like.source_units.clone();
         Ok(m)
     }
+}
+
+/// One output segment before concatenation.
+struct SegmentOut {
+    positions: Vec<f64>,
+    guard: Vec<(f64, f64)>,
+    reference_position: Vec<f64>,
 }
 
 /// For each of `n` output samples (even steps of the blend's own time), the fractional reference

@@ -56,6 +56,12 @@ pub enum SegmentationError {
         "the sequence has {features} key features, too few for {primitives} primitives in order"
     )]
     SequenceTooShort { features: usize, primitives: usize },
+    #[error("primitive {primitive} cannot be placed after primitive {previous} (the sequence has {features} key features)")]
+    NoPlacement {
+        primitive: usize,
+        previous: usize,
+        features: usize,
+    },
     #[error("the characteristic coordinates differ: template {template}, sequence {sequence}")]
     DimensionMismatch { template: usize, sequence: usize },
 }
@@ -91,6 +97,22 @@ pub fn templates_from_cuts(
                     frames,
                 });
             }
+            // A cut that is not at a zero-velocity point (letters of cursive writing join in
+            // mid-stroke) is moved to the nearest key feature within a quarter of the
+            // primitive, so that the template starts and ends on events a sequence also has.
+            let reach = ((end - start) / 4).max(merge);
+            let snap = |cut: usize| {
+                all.frames
+                    .iter()
+                    .copied()
+                    .filter(|f| f.abs_diff(cut) <= reach)
+                    .min_by_key(|f| f.abs_diff(cut))
+                    .unwrap_or(cut)
+            };
+            let (start, end) = match (snap(start), snap(end)) {
+                (s, e) if s < e => (s, e),
+                _ => (start, end),
+            };
             let mut at: Vec<usize> = all
                 .frames
                 .iter()
@@ -132,6 +154,8 @@ pub struct WindowMatch {
     pub end_frame: usize,
     /// Index of the sequence key feature the match ends on.
     pub end_feature: usize,
+    /// Every end the window's alignment can reach: (sequence key feature, D(k, q)).
+    pub ends: Vec<(usize, f64)>,
 }
 
 fn distance(a: &[f64], a0: &[f64], b: &[f64], b0: &[f64]) -> f64 {
@@ -210,6 +234,10 @@ fn match_window(
         j -= dj as usize;
         matched[j] = Some(w + i);
     }
+    let ends = (1..=p)
+        .filter(|&k| d[k * cols + q].is_finite())
+        .map(|k| (w + k, d[k * cols + q]))
+        .collect();
     Some(WindowMatch {
         window_start: w,
         delta,
@@ -217,6 +245,7 @@ fn match_window(
         start_frame: seq.frames[w],
         end_frame: seq.frames[w + k],
         end_feature: w + k,
+        ends,
     })
 }
 
@@ -276,84 +305,81 @@ pub fn segment_sequence(
             primitives: templates.len(),
         });
     }
-    // Order DP: best[l][m] = least total δ of primitives 0..=l with primitive l on match m, plus
-    // the displacement of κ between the end of one primitive and the start of the next (zero
-    // across a pause, large when a stretch of movement is left out).
+    // Order DP over every (window start, end) a primitive can take: the least total of the
+    // primitives' costs D(k, q) plus the κ displacement left unexplained between consecutive
+    // primitives (zero across a pause, large when a stretch of movement is left out), before
+    // the first and after the last.
     let zeros = vec![0.0; dims];
-    let mut best: Vec<Vec<f64>> = Vec::with_capacity(curves.len());
+    let gap = |from: usize, to: usize| distance(seq.value(to), seq.value(from), &zeros, &zeros);
+    let n = seq.len();
+    // Per primitive: candidates (start, end, cost) and, per candidate, its total and predecessor.
+    let mut candidates: Vec<Vec<(usize, usize, f64)>> = Vec::with_capacity(curves.len());
+    let mut totals: Vec<Vec<f64>> = Vec::with_capacity(curves.len());
     let mut back: Vec<Vec<usize>> = Vec::with_capacity(curves.len());
     for (l, curve) in curves.iter().enumerate() {
-        let mut row = Vec::with_capacity(curve.len());
-        let mut arg = Vec::with_capacity(curve.len());
-        for m in curve {
-            if l == 0 {
-                // Movement before the first primitive is unexplained too.
-                let lead = distance(seq.value(m.window_start), seq.value(0), &zeros, &zeros);
-                row.push(m.delta + lead);
-                arg.push(usize::MAX);
-                continue;
+        let cands: Vec<(usize, usize, f64)> = curve
+            .iter()
+            .flat_map(|m| m.ends.iter().map(move |&(e, c)| (m.window_start, e, c)))
+            .collect();
+        let mut total = vec![f64::INFINITY; cands.len()];
+        let mut arg = vec![usize::MAX; cands.len()];
+        if l == 0 {
+            for (ci, &(start, _, c)) in cands.iter().enumerate() {
+                total[ci] = c + gap(0, start);
             }
-            let prev = &curves[l - 1];
-            let mut b = f64::INFINITY;
-            let mut a = usize::MAX;
-            for (pi, pm) in prev.iter().enumerate() {
-                if pm.end_feature > m.window_start {
-                    continue;
-                }
-                // Movement between two primitives that neither explains.
-                let gap = distance(
-                    seq.value(m.window_start),
-                    seq.value(pm.end_feature),
-                    &zeros,
-                    &zeros,
-                );
-                let total = best[l - 1][pi] + gap;
-                if total < b {
-                    b = total;
-                    a = pi;
+        } else {
+            // The best previous candidate ending at each key feature.
+            let mut best_by_end = vec![(f64::INFINITY, usize::MAX); n];
+            for (pi, &(_, end, _)) in candidates[l - 1].iter().enumerate() {
+                if totals[l - 1][pi] < best_by_end[end].0 {
+                    best_by_end[end] = (totals[l - 1][pi], pi);
                 }
             }
-            row.push(b + m.delta);
-            arg.push(a);
+            for (ci, &(start, _, c)) in cands.iter().enumerate() {
+                for (end, &(t, pi)) in best_by_end.iter().enumerate().take(start + 1) {
+                    if !t.is_finite() {
+                        continue;
+                    }
+                    let v = t + gap(end, start) + c;
+                    if v < total[ci] {
+                        total[ci] = v;
+                        arg[ci] = pi;
+                    }
+                }
+            }
         }
-        best.push(row);
+        if total.iter().all(|v| !v.is_finite()) {
+            return Err(SegmentationError::NoPlacement {
+                primitive: l,
+                previous: l.saturating_sub(1),
+                features: n,
+            });
+        }
+        candidates.push(cands);
+        totals.push(total);
         back.push(arg);
     }
     let last = curves.len() - 1;
-    let tail = |m: &WindowMatch| {
-        distance(
-            seq.value(seq.len() - 1),
-            seq.value(m.end_feature),
-            &zeros,
-            &zeros,
-        )
-    };
-    let (mut m, total) = best[last]
+    let (mut ci, _) = totals[last]
         .iter()
-        .zip(&curves[last])
-        .map(|(b, m)| b + tail(m))
+        .zip(&candidates[last])
+        .map(|(t, &(_, end, _))| t + gap(end, n - 1))
         .enumerate()
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .ok_or(SegmentationError::SequenceTooShort {
-            features: seq.len(),
+            features: n,
             primitives: templates.len(),
         })?;
-    if !total.is_finite() {
-        return Err(SegmentationError::SequenceTooShort {
-            features: seq.len(),
-            primitives: templates.len(),
-        });
-    }
-    let mut segments = vec![];
+    let mut segments = Vec::with_capacity(curves.len());
     for l in (0..curves.len()).rev() {
-        let w = &curves[l][m];
+        let (start, end, cost) = candidates[l][ci];
         segments.push(Segment {
             primitive: l,
-            start: w.start_frame,
-            end: w.end_frame,
-            delta: w.delta,
+            start: seq.frames[start],
+            end: seq.frames[end],
+            delta: cost,
         });
-        m = back[l][m];
+        ci = back[l][ci];
     }
     segments.reverse();
     Ok(SegmentationResult {

@@ -8,6 +8,8 @@ macro_rules! say {
     }};
 }
 
+mod convert;
+mod features;
 mod info;
 mod morph;
 mod parse;
@@ -33,6 +35,10 @@ struct Cli {
 enum Command {
     /// Print what a motion file holds: format, frames, rate, duration, points, units, gaps.
     Info(info::InfoArgs),
+    /// Convert a motion file to TRC, CSV or BVH.
+    Convert(convert::ConvertArgs),
+    /// List the key features (zero-velocity points) of a recording's κ (section 2.1).
+    Features(features::FeaturesArgs),
     /// Find a template's primitives in a sequence (section 2.2).
     Segment(segment::SegmentArgs),
     /// Morph prototypes, whole or primitive by primitive (sections 2.3-2.4).
@@ -54,6 +60,8 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     };
     let result = match cli.command {
         Some(Command::Info(args)) => info::run(&args),
+        Some(Command::Convert(args)) => convert::run(&args),
+        Some(Command::Features(args)) => features::run(&args),
         Some(Command::Segment(args)) => segment::run(&args),
         Some(Command::Morph(args)) => morph::run(&args),
         None => {

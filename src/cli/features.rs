@@ -1,0 +1,77 @@
+//! `hstmm features FILE --points A,B [--window-s S] [--json]`: the key features (zero-velocity
+//! points, section 2.1) of a recording's characteristic coordinates.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use super::parse;
+use crate::features::{key_features, parse_point_specs, reduced_trajectory, KeyFeatureParams};
+use crate::formats::read_file;
+
+#[derive(Debug, clap::Args)]
+pub struct FeaturesArgs {
+    /// A motion file.
+    file: PathBuf,
+    /// Points whose trajectories are κ: "A,B" (A-B means A relative to B).
+    #[arg(long)]
+    points: String,
+    /// Savitzky-Golay window in seconds.
+    #[arg(long)]
+    window_s: Option<f64>,
+    /// Speed (m/s) below which a coordinate counts as not moving.
+    #[arg(long)]
+    min_speed: Option<f64>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Output {
+    frames: Vec<usize>,
+    times_s: Vec<f64>,
+    /// κ at each key feature.
+    values: Vec<Vec<f64>>,
+}
+
+pub fn run(args: &FeaturesArgs) -> Result<(), String> {
+    let (_, motion) = read_file(&args.file).map_err(|e| e.to_string())?;
+    let names = parse::names(&args.points);
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let specs = parse_point_specs(&motion, &refs).map_err(|e| e.to_string())?;
+    let kappa = reduced_trajectory(&motion, &specs).map_err(|e| e.to_string())?;
+    let mut params = KeyFeatureParams::default();
+    if let Some(w) = args.window_s {
+        params.savgol.window_s = w;
+    }
+    if let Some(v) = args.min_speed {
+        params.min_speed = v;
+    }
+    let (features, _) =
+        key_features(&kappa, specs.len() * 3, motion.fps(), &params).map_err(|e| e.to_string())?;
+    let out = Output {
+        times_s: features
+            .frames
+            .iter()
+            .map(|&f| f as f64 / motion.fps())
+            .collect(),
+        values: (0..features.len())
+            .map(|i| features.value(i).to_vec())
+            .collect(),
+        frames: features.frames,
+    };
+    if args.json {
+        say!(
+            "{}",
+            serde_json::to_string(&out).map_err(|e| e.to_string())?
+        );
+    } else {
+        say!(
+            "{} key features at frames {:?}",
+            out.frames.len(),
+            out.frames
+        );
+    }
+    Ok(())
+}
