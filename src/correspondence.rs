@@ -454,11 +454,14 @@ pub fn correspond(
     // 2. Continuous refinement of the inner knots, each within its neighbours.
     let mut scratch = vec![0.0; dims];
     let sample_of = |u: f64| ((u * (m_ref - 1) as f64).ceil() as usize).min(m_ref);
-    let min_gap = 0.05 / (m_proto - 1) as f64;
+    // Slopes stay within those the dynamic programme allows, 1/max_step..max_step.
+    let slope_lo = 1.0 / params.max_step as f64;
+    let slope_hi = params.max_step as f64;
     for _ in 0..params.refine_sweeps {
         for i in 1..knots_s.len() - 1 {
-            let lo = knots_s[i - 1] + min_gap;
-            let hi = knots_s[i + 1] - min_gap;
+            let (du0, du1) = (knots_u[i] - knots_u[i - 1], knots_u[i + 1] - knots_u[i]);
+            let lo = (knots_s[i - 1] + slope_lo * du0).max(knots_s[i + 1] - slope_hi * du1);
+            let hi = (knots_s[i + 1] - slope_lo * du1).min(knots_s[i - 1] + slope_hi * du0);
             if hi <= lo {
                 continue;
             }

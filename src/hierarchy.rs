@@ -13,7 +13,7 @@
 use serde::Serialize;
 
 use crate::correspondence::{resample_curve, CorrespondenceError, CorrespondenceParams};
-use crate::morph::{blend, resample_blend, AlignedPrototypes};
+use crate::morph::{blend_time, morph_frames_into, AlignedPrototypes};
 use crate::motion::{Motion, MotionError};
 use crate::reference::build_reference;
 use crate::signal::bridge_gaps;
@@ -150,6 +150,37 @@ pub struct Synthesis {
     pub reference_position: Vec<Vec<f64>>,
 }
 
+/// Prototypes at another rate than the first are resampled to its rate, and their cuts (frames)
+/// moved with them.
+pub fn to_common_rate(
+    prototypes: &[Motion],
+    cuts: &[Vec<(usize, usize)>],
+) -> Result<(Vec<Motion>, Vec<Vec<(usize, usize)>>), MorphError> {
+    let first = prototypes.first().ok_or(MorphError::NoPrototypes)?;
+    let fps = first.fps();
+    let mut motions = Vec::with_capacity(prototypes.len());
+    let mut moved = cuts.to_vec();
+    for (p, m) in prototypes.iter().enumerate() {
+        if (m.fps() - fps).abs() <= 1e-9 * fps {
+            motions.push(m.clone());
+            continue;
+        }
+        let ratio = fps / m.fps();
+        let r = m.resample_to_rate(fps)?;
+        let last = r.frame_count().saturating_sub(1);
+        if let Some(c) = moved.get_mut(p) {
+            for cut in c.iter_mut() {
+                *cut = (
+                    ((cut.0 as f64) * ratio).round() as usize,
+                    (((cut.1 as f64) * ratio).round() as usize).min(last),
+                );
+            }
+        }
+        motions.push(r);
+    }
+    Ok((motions, moved))
+}
+
 /// Positions of `motion` (points in `names` order), gaps bridged, `frames × 3·names`.
 fn positions_in_order(
     motion: &Motion,
@@ -243,6 +274,7 @@ impl HierarchicalModel {
                 longest.clamp(16, 400)
             };
             let mut normalised = Vec::with_capacity(prototypes.len());
+            let mut own_frames = Vec::with_capacity(prototypes.len());
             let mut starts = Vec::with_capacity(prototypes.len() * dims);
             let mut ends = Vec::with_capacity(prototypes.len() * dims);
             let mut durations_s = Vec::with_capacity(prototypes.len());
@@ -262,6 +294,16 @@ impl HierarchicalModel {
                     }
                 }
                 normalised.push(curve);
+                // The segment's own frames, normalised the same way.
+                let count = e - s + 1;
+                let mut own = segment.to_vec();
+                for k in 0..count {
+                    let a = k as f64 / (count - 1) as f64;
+                    for c in 0..dims {
+                        own[k * dims + c] -= start[c] + a * (end[c] - start[c]);
+                    }
+                }
+                own_frames.push(own.into_iter().map(|v| v as f32).collect());
                 starts.extend_from_slice(start);
                 ends.extend_from_slice(end);
                 durations_s.push((e - s) as f64 / fps);
@@ -288,6 +330,7 @@ impl HierarchicalModel {
                     reference: model.reference,
                     time_maps,
                     warped,
+                    frames: own_frames,
                 },
                 starts,
                 ends,
@@ -399,72 +442,88 @@ impl HierarchicalModel {
             }
         }
         let total_frames = frames_of.iter().map(|f| f - 1).sum::<usize>() + 1;
-        // Each output segment is independent now: blend, resample and un-normalise them on all
-        // cores, then concatenate.
-        let segment = |i: usize| -> SegmentOut {
+        // Each output segment is independent now: blend and un-normalise them on all cores,
+        // each into its own part of the output (segments after the first leave out the frame the
+        // previous one ends on).
+        let mut positions = vec![0.0; total_frames * dims];
+        let mut parts: Vec<&mut [f64]> = Vec::with_capacity(order.len());
+        let mut rest = positions.as_mut_slice();
+        for (i, &n) in frames_of.iter().enumerate() {
+            let rows = if i == 0 { n } else { n - 1 };
+            let (part, tail) = rest.split_at_mut(rows * dims);
+            parts.push(part);
+            rest = tail;
+        }
+        let segment = |i: usize, out: &mut [f64]| -> (Vec<(f64, f64)>, Vec<f64>) {
             let q = order[i];
-            let b = blend(&self.primitives[q].aligned, &weights[q]);
-            let n = frames_of[i];
-            let curve = resample_blend(&b, dims, n);
-            // Un-normalise (eq. 8 backwards), dropping the boundary frame the previous segment
-            // already ends on.
-            let skip = usize::from(i > 0);
-            let last = (n - 1) as f64;
-            let mut positions = Vec::with_capacity((n - skip) * dims);
-            for k in skip..n {
-                let a = k as f64 / last;
-                let row = &curve[k * dims..(k + 1) * dims];
-                positions.extend(
-                    row.iter()
-                        .zip(&starts[i])
-                        .zip(&ends[i])
-                        .map(|((v, s), e)| v + s + a * (e - s)),
-                );
-            }
-            SegmentOut {
-                positions,
-                guard: b.guard.iter().map(|e| (e.start_u, e.end_u)).collect(),
-                reference_position: output_to_reference(&b.times, n),
-            }
+            let aligned = &self.primitives[q].aligned;
+            let b = blend_time(aligned, &weights[q]);
+            let source = morph_frames_into(
+                aligned,
+                &weights[q],
+                &b,
+                frames_of[i],
+                usize::from(i > 0),
+                (&starts[i], &ends[i]),
+                out,
+            );
+            (
+                b.guard.iter().map(|e| (e.start_u, e.end_u)).collect(),
+                source,
+            )
         };
         let threads = std::thread::available_parallelism()
             .map_or(1, |t| t.get())
             .min(order.len())
             .max(1);
-        let outs: Vec<SegmentOut> = if threads == 1 || total_frames * dims < 200_000 {
-            (0..order.len()).map(segment).collect()
-        } else {
-            let chunk = order.len().div_ceil(threads);
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = (0..order.len())
-                    .step_by(chunk)
-                    .map(|from| {
-                        let segment = &segment;
-                        scope.spawn(move || {
-                            (from..(from + chunk).min(order.len()))
-                                .map(segment)
-                                .collect::<Vec<_>>()
-                        })
-                    })
-                    .collect();
-                handles
+        let outs: Vec<(Vec<(f64, f64)>, Vec<f64>)> =
+            if threads == 1 || total_frames * dims < 200_000 {
+                parts
                     .into_iter()
-                    .flat_map(|h| h.join().unwrap_or_default())
+                    .enumerate()
+                    .map(|(i, out)| segment(i, out))
                     .collect()
-            })
-        };
+            } else {
+                let chunk = order.len().div_ceil(threads);
+                let mut groups: Vec<Vec<(usize, &mut [f64])>> = Vec::new();
+                for (i, out) in parts.into_iter().enumerate() {
+                    if i % chunk == 0 {
+                        groups.push(Vec::new());
+                    }
+                    if let Some(g) = groups.last_mut() {
+                        g.push((i, out));
+                    }
+                }
+                std::thread::scope(|scope| {
+                    let handles: Vec<_> = groups
+                        .into_iter()
+                        .map(|group| {
+                            let segment = &segment;
+                            scope.spawn(move || {
+                                group
+                                    .into_iter()
+                                    .map(|(i, out)| segment(i, out))
+                                    .collect::<Vec<_>>()
+                            })
+                        })
+                        .collect();
+                    handles
+                        .into_iter()
+                        .flat_map(|h| h.join().unwrap_or_default())
+                        .collect()
+                })
+            };
         if outs.len() != order.len() {
             return Err(MorphError::WorkerFailed);
         }
-        let mut positions = Vec::with_capacity(total_frames * dims);
         let mut boundaries = Vec::with_capacity(order.len() + 1);
         let mut guards = Vec::new();
         let mut reference_position = Vec::with_capacity(order.len());
-        for (i, out) in outs.into_iter().enumerate() {
-            let first_frame = (positions.len() / dims).saturating_sub(usize::from(i > 0));
+        let mut first_frame = 0;
+        for (i, (guard, source)) in outs.into_iter().enumerate() {
             let n = frames_of[i];
             boundaries.push(first_frame);
-            for (start_u, end_u) in out.guard {
+            for (start_u, end_u) in guard {
                 guards.push(SegmentGuard {
                     segment: i,
                     primitive: order[i],
@@ -472,8 +531,8 @@ impl HierarchicalModel {
                     end_frame: first_frame + (end_u * (n - 1) as f64).ceil() as usize,
                 });
             }
-            positions.extend(out.positions);
-            reference_position.push(out.reference_position);
+            reference_position.push(source);
+            first_frame += n - 1;
         }
         boundaries.push(total_frames - 1);
         Ok(Synthesis {
@@ -504,34 +563,4 @@ impl HierarchicalModel {
         m.source_units = like.source_units.clone();
         Ok(m)
     }
-}
-
-/// One output segment before concatenation.
-struct SegmentOut {
-    positions: Vec<f64>,
-    guard: Vec<(f64, f64)>,
-    reference_position: Vec<f64>,
-}
-
-/// For each of `n` output samples (even steps of the blend's own time), the fractional reference
-/// sample it comes from (the inverse of the blend's time map).
-fn output_to_reference(times: &[f64], n: usize) -> Vec<f64> {
-    let m = times.len();
-    let mut seg = 0;
-    let last = (n - 1).max(1) as f64;
-    (0..n)
-        .map(|k| {
-            let t = k as f64 / last;
-            while seg + 2 < m && times[seg + 1] < t {
-                seg += 1;
-            }
-            let (t0, t1) = (times[seg], times[(seg + 1).min(m - 1)]);
-            let a = if t1 > t0 {
-                ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            seg as f64 + a
-        })
-        .collect()
 }

@@ -25,55 +25,189 @@ pub struct GuardEvent {
 #[derive(Debug, Clone, PartialEq)]
 pub struct AlignedPrototypes {
     pub dims: usize,
+    /// Samples of the reference axis.
     pub samples: usize,
     /// ζ_0, `samples × dims`.
     pub reference: Vec<f64>,
     /// s_p(u_k), `prototypes × samples`.
     pub time_maps: Vec<f64>,
-    /// ζ_p(s_p(u_k)), `prototypes × samples × dims`.
+    /// ζ_p(s_p(u_k)): the prototypes warped onto the reference axis, `prototypes × samples ×
+    /// dims` (for plots and the correspondence fields).
     pub warped: Vec<f64>,
+    /// Each prototype's own (normalised) frames, `frames_p × dims`: the morph evaluates them at
+    /// its time directly, so that unit weights give back the prototype's frames. Stored as f32
+    /// (sub-micrometre for trend-free segments): a weight change reads all of them, and memory
+    /// bandwidth is what a slider drag costs.
+    pub frames: Vec<Vec<f32>>,
 }
 
 impl AlignedPrototypes {
     pub fn prototype_count(&self) -> usize {
         self.time_maps.len() / self.samples.max(1)
     }
+    fn time_map(&self, p: usize) -> &[f64] {
+        &self.time_maps[p * self.samples..(p + 1) * self.samples]
+    }
 }
 
-/// The blended curve: times s(u_k) (strictly increasing from 0 to 1) and positions.
+/// The combined time map of eq. 7, t(u_k) = u_k + Σ w_p τ_p(u_k), made strictly increasing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Blend {
     pub times: Vec<f64>,
-    pub values: Vec<f64>,
     pub guard: Vec<GuardEvent>,
 }
 
-/// Eq. 7: combines the prototypes' shifts with `weights` (one per prototype, any finite values).
-pub fn blend(aligned: &AlignedPrototypes, weights: &[f64]) -> Blend {
-    let (m, dims) = (aligned.samples, aligned.dims);
+/// Eq. 7 for time: combines the prototypes' temporal shifts with `weights` (any finite values).
+pub fn blend_time(aligned: &AlignedPrototypes, weights: &[f64]) -> Blend {
+    let m = aligned.samples;
     let sum: f64 = weights.iter().sum();
     let last = (m - 1).max(1) as f64;
-    // ζ_0 + Σ w (W_p − ζ_0) = (1 − Σw) ζ_0 + Σ w W_p, and likewise for time.
-    let mut values: Vec<f64> = aligned.reference.iter().map(|r| (1.0 - sum) * r).collect();
     let mut times: Vec<f64> = (0..m).map(|k| (1.0 - sum) * k as f64 / last).collect();
     for (p, &w) in weights.iter().enumerate() {
-        if w == 0.0 {
-            continue;
-        }
-        let warped = &aligned.warped[p * m * dims..(p + 1) * m * dims];
-        for (v, x) in values.iter_mut().zip(warped) {
-            *v += w * x;
-        }
-        for (t, s) in times.iter_mut().zip(&aligned.time_maps[p * m..(p + 1) * m]) {
-            *t += w * s;
+        if w != 0.0 {
+            for (t, s) in times.iter_mut().zip(aligned.time_map(p)) {
+                *t += w * s;
+            }
         }
     }
     let guard = keep_increasing(&mut times);
-    Blend {
-        times,
-        values,
-        guard,
+    Blend { times, guard }
+}
+
+/// `out += w · curve(x)`, linear between the rows of `curve` (`rows × dims`).
+#[inline(always)]
+fn add_lerp_row<T: Copy + Into<f64>>(curve: &[T], dims: usize, x: f64, w: f64, out: &mut [f64]) {
+    let n = curve.len() / dims;
+    if n == 0 {
+        return;
     }
+    let x = x.clamp(0.0, (n - 1) as f64);
+    let i = (x as usize).min(n.saturating_sub(2));
+    let j = (i + 1).min(n - 1);
+    let a = x - i as f64;
+    let (wp, wq) = (w * (1.0 - a), w * a);
+    let p = &curve[i * dims..(i + 1) * dims];
+    let q = &curve[j * dims..(j + 1) * dims];
+    for ((o, &pv), &qv) in out.iter_mut().zip(p).zip(q) {
+        *o += wp * pv.into() + wq * qv.into();
+    }
+}
+
+/// The morph of eq. 5 with the shifts of eq. 7 at `frames` even steps of its own time: for each
+/// output time t, the reference time u with t(u) = t, then ζ_0(u) + Σ w_p ξ_p(u) =
+/// (1 − Σ w) ζ_0(u) + Σ w_p ζ_p(s_p(u)), with ζ_p read from the prototype's own frames.
+/// Returns the positions (`frames × dims`, normalised) and, per output frame, the fractional
+/// reference sample u it came from.
+pub fn morph_frames(
+    aligned: &AlignedPrototypes,
+    weights: &[f64],
+    blend: &Blend,
+    frames: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let zeros = vec![0.0; aligned.dims];
+    let mut out = vec![0.0; frames * aligned.dims];
+    let source = morph_frames_into(
+        aligned,
+        weights,
+        blend,
+        frames,
+        0,
+        (&zeros, &zeros),
+        &mut out,
+    );
+    (out, source)
+}
+
+/// [`morph_frames`] for output frames `first..frames`, un-normalised on the way (eq. 8
+/// backwards: the linear trend from `trend.0` to `trend.1` added), written into `out`
+/// (`(frames − first) × dims`). Returns the reference sample of every frame `0..frames`.
+pub fn morph_frames_into(
+    aligned: &AlignedPrototypes,
+    weights: &[f64],
+    blend: &Blend,
+    frames: usize,
+    first: usize,
+    trend: (&[f64], &[f64]),
+    out: &mut [f64],
+) -> Vec<f64> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the features the function is compiled for.
+            return unsafe {
+                morph_frames_avx2(aligned, weights, blend, frames, first, trend, out)
+            };
+        }
+    }
+    morph_frames_generic(aligned, weights, blend, frames, first, trend, out)
+}
+
+/// [`morph_frames_into`] compiled for 256-bit vectors.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn morph_frames_avx2(
+    aligned: &AlignedPrototypes,
+    weights: &[f64],
+    blend: &Blend,
+    frames: usize,
+    first: usize,
+    trend: (&[f64], &[f64]),
+    out: &mut [f64],
+) -> Vec<f64> {
+    morph_frames_generic(aligned, weights, blend, frames, first, trend, out)
+}
+
+#[inline(always)]
+fn morph_frames_generic(
+    aligned: &AlignedPrototypes,
+    weights: &[f64],
+    blend: &Blend,
+    frames: usize,
+    first: usize,
+    trend: (&[f64], &[f64]),
+    out: &mut [f64],
+) -> Vec<f64> {
+    let (m, dims) = (aligned.samples, aligned.dims);
+    let sum: f64 = weights.iter().sum();
+    let times = &blend.times;
+    let mut source = Vec::with_capacity(frames);
+    let mut seg = 0;
+    let last = (frames - 1).max(1) as f64;
+    for k in 0..frames {
+        let t = k as f64 / last;
+        while seg + 2 < m && times[seg + 1] < t {
+            seg += 1;
+        }
+        let (t0, t1) = (times[seg], times[(seg + 1).min(m - 1)]);
+        let a = if t1 > t0 {
+            ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let x = seg as f64 + a;
+        source.push(x);
+        if k < first {
+            continue;
+        }
+        let row = &mut out[(k - first) * dims..(k - first + 1) * dims];
+        for ((o, s), e) in row.iter_mut().zip(trend.0).zip(trend.1) {
+            *o = s + t * (e - s);
+        }
+        if sum != 1.0 {
+            add_lerp_row(&aligned.reference, dims, x, 1.0 - sum, row);
+        }
+        for (p, &w) in weights.iter().enumerate() {
+            if w == 0.0 {
+                continue;
+            }
+            let map = aligned.time_map(p);
+            let s = map[seg] + a * (map[(seg + 1).min(m - 1)] - map[seg]);
+            let own = &aligned.frames[p];
+            let n_p = own.len() / dims;
+            add_lerp_row(own, dims, s * (n_p - 1) as f64, w, row);
+        }
+    }
+    source
 }
 
 /// Makes `times` strictly increasing from 0 to 1: where a step would not advance by at least a
@@ -121,41 +255,41 @@ pub fn keep_increasing(times: &mut [f64]) -> Vec<GuardEvent> {
     events
 }
 
-/// The blend resampled at `samples` even steps of its own time (linear interpolation).
-pub fn resample_blend(blend: &Blend, dims: usize, samples: usize) -> Vec<f64> {
-    crate::reference::resample_on_axis(&blend.times, &blend.values, dims, samples)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn aligned() -> AlignedPrototypes {
-        // Two 1-D prototypes on 5 samples: time maps slow then fast, and fast then slow.
+        // Two 1-D prototypes on 5 reference samples: time maps slow then fast, and fast then
+        // slow; their own frames are 5 samples of a triangle of height 4 and 1.
         AlignedPrototypes {
             dims: 1,
             samples: 5,
             reference: vec![0.0, 1.0, 2.0, 1.0, 0.0],
             time_maps: vec![0.0, 0.4, 0.7, 0.9, 1.0, 0.0, 0.1, 0.3, 0.6, 1.0],
-            warped: vec![0.0, 2.0, 4.0, 2.0, 0.0, 0.0, 0.5, 1.0, 0.5, 0.0],
+            warped: vec![0.0; 10],
+            frames: vec![vec![0.0, 2.0, 4.0, 2.0, 0.0], vec![0.0, 0.5, 1.0, 0.5, 0.0]],
         }
     }
 
     #[test]
-    fn unit_weights_give_the_prototype() {
+    fn unit_weights_give_the_prototype_frames() {
         let a = aligned();
-        let b = blend(&a, &[1.0, 0.0]);
+        let b = blend_time(&a, &[1.0, 0.0]);
         assert_eq!(b.times, [0.0, 0.4, 0.7, 0.9, 1.0]);
-        assert_eq!(b.values, [0.0, 2.0, 4.0, 2.0, 0.0]);
+        let (frames, _) = morph_frames(&a, &[1.0, 0.0], &b, 5);
+        for (x, y) in frames.iter().zip([0.0, 2.0, 4.0, 2.0, 0.0]) {
+            assert!((x - y).abs() < 1e-12, "{frames:?}");
+        }
         assert!(b.guard.is_empty());
-        let h = blend(&a, &[0.5, 0.5]);
-        assert!((h.times[1] - 0.25).abs() < 1e-12 && (h.values[2] - 2.5).abs() < 1e-12);
+        let h = blend_time(&a, &[0.5, 0.5]);
+        assert!((h.times[1] - 0.25).abs() < 1e-12);
     }
 
     #[test]
     fn exaggeration_keeps_time_running_forward_and_says_where() {
         let a = aligned();
-        let b = blend(&a, &[-1.5, 2.5]);
+        let b = blend_time(&a, &[-1.5, 2.5]);
         assert!(b.times.windows(2).all(|w| w[1] > w[0]), "{:?}", b.times);
         assert_eq!(b.times[0], 0.0);
         assert!((b.times[4] - 1.0).abs() < 1e-12);

@@ -16,11 +16,12 @@ use crate::motion::{Motion, Skeleton};
 
 type Pose = Vec<(DVec3, DQuat)>;
 
-/// Local poses of every prototype's segments, warped onto each primitive's reference axis.
+/// Local poses of every prototype's segments, read at corresponding times through each
+/// primitive's time maps.
 #[derive(Debug, Clone)]
 pub struct RotationModel {
-    /// `[primitive][prototype][reference sample]`.
-    warped: Vec<Vec<Vec<Pose>>>,
+    /// `[primitive][prototype][frame of the segment]`.
+    frames: Vec<Vec<Vec<Pose>>>,
     skeleton: Skeleton,
     /// (joint, point) pairs of joints whose translation moves over time.
     moving: Vec<(usize, usize)>,
@@ -107,26 +108,22 @@ impl RotationModel {
                     .map(|pi| (j, pi))
             })
             .collect();
-        let mut warped = Vec::with_capacity(model.primitives.len());
-        for prim in &model.primitives {
-            let m = prim.aligned.samples;
-            let mut per_proto = Vec::with_capacity(prototypes.len());
-            for (p, sk) in skeletons.iter().enumerate() {
-                let (s, e) = prim.cuts[p];
-                let frames: Vec<Pose> = (s..=e).map(|f| sk.local_pose(f)).collect();
-                let time_map = &prim.aligned.time_maps[p * m..(p + 1) * m];
-                let span = (e - s) as f64;
-                per_proto.push(
-                    time_map
-                        .iter()
-                        .map(|&t| pose_at(&frames, t * span))
-                        .collect(),
-                );
-            }
-            warped.push(per_proto);
-        }
+        let frames = model
+            .primitives
+            .iter()
+            .map(|prim| {
+                skeletons
+                    .iter()
+                    .enumerate()
+                    .map(|(p, sk)| {
+                        let (s, e) = prim.cuts[p];
+                        (s..=e).map(|f| sk.local_pose(f)).collect()
+                    })
+                    .collect()
+            })
+            .collect();
         Ok(Self {
-            warped,
+            frames,
             skeleton: first.clone(),
             moving,
         })
@@ -149,10 +146,21 @@ impl RotationModel {
                 .max_by(|&a, &b| w[a].abs().total_cmp(&w[b].abs()))
                 .unwrap_or(0);
             let skip = usize::from(i > 0);
+            let aligned = &model.primitives[q].aligned;
+            let m = aligned.samples;
             for &r in synthesis.reference_position[i].iter().skip(skip) {
-                let per: Vec<Pose> = self.warped[q]
+                let (k, a) = (
+                    (r as usize).min(m.saturating_sub(2)),
+                    r - (r as usize).min(m.saturating_sub(2)) as f64,
+                );
+                let per: Vec<Pose> = self.frames[q]
                     .iter()
-                    .map(|samples| pose_at(samples, r))
+                    .enumerate()
+                    .map(|(p, own)| {
+                        let map = &aligned.time_maps[p * m..(p + 1) * m];
+                        let s = map[k] + a * (map[(k + 1).min(m - 1)] - map[k]);
+                        pose_at(own, s * (own.len() - 1) as f64)
+                    })
                     .collect();
                 let pose: Pose = (0..self.skeleton.joints.len())
                     .map(|j| {

@@ -180,3 +180,230 @@ fn no_arguments_prints_help() {
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("info"));
 }
+
+fn write_csv(dir: &Path, name: &str, m: &hstmm::Motion) -> String {
+    let path = dir.join(name);
+    hstmm::formats::write_file(m, &path).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+fn cuts_arg(cuts: &[(usize, usize)]) -> String {
+    cuts.iter()
+        .map(|(s, e)| format!("{s},{e}"))
+        .collect::<Vec<_>>()
+        .join(";")
+}
+
+#[test]
+fn segment_command_prints_the_segments() {
+    use common::synth;
+    let dir = tempfile::tempdir().unwrap();
+    let prims = synth::library(4, 31);
+    let order: Vec<usize> = (0..4).collect();
+    let template = synth::perform(&prims, &order, 120.0, synth::CLEAN, 1);
+    let seq = synth::perform(&prims, &order, 120.0, synth::SLOPPY, 2);
+    let t = write_csv(dir.path(), "template.csv", &template.motion);
+    let s = write_csv(dir.path(), "sequence.csv", &seq.motion);
+    let out = hstmm(&[
+        "segment",
+        &t,
+        "--cuts",
+        &cuts_arg(&template.cuts),
+        "--points",
+        "hand-shoulder",
+        &s,
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let segments = j["segments"].as_array().unwrap();
+    assert_eq!(segments.len(), 4);
+    // The same segments as the library finds (its accuracy is tested in tests/segmentation.rs).
+    let kappa = |m: &hstmm::Motion| {
+        let specs = hstmm::features::parse_point_specs(m, &["hand-shoulder"]).unwrap();
+        hstmm::features::reduced_trajectory(m, &specs).unwrap()
+    };
+    let params = hstmm::segmentation::SegmentationParams::default();
+    let (_, t_read) = hstmm::read_file(Path::new(&t)).unwrap();
+    let (_, s_read) = hstmm::read_file(Path::new(&s)).unwrap();
+    let templates = hstmm::segmentation::templates_from_cuts(
+        &kappa(&t_read),
+        3,
+        120.0,
+        &template.cuts,
+        &params,
+    )
+    .unwrap();
+    let expected =
+        hstmm::segmentation::segment_sequence(&templates, &kappa(&s_read), 3, 120.0, &params)
+            .unwrap();
+    for (l, (seg, want)) in segments.iter().zip(&expected.segments).enumerate() {
+        assert_eq!(seg["primitive"], l);
+        assert_eq!(seg["start"], want.start);
+        assert_eq!(seg["end"], want.end);
+        assert!((seg["delta"].as_f64().unwrap() - want.delta).abs() < 1e-9);
+    }
+    let _ = &seq;
+    // With --curves the δ curve of every primitive comes too.
+    let out = hstmm(&[
+        "segment",
+        &t,
+        "--cuts",
+        &cuts_arg(&template.cuts),
+        "--points",
+        "hand",
+        &s,
+        "--json",
+        "--curves",
+    ]);
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["curves"].as_array().unwrap().len(), 4);
+    // Bad arguments: exit 2 with one line.
+    for args in [
+        vec!["--cuts", "5,3"],
+        vec!["--cuts", "0,10", "--points", "nose"],
+    ] {
+        let mut full = vec!["segment", &t];
+        full.extend(args.iter().copied());
+        if !args.contains(&"--points") {
+            full.extend(["--points", "hand"]);
+        }
+        full.push(&s);
+        let out = hstmm(&full);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert_eq!(
+            String::from_utf8_lossy(&out.stderr)
+                .trim_end()
+                .lines()
+                .count(),
+            1
+        );
+    }
+}
+
+#[test]
+fn morph_command_whole_and_hierarchical() {
+    use common::synth;
+    let dir = tempfile::tempdir().unwrap();
+    let prims = synth::library(3, 41);
+    let order: Vec<usize> = (0..3).collect();
+    let a = synth::perform(&prims, &order, 100.0, synth::SLOPPY, 5);
+    let b = synth::perform(&prims, &order, 100.0, synth::SLOPPY, 6);
+    let pa = write_csv(dir.path(), "a.csv", &a.motion);
+    let pb = write_csv(dir.path(), "b.csv", &b.motion);
+    let out_path = dir.path().join("m.trc");
+    let out_str = out_path.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["morph", pa.as_str(), pb.as_str()];
+        args.extend_from_slice(extra);
+        hstmm(&args)
+    };
+    let json = |o: &std::process::Output| -> serde_json::Value {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let j = json(&run(&["--weights", "1,0", "--out", out_str, "--json"]));
+    assert_eq!(j["frames"], a.motion.frame_count());
+    let (_, written) = hstmm::read_file(&out_path).unwrap();
+    assert_eq!(written.frame_count(), a.motion.frame_count());
+    let j = json(&run(&[
+        "--weights",
+        "0.5,0.5",
+        "--lambda",
+        "0.1",
+        "--out",
+        out_str,
+        "--json",
+    ]));
+    let mean = 0.5 * (a.motion.duration_s() + b.motion.duration_s());
+    assert!(
+        (j["duration_s"].as_f64().unwrap() - mean).abs() <= 0.011,
+        "{j}"
+    );
+    assert!(j["guards"].as_array().unwrap().is_empty());
+    // Hierarchical: one --cuts per prototype, a weight list per primitive, another order.
+    let ca = cuts_arg(&a.cuts);
+    let cb = cuts_arg(&b.cuts);
+    let j = json(&run(&[
+        "--cuts",
+        &ca,
+        "--cuts",
+        &cb,
+        "--weights",
+        "1,0;0.5,0.5;0,1",
+        "--order",
+        "0,2,1",
+        "--out",
+        out_str,
+        "--json",
+    ]));
+    assert_eq!(j["primitives"], 3);
+    assert_eq!(j["order"], serde_json::json!([0, 2, 1]));
+    assert_eq!(j["boundaries"].as_array().unwrap().len(), 4);
+    // Exaggeration reports itself.
+    let j = json(&run(&["--weights", "-0.5,1.5", "--out", out_str, "--json"]));
+    assert_eq!(j["extrapolated"], true);
+    // Bad weights, bad cuts, bad output: exit 2 with one line.
+    for extra in [
+        vec!["--weights", "0.5", "--out", out_str],
+        vec!["--weights", "nan,1", "--out", out_str],
+        vec!["--weights", "0.5,0.5", "--cuts", "0,10", "--out", out_str],
+        vec!["--weights", "0.5,0.5", "--out", "/tmp/out.xyz"],
+        vec![
+            "--weights",
+            "0.5,0.5",
+            "--out",
+            dir.path().join("m.bvh").to_str().unwrap(),
+        ],
+    ] {
+        let o = run(&extra);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(
+            String::from_utf8_lossy(&o.stderr)
+                .trim_end()
+                .lines()
+                .count(),
+            1,
+            "{extra:?}"
+        );
+    }
+}
+
+#[test]
+fn morph_command_writes_bvh_from_real_walks() {
+    let Some(data) = common::shared_data("morph_command_writes_bvh_from_real_walks") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("walk.bvh");
+    let f = |s: &str| {
+        data.join(format!("bandai-walk/data/dataset-1_walk_{s}_001.bvh"))
+            .to_str()
+            .unwrap()
+            .to_string()
+    };
+    let o = hstmm(&[
+        "morph",
+        &f("happy"),
+        &f("sad"),
+        &f("normal"),
+        "--weights",
+        "0.2,0.3,0.5",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = info_json(&out);
+    assert_eq!(j["format"], "bvh");
+    assert_eq!(j["joints"], 22);
+}

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::parse;
 use crate::formats::{read_file, write_file, Format};
-use crate::hierarchy::{HierarchicalModel, HierarchyParams, SegmentGuard};
+use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentGuard};
 use crate::motion::Motion;
 use crate::rotation_blend::RotationModel;
 
@@ -17,7 +17,7 @@ pub struct MorphArgs {
     #[arg(required = true, num_args = 2..)]
     prototypes: Vec<PathBuf>,
     /// Weights: one list "w_A,w_B,..." for all primitives, or one per primitive separated by ';'.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     weights: String,
     /// One per prototype, in order: its primitives as inclusive frames "s,e;s,e;...".
     /// Without --cuts every file is one primitive.
@@ -58,8 +58,7 @@ pub fn run(args: &MorphArgs) -> Result<(), String> {
     for path in &args.prototypes {
         prototypes.push(read_file(path).map_err(|e| e.to_string())?.1);
     }
-    let fps = prototypes[0].fps();
-    let mut cuts: Vec<Vec<(usize, usize)>> = if args.cuts.is_empty() {
+    let cuts: Vec<Vec<(usize, usize)>> = if args.cuts.is_empty() {
         prototypes
             .iter()
             .map(|m| vec![(0, m.frame_count().saturating_sub(1))])
@@ -77,22 +76,7 @@ pub fn run(args: &MorphArgs) -> Result<(), String> {
             .map(|c| parse::cuts(c))
             .collect::<Result<_, _>>()?
     };
-    // Prototypes at another rate are resampled to the first one's, and their cuts with them.
-    for (p, m) in prototypes.iter_mut().enumerate().skip(1) {
-        if (m.fps() - fps).abs() > 1e-9 * fps {
-            let ratio = fps / m.fps();
-            *m = m
-                .resample_to_rate(fps)
-                .map_err(|e| format!("{}: {e}", args.prototypes[p].display()))?;
-            let last = m.frame_count().saturating_sub(1);
-            for c in cuts[p].iter_mut() {
-                *c = (
-                    ((c.0 as f64) * ratio).round() as usize,
-                    (((c.1 as f64) * ratio).round() as usize).min(last),
-                );
-            }
-        }
-    }
+    let (prototypes, cuts) = to_common_rate(&prototypes, &cuts).map_err(|e| e.to_string())?;
     let weights = parse::weights(&args.weights)?;
     let mut params = HierarchyParams::default();
     if let Some(lambda) = args.lambda {
