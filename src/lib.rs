@@ -17,6 +17,7 @@
 //! - [`hierarchy`]: the hierarchical model, normalisation, blend and concatenation (section 2.4,
 //!   eqs. 8-9).
 //! - [`rotation_blend`]: BVH joint rotations combined on the same correspondence.
+//! - [`robot`]: imitation on the PA-10 robot arm (section 5.2, eqs. 10-19).
 //! - [`cli`]: the `hstmm` command line.
 
 pub mod atomic_write;
@@ -28,6 +29,7 @@ pub mod hierarchy;
 pub mod morph;
 pub mod motion;
 pub mod reference;
+pub mod robot;
 pub mod rotation_blend;
 pub mod segmentation;
 pub mod signal;

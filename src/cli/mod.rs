@@ -13,6 +13,7 @@ mod features;
 mod info;
 mod morph;
 mod parse;
+mod retarget;
 mod segment;
 
 use std::ffi::OsString;
@@ -43,6 +44,8 @@ enum Command {
     Segment(segment::SegmentArgs),
     /// Morph prototypes, whole or primitive by primitive (sections 2.3-2.4).
     Morph(morph::MorphArgs),
+    /// Retarget a pen path onto the PA-10 robot arm (section 5.2).
+    Retarget(retarget::RetargetArgs),
 }
 
 /// Parses `args` (including the program name) and runs the command.
@@ -64,6 +67,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Some(Command::Features(args)) => features::run(&args),
         Some(Command::Segment(args)) => segment::run(&args),
         Some(Command::Morph(args)) => morph::run(&args),
+        Some(Command::Retarget(args)) => retarget::run(&args),
         None => {
             // The editor arrives with the `gui` feature's viewer; until then, the help.
             let _ = Cli::command().print_help();

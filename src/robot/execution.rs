@@ -1,0 +1,206 @@
+//! Task execution (section 5.2, eqs. 18-19): for every time step,
+//! min ||e_d − e_r(q)||² + α ||q − q(t_{i−1})||² subject to P_r(q) = ζ*(t_i), joint limits held.
+//!
+//! Each step is a few Gauss-Newton iterations of the equality-constrained problem, solved in the
+//! null space of the position Jacobian (footnote 9): the step Δq minimises the linearised cost
+//! over {Δq : J Δq = ζ* − P_r(q)}, i.e. a particular solution plus the best motion in the null
+//! space of J, found at once from the 10×10 KKT system. Joints that reach a limit are held there
+//! and the rest solve again. A final projection puts the flange on ζ* to 1e-9 m where reachable.
+
+use glam::DVec3;
+
+use super::arm::{Arm, Joints, JOINTS};
+use super::posture::plane_normal;
+
+/// What one step needs besides the arm.
+pub struct StepProblem {
+    pub target: DVec3,
+    pub e_d: DVec3,
+    pub left_shoulder: DVec3,
+    pub p: DVec3,
+    pub alpha: f64,
+}
+
+/// Result of one step.
+pub struct StepResult {
+    pub q: Joints,
+    pub position_error_m: f64,
+}
+
+/// e_r(q) and its Jacobian with respect to joints 1 and 2 (the only ones that move the elbow).
+fn elbow_normal_and_jacobian(arm: &Arm, q: &Joints, problem: &StepProblem) -> (DVec3, [DVec3; 2]) {
+    let normal = |q: &Joints| {
+        plane_normal(problem.left_shoulder, arm.landmarks(q).elbow, problem.p).unwrap_or(DVec3::Z)
+    };
+    let e = normal(q);
+    let h = 1e-7;
+    let mut cols = [DVec3::ZERO; 2];
+    for (j, col) in cols.iter_mut().enumerate() {
+        let mut a = *q;
+        let mut b = *q;
+        a[j] += h;
+        b[j] -= h;
+        *col = (normal(&a) - normal(&b)) / (2.0 * h);
+    }
+    (e, cols)
+}
+
+/// Solves `m x = rhs` for a small dense system by Gaussian elimination with partial pivoting.
+fn solve<const N: usize>(mut m: [[f64; N]; N], mut rhs: [f64; N]) -> Option<[f64; N]> {
+    for col in 0..N {
+        let pivot = (col..N).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
+        if m[pivot][col].abs() < 1e-14 {
+            return None;
+        }
+        m.swap(col, pivot);
+        rhs.swap(col, pivot);
+        for r in col + 1..N {
+            let f = m[r][col] / m[col][col];
+            if f != 0.0 {
+                for c in col..N {
+                    m[r][c] -= f * m[col][c];
+                }
+                rhs[r] -= f * rhs[col];
+            }
+        }
+    }
+    let mut x = [0.0; N];
+    for r in (0..N).rev() {
+        let s: f64 = (r + 1..N).map(|c| m[r][c] * x[c]).sum();
+        x[r] = (rhs[r] - s) / m[r][r];
+    }
+    Some(x)
+}
+
+/// One constrained Gauss-Newton step from `q` (joints in `frozen` held).
+fn kkt_step(
+    arm: &Arm,
+    q: &Joints,
+    previous: &Joints,
+    problem: &StepProblem,
+    frozen: &[bool; JOINTS],
+) -> Option<Joints> {
+    let (cols, pe) = arm.position_jacobian(q);
+    let (e_r, je) = elbow_normal_and_jacobian(arm, q, problem);
+    let residual = e_r - problem.e_d;
+    // H = J_eᵀ J_e + α I, g = J_eᵀ (e_r − e_d) + α (q − q_prev), with J_e nonzero in columns 0, 1.
+    let mut kkt = [[0.0; JOINTS + 3]; JOINTS + 3];
+    let mut rhs = [0.0; JOINTS + 3];
+    for i in 0..JOINTS {
+        if frozen[i] {
+            kkt[i][i] = 1.0;
+            continue;
+        }
+        kkt[i][i] = problem.alpha.max(1e-12);
+        let mut g = problem.alpha * (q[i] - previous[i]);
+        if i < 2 {
+            for j in 0..2 {
+                if !frozen[j] {
+                    kkt[i][j] += je[i].dot(je[j]);
+                }
+            }
+            g += je[i].dot(residual);
+        }
+        rhs[i] = -g;
+        for r in 0..3 {
+            kkt[i][JOINTS + r] = cols[i][r];
+            kkt[JOINTS + r][i] = cols[i][r];
+        }
+    }
+    let error = problem.target - pe;
+    for r in 0..3 {
+        rhs[JOINTS + r] = error[r];
+    }
+    let x = solve(kkt, rhs)?;
+    let mut out = *q;
+    for i in 0..JOINTS {
+        out[i] += x[i];
+    }
+    Some(out)
+}
+
+/// Moves the free joints (least-norm Newton steps, within the limits) until the flange is on
+/// `target`; returns the distance left.
+pub fn project(arm: &Arm, q: &mut Joints, target: DVec3, frozen: &[bool; JOINTS]) -> f64 {
+    let limits = arm.limits();
+    for _ in 0..20 {
+        let (cols, pe) = arm.position_jacobian(q);
+        let e = target - pe;
+        if e.length() < 1e-10 {
+            return e.length();
+        }
+        let mut jjt = [[0.0; 3]; 3];
+        for (i, c) in cols.iter().enumerate() {
+            if frozen[i] {
+                continue;
+            }
+            for r in 0..3 {
+                for k in 0..3 {
+                    jjt[r][k] += c[r] * c[k];
+                }
+            }
+        }
+        for (r, row) in jjt.iter_mut().enumerate() {
+            row[r] += 1e-12;
+        }
+        let Some(y) = solve(jjt, e.to_array()) else {
+            break;
+        };
+        let y = DVec3::from_array(y);
+        for (i, c) in cols.iter().enumerate() {
+            if !frozen[i] {
+                q[i] = (q[i] + c.dot(y)).clamp(-limits[i], limits[i]);
+            }
+        }
+    }
+    (target - arm.end_effector(q)).length()
+}
+
+/// Eqs. 18-19 for one time step, starting from the previous posture.
+pub fn step(arm: &Arm, previous: &Joints, problem: &StepProblem) -> StepResult {
+    let limits = arm.limits();
+    let mut frozen = [false; JOINTS];
+    let mut q = *previous;
+    for _ in 0..4 {
+        let Some(next) = kkt_step(arm, &q, previous, problem, &frozen) else {
+            break;
+        };
+        let mut hit = false;
+        for i in 0..JOINTS {
+            if next[i].abs() > limits[i] && !frozen[i] {
+                frozen[i] = true;
+                hit = true;
+            }
+        }
+        if hit {
+            // Hold the joints at their limits and solve again.
+            for i in 0..JOINTS {
+                if frozen[i] {
+                    q[i] = q[i].clamp(-limits[i], limits[i]);
+                }
+            }
+            continue;
+        }
+        let change: f64 = next
+            .iter()
+            .zip(&q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        q = next;
+        if change < 1e-10 {
+            break;
+        }
+    }
+    for i in 0..JOINTS {
+        q[i] = q[i].clamp(-limits[i], limits[i]);
+    }
+    let mut position_error_m = project(arm, &mut q, problem.target, &frozen);
+    if position_error_m > 1e-6 && frozen.iter().any(|f| *f) {
+        // Freeing the held joints may still reach the target within the limits.
+        position_error_m = project(arm, &mut q, problem.target, &[false; JOINTS]);
+    }
+    StepResult {
+        q,
+        position_error_m,
+    }
+}

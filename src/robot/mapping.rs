@@ -1,0 +1,231 @@
+//! Mapping of the coordinate systems (section 5.2, eqs. 10-13): the drawing plane's frame
+//! T_t = [u v u×v] (eq. 10), the trajectory's own frame T_d from its first two principal
+//! components (eq. 11), centring (eq. 12), a scale that fits the path into the drawing area, and
+//! the target path ζ*(t) = p + s·T_t T_d⁻¹ (ζ̂(t) − ζ̂(0)) (eq. 13).
+
+use glam::{DMat3, DVec3};
+use serde::{Deserialize, Serialize};
+
+/// Where and how large the robot writes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DrawingPlane {
+    /// Start position p of the path (base frame, metres).
+    pub start: [f64; 3],
+    /// In-plane directions u (the writing direction) and v (up on the board).
+    pub u: [f64; 3],
+    pub v: [f64; 3],
+    /// Drawing area (along u, along v) the path is scaled to fit, metres.
+    pub size_m: [f64; 2],
+}
+
+impl Default for DrawingPlane {
+    /// A vertical board in front of the arm, writing along +y, 0.25 m x 0.12 m.
+    fn default() -> Self {
+        Self {
+            start: [0.55, -0.12, 0.55],
+            u: [0.0, 1.0, 0.0],
+            v: [0.0, 0.0, 1.0],
+            size_m: [0.25, 0.12],
+        }
+    }
+}
+
+/// Ways the mapping can fail.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MappingError {
+    #[error("the drawing plane's u and v must be non-zero and not parallel")]
+    DegeneratePlane,
+    #[error("the drawing area {w} x {h} m must be positive")]
+    BadArea { w: f64, h: f64 },
+    #[error("the path has {samples} samples; at least 2 that are not all in one point are needed")]
+    DegeneratePath { samples: usize },
+}
+
+/// The similarity transform from the prototype space to the robot's task space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskMapping {
+    /// T_t T_d⁻¹ (a rotation).
+    pub rotation: DMat3,
+    pub scale: f64,
+    /// ζ̂(0) + mean: the input point that lands on p.
+    pub source_origin: DVec3,
+    pub start: DVec3,
+}
+
+impl TaskMapping {
+    /// Eq. 13 for any point of the prototype space (the pen path, or arm markers).
+    pub fn apply(&self, x: DVec3) -> DVec3 {
+        self.start + self.scale * (self.rotation * (x - self.source_origin))
+    }
+}
+
+/// Eqs. 10-13 for a path (`samples`, metres). The first principal component runs from the path's
+/// start towards its end (writing direction), the second is chosen so that the frame is
+/// right-handed with the third along the plane normal the path is drawn from.
+pub fn map_path(
+    path: &[DVec3],
+    plane: &DrawingPlane,
+) -> Result<(TaskMapping, Vec<DVec3>), MappingError> {
+    let n = path.len();
+    let u = DVec3::from_array(plane.u);
+    let v = DVec3::from_array(plane.v);
+    if u.length() < 1e-12
+        || v.length() < 1e-12
+        || u.cross(v).length() < 1e-9 * u.length() * v.length()
+    {
+        return Err(MappingError::DegeneratePlane);
+    }
+    let [w, h] = plane.size_m;
+    if !(w > 0.0 && h > 0.0 && w.is_finite() && h.is_finite()) {
+        return Err(MappingError::BadArea { w, h });
+    }
+    // Eq. 10, with v made orthogonal to u.
+    let u = u.normalize();
+    let v = (v - u * u.dot(v)).normalize();
+    let t_t = DMat3::from_cols(u, v, u.cross(v));
+    // Eq. 12: centre.
+    if n < 2 {
+        return Err(MappingError::DegeneratePath { samples: n });
+    }
+    let mean = path.iter().copied().sum::<DVec3>() / n as f64;
+    let centred: Vec<DVec3> = path.iter().map(|p| *p - mean).collect();
+    // Eq. 11: principal components (eigenvectors of the covariance, by Jacobi rotations).
+    let mut cov = [[0.0f64; 3]; 3];
+    for p in &centred {
+        let a = p.to_array();
+        for r in 0..3 {
+            for c in 0..3 {
+                cov[r][c] += a[r] * a[c] / n as f64;
+            }
+        }
+    }
+    let (values, vectors) = symmetric_eigen(cov);
+    if values[0] <= 1e-18 {
+        return Err(MappingError::DegeneratePath { samples: n });
+    }
+    let mut e1 = vectors[0];
+    let mut e2 = vectors[1];
+    let progress = path[n - 1] - path[0];
+    if e1.dot(progress) < 0.0 {
+        e1 = -e1;
+    }
+    // e2 "up" in the input: take the input's own up (+y for pen data on a tablet, else +z) as
+    // the reference for the sign.
+    let up = if e1.cross(DVec3::Y).length() > 0.3 {
+        DVec3::Y
+    } else {
+        DVec3::Z
+    };
+    if e2.dot(up) < 0.0 {
+        e2 = -e2;
+    }
+    let t_d = DMat3::from_cols(e1, e2, e1.cross(e2));
+    let rotation = t_t * t_d.transpose();
+    // The scale that fits the path into the drawing area.
+    let local: Vec<DVec3> = centred.iter().map(|p| t_d.transpose() * *p).collect();
+    let extent = |axis: usize| {
+        let (lo, hi) = local
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[axis]), hi.max(p[axis]))
+            });
+        hi - lo
+    };
+    let (ext_u, ext_v) = (extent(0), extent(1));
+    let scale = (w / ext_u.max(1e-12)).min(h / ext_v.max(1e-12));
+    let mapping = TaskMapping {
+        rotation,
+        scale,
+        source_origin: path[0],
+        start: DVec3::from_array(plane.start),
+    };
+    let target = path.iter().map(|p| mapping.apply(*p)).collect();
+    Ok((mapping, target))
+}
+
+/// Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations; eigenvalues in
+/// decreasing order with their unit eigenvectors.
+pub fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [DVec3; 3]) {
+    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for _ in 0..50 {
+        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
+        if off < 1e-30 {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q].abs() < 1e-300 {
+                continue;
+            }
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let t = if theta == 0.0 { 1.0 } else { t };
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            for k in 0..3 {
+                let (akp, akq) = (a[k][p], a[k][q]);
+                a[k][p] = c * akp - s * akq;
+                a[k][q] = s * akp + c * akq;
+            }
+            for k in 0..3 {
+                let (apk, aqk) = (a[p][k], a[q][k]);
+                a[p][k] = c * apk - s * aqk;
+                a[q][k] = s * apk + c * aqk;
+            }
+            for row in v.iter_mut() {
+                let (vp, vq) = (row[p], row[q]);
+                row[p] = c * vp - s * vq;
+                row[q] = s * vp + c * vq;
+            }
+        }
+    }
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|&x, &y| a[y][y].total_cmp(&a[x][x]));
+    let values = order.map(|k| a[k][k]);
+    let vectors = order.map(|k| DVec3::new(v[0][k], v[1][k], v[2][k]).normalize());
+    (values, vectors)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eigen_of_a_known_matrix() {
+        let (values, vectors) =
+            symmetric_eigen([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 5.0]]);
+        assert!(
+            (values[0] - 5.0).abs() < 1e-12
+                && (values[1] - 3.0).abs() < 1e-12
+                && (values[2] - 1.0).abs() < 1e-12
+        );
+        assert!((vectors[1].dot(DVec3::new(1.0, 1.0, 0.0).normalize()).abs() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_path_keeps_its_shape_fits_the_area_and_starts_at_p() {
+        // A planar zig-zag in the tablet's x-y plane, 3 cm wide.
+        let path: Vec<DVec3> = (0..50)
+            .map(|k| {
+                let t = k as f64 / 49.0;
+                DVec3::new(0.03 * t, 0.005 * (12.0 * t).sin() + 0.002 * t, 0.0)
+            })
+            .collect();
+        let plane = DrawingPlane::default();
+        let (m, target) = map_path(&path, &plane).unwrap();
+        assert!((target[0] - DVec3::from_array(plane.start)).length() < 1e-12);
+        // Similarity: all pairwise distances scale by the same factor.
+        for (a, b) in [(0, 10), (5, 40), (17, 49)] {
+            let ratio = (target[a] - target[b]).length() / (path[a] - path[b]).length();
+            assert!((ratio - m.scale).abs() < 1e-9);
+        }
+        // In the plane (x constant) and inside the area.
+        assert!(target.iter().all(|p| (p.x - plane.start[0]).abs() < 1e-9));
+        let span = |f: fn(&DVec3) -> f64| {
+            target.iter().map(f).fold(f64::MIN, f64::max)
+                - target.iter().map(f).fold(f64::MAX, f64::min)
+        };
+        assert!(span(|p| p.y) <= plane.size_m[0] + 1e-9 && span(|p| p.z) <= plane.size_m[1] + 1e-9);
+        // Writing direction along u, the tablet's up along v.
+        assert!(target[49].y > target[0].y);
+    }
+}
