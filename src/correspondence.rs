@@ -16,6 +16,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::time_axis::AxisCursor;
+
 /// Correspondence settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CorrespondenceParams {
@@ -395,33 +397,31 @@ pub fn resample_curve(curve: &[f64], dims: usize, samples: usize) -> Vec<f64> {
     out
 }
 
-/// Eq. 6 over the reference samples `from..to` for a piecewise-linear time map.
-fn local_cost(
+/// Eq. 6 over the reference samples `from..to` for the piecewise-linear time map through
+/// `(knots_u, knots_s)`; `visit(k, s, ζ_p(s))` sees every sample's time and warped position.
+#[allow(clippy::too_many_arguments)]
+fn map_cost(
     reference: &[f64],
     prototype: &[f64],
     dims: usize,
     lambda: f64,
-    knots_u: &[f64],
-    knots_s: &[f64],
+    (knots_u, knots_s): (&[f64], &[f64]),
     from: usize,
     to: usize,
     scratch: &mut [f64],
+    mut visit: impl FnMut(usize, f64, &[f64]),
 ) -> f64 {
-    let m = reference.len() / dims;
-    let last = (m - 1) as f64;
-    let mut seg = 0;
+    let last = (reference.len() / dims - 1) as f64;
+    let mut cursor = AxisCursor::new(knots_u);
     let mut cost = 0.0;
     for k in from..to {
         let u = k as f64 / last;
-        while seg + 2 < knots_u.len() && knots_u[seg + 1] < u {
-            seg += 1;
-        }
-        let (u0, u1) = (knots_u[seg], knots_u[seg + 1]);
-        let a = if u1 > u0 { (u - u0) / (u1 - u0) } else { 0.0 };
-        let s = knots_s[seg] + a * (knots_s[seg + 1] - knots_s[seg]);
+        let (i, j, a) = cursor.locate(u);
+        let s = knots_s[i] + a * (knots_s[j] - knots_s[i]);
         sample_at(prototype, dims, s, scratch);
-        let r = &reference[k * dims..(k + 1) * dims];
-        cost += squared_distance(r, scratch) + lambda * (s - u) * (s - u);
+        cost += squared_distance(&reference[k * dims..(k + 1) * dims], scratch)
+            + lambda * (s - u) * (s - u);
+        visit(k, s, scratch);
     }
     cost
 }
@@ -468,16 +468,16 @@ pub fn correspond(
             let (from, to) = (sample_of(knots_u[i - 1]), sample_of(knots_u[i + 1]));
             let mut eval = |s: f64, knots_s: &mut Vec<f64>| {
                 knots_s[i] = s;
-                local_cost(
+                map_cost(
                     reference,
                     prototype,
                     dims,
                     params.lambda,
-                    &knots_u,
-                    knots_s,
+                    (&knots_u, knots_s),
                     from,
                     to,
                     &mut scratch,
+                    |_, _, _| {},
                 )
             };
             // Golden-section search on [lo, hi], starting from the current value's bracket.
@@ -516,27 +516,21 @@ pub fn correspond(
     }
     // The time map at every reference sample, and the warped prototype.
     let mut time_map = Vec::with_capacity(m_ref);
-    let mut warped = vec![0.0; m_ref * dims];
-    let mut seg = 0;
-    let mut cost = 0.0;
-    for kk in 0..m_ref {
-        let u = kk as f64 / (m_ref - 1) as f64;
-        while seg + 2 < knots_u.len() && knots_u[seg + 1] < u {
-            seg += 1;
-        }
-        let (u0, u1) = (knots_u[seg], knots_u[seg + 1]);
-        let a = if u1 > u0 {
-            ((u - u0) / (u1 - u0)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let s = knots_s[seg] + a * (knots_s[seg + 1] - knots_s[seg]);
-        time_map.push(s);
-        let w = &mut warped[kk * dims..(kk + 1) * dims];
-        sample_at(prototype, dims, s, w);
-        cost += squared_distance(&reference[kk * dims..(kk + 1) * dims], w)
-            + params.lambda * (s - u) * (s - u);
-    }
+    let mut warped = Vec::with_capacity(m_ref * dims);
+    let cost = map_cost(
+        reference,
+        prototype,
+        dims,
+        params.lambda,
+        (&knots_u, &knots_s),
+        0,
+        m_ref,
+        &mut scratch,
+        |_, s, w| {
+            time_map.push(s);
+            warped.extend_from_slice(w);
+        },
+    );
     Ok(Correspondence {
         time_map,
         warped,

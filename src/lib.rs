@@ -33,6 +33,7 @@ pub mod robot;
 pub mod rotation_blend;
 pub mod segmentation;
 pub mod signal;
+pub mod time_axis;
 
 pub use formats::{read_file, Format};
 pub use motion::Motion;

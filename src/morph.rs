@@ -11,6 +11,8 @@
 
 use serde::Serialize;
 
+use crate::time_axis::AxisCursor;
+
 /// Where the guard held time back: reference samples `start..end` (normalised time of the morph
 /// `start_u..end_u`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -167,23 +169,15 @@ fn morph_frames_generic(
     trend: (&[f64], &[f64]),
     out: &mut [f64],
 ) -> Vec<f64> {
-    let (m, dims) = (aligned.samples, aligned.dims);
+    let dims = aligned.dims;
     let sum: f64 = weights.iter().sum();
     let times = &blend.times;
     let mut source = Vec::with_capacity(frames);
-    let mut seg = 0;
+    let mut cursor = AxisCursor::new(times);
     let last = (frames - 1).max(1) as f64;
     for k in 0..frames {
         let t = k as f64 / last;
-        while seg + 2 < m && times[seg + 1] < t {
-            seg += 1;
-        }
-        let (t0, t1) = (times[seg], times[(seg + 1).min(m - 1)]);
-        let a = if t1 > t0 {
-            ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        let (seg, next, a) = cursor.locate(t);
         let x = seg as f64 + a;
         source.push(x);
         if k < first {
@@ -201,7 +195,7 @@ fn morph_frames_generic(
                 continue;
             }
             let map = aligned.time_map(p);
-            let s = map[seg] + a * (map[(seg + 1).min(m - 1)] - map[seg]);
+            let s = map[seg] + a * (map[next] - map[seg]);
             let own = &aligned.frames[p];
             let n_p = own.len() / dims;
             add_lerp_row(own, dims, s * (n_p - 1) as f64, w, row);

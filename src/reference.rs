@@ -6,6 +6,7 @@
 use crate::correspondence::{
     correspond, resample_curve, Correspondence, CorrespondenceError, CorrespondenceParams,
 };
+use crate::time_axis::{lerp_rows, AxisCursor};
 
 /// A reference and every prototype's correspondence to it.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,27 +70,10 @@ pub fn build_reference(
 /// A curve given at increasing times `times` (from 0 to 1) resampled on `samples` even steps.
 pub fn resample_on_axis(times: &[f64], values: &[f64], dims: usize, samples: usize) -> Vec<f64> {
     let mut out = vec![0.0; samples * dims];
-    let n = times.len();
-    let mut seg = 0;
+    let mut cursor = AxisCursor::new(times);
     let last = (samples - 1).max(1) as f64;
-    for k in 0..samples {
-        let t = k as f64 / last;
-        while seg + 2 < n && times[seg + 1] < t {
-            seg += 1;
-        }
-        let (t0, t1) = (times[seg], times[(seg + 1).min(n - 1)]);
-        let a = if t1 > t0 {
-            ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let (p, q) = (
-            &values[seg * dims..(seg + 1) * dims],
-            &values[(seg + 1).min(n - 1) * dims..((seg + 1).min(n - 1) + 1) * dims],
-        );
-        for c in 0..dims {
-            out[k * dims + c] = p[c] + a * (q[c] - p[c]);
-        }
+    for (k, row) in out.chunks_exact_mut(dims).enumerate() {
+        lerp_rows(values, dims, cursor.locate(k as f64 / last), row);
     }
     out
 }

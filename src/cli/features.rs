@@ -16,12 +16,8 @@ pub struct FeaturesArgs {
     /// Points whose trajectories are κ: "A,B" (A-B means A relative to B).
     #[arg(long)]
     points: String,
-    /// Savitzky-Golay window in seconds.
-    #[arg(long)]
-    window_s: Option<f64>,
-    /// Speed (m/s) below which a coordinate counts as not moving.
-    #[arg(long)]
-    min_speed: Option<f64>,
+    #[command(flatten)]
+    features: parse::FeatureOptions,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -42,12 +38,7 @@ pub fn run(args: &FeaturesArgs) -> Result<(), String> {
     let specs = parse_point_specs(&motion, &refs).map_err(|e| e.to_string())?;
     let kappa = reduced_trajectory(&motion, &specs).map_err(|e| e.to_string())?;
     let mut params = KeyFeatureParams::default();
-    if let Some(w) = args.window_s {
-        params.savgol.window_s = w;
-    }
-    if let Some(v) = args.min_speed {
-        params.min_speed = v;
-    }
+    args.features.apply(&mut params);
     let (features, _) =
         key_features(&kappa, specs.len() * 3, motion.fps(), &params).map_err(|e| e.to_string())?;
     let out = Output {

@@ -1,6 +1,28 @@
 //! Parsing of the command line's list arguments: cuts `"s,e;s,e"`, weights `"w,w;w,w"`,
 //! orders `"0,2,1"` and point lists `"A,B"`.
 
+/// The key-feature settings a user may change (section 2.1).
+#[derive(Debug, Clone, clap::Args)]
+pub struct FeatureOptions {
+    /// Savitzky-Golay window in seconds (0.2 suits body motion; handwriting needs about 0.1).
+    #[arg(long)]
+    pub window_s: Option<f64>,
+    /// Speed (m/s) below which a coordinate counts as not moving.
+    #[arg(long)]
+    pub min_speed: Option<f64>,
+}
+
+impl FeatureOptions {
+    pub fn apply(&self, params: &mut crate::features::KeyFeatureParams) {
+        if let Some(w) = self.window_s {
+            params.savgol.window_s = w;
+        }
+        if let Some(v) = self.min_speed {
+            params.min_speed = v;
+        }
+    }
+}
+
 /// `"s0,e0;s1,e1"` → inclusive frame ranges.
 pub fn cuts(text: &str) -> Result<Vec<(usize, usize)>, String> {
     text.split(';')

@@ -28,12 +28,8 @@ pub struct SegmentArgs {
     /// Include the δ curve of every primitive (Fig. 8) and the key features in the JSON.
     #[arg(long)]
     curves: bool,
-    /// Savitzky-Golay window in seconds (0.2 suits body motion; handwriting needs about 0.06).
-    #[arg(long)]
-    window_s: Option<f64>,
-    /// Speed (m/s) below which a coordinate counts as not moving.
-    #[arg(long)]
-    min_speed: Option<f64>,
+    #[command(flatten)]
+    features: parse::FeatureOptions,
 }
 
 #[derive(Serialize)]
@@ -68,12 +64,7 @@ pub fn run(args: &SegmentArgs) -> Result<(), String> {
     let s_kappa = reduced_trajectory(&sequence, &s_specs).map_err(|e| e.to_string())?;
     let dims = t_specs.len() * 3;
     let mut params = SegmentationParams::default();
-    if let Some(w) = args.window_s {
-        params.features.savgol.window_s = w;
-    }
-    if let Some(v) = args.min_speed {
-        params.features.min_speed = v;
-    }
+    args.features.apply(&mut params.features);
     let templates = templates_from_cuts(&t_kappa, dims, template.fps(), &cuts, &params)
         .map_err(|e| context("template", e.to_string()))?;
     let result = segment_sequence(&templates, &s_kappa, dims, sequence.fps(), &params)

@@ -18,6 +18,7 @@ use super::error::{FormatError, FormatErrorKind};
 use super::text::{decode, is_missing_value, numbered_lines, parse_f64};
 use super::LengthUnit;
 use crate::motion::{Motion, UpAxis};
+use crate::time_axis::AxisCursor;
 
 struct Column {
     point: usize,
@@ -237,19 +238,9 @@ fn resample_uneven(motion: &Motion, times: &[f64], fps: f64) -> Motion {
     let mut positions = Vec::with_capacity(frames * n * 3);
     let mut present = Vec::with_capacity(frames * n);
     let mut pen = Vec::with_capacity(frames);
-    let mut seg = 0;
+    let mut cursor = AxisCursor::new(times);
     for k in 0..frames {
-        let t = t0 + k as f64 / fps;
-        while seg + 2 < times.len() && times[seg + 1] < t {
-            seg += 1;
-        }
-        let (ta, tb) = (times[seg], times[(seg + 1).min(times.len() - 1)]);
-        let a = if tb > ta {
-            ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let fb = (seg + 1).min(times.len() - 1);
+        let (seg, fb, a) = cursor.locate(t0 + k as f64 / fps);
         for p in 0..n {
             match (motion.position(seg, p), motion.position(fb, p)) {
                 (Some(x), Some(y)) => {

@@ -19,6 +19,7 @@ use super::error::{FormatError, FormatErrorKind};
 use super::text::{decode, numbered_lines, parse_f64};
 use super::ReadOptions;
 use crate::motion::{Label, Motion, UpAxis};
+use crate::time_axis::AxisCursor;
 
 const MAX_INCLUDE_DEPTH: usize = 4;
 /// Most frames a pen path may have beyond 64 per recorded sample (long pauses).
@@ -391,20 +392,11 @@ pub fn read(
     let frames = frames_f as usize;
     let mut positions = Vec::with_capacity(frames * 3);
     let mut pen = Vec::with_capacity(frames);
-    let mut seg = 0;
+    let mut cursor = AxisCursor::new(&times);
     let mut span = 0;
     for k in 0..frames {
         let t = t0 + k as f64 / fps;
-        while seg + 2 < times.len() && times[seg + 1] <= t {
-            seg += 1;
-        }
-        let next = (seg + 1).min(times.len() - 1);
-        let (ta, tb) = (times[seg], times[next]);
-        let a = if tb > ta {
-            ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
+        let (seg, next, a) = cursor.locate(t);
         let (xa, ya) = xs[seg];
         let (xb, yb) = xs[next];
         positions.extend([
