@@ -136,9 +136,16 @@ pub fn dtw(
         });
     }
     let mut back = vec![0u8; n * m];
-    let cost = fill(
-        reference, prototype, dims, lambda, max_step, n, m, &mut back,
-    );
+    let grid = Grid {
+        a: reference,
+        b: prototype,
+        dims,
+        lambda,
+        max_step,
+        n,
+        m,
+    };
+    let cost = fill(&grid, &mut back);
     // Back-pointer codes: 0 = (1,1); 2k-3 = (1,k); 2k-2 = (k,1) for k >= 2.
     let step_of = |code: u8| -> (usize, usize) {
         match code {
@@ -159,48 +166,37 @@ pub fn dtw(
     Ok(DtwPath { path, cost })
 }
 
-/// Fills the accumulated-cost rows and the back-pointers; returns the cost of the full path.
-#[allow(clippy::too_many_arguments)]
-fn fill(
-    a: &[f64],
-    b: &[f64],
+/// The two trajectories and settings of one dynamic programme.
+struct Grid<'a> {
+    a: &'a [f64],
+    b: &'a [f64],
     dims: usize,
     lambda: f64,
     max_step: usize,
     n: usize,
     m: usize,
-    back: &mut [u8],
-) -> f64 {
+}
+
+/// Fills the accumulated-cost rows and the back-pointers; returns the cost of the full path.
+fn fill(grid: &Grid, back: &mut [u8]) -> f64 {
     #[cfg(target_arch = "x86_64")]
     {
-        if dims >= 8
+        if grid.dims >= 8
             && std::is_x86_feature_detected!("avx2")
             && std::is_x86_feature_detected!("fma")
         {
             // SAFETY: the CPU supports the features the function is compiled for.
-            return unsafe { fill_avx2(a, b, dims, lambda, max_step, n, m, back) };
+            return unsafe { fill_avx2(grid, back) };
         }
     }
-    fill_with(a, b, dims, lambda, max_step, n, m, back, squared_distance)
+    fill_with(grid, back, squared_distance)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn fill_avx2(
-    a: &[f64],
-    b: &[f64],
-    dims: usize,
-    lambda: f64,
-    max_step: usize,
-    n: usize,
-    m: usize,
-    back: &mut [u8],
-) -> f64 {
+unsafe fn fill_avx2(grid: &Grid, back: &mut [u8]) -> f64 {
     // SAFETY: this function only runs where AVX2 and FMA are available.
-    fill_with(a, b, dims, lambda, max_step, n, m, back, |x, y| unsafe {
-        squared_distance_avx2(x, y)
-    })
+    fill_with(grid, back, |x, y| unsafe { squared_distance_avx2(x, y) })
 }
 
 /// Squared distance with 256-bit registers: four independent FMA chains of four lanes.
@@ -244,18 +240,16 @@ unsafe fn squared_distance_avx2(a: &[f64], b: &[f64]) -> f64 {
 }
 
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn fill_with(
-    a: &[f64],
-    b: &[f64],
-    dims: usize,
-    lambda: f64,
-    max_step: usize,
-    n: usize,
-    m: usize,
-    back: &mut [u8],
-    distance: impl Fn(&[f64], &[f64]) -> f64,
-) -> f64 {
+fn fill_with(grid: &Grid, back: &mut [u8], distance: impl Fn(&[f64], &[f64]) -> f64) -> f64 {
+    let &Grid {
+        a,
+        b,
+        dims,
+        lambda,
+        max_step,
+        n,
+        m,
+    } = grid;
     let rows = max_step + 1;
     let mut acc = vec![f64::INFINITY; rows * m];
     let du = 1.0 / (n - 1) as f64;

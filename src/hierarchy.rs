@@ -13,7 +13,7 @@
 use serde::Serialize;
 
 use crate::correspondence::{resample_curve, CorrespondenceError, CorrespondenceParams};
-use crate::morph::{blend_time, morph_frames_into, AlignedPrototypes};
+use crate::morph::{blend_time, morph_frames_into, AlignedPrototypes, MorphSegment};
 use crate::motion::{Motion, MotionError};
 use crate::reference::build_reference;
 use crate::signal::bridge_gaps;
@@ -458,15 +458,15 @@ impl HierarchicalModel {
             let q = order[i];
             let aligned = &self.primitives[q].aligned;
             let b = blend_time(aligned, &weights[q]);
-            let source = morph_frames_into(
+            let job = MorphSegment {
                 aligned,
-                &weights[q],
-                &b,
-                frames_of[i],
-                usize::from(i > 0),
-                (&starts[i], &ends[i]),
-                out,
-            );
+                weights: &weights[q],
+                blend: &b,
+                frames: frames_of[i],
+                first: usize::from(i > 0),
+                trend: (&starts[i], &ends[i]),
+            };
+            let source = morph_frames_into(&job, out);
             (
                 b.guard.iter().map(|e| (e.start_u, e.end_u)).collect(),
                 source,

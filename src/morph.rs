@@ -108,67 +108,59 @@ pub fn morph_frames(
 ) -> (Vec<f64>, Vec<f64>) {
     let zeros = vec![0.0; aligned.dims];
     let mut out = vec![0.0; frames * aligned.dims];
-    let source = morph_frames_into(
+    let segment = MorphSegment {
         aligned,
         weights,
         blend,
         frames,
-        0,
-        (&zeros, &zeros),
-        &mut out,
-    );
+        first: 0,
+        trend: (&zeros, &zeros),
+    };
+    let source = morph_frames_into(&segment, &mut out);
     (out, source)
 }
 
-/// [`morph_frames`] for output frames `first..frames`, un-normalised on the way (eq. 8
-/// backwards: the linear trend from `trend.0` to `trend.1` added), written into `out`
-/// (`(frames − first) × dims`). Returns the reference sample of every frame `0..frames`.
-pub fn morph_frames_into(
-    aligned: &AlignedPrototypes,
-    weights: &[f64],
-    blend: &Blend,
-    frames: usize,
-    first: usize,
-    trend: (&[f64], &[f64]),
-    out: &mut [f64],
-) -> Vec<f64> {
+/// One output segment of a morph: [`morph_frames`] for output frames `first..frames`,
+/// un-normalised on the way (eq. 8 backwards: the linear trend from `trend.0` to `trend.1`).
+pub struct MorphSegment<'a> {
+    pub aligned: &'a AlignedPrototypes,
+    pub weights: &'a [f64],
+    pub blend: &'a Blend,
+    pub frames: usize,
+    pub first: usize,
+    pub trend: (&'a [f64], &'a [f64]),
+}
+
+/// Writes `segment` into `out` (`(frames − first) × dims`); returns the reference sample of
+/// every frame `0..frames`.
+pub fn morph_frames_into(segment: &MorphSegment, out: &mut [f64]) -> Vec<f64> {
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             // SAFETY: the CPU supports the features the function is compiled for.
-            return unsafe {
-                morph_frames_avx2(aligned, weights, blend, frames, first, trend, out)
-            };
+            return unsafe { morph_frames_avx2(segment, out) };
         }
     }
-    morph_frames_generic(aligned, weights, blend, frames, first, trend, out)
+    morph_frames_generic(segment, out)
 }
 
 /// [`morph_frames_into`] compiled for 256-bit vectors.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn morph_frames_avx2(
-    aligned: &AlignedPrototypes,
-    weights: &[f64],
-    blend: &Blend,
-    frames: usize,
-    first: usize,
-    trend: (&[f64], &[f64]),
-    out: &mut [f64],
-) -> Vec<f64> {
-    morph_frames_generic(aligned, weights, blend, frames, first, trend, out)
+unsafe fn morph_frames_avx2(segment: &MorphSegment, out: &mut [f64]) -> Vec<f64> {
+    morph_frames_generic(segment, out)
 }
 
 #[inline(always)]
-fn morph_frames_generic(
-    aligned: &AlignedPrototypes,
-    weights: &[f64],
-    blend: &Blend,
-    frames: usize,
-    first: usize,
-    trend: (&[f64], &[f64]),
-    out: &mut [f64],
-) -> Vec<f64> {
+fn morph_frames_generic(segment: &MorphSegment, out: &mut [f64]) -> Vec<f64> {
+    let &MorphSegment {
+        aligned,
+        weights,
+        blend,
+        frames,
+        first,
+        trend,
+    } = segment;
     let dims = aligned.dims;
     let sum: f64 = weights.iter().sum();
     let times = &blend.times;
