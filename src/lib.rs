@@ -18,11 +18,13 @@
 //!   eqs. 8-9).
 //! - [`rotation_blend`]: BVH joint rotations combined on the same correspondence.
 //! - [`robot`]: imitation on the PA-10 robot arm (section 5.2, eqs. 10-19).
+//! - [`demo`]: the built-in demos (walking styles, kata skill levels, two writers' "ICAR").
 //! - [`cli`]: the `hstmm` command line.
 
 pub mod atomic_write;
 pub mod cli;
 pub mod correspondence;
+pub mod demo;
 pub mod features;
 pub mod formats;
 pub mod hierarchy;

@@ -9,6 +9,7 @@ macro_rules! say {
 }
 
 mod convert;
+mod demo;
 mod features;
 mod info;
 mod morph;
@@ -36,6 +37,8 @@ struct Cli {
 enum Command {
     /// Print what a motion file holds: format, frames, rate, duration, points, units, gaps.
     Info(info::InfoArgs),
+    /// Write the built-in demos (walking styles, kata skill levels, two writers) as files.
+    Demo(demo::DemoArgs),
     /// Convert a motion file to TRC, CSV or BVH.
     Convert(convert::ConvertArgs),
     /// List the key features (zero-velocity points) of a recording's κ (section 2.1).
@@ -64,6 +67,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     let result = match cli.command {
         Some(Command::Info(args)) => info::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
+        Some(Command::Demo(args)) => demo::run(&args),
         Some(Command::Features(args)) => features::run(&args),
         Some(Command::Segment(args)) => segment::run(&args),
         Some(Command::Morph(args)) => morph::run(&args),
