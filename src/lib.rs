@@ -19,12 +19,14 @@
 //! - [`rotation_blend`]: BVH joint rotations combined on the same correspondence.
 //! - [`robot`]: imitation on the PA-10 robot arm (section 5.2, eqs. 10-19).
 //! - [`demo`]: the built-in demos (walking styles, kata skill levels, two writers' "ICAR").
+//! - [`editor`]: the editor's UI-free state: playback, projects, commands with undo.
 //! - [`cli`]: the `hstmm` command line.
 
 pub mod atomic_write;
 pub mod cli;
 pub mod correspondence;
 pub mod demo;
+pub mod editor;
 pub mod features;
 pub mod formats;
 pub mod hierarchy;

@@ -25,6 +25,9 @@ pub struct RetargetArgs {
     /// The writer's left shoulder, right shoulder and elbow markers.
     #[arg(long)]
     arm: Option<String>,
+    /// A hand or wrist marker (with --arm): fits the rest of the arm by eq. 17.
+    #[arg(long)]
+    hand: Option<String>,
     /// Drawing plane "px,py,pz;ux,uy,uz;vx,vy,vz" (start point, writing direction, up), base frame.
     #[arg(long, allow_hyphen_values = true)]
     plane: Option<String>,
@@ -49,6 +52,7 @@ struct Summary {
     unreachable_samples: usize,
     unreachable: Vec<Unreachable>,
     default_posture: bool,
+    hand_posture_fitted: bool,
     scale: f64,
     out: String,
 }
@@ -118,7 +122,11 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
                 left_shoulder: trajectory(&motion, l)?,
                 right_shoulder: trajectory(&motion, r)?,
                 elbow: trajectory(&motion, e)?,
-                hand: None,
+                hand: args
+                    .hand
+                    .as_deref()
+                    .map(|h| trajectory(&motion, h))
+                    .transpose()?,
             })
         }
         None => None,
@@ -175,6 +183,7 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
         unreachable_samples: r.unreachable.len(),
         unreachable: r.unreachable.clone(),
         default_posture: r.default_posture,
+        hand_posture_fitted: r.hand_posture_fitted,
         scale: r.scale,
         out: args.out.display().to_string(),
     };

@@ -304,3 +304,31 @@ pub fn write(motion: &Motion) -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_d_columns_give_z_zero_and_gaps_and_units_are_read() {
+        let text = "# units: mm\ntime,pen.x,pen.y,pen_down\n0,10,20,1\n0.01,,,0\n0.02,30,40,1\n";
+        let m = read(text.as_bytes(), "t").unwrap();
+        assert_eq!(m.fps(), 100.0);
+        assert_eq!(m.position(0, 0), Some([0.01, 0.02, 0.0]));
+        assert_eq!(m.position(1, 0), None);
+        assert_eq!(m.pen_down().unwrap(), [true, false, true]);
+        let e = read(b"time,a.x\n0,1\n", "t").unwrap_err();
+        assert!(e.to_string().contains("a.y"), "{e}");
+        let e = read(b"x,y,min,seg,milseg\n1,2,0,1,5\n", "t").unwrap_err();
+        assert!(e.to_string().contains("time"), "{e}");
+        // Uneven time stamps are resampled onto the median rate.
+        let m = read(
+            b"time,a.x,a.y,a.z\n0,0,0,0\n0.1,1,0,0\n0.25,2.5,0,0\n0.3,3,0,0\n",
+            "t",
+        )
+        .unwrap();
+        assert_eq!(m.fps(), 10.0);
+        assert_eq!(m.frame_count(), 4);
+        assert!((m.position(2, 0).unwrap()[0] - 2.0).abs() < 1e-9);
+    }
+}

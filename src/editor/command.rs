@@ -1,0 +1,466 @@
+//! Every edit of a project as one [`Command`], applied through [`Editor::apply`], which checks it,
+//! keeps the previous state for undo and clears the redo list: undo and redo give back exactly
+//! the earlier states, and tests drive edits the way the GUI does.
+
+use super::project::Project;
+
+/// Which end of a primitive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Edge {
+    Start,
+    End,
+}
+
+/// One edit.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// One slider: `prototype`'s weight for `primitive` (`None`: every primitive). With
+    /// `convex`, the row's other weights are rescaled so that it sums to 1.
+    SetWeight {
+        primitive: Option<usize>,
+        prototype: usize,
+        value: f64,
+        convex: bool,
+    },
+    /// A whole weight row (`None`: for every primitive).
+    SetWeights {
+        primitive: Option<usize>,
+        weights: Vec<f64>,
+    },
+    /// Moves a boundary of one prototype's primitive; a boundary shared with the neighbour
+    /// moves for both.
+    MoveBoundary {
+        prototype: usize,
+        primitive: usize,
+        edge: Edge,
+        frame: usize,
+    },
+    /// Replaces one prototype's cuts (e.g. accepting an automatic segmentation).
+    SetCuts {
+        prototype: usize,
+        cuts: Vec<(usize, usize)>,
+    },
+    /// Splits primitive `index` at each prototype's `frames[p]` into two named primitives.
+    SplitPrimitive {
+        index: usize,
+        frames: Vec<usize>,
+        name: String,
+    },
+    /// Removes a primitive (its frames join the one before, or after for the first).
+    DeletePrimitive {
+        index: usize,
+    },
+    RenamePrimitive {
+        index: usize,
+        name: String,
+    },
+    SetOrder(Vec<usize>),
+    SetLambda(f64),
+    SetAlpha(f64),
+}
+
+/// Why an edit was refused (the project is unchanged).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EditError {
+    #[error("there is no {what} {index}")]
+    NoSuch { what: &'static str, index: usize },
+    #[error("{what}")]
+    Invalid { what: String },
+}
+
+/// A project with its edit history.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Editor {
+    pub project: Project,
+    undo: Vec<Project>,
+    redo: Vec<Project>,
+    /// Whether there are changes since the last save.
+    pub dirty: bool,
+}
+
+/// Most undo steps kept.
+const HISTORY: usize = 500;
+
+impl Editor {
+    pub fn new(project: Project) -> Self {
+        Self {
+            project,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            dirty: false,
+        }
+    }
+
+    pub fn can_undo(&self) -> bool {
+        !self.undo.is_empty()
+    }
+    pub fn can_redo(&self) -> bool {
+        !self.redo.is_empty()
+    }
+
+    /// Applies `command`; on error nothing changes.
+    pub fn apply(&mut self, command: Command) -> Result<(), EditError> {
+        let mut next = self.project.clone();
+        apply_to(&mut next, command)?;
+        next.validate()
+            .map_err(|what| EditError::Invalid { what })?;
+        if next == self.project {
+            return Ok(());
+        }
+        self.undo.push(std::mem::replace(&mut self.project, next));
+        if self.undo.len() > HISTORY {
+            self.undo.remove(0);
+        }
+        self.redo.clear();
+        self.dirty = true;
+        Ok(())
+    }
+
+    pub fn undo(&mut self) -> bool {
+        match self.undo.pop() {
+            Some(previous) => {
+                self.redo
+                    .push(std::mem::replace(&mut self.project, previous));
+                self.dirty = true;
+                true
+            }
+            None => false,
+        }
+    }
+
+    pub fn redo(&mut self) -> bool {
+        match self.redo.pop() {
+            Some(next) => {
+                self.undo.push(std::mem::replace(&mut self.project, next));
+                self.dirty = true;
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+fn rows(project: &Project, primitive: Option<usize>) -> Result<Vec<usize>, EditError> {
+    match primitive {
+        Some(i) if i < project.weights.len() => Ok(vec![i]),
+        Some(i) => Err(EditError::NoSuch {
+            what: "primitive",
+            index: i,
+        }),
+        None => Ok((0..project.weights.len()).collect()),
+    }
+}
+
+/// `row[k] = value`, the others rescaled (in proportion, or equally if they were all 0) so that
+/// the row sums to 1.
+fn set_convex(row: &mut [f64], k: usize, value: f64) {
+    row[k] = value;
+    let rest: f64 = row
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != k)
+        .map(|(_, w)| w)
+        .sum();
+    let target = 1.0 - value;
+    let others = row.len() - 1;
+    for (i, w) in row.iter_mut().enumerate() {
+        if i == k {
+            continue;
+        }
+        *w = if rest.abs() > 1e-12 {
+            *w * target / rest
+        } else {
+            target / others.max(1) as f64
+        };
+    }
+}
+
+fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
+    let invalid = |what: String| EditError::Invalid { what };
+    match command {
+        Command::SetWeight {
+            primitive,
+            prototype,
+            value,
+            convex,
+        } => {
+            if !value.is_finite() {
+                return Err(invalid(format!("weight {value} is not finite")));
+            }
+            for r in rows(p, primitive)? {
+                let row = &mut p.weights[r];
+                if prototype >= row.len() {
+                    return Err(EditError::NoSuch {
+                        what: "prototype",
+                        index: prototype,
+                    });
+                }
+                if convex && row.len() > 1 {
+                    set_convex(row, prototype, value);
+                } else {
+                    row[prototype] = value;
+                }
+            }
+        }
+        Command::SetWeights { primitive, weights } => {
+            for r in rows(p, primitive)? {
+                p.weights[r] = weights.clone();
+            }
+        }
+        Command::MoveBoundary {
+            prototype,
+            primitive,
+            edge,
+            frame,
+        } => {
+            let cuts = &mut p
+                .prototypes
+                .get_mut(prototype)
+                .ok_or(EditError::NoSuch {
+                    what: "prototype",
+                    index: prototype,
+                })?
+                .cuts;
+            let (s, e) = *cuts.get(primitive).ok_or(EditError::NoSuch {
+                what: "primitive",
+                index: primitive,
+            })?;
+            match edge {
+                Edge::Start => {
+                    if primitive > 0 && cuts[primitive - 1].1 == s {
+                        if frame <= cuts[primitive - 1].0 {
+                            return Err(invalid(format!(
+                                "frame {frame} would empty primitive {}",
+                                primitive - 1
+                            )));
+                        }
+                        cuts[primitive - 1].1 = frame;
+                    }
+                    cuts[primitive].0 = frame;
+                }
+                Edge::End => {
+                    if primitive + 1 < cuts.len() && cuts[primitive + 1].0 == e {
+                        if frame >= cuts[primitive + 1].1 {
+                            return Err(invalid(format!(
+                                "frame {frame} would empty primitive {}",
+                                primitive + 1
+                            )));
+                        }
+                        cuts[primitive + 1].0 = frame;
+                    }
+                    cuts[primitive].1 = frame;
+                }
+            }
+        }
+        Command::SetCuts { prototype, cuts } => {
+            let entry = p.prototypes.get_mut(prototype).ok_or(EditError::NoSuch {
+                what: "prototype",
+                index: prototype,
+            })?;
+            entry.cuts = cuts;
+        }
+        Command::SplitPrimitive {
+            index,
+            frames,
+            name,
+        } => {
+            if index >= p.primitive_names.len() {
+                return Err(EditError::NoSuch {
+                    what: "primitive",
+                    index,
+                });
+            }
+            if frames.len() != p.prototypes.len() {
+                return Err(invalid(format!(
+                    "{} split frames for {} prototypes",
+                    frames.len(),
+                    p.prototypes.len()
+                )));
+            }
+            for (entry, &f) in p.prototypes.iter_mut().zip(&frames) {
+                let (s, e) = entry.cuts[index];
+                if f <= s || f >= e {
+                    return Err(invalid(format!(
+                        "{}: split frame {f} is not inside {s}..{e}",
+                        entry.path
+                    )));
+                }
+                entry.cuts[index] = (s, f);
+                entry.cuts.insert(index + 1, (f, e));
+            }
+            p.primitive_names.insert(index + 1, name);
+            let row = p.weights[index].clone();
+            p.weights.insert(index + 1, row);
+            for o in p.order.iter_mut() {
+                if *o > index {
+                    *o += 1;
+                }
+            }
+            if let Some(pos) = p.order.iter().position(|&o| o == index) {
+                p.order.insert(pos + 1, index + 1);
+            }
+        }
+        Command::DeletePrimitive { index } => {
+            let l = p.primitive_names.len();
+            if index >= l || l < 2 {
+                return Err(EditError::NoSuch {
+                    what: "primitive",
+                    index,
+                });
+            }
+            for entry in p.prototypes.iter_mut() {
+                let (s, e) = entry.cuts.remove(index);
+                if index > 0 {
+                    entry.cuts[index - 1].1 = entry.cuts[index - 1].1.max(e);
+                } else {
+                    entry.cuts[0].0 = entry.cuts[0].0.min(s);
+                }
+            }
+            p.primitive_names.remove(index);
+            p.weights.remove(index);
+            p.order.retain(|&o| o != index);
+            for o in p.order.iter_mut() {
+                if *o > index {
+                    *o -= 1;
+                }
+            }
+        }
+        Command::RenamePrimitive { index, name } => {
+            *p.primitive_names.get_mut(index).ok_or(EditError::NoSuch {
+                what: "primitive",
+                index,
+            })? = name;
+        }
+        Command::SetOrder(order) => p.order = order,
+        Command::SetLambda(lambda) => p.lambda = lambda,
+        Command::SetAlpha(alpha) => p.alpha = alpha,
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::editor::project::PrototypeEntry;
+
+    fn editor() -> Editor {
+        let entry = |f: usize| PrototypeEntry {
+            path: format!("p{f}.trc"),
+            cuts: vec![(0, 10 + f), (10 + f, 30), (30, 50)],
+            frames: 60,
+        };
+        Editor::new(Project::new(
+            vec![entry(0), entry(2), entry(4)],
+            vec!["a".into(), "b".into(), "c".into()],
+        ))
+    }
+
+    #[test]
+    fn convex_slider_rescales_the_row_and_undo_redo_are_exact() {
+        let mut e = editor();
+        let before = e.project.clone();
+        e.apply(Command::SetWeight {
+            primitive: Some(1),
+            prototype: 0,
+            value: 0.7,
+            convex: true,
+        })
+        .unwrap();
+        let row = &e.project.weights[1];
+        assert!(
+            (row.iter().sum::<f64>() - 1.0).abs() < 1e-12
+                && row[0] == 0.7
+                && (row[1] - 0.15).abs() < 1e-12
+        );
+        assert_eq!(e.project.weights[0], before.weights[0]);
+        e.apply(Command::SetWeight {
+            primitive: None,
+            prototype: 2,
+            value: 1.5,
+            convex: false,
+        })
+        .unwrap();
+        assert!(e.project.weights.iter().all(|r| r[2] == 1.5));
+        let after = e.project.clone();
+        assert!(e.undo() && e.undo());
+        assert_eq!(e.project, before);
+        assert!(!e.undo());
+        assert!(e.redo() && e.redo());
+        assert_eq!(e.project, after);
+    }
+
+    #[test]
+    fn boundaries_move_together_and_bad_edits_change_nothing() {
+        let mut e = editor();
+        e.apply(Command::MoveBoundary {
+            prototype: 1,
+            primitive: 1,
+            edge: Edge::Start,
+            frame: 15,
+        })
+        .unwrap();
+        assert_eq!(&e.project.prototypes[1].cuts[..2], &[(0, 15), (15, 30)]);
+        let snapshot = e.project.clone();
+        for bad in [
+            Command::MoveBoundary {
+                prototype: 1,
+                primitive: 1,
+                edge: Edge::End,
+                frame: 70,
+            },
+            Command::MoveBoundary {
+                prototype: 1,
+                primitive: 1,
+                edge: Edge::Start,
+                frame: 0,
+            },
+            Command::SetWeight {
+                primitive: Some(9),
+                prototype: 0,
+                value: 0.5,
+                convex: true,
+            },
+            Command::SetWeight {
+                primitive: Some(0),
+                prototype: 0,
+                value: f64::NAN,
+                convex: false,
+            },
+            Command::SetOrder(vec![0, 7]),
+            Command::SetAlpha(0.0),
+            Command::SetWeights {
+                primitive: None,
+                weights: vec![1.0],
+            },
+        ] {
+            assert!(e.apply(bad.clone()).is_err(), "{bad:?}");
+            assert_eq!(e.project, snapshot);
+        }
+    }
+
+    #[test]
+    fn split_delete_rename_and_reorder() {
+        let mut e = editor();
+        e.apply(Command::SplitPrimitive {
+            index: 1,
+            frames: vec![20, 21, 22],
+            name: "b2".into(),
+        })
+        .unwrap();
+        assert_eq!(e.project.primitive_names, ["a", "b", "b2", "c"]);
+        assert_eq!(e.project.order, [0, 1, 2, 3]);
+        assert_eq!(&e.project.prototypes[0].cuts[1..3], &[(10, 20), (20, 30)]);
+        e.apply(Command::DeletePrimitive { index: 0 }).unwrap();
+        assert_eq!(e.project.primitive_names, ["b", "b2", "c"]);
+        assert_eq!(e.project.prototypes[0].cuts[0], (0, 20));
+        e.apply(Command::RenamePrimitive {
+            index: 2,
+            name: "turn".into(),
+        })
+        .unwrap();
+        e.apply(Command::SetOrder(vec![2, 0, 0, 1])).unwrap();
+        assert_eq!(e.project.order, [2, 0, 0, 1]);
+        while e.undo() {}
+        assert_eq!(e.project, editor().project);
+    }
+}

@@ -1,0 +1,361 @@
+//! Projects: the prototypes (file paths relative to the project), their cuts, the segmentation
+//! settings, the weights, λ and the view, as versioned JSON. Saving writes a temporary file and
+//! renames it; an autosave beside the project keeps unsaved changes and is offered back when it
+//! is newer than the project.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::playback::Sync;
+use crate::segmentation::SegmentationParams;
+
+/// The project format's version; files of newer versions are refused, not misread.
+pub const PROJECT_VERSION: u32 = 1;
+/// Project files larger than this are not read.
+const MAX_PROJECT_BYTES: u64 = 64 << 20;
+
+/// One prototype of a project.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PrototypeEntry {
+    /// The file, relative to the project's folder (or absolute), or `demo:<name>` for a
+    /// built-in demo.
+    pub path: String,
+    /// Its primitives as inclusive frame ranges.
+    pub cuts: Vec<(usize, usize)>,
+    /// Frames of the file when the project was saved (0: unknown), to check cuts against.
+    #[serde(default)]
+    pub frames: usize,
+}
+
+/// How the viewport looks at the figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct View {
+    pub yaw: f64,
+    pub pitch: f64,
+    pub distance_m: f64,
+    pub target: [f64; 3],
+    pub sync: Sync,
+    pub side_by_side: bool,
+}
+
+impl Default for View {
+    fn default() -> Self {
+        Self {
+            yaw: 0.6,
+            pitch: 0.35,
+            distance_m: 6.0,
+            target: [0.0, 0.9, 0.0],
+            sync: Sync::Normalized,
+            side_by_side: true,
+        }
+    }
+}
+
+/// A project.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Project {
+    pub version: u32,
+    pub prototypes: Vec<PrototypeEntry>,
+    pub primitive_names: Vec<String>,
+    /// Points whose trajectories are κ for segmentation (`A-B`: A relative to B).
+    pub characteristic_points: Vec<String>,
+    pub segmentation: SegmentationParams,
+    /// Per primitive, one weight per prototype.
+    pub weights: Vec<Vec<f64>>,
+    /// The primitives of the result, in order (repeats allowed).
+    pub order: Vec<usize>,
+    /// λ of eq. 6.
+    pub lambda: f64,
+    /// α of eq. 18.
+    pub alpha: f64,
+    pub view: View,
+}
+
+/// Ways a project can fail to load or save.
+#[derive(Debug, thiserror::Error)]
+pub enum ProjectError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: line {line}, column {column}: {message}", path.display())]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{}: project version {version} is newer than this hstmm reads ({supported})", path.display())]
+    TooNew {
+        path: PathBuf,
+        version: u32,
+        supported: u32,
+    },
+    #[error("{}: {what}", path.display())]
+    Invalid { path: PathBuf, what: String },
+    #[error("{}: {size_bytes} bytes is larger than a project can be", path.display())]
+    TooLarge { path: PathBuf, size_bytes: u64 },
+}
+
+impl Project {
+    /// An empty project over `prototypes` with equal weights for one primitive each.
+    pub fn new(prototypes: Vec<PrototypeEntry>, primitive_names: Vec<String>) -> Self {
+        let p = prototypes.len().max(1);
+        let weights = vec![vec![1.0 / p as f64; prototypes.len()]; primitive_names.len()];
+        let order = (0..primitive_names.len()).collect();
+        Self {
+            version: PROJECT_VERSION,
+            prototypes,
+            primitive_names,
+            characteristic_points: Vec::new(),
+            segmentation: SegmentationParams::default(),
+            weights,
+            order,
+            lambda: 0.01,
+            alpha: 0.1,
+            view: View::default(),
+        }
+    }
+
+    /// Checks the project's parts against each other; the message says what is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        let l = self.primitive_names.len();
+        for (p, entry) in self.prototypes.iter().enumerate() {
+            if entry.cuts.len() != l {
+                return Err(format!(
+                    "prototype {p} ({}) has {} cuts for {l} primitives",
+                    entry.path,
+                    entry.cuts.len()
+                ));
+            }
+            for (i, &(s, e)) in entry.cuts.iter().enumerate() {
+                if s >= e || (entry.frames > 0 && e >= entry.frames) {
+                    return Err(format!("prototype {p} ({}), primitive {i}: cut {s}..{e} is not inside its {} frames", entry.path, entry.frames));
+                }
+            }
+        }
+        if self.weights.len() != l {
+            return Err(format!(
+                "{} weight rows for {l} primitives",
+                self.weights.len()
+            ));
+        }
+        for (i, row) in self.weights.iter().enumerate() {
+            if row.len() != self.prototypes.len() {
+                return Err(format!(
+                    "primitive {i}: {} weights for {} prototypes",
+                    row.len(),
+                    self.prototypes.len()
+                ));
+            }
+            if let Some(w) = row.iter().find(|w| !w.is_finite()) {
+                return Err(format!("primitive {i}: weight {w} is not finite"));
+            }
+        }
+        if let Some(&o) = self.order.iter().find(|&&o| o >= l) {
+            return Err(format!("order lists primitive {o}, but there are {l}"));
+        }
+        if !(self.lambda.is_finite() && self.lambda >= 0.0)
+            || !(self.alpha.is_finite() && self.alpha > 0.0)
+        {
+            return Err(format!(
+                "λ = {} and α = {} must be finite (λ ≥ 0, α > 0)",
+                self.lambda, self.alpha
+            ));
+        }
+        Ok(())
+    }
+
+    /// Where prototype `index`'s file is, for a project saved at `project_path`.
+    pub fn resolve(&self, index: usize, project_path: &Path) -> Option<PathBuf> {
+        let entry = self.prototypes.get(index)?;
+        if entry.path.starts_with("demo:") {
+            return None;
+        }
+        let p = Path::new(&entry.path);
+        Some(if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            project_path.parent().unwrap_or(Path::new(".")).join(p)
+        })
+    }
+
+    /// Writes the project to `path` (paths made relative to its folder where possible) through
+    /// a temporary file and a rename.
+    pub fn save(&self, path: &Path) -> Result<(), ProjectError> {
+        self.validate().map_err(|what| ProjectError::Invalid {
+            path: path.to_path_buf(),
+            what,
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let mut copy = self.clone();
+        for entry in copy.prototypes.iter_mut() {
+            if let Ok(rel) = Path::new(&entry.path).strip_prefix(dir) {
+                entry.path = rel.to_string_lossy().into_owned();
+            }
+        }
+        let text = serde_json::to_string_pretty(&copy).map_err(|e| ProjectError::Invalid {
+            path: path.to_path_buf(),
+            what: e.to_string(),
+        })?;
+        crate::atomic_write::write_atomically(path, text.as_bytes()).map_err(|source| {
+            ProjectError::Io {
+                path: path.to_path_buf(),
+                source,
+            }
+        })
+    }
+
+    /// Reads a project (any version up to [`PROJECT_VERSION`]) and validates it.
+    pub fn load(path: &Path) -> Result<Self, ProjectError> {
+        let io = |source| ProjectError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let size = std::fs::metadata(path).map_err(io)?.len();
+        if size > MAX_PROJECT_BYTES {
+            return Err(ProjectError::TooLarge {
+                path: path.to_path_buf(),
+                size_bytes: size,
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(io)?;
+        let version: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| ProjectError::Parse {
+                path: path.to_path_buf(),
+                line: e.line(),
+                column: e.column(),
+                message: e.to_string(),
+            })?;
+        let found = version.get("version").and_then(|v| v.as_u64()).unwrap_or(0) as u32;
+        if found > PROJECT_VERSION {
+            return Err(ProjectError::TooNew {
+                path: path.to_path_buf(),
+                version: found,
+                supported: PROJECT_VERSION,
+            });
+        }
+        let project: Project =
+            serde_json::from_value(version).map_err(|e| ProjectError::Parse {
+                path: path.to_path_buf(),
+                line: 0,
+                column: 0,
+                message: e.to_string(),
+            })?;
+        project.validate().map_err(|what| ProjectError::Invalid {
+            path: path.to_path_buf(),
+            what,
+        })?;
+        Ok(project)
+    }
+}
+
+/// The autosave file of a project at `path` (`.name.autosave.json` beside it).
+pub fn autosave_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "project.json".into());
+    path.with_file_name(format!(".{name}.autosave.json"))
+}
+
+/// Writes the autosave of unsaved changes to a project that lives (or will live) at `path`.
+pub fn write_autosave(project: &Project, path: &Path) -> Result<(), ProjectError> {
+    project.save(&autosave_path(path))
+}
+
+/// An autosave newer than the project at `path` (after a crash), to offer back.
+pub fn recoverable(path: &Path) -> Option<Project> {
+    let auto = autosave_path(path);
+    let auto_time = std::fs::metadata(&auto).and_then(|m| m.modified()).ok()?;
+    if let Ok(saved) = std::fs::metadata(path).and_then(|m| m.modified()) {
+        if saved >= auto_time {
+            return None;
+        }
+    }
+    Project::load(&auto).ok()
+}
+
+/// Removes the autosave (after a save, or when the user declines it).
+pub fn discard_autosave(path: &Path) {
+    let _ = std::fs::remove_file(autosave_path(path));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(dir: &Path) -> Project {
+        let entries = vec![
+            PrototypeEntry {
+                path: dir.join("a.trc").to_string_lossy().into_owned(),
+                cuts: vec![(0, 10), (10, 30)],
+                frames: 40,
+            },
+            PrototypeEntry {
+                path: "demo:walk_sad".into(),
+                cuts: vec![(0, 12), (12, 25)],
+                frames: 0,
+            },
+        ];
+        Project::new(entries, vec!["walk".into(), "wave".into()])
+    }
+
+    #[test]
+    fn saves_relative_paths_and_reads_back_the_same() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.json");
+        let mut p = sample(dir.path());
+        p.weights[1] = vec![-0.5, 1.5];
+        p.save(&path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.contains("\"path\": \"a.trc\"") && text.contains("\"version\": 1"),
+            "{text}"
+        );
+        let back = Project::load(&path).unwrap();
+        assert_eq!(back.resolve(0, &path).unwrap(), dir.path().join("a.trc"));
+        assert_eq!(back.weights, p.weights);
+        assert_eq!(back.prototypes[1], p.prototypes[1]);
+    }
+
+    #[test]
+    fn bad_projects_are_named_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.json");
+        std::fs::write(&path, "{\"version\": 1, \"prototypes\": [").unwrap();
+        assert!(matches!(
+            Project::load(&path),
+            Err(ProjectError::Parse { line: 1, .. })
+        ));
+        std::fs::write(&path, "{\"version\": 99}").unwrap();
+        assert!(matches!(
+            Project::load(&path),
+            Err(ProjectError::TooNew { version: 99, .. })
+        ));
+        let mut p = sample(dir.path());
+        p.weights[0].pop();
+        assert!(matches!(p.save(&path), Err(ProjectError::Invalid { .. })));
+        let mut p = sample(dir.path());
+        p.prototypes[0].cuts[1] = (10, 45);
+        assert!(p.validate().unwrap_err().contains("40 frames"));
+    }
+
+    #[test]
+    fn autosave_is_offered_when_newer() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("p.json");
+        let p = sample(dir.path());
+        p.save(&path).unwrap();
+        assert!(recoverable(&path).is_none());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        let mut changed = p.clone();
+        changed.lambda = 0.5;
+        write_autosave(&changed, &path).unwrap();
+        assert_eq!(recoverable(&path).unwrap().lambda, 0.5);
+        discard_autosave(&path);
+        assert!(recoverable(&path).is_none());
+    }
+}
