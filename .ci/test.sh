@@ -3,6 +3,27 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# The editor's tests render on a software Vulkan device (lavapipe): install it when missing.
+packages=(mesa-vulkan-drivers libvulkan1)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ]; then
+    echo "installing ${missing[*]}"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  else
+    echo "error: the GUI tests need ${missing[*]}; run this script as root to install them" >&2
+    exit 1
+  fi
+fi
+# Snapshot references were made on Vulkan; a private runtime folder keeps lavapipe quiet.
+export WGPU_BACKEND=vulkan
+XDG_RUNTIME_DIR="$(mktemp -d)"
+export XDG_RUNTIME_DIR
+
 if command -v rustfmt >/dev/null 2>&1; then
   cargo fmt --check
 fi

@@ -20,8 +20,11 @@
 //! - [`robot`]: imitation on the PA-10 robot arm (section 5.2, eqs. 10-19).
 //! - [`demo`]: the built-in demos (walking styles, kata skill levels, two writers' "ICAR").
 //! - [`editor`]: the editor's UI-free state: playback, projects, commands with undo.
+//! - `app` (feature `gui`): the desktop editor.
 //! - [`cli`]: the `hstmm` command line.
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod atomic_write;
 pub mod cli;
 pub mod correspondence;

@@ -175,7 +175,21 @@ fn bad_files_exit_2_with_one_line() {
 }
 
 #[test]
-fn no_arguments_prints_help() {
+fn help_lists_the_commands() {
+    let out = hstmm(&["--help"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    for command in [
+        "info", "convert", "features", "segment", "morph", "retarget", "demo",
+    ] {
+        assert!(text.contains(command), "{command} missing from:\n{text}");
+    }
+}
+
+/// Without the editor, no arguments print the help (with it, they open the editor).
+#[cfg(not(feature = "gui"))]
+#[test]
+fn no_arguments_print_help_without_the_editor() {
     let out = hstmm(&[]);
     assert!(out.status.success());
     assert!(String::from_utf8_lossy(&out.stdout).contains("info"));

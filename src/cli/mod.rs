@@ -51,8 +51,18 @@ enum Command {
     Retarget(retarget::RetargetArgs),
 }
 
-/// Parses `args` (including the program name) and runs the command.
+/// Parses `args` (including the program name) and runs the command: no arguments, or files
+/// that are not a command, open the editor (feature `gui`).
 pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+    let args: Vec<OsString> = args.into_iter().collect();
+    let first = args.get(1).and_then(|a| a.to_str()).unwrap_or("");
+    let is_command = Cli::command()
+        .get_subcommands()
+        .any(|c| c.get_name() == first)
+        || first.starts_with('-');
+    if args.len() <= 1 || !is_command {
+        return editor(args.iter().skip(1).map(std::path::PathBuf::from).collect());
+    }
     let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
         Err(e) => {
@@ -72,12 +82,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Some(Command::Segment(args)) => segment::run(&args),
         Some(Command::Morph(args)) => morph::run(&args),
         Some(Command::Retarget(args)) => retarget::run(&args),
-        None => {
-            // The editor arrives with the `gui` feature's viewer; until then, the help.
-            let _ = Cli::command().print_help();
-            say!();
-            Ok(())
-        }
+        None => return editor(Vec::new()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -85,5 +90,29 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
             eprintln!("error: {message}");
             ExitCode::from(2)
         }
+    }
+}
+
+#[cfg(feature = "gui")]
+fn editor(files: Vec<std::path::PathBuf>) -> ExitCode {
+    match crate::app::run(files) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Without the `gui` feature there is no editor: the help, and files are an error.
+#[cfg(not(feature = "gui"))]
+fn editor(files: Vec<std::path::PathBuf>) -> ExitCode {
+    let _ = Cli::command().print_help();
+    say!();
+    if files.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        eprintln!("error: this hstmm was built without the editor (feature gui); use a command");
+        ExitCode::from(1)
     }
 }

@@ -1,0 +1,788 @@
+//! The desktop editor (feature `gui`): eframe + egui, the viewport drawn by our own wgpu
+//! pipeline ([`renderer`]), an orbit [`camera`], figures ([`scene`]), and the UI-free editor
+//! state of [`crate::editor`] (playback, projects, commands).
+
+pub mod camera;
+pub mod renderer;
+pub mod scene;
+
+use std::path::{Path, PathBuf};
+
+use eframe::egui;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+use crate::demo::{handwriting, kata, walking, Built};
+use crate::editor::command::Editor;
+use crate::editor::playback::{Playback, Sync};
+use crate::editor::project::{self, Project, PrototypeEntry};
+use crate::formats::{read_file, write_file};
+use crate::hierarchy::{HierarchicalModel, HierarchyParams};
+use camera::OrbitCamera;
+use renderer::{Globals, Segment, ViewportCallback, ViewportResources};
+use scene::Figure;
+
+/// UI state that persists between runs (eframe storage).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct UiState {
+    pub recent_files: Vec<PathBuf>,
+    pub dark: bool,
+    pub last_project: Option<PathBuf>,
+    pub show_panel: bool,
+}
+
+impl Default for UiState {
+    fn default() -> Self {
+        Self {
+            recent_files: Vec::new(),
+            dark: true,
+            last_project: None,
+            show_panel: true,
+        }
+    }
+}
+
+/// The built-in demos.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Demo {
+    Walking,
+    Kata,
+    Handwriting,
+}
+
+/// The editor application.
+pub struct HstmmApp {
+    pub state: UiState,
+    pub figures: Vec<Figure>,
+    pub result: Option<Figure>,
+    pub playback: Playback,
+    pub camera: OrbitCamera,
+    pub errors: Vec<String>,
+    pub editor: Editor,
+    pub project_path: Option<PathBuf>,
+    /// Offered back after a crash: the autosave of `project_path`.
+    pub recovery: Option<Project>,
+    has_gpu: bool,
+    last_autosave_s: f64,
+    /// With `HSTMM_MEASURE_FRAMES=N`: play and report the frame times of N frames on stderr.
+    measure: Option<(usize, Vec<f64>)>,
+}
+
+impl HstmmApp {
+    /// The app on the built-in walking demo, its pipelines installed when a GPU is there.
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        let has_gpu = match cc.wgpu_render_state.as_ref() {
+            Some(rs) => {
+                ViewportResources::install(rs);
+                true
+            }
+            None => false,
+        };
+        let state: UiState = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
+            .unwrap_or_default();
+        cc.egui_ctx.set_visuals(if state.dark {
+            egui::Visuals::dark()
+        } else {
+            egui::Visuals::light()
+        });
+        let mut app = Self::headless(state);
+        app.has_gpu = has_gpu;
+        app
+    }
+
+    /// The app without a window (tests): the walking demo loaded.
+    pub fn headless(state: UiState) -> Self {
+        let mut app = Self {
+            state,
+            figures: Vec::new(),
+            result: None,
+            playback: Playback::new(0.0, 120.0),
+            camera: OrbitCamera::from_view(&project::View::default()),
+            errors: Vec::new(),
+            editor: Editor::new(Project::new(Vec::new(), Vec::new())),
+            project_path: None,
+            recovery: None,
+            has_gpu: false,
+            last_autosave_s: 0.0,
+            measure: std::env::var("HSTMM_MEASURE_FRAMES")
+                .ok()
+                .and_then(|n| n.parse().ok())
+                .map(|n| (n, Vec::new())),
+        };
+        if app.measure.is_some() {
+            app.playback.playing = true;
+        }
+        app.load_demo(Demo::Walking);
+        app
+    }
+
+    /// Replaces the scene with a built-in demo: its prototypes side by side and their morph
+    /// with equal weights, highlighted.
+    pub fn load_demo(&mut self, demo: Demo) {
+        let built: Result<Vec<Built>, _> = match demo {
+            Demo::Walking => [walking::SAD, walking::NEUTRAL, walking::HAPPY]
+                .iter()
+                .map(|s| walking::walking_sequence(*s))
+                .collect(),
+            Demo::Kata => [kata::BEGINNER, kata::INTERMEDIATE, kata::EXPERT]
+                .iter()
+                .map(|s| kata::kata_sequence(*s))
+                .collect(),
+            Demo::Handwriting => [handwriting::WRITER_A, handwriting::WRITER_B]
+                .iter()
+                .map(|w| handwriting::icar(*w))
+                .collect(),
+        };
+        let built = match built {
+            Ok(b) => b,
+            Err(e) => {
+                self.errors.push(format!("demo: {e}"));
+                return;
+            }
+        };
+        let entries = built
+            .iter()
+            .map(|b| PrototypeEntry {
+                path: format!("demo:{}", b.motion.name),
+                cuts: b.cuts.clone(),
+                frames: b.motion.frame_count(),
+            })
+            .collect();
+        let names = built[0].names.iter().map(|s| s.to_string()).collect();
+        self.editor = Editor::new(Project::new(entries, names));
+        self.project_path = None;
+        self.figures = built
+            .into_iter()
+            .enumerate()
+            .map(|(i, b)| Figure::new(b.motion, i))
+            .collect();
+        self.recompute_result();
+        self.layout();
+    }
+
+    /// The morph of the project's prototypes with its weights, if they share their points.
+    pub fn recompute_result(&mut self) {
+        self.result = None;
+        let p = &self.editor.project;
+        if self.figures.len() < 2 || p.primitive_names.is_empty() {
+            return;
+        }
+        let motions: Vec<_> = self.figures.iter().map(|f| f.motion.clone()).collect();
+        let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
+        let mut params = HierarchyParams::default();
+        params.correspondence.lambda = p.lambda;
+        let made = HierarchicalModel::build(&motions, &cuts, &params).and_then(|model| {
+            let s = model.synthesize(&p.weights, &p.order)?;
+            model.to_motion(&s, "result", &motions[0])
+        });
+        match made {
+            Ok(m) => {
+                let mut f = Figure::new(m, 0);
+                f.color = if self.state.dark {
+                    [0.95, 0.95, 0.95, 1.0]
+                } else {
+                    [0.1, 0.1, 0.1, 1.0]
+                };
+                f.highlighted = true;
+                self.result = Some(f);
+            }
+            Err(e) => self.errors.push(format!("morph: {e}")),
+        }
+    }
+
+    /// Places the figures side by side (or overlaid) and resets the clock and the camera.
+    pub fn layout(&mut self) {
+        let side = self.editor.project.view.side_by_side;
+        let mut z = 0.0;
+        for f in self.figures.iter_mut().chain(self.result.iter_mut()) {
+            f.offset = DVec3::ZERO;
+            if side {
+                if let Some((lo, hi)) = f.bounds() {
+                    f.offset = DVec3::new(0.0, 0.0, z - lo.z);
+                    z += (hi.z - lo.z) + 0.8;
+                }
+            }
+        }
+        let duration = self
+            .figures
+            .iter()
+            .chain(self.result.iter())
+            .map(|f| f.motion.duration_s())
+            .fold(0.0, f64::max);
+        let fps = self.figures.first().map_or(120.0, |f| f.motion.fps());
+        self.playback.set_duration(duration, fps);
+        self.playback.sync = self.editor.project.view.sync;
+        self.frame_all();
+    }
+
+    pub fn frame_all(&mut self) {
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for (a, b) in self
+            .figures
+            .iter()
+            .chain(self.result.iter())
+            .filter_map(|f| f.bounds())
+        {
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        self.camera.frame(lo, hi);
+    }
+
+    /// Opens files the way the dialog and drag-and-drop do: projects (`.json`) replace the
+    /// session; motion files join it. Failures go to the error list; the session goes on.
+    pub fn open_paths(&mut self, paths: &[PathBuf]) {
+        for path in paths {
+            if path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+            {
+                self.open_project(path);
+                continue;
+            }
+            match read_file(path) {
+                Ok((_, motion)) => {
+                    if self.figures.iter().all(|f| {
+                        f.motion.name.starts_with("walk_")
+                            || f.motion.name.starts_with("kata_")
+                            || f.motion.name.starts_with("icar_")
+                    }) && self
+                        .editor
+                        .project
+                        .prototypes
+                        .iter()
+                        .all(|p| p.path.starts_with("demo:"))
+                    {
+                        // The first file replaces the demo.
+                        self.figures.clear();
+                        self.editor = Editor::new(Project::new(Vec::new(), Vec::new()));
+                    }
+                    let index = self.figures.len();
+                    let frames = motion.frame_count();
+                    self.figures.push(Figure::new(motion, index));
+                    let mut p = self.editor.project.clone();
+                    p.prototypes.push(PrototypeEntry {
+                        path: path.to_string_lossy().into_owned(),
+                        cuts: vec![(0, frames.saturating_sub(1)); p.primitive_names.len()],
+                        frames,
+                    });
+                    for row in p.weights.iter_mut() {
+                        row.push(0.0);
+                    }
+                    self.editor = Editor::new(p);
+                    self.remember(path);
+                }
+                Err(e) => self.errors.push(e.to_string()),
+            }
+        }
+        self.result = None;
+        self.layout();
+    }
+
+    fn remember(&mut self, path: &Path) {
+        let path = path.to_path_buf();
+        self.state.recent_files.retain(|p| *p != path);
+        self.state.recent_files.insert(0, path);
+        self.state.recent_files.truncate(10);
+    }
+
+    /// Saves the project (temporary file + rename) and drops its autosave.
+    pub fn save_project(&mut self, path: &Path) {
+        let mut p = self.editor.project.clone();
+        self.camera.store(&mut p.view);
+        p.view.sync = self.playback.sync;
+        match p.save(path) {
+            Ok(()) => {
+                self.editor.project = p;
+                self.editor.dirty = false;
+                project::discard_autosave(path);
+                self.project_path = Some(path.to_path_buf());
+                self.state.last_project = Some(path.to_path_buf());
+                self.remember(path);
+            }
+            Err(e) => self.errors.push(e.to_string()),
+        }
+    }
+
+    /// Opens a project: its prototype files are read (demo entries regenerated); an autosave
+    /// newer than the project is offered back.
+    pub fn open_project(&mut self, path: &Path) {
+        let project = match Project::load(path) {
+            Ok(p) => p,
+            Err(e) => {
+                self.errors.push(e.to_string());
+                return;
+            }
+        };
+        let mut figures = Vec::with_capacity(project.prototypes.len());
+        for (i, entry) in project.prototypes.iter().enumerate() {
+            let motion = match project.resolve(i, path) {
+                Some(file) => read_file(&file).map(|(_, m)| m).map_err(|e| e.to_string()),
+                None => demo_motion(&entry.path),
+            };
+            match motion {
+                Ok(m) => figures.push(Figure::new(m, i)),
+                Err(e) => {
+                    self.errors.push(format!("{}: {e}", path.display()));
+                    return;
+                }
+            }
+        }
+        self.recovery = project::recoverable(path);
+        self.camera = OrbitCamera::from_view(&project.view);
+        self.figures = figures;
+        self.editor = Editor::new(project);
+        self.project_path = Some(path.to_path_buf());
+        self.state.last_project = Some(path.to_path_buf());
+        self.remember(path);
+        self.recompute_result();
+        let camera = self.camera;
+        self.layout();
+        self.camera = camera;
+    }
+
+    /// Writes the result (or the first figure) as TRC, CSV or BVH by the extension.
+    pub fn export(&mut self, path: &Path) {
+        let Some(figure) = self.result.as_ref().or(self.figures.first()) else {
+            self.errors.push("nothing to export".into());
+            return;
+        };
+        if let Err(e) = write_file(&figure.motion, path) {
+            self.errors.push(e.to_string());
+        }
+    }
+
+    /// Keyboard shortcuts and dropped files.
+    fn handle_input(&mut self, ctx: &egui::Context) {
+        let (space, right, left, f_key, dropped) = ctx.input(|i| {
+            (
+                i.key_pressed(egui::Key::Space),
+                i.key_pressed(egui::Key::ArrowRight),
+                i.key_pressed(egui::Key::ArrowLeft),
+                i.key_pressed(egui::Key::F),
+                i.raw
+                    .dropped_files
+                    .iter()
+                    .map(|f| f.path().to_path_buf())
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .collect::<Vec<_>>(),
+            )
+        });
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        if space {
+            self.playback.toggle();
+        }
+        if right {
+            self.playback.step(1);
+        }
+        if left {
+            self.playback.step(-1);
+        }
+        if f_key {
+            self.frame_all();
+        }
+        if !dropped.is_empty() {
+            self.open_paths(&dropped);
+        }
+    }
+
+    fn menu(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open files…").clicked() {
+                    if let Some(paths) = rfd::FileDialog::new()
+                        .add_filter("motion", &["bvh", "c3d", "trc", "csv", "dat", "json"])
+                        .pick_files()
+                    {
+                        self.open_paths(&paths);
+                    }
+                }
+                ui.menu_button("Open demo", |ui| {
+                    for (label, demo) in [
+                        ("Walking styles", Demo::Walking),
+                        ("Kata skill levels", Demo::Kata),
+                        ("Handwriting ICAR", Demo::Handwriting),
+                    ] {
+                        if ui.button(label).clicked() {
+                            self.load_demo(demo);
+                        }
+                    }
+                });
+                ui.menu_button("Recent", |ui| {
+                    for path in self.state.recent_files.clone() {
+                        if ui.button(path.display().to_string()).clicked() {
+                            self.open_paths(&[path]);
+                        }
+                    }
+                });
+                ui.separator();
+                if ui.button("Save project").clicked() {
+                    let path = self.project_path.clone().or_else(|| {
+                        rfd::FileDialog::new()
+                            .add_filter("project", &["json"])
+                            .save_file()
+                    });
+                    if let Some(path) = path {
+                        self.save_project(&path);
+                    }
+                }
+                if ui.button("Save project as…").clicked() {
+                    if let Some(path) = rfd::FileDialog::new()
+                        .add_filter("project", &["json"])
+                        .save_file()
+                    {
+                        self.save_project(&path);
+                    }
+                }
+                if ui.button("Export result…").clicked() {
+                    if let Some(path) = rfd::FileDialog::new()
+                        .add_filter("motion", &["trc", "csv", "bvh"])
+                        .save_file()
+                    {
+                        self.export(&path);
+                    }
+                }
+            });
+            ui.menu_button("View", |ui| {
+                if ui.button("Frame all (F)").clicked() {
+                    self.frame_all();
+                }
+                let mut side = self.editor.project.view.side_by_side;
+                if ui.checkbox(&mut side, "Side by side").changed() {
+                    self.editor.project.view.side_by_side = side;
+                    self.layout();
+                }
+                ui.horizontal(|ui| {
+                    ui.label("Sync:");
+                    ui.radio_value(&mut self.playback.sync, Sync::Normalized, "normalised time");
+                    ui.radio_value(&mut self.playback.sync, Sync::Absolute, "absolute time");
+                });
+                if ui.checkbox(&mut self.state.dark, "Dark theme").changed() {
+                    ui.ctx().set_visuals(if self.state.dark {
+                        egui::Visuals::dark()
+                    } else {
+                        egui::Visuals::light()
+                    });
+                }
+            });
+        });
+    }
+
+    fn transport(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let label = if self.playback.playing {
+                "Pause"
+            } else {
+                "Play"
+            };
+            if ui
+                .button(label)
+                .on_hover_text("Play or pause (Space)")
+                .clicked()
+            {
+                self.playback.toggle();
+            }
+            if ui
+                .button("<")
+                .on_hover_text("Previous frame (Left arrow)")
+                .clicked()
+            {
+                self.playback.step(-1);
+            }
+            if ui
+                .button(">")
+                .on_hover_text("Next frame (Right arrow)")
+                .clicked()
+            {
+                self.playback.step(1);
+            }
+            ui.checkbox(&mut self.playback.looping, "Loop");
+            ui.add(egui::Slider::new(&mut self.playback.speed, 0.1..=3.0).text("speed"));
+            let mut t = self.playback.time_s();
+            let duration = self.playback.duration_s();
+            let slider =
+                ui.add(egui::Slider::new(&mut t, 0.0..=duration.max(1e-3)).text("time (s)"));
+            if slider.changed() {
+                self.playback.seek(t);
+            }
+            ui.label(format!("frame {}", self.current_frame(0)));
+        });
+    }
+
+    /// The frame figure `index` shows now (index past the figures: the result).
+    pub fn current_frame(&self, index: usize) -> usize {
+        let f = self.figures.get(index).or(self.result.as_ref());
+        f.map_or(0, |f| {
+            self.playback
+                .frame_of(f.motion.frame_count(), f.motion.fps())
+        })
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Prototypes");
+        for f in self.figures.iter_mut() {
+            ui.horizontal(|ui| {
+                let c = f.color;
+                let color = egui::Color32::from_rgb(
+                    (c[0] * 255.0) as u8,
+                    (c[1] * 255.0) as u8,
+                    (c[2] * 255.0) as u8,
+                );
+                let (swatch, _) =
+                    ui.allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
+                ui.painter().rect_filled(swatch, 2.0, color);
+                ui.checkbox(&mut f.visible, &f.motion.name);
+                ui.label(format!(
+                    "{} frames, {:.1} s",
+                    f.motion.frame_count(),
+                    f.motion.duration_s()
+                ));
+            });
+        }
+        if let Some(r) = self.result.as_mut() {
+            ui.separator();
+            ui.checkbox(
+                &mut r.visible,
+                format!("result ({:.1} s)", r.motion.duration_s()),
+            );
+        }
+        let names = self.editor.project.primitive_names.join(" · ");
+        if !names.is_empty() {
+            ui.separator();
+            ui.label(format!("Primitives: {names}"));
+        }
+        if let Some(recovered) = self.recovery.clone() {
+            ui.separator();
+            ui.colored_label(
+                egui::Color32::YELLOW,
+                "Unsaved changes from a previous session were found.",
+            );
+            ui.horizontal(|ui| {
+                if ui.button("Restore").clicked() {
+                    self.editor = Editor::new(recovered);
+                    self.editor.dirty = true;
+                    self.recovery = None;
+                    self.recompute_result();
+                }
+                if ui.button("Discard").clicked() {
+                    if let Some(p) = &self.project_path {
+                        project::discard_autosave(p);
+                    }
+                    self.recovery = None;
+                }
+            });
+        }
+        if !self.errors.is_empty() {
+            ui.separator();
+            ui.heading("Problems");
+            let mut dismiss = None;
+            for (i, e) in self.errors.iter().enumerate() {
+                ui.horizontal_wrapped(|ui| {
+                    ui.colored_label(egui::Color32::from_rgb(255, 110, 100), e);
+                    if ui.small_button("x").on_hover_text("Dismiss").clicked() {
+                        dismiss = Some(i);
+                    }
+                });
+            }
+            if let Some(i) = dismiss {
+                self.errors.remove(i);
+            }
+        }
+    }
+
+    /// The segments of the current frame (figures, result, grid).
+    pub fn frame_segments(&self) -> Vec<Segment> {
+        let mut out = Vec::new();
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for (i, f) in self.figures.iter().enumerate() {
+            f.segments(self.current_frame(i), &mut out);
+            if let Some((a, b)) = f.bounds() {
+                lo = lo.min(a);
+                hi = hi.max(b);
+            }
+        }
+        if let Some(r) = &self.result {
+            r.segments(self.current_frame(usize::MAX), &mut out);
+        }
+        if lo.is_finite() {
+            let color = if self.state.dark {
+                [0.35, 0.35, 0.4, 1.0]
+            } else {
+                [0.7, 0.7, 0.75, 1.0]
+            };
+            scene::grid(lo, hi, 0.5, color, &mut out);
+        }
+        out
+    }
+
+    fn viewport(&mut self, ui: &mut egui::Ui) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let delta = response.drag_delta();
+        if response.dragged_by(egui::PointerButton::Primary) {
+            self.camera.orbit(delta.x as f64, delta.y as f64);
+        } else if response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+        {
+            self.camera
+                .pan(delta.x as f64, delta.y as f64, rect.height() as f64);
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.camera.zoom(scroll as f64);
+            }
+        }
+        if !self.has_gpu {
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "no GPU: the 3-D view is off",
+                egui::FontId::default(),
+                egui::Color32::GRAY,
+            );
+            return;
+        }
+        let ppp = ui.ctx().pixels_per_point();
+        let size_px = [
+            (rect.width() * ppp).round().max(1.0) as u32,
+            (rect.height() * ppp).round().max(1.0) as u32,
+        ];
+        let clip = self
+            .camera
+            .clip_from_world(rect.width() as f64 / rect.height().max(1.0) as f64)
+            .as_mat4();
+        let clear = if self.state.dark {
+            [0.08, 0.09, 0.11, 1.0]
+        } else {
+            [0.96, 0.96, 0.97, 1.0]
+        };
+        let callback = ViewportCallback {
+            segments: self.frame_segments(),
+            globals: Globals {
+                view_proj: clip.to_cols_array_2d(),
+                viewport: [size_px[0] as f32, size_px[1] as f32, 0.0, 0.0],
+            },
+            size_px,
+            clear,
+        };
+        ui.painter()
+            .add(eframe::egui_wgpu::Callback::new_paint_callback(
+                rect, callback,
+            ));
+    }
+
+    fn autosave(&mut self, now_s: f64) {
+        if !self.editor.dirty || now_s - self.last_autosave_s < 10.0 {
+            return;
+        }
+        self.last_autosave_s = now_s;
+        if let Some(path) = &self.project_path {
+            if let Err(e) = project::write_autosave(&self.editor.project, path) {
+                self.errors.push(format!("autosave: {e}"));
+            }
+        }
+    }
+}
+
+/// A demo prototype by its project name (`demo:walk_sad`, ...).
+fn demo_motion(path: &str) -> Result<crate::Motion, String> {
+    let name = path.trim_start_matches("demo:");
+    let all = [walking::SAD, walking::NEUTRAL, walking::HAPPY]
+        .iter()
+        .map(|s| walking::walking_sequence(*s))
+        .chain(
+            [kata::BEGINNER, kata::INTERMEDIATE, kata::EXPERT]
+                .iter()
+                .map(|s| kata::kata_sequence(*s)),
+        )
+        .chain(
+            [handwriting::WRITER_A, handwriting::WRITER_B]
+                .iter()
+                .map(|w| handwriting::icar(*w)),
+        );
+    for b in all {
+        let b = b.map_err(|e| e.to_string())?;
+        if b.motion.name == name {
+            return Ok(b.motion);
+        }
+    }
+    Err(format!("no built-in demo named {name:?}"))
+}
+
+impl eframe::App for HstmmApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        self.handle_input(&ctx);
+        let (dt, now, wall_dt) = ctx.input(|i| (i.stable_dt as f64, i.time, i.unstable_dt as f64));
+        if let Some((n, times)) = self.measure.as_mut() {
+            times.push(wall_dt);
+            if times.len() == *n + 30 {
+                let mut t: Vec<f64> = times[30..].to_vec();
+                t.sort_by(f64::total_cmp);
+                let mean = t.iter().sum::<f64>() / t.len() as f64;
+                eprintln!(
+                    "frame time over {} frames: mean {:.2} ms ({:.1} fps), 95th percentile {:.2} ms",
+                    t.len(),
+                    1000.0 * mean,
+                    1.0 / mean,
+                    1000.0 * t[t.len() * 95 / 100]
+                );
+            }
+            ctx.request_repaint();
+        }
+        self.playback.update(dt);
+        if self.playback.playing {
+            ctx.request_repaint();
+        }
+        self.autosave(now);
+        egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
+        egui::Panel::bottom("transport").show(ui, |ui| self.transport(ui));
+        if self.state.show_panel {
+            egui::Panel::left("figures")
+                .default_size(260.0)
+                .show(ui, |ui| self.side_panel(ui));
+        }
+        egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, eframe::APP_KEY, &self.state);
+    }
+}
+
+/// Runs the editor; `files` are opened at start (motion files or a project).
+pub fn run(files: Vec<PathBuf>) -> Result<(), String> {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1280.0, 800.0])
+            .with_title("hstmm")
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    let mut options = options;
+    if std::env::var("HSTMM_VSYNC").is_ok_and(|v| v == "0") {
+        // For measuring frame times: do not wait for the display.
+        options.wgpu_options.surface.present_mode =
+            eframe::egui_wgpu::wgpu::PresentMode::AutoNoVsync;
+    }
+    eframe::run_native(
+        "hstmm",
+        options,
+        Box::new(move |cc| {
+            let mut app = HstmmApp::new(cc);
+            if !files.is_empty() {
+                app.open_paths(&files);
+            }
+            Ok(Box::new(app))
+        }),
+    )
+    .map_err(|e| e.to_string())
+}

@@ -1,0 +1,167 @@
+//! What the viewport shows: figures (a motion, a colour, a place) turned into the segments of
+//! one frame: bones, markers, the pen trace of handwriting, and the ground grid.
+
+use glam::DVec3;
+
+use super::renderer::Segment;
+use crate::motion::{Motion, UpAxis};
+
+/// A figure in the scene.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    pub motion: Motion,
+    pub color: [f32; 4],
+    pub visible: bool,
+    /// Where the figure stands (side by side), display frame.
+    pub offset: DVec3,
+    /// The result of a morph (drawn thicker).
+    pub highlighted: bool,
+}
+
+/// Colours for figures in turn (the result is drawn in white or black).
+pub const PALETTE: [[f32; 4]; 6] = [
+    [0.35, 0.6, 1.0, 1.0],
+    [1.0, 0.55, 0.25, 1.0],
+    [0.4, 0.85, 0.45, 1.0],
+    [0.9, 0.4, 0.75, 1.0],
+    [0.95, 0.85, 0.3, 1.0],
+    [0.5, 0.85, 0.9, 1.0],
+];
+
+/// A motion's point in the display frame (Y up).
+pub fn display(motion: &Motion, p: [f64; 3]) -> DVec3 {
+    match motion.up_axis {
+        UpAxis::Y => DVec3::from_array(p),
+        UpAxis::Z => DVec3::new(p[0], p[2], -p[1]),
+    }
+}
+
+impl Figure {
+    pub fn new(motion: Motion, index: usize) -> Self {
+        Self {
+            motion,
+            color: PALETTE[index % PALETTE.len()],
+            visible: true,
+            offset: DVec3::ZERO,
+            highlighted: false,
+        }
+    }
+
+    /// Bounding box of all frames (display frame, offset applied).
+    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
+        let m = &self.motion;
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        let step = (m.frame_count() / 200).max(1);
+        for f in (0..m.frame_count()).step_by(step) {
+            for p in 0..m.point_count() {
+                if let Some(x) = m.position(f, p) {
+                    let d = display(m, x) + self.offset;
+                    lo = lo.min(d);
+                    hi = hi.max(d);
+                }
+            }
+        }
+        lo.is_finite().then_some((lo, hi))
+    }
+
+    /// The segments of frame `frame_idx`.
+    pub fn segments(&self, frame_idx: usize, out: &mut Vec<Segment>) {
+        let m = &self.motion;
+        if !self.visible || m.frame_count() == 0 {
+            return;
+        }
+        let f = frame_idx.min(m.frame_count() - 1);
+        let at = |p: usize| {
+            m.position(f, p)
+                .map(|x| (display(m, x) + self.offset).as_vec3().to_array())
+        };
+        let width = if self.highlighted { 4.0 } else { 2.5 };
+        for &[a, b] in &m.edges {
+            if let (Some(pa), Some(pb)) = (at(a), at(b)) {
+                out.push(Segment {
+                    a: pa,
+                    width_px: width,
+                    b: pb,
+                    depth_bias: 0.0,
+                    color: self.color,
+                });
+            }
+        }
+        let marker_color = [
+            self.color[0] * 0.7 + 0.3,
+            self.color[1] * 0.7 + 0.3,
+            self.color[2] * 0.7 + 0.3,
+            1.0,
+        ];
+        for p in 0..m.point_count() {
+            if let Some(pa) = at(p) {
+                out.push(Segment {
+                    a: pa,
+                    width_px: width + 1.5,
+                    b: pa,
+                    depth_bias: 1e-4,
+                    color: marker_color,
+                });
+            }
+        }
+        // The pen's trace so far (handwriting).
+        if let Some(pen) = m.pen_down() {
+            let tip = m.point_count() - 1;
+            for k in 1..=f {
+                if !(pen[k] && pen[k - 1]) {
+                    continue;
+                }
+                let (Some(a), Some(b)) = (m.position(k - 1, tip), m.position(k, tip)) else {
+                    continue;
+                };
+                out.push(Segment {
+                    a: (display(m, a) + self.offset).as_vec3().to_array(),
+                    width_px: 2.0,
+                    b: (display(m, b) + self.offset).as_vec3().to_array(),
+                    depth_bias: 0.0,
+                    color: [0.9, 0.9, 0.95, 1.0],
+                });
+            }
+        }
+    }
+}
+
+/// A ground grid on y = 0 around `lo..hi`, lines every `step_m`.
+pub fn grid(lo: DVec3, hi: DVec3, step_m: f64, color: [f32; 4], out: &mut Vec<Segment>) {
+    let margin = 1.0;
+    let (x0, x1) = (
+        ((lo.x - margin) / step_m).floor() * step_m,
+        ((hi.x + margin) / step_m).ceil() * step_m,
+    );
+    let (z0, z1) = (
+        ((lo.z - margin) / step_m).floor() * step_m,
+        ((hi.z + margin) / step_m).ceil() * step_m,
+    );
+    let lines = ((x1 - x0) / step_m) as usize + ((z1 - z0) / step_m) as usize;
+    if lines > 2000 {
+        return;
+    }
+    let mut x = x0;
+    while x <= x1 + 1e-9 {
+        out.push(Segment {
+            a: [x as f32, 0.0, z0 as f32],
+            width_px: 1.0,
+            b: [x as f32, 0.0, z1 as f32],
+            depth_bias: -1e-4,
+            color,
+        });
+        x += step_m;
+    }
+    let mut z = z0;
+    while z <= z1 + 1e-9 {
+        out.push(Segment {
+            a: [x0 as f32, 0.0, z as f32],
+            width_px: 1.0,
+            b: [x1 as f32, 0.0, z as f32],
+            depth_bias: -1e-4,
+            color,
+        });
+        z += step_m;
+    }
+}

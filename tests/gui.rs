@@ -1,0 +1,109 @@
+//! The editor driven through egui_kittest with a real wgpu device (software Vulkan in CI).
+
+use eframe::egui;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use hstmm::app::{Demo, HstmmApp};
+
+fn harness() -> Harness<'static, HstmmApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .wgpu()
+        .build_eframe(|cc| HstmmApp::new(cc))
+}
+
+#[test]
+fn starts_on_the_demo_and_space_plays() {
+    let mut h = harness();
+    h.run();
+    assert_eq!(h.state().figures.len(), 3);
+    assert!(
+        h.state().result.is_some(),
+        "the morph of the demo styles is shown"
+    );
+    assert!(h.query_by_label_contains("walk_sad").is_some());
+    let before = h.state().current_frame(0);
+    h.key_press(egui::Key::Space);
+    for _ in 0..30 {
+        h.step();
+    }
+    assert!(h.state().playback.playing);
+    assert!(
+        h.state().current_frame(0) > before,
+        "the frame advances while playing"
+    );
+    h.key_press(egui::Key::Space);
+    h.step();
+    let paused = h.state().current_frame(0);
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    assert_eq!(
+        h.state().current_frame(0),
+        paused + 1,
+        "a step moves one frame"
+    );
+}
+
+#[test]
+fn opening_files_goes_through_one_path_and_errors_are_shown() {
+    let dir = tempfile::tempdir().unwrap();
+    let broken = dir.path().join("broken.bvh");
+    std::fs::write(&broken, "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0\n").unwrap();
+    let good = dir.path().join("writer.csv");
+    let icar = hstmm::demo::handwriting::icar(hstmm::demo::handwriting::WRITER_A).unwrap();
+    hstmm::formats::write_file(&icar.motion, &good).unwrap();
+    let mut h = harness();
+    h.run();
+    h.state_mut().open_paths(&[broken.clone()]);
+    h.run();
+    assert_eq!(h.state().errors.len(), 1);
+    assert!(
+        h.query_by_label_contains("broken.bvh").is_some(),
+        "the error is in the window"
+    );
+    assert_eq!(h.state().figures.len(), 3, "the session goes on");
+    h.state_mut().open_paths(&[good.clone()]);
+    h.run();
+    assert_eq!(h.state().figures.len(), 1, "a file replaces the demo");
+    assert_eq!(h.state().figures[0].motion.point_count(), 10);
+    assert_eq!(h.state().state.recent_files.first(), Some(&good));
+}
+
+#[test]
+fn a_saved_project_reopens_to_the_same_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("walks.json");
+    let mut h = harness();
+    h.run();
+    h.state_mut()
+        .editor
+        .apply(hstmm::editor::command::Command::SetWeight {
+            primitive: Some(1),
+            prototype: 2,
+            value: 0.8,
+            convex: true,
+        })
+        .unwrap();
+    h.state_mut().save_project(&path);
+    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    let saved = h.state().editor.project.clone();
+    let mut again = harness();
+    again.state_mut().load_demo(Demo::Kata);
+    again.state_mut().open_project(&path);
+    again.run();
+    assert!(
+        again.state().errors.is_empty(),
+        "{:?}",
+        again.state().errors
+    );
+    assert_eq!(again.state().editor.project, saved);
+    assert_eq!(again.state().figures.len(), 3);
+    assert_eq!(again.state().figures[0].motion.name, "walk_sad");
+}
+
+#[test]
+fn viewport_snapshot_of_the_demo() {
+    let mut h = harness();
+    h.run();
+    h.snapshot("demo_viewport");
+}
