@@ -37,7 +37,11 @@ pub fn display(motion: &Motion, p: [f64; 3]) -> DVec3 {
 }
 
 impl Figure {
-    pub fn new(motion: Motion, index: usize) -> Self {
+    /// A figure; a marker file without edges gets those of its known marker set.
+    pub fn new(mut motion: Motion, index: usize) -> Self {
+        if motion.edges.is_empty() {
+            motion.edges = crate::motion::marker_edges(motion.point_names());
+        }
         Self {
             motion,
             color: PALETTE[index % PALETTE.len()],

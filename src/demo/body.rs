@@ -83,60 +83,10 @@ pub const MARKERS: [&str; 41] = [
     "RHEE", "LTOE", "RTOE", "LMT5", "RMT5",
 ];
 
-/// Stick-figure edges between [`MARKERS`].
+/// Stick-figure edges between [`MARKERS`] (the Plug-in Gait connections).
 pub fn edges() -> Vec<[usize; 2]> {
-    let idx = |n: &str| MARKERS.iter().position(|m| *m == n).unwrap_or(0);
-    let pairs = [
-        ("LFHD", "RFHD"),
-        ("RFHD", "RBHD"),
-        ("RBHD", "LBHD"),
-        ("LBHD", "LFHD"),
-        ("C7", "CLAV"),
-        ("C7", "T10"),
-        ("CLAV", "STRN"),
-        ("T10", "RBAK"),
-        ("C7", "LSHO"),
-        ("C7", "RSHO"),
-        ("LSHO", "LUPA"),
-        ("LUPA", "LELB"),
-        ("RSHO", "RUPA"),
-        ("RUPA", "RELB"),
-        ("LELB", "LFRM"),
-        ("LFRM", "LWRA"),
-        ("LWRA", "LWRB"),
-        ("LWRB", "LFIN"),
-        ("RELB", "RFRM"),
-        ("RFRM", "RWRA"),
-        ("RWRA", "RWRB"),
-        ("RWRB", "RFIN"),
-        ("LASI", "RASI"),
-        ("RASI", "RPSI"),
-        ("RPSI", "LPSI"),
-        ("LPSI", "LASI"),
-        ("STRN", "LASI"),
-        ("STRN", "RASI"),
-        ("T10", "LPSI"),
-        ("T10", "RPSI"),
-        ("LASI", "LTHI"),
-        ("LTHI", "LKNE"),
-        ("LKNE", "LTIB"),
-        ("LTIB", "LANK"),
-        ("LANK", "LHEE"),
-        ("LHEE", "LTOE"),
-        ("LANK", "LMT5"),
-        ("LMT5", "LTOE"),
-        ("RASI", "RTHI"),
-        ("RTHI", "RKNE"),
-        ("RKNE", "RTIB"),
-        ("RTIB", "RANK"),
-        ("RANK", "RHEE"),
-        ("RHEE", "RTOE"),
-        ("RANK", "RMT5"),
-        ("RMT5", "RTOE"),
-        ("LFHD", "C7"),
-        ("RFHD", "C7"),
-    ];
-    pairs.iter().map(|(a, b)| [idx(a), idx(b)]).collect()
+    let names: Vec<String> = MARKERS.iter().map(|m| m.to_string()).collect();
+    crate::motion::marker_edges(&names)
 }
 
 fn rot_x(a: f64) -> DMat3 {

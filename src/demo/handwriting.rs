@@ -261,21 +261,7 @@ pub fn icar(writer: Writer) -> Result<Built, MotionError> {
     let mut motion = Motion::new(format!("icar_{}", writer.name), fps, names, positions, None)?
         .with_pen_down(down)?;
     motion.up_axis = UpAxis::Y;
-    let idx = |n: &str| WRITING_MARKERS.iter().position(|m| *m == n).unwrap_or(0);
-    motion.edges = [
-        ("LSHO", "RSHO"),
-        ("LSHO", "C7"),
-        ("RSHO", "C7"),
-        ("CLAV", "STRN"),
-        ("RSHO", "RUPA"),
-        ("RUPA", "RELB"),
-        ("RELB", "RFRM"),
-        ("RFRM", "RHAN"),
-        ("RHAN", "RFIN"),
-    ]
-    .iter()
-    .map(|(a, b)| [idx(a), idx(b)])
-    .collect();
+    motion.edges = crate::motion::marker_edges(motion.point_names());
     Ok(Built {
         motion,
         cuts,

@@ -6,10 +6,12 @@
 //! `x0 y0 z0 x1 y1 z1 ...`, the vector ζ(t_f) the algorithms work on.
 
 mod error;
+mod marker_sets;
 mod resample;
 mod skeleton;
 
 pub use error::MotionError;
+pub use marker_sets::marker_edges;
 pub use skeleton::{Channel, Joint, Skeleton};
 
 use serde::{Deserialize, Serialize};
