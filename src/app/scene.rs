@@ -42,6 +42,7 @@ impl Figure {
         if motion.edges.is_empty() {
             motion.edges = crate::motion::marker_edges(motion.point_names());
         }
+        motion.edges = drop_long_edges(&motion);
         Self {
             motion,
             color: PALETTE[index % PALETTE.len()],
@@ -129,6 +130,32 @@ impl Figure {
             }
         }
     }
+}
+
+/// Edges more than four times as long as the median edge (mid-recording) are not bones: e.g. a
+/// BVH root left at the world origin joined to the hips of a figure walking elsewhere.
+fn drop_long_edges(m: &Motion) -> Vec<[usize; 2]> {
+    let f = m.frame_count() / 2;
+    let length = |[a, b]: [usize; 2]| -> Option<f64> {
+        let (p, q) = (m.position(f, a)?, m.position(f, b)?);
+        Some(((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt())
+    };
+    let mut lengths: Vec<f64> = m
+        .edges
+        .iter()
+        .filter_map(|e| length(*e))
+        .filter(|l| *l > 0.0)
+        .collect();
+    if lengths.len() < 4 {
+        return m.edges.clone();
+    }
+    lengths.sort_by(f64::total_cmp);
+    let limit = 4.0 * lengths[lengths.len() / 2];
+    m.edges
+        .iter()
+        .copied()
+        .filter(|e| length(*e).is_none_or(|l| l <= limit))
+        .collect()
 }
 
 /// A ground grid on y = 0 around `lo..hi`, lines every `step_m`.
