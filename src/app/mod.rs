@@ -150,7 +150,10 @@ impl HstmmApp {
                 frames: b.motion.frame_count(),
             })
             .collect();
-        let names = built[0].names.iter().map(|s| s.to_string()).collect();
+        let names = built
+            .first()
+            .map(|b| b.names.iter().map(|s| s.to_string()).collect())
+            .unwrap_or_default();
         self.editor = Editor::new(Project::new(entries, names));
         self.project_path = None;
         self.figures = built

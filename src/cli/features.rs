@@ -53,10 +53,7 @@ pub fn run(args: &FeaturesArgs) -> Result<(), String> {
         frames: features.frames,
     };
     if args.json {
-        say!(
-            "{}",
-            serde_json::to_string(&out).map_err(|e| e.to_string())?
-        );
+        super::print_json(&out)?;
     } else {
         say!(
             "{} key features at frames {:?}",

@@ -63,9 +63,7 @@ pub fn run(args: &InfoArgs) -> Result<(), String> {
     let (format, motion) = read_file(&args.file).map_err(|e| e.to_string())?;
     let info = Info::new(args.file.display().to_string(), format, &motion);
     if args.json {
-        let text = serde_json::to_string(&info).map_err(|e| e.to_string())?;
-        say!("{text}");
-        return Ok(());
+        return super::print_json(&info);
     }
     say!("file:      {}", info.file);
     say!("format:    {}", info.format);

@@ -8,6 +8,13 @@ macro_rules! say {
     }};
 }
 
+/// Prints `value` as one line of JSON.
+fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
+    let text = serde_json::to_string(value).map_err(|e| e.to_string())?;
+    say!("{text}");
+    Ok(())
+}
+
 mod convert;
 mod demo;
 mod features;

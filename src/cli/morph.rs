@@ -120,10 +120,7 @@ pub fn run(args: &MorphArgs) -> Result<(), String> {
         extrapolated,
     };
     if args.json {
-        say!(
-            "{}",
-            serde_json::to_string(&summary).map_err(|e| e.to_string())?
-        );
+        super::print_json(&summary)?;
     } else {
         say!(
             "wrote {} ({} frames, {:.3} s at {} Hz)",

@@ -188,10 +188,7 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
         out: args.out.display().to_string(),
     };
     if args.json {
-        say!(
-            "{}",
-            serde_json::to_string(&summary).map_err(|e| e.to_string())?
-        );
+        super::print_json(&summary)?;
     } else {
         say!(
             "wrote {} ({} samples); position error <= {:.2e} m, largest joint step {:.4} rad, mean elbow error {:.4}, limits {}",

@@ -90,10 +90,7 @@ pub fn run(args: &SegmentArgs) -> Result<(), String> {
         segments: result.segments,
     };
     if args.json {
-        say!(
-            "{}",
-            serde_json::to_string(&output).map_err(|e| e.to_string())?
-        );
+        super::print_json(&output)?;
     } else {
         say!("primitive  start    end   duration_s  delta");
         for s in &output.segments {

@@ -75,6 +75,22 @@ pub struct Pose {
     pub right_arm: Limb,
 }
 
+impl Pose {
+    /// Standing at `position` (pelvis over the floor point) facing `heading`, with both arms
+    /// and both legs in the given angles.
+    pub fn standing(body: &Body, position: DVec3, heading: f64, arm: Limb, leg: Limb) -> Self {
+        Self {
+            pelvis: DVec3::new(position.x, body.standing_pelvis_height() - 0.01, position.z),
+            heading,
+            left_leg: leg,
+            right_leg: leg,
+            left_arm: arm,
+            right_arm: arm,
+            ..Self::default()
+        }
+    }
+}
+
 /// The 41 marker names, in output order.
 pub const MARKERS: [&str; 41] = [
     "LFHD", "RFHD", "LBHD", "RBHD", "C7", "T10", "CLAV", "STRN", "RBAK", "LSHO", "RSHO", "LUPA",

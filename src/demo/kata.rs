@@ -99,19 +99,7 @@ fn ready(body: &Body, start: Start) -> Pose {
         abduction: 0.08,
         ..Limb::default()
     };
-    Pose {
-        pelvis: DVec3::new(
-            start.position.x,
-            body.standing_pelvis_height() - 0.01,
-            start.position.z,
-        ),
-        heading: start.heading,
-        left_leg: leg,
-        right_leg: leg,
-        left_arm: arm,
-        right_arm: arm,
-        ..Pose::default()
-    }
+    Pose::standing(body, start.position, start.heading, arm, leg)
 }
 
 /// Turn by `turn` (radians, positive to the right), step forward with the `right` or left leg

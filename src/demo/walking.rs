@@ -107,19 +107,9 @@ fn standing(style: &WalkStyle, body: &Body, start: Start) -> Pose {
         ..Limb::default()
     };
     Pose {
-        pelvis: DVec3::new(
-            start.position.x,
-            body.standing_pelvis_height() - 0.01,
-            start.position.z,
-        ),
-        heading: start.heading,
         lean: style.lean,
         nod: style.nod,
-        left_leg: leg,
-        right_leg: leg,
-        left_arm: arm,
-        right_arm: arm,
-        ..Pose::default()
+        ..Pose::standing(body, start.position, start.heading, arm, leg)
     }
 }
 
