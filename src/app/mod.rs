@@ -3,6 +3,7 @@
 //! state of [`crate::editor`] (playback, projects, commands).
 
 pub mod camera;
+pub mod png;
 pub mod renderer;
 pub mod scene;
 
@@ -64,6 +65,14 @@ pub struct HstmmApp {
     pub recovery: Option<Project>,
     has_gpu: bool,
     last_autosave_s: f64,
+    /// The viewport's last rectangle (points), for screenshots.
+    viewport_rect: Option<egui::Rect>,
+    screenshot_taken: bool,
+    /// Results of screenshots written from eframe's callback.
+    screenshots: (
+        std::sync::mpsc::Sender<String>,
+        std::sync::mpsc::Receiver<String>,
+    ),
     /// With `HSTMM_MEASURE_FRAMES=N`: play and report the frame times of N frames on stderr.
     measure: Option<(usize, Vec<f64>)>,
 }
@@ -106,6 +115,9 @@ impl HstmmApp {
             recovery: None,
             has_gpu: false,
             last_autosave_s: 0.0,
+            viewport_rect: None,
+            screenshot_taken: false,
+            screenshots: std::sync::mpsc::channel(),
             measure: std::env::var("HSTMM_MEASURE_FRAMES")
                 .ok()
                 .and_then(|n| n.parse().ok())
@@ -442,6 +454,14 @@ impl HstmmApp {
                         self.save_project(&path);
                     }
                 }
+                if ui.button("Save viewport screenshot (PNG)…").clicked() {
+                    if let Some(path) = rfd::FileDialog::new()
+                        .add_filter("PNG", &["png"])
+                        .save_file()
+                    {
+                        self.screenshot(ui.ctx(), path);
+                    }
+                }
                 if ui.button("Export result…").clicked() {
                     if let Some(path) = rfd::FileDialog::new()
                         .add_filter("motion", &["trc", "csv", "bvh"])
@@ -626,6 +646,7 @@ impl HstmmApp {
 
     fn viewport(&mut self, ui: &mut egui::Ui) {
         let rect = ui.available_rect_before_wrap();
+        self.viewport_rect = Some(rect);
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let delta = response.drag_delta();
         if response.dragged_by(egui::PointerButton::Primary) {
@@ -679,6 +700,26 @@ impl HstmmApp {
             .add(eframe::egui_wgpu::Callback::new_paint_callback(
                 rect, callback,
             ));
+    }
+
+    /// Asks eframe for the next frame's pixels and writes the viewport's part of them as PNG.
+    pub fn screenshot(&mut self, ctx: &egui::Context, path: PathBuf) {
+        let rect = self.viewport_rect.unwrap_or(ctx.content_rect());
+        let ppp = ctx.pixels_per_point();
+        let sender = self.screenshots.0.clone();
+        let callback = egui::ScreenshotCallback::new(move |image| {
+            let crop = image.region(&rect, Some(ppp));
+            let rgba: Vec<u8> = crop.pixels.iter().flat_map(|c| c.to_array()).collect();
+            let message = match png::encode_rgba(crop.size[0] as u32, crop.size[1] as u32, &rgba) {
+                Some(bytes) => match crate::atomic_write::write_atomically(&path, &bytes) {
+                    Ok(()) => format!("saved {}", path.display()),
+                    Err(e) => format!("{}: {e}", path.display()),
+                },
+                None => format!("{}: the screenshot was empty", path.display()),
+            };
+            let _ = sender.send(message);
+        });
+        ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(callback));
     }
 
     fn autosave(&mut self, now_s: f64) {
@@ -745,6 +786,21 @@ impl eframe::App for HstmmApp {
             ctx.request_repaint();
         }
         self.autosave(now);
+        // HSTMM_SCREENSHOT=path.png: save the viewport once, two seconds in (for scripted runs).
+        if let Some(path) = std::env::var_os("HSTMM_SCREENSHOT").filter(|_| !self.screenshot_taken)
+        {
+            if now > 2.0 && self.viewport_rect.is_some() {
+                self.screenshot_taken = true;
+                self.screenshot(&ctx, PathBuf::from(path));
+            }
+            ctx.request_repaint();
+        }
+        while let Ok(message) = self.screenshots.1.try_recv() {
+            eprintln!("{message}");
+            if !message.starts_with("saved ") {
+                self.errors.push(message);
+            }
+        }
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
         egui::Panel::bottom("transport").show(ui, |ui| self.transport(ui));
         if self.state.show_panel {
