@@ -107,3 +107,26 @@ fn viewport_snapshot_of_the_demo() {
     h.run();
     h.snapshot("demo_viewport");
 }
+
+#[test]
+fn handwriting_demo_shows_the_arm_writing_the_morph() {
+    let mut h = harness();
+    h.state_mut().load_demo(Demo::Handwriting);
+    h.run();
+    let app = h.state();
+    assert_eq!(app.figures.len(), 2);
+    let robot = app.robot.as_ref().expect("the PA-10 figure");
+    let result = app.result.as_ref().unwrap();
+    assert_eq!(robot.motion.frame_count(), result.motion.frame_count());
+    // The flange moves over the board as far as the scaled word: a few decimetres.
+    let flange = robot.motion.point_index("PA10_FLANGE").unwrap();
+    let xs: Vec<f64> = (0..robot.motion.frame_count())
+        .map(|f| robot.motion.position(f, flange).unwrap()[1])
+        .collect();
+    let span =
+        xs.iter().cloned().fold(f64::MIN, f64::max) - xs.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(span > 0.1 && span < 0.5, "{span}");
+    h.state_mut().playback.seek(5.0);
+    h.run();
+    h.snapshot("handwriting_viewport");
+}

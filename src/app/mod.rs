@@ -56,6 +56,8 @@ pub struct HstmmApp {
     pub state: UiState,
     pub figures: Vec<Figure>,
     pub result: Option<Figure>,
+    /// The PA-10 writing the result (handwriting).
+    pub robot: Option<Figure>,
     pub playback: Playback,
     pub camera: OrbitCamera,
     pub errors: Vec<String>,
@@ -107,6 +109,7 @@ impl HstmmApp {
             state,
             figures: Vec::new(),
             result: None,
+            robot: None,
             playback: Playback::new(0.0, 120.0),
             camera: OrbitCamera::from_view(&project::View::default()),
             errors: Vec::new(),
@@ -180,6 +183,7 @@ impl HstmmApp {
     /// The morph of the project's prototypes with its weights, if they share their points.
     pub fn recompute_result(&mut self) {
         self.result = None;
+        self.robot = None;
         let p = &self.editor.project;
         if self.figures.len() < 2 || p.primitive_names.is_empty() {
             return;
@@ -194,6 +198,11 @@ impl HstmmApp {
         });
         match made {
             Ok(m) => {
+                self.robot = robot_writing(&m, p.alpha).map(|r| {
+                    let mut f = Figure::new(r, 4);
+                    f.color = [0.85, 0.85, 0.3, 1.0];
+                    f
+                });
                 let mut f = Figure::new(m, 0);
                 f.color = if self.state.dark {
                     [0.95, 0.95, 0.95, 1.0]
@@ -211,7 +220,12 @@ impl HstmmApp {
     pub fn layout(&mut self) {
         let side = self.editor.project.view.side_by_side;
         let mut z = 0.0;
-        for f in self.figures.iter_mut().chain(self.result.iter_mut()) {
+        for f in self
+            .figures
+            .iter_mut()
+            .chain(self.result.iter_mut())
+            .chain(self.robot.iter_mut())
+        {
             f.offset = DVec3::ZERO;
             if side {
                 if let Some((lo, hi)) = f.bounds() {
@@ -221,9 +235,7 @@ impl HstmmApp {
             }
         }
         let duration = self
-            .figures
-            .iter()
-            .chain(self.result.iter())
+            .all_figures()
             .map(|f| f.motion.duration_s())
             .fold(0.0, f64::max);
         let fps = self.figures.first().map_or(120.0, |f| f.motion.fps());
@@ -232,15 +244,18 @@ impl HstmmApp {
         self.frame_all();
     }
 
+    /// The prototypes, then the result and the robot where there are.
+    pub fn all_figures(&self) -> impl Iterator<Item = &Figure> {
+        self.figures
+            .iter()
+            .chain(self.result.iter())
+            .chain(self.robot.iter())
+    }
+
     pub fn frame_all(&mut self) {
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for (a, b) in self
-            .figures
-            .iter()
-            .chain(self.result.iter())
-            .filter_map(|f| f.bounds())
-        {
+        for (a, b) in self.all_figures().filter_map(|f| f.bounds()) {
             lo = lo.min(a);
             hi = hi.max(b);
         }
@@ -537,13 +552,16 @@ impl HstmmApp {
         });
     }
 
-    /// The frame figure `index` shows now (index past the figures: the result).
+    /// The frame figure `index` of [`Self::all_figures`] shows now.
     pub fn current_frame(&self, index: usize) -> usize {
-        let f = self.figures.get(index).or(self.result.as_ref());
-        f.map_or(0, |f| {
-            self.playback
-                .frame_of(f.motion.frame_count(), f.motion.fps())
-        })
+        self.all_figures()
+            .nth(index)
+            .map_or(0, |f| self.frame_of(f))
+    }
+
+    fn frame_of(&self, f: &Figure) -> usize {
+        self.playback
+            .frame_of(f.motion.frame_count(), f.motion.fps())
     }
 
     fn side_panel(&mut self, ui: &mut egui::Ui) {
@@ -623,15 +641,12 @@ impl HstmmApp {
         let mut out = Vec::new();
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for (i, f) in self.figures.iter().enumerate() {
-            f.segments(self.current_frame(i), &mut out);
+        for f in self.all_figures() {
+            f.segments(self.frame_of(f), &mut out);
             if let Some((a, b)) = f.bounds() {
                 lo = lo.min(a);
                 hi = hi.max(b);
             }
-        }
-        if let Some(r) = &self.result {
-            r.segments(self.current_frame(usize::MAX), &mut out);
         }
         if lo.is_finite() {
             let color = if self.state.dark {
@@ -733,6 +748,53 @@ impl HstmmApp {
             }
         }
     }
+}
+
+/// The PA-10 writing `result`'s finger path with the writer's posture (section 5.2), as a
+/// figure of the base, shoulder, elbow, wrist and flange; `None` when it has no finger marker.
+fn robot_writing(result: &crate::Motion, alpha: f64) -> Option<crate::Motion> {
+    use crate::robot::{arm::JOINTS, retarget, ArmMarkers, RetargetParams};
+    let track = |name: &str| -> Option<Vec<DVec3>> {
+        let p = result.point_index(name)?;
+        (0..result.frame_count())
+            .map(|f| result.position(f, p).map(DVec3::from_array))
+            .collect()
+    };
+    let pen = track("RFIN")?;
+    let markers = match (track("LSHO"), track("RSHO"), track("RELB")) {
+        (Some(l), Some(r), Some(e)) => Some(ArmMarkers {
+            left_shoulder: l,
+            right_shoulder: r,
+            elbow: e,
+            hand: track("RHAN"),
+        }),
+        _ => None,
+    };
+    let params = RetargetParams {
+        alpha,
+        ..RetargetParams::default()
+    };
+    let r = retarget(&pen, markers.as_ref(), &params).ok()?;
+    let mut positions = Vec::with_capacity(r.joints.len() * 15);
+    for q in &r.joints {
+        let frames = params.arm.frames(q);
+        for i in [0, 1, 3, 5, JOINTS] {
+            positions.extend(frames[i].origin.to_array());
+        }
+    }
+    let names = [
+        "PA10_BASE",
+        "PA10_SHOULDER",
+        "PA10_ELBOW",
+        "PA10_WRIST",
+        "PA10_FLANGE",
+    ]
+    .map(String::from)
+    .to_vec();
+    let mut m = crate::Motion::new("PA-10", result.fps(), names, positions, None).ok()?;
+    m.up_axis = crate::motion::UpAxis::Z;
+    m.edges = vec![[0, 1], [1, 2], [2, 3], [3, 4]];
+    m.with_pen_down(vec![true; r.joints.len()]).ok()
 }
 
 /// A demo prototype by its project name (`demo:walk_sad`, ...).
