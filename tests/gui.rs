@@ -21,7 +21,7 @@ fn starts_on_the_demo_and_space_plays() {
         h.state().result.is_some(),
         "the morph of the demo styles is shown"
     );
-    assert!(h.query_by_label_contains("walk_sad").is_some());
+    assert!(h.query_by_label("walk_sad").is_some());
     let before = h.state().current_frame(0);
     h.key_press(egui::Key::Space);
     for _ in 0..30 {
@@ -129,4 +129,49 @@ fn handwriting_demo_shows_the_arm_writing_the_morph() {
     h.state_mut().playback.seek(5.0);
     h.run();
     h.snapshot("handwriting_viewport");
+}
+
+#[test]
+fn a_weight_edit_changes_the_result_and_undo_restores_it_exactly() {
+    use egui_kittest::kittest::NodeT;
+    let mut h = harness();
+    h.run();
+    let before = h.state().editor.project.clone();
+    let duration = h.state().result.as_ref().unwrap().motion.duration_s();
+    // All primitives to the sad style (the slowest): the result gets longer.
+    for p in 0..4 {
+        h.state_mut()
+            .edit(hstmm::editor::command::Command::SetWeight {
+                primitive: Some(p),
+                prototype: 0,
+                value: 1.0,
+                convex: true,
+            });
+    }
+    h.run();
+    let slow = h.state().result.as_ref().unwrap().motion.duration_s();
+    assert!(slow > duration + 0.5, "{slow} vs {duration}");
+    // The slider of the first primitive's sad weight is there and moves with the keyboard.
+    let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "1 walk · walk_sad");
+    slider.focus();
+    h.run();
+    h.key_press(egui::Key::ArrowLeft);
+    h.run();
+    let moved = h.state().editor.project.weights[0][0];
+    assert!(moved < 1.0, "the slider changed the weight: {moved}");
+    // Undo everything: the exact earlier state and result.
+    while h.state().editor.can_undo() {
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+        h.run();
+    }
+    assert_eq!(h.state().editor.project, before);
+    assert_eq!(
+        h.state().result.as_ref().unwrap().motion.duration_s(),
+        duration
+    );
+    // One slider per primitive and prototype, and the transport's speed and time.
+    assert_eq!(
+        h.query_all_by_role(egui::accesskit::Role::Slider).count(),
+        4 * 3 + 2
+    );
 }

@@ -58,6 +58,13 @@ pub struct HstmmApp {
     pub result: Option<Figure>,
     /// The PA-10 writing the result (handwriting).
     pub robot: Option<Figure>,
+    /// The hierarchical model of the prototypes and cuts (rebuilt only when they change; a
+    /// weight change only synthesises).
+    model: Option<(String, HierarchicalModel)>,
+    /// Weight sliders: convex rows (sum 1) or free (exaggeration).
+    pub convex_weights: bool,
+    /// Weight sliders move every primitive's weights together.
+    pub same_for_all: bool,
     pub playback: Playback,
     pub camera: OrbitCamera,
     pub errors: Vec<String>,
@@ -110,6 +117,9 @@ impl HstmmApp {
             figures: Vec::new(),
             result: None,
             robot: None,
+            model: None,
+            convex_weights: true,
+            same_for_all: false,
             playback: Playback::new(0.0, 120.0),
             camera: OrbitCamera::from_view(&project::View::default()),
             errors: Vec::new(),
@@ -188,17 +198,44 @@ impl HstmmApp {
         if self.figures.len() < 2 || p.primitive_names.is_empty() {
             return;
         }
-        let motions: Vec<_> = self.figures.iter().map(|f| f.motion.clone()).collect();
-        let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
-        let mut params = HierarchyParams::default();
-        params.correspondence.lambda = p.lambda;
-        let made = HierarchicalModel::build(&motions, &cuts, &params).and_then(|model| {
-            let s = model.synthesize(&p.weights, &p.order)?;
-            model.to_motion(&s, "result", &motions[0])
-        });
+        // The model depends on the prototypes, their cuts and λ, not on the weights.
+        let key = format!(
+            "{:?}|{}|{:?}",
+            p.prototypes
+                .iter()
+                .map(|e| (&e.path, &e.cuts))
+                .collect::<Vec<_>>(),
+            p.lambda,
+            self.figures
+                .iter()
+                .map(|f| (f.motion.name.as_str(), f.motion.frame_count()))
+                .collect::<Vec<_>>()
+        );
+        if self.model.as_ref().is_none_or(|(k, _)| *k != key) {
+            let motions: Vec<_> = self.figures.iter().map(|f| f.motion.clone()).collect();
+            let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
+            let mut params = HierarchyParams::default();
+            params.correspondence.lambda = p.lambda;
+            match HierarchicalModel::build(&motions, &cuts, &params) {
+                Ok(model) => self.model = Some((key, model)),
+                Err(e) => {
+                    self.model = None;
+                    self.errors.push(format!("morph: {e}"));
+                    return;
+                }
+            }
+        }
+        let Some((_, model)) = self.model.as_ref() else {
+            return;
+        };
+        let made = model
+            .synthesize(&p.weights, &p.order)
+            .and_then(|s| model.to_motion(&s, "result", &self.figures[0].motion));
         match made {
             Ok(m) => {
-                self.robot = robot_writing(&m, p.alpha).map(|r| {
+                // Writing (prototypes with a pen state) is also written by the PA-10.
+                let writing = self.figures.iter().all(|f| f.motion.pen_down().is_some());
+                self.robot = robot_writing(&m, p.alpha).filter(|_| writing).map(|r| {
                     let mut f = Figure::new(r, 4);
                     f.color = [0.85, 0.85, 0.3, 1.0];
                     f
@@ -213,6 +250,108 @@ impl HstmmApp {
                 self.result = Some(f);
             }
             Err(e) => self.errors.push(format!("morph: {e}")),
+        }
+    }
+
+    /// Applies an edit through the editor (one path, with undo) and updates the result in place:
+    /// the figures keep their places and the camera stays.
+    pub fn edit(&mut self, command: crate::editor::command::Command) {
+        match self.editor.apply(command) {
+            Ok(()) => self.refresh_result(),
+            Err(e) => self.errors.push(e.to_string()),
+        }
+    }
+
+    /// Undo (`true`) or redo (`false`) one edit.
+    pub fn undo_redo(&mut self, undo: bool) {
+        let changed = if undo {
+            self.editor.undo()
+        } else {
+            self.editor.redo()
+        };
+        if changed {
+            self.refresh_result();
+        }
+    }
+
+    fn refresh_result(&mut self) {
+        let offsets = (
+            self.result.as_ref().map(|f| f.offset),
+            self.robot.as_ref().map(|f| f.offset),
+        );
+        self.recompute_result();
+        if let (Some(r), Some(o)) = (self.result.as_mut(), offsets.0) {
+            r.offset = o;
+        }
+        if let (Some(r), Some(o)) = (self.robot.as_mut(), offsets.1) {
+            r.offset = o;
+        }
+        let duration = self
+            .all_figures()
+            .map(|f| f.motion.duration_s())
+            .fold(0.0, f64::max);
+        let fps = self.figures.first().map_or(120.0, |f| f.motion.fps());
+        self.playback.set_duration(duration, fps);
+    }
+
+    fn weights_panel(&mut self, ui: &mut egui::Ui) {
+        let p = &self.editor.project;
+        if p.primitive_names.is_empty() || self.figures.len() < 2 {
+            return;
+        }
+        ui.separator();
+        ui.heading("Weights");
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.convex_weights, "convex")
+                .on_hover_text(
+                    "Each row sums to 1; off: free weights for exaggerations (-0.5 to 1.5)",
+                );
+            ui.checkbox(&mut self.same_for_all, "same for all")
+                .on_hover_text("Move every primitive's weight together");
+        });
+        let range = if self.convex_weights {
+            0.0..=1.0
+        } else {
+            -0.5..=1.5
+        };
+        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
+        let mut command = None;
+        for (l, primitive) in p.primitive_names.iter().enumerate() {
+            ui.label(primitive);
+            for (k, name) in names.iter().enumerate() {
+                let mut w = p.weights[l][k];
+                let slider = ui.add(
+                    egui::Slider::new(&mut w, range.clone())
+                        .text(format!("{} {primitive} · {name}", l + 1)),
+                );
+                if slider.changed() {
+                    command = Some(crate::editor::command::Command::SetWeight {
+                        primitive: if self.same_for_all { None } else { Some(l) },
+                        prototype: k,
+                        value: w,
+                        convex: self.convex_weights,
+                    });
+                }
+            }
+        }
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(self.editor.can_undo(), egui::Button::new("Undo"))
+                .on_hover_text("Ctrl+Z")
+                .clicked()
+            {
+                self.undo_redo(true);
+            }
+            if ui
+                .add_enabled(self.editor.can_redo(), egui::Button::new("Redo"))
+                .on_hover_text("Ctrl+Shift+Z")
+                .clicked()
+            {
+                self.undo_redo(false);
+            }
+        });
+        if let Some(c) = command {
+            self.edit(c);
         }
     }
 
@@ -401,6 +540,13 @@ impl HstmmApp {
                     .collect::<Vec<_>>(),
             )
         });
+        let (undo, redo) = ctx.input(|i| {
+            let z = i.key_pressed(egui::Key::Z) && i.modifiers.command;
+            (z && !i.modifiers.shift, z && i.modifiers.shift)
+        });
+        if undo || redo {
+            self.undo_redo(undo);
+        }
         if ctx.egui_wants_keyboard_input() {
             return;
         }
@@ -597,6 +743,7 @@ impl HstmmApp {
             ui.separator();
             ui.label(format!("Primitives: {names}"));
         }
+        self.weights_panel(ui);
         if let Some(recovered) = self.recovery.clone() {
             ui.separator();
             ui.colored_label(
@@ -867,8 +1014,10 @@ impl eframe::App for HstmmApp {
         egui::Panel::bottom("transport").show(ui, |ui| self.transport(ui));
         if self.state.show_panel {
             egui::Panel::left("figures")
-                .default_size(260.0)
-                .show(ui, |ui| self.side_panel(ui));
+                .default_size(280.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| self.side_panel(ui));
+                });
         }
         egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
     }
