@@ -286,12 +286,7 @@ impl HstmmApp {
         if let (Some(r), Some(o)) = (self.robot.as_mut(), offsets.1) {
             r.offset = o;
         }
-        let duration = self
-            .all_figures()
-            .map(|f| f.motion.duration_s())
-            .fold(0.0, f64::max);
-        let fps = self.figures.first().map_or(120.0, |f| f.motion.fps());
-        self.playback.set_duration(duration, fps);
+        self.fit_clock();
     }
 
     fn weights_panel(&mut self, ui: &mut egui::Ui) {
@@ -355,6 +350,16 @@ impl HstmmApp {
         }
     }
 
+    /// Spans the clock over the longest figure (stepping at the first prototype's rate).
+    fn fit_clock(&mut self) {
+        let duration = self
+            .all_figures()
+            .map(|f| f.motion.duration_s())
+            .fold(0.0, f64::max);
+        let fps = self.figures.first().map_or(120.0, |f| f.motion.fps());
+        self.playback.set_duration(duration, fps);
+    }
+
     /// Places the figures side by side (or overlaid) and resets the clock and the camera.
     pub fn layout(&mut self) {
         let side = self.editor.project.view.side_by_side;
@@ -373,12 +378,7 @@ impl HstmmApp {
                 }
             }
         }
-        let duration = self
-            .all_figures()
-            .map(|f| f.motion.duration_s())
-            .fold(0.0, f64::max);
-        let fps = self.figures.first().map_or(120.0, |f| f.motion.fps());
-        self.playback.set_duration(duration, fps);
+        self.fit_clock();
         self.playback.sync = self.editor.project.view.sync;
         self.frame_all();
     }

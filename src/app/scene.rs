@@ -173,26 +173,23 @@ pub fn grid(lo: DVec3, hi: DVec3, step_m: f64, color: [f32; 4], out: &mut Vec<Se
     if lines > 2000 {
         return;
     }
-    let mut x = x0;
-    while x <= x1 + 1e-9 {
+    let mut line = |a: [f64; 2], b: [f64; 2]| {
         out.push(Segment {
-            a: [x as f32, 0.0, z0 as f32],
+            a: [a[0] as f32, 0.0, a[1] as f32],
             width_px: 1.0,
-            b: [x as f32, 0.0, z1 as f32],
+            b: [b[0] as f32, 0.0, b[1] as f32],
             depth_bias: -1e-4,
             color,
-        });
+        })
+    };
+    let mut x = x0;
+    while x <= x1 + 1e-9 {
+        line([x, z0], [x, z1]);
         x += step_m;
     }
     let mut z = z0;
     while z <= z1 + 1e-9 {
-        out.push(Segment {
-            a: [x0 as f32, 0.0, z as f32],
-            width_px: 1.0,
-            b: [x1 as f32, 0.0, z as f32],
-            depth_bias: -1e-4,
-            color,
-        });
+        line([x0, z], [x1, z]);
         z += step_m;
     }
 }
