@@ -21,7 +21,10 @@ fn starts_on_the_demo_and_space_plays() {
         h.state().result.is_some(),
         "the morph of the demo styles is shown"
     );
-    assert!(h.query_by_label("walk_sad").is_some());
+    assert!(
+        h.query_all_by_label("walk_sad").next().is_some(),
+        "the prototypes are listed"
+    );
     let before = h.state().current_frame(0);
     h.key_press(egui::Key::Space);
     for _ in 0..30 {

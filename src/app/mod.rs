@@ -61,6 +61,11 @@ pub struct HstmmApp {
     /// The hierarchical model of the prototypes and cuts (rebuilt only when they change; a
     /// weight change only synthesises).
     model: Option<(String, HierarchicalModel)>,
+    /// First frame of each of the result's primitives, then its last frame.
+    pub result_boundaries: Vec<usize>,
+    /// The trajectory plot: which point and axis.
+    pub plot_point: String,
+    pub plot_axis: usize,
     /// Weight sliders: convex rows (sum 1) or free (exaggeration).
     pub convex_weights: bool,
     /// Weight sliders move every primitive's weights together.
@@ -118,6 +123,9 @@ impl HstmmApp {
             result: None,
             robot: None,
             model: None,
+            result_boundaries: Vec::new(),
+            plot_point: String::new(),
+            plot_axis: 1,
             convex_weights: true,
             same_for_all: false,
             playback: Playback::new(0.0, 120.0),
@@ -228,9 +236,10 @@ impl HstmmApp {
         let Some((_, model)) = self.model.as_ref() else {
             return;
         };
-        let made = model
-            .synthesize(&p.weights, &p.order)
-            .and_then(|s| model.to_motion(&s, "result", &self.figures[0].motion));
+        let made = model.synthesize(&p.weights, &p.order).and_then(|s| {
+            self.result_boundaries = s.boundaries.clone();
+            model.to_motion(&s, "result", &self.figures[0].motion)
+        });
         match made {
             Ok(m) => {
                 // Writing (prototypes with a pen state) is also written by the PA-10.
@@ -287,6 +296,108 @@ impl HstmmApp {
             r.offset = o;
         }
         self.fit_clock();
+    }
+
+    /// One coordinate of every figure over time, the result's primitive boundaries as vertical
+    /// lines and the playback cursor (Figs. 4 and 5 of the paper).
+    fn plot_panel(&mut self, ui: &mut egui::Ui) {
+        let Some(first) = self.figures.first() else {
+            return;
+        };
+        let names = first.motion.point_names().to_vec();
+        if !names.contains(&self.plot_point) {
+            self.plot_point = names
+                .iter()
+                .find(|n| n.contains("FIN") || n.contains("Hand") || *n == "pen")
+                .cloned()
+                .unwrap_or_else(|| names[0].clone());
+        }
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_label("point")
+                .selected_text(&self.plot_point)
+                .show_ui(ui, |ui| {
+                    for n in &names {
+                        ui.selectable_value(&mut self.plot_point, n.clone(), n);
+                    }
+                });
+            for (axis, label) in ["x", "y", "z"].iter().enumerate() {
+                ui.radio_value(&mut self.plot_axis, axis, *label);
+            }
+        });
+        let normalized = self.playback.sync == Sync::Normalized;
+        let series: Vec<(String, egui::Color32, f32, Vec<[f64; 2]>)> = self
+            .all_figures()
+            .filter(|f| f.visible)
+            .filter_map(|f| {
+                let p = f.motion.point_index(&self.plot_point)?;
+                let m = &f.motion;
+                let last = m.frame_count().saturating_sub(1).max(1) as f64;
+                let points = (0..m.frame_count())
+                    .filter_map(|k| {
+                        let t = if normalized {
+                            k as f64 / last
+                        } else {
+                            k as f64 / m.fps()
+                        };
+                        m.position(k, p)
+                            .map(|x| [t, scene::display(m, x)[self.plot_axis]])
+                    })
+                    .collect();
+                let c = f.color;
+                let color = egui::Color32::from_rgb(
+                    (c[0] * 255.0) as u8,
+                    (c[1] * 255.0) as u8,
+                    (c[2] * 255.0) as u8,
+                );
+                Some((
+                    m.name.clone(),
+                    color,
+                    if f.highlighted { 2.5 } else { 1.5 },
+                    points,
+                ))
+            })
+            .collect();
+        let result_frames = self
+            .result
+            .as_ref()
+            .map(|r| (r.motion.frame_count(), r.motion.fps()));
+        let boundaries = self.result_boundaries.clone();
+        let cursor = if normalized {
+            self.playback.fraction()
+        } else {
+            self.playback.time_s()
+        };
+        egui_plot::Plot::new("trajectory")
+            .height(ui.available_height().max(60.0))
+            .x_axis_label(if normalized {
+                "normalised time"
+            } else {
+                "time (s)"
+            })
+            .legend(egui_plot::Legend::default())
+            .show(ui, |plot| {
+                for (name, color, width, points) in series {
+                    plot.line(egui_plot::Line::new(name, points).stroke((width, color)));
+                }
+                if let Some((frames, fps)) = result_frames {
+                    let last = frames.saturating_sub(1).max(1) as f64;
+                    for &b in &boundaries {
+                        let x = if normalized {
+                            b as f64 / last
+                        } else {
+                            b as f64 / fps
+                        };
+                        plot.vline(
+                            egui_plot::VLine::new("boundaries", x)
+                                .stroke((1.0, egui::Color32::from_gray(120))),
+                        );
+                    }
+                }
+                plot.vline(
+                    egui_plot::VLine::new("now", cursor)
+                        .stroke((1.5, egui::Color32::from_rgb(255, 80, 80))),
+                );
+            });
     }
 
     fn weights_panel(&mut self, ui: &mut egui::Ui) {
@@ -1012,6 +1123,10 @@ impl eframe::App for HstmmApp {
         }
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
         egui::Panel::bottom("transport").show(ui, |ui| self.transport(ui));
+        egui::Panel::bottom("plot")
+            .resizable(true)
+            .default_size(180.0)
+            .show(ui, |ui| self.plot_panel(ui));
         if self.state.show_panel {
             egui::Panel::left("figures")
                 .default_size(280.0)
