@@ -178,3 +178,30 @@ fn a_weight_edit_changes_the_result_and_undo_restores_it_exactly() {
         4 * 3 + 2
     );
 }
+
+#[test]
+fn trajectory_plot_shows_every_figure_with_boundaries() {
+    let mut h = harness();
+    h.state_mut().state.show_plot = true;
+    h.run();
+    // One legend entry per figure, plus the boundaries and the cursor.
+    for name in [
+        "walk_sad",
+        "walk_neutral",
+        "walk_happy",
+        "result",
+        "boundaries",
+        "now",
+    ] {
+        assert!(
+            h.query_all_by_label(name).next().is_some(),
+            "{name} missing from the plot"
+        );
+    }
+    assert_eq!(
+        h.state().result_boundaries.len(),
+        5,
+        "four primitives: five boundaries"
+    );
+    h.snapshot("trajectory_plot");
+}

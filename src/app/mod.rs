@@ -30,6 +30,10 @@ pub struct UiState {
     pub dark: bool,
     pub last_project: Option<PathBuf>,
     pub show_panel: bool,
+    /// The trajectory plot under the viewport (off by default: on a software renderer it costs
+    /// more than the 3-D view).
+    #[serde(default)]
+    pub show_plot: bool,
 }
 
 impl Default for UiState {
@@ -39,6 +43,7 @@ impl Default for UiState {
             dark: true,
             last_project: None,
             show_panel: true,
+            show_plot: false,
         }
     }
 }
@@ -332,7 +337,10 @@ impl HstmmApp {
                 let p = f.motion.point_index(&self.plot_point)?;
                 let m = &f.motion;
                 let last = m.frame_count().saturating_sub(1).max(1) as f64;
+                // At most ~500 points a series: the plot is a few hundred pixels wide.
+                let step = (m.frame_count() / 500).max(1);
                 let points = (0..m.frame_count())
+                    .step_by(step)
                     .filter_map(|k| {
                         let t = if normalized {
                             k as f64 / last
@@ -757,6 +765,7 @@ impl HstmmApp {
                     ui.radio_value(&mut self.playback.sync, Sync::Normalized, "normalised time");
                     ui.radio_value(&mut self.playback.sync, Sync::Absolute, "absolute time");
                 });
+                ui.checkbox(&mut self.state.show_plot, "Trajectory plot");
                 if ui.checkbox(&mut self.state.dark, "Dark theme").changed() {
                     ui.ctx().set_visuals(if self.state.dark {
                         egui::Visuals::dark()
@@ -1123,10 +1132,12 @@ impl eframe::App for HstmmApp {
         }
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
         egui::Panel::bottom("transport").show(ui, |ui| self.transport(ui));
-        egui::Panel::bottom("plot")
-            .resizable(true)
-            .default_size(180.0)
-            .show(ui, |ui| self.plot_panel(ui));
+        if self.state.show_plot {
+            egui::Panel::bottom("plot")
+                .resizable(true)
+                .default_size(180.0)
+                .show(ui, |ui| self.plot_panel(ui));
+        }
         if self.state.show_panel {
             egui::Panel::left("figures")
                 .default_size(280.0)
