@@ -5,47 +5,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
 use hstmm::Motion;
 
-/// A smooth 41-point motion: every coordinate a sum of three sines with its own phases.
-fn prototype(seed: u64, frames: usize, fps: f64) -> Motion {
-    let mut s = seed.wrapping_mul(0x9E3779B97F4A7C15) | 1;
-    let mut rnd = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let coeffs: Vec<[f64; 6]> = (0..123)
-        .map(|_| [rnd(), rnd(), rnd(), rnd() * 6.0, rnd() * 6.0, rnd() * 6.0])
-        .collect();
-    let speed = 0.9 + 0.2 * rnd();
-    let mut pos = Vec::with_capacity(frames * 123);
-    for f in 0..frames {
-        let t = f as f64 / fps * speed;
-        for k in &coeffs {
-            pos.push(
-                0.3 * k[0] * (0.7 * t + k[3]).sin()
-                    + 0.1 * k[1] * (2.1 * t + k[4]).sin()
-                    + 0.05 * k[2] * (4.3 * t + k[5]).sin(),
-            );
-        }
-    }
-    let names = (0..41).map(|i| format!("M{i}")).collect();
-    Motion::new(format!("p{seed}"), fps, names, pos, None).unwrap()
-}
-
 fn bench(c: &mut Criterion) {
-    let fps = 120.0;
-    let frames = 3600;
-    let prototypes: Vec<Motion> = (0..7).map(|p| prototype(p, frames, fps)).collect();
-    let cuts: Vec<Vec<(usize, usize)>> = (0..7)
-        .map(|p| {
-            let mut bounds: Vec<usize> = (0..=20).map(|l| l * (frames - 1) / 20).collect();
-            for b in bounds.iter_mut().skip(1).take(19) {
-                *b = (*b as i64 + ((p as i64 * 7 + *b as i64) % 21) - 10) as usize;
-            }
-            bounds.windows(2).map(|w| (w[0], w[1])).collect()
-        })
-        .collect();
+    let built = hstmm::demo::large::large_morph().unwrap();
+    let prototypes: Vec<Motion> = built.iter().map(|b| b.motion.clone()).collect();
+    let cuts: Vec<Vec<(usize, usize)>> = built.iter().map(|b| b.cuts.clone()).collect();
     let start = std::time::Instant::now();
     let model = HierarchicalModel::build(&prototypes, &cuts, &HierarchyParams::default()).unwrap();
     eprintln!(

@@ -59,7 +59,7 @@ fn walking_styles_are_human_and_differ_as_the_paper_says() {
         .collect();
     for b in &built {
         check_body(&b.motion);
-        assert_eq!(b.names, ["walk", "wave", "turn", "walk"]);
+        assert_eq!(b.names, ["walk", "wave", "turn", "walk back"]);
         assert_eq!(b.cuts.last().unwrap().1, b.motion.frame_count() - 1);
     }
     // Speed of the first walk, head height, arm swing: sad < neutral < happy (head: sad lowest).

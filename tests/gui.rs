@@ -5,11 +5,16 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use hstmm::app::{Demo, HstmmApp};
 
+/// The app on the walking demo with its first result built (the model is built in the
+/// background; tests wait for it).
 fn harness() -> Harness<'static, HstmmApp> {
-    Harness::builder()
+    let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
         .wgpu()
-        .build_eframe(|cc| HstmmApp::new(cc))
+        .build_eframe(|cc| HstmmApp::new(cc));
+    h.state_mut().wait_for_background();
+    h.run();
+    h
 }
 
 #[test]
@@ -93,6 +98,7 @@ fn a_saved_project_reopens_to_the_same_state() {
     let mut again = harness();
     again.state_mut().load_demo(Demo::Kata);
     again.state_mut().open_project(&path);
+    again.state_mut().wait_for_background();
     again.run();
     assert!(
         again.state().errors.is_empty(),
@@ -115,6 +121,7 @@ fn viewport_snapshot_of_the_demo() {
 fn handwriting_demo_shows_the_arm_writing_the_morph() {
     let mut h = harness();
     h.state_mut().load_demo(Demo::Handwriting);
+    h.state_mut().wait_for_background();
     h.run();
     let app = h.state();
     assert_eq!(app.figures.len(), 2);
@@ -190,7 +197,7 @@ fn trajectory_plot_shows_every_figure_with_boundaries() {
         "walk_neutral",
         "walk_happy",
         "result",
-        "boundaries",
+        "result boundaries",
         "now",
     ] {
         assert!(

@@ -1,11 +1,20 @@
 //! The desktop editor (feature `gui`): eframe + egui, the viewport drawn by our own wgpu
-//! pipeline ([`renderer`]), an orbit [`camera`], figures ([`scene`]), and the UI-free editor
-//! state of [`crate::editor`] (playback, projects, commands).
+//! pipeline ([`renderer`]), an orbit [`camera`], figures ([`scene`]), the [`timeline`] of
+//! primitives, weights, plots, the segmentation inspector and the PA-10 preview, background
+//! [`jobs`], and the UI-free editor state of [`crate::editor`] (playback, projects, commands).
 
 pub mod camera;
+mod inspector;
+pub mod jobs;
+mod measure;
+mod plots;
 pub mod png;
 pub mod renderer;
+mod result;
+mod robot_view;
 pub mod scene;
+pub mod timeline;
+mod weights;
 
 use std::path::{Path, PathBuf};
 
@@ -14,14 +23,20 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use crate::demo::{handwriting, kata, walking, Built};
+use crate::editor::auto_segment::Proposal;
+use crate::editor::command::Command;
 use crate::editor::command::Editor;
 use crate::editor::playback::{Playback, Sync};
 use crate::editor::project::{self, Project, PrototypeEntry};
 use crate::formats::{read_file, write_file};
-use crate::hierarchy::{HierarchicalModel, HierarchyParams};
+use crate::hierarchy::{HierarchicalModel, SegmentGuard};
+use crate::robot::Retargeting;
 use camera::OrbitCamera;
+use jobs::Job;
+pub use plots::PlotTab;
 use renderer::{Globals, Segment, ViewportCallback, ViewportResources};
 use scene::Figure;
+use timeline::BoundaryDrag;
 
 /// UI state that persists between runs (eframe storage).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -30,10 +45,26 @@ pub struct UiState {
     pub dark: bool,
     pub last_project: Option<PathBuf>,
     pub show_panel: bool,
-    /// The trajectory plot under the viewport (off by default: on a software renderer it costs
+    /// The plot panel under the viewport (off by default: on a software renderer it costs
     /// more than the 3-D view).
     #[serde(default)]
     pub show_plot: bool,
+    #[serde(default = "default_plot_tab")]
+    pub plot_tab: PlotTab,
+    /// The timeline of primitives.
+    #[serde(default = "yes")]
+    pub show_timeline: bool,
+    /// The PA-10 panel (for writing).
+    #[serde(default = "yes")]
+    pub show_robot: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_plot_tab() -> PlotTab {
+    PlotTab::Trajectory
 }
 
 impl Default for UiState {
@@ -44,6 +75,9 @@ impl Default for UiState {
             last_project: None,
             show_panel: true,
             show_plot: false,
+            plot_tab: PlotTab::Trajectory,
+            show_timeline: true,
+            show_robot: true,
         }
     }
 }
@@ -54,6 +88,21 @@ pub enum Demo {
     Walking,
     Kata,
     Handwriting,
+    /// The 7 × 20 × 41-point workload of the speed targets.
+    Large,
+}
+
+impl Demo {
+    /// `walking`, `kata`, `handwriting` or `large` (also as `demo:NAME` on the command line).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name.trim_start_matches("demo:") {
+            "walking" => Some(Self::Walking),
+            "kata" => Some(Self::Kata),
+            "handwriting" | "icar" => Some(Self::Handwriting),
+            "large" => Some(Self::Large),
+            _ => None,
+        }
+    }
 }
 
 /// The editor application.
@@ -63,9 +112,44 @@ pub struct HstmmApp {
     pub result: Option<Figure>,
     /// The PA-10 writing the result (handwriting).
     pub robot: Option<Figure>,
-    /// The hierarchical model of the prototypes and cuts (rebuilt only when they change; a
-    /// weight change only synthesises).
+    /// The hierarchical model of the prototypes and cuts with its key (rebuilt in the
+    /// background only when they change; a weight change only synthesises).
     model: Option<(String, HierarchicalModel)>,
+    /// Recently used models (undo of a cut edit is instant).
+    model_cache: Vec<(String, HierarchicalModel)>,
+    model_job: Option<Job<result::ModelOutcome>>,
+    /// The key whose model failed (not retried until the cuts change).
+    model_failed: Option<String>,
+    /// Where the last synthesis held time back.
+    pub guards: Vec<SegmentGuard>,
+    /// The PA-10's retargeting of the result (Fig. 16 series).
+    pub retargeting: Option<Retargeting>,
+    pub robot_camera: OrbitCamera,
+    robot_framed: bool,
+    /// The primitive chosen on the timeline (weights pad, inspector, rename, delete).
+    pub selected_primitive: usize,
+    pub boundary_drag: Option<BoundaryDrag>,
+    /// A result block being dragged to a new place in the order: its position and the
+    /// pointer's last x.
+    order_drag: Option<(usize, f32)>,
+    /// Text fields being edited: (primitive, name), (order, has focus), (points, has focus).
+    rename_buffer: (usize, String),
+    rename_focus: bool,
+    order_buffer: (String, bool),
+    points_buffer: (String, bool),
+    /// Key-feature frames per prototype for snapping, with their key.
+    key_features: (String, Vec<Vec<usize>>),
+    /// Automatic segmentation: the template prototype, the running job, its proposals, whether
+    /// they await accept/reject, and the prototype the inspector shows.
+    pub segment_template: usize,
+    segment_job: Option<Job<inspector::SegmentOutcome>>,
+    pub proposals: Vec<Proposal>,
+    pub proposals_pending: bool,
+    pub inspected: usize,
+    /// Weight gradient preset: from and to prototype.
+    gradient: (usize, usize),
+    /// An opened project's camera is kept when its result arrives.
+    keep_camera_once: bool,
     /// First frame of each of the result's primitives, then its last frame.
     pub result_boundaries: Vec<usize>,
     /// The trajectory plot: which point and axis.
@@ -93,7 +177,7 @@ pub struct HstmmApp {
         std::sync::mpsc::Receiver<String>,
     ),
     /// With `HSTMM_MEASURE_FRAMES=N`: play and report the frame times of N frames on stderr.
-    measure: Option<(usize, Vec<f64>)>,
+    measure: Option<measure::Measure>,
 }
 
 impl HstmmApp {
@@ -128,6 +212,28 @@ impl HstmmApp {
             result: None,
             robot: None,
             model: None,
+            model_cache: Vec::new(),
+            model_job: None,
+            model_failed: None,
+            guards: Vec::new(),
+            retargeting: None,
+            robot_camera: OrbitCamera::from_view(&project::View::default()),
+            robot_framed: false,
+            selected_primitive: 0,
+            boundary_drag: None,
+            order_drag: None,
+            rename_buffer: (usize::MAX, String::new()),
+            rename_focus: false,
+            order_buffer: (String::new(), false),
+            points_buffer: (String::new(), false),
+            key_features: (String::new(), Vec::new()),
+            segment_template: 0,
+            segment_job: None,
+            proposals: Vec::new(),
+            proposals_pending: false,
+            inspected: 0,
+            gradient: (0, 1),
+            keep_camera_once: false,
             result_boundaries: Vec::new(),
             plot_point: String::new(),
             plot_axis: 1,
@@ -144,15 +250,19 @@ impl HstmmApp {
             viewport_rect: None,
             screenshot_taken: false,
             screenshots: std::sync::mpsc::channel(),
-            measure: std::env::var("HSTMM_MEASURE_FRAMES")
-                .ok()
-                .and_then(|n| n.parse().ok())
-                .map(|n| (n, Vec::new())),
+            measure: measure::Measure::from_env(),
         };
-        if app.measure.is_some() {
-            app.playback.playing = true;
+        match app.measure.as_ref().map(|m| m.drag) {
+            Some(true) => {
+                app.load_demo(Demo::Large);
+                app.wait_for_background();
+            }
+            Some(false) => {
+                app.playback.playing = true;
+                app.load_demo(Demo::Walking);
+            }
+            None => app.load_demo(Demo::Walking),
         }
-        app.load_demo(Demo::Walking);
         app
     }
 
@@ -172,6 +282,7 @@ impl HstmmApp {
                 .iter()
                 .map(|w| handwriting::icar(*w))
                 .collect(),
+            Demo::Large => crate::demo::large::large_morph(),
         };
         let built = match built {
             Ok(b) => b,
@@ -192,6 +303,7 @@ impl HstmmApp {
             .first()
             .map(|b| b.names.iter().map(|s| s.to_string()).collect())
             .unwrap_or_default();
+        self.reset_session();
         self.editor = Editor::new(Project::new(entries, names));
         self.project_path = None;
         self.figures = built
@@ -203,74 +315,37 @@ impl HstmmApp {
         self.layout();
     }
 
-    /// The morph of the project's prototypes with its weights, if they share their points.
-    pub fn recompute_result(&mut self) {
+    /// Forgets everything derived from the previous session's prototypes.
+    fn reset_session(&mut self) {
         self.result = None;
         self.robot = None;
-        let p = &self.editor.project;
-        if self.figures.len() < 2 || p.primitive_names.is_empty() {
-            return;
-        }
-        // The model depends on the prototypes, their cuts and λ, not on the weights.
-        let key = format!(
-            "{:?}|{}|{:?}",
-            p.prototypes
-                .iter()
-                .map(|e| (&e.path, &e.cuts))
-                .collect::<Vec<_>>(),
-            p.lambda,
-            self.figures
-                .iter()
-                .map(|f| (f.motion.name.as_str(), f.motion.frame_count()))
-                .collect::<Vec<_>>()
-        );
-        if self.model.as_ref().is_none_or(|(k, _)| *k != key) {
-            let motions: Vec<_> = self.figures.iter().map(|f| f.motion.clone()).collect();
-            let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
-            let mut params = HierarchyParams::default();
-            params.correspondence.lambda = p.lambda;
-            match HierarchicalModel::build(&motions, &cuts, &params) {
-                Ok(model) => self.model = Some((key, model)),
-                Err(e) => {
-                    self.model = None;
-                    self.errors.push(format!("morph: {e}"));
-                    return;
-                }
-            }
-        }
-        let Some((_, model)) = self.model.as_ref() else {
-            return;
-        };
-        let made = model.synthesize(&p.weights, &p.order).and_then(|s| {
-            self.result_boundaries = s.boundaries.clone();
-            model.to_motion(&s, "result", &self.figures[0].motion)
-        });
-        match made {
-            Ok(m) => {
-                // Writing (prototypes with a pen state) is also written by the PA-10.
-                let writing = self.figures.iter().all(|f| f.motion.pen_down().is_some());
-                self.robot = robot_writing(&m, p.alpha).filter(|_| writing).map(|r| {
-                    let mut f = Figure::new(r, 4);
-                    f.color = [0.85, 0.85, 0.3, 1.0];
-                    f
-                });
-                let mut f = Figure::new(m, 0);
-                f.color = if self.state.dark {
-                    [0.95, 0.95, 0.95, 1.0]
-                } else {
-                    [0.1, 0.1, 0.1, 1.0]
-                };
-                f.highlighted = true;
-                self.result = Some(f);
-            }
-            Err(e) => self.errors.push(format!("morph: {e}")),
-        }
+        self.retargeting = None;
+        self.model = None;
+        self.model_cache.clear();
+        self.model_job = None;
+        self.model_failed = None;
+        self.guards.clear();
+        self.result_boundaries.clear();
+        self.proposals.clear();
+        self.proposals_pending = false;
+        self.segment_job = None;
+        self.segment_template = 0;
+        self.selected_primitive = 0;
+        self.boundary_drag = None;
+        self.order_drag = None;
+        self.robot_framed = false;
+        self.keep_camera_once = false;
     }
 
     /// Applies an edit through the editor (one path, with undo) and updates the result in place:
     /// the figures keep their places and the camera stays.
-    pub fn edit(&mut self, command: crate::editor::command::Command) {
-        match self.editor.apply(command) {
+    pub fn edit(&mut self, command: Command) {
+        self.edit_in_gesture(command, None);
+    }
+
+    /// An edit that belongs to a continuous gesture (a drag): the gesture is one undo step.
+    pub fn edit_in_gesture(&mut self, command: Command, gesture: Option<u64>) {
+        match self.editor.apply_in_gesture(command, gesture) {
             Ok(()) => self.refresh_result(),
             Err(e) => self.errors.push(e.to_string()),
         }
@@ -285,187 +360,6 @@ impl HstmmApp {
         };
         if changed {
             self.refresh_result();
-        }
-    }
-
-    fn refresh_result(&mut self) {
-        let offsets = (
-            self.result.as_ref().map(|f| f.offset),
-            self.robot.as_ref().map(|f| f.offset),
-        );
-        self.recompute_result();
-        if let (Some(r), Some(o)) = (self.result.as_mut(), offsets.0) {
-            r.offset = o;
-        }
-        if let (Some(r), Some(o)) = (self.robot.as_mut(), offsets.1) {
-            r.offset = o;
-        }
-        self.fit_clock();
-    }
-
-    /// One coordinate of every figure over time, the result's primitive boundaries as vertical
-    /// lines and the playback cursor (Figs. 4 and 5 of the paper).
-    fn plot_panel(&mut self, ui: &mut egui::Ui) {
-        let Some(first) = self.figures.first() else {
-            return;
-        };
-        let names = first.motion.point_names().to_vec();
-        if !names.contains(&self.plot_point) {
-            self.plot_point = names
-                .iter()
-                .find(|n| n.contains("FIN") || n.contains("Hand") || *n == "pen")
-                .cloned()
-                .unwrap_or_else(|| names[0].clone());
-        }
-        ui.horizontal(|ui| {
-            egui::ComboBox::from_label("point")
-                .selected_text(&self.plot_point)
-                .show_ui(ui, |ui| {
-                    for n in &names {
-                        ui.selectable_value(&mut self.plot_point, n.clone(), n);
-                    }
-                });
-            for (axis, label) in ["x", "y", "z"].iter().enumerate() {
-                ui.radio_value(&mut self.plot_axis, axis, *label);
-            }
-        });
-        let normalized = self.playback.sync == Sync::Normalized;
-        let series: Vec<(String, egui::Color32, f32, Vec<[f64; 2]>)> = self
-            .all_figures()
-            .filter(|f| f.visible)
-            .filter_map(|f| {
-                let p = f.motion.point_index(&self.plot_point)?;
-                let m = &f.motion;
-                let last = m.frame_count().saturating_sub(1).max(1) as f64;
-                // At most ~500 points a series: the plot is a few hundred pixels wide.
-                let step = (m.frame_count() / 500).max(1);
-                let points = (0..m.frame_count())
-                    .step_by(step)
-                    .filter_map(|k| {
-                        let t = if normalized {
-                            k as f64 / last
-                        } else {
-                            k as f64 / m.fps()
-                        };
-                        m.position(k, p)
-                            .map(|x| [t, scene::display(m, x)[self.plot_axis]])
-                    })
-                    .collect();
-                let c = f.color;
-                let color = egui::Color32::from_rgb(
-                    (c[0] * 255.0) as u8,
-                    (c[1] * 255.0) as u8,
-                    (c[2] * 255.0) as u8,
-                );
-                Some((
-                    m.name.clone(),
-                    color,
-                    if f.highlighted { 2.5 } else { 1.5 },
-                    points,
-                ))
-            })
-            .collect();
-        let result_frames = self
-            .result
-            .as_ref()
-            .map(|r| (r.motion.frame_count(), r.motion.fps()));
-        let boundaries = self.result_boundaries.clone();
-        let cursor = if normalized {
-            self.playback.fraction()
-        } else {
-            self.playback.time_s()
-        };
-        egui_plot::Plot::new("trajectory")
-            .height(ui.available_height().max(60.0))
-            .x_axis_label(if normalized {
-                "normalised time"
-            } else {
-                "time (s)"
-            })
-            .legend(egui_plot::Legend::default())
-            .show(ui, |plot| {
-                for (name, color, width, points) in series {
-                    plot.line(egui_plot::Line::new(name, points).stroke((width, color)));
-                }
-                if let Some((frames, fps)) = result_frames {
-                    let last = frames.saturating_sub(1).max(1) as f64;
-                    for &b in &boundaries {
-                        let x = if normalized {
-                            b as f64 / last
-                        } else {
-                            b as f64 / fps
-                        };
-                        plot.vline(
-                            egui_plot::VLine::new("boundaries", x)
-                                .stroke((1.0, egui::Color32::from_gray(120))),
-                        );
-                    }
-                }
-                plot.vline(
-                    egui_plot::VLine::new("now", cursor)
-                        .stroke((1.5, egui::Color32::from_rgb(255, 80, 80))),
-                );
-            });
-    }
-
-    fn weights_panel(&mut self, ui: &mut egui::Ui) {
-        let p = &self.editor.project;
-        if p.primitive_names.is_empty() || self.figures.len() < 2 {
-            return;
-        }
-        ui.separator();
-        ui.heading("Weights");
-        ui.horizontal(|ui| {
-            ui.checkbox(&mut self.convex_weights, "convex")
-                .on_hover_text(
-                    "Each row sums to 1; off: free weights for exaggerations (-0.5 to 1.5)",
-                );
-            ui.checkbox(&mut self.same_for_all, "same for all")
-                .on_hover_text("Move every primitive's weight together");
-        });
-        let range = if self.convex_weights {
-            0.0..=1.0
-        } else {
-            -0.5..=1.5
-        };
-        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
-        let mut command = None;
-        for (l, primitive) in p.primitive_names.iter().enumerate() {
-            ui.label(primitive);
-            for (k, name) in names.iter().enumerate() {
-                let mut w = p.weights[l][k];
-                let slider = ui.add(
-                    egui::Slider::new(&mut w, range.clone())
-                        .text(format!("{} {primitive} · {name}", l + 1)),
-                );
-                if slider.changed() {
-                    command = Some(crate::editor::command::Command::SetWeight {
-                        primitive: if self.same_for_all { None } else { Some(l) },
-                        prototype: k,
-                        value: w,
-                        convex: self.convex_weights,
-                    });
-                }
-            }
-        }
-        ui.horizontal(|ui| {
-            if ui
-                .add_enabled(self.editor.can_undo(), egui::Button::new("Undo"))
-                .on_hover_text("Ctrl+Z")
-                .clicked()
-            {
-                self.undo_redo(true);
-            }
-            if ui
-                .add_enabled(self.editor.can_redo(), egui::Button::new("Redo"))
-                .on_hover_text("Ctrl+Shift+Z")
-                .clicked()
-            {
-                self.undo_redo(false);
-            }
-        });
-        if let Some(c) = command {
-            self.edit(c);
         }
     }
 
@@ -499,6 +393,9 @@ impl HstmmApp {
         }
         self.fit_clock();
         self.playback.sync = self.editor.project.view.sync;
+        if std::mem::take(&mut self.keep_camera_once) {
+            return;
+        }
         self.frame_all();
     }
 
@@ -510,10 +407,19 @@ impl HstmmApp {
             .chain(self.robot.iter())
     }
 
+    /// What the main viewport shows: all figures, the arm only while it has no panel of its own.
+    fn viewport_figures(&self) -> impl Iterator<Item = &Figure> {
+        let arm_elsewhere = self.state.show_robot;
+        self.figures
+            .iter()
+            .chain(self.result.iter())
+            .chain(self.robot.iter().filter(move |_| !arm_elsewhere))
+    }
+
     pub fn frame_all(&mut self) {
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for (a, b) in self.all_figures().filter_map(|f| f.bounds()) {
+        for (a, b) in self.viewport_figures().filter_map(|f| f.bounds()) {
             lo = lo.min(a);
             hi = hi.max(b);
         }
@@ -521,8 +427,12 @@ impl HstmmApp {
     }
 
     /// Opens files the way the dialog and drag-and-drop do: projects (`.json`) replace the
-    /// session; motion files join it. Failures go to the error list; the session goes on.
+    /// session; motion files join it (the first replaces a demo). A prototype joins with the
+    /// cuts of the first scaled to its length; files opened into an empty session start as one
+    /// primitive with equal weights. Failures go to the error list; the session goes on.
     pub fn open_paths(&mut self, paths: &[PathBuf]) {
+        let mut fresh = false;
+        let mut added = false;
         for path in paths {
             if path
                 .extension()
@@ -531,43 +441,68 @@ impl HstmmApp {
                 self.open_project(path);
                 continue;
             }
-            match read_file(path) {
-                Ok((_, motion)) => {
-                    if self.figures.iter().all(|f| {
-                        f.motion.name.starts_with("walk_")
-                            || f.motion.name.starts_with("kata_")
-                            || f.motion.name.starts_with("icar_")
-                    }) && self
-                        .editor
-                        .project
-                        .prototypes
-                        .iter()
-                        .all(|p| p.path.starts_with("demo:"))
-                    {
-                        // The first file replaces the demo.
-                        self.figures.clear();
-                        self.editor = Editor::new(Project::new(Vec::new(), Vec::new()));
-                    }
-                    let index = self.figures.len();
-                    let frames = motion.frame_count();
-                    self.figures.push(Figure::new(motion, index));
-                    let mut p = self.editor.project.clone();
-                    p.prototypes.push(PrototypeEntry {
-                        path: path.to_string_lossy().into_owned(),
-                        cuts: vec![(0, frames.saturating_sub(1)); p.primitive_names.len()],
-                        frames,
-                    });
-                    for row in p.weights.iter_mut() {
-                        row.push(0.0);
-                    }
-                    self.editor = Editor::new(p);
-                    self.remember(path);
+            let motion = match read_file(path) {
+                Ok((_, motion)) => motion,
+                Err(e) => {
+                    self.errors.push(e.to_string());
+                    continue;
                 }
-                Err(e) => self.errors.push(e.to_string()),
+            };
+            let p = &self.editor.project;
+            let demo = !p.prototypes.is_empty()
+                && p.prototypes.iter().all(|e| e.path.starts_with("demo:"));
+            if demo || self.figures.is_empty() {
+                self.reset_session();
+                self.figures.clear();
+                self.editor = Editor::new(Project::new(Vec::new(), Vec::new()));
+                fresh = true;
             }
+            let frames = motion.frame_count();
+            let mut p = self.editor.project.clone();
+            if p.primitive_names.is_empty() {
+                p.primitive_names.push("whole".into());
+                p.order = vec![0];
+                p.weights = vec![vec![1.0; p.prototypes.len()]];
+            }
+            let cuts = match p.prototypes.first() {
+                Some(first) => timeline::scaled_cuts(&first.cuts, first.frames, frames),
+                None => (frames >= 2).then(|| vec![(0, frames - 1)]),
+            };
+            let Some(cuts) = cuts else {
+                self.errors.push(format!(
+                    "{}: {frames} frames are too few for {} primitives",
+                    path.display(),
+                    p.primitive_names.len()
+                ));
+                continue;
+            };
+            p.prototypes.push(PrototypeEntry {
+                path: path.to_string_lossy().into_owned(),
+                cuts,
+                frames,
+            });
+            for row in p.weights.iter_mut() {
+                row.push(0.0);
+            }
+            if fresh {
+                let n = p.prototypes.len();
+                for row in p.weights.iter_mut() {
+                    *row = crate::editor::presets::equal(n);
+                }
+            }
+            let index = self.figures.len();
+            self.figures.push(Figure::new(motion, index));
+            self.editor = Editor::new(p);
+            self.remember(path);
+            added = true;
         }
-        self.result = None;
-        self.layout();
+        if added {
+            self.model = None;
+            self.result = None;
+            self.robot = None;
+            self.recompute_result();
+            self.layout();
+        }
     }
 
     fn remember(&mut self, path: &Path) {
@@ -619,6 +554,7 @@ impl HstmmApp {
                 }
             }
         }
+        self.reset_session();
         self.recovery = project::recoverable(path);
         self.camera = OrbitCamera::from_view(&project.view);
         self.figures = figures;
@@ -630,6 +566,8 @@ impl HstmmApp {
         let camera = self.camera;
         self.layout();
         self.camera = camera;
+        // The result arrives from the background: it must not move the saved camera.
+        self.keep_camera_once = self.result.is_none();
     }
 
     /// Writes the result (or the first figure) as TRC, CSV or BVH by the extension.
@@ -681,6 +619,22 @@ impl HstmmApp {
         if f_key {
             self.frame_all();
         }
+        let (split, delete) = ctx.input(|i| {
+            (
+                i.key_pressed(egui::Key::S) && i.modifiers.is_none(),
+                i.key_pressed(egui::Key::Delete),
+            )
+        });
+        if split {
+            if let Some(c) = self.split_command() {
+                self.edit(c);
+            }
+        }
+        if delete && self.editor.project.primitive_names.len() > 1 {
+            self.edit(Command::DeletePrimitive {
+                index: self.selected_primitive,
+            });
+        }
         if !dropped.is_empty() {
             self.open_paths(&dropped);
         }
@@ -702,6 +656,7 @@ impl HstmmApp {
                         ("Walking styles", Demo::Walking),
                         ("Kata skill levels", Demo::Kata),
                         ("Handwriting ICAR", Demo::Handwriting),
+                        ("Large morph (7 × 20 × 41 points)", Demo::Large),
                     ] {
                         if ui.button(label).clicked() {
                             self.load_demo(demo);
@@ -765,7 +720,9 @@ impl HstmmApp {
                     ui.radio_value(&mut self.playback.sync, Sync::Normalized, "normalised time");
                     ui.radio_value(&mut self.playback.sync, Sync::Absolute, "absolute time");
                 });
-                ui.checkbox(&mut self.state.show_plot, "Trajectory plot");
+                ui.checkbox(&mut self.state.show_timeline, "Timeline");
+                ui.checkbox(&mut self.state.show_plot, "Plots (trajectory, τ/ξ, δ)");
+                ui.checkbox(&mut self.state.show_robot, "PA-10 preview");
                 if ui.checkbox(&mut self.state.dark, "Dark theme").changed() {
                     ui.ctx().set_visuals(if self.state.dark {
                         egui::Visuals::dark()
@@ -864,6 +821,7 @@ impl HstmmApp {
             ui.label(format!("Primitives: {names}"));
         }
         self.weights_panel(ui);
+        self.segmentation_panel(ui);
         if let Some(recovered) = self.recovery.clone() {
             ui.separator();
             ui.colored_label(
@@ -908,7 +866,7 @@ impl HstmmApp {
         let mut out = Vec::new();
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for f in self.all_figures() {
+        for f in self.viewport_figures() {
             f.segments(self.frame_of(f), &mut out);
             if let Some((a, b)) = f.bounds() {
                 lo = lo.min(a);
@@ -964,12 +922,9 @@ impl HstmmApp {
             .camera
             .clip_from_world(rect.width() as f64 / rect.height().max(1.0) as f64)
             .as_mat4();
-        let clear = if self.state.dark {
-            [0.08, 0.09, 0.11, 1.0]
-        } else {
-            [0.96, 0.96, 0.97, 1.0]
-        };
+        let clear = self.clear_color();
         let callback = ViewportCallback {
+            view_id: 0,
             segments: self.frame_segments(),
             globals: Globals {
                 view_proj: clip.to_cols_array_2d(),
@@ -982,6 +937,15 @@ impl HstmmApp {
             .add(eframe::egui_wgpu::Callback::new_paint_callback(
                 rect, callback,
             ));
+    }
+
+    /// The viewports' background.
+    fn clear_color(&self) -> [f64; 4] {
+        if self.state.dark {
+            [0.08, 0.09, 0.11, 1.0]
+        } else {
+            [0.96, 0.96, 0.97, 1.0]
+        }
     }
 
     /// Asks eframe for the next frame's pixels and writes the viewport's part of them as PNG.
@@ -1017,53 +981,6 @@ impl HstmmApp {
     }
 }
 
-/// The PA-10 writing `result`'s finger path with the writer's posture (section 5.2), as a
-/// figure of the base, shoulder, elbow, wrist and flange; `None` when it has no finger marker.
-fn robot_writing(result: &crate::Motion, alpha: f64) -> Option<crate::Motion> {
-    use crate::robot::{arm::JOINTS, retarget, ArmMarkers, RetargetParams};
-    let track = |name: &str| -> Option<Vec<DVec3>> {
-        let p = result.point_index(name)?;
-        (0..result.frame_count())
-            .map(|f| result.position(f, p).map(DVec3::from_array))
-            .collect()
-    };
-    let pen = track("RFIN")?;
-    let markers = match (track("LSHO"), track("RSHO"), track("RELB")) {
-        (Some(l), Some(r), Some(e)) => Some(ArmMarkers {
-            left_shoulder: l,
-            right_shoulder: r,
-            elbow: e,
-            hand: track("RHAN"),
-        }),
-        _ => None,
-    };
-    let params = RetargetParams {
-        alpha,
-        ..RetargetParams::default()
-    };
-    let r = retarget(&pen, markers.as_ref(), &params).ok()?;
-    let mut positions = Vec::with_capacity(r.joints.len() * 15);
-    for q in &r.joints {
-        let frames = params.arm.frames(q);
-        for i in [0, 1, 3, 5, JOINTS] {
-            positions.extend(frames[i].origin.to_array());
-        }
-    }
-    let names = [
-        "PA10_BASE",
-        "PA10_SHOULDER",
-        "PA10_ELBOW",
-        "PA10_WRIST",
-        "PA10_FLANGE",
-    ]
-    .map(String::from)
-    .to_vec();
-    let mut m = crate::Motion::new("PA-10", result.fps(), names, positions, None).ok()?;
-    m.up_axis = crate::motion::UpAxis::Z;
-    m.edges = vec![[0, 1], [1, 2], [2, 3], [3, 4]];
-    m.with_pen_down(vec![true; r.joints.len()]).ok()
-}
-
 /// A demo prototype by its project name (`demo:walk_sad`, ...).
 fn demo_motion(path: &str) -> Result<crate::Motion, String> {
     let name = path.trim_start_matches("demo:");
@@ -1094,25 +1011,39 @@ impl eframe::App for HstmmApp {
         let ctx = ui.ctx().clone();
         self.handle_input(&ctx);
         let (dt, now, wall_dt) = ctx.input(|i| (i.stable_dt as f64, i.time, i.unstable_dt as f64));
-        if let Some((n, times)) = self.measure.as_mut() {
-            times.push(wall_dt);
-            if times.len() == *n + 30 {
-                let mut t: Vec<f64> = times[30..].to_vec();
-                t.sort_by(f64::total_cmp);
-                let mean = t.iter().sum::<f64>() / t.len() as f64;
-                eprintln!(
-                    "frame time over {} frames: mean {:.2} ms ({:.1} fps), 95th percentile {:.2} ms",
-                    t.len(),
-                    1000.0 * mean,
-                    1.0 / mean,
-                    1000.0 * t[t.len() * 95 / 100]
-                );
-            }
+        if let Some(m) = self.measure.as_mut() {
+            m.begin();
             ctx.request_repaint();
+        }
+        if let Some(k) = self
+            .measure
+            .as_ref()
+            .filter(|m| m.drag)
+            .map(|m| m.frame_index())
+        {
+            // A slider dragged back and forth: one weight of one primitive per frame.
+            let value = 0.5 + 0.4 * (k as f64 * 0.15).sin();
+            self.edit_in_gesture(
+                Command::SetWeight {
+                    primitive: Some(k % self.editor.project.primitive_names.len().max(1)),
+                    prototype: 0,
+                    value,
+                    convex: true,
+                },
+                Some(1),
+            );
         }
         self.playback.update(dt);
         if self.playback.playing {
             ctx.request_repaint();
+        }
+        if !ctx.input(|i| i.pointer.any_down()) {
+            self.editor.end_gesture();
+        }
+        let building = self.poll_model();
+        let segmenting = self.poll_segmentation();
+        if building || segmenting {
+            ctx.request_repaint_after(std::time::Duration::from_millis(30));
         }
         self.autosave(now);
         // HSTMM_SCREENSHOT=path.png: save the viewport once, two seconds in (for scripted runs).
@@ -1132,11 +1063,20 @@ impl eframe::App for HstmmApp {
         }
         egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
         egui::Panel::bottom("transport").show(ui, |ui| self.transport(ui));
+        if self.state.show_timeline {
+            egui::Panel::bottom("timeline").show(ui, |ui| self.timeline(ui));
+        }
         if self.state.show_plot {
             egui::Panel::bottom("plot")
                 .resizable(true)
-                .default_size(180.0)
+                .default_size(220.0)
                 .show(ui, |ui| self.plot_panel(ui));
+        }
+        if self.state.show_robot && self.robot.is_some() {
+            egui::Panel::right("pa10")
+                .resizable(true)
+                .default_size(340.0)
+                .show(ui, |ui| self.robot_panel(ui));
         }
         if self.state.show_panel {
             egui::Panel::left("figures")
@@ -1146,6 +1086,9 @@ impl eframe::App for HstmmApp {
                 });
         }
         egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
+        if let Some(report) = self.measure.as_mut().and_then(|m| m.end(wall_dt)) {
+            eprintln!("{report}");
+        }
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -1174,6 +1117,18 @@ pub fn run(files: Vec<PathBuf>) -> Result<(), String> {
         options,
         Box::new(move |cc| {
             let mut app = HstmmApp::new(cc);
+            // `demo:handwriting` and the like open a built-in demo; the rest are files.
+            let (demos, files): (Vec<PathBuf>, Vec<PathBuf>) = files.into_iter().partition(|f| {
+                f.to_str()
+                    .is_some_and(|s| s.starts_with("demo:") && Demo::from_name(s).is_some())
+            });
+            if let Some(demo) = demos
+                .first()
+                .and_then(|d| d.to_str())
+                .and_then(Demo::from_name)
+            {
+                app.load_demo(demo);
+            }
             if !files.is_empty() {
                 app.open_paths(&files);
             }

@@ -36,20 +36,30 @@ struct Target {
     blit_bind_group: wgpu::BindGroup,
 }
 
-/// GPU resources of the viewport, stored in egui_wgpu's callback resources.
-pub struct ViewportResources {
-    line_pipeline: wgpu::RenderPipeline,
-    blit_pipeline: wgpu::RenderPipeline,
-    blit_layout: wgpu::BindGroupLayout,
-    sampler: wgpu::Sampler,
+/// What one view (the main viewport, the PA-10 view) keeps between frames.
+struct View {
     globals: wgpu::Buffer,
     globals_bind_group: wgpu::BindGroup,
     instances: wgpu::Buffer,
     instance_capacity: usize,
     instance_count: u32,
-    format: wgpu::TextureFormat,
     target: Option<Target>,
 }
+
+/// GPU resources of the viewports, stored in egui_wgpu's callback resources: the pipelines
+/// once, and per view its buffers and offscreen target.
+pub struct ViewportResources {
+    line_pipeline: wgpu::RenderPipeline,
+    blit_pipeline: wgpu::RenderPipeline,
+    blit_layout: wgpu::BindGroupLayout,
+    globals_layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    format: wgpu::TextureFormat,
+    views: Vec<View>,
+}
+
+/// Most views the resources keep (the main viewport and the PA-10 view).
+pub const MAX_VIEWS: usize = 4;
 
 impl ViewportResources {
     /// Builds the pipelines for egui's target format and stores them in the render state.
@@ -75,20 +85,6 @@ impl ViewportResources {
                     min_binding_size: None,
                 },
                 count: None,
-            }],
-        });
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("hstmm globals"),
-            size: std::mem::size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let globals_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("hstmm globals"),
-            layout: &globals_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
             }],
         });
         let line_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -189,13 +185,6 @@ impl ViewportResources {
             min_filter: wgpu::FilterMode::Nearest,
             ..Default::default()
         });
-        let instance_capacity = 4096;
-        let instances = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("hstmm segments"),
-            size: (instance_capacity * std::mem::size_of::<Segment>()) as u64,
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
         render_state
             .renderer
             .write()
@@ -204,21 +193,58 @@ impl ViewportResources {
                 line_pipeline,
                 blit_pipeline,
                 blit_layout,
+                globals_layout,
                 sampler,
-                globals,
-                globals_bind_group,
-                instances,
-                instance_capacity,
-                instance_count: 0,
                 format,
-                target: None,
+                views: Vec::new(),
             });
     }
+}
 
-    fn ensure_target(&mut self, device: &wgpu::Device, size: [u32; 2]) {
-        if self.target.as_ref().is_some_and(|t| t.size == size) {
-            return;
-        }
+/// View `id`'s buffers, made on first use.
+fn view_mut<'a>(
+    views: &'a mut Vec<View>,
+    globals_layout: &wgpu::BindGroupLayout,
+    device: &wgpu::Device,
+    id: usize,
+) -> &'a mut View {
+    while views.len() <= id {
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("hstmm globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let globals_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("hstmm globals"),
+            layout: globals_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        let instance_capacity = 4096;
+        let instances = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("hstmm segments"),
+            size: (instance_capacity * std::mem::size_of::<Segment>()) as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        views.push(View {
+            globals,
+            globals_bind_group,
+            instances,
+            instance_capacity,
+            instance_count: 0,
+            target: None,
+        });
+    }
+    &mut views[id]
+}
+
+impl ViewportResources {
+    /// An offscreen colour + depth target of `size` for a view.
+    fn make_target(&self, device: &wgpu::Device, size: [u32; 2]) -> Target {
         let extent = wgpu::Extent3d {
             width: size[0],
             height: size[1],
@@ -262,18 +288,20 @@ impl ViewportResources {
                 },
             ],
         });
-        self.target = Some(Target {
+        Target {
             size,
             _color: color,
             color_view,
             depth_view,
             blit_bind_group,
-        });
+        }
     }
 }
 
 /// What one frame of the viewport draws: plain data.
 pub struct ViewportCallback {
+    /// Which view (0: the main viewport) below [`MAX_VIEWS`].
+    pub view_id: usize,
     pub segments: Vec<Segment>,
     pub globals: Globals,
     pub size_px: [u32; 2],
@@ -292,21 +320,39 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
         let Some(r) = resources.get_mut::<ViewportResources>() else {
             return Vec::new();
         };
+        if self.view_id >= MAX_VIEWS {
+            return Vec::new();
+        }
         let size = [self.size_px[0].max(1), self.size_px[1].max(1)];
-        r.ensure_target(device, size);
-        if self.segments.len() > r.instance_capacity {
-            r.instance_capacity = self.segments.len().next_power_of_two();
-            r.instances = device.create_buffer(&wgpu::BufferDescriptor {
+        let needs_target = r
+            .views
+            .get(self.view_id)
+            .and_then(|v| v.target.as_ref())
+            .is_none_or(|t| t.size != size);
+        let target = needs_target.then(|| r.make_target(device, size));
+        let ViewportResources {
+            line_pipeline,
+            globals_layout,
+            views,
+            ..
+        } = r;
+        let view = view_mut(views, globals_layout, device, self.view_id);
+        if let Some(t) = target {
+            view.target = Some(t);
+        }
+        if self.segments.len() > view.instance_capacity {
+            view.instance_capacity = self.segments.len().next_power_of_two();
+            view.instances = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("hstmm segments"),
-                size: (r.instance_capacity * std::mem::size_of::<Segment>()) as u64,
+                size: (view.instance_capacity * std::mem::size_of::<Segment>()) as u64,
                 usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
         }
-        queue.write_buffer(&r.globals, 0, bytemuck::bytes_of(&self.globals));
-        queue.write_buffer(&r.instances, 0, bytemuck::cast_slice(&self.segments));
-        r.instance_count = self.segments.len() as u32;
-        let Some(target) = r.target.as_ref() else {
+        queue.write_buffer(&view.globals, 0, bytemuck::bytes_of(&self.globals));
+        queue.write_buffer(&view.instances, 0, bytemuck::cast_slice(&self.segments));
+        view.instance_count = self.segments.len() as u32;
+        let Some(target) = view.target.as_ref() else {
             return Vec::new();
         };
         let [red, green, blue, alpha] = self.clear;
@@ -338,11 +384,11 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        if r.instance_count > 0 {
-            pass.set_pipeline(&r.line_pipeline);
-            pass.set_bind_group(0, &r.globals_bind_group, &[]);
-            pass.set_vertex_buffer(0, r.instances.slice(..));
-            pass.draw(0..6, 0..r.instance_count);
+        if view.instance_count > 0 {
+            pass.set_pipeline(line_pipeline);
+            pass.set_bind_group(0, &view.globals_bind_group, &[]);
+            pass.set_vertex_buffer(0, view.instances.slice(..));
+            pass.draw(0..6, 0..view.instance_count);
         }
         Vec::new()
     }
@@ -356,7 +402,7 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
         let Some(r) = resources.get::<ViewportResources>() else {
             return;
         };
-        let Some(target) = r.target.as_ref() else {
+        let Some(target) = r.views.get(self.view_id).and_then(|v| v.target.as_ref()) else {
             return;
         };
         render_pass.set_pipeline(&r.blit_pipeline);

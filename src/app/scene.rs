@@ -52,6 +52,12 @@ impl Figure {
         }
     }
 
+    /// The figure's colour for egui (legends, swatches, plot lines).
+    pub fn color32(&self) -> eframe::egui::Color32 {
+        let [r, g, b, _] = self.color.map(|c| (c.clamp(0.0, 1.0) * 255.0) as u8);
+        eframe::egui::Color32::from_rgb(r, g, b)
+    }
+
     /// Bounding box of all frames (display frame, offset applied).
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
         let m = &self.motion;

@@ -6,6 +6,7 @@
 pub mod body;
 pub mod handwriting;
 pub mod kata;
+pub mod large;
 pub mod sequence;
 pub mod walking;
 

@@ -113,12 +113,12 @@ fn standing(style: &WalkStyle, body: &Body, start: Start) -> Pose {
     }
 }
 
-fn walk(style: WalkStyle, body: Body, strides: f64) -> MovementMaker {
+fn walk(style: WalkStyle, body: Body, strides: f64, name: &'static str) -> MovementMaker {
     Box::new(move |start: Start| {
         let duration_s = strides * style.stride_m / style.speed_mps;
         let dir = DVec3::new(start.heading.cos(), 0.0, start.heading.sin());
         Movement {
-            name: "walk",
+            name,
             duration_s,
             pose: Box::new(move |t| {
                 let distance = style.speed_mps * t;
@@ -213,10 +213,10 @@ fn turn(style: WalkStyle, body: Body) -> MovementMaker {
 pub fn walking_sequence(style: WalkStyle) -> Result<Built, MotionError> {
     let body = Body::default();
     let makers = vec![
-        walk(style, body, 3.0),
+        walk(style, body, 3.0, "walk"),
         wave(style, body),
         turn(style, body),
-        walk(style, body, 3.0),
+        walk(style, body, 3.0, "walk back"),
     ];
     build(&format!("walk_{}", style.name), &body, makers, 120.0, 0.35)
 }

@@ -55,8 +55,12 @@ pub enum Command {
         name: String,
     },
     SetOrder(Vec<usize>),
+    /// Several edits as one undo step (a preset, accepting a segmentation of every prototype).
+    Batch(Vec<Command>),
     SetLambda(f64),
     SetAlpha(f64),
+    /// The characteristic points of automatic segmentation (`RFIN-RSHO`, ...).
+    SetCharacteristicPoints(Vec<String>),
 }
 
 /// Why an edit was refused (the project is unchanged).
@@ -76,6 +80,9 @@ pub struct Editor {
     redo: Vec<Project>,
     /// Whether there are changes since the last save.
     pub dirty: bool,
+    /// The continuous gesture (a slider or pad drag) the last edit belonged to: its edits
+    /// are one undo step.
+    gesture: Option<u64>,
 }
 
 /// Most undo steps kept.
@@ -88,6 +95,7 @@ impl Editor {
             undo: Vec::new(),
             redo: Vec::new(),
             dirty: false,
+            gesture: None,
         }
     }
 
@@ -100,11 +108,28 @@ impl Editor {
 
     /// Applies `command`; on error nothing changes.
     pub fn apply(&mut self, command: Command) -> Result<(), EditError> {
-        let mut next = self.project.clone();
-        apply_to(&mut next, command)?;
-        next.validate()
-            .map_err(|what| EditError::Invalid { what })?;
+        self.gesture = None;
+        self.apply_in_gesture(command, None)
+    }
+
+    /// Applies `command` as part of the continuous gesture `gesture` (e.g. the id of a slider
+    /// being dragged): every edit of one gesture is one undo step, undone to the state before
+    /// it began. `None` is an edit of its own.
+    pub fn apply_in_gesture(
+        &mut self,
+        command: Command,
+        gesture: Option<u64>,
+    ) -> Result<(), EditError> {
+        let next = applied(&self.project, command)?;
         if next == self.project {
+            return Ok(());
+        }
+        let continuing = gesture.is_some() && gesture == self.gesture && self.can_undo();
+        self.gesture = gesture;
+        if continuing {
+            self.project = next;
+            self.redo.clear();
+            self.dirty = true;
             return Ok(());
         }
         self.undo.push(std::mem::replace(&mut self.project, next));
@@ -116,7 +141,13 @@ impl Editor {
         Ok(())
     }
 
+    /// Ends the current gesture (the pointer was released): the next edit is a new step.
+    pub fn end_gesture(&mut self) {
+        self.gesture = None;
+    }
+
     pub fn undo(&mut self) -> bool {
+        self.gesture = None;
         match self.undo.pop() {
             Some(previous) => {
                 self.redo
@@ -129,6 +160,7 @@ impl Editor {
     }
 
     pub fn redo(&mut self) -> bool {
+        self.gesture = None;
         match self.redo.pop() {
             Some(next) => {
                 self.undo.push(std::mem::replace(&mut self.project, next));
@@ -138,6 +170,16 @@ impl Editor {
             None => false,
         }
     }
+}
+
+/// `project` with `command` applied and checked (to show an edit, such as a boundary being
+/// dragged, before it is made).
+pub fn applied(project: &Project, command: Command) -> Result<Project, EditError> {
+    let mut next = project.clone();
+    apply_to(&mut next, command)?;
+    next.validate()
+        .map_err(|what| EditError::Invalid { what })?;
+    Ok(next)
 }
 
 fn rows(project: &Project, primitive: Option<usize>) -> Result<Vec<usize>, EditError> {
@@ -200,6 +242,11 @@ fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
                 } else {
                     row[prototype] = value;
                 }
+            }
+        }
+        Command::Batch(commands) => {
+            for c in commands {
+                apply_to(p, c)?;
             }
         }
         Command::SetWeights { primitive, weights } => {
@@ -334,6 +381,7 @@ fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
         Command::SetOrder(order) => p.order = order,
         Command::SetLambda(lambda) => p.lambda = lambda,
         Command::SetAlpha(alpha) => p.alpha = alpha,
+        Command::SetCharacteristicPoints(points) => p.characteristic_points = points,
     }
     Ok(())
 }
@@ -353,6 +401,71 @@ mod tests {
             vec![entry(0), entry(2), entry(4)],
             vec!["a".into(), "b".into(), "c".into()],
         ))
+    }
+
+    #[test]
+    fn a_drag_is_one_undo_step() {
+        let mut e = editor();
+        let before = e.project.clone();
+        for v in [0.1, 0.2, 0.3, 0.4] {
+            let c = Command::SetWeight {
+                primitive: Some(0),
+                prototype: 1,
+                value: v,
+                convex: true,
+            };
+            e.apply_in_gesture(c, Some(7)).unwrap();
+        }
+        assert!((e.project.weights[0][1] - 0.4).abs() < 1e-12);
+        e.end_gesture();
+        let after_drag = e.project.clone();
+        e.apply_in_gesture(
+            Command::SetWeight {
+                primitive: Some(0),
+                prototype: 1,
+                value: 0.9,
+                convex: true,
+            },
+            Some(7),
+        )
+        .unwrap();
+        assert!(e.undo());
+        assert_eq!(e.project, after_drag, "a second drag is a step of its own");
+        assert!(e.undo());
+        assert_eq!(e.project, before, "the whole first drag undoes at once");
+        assert!(!e.can_undo());
+    }
+
+    #[test]
+    fn a_batch_is_one_undo_step_and_all_or_nothing() {
+        let mut e = editor();
+        let before = e.project.clone();
+        let bad = Command::Batch(vec![
+            Command::RenamePrimitive {
+                index: 0,
+                name: "x".into(),
+            },
+            Command::RenamePrimitive {
+                index: 9,
+                name: "y".into(),
+            },
+        ]);
+        assert!(e.apply(bad).is_err());
+        assert_eq!(e.project, before, "a failing batch changes nothing");
+        e.apply(Command::Batch(vec![
+            Command::SetCuts {
+                prototype: 0,
+                cuts: vec![(0, 12), (12, 31), (31, 50)],
+            },
+            Command::SetCuts {
+                prototype: 1,
+                cuts: vec![(0, 14), (14, 29), (29, 50)],
+            },
+        ]))
+        .unwrap();
+        assert_eq!(e.project.prototypes[1].cuts[1], (14, 29));
+        assert!(e.undo());
+        assert_eq!(e.project, before, "one undo takes back the whole batch");
     }
 
     #[test]

@@ -1,0 +1,340 @@
+//! Automatic segmentation in the editor and its inspector (section 2.2): choose a template
+//! prototype (its cuts are the templates) and the characteristic points, segment the other
+//! prototypes in the background with progress, accept or reject the proposed boundaries, and
+//! inspect the δ curve of eq. 4 over window positions with the best match's key features and the
+//! template/sequence feature alignment (Fig. 8).
+
+use eframe::egui;
+
+use super::jobs::Job;
+use super::HstmmApp;
+use crate::editor::auto_segment::{segment_prototypes, Proposal};
+use crate::editor::command::Command;
+
+/// What a segmentation run gives: a proposal or an error per prototype, or why it could not
+/// start.
+pub type SegmentOutcome = Result<Vec<Result<Proposal, String>>, String>;
+
+impl HstmmApp {
+    /// The segmentation section of the side panel.
+    pub(super) fn segmentation_panel(&mut self, ui: &mut egui::Ui) {
+        if self.figures.len() < 2 || self.editor.project.primitive_names.is_empty() {
+            return;
+        }
+        ui.separator();
+        ui.heading("Segmentation");
+        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
+        self.segment_template = self.segment_template.min(names.len() - 1);
+        egui::ComboBox::from_label("template")
+            .selected_text(&names[self.segment_template])
+            .show_ui(ui, |ui| {
+                for (k, n) in names.iter().enumerate() {
+                    ui.selectable_value(&mut self.segment_template, k, n);
+                }
+            })
+            .response
+            .on_hover_text("The prototype whose cuts are the templates");
+        let points = self.characteristic_points();
+        if !self.points_buffer.1 {
+            self.points_buffer.0 = points.join(", ");
+        }
+        let label = ui.label("Characteristic points");
+        let edit = ui
+            .add(
+                egui::TextEdit::singleline(&mut self.points_buffer.0)
+                    .hint_text("RFIN-RSHO, LFIN-LSHO, LASI")
+                    .id_salt("characteristic points"),
+            )
+            .labelled_by(label.id)
+            .on_hover_text(
+                "Characteristic points for κ (comma separated; A-B is A relative to B). Enter \
+                 to use them.",
+            );
+        self.points_buffer.1 = edit.has_focus();
+        if edit.lost_focus() {
+            let chosen: Vec<String> = self
+                .points_buffer
+                .0
+                .split(',')
+                .map(|s| s.trim().to_string())
+                .filter(|s| !s.is_empty())
+                .collect();
+            if chosen != points {
+                self.edit(Command::SetCharacteristicPoints(chosen));
+            }
+        }
+        match self.segment_job.as_ref() {
+            Some(job) => {
+                ui.add(
+                    egui::ProgressBar::new(job.fraction())
+                        .text(format!("segmenting from {}…", job.key))
+                        .show_percentage(),
+                );
+            }
+            None => {
+                if ui
+                    .button("Segment automatically")
+                    .on_hover_text(
+                        "Find the template's primitives in every other prototype (eqs. 1-4); \
+                         the result is proposed (orange on the timeline) to accept or reject",
+                    )
+                    .clicked()
+                {
+                    self.start_segmentation();
+                }
+            }
+        }
+        if self.proposals_pending {
+            ui.horizontal(|ui| {
+                if ui
+                    .button("Accept")
+                    .on_hover_text("Use the proposed boundaries (one undo step)")
+                    .clicked()
+                {
+                    self.accept_proposals();
+                }
+                if ui
+                    .button("Reject")
+                    .on_hover_text("Keep the current boundaries")
+                    .clicked()
+                {
+                    self.proposals_pending = false;
+                }
+            });
+        }
+        for proposal in &self.proposals {
+            let name = names.get(proposal.prototype).map_or("?", String::as_str);
+            let worst = proposal.deltas.iter().cloned().fold(0.0, f64::max);
+            ui.label(format!(
+                "{name}: {} primitives, largest δ {worst:.3}",
+                proposal.cuts.len()
+            ));
+        }
+    }
+
+    /// Starts segmenting every prototype but the template, in the background.
+    pub fn start_segmentation(&mut self) {
+        let t = self
+            .segment_template
+            .min(self.figures.len().saturating_sub(1));
+        let Some(template) = self.figures.get(t).map(|f| f.motion.clone()) else {
+            return;
+        };
+        let Some(cuts) = self
+            .editor
+            .project
+            .prototypes
+            .get(t)
+            .map(|e| e.cuts.clone())
+        else {
+            return;
+        };
+        let sequences: Vec<(usize, crate::Motion)> = self
+            .figures
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != t)
+            .map(|(i, f)| (i, f.motion.clone()))
+            .collect();
+        let points = self.characteristic_points();
+        let params = self.editor.project.segmentation;
+        let total = sequences.len();
+        self.proposals_pending = false;
+        self.segment_job = Some(Job::spawn(template.name.clone(), total, move |progress| {
+            segment_prototypes(&template, &cuts, &sequences, &points, &params, progress)
+        }));
+    }
+
+    /// Takes a finished segmentation; true while one is running.
+    pub(super) fn poll_segmentation(&mut self) -> bool {
+        let Some(job) = self.segment_job.as_ref() else {
+            return false;
+        };
+        match job.poll() {
+            None => true,
+            Some(outcome) => {
+                self.segment_job = None;
+                self.take_segmentation(outcome);
+                false
+            }
+        }
+    }
+
+    pub(super) fn take_segmentation(&mut self, outcome: Option<SegmentOutcome>) {
+        match outcome {
+            Some(Ok(list)) => {
+                self.proposals.clear();
+                for item in list {
+                    match item {
+                        Ok(p) => self.proposals.push(p),
+                        Err(e) => self.errors.push(format!("segmentation: {e}")),
+                    }
+                }
+                self.proposals_pending = !self.proposals.is_empty();
+            }
+            Some(Err(e)) => self.errors.push(format!("segmentation: {e}")),
+            None => self.errors.push("segmentation: the worker stopped".into()),
+        }
+    }
+
+    /// Makes the proposed cuts the project's (one edit).
+    pub fn accept_proposals(&mut self) {
+        let commands = self
+            .proposals
+            .iter()
+            .map(|p| Command::SetCuts {
+                prototype: p.prototype,
+                cuts: p.cuts.clone(),
+            })
+            .collect();
+        self.proposals_pending = false;
+        self.edit(Command::Batch(commands));
+    }
+
+    /// δ over window positions for the chosen primitive in the inspected prototype, the best
+    /// match and its key features, and the template/sequence feature alignment (Fig. 8).
+    pub(super) fn delta_plot(&mut self, ui: &mut egui::Ui) {
+        if self.proposals.is_empty() {
+            ui.label(
+                "Run \"Segment automatically\" (side panel) to see the δ curves of eq. 4 here.",
+            );
+            return;
+        }
+        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
+        let primitive_names = self.editor.project.primitive_names.clone();
+        let choices: Vec<usize> = self.proposals.iter().map(|p| p.prototype).collect();
+        if !choices.contains(&self.inspected) {
+            self.inspected = choices[0];
+        }
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_label("sequence")
+                .selected_text(names.get(self.inspected).map_or("?", String::as_str))
+                .show_ui(ui, |ui| {
+                    for &c in &choices {
+                        ui.selectable_value(
+                            &mut self.inspected,
+                            c,
+                            names.get(c).map_or("?", String::as_str),
+                        );
+                    }
+                });
+            let l = self
+                .selected_primitive
+                .min(primitive_names.len().saturating_sub(1));
+            egui::ComboBox::from_label("primitive")
+                .selected_text(primitive_names.get(l).map_or("?", String::as_str))
+                .show_ui(ui, |ui| {
+                    for (k, n) in primitive_names.iter().enumerate() {
+                        ui.selectable_value(&mut self.selected_primitive, k, n);
+                    }
+                });
+        });
+        let Some(proposal) = self
+            .proposals
+            .iter()
+            .find(|p| p.prototype == self.inspected)
+        else {
+            return;
+        };
+        let l = self.selected_primitive;
+        let Some(curve) = proposal.curves.get(l) else {
+            return;
+        };
+        let fps = self
+            .figures
+            .get(self.inspected)
+            .map_or(1.0, |f| f.motion.fps());
+        let delta: Vec<[f64; 2]> = curve
+            .iter()
+            .map(|m| [m.start_frame as f64 / fps, m.delta])
+            .collect();
+        let chosen = proposal.cuts.get(l).copied();
+        let best = curve
+            .iter()
+            .filter(|m| Some((m.start_frame, m.end_frame)) == chosen)
+            .min_by(|a, b| a.delta.total_cmp(&b.delta))
+            .or_else(|| curve.iter().min_by(|a, b| a.delta.total_cmp(&b.delta)));
+        let features: Vec<f64> = best
+            .map(|m| {
+                m.matched
+                    .iter()
+                    .flatten()
+                    .filter_map(|&k| proposal.sequence_features.get(k))
+                    .map(|&f| f as f64 / fps)
+                    .collect()
+            })
+            .unwrap_or_default();
+        let template_fps = self
+            .figures
+            .get(self.segment_template)
+            .map_or(1.0, |f| f.motion.fps());
+        let alignment: Vec<([f64; 2], [f64; 2])> = best
+            .zip(proposal.template_features.get(l))
+            .map(|(m, tf)| {
+                let t0 = tf.first().copied().unwrap_or(0) as f64 / template_fps;
+                let s0 = m.start_frame as f64 / fps;
+                m.matched
+                    .iter()
+                    .zip(tf)
+                    .filter_map(|(seq, &t)| {
+                        let s = *proposal.sequence_features.get((*seq)?)? as f64 / fps;
+                        // The template's features drawn from the match's start.
+                        Some(([s0 + t as f64 / template_fps - t0, 1.0], [s, 0.0]))
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        let half = (ui.available_height() * 0.62).max(60.0);
+        let best_point = best.map(|m| [m.start_frame as f64 / fps, m.delta]);
+        let link = egui::Id::unique("delta x");
+        egui_plot::Plot::new("delta")
+            .height(half)
+            .link_axis(link, [true, false])
+            .x_axis_label("window start (s)")
+            .y_axis_label("δ (eq. 4)")
+            .legend(egui_plot::Legend::default())
+            .show(ui, |plot| {
+                plot.line(
+                    egui_plot::Line::new(
+                        format!(
+                            "δ of {}",
+                            primitive_names.get(l).map_or("?", String::as_str)
+                        ),
+                        delta,
+                    )
+                    .stroke((1.5, egui::Color32::from_rgb(120, 180, 255))),
+                );
+                if let Some(b) = best_point {
+                    plot.points(
+                        egui_plot::Points::new("best match", vec![b])
+                            .radius(5.0)
+                            .color(egui::Color32::from_rgb(255, 170, 40)),
+                    );
+                }
+                for &x in &features {
+                    plot.vline(
+                        egui_plot::VLine::new("matched key features", x)
+                            .stroke((1.0, egui::Color32::from_rgb(255, 170, 40))),
+                    );
+                }
+            });
+        egui_plot::Plot::new("alignment")
+            .height((ui.available_height()).max(40.0))
+            .link_axis(link, [true, false])
+            .show_y(false)
+            .x_axis_label("time (s): template features (top) matched to the sequence's (bottom)")
+            .show(ui, |plot| {
+                for (k, (a, b)) in alignment.into_iter().enumerate() {
+                    plot.line(
+                        egui_plot::Line::new(format!("pair {k}"), vec![a, b])
+                            .stroke((1.0, egui::Color32::from_gray(160))),
+                    );
+                    plot.points(
+                        egui_plot::Points::new("features", vec![a, b])
+                            .radius(3.0)
+                            .color(egui::Color32::from_rgb(255, 170, 40)),
+                    );
+                }
+            });
+    }
+}

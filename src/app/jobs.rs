@@ -1,0 +1,89 @@
+//! Work the editor runs off the UI thread (building the model when cuts change, automatic
+//! segmentation), each a thread with a progress counter whose result the frame loop polls; the
+//! old result stays on screen until the new one is there.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::{channel, Receiver, TryRecvError};
+use std::sync::Arc;
+
+/// One piece of background work producing a `T`.
+pub struct Job<T> {
+    receiver: Receiver<T>,
+    progress: Arc<AtomicUsize>,
+    /// Steps `progress` counts up to.
+    pub total: usize,
+    /// What the job is for (the model's key, the template's name): a newer request with another
+    /// key supersedes it.
+    pub key: String,
+}
+
+impl<T: Send + 'static> Job<T> {
+    /// Runs `work` on its own thread; it counts its finished steps in the counter it gets.
+    pub fn spawn(
+        key: String,
+        total: usize,
+        work: impl FnOnce(&AtomicUsize) -> T + Send + 'static,
+    ) -> Self {
+        let (sender, receiver) = channel();
+        let progress = Arc::new(AtomicUsize::new(0));
+        let counter = progress.clone();
+        std::thread::spawn(move || {
+            // The receiver may be gone (the job was superseded): the result is dropped.
+            let _ = sender.send(work(&counter));
+        });
+        Self {
+            receiver,
+            progress,
+            total,
+            key,
+        }
+    }
+
+    /// The result when it is ready; `Some(None)` when the thread died without one.
+    pub fn poll(&self) -> Option<Option<T>> {
+        match self.receiver.try_recv() {
+            Ok(t) => Some(Some(t)),
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => Some(None),
+        }
+    }
+
+    /// Blocks until the result is there (tests, scripted runs).
+    pub fn wait(&self) -> Option<T> {
+        self.receiver.recv().ok()
+    }
+
+    /// Finished fraction in [0, 1].
+    pub fn fraction(&self) -> f32 {
+        let done = self.progress.load(Ordering::Relaxed);
+        (done as f32 / self.total.max(1) as f32).min(1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_job_reports_progress_and_its_result() {
+        let job = Job::spawn("k".into(), 4, |p| {
+            for _ in 0..4 {
+                p.fetch_add(1, Ordering::Relaxed);
+            }
+            42
+        });
+        assert_eq!(job.wait(), Some(42));
+        assert_eq!(job.fraction(), 1.0);
+        let dead: Job<i32> = Job::spawn("d".into(), 1, |_| panic!("worker failed"));
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        let mut seen = None;
+        for _ in 0..100 {
+            if let Some(r) = dead.poll() {
+                seen = Some(r);
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        assert_eq!(seen, Some(None), "a thread that died reports no result");
+    }
+}

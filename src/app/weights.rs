@@ -1,0 +1,243 @@
+//! The weights of eq. 9: per primitive a row of sliders, one per prototype (convex rows sum to
+//! 1; free weights exaggerate), a "same for all primitives" lock, presets (all equal, a gradient
+//! from prototype A to B across the primitives as LC 2 of Fig. 4), a 2-D barycentric pad for
+//! three prototypes, and where the time-monotonicity guard held time back.
+
+use eframe::egui;
+
+use super::HstmmApp;
+use crate::editor::command::Command;
+use crate::editor::presets;
+
+/// Side of the barycentric pad (points).
+const PAD_PX: f32 = 150.0;
+
+impl HstmmApp {
+    pub(super) fn weights_panel(&mut self, ui: &mut egui::Ui) {
+        let p = &self.editor.project;
+        if p.primitive_names.is_empty() || self.figures.len() < 2 {
+            return;
+        }
+        ui.separator();
+        ui.heading("Weights");
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.convex_weights, "convex")
+                .on_hover_text(
+                    "Each row sums to 1; off: free weights for exaggerations (-0.5 to 1.5)",
+                );
+            ui.checkbox(&mut self.same_for_all, "same for all")
+                .on_hover_text("Move every primitive's weight together");
+        });
+        // An edit and the drag gesture it belongs to (one undo step per drag).
+        let mut command = self.presets_row(ui).map(|c| (c, None));
+        if self.figures.len() == 3 {
+            if let Some(c) = self.barycentric_pad(ui) {
+                command = Some(c);
+            }
+        }
+        if let Some(c) = self.slider_rows(ui) {
+            command = Some(c);
+        }
+        self.guard_warnings(ui);
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(self.editor.can_undo(), egui::Button::new("Undo"))
+                .on_hover_text("Ctrl+Z")
+                .clicked()
+            {
+                self.undo_redo(true);
+            }
+            if ui
+                .add_enabled(self.editor.can_redo(), egui::Button::new("Redo"))
+                .on_hover_text("Ctrl+Shift+Z")
+                .clicked()
+            {
+                self.undo_redo(false);
+            }
+        });
+        if let Some((c, gesture)) = command {
+            self.edit_in_gesture(c, gesture);
+        }
+    }
+
+    fn presets_row(&mut self, ui: &mut egui::Ui) -> Option<Command> {
+        let n = self.figures.len();
+        let primitives = self.editor.project.primitive_names.len();
+        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
+        self.gradient.0 = self.gradient.0.min(n - 1);
+        self.gradient.1 = self.gradient.1.min(n - 1);
+        let mut command = None;
+        ui.horizontal_wrapped(|ui| {
+            if ui
+                .button("All equal")
+                .on_hover_text("Every prototype the same weight in every primitive")
+                .clicked()
+            {
+                command = Some(Command::SetWeights {
+                    primitive: None,
+                    weights: presets::equal(n),
+                });
+            }
+            if ui
+                .button("Gradient")
+                .on_hover_text(
+                    "From all of the first prototype in the first primitive to all of the \
+                     second in the last (LC 2 of Fig. 4)",
+                )
+                .clicked()
+            {
+                command = Some(presets::gradient_command(
+                    primitives,
+                    n,
+                    self.gradient.0,
+                    self.gradient.1,
+                ));
+            }
+            for (which, label) in [(0, "from"), (1, "to")] {
+                let current = if which == 0 {
+                    &mut self.gradient.0
+                } else {
+                    &mut self.gradient.1
+                };
+                egui::ComboBox::new(("gradient", which), label)
+                    .selected_text(names[*current].as_str())
+                    .show_ui(ui, |ui| {
+                        for (k, name) in names.iter().enumerate() {
+                            ui.selectable_value(current, k, name);
+                        }
+                    });
+            }
+        });
+        command
+    }
+
+    /// A triangle whose corners are the three prototypes; dragging the handle sets the chosen
+    /// primitive's weights (every primitive's with "same for all") barycentrically.
+    fn barycentric_pad(&mut self, ui: &mut egui::Ui) -> Option<(Command, Option<u64>)> {
+        let l = self
+            .selected_primitive
+            .min(self.editor.project.weights.len().saturating_sub(1));
+        let row = self.editor.project.weights.get(l)?.clone();
+        let width = ui.available_width().clamp(PAD_PX, 2.0 * PAD_PX);
+        let (rect, response) =
+            ui.allocate_exact_size(egui::vec2(width, PAD_PX), egui::Sense::click_and_drag());
+        response.widget_info(|| {
+            egui::WidgetInfo::labeled(egui::Role::Group, true, "barycentric weights")
+        });
+        let response = response.on_hover_text(if self.same_for_all {
+            "Drag: the weights of the three prototypes for every primitive".to_string()
+        } else {
+            format!(
+                "Drag: the weights of the three prototypes for primitive {:?} (choose it on the \
+                 timeline)",
+                self.editor.project.primitive_names[l]
+            )
+        });
+        // An equilateral triangle in the middle, room for the names below and above.
+        let side = (rect.width() * 0.6).min((rect.height() - 30.0) / 0.866);
+        let top = egui::pos2(rect.center().x, rect.top() + 14.0);
+        let corners_px = [
+            top + egui::vec2(-side / 2.0, side * 0.866),
+            top + egui::vec2(side / 2.0, side * 0.866),
+            top,
+        ];
+        let corners = corners_px.map(|p| [p.x as f64, p.y as f64]);
+        let painter = ui.painter_at(rect);
+        painter.add(egui::Shape::convex_polygon(
+            corners_px.to_vec(),
+            ui.visuals().extreme_bg_color,
+            egui::Stroke::new(1.0, ui.visuals().text_color()),
+        ));
+        for (k, c) in corners_px.iter().enumerate() {
+            let f = &self.figures[k];
+            painter.circle_filled(*c, 5.0, f.color32());
+            let (shift, align) = match k {
+                0 => (egui::vec2(-6.0, 7.0), egui::Align2::LEFT_TOP),
+                1 => (egui::vec2(6.0, 7.0), egui::Align2::RIGHT_TOP),
+                _ => (egui::vec2(0.0, -8.0), egui::Align2::CENTER_BOTTOM),
+            };
+            painter.text(
+                *c + shift,
+                align,
+                &f.motion.name,
+                egui::FontId::proportional(10.0),
+                ui.visuals().text_color(),
+            );
+        }
+        let w = [row[0], row[1], row[2]];
+        let at = presets::barycentric_point(w, corners);
+        painter.circle(
+            egui::pos2(at[0] as f32, at[1] as f32),
+            6.0,
+            ui.visuals().strong_text_color(),
+            egui::Stroke::new(1.5, ui.visuals().extreme_bg_color),
+        );
+        let pos = response.interact_pointer_pos()?;
+        if !(response.dragged() || response.clicked()) {
+            return None;
+        }
+        let w = presets::barycentric([pos.x as f64, pos.y as f64], corners);
+        let command = Command::SetWeights {
+            primitive: if self.same_for_all { None } else { Some(l) },
+            weights: w.to_vec(),
+        };
+        Some((command, response.dragged().then(|| response.id.value())))
+    }
+
+    fn slider_rows(&mut self, ui: &mut egui::Ui) -> Option<(Command, Option<u64>)> {
+        let p = &self.editor.project;
+        let range = if self.convex_weights {
+            0.0..=1.0
+        } else {
+            -0.5..=1.5
+        };
+        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
+        let mut command = None;
+        for (l, primitive) in p.primitive_names.iter().enumerate() {
+            ui.label(primitive);
+            for (k, name) in names.iter().enumerate() {
+                let mut w = p.weights[l][k];
+                let slider = ui
+                    .add(
+                        egui::Slider::new(&mut w, range.clone())
+                            .text(format!("{} {primitive} · {name}", l + 1)),
+                    )
+                    .on_hover_text(format!(
+                        "Weight of {name} in primitive {primitive} (eq. 9); drag, or type a value"
+                    ));
+                if slider.changed() {
+                    let c = Command::SetWeight {
+                        primitive: if self.same_for_all { None } else { Some(l) },
+                        prototype: k,
+                        value: w,
+                        convex: self.convex_weights,
+                    };
+                    command = Some((c, slider.dragged().then(|| slider.id.value())));
+                }
+            }
+        }
+        command
+    }
+
+    /// Where the morph's time had to be held back to stay monotone (section 2.4).
+    fn guard_warnings(&self, ui: &mut egui::Ui) {
+        if self.guards.is_empty() {
+            return;
+        }
+        let names = &self.editor.project.primitive_names;
+        let fps = self.result.as_ref().map_or(1.0, |r| r.motion.fps());
+        for g in &self.guards {
+            ui.colored_label(
+                egui::Color32::from_rgb(255, 200, 0),
+                format!(
+                    "⚠ time held back in {} ({:.2}-{:.2} s): these weights run its time \
+                     backwards",
+                    names.get(g.primitive).map_or("?", String::as_str),
+                    g.start_frame as f64 / fps,
+                    g.end_frame as f64 / fps
+                ),
+            )
+            .on_hover_text("The time-monotonicity guard fired (yellow on the result track)");
+        }
+    }
+}

@@ -1,0 +1,261 @@
+//! Automatic segmentation of a project's prototypes from a template prototype (section 2.2,
+//! eqs. 1-4), as the editor runs it in the background: the template's cuts give the templates'
+//! key features, every other prototype is segmented against them, and the δ curves (Fig. 8) and
+//! feature alignments are kept for the inspector. Also the key-feature frames that boundaries
+//! snap to, and a guess of characteristic points from point names.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::features::{key_features, parse_point_specs, reduced_trajectory};
+use crate::motion::Motion;
+use crate::segmentation::{
+    segment_sequence, templates_from_cuts, SegmentationParams, Template, WindowMatch,
+};
+
+/// A proposed segmentation of one prototype, with what the inspector shows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Proposal {
+    pub prototype: usize,
+    /// One `(start, end)` per primitive.
+    pub cuts: Vec<(usize, usize)>,
+    /// δ of eq. 4 of each chosen match.
+    pub deltas: Vec<f64>,
+    /// Per primitive, δ at every window position (Fig. 8).
+    pub curves: Vec<Vec<WindowMatch>>,
+    /// Frames of the prototype's key features (the `matched` indices of [`WindowMatch`]).
+    pub sequence_features: Vec<usize>,
+    /// Per primitive, frames of the template's key features.
+    pub template_features: Vec<Vec<usize>>,
+}
+
+/// κ of `motion` for characteristic points such as `RFIN-RSHO` (names or differences).
+pub fn kappa(motion: &Motion, points: &[String]) -> Result<(Vec<f64>, usize), String> {
+    let refs: Vec<&str> = points.iter().map(String::as_str).collect();
+    let specs = parse_point_specs(motion, &refs).map_err(|e| format!("{}: {e}", motion.name))?;
+    let kappa = reduced_trajectory(motion, &specs).map_err(|e| format!("{}: {e}", motion.name))?;
+    Ok((kappa, specs.len() * 3))
+}
+
+/// Frames of `motion`'s key features (zero-velocity points, first and last frame).
+pub fn key_feature_frames(
+    motion: &Motion,
+    points: &[String],
+    params: &SegmentationParams,
+) -> Result<Vec<usize>, String> {
+    let (kappa, dims) = kappa(motion, points)?;
+    let (features, _) = key_features(&kappa, dims, motion.fps(), &params.features)
+        .map_err(|e| format!("{}: {e}", motion.name))?;
+    Ok(features.frames)
+}
+
+/// The nearest of `features` to `frame` within `reach` frames.
+pub fn snap(frame: usize, features: &[usize], reach: usize) -> Option<usize> {
+    features
+        .iter()
+        .copied()
+        .filter(|f| f.abs_diff(frame) <= reach)
+        .min_by_key(|f| f.abs_diff(frame))
+}
+
+/// Segments every prototype in `sequences` (index, motion) from `template` cut at
+/// `template_cuts`. `progress` counts finished prototypes. Each prototype fails on its own.
+pub fn segment_prototypes(
+    template: &Motion,
+    template_cuts: &[(usize, usize)],
+    sequences: &[(usize, Motion)],
+    points: &[String],
+    params: &SegmentationParams,
+    progress: &AtomicUsize,
+) -> Result<Vec<Result<Proposal, String>>, String> {
+    let (t_kappa, dims) = kappa(template, points)?;
+    let templates: Vec<Template> =
+        templates_from_cuts(&t_kappa, dims, template.fps(), template_cuts, params)
+            .map_err(|e| format!("template {}: {e}", template.name))?;
+    let template_features: Vec<Vec<usize>> = templates
+        .iter()
+        .map(|t| t.features.frames.clone())
+        .collect();
+    Ok(sequences
+        .iter()
+        .map(|(index, motion)| {
+            let made = kappa(motion, points).and_then(|(k, d)| {
+                if d != dims {
+                    return Err(format!("{}: {d} coordinates, template {dims}", motion.name));
+                }
+                segment_sequence(&templates, &k, d, motion.fps(), params)
+                    .map_err(|e| format!("{}: {e}", motion.name))
+            });
+            progress.fetch_add(1, Ordering::Relaxed);
+            let r = made?;
+            Ok(Proposal {
+                prototype: *index,
+                cuts: r.segments.iter().map(|s| (s.start, s.end)).collect(),
+                deltas: r.segments.iter().map(|s| s.delta).collect(),
+                curves: r.curves,
+                sequence_features: r.sequence_features.frames,
+                template_features: template_features.clone(),
+            })
+        })
+        .collect())
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Side {
+    Left,
+    Right,
+}
+
+const HAND: &[&str] = &["fin", "hand", "han", "wrist", "wr"];
+const SHOULDER: &[&str] = &["shoulder", "sho", "clavicle", "clav"];
+const FOOT: &[&str] = &["toe", "foot", "ank", "ankle", "heel", "hee"];
+const ROOT: &[&str] = &["hips", "pelvis", "lasi", "sacr", "root", "hip"];
+
+/// Side and the rest of a point name, lower case without separators: `RFIN` → (Right, "fin"),
+/// `Hand_L` → (Left, "hand"), `LeftFoot` → (Left, "foot").
+fn side_and_part(name: &str) -> (Option<Side>, String) {
+    let lower = name.to_ascii_lowercase();
+    let tokens: Vec<&str> = lower
+        .split(|c: char| !c.is_ascii_alphanumeric())
+        .filter(|t| !t.is_empty())
+        .collect();
+    let joined: String = tokens.concat();
+    for (word, side) in [("right", Side::Right), ("left", Side::Left)] {
+        if joined.contains(word) {
+            return (Some(side), joined.replacen(word, "", 1));
+        }
+    }
+    if tokens.len() > 1 {
+        for (letter, side) in [("r", Side::Right), ("l", Side::Left)] {
+            if tokens.first() == Some(&letter) || tokens.last() == Some(&letter) {
+                let rest: String = tokens.iter().filter(|t| **t != letter).copied().collect();
+                return (Some(side), rest);
+            }
+        }
+    }
+    // A marker name with a side letter in front: RFIN, LSHO, RHand.
+    let starts_upper_part =
+        name.len() > 1 && name[1..].starts_with(|c: char| c.is_ascii_uppercase());
+    if starts_upper_part {
+        for (letter, side) in [('r', Side::Right), ('l', Side::Left)] {
+            if joined.starts_with(letter) {
+                return (Some(side), joined[1..].to_string());
+            }
+        }
+    }
+    (None, joined)
+}
+
+fn find(motion: &Motion, side: Option<Side>, part: &[&str]) -> Option<String> {
+    let parsed: Vec<(Option<Side>, String)> = motion
+        .point_names()
+        .iter()
+        .map(|n| side_and_part(n))
+        .collect();
+    for token in part {
+        for (i, (s, rest)) in parsed.iter().enumerate() {
+            let name = &motion.point_names()[i];
+            // Without a side, the whole name counts (LASI is the pelvis, not a left "asi").
+            let whole = side.is_none() && name.to_ascii_lowercase().starts_with(token);
+            if whole || (*s == side && rest.starts_with(token)) {
+                return Some(name.clone());
+            }
+        }
+    }
+    None
+}
+
+/// Characteristic points guessed from point names: for writing the pen or finger; for a body
+/// both hands relative to their shoulders, both feet and the pelvis; else the first point.
+pub fn default_points(motion: &Motion) -> Vec<String> {
+    let hand = |side| find(motion, Some(side), HAND);
+    if motion.pen_down().is_some() {
+        if let Some(h) = hand(Side::Right).or_else(|| hand(Side::Left)) {
+            return vec![h];
+        }
+    }
+    let mut out = Vec::new();
+    for side in [Side::Right, Side::Left] {
+        if let Some(h) = hand(side) {
+            match find(motion, Some(side), SHOULDER) {
+                Some(s) => out.push(format!("{h}-{s}")),
+                None => out.push(h),
+            }
+        }
+    }
+    let root = find(motion, None, ROOT);
+    for side in [Side::Right, Side::Left] {
+        if let Some(f) = find(motion, Some(side), FOOT) {
+            match &root {
+                Some(r) => out.push(format!("{f}-{r}")),
+                None => out.push(f),
+            }
+        }
+    }
+    if let Some(r) = root {
+        out.push(r);
+    }
+    if out.is_empty() {
+        if let Some(first) = motion.point_names().first() {
+            out.push(first.clone());
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn motion(names: &[&str]) -> Motion {
+        let n = names.len();
+        Motion::new(
+            "m",
+            30.0,
+            names.iter().map(|s| s.to_string()).collect(),
+            vec![0.0; n * 3 * 2],
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn names_of_marker_sets_and_skeletons_are_recognised() {
+        assert_eq!(side_and_part("RFIN"), (Some(Side::Right), "fin".into()));
+        assert_eq!(side_and_part("Hand_L"), (Some(Side::Left), "hand".into()));
+        assert_eq!(side_and_part("LeftFoot"), (Some(Side::Left), "foot".into()));
+        assert_eq!(side_and_part("RHand"), (Some(Side::Right), "hand".into()));
+        assert_eq!(side_and_part("Hips").0, None);
+        let vicon = motion(&["LSHO", "RSHO", "LFIN", "RFIN", "LASI", "RTOE", "LTOE"]);
+        assert_eq!(
+            default_points(&vicon),
+            ["RFIN-RSHO", "LFIN-LSHO", "RTOE-LASI", "LTOE-LASI", "LASI"]
+        );
+        let bandai = motion(&[
+            "joint_Root",
+            "Hips",
+            "Shoulder_R",
+            "Hand_R",
+            "Shoulder_L",
+            "Hand_L",
+            "Foot_R",
+            "Foot_L",
+        ]);
+        assert_eq!(
+            default_points(&bandai),
+            [
+                "Hand_R-Shoulder_R",
+                "Hand_L-Shoulder_L",
+                "Foot_R-Hips",
+                "Foot_L-Hips",
+                "Hips"
+            ]
+        );
+        assert_eq!(default_points(&motion(&["a", "b"])), ["a"]);
+    }
+
+    #[test]
+    fn snapping_takes_the_nearest_feature_in_reach() {
+        assert_eq!(snap(50, &[10, 47, 56], 5), Some(47));
+        assert_eq!(snap(50, &[10, 60], 5), None);
+    }
+}

@@ -1,0 +1,403 @@
+//! Editing in the real app through egui_kittest (issue: editor part 2): weight sliders and
+//! boundaries dragged with the pointer, the morph recomputed as the core computes it, undo back
+//! to the exact earlier state, automatic segmentation of the demo, and snapshots of the
+//! timeline, the weights panel, the δ inspector and the PA-10 view.
+
+use eframe::egui;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use hstmm::app::{Demo, HstmmApp, PlotTab};
+use hstmm::editor::playback::Sync;
+use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
+
+/// The app on the walking demo with its first result built.
+fn harness() -> Harness<'static, HstmmApp> {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .wgpu()
+        .build_eframe(|cc| HstmmApp::new(cc));
+    h.state_mut().wait_for_background();
+    h.run();
+    h
+}
+
+/// Switches to `demo` and waits for its result.
+fn load(h: &mut Harness<'static, HstmmApp>, demo: Demo) {
+    h.state_mut().load_demo(demo);
+    h.state_mut().wait_for_background();
+    h.run();
+}
+
+/// The morph the core computes for the app's prototypes, cuts and weights.
+fn core_result(app: &HstmmApp) -> Vec<f64> {
+    let motions: Vec<_> = app.figures.iter().map(|f| f.motion.clone()).collect();
+    let p = &app.editor.project;
+    let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
+    let mut params = HierarchyParams::default();
+    params.correspondence.lambda = p.lambda;
+    let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
+    model.synthesize(&p.weights, &p.order).unwrap().positions
+}
+
+fn result_positions(app: &HstmmApp) -> Vec<f64> {
+    let m = &app.result.as_ref().expect("a result").motion;
+    (0..m.frame_count())
+        .flat_map(|f| (0..m.point_count()).flat_map(move |p| m.position(f, p).unwrap()))
+        .collect()
+}
+
+/// Presses at `from`, moves in steps to `to` and releases there.
+fn drag(h: &mut Harness<'static, HstmmApp>, from: egui::Pos2, to: egui::Pos2) {
+    h.hover_at(from);
+    h.run();
+    h.drag_at(from);
+    h.run();
+    for k in 1..=6 {
+        h.hover_at(from + (to - from) * (k as f32 / 6.0));
+        h.run();
+    }
+    h.drop_at(to);
+    h.run();
+}
+
+#[test]
+fn dragging_a_weight_slider_changes_the_result_as_the_core_computes_it_and_undo_restores_it() {
+    let mut h = harness();
+    let before = h.state().editor.project.clone();
+    let before_result = result_positions(h.state());
+    let duration = h.state().result.as_ref().unwrap().motion.duration_s();
+    let rect = h
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "1 walk · walk_sad")
+        .rect();
+    // From the slider's middle to its right end: the sad weight of "walk" goes to ~1.
+    drag(
+        &mut h,
+        rect.center(),
+        egui::pos2(rect.right() + 40.0, rect.center().y),
+    );
+    let app = h.state();
+    let w = &app.editor.project.weights[0];
+    assert!(w[0] > 0.9, "the drag moved the weight: {w:?}");
+    assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-9, "convex: {w:?}");
+    assert_eq!(
+        app.editor.project.weights[1], before.weights[1],
+        "other rows stay"
+    );
+    let after = app.result.as_ref().unwrap().motion.duration_s();
+    eprintln!("result {duration:.3} s before, {after:.3} s after the drag");
+    assert!(
+        (after - duration).abs() > 0.01,
+        "the duration changed: {after} vs {duration}"
+    );
+    let core = core_result(app);
+    let shown = result_positions(app);
+    assert_eq!(core.len(), shown.len());
+    let worst = core
+        .iter()
+        .zip(&shown)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "the result is the core's morph: {worst}");
+    // The whole drag is one undo step back to the exact earlier state.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().editor.project, before);
+    assert!(!h.state().editor.can_undo());
+    assert_eq!(result_positions(h.state()), before_result);
+}
+
+#[test]
+fn dragging_a_boundary_moves_the_cut_and_rebuilds_the_morph_and_undo_restores_it() {
+    let mut h = harness();
+    h.state_mut().playback.sync = Sync::Normalized;
+    h.run();
+    let before = h.state().editor.project.clone();
+    let before_boundaries = h.state().result_boundaries.clone();
+    let before_result = result_positions(h.state());
+    let frames = before.prototypes[0].frames;
+    let (s, e) = before.prototypes[0].cuts[1];
+    let rect = h.get_by_label("track walk_sad").rect();
+    let x_of = |f: usize| rect.left() + f as f32 / (frames - 1) as f32 * rect.width();
+    // Grab the end of "wave" and pull it a good way to the right, without snapping.
+    let target = e + (before.prototypes[0].cuts[2].1 - e) / 3;
+    let from = egui::pos2(x_of(e), rect.center().y);
+    let to = egui::pos2(x_of(target), rect.center().y);
+    h.hover_at(from);
+    h.run();
+    h.drag_at(from);
+    h.run();
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::SHIFT));
+    for k in 1..=6 {
+        h.hover_at(from + (to - from) * (k as f32 / 6.0));
+        h.run();
+    }
+    h.drop_at(to);
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    h.run();
+    let cuts = h.state().editor.project.prototypes[0].cuts.clone();
+    assert_eq!(cuts[1].0, s, "the start stays");
+    assert!(
+        cuts[1].1.abs_diff(target) <= 3,
+        "the end moved to the pointer: {} vs {target}",
+        cuts[1].1
+    );
+    assert_eq!(cuts[2].0, cuts[1].1, "the shared boundary moved for both");
+    // The morph is rebuilt in the background and then shown.
+    h.state_mut().wait_for_background();
+    h.run();
+    assert_ne!(h.state().result_boundaries, before_boundaries);
+    let core = core_result(h.state());
+    assert_eq!(
+        core,
+        result_positions(h.state()),
+        "the new result is the core's"
+    );
+    // Undo gives back the earlier model at once (the editor keeps recent models).
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().editor.project, before);
+    assert_eq!(h.state().result_boundaries, before_boundaries);
+    assert_eq!(result_positions(h.state()), before_result);
+}
+
+#[test]
+fn a_boundary_snaps_to_a_key_feature_unless_shift_is_held() {
+    let mut h = harness();
+    h.state_mut().playback.sync = Sync::Normalized;
+    h.run();
+    let project = h.state().editor.project.clone();
+    let frames = project.prototypes[0].frames;
+    let (s, e) = project.prototypes[0].cuts[0];
+    let features: Vec<usize> = hstmm::editor::auto_segment::key_feature_frames(
+        &h.state().figures[0].motion,
+        &h.state().characteristic_points(),
+        &project.segmentation,
+    )
+    .unwrap();
+    // A key feature inside the first primitive, away from its ends.
+    let f = *features
+        .iter()
+        .find(|&&f| f > s + (e - s) / 4 && f < e - 20)
+        .expect("a key feature inside the first primitive");
+    let rect = h.get_by_label("track walk_sad").rect();
+    let x_of = |f: usize| rect.left() + f as f32 / (frames - 1) as f32 * rect.width();
+    // Release 3 points beside the feature: the end lands on it.
+    drag(
+        &mut h,
+        egui::pos2(x_of(e), rect.center().y),
+        egui::pos2(x_of(f) + 3.0, rect.center().y),
+    );
+    assert_eq!(h.state().editor.project.prototypes[0].cuts[0].1, f);
+}
+
+#[test]
+fn reordering_by_text_and_by_drag_is_one_edit_each() {
+    let mut h = harness();
+    let names = h.state().editor.project.primitive_names.clone();
+    assert_eq!(names, ["walk", "wave", "turn", "walk back"]);
+    // Drag the result's first block (walk) behind the second (wave).
+    h.state_mut().playback.sync = Sync::Normalized;
+    h.run();
+    let rect = h.get_by_label("track result").rect();
+    let b = h.state().result_boundaries.clone();
+    let frames = h.state().result.as_ref().unwrap().motion.frame_count();
+    let x_of = |f: usize| rect.left() + f as f32 / (frames - 1) as f32 * rect.width();
+    drag(
+        &mut h,
+        egui::pos2(x_of((b[0] + b[1]) / 2), rect.center().y),
+        egui::pos2(x_of((b[1] + 3 * b[2]) / 4), rect.center().y),
+    );
+    h.state_mut().wait_for_background();
+    h.run();
+    assert_eq!(h.state().editor.project.order, vec![1, 0, 2, 3]);
+    assert_eq!(h.state().result_boundaries.len(), 5);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().editor.project.order, vec![0, 1, 2, 3]);
+    // Typing "IACR" reassembles the handwriting demo's letters.
+    load(&mut h, Demo::Handwriting);
+    let field = h.get_by_role_and_label(egui::accesskit::Role::TextInput, "Order");
+    field.focus();
+    h.run();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.get_by_role_and_label(egui::accesskit::Role::TextInput, "Order")
+        .type_text("IACR");
+    h.key_press(egui::Key::Enter);
+    h.run();
+    assert_eq!(h.state().editor.project.order, vec![0, 2, 1, 3]);
+    h.state_mut().wait_for_background();
+    h.run();
+    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    assert_eq!(h.state().result_boundaries.len(), 5);
+}
+
+#[test]
+fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
+    let mut h = harness();
+    // The neutral walk is the template; the sad and happy walks are segmented from it.
+    h.state_mut().segment_template = 1;
+    let truth: Vec<Vec<(usize, usize)>> = [
+        hstmm::demo::walking::SAD,
+        hstmm::demo::walking::NEUTRAL,
+        hstmm::demo::walking::HAPPY,
+    ]
+    .iter()
+    .map(|s| hstmm::demo::walking::walking_sequence(*s).unwrap().cuts)
+    .collect();
+    // Spoil the sad walk's cuts first, so that accepting visibly restores them.
+    let spoiled: Vec<(usize, usize)> = truth[0]
+        .iter()
+        .map(|&(s, e)| (s + (e - s) / 6, e - (e - s) / 6))
+        .collect();
+    h.state_mut()
+        .edit(hstmm::editor::command::Command::SetCuts {
+            prototype: 0,
+            cuts: spoiled,
+        });
+    h.run();
+    h.get_by_label("Segment automatically").click_accesskit();
+    h.run();
+    h.state_mut().wait_for_background();
+    h.run();
+    let app = h.state();
+    assert!(app.errors.is_empty(), "{:?}", app.errors);
+    assert!(app.proposals_pending);
+    assert_eq!(
+        app.proposals
+            .iter()
+            .map(|p| p.prototype)
+            .collect::<Vec<_>>(),
+        vec![0, 2]
+    );
+    for proposal in &app.proposals {
+        let t = &truth[proposal.prototype];
+        for (found, truth) in proposal.cuts.iter().zip(t) {
+            // The demo's movements cross-fade over 0.35 s (42 frames).
+            let tol = ((truth.1 - truth.0) / 5).max(42);
+            assert!(
+                found.0.abs_diff(truth.0) <= tol && found.1.abs_diff(truth.1) <= tol,
+                "prototype {}: {found:?} vs {truth:?}",
+                proposal.prototype
+            );
+        }
+        assert_eq!(proposal.curves.len(), 4, "a δ curve per primitive");
+    }
+    h.get_by_label("Accept").click_accesskit();
+    h.run();
+    let accepted = h.state().editor.project.clone();
+    assert_eq!(accepted.prototypes[0].cuts, h.state().proposals[0].cuts);
+    assert_eq!(accepted.prototypes[2].cuts, h.state().proposals[1].cuts);
+    // The δ inspector shows the chosen primitive's curve.
+    h.state_mut().state.show_plot = true;
+    h.state_mut().state.plot_tab = PlotTab::Segmentation;
+    h.state_mut().selected_primitive = 1;
+    h.state_mut().wait_for_background();
+    h.run();
+    assert!(h.query_by_label("δ of wave").is_some());
+    assert!(h.query_by_label("best match").is_some());
+    h.snapshot("delta_inspector");
+}
+
+#[test]
+fn split_rename_and_delete_go_through_commands() {
+    let mut h = harness();
+    let before = h.state().editor.project.clone();
+    // The cursor into the middle of "wave", then S splits it.
+    let (s, e) = before.prototypes[0].cuts[1];
+    let fps = h.state().figures[0].motion.fps();
+    h.state_mut().playback.seek((s + e) as f64 / 2.0 / fps);
+    h.run();
+    h.key_press(egui::Key::S);
+    h.run();
+    let names = h.state().editor.project.primitive_names.clone();
+    assert_eq!(names, ["walk", "wave", "wave 2", "turn", "walk back"]);
+    assert_eq!(h.state().editor.project.order, vec![0, 1, 2, 3, 4]);
+    h.state_mut().wait_for_background();
+    h.run();
+    assert_eq!(h.state().result_boundaries.len(), 6);
+    h.state_mut().selected_primitive = 2;
+    h.key_press(egui::Key::Delete);
+    h.run();
+    assert_eq!(
+        h.state().editor.project.primitive_names,
+        before.primitive_names
+    );
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().editor.project, before);
+}
+
+#[test]
+fn presets_and_the_barycentric_pad_set_weights() {
+    let mut h = harness();
+    h.get_by_label("Gradient").click();
+    h.run();
+    let w = h.state().editor.project.weights.clone();
+    assert_eq!(w[0], vec![1.0, 0.0, 0.0]);
+    assert_eq!(w[3], vec![0.0, 1.0, 0.0]);
+    h.get_by_label("All equal").click();
+    h.run();
+    for row in &h.state().editor.project.weights {
+        for &x in row {
+            assert!((x - 1.0 / 3.0).abs() < 1e-12);
+        }
+    }
+    h.snapshot("weights_panel");
+}
+
+#[test]
+fn timeline_snapshot_of_the_kata() {
+    let mut h = harness();
+    load(&mut h, Demo::Kata);
+    h.state_mut().playback.seek(1.5);
+    h.run();
+    h.snapshot("timeline_kata");
+}
+
+#[test]
+fn the_arm_writes_the_morph_and_alpha_changes_the_fig16_series() {
+    let mut h = harness();
+    load(&mut h, Demo::Handwriting);
+    let first = h
+        .state()
+        .retargeting
+        .clone()
+        .expect("the arm's retargeting");
+    assert!(first.limits_ok);
+    assert!(first.unreachable.is_empty());
+    assert!(h.query_by_label("joint velocity").is_some());
+    assert!(h.query_by_label("elbow error").is_some());
+    // α up by the slider's text field: smoother joints, larger elbow error (Fig. 16).
+    h.state_mut()
+        .edit(hstmm::editor::command::Command::SetAlpha(2.0));
+    h.run();
+    let second = h.state().retargeting.clone().unwrap();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let max = |v: &[f64]| v.iter().cloned().fold(0.0, f64::max);
+    assert!(
+        max(&second.joint_velocity) < max(&first.joint_velocity),
+        "larger α moves the joints less"
+    );
+    assert!(
+        mean(&second.elbow_error) > mean(&first.elbow_error),
+        "and follows the elbow less"
+    );
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "α");
+    // The result has the pen state of the writing: its trace is drawn, pen-up travel is not.
+    let pen = h
+        .state()
+        .result
+        .as_ref()
+        .unwrap()
+        .motion
+        .pen_down()
+        .unwrap()
+        .to_vec();
+    assert!(pen.iter().any(|&d| d) && pen.iter().any(|&d| !d));
+    h.state_mut()
+        .edit(hstmm::editor::command::Command::SetAlpha(0.1));
+    h.state_mut().playback.seek(6.0);
+    h.run();
+    h.snapshot("pa10_view");
+}
