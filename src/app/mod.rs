@@ -387,7 +387,10 @@ impl HstmmApp {
             if side {
                 if let Some((lo, hi)) = f.bounds() {
                     f.offset = DVec3::new(0.0, 0.0, z - lo.z);
-                    z += (hi.z - lo.z) + 0.8;
+                    // A gap in proportion to the figure: 0.8 m between people, a few
+                    // centimetres between written words.
+                    let size = (hi - lo).max_element();
+                    z += (hi.z - lo.z) + (0.5 * size).clamp(0.02, 0.8);
                 }
             }
         }
@@ -879,7 +882,7 @@ impl HstmmApp {
             } else {
                 [0.7, 0.7, 0.75, 1.0]
             };
-            scene::grid(lo, hi, 0.5, color, &mut out);
+            scene::grid(lo, hi, scene::grid_step_m(lo, hi), color, &mut out);
         }
         out
     }

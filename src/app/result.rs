@@ -7,7 +7,7 @@ use glam::DVec3;
 use super::jobs::Job;
 use super::scene::Figure;
 use super::HstmmApp;
-use crate::hierarchy::{HierarchicalModel, HierarchyParams};
+use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
 use crate::robot::Retargeting;
 
 /// Models kept for undo besides the current one.
@@ -67,8 +67,11 @@ impl HstmmApp {
         params.correspondence.lambda = p.lambda;
         let total = cuts.first().map_or(1, Vec::len);
         self.model_job = Some(Job::spawn(key, total, move |progress| {
-            let made =
-                HierarchicalModel::build(&motions, &cuts, &params).map_err(|e| e.to_string());
+            // Prototypes at other rates (UNIPEN writers, mixed captures) are resampled to the
+            // first one's, their cuts with them.
+            let made = to_common_rate(&motions, &cuts)
+                .and_then(|(motions, cuts)| HierarchicalModel::build(&motions, &cuts, &params))
+                .map_err(|e| e.to_string());
             progress.store(total, std::sync::atomic::Ordering::Relaxed);
             made
         }));
@@ -244,7 +247,7 @@ impl HstmmApp {
 
 /// The PA-10 writing `result`'s finger path with the writer's posture (section 5.2), as a
 /// figure of the base, shoulder, elbow, wrist and flange, with the Fig. 16 series; `None` when it
-/// has no finger marker or the path cannot be retargeted.
+/// has no finger or pen point or the path cannot be retargeted.
 fn robot_writing(result: &crate::Motion, alpha: f64) -> Option<(crate::Motion, Retargeting)> {
     use crate::robot::{arm::JOINTS, retarget, ArmMarkers, RetargetParams};
     let track = |name: &str| -> Option<Vec<DVec3>> {
@@ -253,7 +256,14 @@ fn robot_writing(result: &crate::Motion, alpha: f64) -> Option<(crate::Motion, R
             .map(|f| result.position(f, p).map(DVec3::from_array))
             .collect()
     };
-    let pen = track("RFIN")?;
+    // The writing point: the finger marker, a pen, or the only point there is.
+    let names = result.point_names();
+    let tip = ["RFIN", "pen", "PEN", "Pen"]
+        .into_iter()
+        .find(|n| result.point_index(n).is_some())
+        .map(String::from)
+        .or_else(|| (names.len() == 1).then(|| names[0].clone()))?;
+    let pen = track(&tip)?;
     let markers = match (track("LSHO"), track("RSHO"), track("RELB")) {
         (Some(l), Some(r), Some(e)) => Some(ArmMarkers {
             left_shoulder: l,

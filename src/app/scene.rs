@@ -116,22 +116,24 @@ impl Figure {
                 });
             }
         }
-        // The pen's trace so far (handwriting).
+        // The pen's trace so far (handwriting), and faintly what is still to be written.
         if let Some(pen) = m.pen_down() {
             let tip = m.point_count() - 1;
-            for k in 1..=f {
+            let ahead = [self.color[0], self.color[1], self.color[2], 0.3];
+            for k in 1..m.frame_count() {
                 if !(pen[k] && pen[k - 1]) {
                     continue;
                 }
                 let (Some(a), Some(b)) = (m.position(k - 1, tip), m.position(k, tip)) else {
                     continue;
                 };
+                let written = k <= f;
                 out.push(Segment {
                     a: (display(m, a) + self.offset).as_vec3().to_array(),
-                    width_px: 2.0,
+                    width_px: if written { 2.0 } else { 1.0 },
                     b: (display(m, b) + self.offset).as_vec3().to_array(),
                     depth_bias: 0.0,
-                    color: [0.9, 0.9, 0.95, 1.0],
+                    color: if written { [0.9, 0.9, 0.95, 1.0] } else { ahead },
                 });
             }
         }
@@ -164,9 +166,25 @@ fn drop_long_edges(m: &Motion) -> Vec<[usize; 2]> {
         .collect()
 }
 
+/// A round grid spacing (1, 2 or 5 × 10^k m) giving about 12 cells over the scene, at most 0.5 m.
+pub fn grid_step_m(lo: DVec3, hi: DVec3) -> f64 {
+    let size = (hi - lo).max_element();
+    if !(size.is_finite() && size > 0.0) {
+        return 0.5;
+    }
+    let raw = size / 12.0;
+    let decade = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * decade)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * decade);
+    step.min(0.5)
+}
+
 /// A ground grid on y = 0 around `lo..hi`, lines every `step_m`.
 pub fn grid(lo: DVec3, hi: DVec3, step_m: f64, color: [f32; 4], out: &mut Vec<Segment>) {
-    let margin = 1.0;
+    let margin = (2.0 * step_m).min(1.0);
     let (x0, x1) = (
         ((lo.x - margin) / step_m).floor() * step_m,
         ((hi.x + margin) / step_m).ceil() * step_m,

@@ -169,7 +169,12 @@ fn find(motion: &Motion, side: Option<Side>, part: &[&str]) -> Option<String> {
 pub fn default_points(motion: &Motion) -> Vec<String> {
     let hand = |side| find(motion, Some(side), HAND);
     if motion.pen_down().is_some() {
-        if let Some(h) = hand(Side::Right).or_else(|| hand(Side::Left)) {
+        let pen = motion
+            .point_names()
+            .iter()
+            .find(|n| n.eq_ignore_ascii_case("pen"))
+            .cloned();
+        if let Some(h) = pen.or_else(|| hand(Side::Right)).or_else(|| hand(Side::Left)) {
             return vec![h];
         }
     }
