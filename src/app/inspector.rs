@@ -63,6 +63,7 @@ impl HstmmApp {
                 self.edit(Command::SetCharacteristicPoints(chosen));
             }
         }
+        self.segmentation_settings(ui);
         match self.segment_job.as_ref() {
             Some(job) => {
                 ui.add(
@@ -109,6 +110,44 @@ impl HstmmApp {
                 "{name}: {} primitives, largest δ {worst:.3}",
                 proposal.cuts.len()
             ));
+        }
+    }
+
+    /// Smoothing and thresholds of the key features (section 2.1) and the skip penalty.
+    fn segmentation_settings(&mut self, ui: &mut egui::Ui) {
+        let mut params = self.editor.project.segmentation;
+        let mut gesture = None;
+        egui::CollapsingHeader::new("Settings")
+            .id_salt("segmentation settings")
+            .show(ui, |ui| {
+                let f = &mut params.features;
+                let rows: [(&str, &mut f64, std::ops::RangeInclusive<f64>, f64, &str); 7] = [
+                    ("smoothing (s)", &mut f.savgol.window_s, 0.02..=2.0, 0.005, "Savitzky-Golay window for the velocity"),
+                    ("still below (m/s)", &mut f.min_speed, 0.0..=1.0, 0.0005, "A coordinate slower than this everywhere gives no features (small for writing)"),
+                    ("quiet below", &mut f.low_fraction, 0.01..=0.5, 0.005, "Fraction of the peak speed that starts a zero-velocity interval"),
+                    ("moving above", &mut f.high_fraction, 0.02..=0.9, 0.005, "Fraction of the peak speed that ends it (hysteresis)"),
+                    ("rest after (s)", &mut f.rest_s, 0.02..=5.0, 0.01, "A longer quiet interval is a rest: two features"),
+                    ("merge within (s)", &mut f.merge_s, 0.0..=1.0, 0.005, "Features closer than this are one"),
+                    ("skip penalty", &mut params.skip_penalty, 0.0..=10.0, 0.01, "Cost of a skipped key feature in eq. 1 (0 as in the paper)"),
+                ];
+                egui::Grid::new("segmentation settings grid").show(ui, |ui| {
+                    for (label, value, range, speed, tip) in rows {
+                        let l = ui.label(label).on_hover_text(tip);
+                        let r = ui
+                            .add(egui::DragValue::new(value).range(range).speed(speed))
+                            .labelled_by(l.id)
+                            .on_hover_text(tip);
+                        if r.changed() {
+                            gesture = Some(r.dragged().then(|| r.id.value()));
+                        }
+                        ui.end_row();
+                    }
+                });
+            });
+        if let Some(g) = gesture {
+            if params != self.editor.project.segmentation {
+                self.edit_in_gesture(Command::SetSegmentation(params), g);
+            }
         }
     }
 

@@ -140,7 +140,13 @@ impl HstmmApp {
             } else {
                 [0.7, 0.7, 0.75, 1.0]
             };
-            super::scene::grid(lo, hi, super::scene::grid_step_m(lo, hi), color, &mut segments);
+            super::scene::grid(
+                lo,
+                hi,
+                super::scene::grid_step_m(lo, hi),
+                color,
+                &mut segments,
+            );
         }
         let ppp = ui.ctx().pixels_per_point();
         let size_px = [

@@ -133,7 +133,11 @@ impl Figure {
                     width_px: if written { 2.0 } else { 1.0 },
                     b: (display(m, b) + self.offset).as_vec3().to_array(),
                     depth_bias: 0.0,
-                    color: if written { [0.9, 0.9, 0.95, 1.0] } else { ahead },
+                    color: if written {
+                        [0.9, 0.9, 0.95, 1.0]
+                    } else {
+                        ahead
+                    },
                 });
             }
         }

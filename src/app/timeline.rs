@@ -164,7 +164,8 @@ impl HstmmApp {
     pub(super) fn snap_features(&mut self, p: usize) -> &[usize] {
         let points = self.characteristic_points();
         let key = format!(
-            "{points:?}|{:?}",
+            "{points:?}|{:?}|{:?}",
+            self.editor.project.segmentation,
             self.figures
                 .iter()
                 .map(|f| (&f.motion.name, f.motion.frame_count()))

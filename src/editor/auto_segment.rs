@@ -174,7 +174,10 @@ pub fn default_points(motion: &Motion) -> Vec<String> {
             .iter()
             .find(|n| n.eq_ignore_ascii_case("pen"))
             .cloned();
-        if let Some(h) = pen.or_else(|| hand(Side::Right)).or_else(|| hand(Side::Left)) {
+        if let Some(h) = pen
+            .or_else(|| hand(Side::Right))
+            .or_else(|| hand(Side::Left))
+        {
             return vec![h];
         }
     }

@@ -61,6 +61,8 @@ pub enum Command {
     SetAlpha(f64),
     /// The characteristic points of automatic segmentation (`RFIN-RSHO`, ...).
     SetCharacteristicPoints(Vec<String>),
+    /// Smoothing and thresholds of key features and segmentation.
+    SetSegmentation(crate::segmentation::SegmentationParams),
 }
 
 /// Why an edit was refused (the project is unchanged).
@@ -382,6 +384,7 @@ fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
         Command::SetLambda(lambda) => p.lambda = lambda,
         Command::SetAlpha(alpha) => p.alpha = alpha,
         Command::SetCharacteristicPoints(points) => p.characteristic_points = points,
+        Command::SetSegmentation(params) => p.segmentation = params,
     }
     Ok(())
 }

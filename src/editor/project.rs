@@ -157,6 +157,28 @@ impl Project {
         if let Some(&o) = self.order.iter().find(|&&o| o >= l) {
             return Err(format!("order lists primitive {o}, but there are {l}"));
         }
+        let f = &self.segmentation.features;
+        let sane = f.savgol.window_s.is_finite()
+            && f.savgol.window_s > 0.0
+            && f.savgol.window_s <= 10.0
+            && f.low_fraction > 0.0
+            && f.low_fraction < f.high_fraction
+            && f.high_fraction < 1.0
+            && f.min_speed.is_finite()
+            && f.min_speed >= 0.0
+            && f.rest_s.is_finite()
+            && f.rest_s > 0.0
+            && f.merge_s.is_finite()
+            && f.merge_s >= 0.0
+            && self.segmentation.skip_penalty.is_finite()
+            && self.segmentation.skip_penalty >= 0.0
+            && (1..=16).contains(&self.segmentation.window_factor);
+        if !sane {
+            return Err(format!(
+                "segmentation settings out of range: {:?}",
+                self.segmentation
+            ));
+        }
         if !(self.lambda.is_finite() && self.lambda >= 0.0)
             || !(self.alpha.is_finite() && self.alpha > 0.0)
         {

@@ -1,0 +1,202 @@
+//! The editor's three uses with real recordings from `../shared/data`, as a new user would try
+//! them (skipped, with a note, when the folder is absent): blend happy and sad Bandai walks
+//! opened as files; segment a UNIPEN word from a hand-cut template and inspect δ; morph two
+//! writers' word, watch the arm write it and change α.
+
+mod common;
+
+use eframe::egui;
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use hstmm::app::{HstmmApp, PlotTab};
+use hstmm::editor::command::Command;
+use hstmm::segmentation::SegmentationParams;
+
+fn harness() -> Harness<'static, HstmmApp> {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .wgpu()
+        .build_eframe(|cc| HstmmApp::new(cc));
+    h.state_mut().wait_for_background();
+    h.run();
+    h
+}
+
+fn open(h: &mut Harness<'static, HstmmApp>, files: &[std::path::PathBuf]) {
+    h.state_mut().open_paths(files);
+    h.state_mut().wait_for_background();
+    h.run();
+    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+}
+
+#[test]
+fn happy_and_sad_bandai_walks_opened_as_files_blend() {
+    let Some(data) = common::shared_data("happy_and_sad_bandai_walks_opened_as_files_blend") else {
+        return;
+    };
+    let dir = data.join("bandai-walk/data");
+    let mut h = harness();
+    open(
+        &mut h,
+        &[
+            dir.join("dataset-1_walk_happy_001.bvh"),
+            dir.join("dataset-1_walk_sad_001.bvh"),
+        ],
+    );
+    let app = h.state();
+    assert_eq!(app.figures.len(), 2, "the files replace the demo");
+    let (happy, sad) = (
+        app.figures[0].motion.duration_s(),
+        app.figures[1].motion.duration_s(),
+    );
+    let result = app
+        .result
+        .as_ref()
+        .expect("the two walks blend at once")
+        .motion
+        .duration_s();
+    assert!(
+        result > happy.min(sad) && result < happy.max(sad),
+        "halfway: {result} between {happy} and {sad}"
+    );
+    // All happy: the result is the happy walk (same duration).
+    h.state_mut().edit(Command::SetWeights {
+        primitive: None,
+        weights: vec![1.0, 0.0],
+    });
+    h.run();
+    let all_happy = h.state().result.as_ref().unwrap().motion.duration_s();
+    assert!((all_happy - happy).abs() < 0.05, "{all_happy} vs {happy}");
+    // Split in two at the cursor: two primitives, each with its weights, the morph rebuilt.
+    h.state_mut().playback.seek(happy / 2.0);
+    h.run();
+    h.key_press(egui::Key::S);
+    h.run();
+    h.state_mut().wait_for_background();
+    h.run();
+    assert_eq!(h.state().editor.project.primitive_names.len(), 2);
+    assert_eq!(h.state().result_boundaries.len(), 3);
+    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+}
+
+/// gsaa1007's "Hotel" cut into letters by hand (frames read off a plot of its pen path).
+const GS_HOTEL_CUTS: [(usize, usize); 5] = [(0, 44), (44, 64), (64, 86), (86, 101), (101, 114)];
+
+#[test]
+fn a_unipen_word_is_segmented_from_a_hand_cut_template_and_delta_is_inspected() {
+    let Some(data) = common::shared_data("a_unipen_word_is_segmented_from_a_hand_cut_template")
+    else {
+        return;
+    };
+    let dir = data.join("unipen/data/6/sie/word/gsaa");
+    let mut h = harness();
+    open(
+        &mut h,
+        &[dir.join("gsaa1007.dat"), dir.join("gsaa1027.dat")],
+    );
+    // Five letters: split four times, then the template's hand cuts.
+    for (index, name) in ["o", "t", "e", "l"].iter().enumerate() {
+        let frames: Vec<usize> = h
+            .state()
+            .editor
+            .project
+            .prototypes
+            .iter()
+            .map(|e| {
+                let (s, e) = e.cuts[index];
+                s + (e - s) / (5 - index)
+            })
+            .collect();
+        h.state_mut().edit(Command::SplitPrimitive {
+            index,
+            frames,
+            name: name.to_string(),
+        });
+    }
+    h.state_mut().edit(Command::RenamePrimitive {
+        index: 0,
+        name: "H".into(),
+    });
+    h.state_mut().edit(Command::SetCuts {
+        prototype: 0,
+        cuts: GS_HOTEL_CUTS.to_vec(),
+    });
+    // Writing is slow and small: a shorter smoothing window and a lower still-speed.
+    let mut params = SegmentationParams::default();
+    params.features.savgol.window_s = 0.1;
+    params.features.min_speed = 0.001;
+    h.state_mut().edit(Command::SetSegmentation(params));
+    h.run();
+    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    assert_eq!(h.state().characteristic_points(), ["pen"]);
+    h.get_by_label("Segment automatically").click_accesskit();
+    h.run();
+    h.state_mut().wait_for_background();
+    h.run();
+    let app = h.state();
+    assert!(app.errors.is_empty(), "{:?}", app.errors);
+    let proposal = &app.proposals[0];
+    assert_eq!(proposal.prototype, 1);
+    assert_eq!(proposal.cuts.len(), 5);
+    // The last letters within 5 frames (75 ms) of where a person cuts them (e 87, l 102).
+    assert!(
+        proposal.cuts[3].0.abs_diff(87) <= 5 && proposal.cuts[4].0.abs_diff(102) <= 5,
+        "{:?}",
+        proposal.cuts
+    );
+    h.get_by_label("Accept").click_accesskit();
+    h.run();
+    assert_eq!(
+        h.state().editor.project.prototypes[1].cuts,
+        proposal_cuts(&h)
+    );
+    h.state_mut().state.show_plot = true;
+    h.state_mut().state.plot_tab = PlotTab::Segmentation;
+    h.state_mut().selected_primitive = 3;
+    h.state_mut().wait_for_background();
+    h.run();
+    assert!(h.query_by_label("δ of e").is_some());
+    assert!(h.query_by_label("best match").is_some());
+}
+
+fn proposal_cuts(h: &Harness<'static, HstmmApp>) -> Vec<(usize, usize)> {
+    h.state().proposals[0].cuts.clone()
+}
+
+#[test]
+fn two_writers_word_is_morphed_and_written_by_the_arm_and_alpha_changes_fig16() {
+    let Some(data) = common::shared_data("two_writers_word_is_morphed_and_written_by_the_arm")
+    else {
+        return;
+    };
+    let dir = data.join("unipen/data/6/sie/word");
+    let mut h = harness();
+    open(
+        &mut h,
+        &[dir.join("gsaa/gsaa1007.dat"), dir.join("htca/htca1007.dat")],
+    );
+    let app = h.state();
+    assert!(
+        app.result.is_some(),
+        "the writers at 66.7 and 71.4 Hz morph"
+    );
+    let robot = app.robot.as_ref().expect("the arm writes the morph");
+    assert_eq!(
+        robot.motion.frame_count(),
+        app.result.as_ref().unwrap().motion.frame_count()
+    );
+    let first = app.retargeting.clone().unwrap();
+    assert!(first.limits_ok && first.unreachable.is_empty());
+    let worst = first.position_error_m.iter().cloned().fold(0.0, f64::max);
+    assert!(worst < 1e-4, "the flange follows the pen path: {worst} m");
+    h.state_mut().edit(Command::SetAlpha(5.0));
+    h.run();
+    let second = h.state().retargeting.clone().unwrap();
+    let total = |v: &[f64]| v.iter().sum::<f64>();
+    assert!(
+        total(&second.joint_velocity) < total(&first.joint_velocity),
+        "larger α: less joint motion ({} vs {})",
+        total(&second.joint_velocity),
+        total(&first.joint_velocity)
+    );
+}
