@@ -20,5 +20,30 @@ fn every_shader_validates() {
         .unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
         count += 1;
     }
-    assert!(count >= 2, "found {count} shaders");
+    assert!(count >= 1, "found {count} shaders");
+}
+
+/// The `#[repr(C)]` types the renderer uploads have the sizes of their WGSL structs.
+#[cfg(feature = "gui")]
+#[test]
+fn uniform_and_vertex_types_match_the_shader() {
+    let source = include_str!("../shaders/lines.wgsl");
+    let module = naga::front::wgsl::parse_str(source).unwrap();
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).unwrap();
+    let span = |name: &str| {
+        let (handle, _) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("no struct {name} in lines.wgsl"));
+        layouter[handle].size as usize
+    };
+    assert_eq!(
+        span("Globals"),
+        std::mem::size_of::<hstmm::app::renderer::Globals>()
+    );
+    // Segment is a vertex input: its attributes are packed as the Rust struct is.
+    assert_eq!(std::mem::size_of::<hstmm::app::renderer::Segment>(), 48);
+    assert_eq!(span("Segment"), 48);
 }

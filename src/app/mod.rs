@@ -167,6 +167,8 @@ pub struct HstmmApp {
     /// Offered back after a crash: the autosave of `project_path`.
     pub recovery: Option<Project>,
     has_gpu: bool,
+    /// eframe clears the frame to the panel colour: panels and views draw no background.
+    frame_cleared: bool,
     last_autosave_s: f64,
     /// The viewport's last rectangle (points), for screenshots.
     viewport_rect: Option<egui::Rect>,
@@ -181,11 +183,28 @@ pub struct HstmmApp {
 }
 
 impl HstmmApp {
-    /// The app on the built-in walking demo, its pipelines installed when a GPU is there.
+    /// The app on the built-in walking demo, its pipelines installed when a GPU is there, for
+    /// any eframe host (tests, embedding): panels paint their own backgrounds and the 3-D views
+    /// assume no depth buffer in egui's pass.
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        Self::with_window_setup(cc, None)
+    }
+
+    /// The app in its own window ([`run`]): eframe clears each frame to the panel colour (panels
+    /// then need no fill of their own) and gives egui's pass a `depth` buffer.
+    fn for_window(cc: &eframe::CreationContext<'_>) -> Self {
+        let mut app = Self::with_window_setup(cc, Some(renderer::DEPTH_FORMAT));
+        app.frame_cleared = true;
+        app
+    }
+
+    fn with_window_setup(
+        cc: &eframe::CreationContext<'_>,
+        depth: Option<eframe::egui_wgpu::wgpu::TextureFormat>,
+    ) -> Self {
         let has_gpu = match cc.wgpu_render_state.as_ref() {
             Some(rs) => {
-                ViewportResources::install(rs);
+                ViewportResources::install(rs, depth);
                 true
             }
             None => false,
@@ -199,6 +218,15 @@ impl HstmmApp {
         } else {
             egui::Visuals::light()
         });
+        // On a software renderer (lavapipe, llvmpipe) the feathering of shapes costs a fifth of
+        // the frame; text keeps its anti-aliasing (it is in the font texture).
+        let software = cc.wgpu_render_state.as_ref().is_some_and(|rs| {
+            rs.adapter.get_info().device_type == eframe::egui_wgpu::wgpu::DeviceType::Cpu
+        });
+        if software {
+            cc.egui_ctx
+                .tessellation_options_mut(|o| o.feathering = false);
+        }
         let mut app = Self::headless(state);
         app.has_gpu = has_gpu;
         app
@@ -246,6 +274,7 @@ impl HstmmApp {
             project_path: None,
             recovery: None,
             has_gpu: false,
+            frame_cleared: false,
             last_autosave_s: 0.0,
             viewport_rect: None,
             screenshot_taken: false,
@@ -723,9 +752,20 @@ impl HstmmApp {
                     ui.radio_value(&mut self.playback.sync, Sync::Normalized, "normalised time");
                     ui.radio_value(&mut self.playback.sync, Sync::Absolute, "absolute time");
                 });
+                ui.checkbox(&mut self.state.show_panel, "Side panel");
                 ui.checkbox(&mut self.state.show_timeline, "Timeline");
                 ui.checkbox(&mut self.state.show_plot, "Plots (trajectory, τ/ξ, δ)");
                 ui.checkbox(&mut self.state.show_robot, "PA-10 preview");
+                let mut smooth = ui.ctx().tessellation_options(|o| o.feathering);
+                if ui
+                    .checkbox(&mut smooth, "Anti-aliased shapes")
+                    .on_hover_text(
+                        "Off by default on software renderers, where it costs a fifth of the frame",
+                    )
+                    .changed()
+                {
+                    ui.ctx().tessellation_options_mut(|o| o.feathering = smooth);
+                }
                 if ui.checkbox(&mut self.state.dark, "Dark theme").changed() {
                     ui.ctx().set_visuals(if self.state.dark {
                         egui::Visuals::dark()
@@ -869,22 +909,35 @@ impl HstmmApp {
         let mut out = Vec::new();
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for (a, b) in self.viewport_figures().filter_map(|f| f.bounds()) {
+            lo = lo.min(a);
+            hi = hi.max(b);
+        }
+        // The ground first (it is behind everything), then the figures far to near.
+        if lo.is_finite() {
+            scene::grid(
+                lo,
+                hi,
+                scene::grid_step_m(lo, hi),
+                self.grid_color(),
+                &mut out,
+            );
+        }
+        let grid = out.len();
         for f in self.viewport_figures() {
             f.segments(self.frame_of(f), &mut out);
-            if let Some((a, b)) = f.bounds() {
-                lo = lo.min(a);
-                hi = hi.max(b);
-            }
         }
-        if lo.is_finite() {
-            let color = if self.state.dark {
-                [0.35, 0.35, 0.4, 1.0]
-            } else {
-                [0.7, 0.7, 0.75, 1.0]
-            };
-            scene::grid(lo, hi, scene::grid_step_m(lo, hi), color, &mut out);
-        }
+        renderer::sort_back_to_front(&mut out[grid..], self.camera.eye().as_vec3());
         out
+    }
+
+    /// The ground grid's colour.
+    fn grid_color(&self) -> [f32; 4] {
+        if self.state.dark {
+            [0.35, 0.35, 0.4, 1.0]
+        } else {
+            [0.7, 0.7, 0.75, 1.0]
+        }
     }
 
     fn viewport(&mut self, ui: &mut egui::Ui) {
@@ -925,7 +978,6 @@ impl HstmmApp {
             .camera
             .clip_from_world(rect.width() as f64 / rect.height().max(1.0) as f64)
             .as_mat4();
-        let clear = self.clear_color();
         let callback = ViewportCallback {
             view_id: 0,
             segments: self.frame_segments(),
@@ -933,22 +985,11 @@ impl HstmmApp {
                 view_proj: clip.to_cols_array_2d(),
                 viewport: [size_px[0] as f32, size_px[1] as f32, 0.0, 0.0],
             },
-            size_px,
-            clear,
         };
         ui.painter()
             .add(eframe::egui_wgpu::Callback::new_paint_callback(
                 rect, callback,
             ));
-    }
-
-    /// The viewports' background.
-    fn clear_color(&self) -> [f64; 4] {
-        if self.state.dark {
-            [0.08, 0.09, 0.11, 1.0]
-        } else {
-            [0.96, 0.96, 0.97, 1.0]
-        }
     }
 
     /// Asks eframe for the next frame's pixels and writes the viewport's part of them as PNG.
@@ -1064,34 +1105,58 @@ impl eframe::App for HstmmApp {
                 self.errors.push(message);
             }
         }
-        egui::Panel::top("menu").show(ui, |ui| self.menu(ui));
-        egui::Panel::bottom("transport").show(ui, |ui| self.transport(ui));
+        // In a window the frame is cleared to the panel colour: panels without a fill of their
+        // own spare a software renderer shading every pixel twice.
+        let mut panel = egui::Frame::side_top_panel(ui.style());
+        let mut central = egui::Frame::central_panel(ui.style());
+        if self.frame_cleared {
+            panel = panel.fill(egui::Color32::TRANSPARENT);
+            central = central.fill(egui::Color32::TRANSPARENT);
+        }
+        egui::Panel::top("menu")
+            .frame(panel)
+            .show(ui, |ui| self.menu(ui));
+        egui::Panel::bottom("transport")
+            .frame(panel)
+            .show(ui, |ui| self.transport(ui));
         if self.state.show_timeline {
-            egui::Panel::bottom("timeline").show(ui, |ui| self.timeline(ui));
+            egui::Panel::bottom("timeline")
+                .frame(panel)
+                .show(ui, |ui| self.timeline(ui));
         }
         if self.state.show_plot {
             egui::Panel::bottom("plot")
+                .frame(panel)
                 .resizable(true)
                 .default_size(220.0)
                 .show(ui, |ui| self.plot_panel(ui));
         }
         if self.state.show_robot && self.robot.is_some() {
             egui::Panel::right("pa10")
+                .frame(panel)
                 .resizable(true)
                 .default_size(340.0)
                 .show(ui, |ui| self.robot_panel(ui));
         }
         if self.state.show_panel {
             egui::Panel::left("figures")
+                .frame(panel)
                 .default_size(280.0)
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| self.side_panel(ui));
                 });
         }
-        egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
+        egui::CentralPanel::default()
+            .frame(central)
+            .show(ui, |ui| self.viewport(ui));
         if let Some(report) = self.measure.as_mut().and_then(|m| m.end(wall_dt)) {
             eprintln!("{report}");
         }
+    }
+
+    /// The panels' colour (they draw no background of their own).
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
@@ -1107,6 +1172,9 @@ pub fn run(files: Vec<PathBuf>) -> Result<(), String> {
             .with_title("hstmm")
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Wgpu,
+        depth_buffer: 32,
+        // No gradients to band; dithering costs per pixel on software renderers.
+        dithering: false,
         ..Default::default()
     };
     let mut options = options;
@@ -1119,7 +1187,7 @@ pub fn run(files: Vec<PathBuf>) -> Result<(), String> {
         "hstmm",
         options,
         Box::new(move |cc| {
-            let mut app = HstmmApp::new(cc);
+            let mut app = HstmmApp::for_window(cc);
             // `demo:handwriting` and the like open a built-in demo; the rest are files.
             let (demos, files): (Vec<PathBuf>, Vec<PathBuf>) = files.into_iter().partition(|f| {
                 f.to_str()

@@ -133,21 +133,21 @@ impl HstmmApp {
             }
         }
         let mut segments = Vec::new();
-        arm.segments(frame, &mut segments);
         if let Some((lo, hi)) = arm.bounds() {
-            let color = if self.state.dark {
-                [0.35, 0.35, 0.4, 1.0]
-            } else {
-                [0.7, 0.7, 0.75, 1.0]
-            };
             super::scene::grid(
                 lo,
                 hi,
                 super::scene::grid_step_m(lo, hi),
-                color,
+                self.grid_color(),
                 &mut segments,
             );
         }
+        let grid = segments.len();
+        arm.segments(frame, &mut segments);
+        super::renderer::sort_back_to_front(
+            &mut segments[grid..],
+            self.robot_camera.eye().as_vec3(),
+        );
         let ppp = ui.ctx().pixels_per_point();
         let size_px = [
             (rect.width() * ppp).round().max(1.0) as u32,
@@ -164,8 +164,6 @@ impl HstmmApp {
                 view_proj: clip.to_cols_array_2d(),
                 viewport: [size_px[0] as f32, size_px[1] as f32, 0.0, 0.0],
             },
-            size_px,
-            clear: self.clear_color(),
         };
         ui.painter()
             .add(eframe::egui_wgpu::Callback::new_paint_callback(

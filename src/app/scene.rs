@@ -16,6 +16,9 @@ pub struct Figure {
     pub offset: DVec3,
     /// The result of a morph (drawn thicker).
     pub highlighted: bool,
+    /// Bounding box of the motion in the display frame without the offset (the motion does not
+    /// change after the figure is made; the box is asked for every frame).
+    extent: Option<(DVec3, DVec3)>,
 }
 
 /// Colours for figures in turn (the result is drawn in white or black).
@@ -43,12 +46,14 @@ impl Figure {
             motion.edges = crate::motion::marker_edges(motion.point_names());
         }
         motion.edges = drop_long_edges(&motion);
+        let extent = extent(&motion);
         Self {
             motion,
             color: PALETTE[index % PALETTE.len()],
             visible: true,
             offset: DVec3::ZERO,
             highlighted: false,
+            extent,
         }
     }
 
@@ -60,20 +65,8 @@ impl Figure {
 
     /// Bounding box of all frames (display frame, offset applied).
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
-        let m = &self.motion;
-        let mut lo = DVec3::splat(f64::INFINITY);
-        let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        let step = (m.frame_count() / 200).max(1);
-        for f in (0..m.frame_count()).step_by(step) {
-            for p in 0..m.point_count() {
-                if let Some(x) = m.position(f, p) {
-                    let d = display(m, x) + self.offset;
-                    lo = lo.min(d);
-                    hi = hi.max(d);
-                }
-            }
-        }
-        lo.is_finite().then_some((lo, hi))
+        self.extent
+            .map(|(lo, hi)| (lo + self.offset, hi + self.offset))
     }
 
     /// The segments of frame `frame_idx`.
@@ -142,6 +135,23 @@ impl Figure {
             }
         }
     }
+}
+
+/// Bounding box of (up to 200 sampled) frames of `m`, display frame.
+fn extent(m: &Motion) -> Option<(DVec3, DVec3)> {
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    let step = (m.frame_count() / 200).max(1);
+    for f in (0..m.frame_count()).step_by(step) {
+        for p in 0..m.point_count() {
+            if let Some(x) = m.position(f, p) {
+                let d = display(m, x);
+                lo = lo.min(d);
+                hi = hi.max(d);
+            }
+        }
+    }
+    lo.is_finite().then_some((lo, hi))
 }
 
 /// Edges more than four times as long as the median edge (mid-recording) are not bones: e.g. a

@@ -113,6 +113,24 @@ pub fn scaled_cuts(
     Some(out)
 }
 
+/// Thin vertical marks at `xs` as one mesh: one quad per pixel column, no anti-aliasing
+/// (hundreds of key features cost a few triangles each, not a feathered line each).
+fn ticks(
+    xs: impl Iterator<Item = f32>,
+    y: std::ops::RangeInclusive<f32>,
+    color: egui::Color32,
+) -> egui::Shape {
+    let mut columns: Vec<i32> = xs.map(|x| x.round() as i32).collect();
+    columns.sort_unstable();
+    columns.dedup();
+    let mut mesh = egui::Mesh::default();
+    for x in columns {
+        let r = egui::Rect::from_x_y_ranges(x as f32 - 0.5..=x as f32 + 0.5, y.clone());
+        mesh.add_colored_rect(r, color);
+    }
+    egui::Shape::mesh(mesh)
+}
+
 /// The order after moving the block at `from` to `to` (positions in the order).
 pub fn moved(order: &[usize], from: usize, to: usize) -> Vec<usize> {
     let mut out = order.to_vec();
@@ -420,7 +438,14 @@ impl HstmmApp {
                 }
             }
             let painter = ui.painter_at(rect);
-            painter.rect_filled(rect, 2.0, ui.visuals().extreme_bg_color);
+            // No track background: the blocks cover the track and the panel colour shows in
+            // gaps (every shaded pixel counts on a software renderer).
+            painter.rect_stroke(
+                rect,
+                2.0,
+                egui::Stroke::new(1.0, ui.visuals().widgets.noninteractive.bg_stroke.color),
+                egui::StrokeKind::Inside,
+            );
             for (l, &(s, e)) in cuts.iter().enumerate() {
                 let block = egui::Rect::from_x_y_ranges(
                     scale.x(s as f64)..=scale.x(e as f64),
@@ -447,16 +472,11 @@ impl HstmmApp {
                     );
                 }
             }
-            for &f in &features {
-                let x = scale.x(f as f64);
-                painter.line_segment(
-                    [
-                        egui::pos2(x, rect.bottom() - 4.0),
-                        egui::pos2(x, rect.bottom()),
-                    ],
-                    egui::Stroke::new(1.0, ui.visuals().text_color()),
-                );
-            }
+            painter.add(ticks(
+                features.iter().map(|&f| scale.x(f as f64)),
+                rect.bottom() - 4.0..=rect.bottom(),
+                ui.visuals().text_color(),
+            ));
             if let Some(proposal) = self.proposals.iter().find(|q| q.prototype == p) {
                 for &(s, e) in &proposal.cuts {
                     for f in [s, e] {
@@ -592,7 +612,14 @@ impl HstmmApp {
             );
             let scale = self.track_scale(rect, frames, fps);
             let painter = ui.painter_at(rect);
-            painter.rect_filled(rect, 2.0, ui.visuals().extreme_bg_color);
+            // No track background: the blocks cover the track and the panel colour shows in
+            // gaps (every shaded pixel counts on a software renderer).
+            painter.rect_stroke(
+                rect,
+                2.0,
+                egui::Stroke::new(1.0, ui.visuals().widgets.noninteractive.bg_stroke.color),
+                egui::StrokeKind::Inside,
+            );
             let block_of = |i: usize| {
                 egui::Rect::from_x_y_ranges(
                     scale.x(boundaries[i] as f64)..=scale.x(boundaries[i + 1] as f64),
