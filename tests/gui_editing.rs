@@ -401,3 +401,33 @@ fn the_arm_writes_the_morph_and_alpha_changes_the_fig16_series() {
     h.run();
     h.snapshot("pa10_view");
 }
+
+#[test]
+fn exaggerated_weights_show_where_the_time_guard_fires() {
+    let mut h = harness();
+    // Free weights far outside [0, 1]: the morph's time would run backwards in places.
+    for l in 0..4 {
+        h.state_mut()
+            .edit(hstmm::editor::command::Command::SetWeights {
+                primitive: Some(l),
+                weights: vec![4.0, -3.0, 0.0],
+            });
+    }
+    h.run();
+    let guards = h.state().guards.clone();
+    assert!(!guards.is_empty(), "the guard fired");
+    assert!(
+        h.query_all_by_label_contains("Time held back")
+            .next()
+            .is_some(),
+        "and the weights panel says where"
+    );
+    // Back to convex weights: no warning.
+    h.get_by_label("All equal").click();
+    h.run();
+    assert!(h.state().guards.is_empty());
+    assert!(h
+        .query_all_by_label_contains("Time held back")
+        .next()
+        .is_none());
+}

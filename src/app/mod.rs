@@ -82,6 +82,25 @@ impl Default for UiState {
     }
 }
 
+/// The editor's keyboard shortcuts (shown in the Help menu).
+pub const SHORTCUTS: &[(&str, &str)] = &[
+    ("Space", "play or pause"),
+    ("Left / Right", "previous or next frame"),
+    ("F", "frame all figures"),
+    ("S", "split the primitive under the cursor"),
+    ("Delete", "join the chosen primitive with its neighbour"),
+    ("Ctrl+Z", "undo"),
+    ("Ctrl+Shift+Z", "redo"),
+    (
+        "Shift while dragging a boundary",
+        "no snapping to key features",
+    ),
+    (
+        "Drag / right-drag / scroll",
+        "orbit / pan / zoom a 3-D view",
+    ),
+];
+
 /// The built-in demos.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Demo {
@@ -223,10 +242,9 @@ impl HstmmApp {
         let software = cc.wgpu_render_state.as_ref().is_some_and(|rs| {
             rs.adapter.get_info().device_type == eframe::egui_wgpu::wgpu::DeviceType::Cpu
         });
-        if software {
-            cc.egui_ctx
-                .tessellation_options_mut(|o| o.feathering = false);
-        }
+        // Set either way: egui's persisted options would carry one machine's choice to another.
+        cc.egui_ctx
+            .tessellation_options_mut(|o| o.feathering = !software);
         let mut app = Self::headless(state);
         app.has_gpu = has_gpu;
         app
@@ -773,6 +791,16 @@ impl HstmmApp {
                         egui::Visuals::light()
                     });
                 }
+            });
+            ui.menu_button("Help", |ui| {
+                ui.label("Keyboard");
+                egui::Grid::new("shortcuts").show(ui, |ui| {
+                    for (key, what) in SHORTCUTS {
+                        ui.strong(*key);
+                        ui.label(*what);
+                        ui.end_row();
+                    }
+                });
             });
         });
     }

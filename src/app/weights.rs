@@ -230,7 +230,7 @@ impl HstmmApp {
             ui.colored_label(
                 egui::Color32::from_rgb(255, 200, 0),
                 format!(
-                    "⚠ time held back in {} ({:.2}-{:.2} s): these weights run its time \
+                    "Time held back in {} ({:.2}-{:.2} s): these weights run its time \
                      backwards",
                     names.get(g.primitive).map_or("?", String::as_str),
                     g.start_frame as f64 / fps,
