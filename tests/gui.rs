@@ -1,21 +1,11 @@
 //! The editor driven through egui_kittest with a real wgpu device (software Vulkan in CI).
 
+mod common;
+
+use common::gui::harness;
 use eframe::egui;
 use egui_kittest::kittest::Queryable;
-use egui_kittest::Harness;
-use hstmm::app::{Demo, HstmmApp};
-
-/// The app on the walking demo with its first result built (the model is built in the
-/// background; tests wait for it).
-fn harness() -> Harness<'static, HstmmApp> {
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .wgpu()
-        .build_eframe(|cc| HstmmApp::new(cc));
-    h.state_mut().wait_for_background();
-    h.run();
-    h
-}
+use hstmm::app::Demo;
 
 #[test]
 fn starts_on_the_demo_and_space_plays() {
@@ -143,7 +133,6 @@ fn handwriting_demo_shows_the_arm_writing_the_morph() {
 
 #[test]
 fn a_weight_edit_changes_the_result_and_undo_restores_it_exactly() {
-    use egui_kittest::kittest::NodeT;
     let mut h = harness();
     h.run();
     let before = h.state().editor.project.clone();

@@ -3,30 +3,15 @@
 //! to the exact earlier state, automatic segmentation of the demo, and snapshots of the
 //! timeline, the weights panel, the δ inspector and the PA-10 view.
 
+mod common;
+
+use common::gui::{harness, load};
 use eframe::egui;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use hstmm::app::{Demo, HstmmApp, PlotTab};
 use hstmm::editor::playback::Sync;
 use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
-
-/// The app on the walking demo with its first result built.
-fn harness() -> Harness<'static, HstmmApp> {
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .wgpu()
-        .build_eframe(|cc| HstmmApp::new(cc));
-    h.state_mut().wait_for_background();
-    h.run();
-    h
-}
-
-/// Switches to `demo` and waits for its result.
-fn load(h: &mut Harness<'static, HstmmApp>, demo: Demo) {
-    h.state_mut().load_demo(demo);
-    h.state_mut().wait_for_background();
-    h.run();
-}
 
 /// The morph the core computes for the app's prototypes, cuts and weights.
 fn core_result(app: &HstmmApp) -> Vec<f64> {

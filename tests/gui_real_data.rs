@@ -5,22 +5,13 @@
 
 mod common;
 
+use common::gui::harness;
 use eframe::egui;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use hstmm::app::{HstmmApp, PlotTab};
 use hstmm::editor::command::Command;
 use hstmm::segmentation::SegmentationParams;
-
-fn harness() -> Harness<'static, HstmmApp> {
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .wgpu()
-        .build_eframe(|cc| HstmmApp::new(cc));
-    h.state_mut().wait_for_background();
-    h.run();
-    h
-}
 
 fn open(h: &mut Harness<'static, HstmmApp>, files: &[std::path::PathBuf]) {
     h.state_mut().open_paths(files);

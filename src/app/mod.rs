@@ -987,6 +987,24 @@ impl HstmmApp {
                 self.camera.zoom(scroll as f64);
             }
         }
+        let segments = if self.has_gpu {
+            self.frame_segments()
+        } else {
+            Vec::new()
+        };
+        self.paint_view(ui, rect, &self.camera, 0, segments);
+    }
+
+    /// Paints a 3-D view of `segments` (back to front) into `rect` as `camera` sees it, through
+    /// the renderer's paint callback; without a GPU it says so instead.
+    fn paint_view(
+        &self,
+        ui: &egui::Ui,
+        rect: egui::Rect,
+        camera: &OrbitCamera,
+        view_id: usize,
+        segments: Vec<Segment>,
+    ) {
         if !self.has_gpu {
             ui.painter().text(
                 rect.center(),
@@ -999,19 +1017,18 @@ impl HstmmApp {
         }
         let ppp = ui.ctx().pixels_per_point();
         let size_px = [
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
+            (rect.width() * ppp).round().max(1.0),
+            (rect.height() * ppp).round().max(1.0),
         ];
-        let clip = self
-            .camera
+        let clip = camera
             .clip_from_world(rect.width() as f64 / rect.height().max(1.0) as f64)
             .as_mat4();
         let callback = ViewportCallback {
-            view_id: 0,
-            segments: self.frame_segments(),
+            view_id,
+            segments,
             globals: Globals {
                 view_proj: clip.to_cols_array_2d(),
-                viewport: [size_px[0] as f32, size_px[1] as f32, 0.0, 0.0],
+                viewport: [size_px[0], size_px[1], 0.0, 0.0],
             },
         };
         ui.painter()

@@ -5,7 +5,6 @@
 
 use eframe::egui;
 
-use super::renderer::{Globals, ViewportCallback};
 use super::HstmmApp;
 use crate::editor::command::Command;
 
@@ -112,16 +111,6 @@ impl HstmmApp {
         let Some(robot) = self.robot.as_ref() else {
             return;
         };
-        if !self.has_gpu {
-            ui.painter().text(
-                rect.center(),
-                egui::Align2::CENTER_CENTER,
-                "no GPU: the 3-D view is off",
-                egui::FontId::default(),
-                egui::Color32::GRAY,
-            );
-            return;
-        }
         // The arm at its own place (not where it stands beside the figures).
         let mut arm = robot.clone();
         arm.offset = glam::DVec3::ZERO;
@@ -148,27 +137,8 @@ impl HstmmApp {
             &mut segments[grid..],
             self.robot_camera.eye().as_vec3(),
         );
-        let ppp = ui.ctx().pixels_per_point();
-        let size_px = [
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
-        ];
-        let clip = self
-            .robot_camera
-            .clip_from_world(rect.width() as f64 / rect.height().max(1.0) as f64)
-            .as_mat4();
-        let callback = ViewportCallback {
-            view_id: ROBOT_VIEW,
-            segments,
-            globals: Globals {
-                view_proj: clip.to_cols_array_2d(),
-                viewport: [size_px[0] as f32, size_px[1] as f32, 0.0, 0.0],
-            },
-        };
-        ui.painter()
-            .add(eframe::egui_wgpu::Callback::new_paint_callback(
-                rect, callback,
-            ));
+        let camera = self.robot_camera;
+        self.paint_view(ui, rect, &camera, ROBOT_VIEW, segments);
     }
 }
 

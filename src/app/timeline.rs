@@ -113,6 +113,20 @@ pub fn scaled_cuts(
     Some(out)
 }
 
+/// A painter clipped to a track, with the track's outline drawn. No background: the blocks
+/// cover the track and the panel colour shows in gaps (every shaded pixel counts on a software
+/// renderer).
+fn track_painter(ui: &egui::Ui, rect: egui::Rect) -> egui::Painter {
+    let painter = ui.painter_at(rect);
+    painter.rect_stroke(
+        rect,
+        2.0,
+        egui::Stroke::new(1.0, ui.visuals().widgets.noninteractive.bg_stroke.color),
+        egui::StrokeKind::Inside,
+    );
+    painter
+}
+
 /// Thin vertical marks at `xs` as one mesh: one quad per pixel column, no anti-aliasing
 /// (hundreds of key features cost a few triangles each, not a feathered line each).
 fn ticks(
@@ -437,15 +451,7 @@ impl HstmmApp {
                     cuts = next.prototypes[p].cuts.clone();
                 }
             }
-            let painter = ui.painter_at(rect);
-            // No track background: the blocks cover the track and the panel colour shows in
-            // gaps (every shaded pixel counts on a software renderer).
-            painter.rect_stroke(
-                rect,
-                2.0,
-                egui::Stroke::new(1.0, ui.visuals().widgets.noninteractive.bg_stroke.color),
-                egui::StrokeKind::Inside,
-            );
+            let painter = track_painter(ui, rect);
             for (l, &(s, e)) in cuts.iter().enumerate() {
                 let block = egui::Rect::from_x_y_ranges(
                     scale.x(s as f64)..=scale.x(e as f64),
@@ -611,15 +617,7 @@ impl HstmmApp {
                 "The morph in synthesis order: drag a block to reorder (reassembly)",
             );
             let scale = self.track_scale(rect, frames, fps);
-            let painter = ui.painter_at(rect);
-            // No track background: the blocks cover the track and the panel colour shows in
-            // gaps (every shaded pixel counts on a software renderer).
-            painter.rect_stroke(
-                rect,
-                2.0,
-                egui::Stroke::new(1.0, ui.visuals().widgets.noninteractive.bg_stroke.color),
-                egui::StrokeKind::Inside,
-            );
+            let painter = track_painter(ui, rect);
             let block_of = |i: usize| {
                 egui::Rect::from_x_y_ranges(
                     scale.x(boundaries[i] as f64)..=scale.x(boundaries[i + 1] as f64),

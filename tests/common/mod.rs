@@ -3,6 +3,8 @@
 #![allow(dead_code)]
 
 pub mod fixtures;
+#[cfg(feature = "gui")]
+pub mod gui;
 pub mod synth;
 
 use std::path::{Path, PathBuf};
