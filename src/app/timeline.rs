@@ -20,7 +20,7 @@ pub struct BoundaryDrag {
 }
 
 /// Height of one track (points).
-const TRACK_H: f32 = 20.0;
+const TRACK_H: f32 = 22.0;
 /// Width of the track labels (points).
 const LABEL_W: f32 = 120.0;
 /// How near (points) a press must be to grab a boundary; snapping reach.
@@ -125,6 +125,49 @@ fn track_painter(ui: &egui::Ui, rect: egui::Rect) -> egui::Painter {
         egui::StrokeKind::Inside,
     );
     painter
+}
+
+/// Height of a primitive's coloured bar at the bottom of its block (points): the name sits
+/// above it on the panel's colour. A thin bar rather than a filled block, because every shaded
+/// pixel counts on a software renderer and a timeline of 8 tracks × 20 blocks is a fifth of the
+/// window.
+const BAR_H: f32 = 6.0;
+
+/// One primitive's block: its bar, its start edge, its name (when it fits) and, when chosen, an
+/// outline.
+fn paint_block(
+    ui: &egui::Ui,
+    painter: &egui::Painter,
+    block: egui::Rect,
+    name: &str,
+    fill: egui::Color32,
+    selected: bool,
+) {
+    let block = block.shrink2(egui::vec2(0.5, 1.0));
+    let bar = egui::Rect::from_x_y_ranges(block.x_range(), block.bottom() - BAR_H..=block.bottom());
+    painter.rect_filled(bar, 1.0, fill);
+    painter.rect_filled(
+        egui::Rect::from_x_y_ranges(block.left()..=block.left() + 1.5, block.y_range()),
+        0.0,
+        fill,
+    );
+    if selected {
+        painter.rect_stroke(
+            block,
+            2.0,
+            egui::Stroke::new(1.5, ui.visuals().strong_text_color()),
+            egui::StrokeKind::Inside,
+        );
+    }
+    if block.width() > 14.0 {
+        painter.text(
+            egui::pos2(block.center().x, (block.top() + bar.top()) / 2.0),
+            egui::Align2::CENTER_CENTER,
+            name,
+            egui::FontId::proportional(11.0),
+            ui.visuals().strong_text_color(),
+        );
+    }
 }
 
 /// Thin vertical marks at `xs` as one mesh: one quad per pixel column, no anti-aliasing
@@ -456,31 +499,19 @@ impl HstmmApp {
                 let block = egui::Rect::from_x_y_ranges(
                     scale.x(s as f64)..=scale.x(e as f64),
                     rect.y_range(),
-                )
-                .shrink2(egui::vec2(0.5, 1.0));
-                painter.rect_filled(block, 2.0, primitive_color(l, dark));
-                if l == self.selected_primitive {
-                    painter.rect_stroke(
-                        block,
-                        2.0,
-                        egui::Stroke::new(1.5, ui.visuals().strong_text_color()),
-                        egui::StrokeKind::Inside,
-                    );
-                }
-                let label = &self.editor.project.primitive_names[l];
-                if block.width() > 14.0 {
-                    painter.text(
-                        block.center(),
-                        egui::Align2::CENTER_CENTER,
-                        label,
-                        egui::FontId::proportional(11.0),
-                        ui.visuals().strong_text_color(),
-                    );
-                }
+                );
+                paint_block(
+                    ui,
+                    &painter,
+                    block,
+                    &self.editor.project.primitive_names[l],
+                    primitive_color(l, dark),
+                    l == self.selected_primitive,
+                );
             }
             painter.add(ticks(
                 features.iter().map(|&f| scale.x(f as f64)),
-                rect.bottom() - 4.0..=rect.bottom(),
+                rect.top() + 1.0..=rect.top() + 4.0,
                 ui.visuals().text_color(),
             ));
             if let Some(proposal) = self.proposals.iter().find(|q| q.prototype == p) {
@@ -623,30 +654,22 @@ impl HstmmApp {
                     scale.x(boundaries[i] as f64)..=scale.x(boundaries[i + 1] as f64),
                     rect.y_range(),
                 )
-                .shrink2(egui::vec2(0.5, 1.0))
             };
             for (i, &l) in order.iter().enumerate() {
-                let block = block_of(i);
                 let dragged = self.order_drag.is_some_and(|(from, _)| from == i);
                 let fill = primitive_color(l, dark);
-                painter.rect_filled(
-                    block,
-                    2.0,
+                paint_block(
+                    ui,
+                    &painter,
+                    block_of(i),
+                    names.get(l).map_or("", String::as_str),
                     if dragged {
-                        fill.gamma_multiply(0.5)
+                        fill.gamma_multiply(0.4)
                     } else {
                         fill
                     },
+                    false,
                 );
-                if let Some(name) = names.get(l) {
-                    painter.text(
-                        block.center(),
-                        egui::Align2::CENTER_CENTER,
-                        name,
-                        egui::FontId::proportional(11.0),
-                        ui.visuals().strong_text_color(),
-                    );
-                }
             }
             for guard in &self.guards {
                 let span = egui::Rect::from_x_y_ranges(
