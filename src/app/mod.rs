@@ -4,6 +4,8 @@
 //! [`jobs`], and the UI-free editor state of [`crate::editor`] (playback, projects, commands).
 
 pub mod camera;
+mod chrome;
+mod files;
 mod inspector;
 pub mod jobs;
 mod measure;
@@ -16,7 +18,7 @@ pub mod scene;
 pub mod timeline;
 mod weights;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use eframe::egui;
 use glam::DVec3;
@@ -26,9 +28,8 @@ use crate::demo::{handwriting, kata, walking, Built};
 use crate::editor::auto_segment::Proposal;
 use crate::editor::command::Command;
 use crate::editor::command::Editor;
-use crate::editor::playback::{Playback, Sync};
+use crate::editor::playback::Playback;
 use crate::editor::project::{self, Project, PrototypeEntry};
-use crate::formats::{read_file, write_file};
 use crate::hierarchy::{HierarchicalModel, SegmentGuard};
 use crate::robot::Retargeting;
 use camera::OrbitCamera;
@@ -476,161 +477,6 @@ impl HstmmApp {
         self.camera.frame(lo, hi);
     }
 
-    /// Opens files the way the dialog and drag-and-drop do: projects (`.json`) replace the
-    /// session; motion files join it (the first replaces a demo). A prototype joins with the
-    /// cuts of the first scaled to its length; files opened into an empty session start as one
-    /// primitive with equal weights. Failures go to the error list; the session goes on.
-    pub fn open_paths(&mut self, paths: &[PathBuf]) {
-        let mut fresh = false;
-        let mut added = false;
-        for path in paths {
-            if path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("json"))
-            {
-                self.open_project(path);
-                continue;
-            }
-            let motion = match read_file(path) {
-                Ok((_, motion)) => motion,
-                Err(e) => {
-                    self.errors.push(e.to_string());
-                    continue;
-                }
-            };
-            let p = &self.editor.project;
-            let demo = !p.prototypes.is_empty()
-                && p.prototypes.iter().all(|e| e.path.starts_with("demo:"));
-            if demo || self.figures.is_empty() {
-                self.reset_session();
-                self.figures.clear();
-                self.editor = Editor::new(Project::new(Vec::new(), Vec::new()));
-                fresh = true;
-            }
-            let frames = motion.frame_count();
-            let mut p = self.editor.project.clone();
-            if p.primitive_names.is_empty() {
-                p.primitive_names.push("whole".into());
-                p.order = vec![0];
-                p.weights = vec![vec![1.0; p.prototypes.len()]];
-            }
-            let cuts = match p.prototypes.first() {
-                Some(first) => timeline::scaled_cuts(&first.cuts, first.frames, frames),
-                None => (frames >= 2).then(|| vec![(0, frames - 1)]),
-            };
-            let Some(cuts) = cuts else {
-                self.errors.push(format!(
-                    "{}: {frames} frames are too few for {} primitives",
-                    path.display(),
-                    p.primitive_names.len()
-                ));
-                continue;
-            };
-            p.prototypes.push(PrototypeEntry {
-                path: path.to_string_lossy().into_owned(),
-                cuts,
-                frames,
-            });
-            for row in p.weights.iter_mut() {
-                row.push(0.0);
-            }
-            if fresh {
-                let n = p.prototypes.len();
-                for row in p.weights.iter_mut() {
-                    *row = crate::editor::presets::equal(n);
-                }
-            }
-            let index = self.figures.len();
-            self.figures.push(Figure::new(motion, index));
-            self.editor = Editor::new(p);
-            self.remember(path);
-            added = true;
-        }
-        if added {
-            self.model = None;
-            self.result = None;
-            self.robot = None;
-            self.recompute_result();
-            self.layout();
-        }
-    }
-
-    fn remember(&mut self, path: &Path) {
-        let path = path.to_path_buf();
-        self.state.recent_files.retain(|p| *p != path);
-        self.state.recent_files.insert(0, path);
-        self.state.recent_files.truncate(10);
-    }
-
-    /// Saves the project (temporary file + rename) and drops its autosave.
-    pub fn save_project(&mut self, path: &Path) {
-        let mut p = self.editor.project.clone();
-        self.camera.store(&mut p.view);
-        p.view.sync = self.playback.sync;
-        match p.save(path) {
-            Ok(()) => {
-                self.editor.project = p;
-                self.editor.dirty = false;
-                project::discard_autosave(path);
-                self.project_path = Some(path.to_path_buf());
-                self.state.last_project = Some(path.to_path_buf());
-                self.remember(path);
-            }
-            Err(e) => self.errors.push(e.to_string()),
-        }
-    }
-
-    /// Opens a project: its prototype files are read (demo entries regenerated); an autosave
-    /// newer than the project is offered back.
-    pub fn open_project(&mut self, path: &Path) {
-        let project = match Project::load(path) {
-            Ok(p) => p,
-            Err(e) => {
-                self.errors.push(e.to_string());
-                return;
-            }
-        };
-        let mut figures = Vec::with_capacity(project.prototypes.len());
-        for (i, entry) in project.prototypes.iter().enumerate() {
-            let motion = match project.resolve(i, path) {
-                Some(file) => read_file(&file).map(|(_, m)| m).map_err(|e| e.to_string()),
-                None => demo_motion(&entry.path),
-            };
-            match motion {
-                Ok(m) => figures.push(Figure::new(m, i)),
-                Err(e) => {
-                    self.errors.push(format!("{}: {e}", path.display()));
-                    return;
-                }
-            }
-        }
-        self.reset_session();
-        self.recovery = project::recoverable(path);
-        self.camera = OrbitCamera::from_view(&project.view);
-        self.figures = figures;
-        self.editor = Editor::new(project);
-        self.project_path = Some(path.to_path_buf());
-        self.state.last_project = Some(path.to_path_buf());
-        self.remember(path);
-        self.recompute_result();
-        let camera = self.camera;
-        self.layout();
-        self.camera = camera;
-        // The result arrives from the background: it must not move the saved camera.
-        self.keep_camera_once = self.result.is_none();
-    }
-
-    /// Writes the result (or the first figure) as TRC, CSV or BVH by the extension.
-    pub fn export(&mut self, path: &Path) {
-        let Some(figure) = self.result.as_ref().or(self.figures.first()) else {
-            self.errors.push("nothing to export".into());
-            return;
-        };
-        if let Err(e) = write_file(&figure.motion, path) {
-            self.errors.push(e.to_string());
-        }
-    }
-
     /// Keyboard shortcuts and dropped files.
     fn handle_input(&mut self, ctx: &egui::Context) {
         let (space, right, left, f_key, dropped) = ctx.input(|i| {
@@ -690,162 +536,6 @@ impl HstmmApp {
         }
     }
 
-    fn menu(&mut self, ui: &mut egui::Ui) {
-        egui::MenuBar::new().ui(ui, |ui| {
-            ui.menu_button("File", |ui| {
-                if ui.button("Open files…").clicked() {
-                    if let Some(paths) = rfd::FileDialog::new()
-                        .add_filter("motion", &["bvh", "c3d", "trc", "csv", "dat", "json"])
-                        .pick_files()
-                    {
-                        self.open_paths(&paths);
-                    }
-                }
-                ui.menu_button("Open demo", |ui| {
-                    for (label, demo) in [
-                        ("Walking styles", Demo::Walking),
-                        ("Kata skill levels", Demo::Kata),
-                        ("Handwriting ICAR", Demo::Handwriting),
-                        ("Large morph (7 × 20 × 41 points)", Demo::Large),
-                    ] {
-                        if ui.button(label).clicked() {
-                            self.load_demo(demo);
-                        }
-                    }
-                });
-                ui.menu_button("Recent", |ui| {
-                    for path in self.state.recent_files.clone() {
-                        if ui.button(path.display().to_string()).clicked() {
-                            self.open_paths(&[path]);
-                        }
-                    }
-                });
-                ui.separator();
-                if ui.button("Save project").clicked() {
-                    let path = self.project_path.clone().or_else(|| {
-                        rfd::FileDialog::new()
-                            .add_filter("project", &["json"])
-                            .save_file()
-                    });
-                    if let Some(path) = path {
-                        self.save_project(&path);
-                    }
-                }
-                if ui.button("Save project as…").clicked() {
-                    if let Some(path) = rfd::FileDialog::new()
-                        .add_filter("project", &["json"])
-                        .save_file()
-                    {
-                        self.save_project(&path);
-                    }
-                }
-                if ui.button("Save viewport screenshot (PNG)…").clicked() {
-                    if let Some(path) = rfd::FileDialog::new()
-                        .add_filter("PNG", &["png"])
-                        .save_file()
-                    {
-                        self.screenshot(ui.ctx(), path);
-                    }
-                }
-                if ui.button("Export result…").clicked() {
-                    if let Some(path) = rfd::FileDialog::new()
-                        .add_filter("motion", &["trc", "csv", "bvh"])
-                        .save_file()
-                    {
-                        self.export(&path);
-                    }
-                }
-            });
-            ui.menu_button("View", |ui| {
-                if ui.button("Frame all (F)").clicked() {
-                    self.frame_all();
-                }
-                let mut side = self.editor.project.view.side_by_side;
-                if ui.checkbox(&mut side, "Side by side").changed() {
-                    self.editor.project.view.side_by_side = side;
-                    self.layout();
-                }
-                ui.horizontal(|ui| {
-                    ui.label("Sync:");
-                    ui.radio_value(&mut self.playback.sync, Sync::Normalized, "normalised time");
-                    ui.radio_value(&mut self.playback.sync, Sync::Absolute, "absolute time");
-                });
-                ui.checkbox(&mut self.state.show_panel, "Side panel");
-                ui.checkbox(&mut self.state.show_timeline, "Timeline");
-                ui.checkbox(&mut self.state.show_plot, "Plots (trajectory, τ/ξ, δ)");
-                ui.checkbox(&mut self.state.show_robot, "PA-10 preview");
-                let mut smooth = ui.ctx().tessellation_options(|o| o.feathering);
-                if ui
-                    .checkbox(&mut smooth, "Anti-aliased shapes")
-                    .on_hover_text(
-                        "Off by default on software renderers, where it costs a fifth of the frame",
-                    )
-                    .changed()
-                {
-                    ui.ctx().tessellation_options_mut(|o| o.feathering = smooth);
-                }
-                if ui.checkbox(&mut self.state.dark, "Dark theme").changed() {
-                    ui.ctx().set_visuals(if self.state.dark {
-                        egui::Visuals::dark()
-                    } else {
-                        egui::Visuals::light()
-                    });
-                }
-            });
-            ui.menu_button("Help", |ui| {
-                ui.label("Keyboard");
-                egui::Grid::new("shortcuts").show(ui, |ui| {
-                    for (key, what) in SHORTCUTS {
-                        ui.strong(*key);
-                        ui.label(*what);
-                        ui.end_row();
-                    }
-                });
-            });
-        });
-    }
-
-    fn transport(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
-            let label = if self.playback.playing {
-                "Pause"
-            } else {
-                "Play"
-            };
-            if ui
-                .button(label)
-                .on_hover_text("Play or pause (Space)")
-                .clicked()
-            {
-                self.playback.toggle();
-            }
-            if ui
-                .button("<")
-                .on_hover_text("Previous frame (Left arrow)")
-                .clicked()
-            {
-                self.playback.step(-1);
-            }
-            if ui
-                .button(">")
-                .on_hover_text("Next frame (Right arrow)")
-                .clicked()
-            {
-                self.playback.step(1);
-            }
-            ui.checkbox(&mut self.playback.looping, "Loop");
-            ui.add(egui::Slider::new(&mut self.playback.speed, 0.1..=3.0).text("speed"));
-            let mut t = self.playback.time_s();
-            let duration = self.playback.duration_s();
-            let slider =
-                ui.add(egui::Slider::new(&mut t, 0.0..=duration.max(1e-3)).text("time (s)"));
-            if slider.changed() {
-                self.playback.seek(t);
-            }
-            ui.label(format!("frame {}", self.current_frame(0)));
-        });
-    }
-
     /// The frame figure `index` of [`Self::all_figures`] shows now.
     pub fn current_frame(&self, index: usize) -> usize {
         self.all_figures()
@@ -856,80 +546,6 @@ impl HstmmApp {
     fn frame_of(&self, f: &Figure) -> usize {
         self.playback
             .frame_of(f.motion.frame_count(), f.motion.fps())
-    }
-
-    fn side_panel(&mut self, ui: &mut egui::Ui) {
-        ui.heading("Prototypes");
-        for f in self.figures.iter_mut() {
-            ui.horizontal(|ui| {
-                let c = f.color;
-                let color = egui::Color32::from_rgb(
-                    (c[0] * 255.0) as u8,
-                    (c[1] * 255.0) as u8,
-                    (c[2] * 255.0) as u8,
-                );
-                let (swatch, _) =
-                    ui.allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
-                ui.painter().rect_filled(swatch, 2.0, color);
-                ui.checkbox(&mut f.visible, &f.motion.name);
-                ui.label(format!(
-                    "{} frames, {:.1} s",
-                    f.motion.frame_count(),
-                    f.motion.duration_s()
-                ));
-            });
-        }
-        if let Some(r) = self.result.as_mut() {
-            ui.separator();
-            ui.checkbox(
-                &mut r.visible,
-                format!("result ({:.1} s)", r.motion.duration_s()),
-            );
-        }
-        let names = self.editor.project.primitive_names.join(" · ");
-        if !names.is_empty() {
-            ui.separator();
-            ui.label(format!("Primitives: {names}"));
-        }
-        self.weights_panel(ui);
-        self.segmentation_panel(ui);
-        if let Some(recovered) = self.recovery.clone() {
-            ui.separator();
-            ui.colored_label(
-                egui::Color32::YELLOW,
-                "Unsaved changes from a previous session were found.",
-            );
-            ui.horizontal(|ui| {
-                if ui.button("Restore").clicked() {
-                    self.editor = Editor::new(recovered);
-                    self.editor.dirty = true;
-                    self.recovery = None;
-                    self.recompute_result();
-                }
-                if ui.button("Discard").clicked() {
-                    if let Some(p) = &self.project_path {
-                        project::discard_autosave(p);
-                    }
-                    self.recovery = None;
-                }
-            });
-        }
-        if !self.errors.is_empty() {
-            ui.separator();
-            ui.heading("Problems");
-            let mut dismiss = None;
-            for (i, e) in self.errors.iter().enumerate() {
-                ui.horizontal_wrapped(|ui| {
-                    ui.colored_label(egui::Color32::from_rgb(255, 110, 100), e);
-                    if ui.small_button("x").on_hover_text("Dismiss").clicked() {
-                        dismiss = Some(i);
-                    }
-                });
-            }
-            if let Some(i) = dismiss {
-                self.errors.remove(i);
-            }
-        }
     }
 
     /// The segments of the current frame (figures, result, grid).
@@ -1068,31 +684,6 @@ impl HstmmApp {
             }
         }
     }
-}
-
-/// A demo prototype by its project name (`demo:walk_sad`, ...).
-fn demo_motion(path: &str) -> Result<crate::Motion, String> {
-    let name = path.trim_start_matches("demo:");
-    let all = [walking::SAD, walking::NEUTRAL, walking::HAPPY]
-        .iter()
-        .map(|s| walking::walking_sequence(*s))
-        .chain(
-            [kata::BEGINNER, kata::INTERMEDIATE, kata::EXPERT]
-                .iter()
-                .map(|s| kata::kata_sequence(*s)),
-        )
-        .chain(
-            [handwriting::WRITER_A, handwriting::WRITER_B]
-                .iter()
-                .map(|w| handwriting::icar(*w)),
-        );
-    for b in all {
-        let b = b.map_err(|e| e.to_string())?;
-        if b.motion.name == name {
-            return Ok(b.motion);
-        }
-    }
-    Err(format!("no built-in demo named {name:?}"))
 }
 
 impl eframe::App for HstmmApp {

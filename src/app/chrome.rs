@@ -1,0 +1,241 @@
+//! The editor's frame around the views: the menu bar, the transport bar (play, step, loop,
+//! speed, scrub) and the side panel (prototypes, weights, segmentation, recovery, problems).
+
+use eframe::egui;
+
+use super::{Demo, HstmmApp, SHORTCUTS};
+use crate::editor::command::Editor;
+use crate::editor::playback::Sync;
+use crate::editor::project;
+
+impl HstmmApp {
+    pub(super) fn menu(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open files…").clicked() {
+                    if let Some(paths) = rfd::FileDialog::new()
+                        .add_filter("motion", &["bvh", "c3d", "trc", "csv", "dat", "json"])
+                        .pick_files()
+                    {
+                        self.open_paths(&paths);
+                    }
+                }
+                ui.menu_button("Open demo", |ui| {
+                    for (label, demo) in [
+                        ("Walking styles", Demo::Walking),
+                        ("Kata skill levels", Demo::Kata),
+                        ("Handwriting ICAR", Demo::Handwriting),
+                        ("Large morph (7 × 20 × 41 points)", Demo::Large),
+                    ] {
+                        if ui.button(label).clicked() {
+                            self.load_demo(demo);
+                        }
+                    }
+                });
+                ui.menu_button("Recent", |ui| {
+                    for path in self.state.recent_files.clone() {
+                        if ui.button(path.display().to_string()).clicked() {
+                            self.open_paths(&[path]);
+                        }
+                    }
+                });
+                ui.separator();
+                if ui.button("Save project").clicked() {
+                    let path = self.project_path.clone().or_else(|| {
+                        rfd::FileDialog::new()
+                            .add_filter("project", &["json"])
+                            .save_file()
+                    });
+                    if let Some(path) = path {
+                        self.save_project(&path);
+                    }
+                }
+                if ui.button("Save project as…").clicked() {
+                    if let Some(path) = rfd::FileDialog::new()
+                        .add_filter("project", &["json"])
+                        .save_file()
+                    {
+                        self.save_project(&path);
+                    }
+                }
+                if ui.button("Save viewport screenshot (PNG)…").clicked() {
+                    if let Some(path) = rfd::FileDialog::new()
+                        .add_filter("PNG", &["png"])
+                        .save_file()
+                    {
+                        self.screenshot(ui.ctx(), path);
+                    }
+                }
+                if ui.button("Export result…").clicked() {
+                    if let Some(path) = rfd::FileDialog::new()
+                        .add_filter("motion", &["trc", "csv", "bvh"])
+                        .save_file()
+                    {
+                        self.export(&path);
+                    }
+                }
+            });
+            ui.menu_button("View", |ui| {
+                if ui.button("Frame all (F)").clicked() {
+                    self.frame_all();
+                }
+                let mut side = self.editor.project.view.side_by_side;
+                if ui.checkbox(&mut side, "Side by side").changed() {
+                    self.editor.project.view.side_by_side = side;
+                    self.layout();
+                }
+                ui.horizontal(|ui| {
+                    ui.label("Sync:");
+                    ui.radio_value(&mut self.playback.sync, Sync::Normalized, "normalised time");
+                    ui.radio_value(&mut self.playback.sync, Sync::Absolute, "absolute time");
+                });
+                ui.checkbox(&mut self.state.show_panel, "Side panel");
+                ui.checkbox(&mut self.state.show_timeline, "Timeline");
+                ui.checkbox(&mut self.state.show_plot, "Plots (trajectory, τ/ξ, δ)");
+                ui.checkbox(&mut self.state.show_robot, "PA-10 preview");
+                let mut smooth = ui.ctx().tessellation_options(|o| o.feathering);
+                if ui
+                    .checkbox(&mut smooth, "Anti-aliased shapes")
+                    .on_hover_text(
+                        "Off by default on software renderers, where it costs a fifth of the frame",
+                    )
+                    .changed()
+                {
+                    ui.ctx().tessellation_options_mut(|o| o.feathering = smooth);
+                }
+                if ui.checkbox(&mut self.state.dark, "Dark theme").changed() {
+                    ui.ctx().set_visuals(if self.state.dark {
+                        egui::Visuals::dark()
+                    } else {
+                        egui::Visuals::light()
+                    });
+                }
+            });
+            ui.menu_button("Help", |ui| {
+                ui.label("Keyboard");
+                egui::Grid::new("shortcuts").show(ui, |ui| {
+                    for (key, what) in SHORTCUTS {
+                        ui.strong(*key);
+                        ui.label(*what);
+                        ui.end_row();
+                    }
+                });
+            });
+        });
+    }
+
+    pub(super) fn transport(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let label = if self.playback.playing {
+                "Pause"
+            } else {
+                "Play"
+            };
+            if ui
+                .button(label)
+                .on_hover_text("Play or pause (Space)")
+                .clicked()
+            {
+                self.playback.toggle();
+            }
+            if ui
+                .button("<")
+                .on_hover_text("Previous frame (Left arrow)")
+                .clicked()
+            {
+                self.playback.step(-1);
+            }
+            if ui
+                .button(">")
+                .on_hover_text("Next frame (Right arrow)")
+                .clicked()
+            {
+                self.playback.step(1);
+            }
+            ui.checkbox(&mut self.playback.looping, "Loop");
+            ui.add(egui::Slider::new(&mut self.playback.speed, 0.1..=3.0).text("speed"));
+            let mut t = self.playback.time_s();
+            let duration = self.playback.duration_s();
+            let slider =
+                ui.add(egui::Slider::new(&mut t, 0.0..=duration.max(1e-3)).text("time (s)"));
+            if slider.changed() {
+                self.playback.seek(t);
+            }
+            ui.label(format!("frame {}", self.current_frame(0)));
+        });
+    }
+
+    pub(super) fn side_panel(&mut self, ui: &mut egui::Ui) {
+        ui.heading("Prototypes");
+        for f in self.figures.iter_mut() {
+            ui.horizontal(|ui| {
+                let c = f.color;
+                let color = egui::Color32::from_rgb(
+                    (c[0] * 255.0) as u8,
+                    (c[1] * 255.0) as u8,
+                    (c[2] * 255.0) as u8,
+                );
+                let (swatch, _) =
+                    ui.allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
+                ui.painter().rect_filled(swatch, 2.0, color);
+                ui.checkbox(&mut f.visible, &f.motion.name);
+                ui.label(format!(
+                    "{} frames, {:.1} s",
+                    f.motion.frame_count(),
+                    f.motion.duration_s()
+                ));
+            });
+        }
+        if let Some(r) = self.result.as_mut() {
+            ui.separator();
+            ui.checkbox(
+                &mut r.visible,
+                format!("result ({:.1} s)", r.motion.duration_s()),
+            );
+        }
+        let names = self.editor.project.primitive_names.join(" · ");
+        if !names.is_empty() {
+            ui.separator();
+            ui.label(format!("Primitives: {names}"));
+        }
+        self.weights_panel(ui);
+        self.segmentation_panel(ui);
+        if let Some(recovered) = self.recovery.clone() {
+            ui.separator();
+            ui.colored_label(
+                egui::Color32::YELLOW,
+                "Unsaved changes from a previous session were found.",
+            );
+            ui.horizontal(|ui| {
+                if ui.button("Restore").clicked() {
+                    self.editor = Editor::new(recovered);
+                    self.editor.dirty = true;
+                    self.recovery = None;
+                    self.recompute_result();
+                }
+                if ui.button("Discard").clicked() {
+                    if let Some(p) = &self.project_path {
+                        project::discard_autosave(p);
+                    }
+                    self.recovery = None;
+                }
+            });
+        }
+        if !self.errors.is_empty() {
+            ui.separator();
+            ui.heading("Problems");
+            let mut dismiss = None;
+            for (i, e) in self.errors.iter().enumerate() {
+                ui.horizontal_wrapped(|ui| {
+                    ui.colored_label(egui::Color32::from_rgb(255, 110, 100), e);
+                    if ui.small_button("x").on_hover_text("Dismiss").clicked() {
+                        dismiss = Some(i);
+                    }
+                });
+            }
+            if let Some(i) = dismiss {
+                self.errors.remove(i);
+            }
+        }
+    }
+}
