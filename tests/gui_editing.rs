@@ -5,11 +5,11 @@
 
 mod common;
 
-use common::gui::{harness, load};
+use common::gui::{harness, inspect_delta, load};
 use eframe::egui;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use hstmm::app::{Demo, HstmmApp, PlotTab};
+use hstmm::app::{Demo, HstmmApp};
 use hstmm::editor::playback::Sync;
 use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
 
@@ -273,11 +273,7 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     assert_eq!(accepted.prototypes[0].cuts, h.state().proposals[0].cuts);
     assert_eq!(accepted.prototypes[2].cuts, h.state().proposals[1].cuts);
     // The δ inspector shows the chosen primitive's curve.
-    h.state_mut().state.show_plot = true;
-    h.state_mut().state.plot_tab = PlotTab::Segmentation;
-    h.state_mut().selected_primitive = 1;
-    h.state_mut().wait_for_background();
-    h.run();
+    inspect_delta(&mut h, 1);
     assert!(h.query_by_label("δ of wave").is_some());
     assert!(h.query_by_label("best match").is_some());
     h.snapshot("delta_inspector");

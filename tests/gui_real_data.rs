@@ -5,11 +5,11 @@
 
 mod common;
 
-use common::gui::harness;
+use common::gui::{harness, inspect_delta};
 use eframe::egui;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use hstmm::app::{HstmmApp, PlotTab};
+use hstmm::app::HstmmApp;
 use hstmm::editor::command::Command;
 use hstmm::segmentation::SegmentationParams;
 
@@ -141,11 +141,7 @@ fn a_unipen_word_is_segmented_from_a_hand_cut_template_and_delta_is_inspected() 
         h.state().editor.project.prototypes[1].cuts,
         proposal_cuts(&h)
     );
-    h.state_mut().state.show_plot = true;
-    h.state_mut().state.plot_tab = PlotTab::Segmentation;
-    h.state_mut().selected_primitive = 3;
-    h.state_mut().wait_for_background();
-    h.run();
+    inspect_delta(&mut h, 3);
     assert!(h.query_by_label("δ of e").is_some());
     assert!(h.query_by_label("best match").is_some());
 }

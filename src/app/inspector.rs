@@ -186,16 +186,12 @@ impl HstmmApp {
 
     /// Takes a finished segmentation; true while one is running.
     pub(super) fn poll_segmentation(&mut self) -> bool {
-        let Some(job) = self.segment_job.as_ref() else {
-            return false;
-        };
-        match job.poll() {
-            None => true,
-            Some(outcome) => {
-                self.segment_job = None;
+        match Job::take_finished(&mut self.segment_job) {
+            Some((_, outcome)) => {
                 self.take_segmentation(outcome);
                 false
             }
+            None => self.segment_job.is_some(),
         }
     }
 

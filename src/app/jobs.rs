@@ -48,6 +48,14 @@ impl<T: Send + 'static> Job<T> {
         }
     }
 
+    /// Takes the job out of `slot` once it has finished: its key and its result (`None` when the
+    /// thread died without one). Leaves a running job where it is.
+    pub fn take_finished(slot: &mut Option<Self>) -> Option<(String, Option<T>)> {
+        let outcome = slot.as_ref()?.poll()?;
+        let job = slot.take()?;
+        Some((job.key, outcome))
+    }
+
     /// Blocks until the result is there (tests, scripted runs).
     pub fn wait(&self) -> Option<T> {
         self.receiver.recv().ok()

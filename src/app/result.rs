@@ -79,17 +79,12 @@ impl HstmmApp {
 
     /// Takes a finished model; true while one is still being built.
     pub(super) fn poll_model(&mut self) -> bool {
-        let Some(job) = self.model_job.as_ref() else {
-            return false;
-        };
-        match job.poll() {
-            None => true,
-            Some(outcome) => {
-                let key = job.key.clone();
-                self.model_job = None;
+        match Job::take_finished(&mut self.model_job) {
+            Some((key, outcome)) => {
                 self.take_model(key, outcome);
                 false
             }
+            None => self.model_job.is_some(),
         }
     }
 

@@ -234,9 +234,10 @@ pub fn parse_order(text: &str, names: &[String]) -> Option<Vec<usize>> {
 }
 
 impl HstmmApp {
-    /// Frames that boundaries of prototype `p` snap to (key features of its characteristic
-    /// points), computed once per point choice.
-    pub(super) fn snap_features(&mut self, p: usize) -> &[usize] {
+    /// Brings the frames that boundaries snap to (key features of each prototype's
+    /// characteristic points) up to date; they are recomputed only when the points, the
+    /// settings or the prototypes change. Called once a frame, before the tracks read them.
+    pub(super) fn update_snap_features(&mut self) {
         let points = self.characteristic_points();
         let key = format!(
             "{points:?}|{:?}|{:?}",
@@ -258,7 +259,6 @@ impl HstmmApp {
                 .collect();
             self.key_features = (key, all);
         }
-        self.key_features.1.get(p).map_or(&[], Vec::as_slice)
     }
 
     /// The project's characteristic points, or those guessed from the template's names.
@@ -290,6 +290,7 @@ impl HstmmApp {
 
     /// The timeline panel.
     pub(super) fn timeline(&mut self, ui: &mut egui::Ui) {
+        self.update_snap_features();
         self.timeline_toolbar(ui);
         let dark = self.state.dark;
         let mut command = None;
@@ -463,7 +464,7 @@ impl HstmmApp {
                 self.frame_of(f),
             )
         };
-        let features = self.snap_features(p).to_vec();
+        let features = self.key_features.1.get(p).cloned().unwrap_or_default();
         let mut command = None;
         ui.horizontal(|ui| {
             Self::track_label(ui, &name, color);

@@ -2,7 +2,7 @@
 
 use eframe::egui;
 use egui_kittest::Harness;
-use hstmm::app::{Demo, HstmmApp};
+use hstmm::app::{Demo, HstmmApp, PlotTab};
 
 /// The app on the walking demo with its first result built (the model is built in the
 /// background; tests wait for it).
@@ -19,6 +19,15 @@ pub fn harness() -> Harness<'static, HstmmApp> {
 /// Switches to `demo` and waits for its result.
 pub fn load(h: &mut Harness<'static, HstmmApp>, demo: Demo) {
     h.state_mut().load_demo(demo);
+    h.state_mut().wait_for_background();
+    h.run();
+}
+
+/// Shows the δ inspector for `primitive` and waits for what it needs.
+pub fn inspect_delta(h: &mut Harness<'static, HstmmApp>, primitive: usize) {
+    h.state_mut().state.show_plot = true;
+    h.state_mut().state.plot_tab = PlotTab::Segmentation;
+    h.state_mut().selected_primitive = primitive;
     h.state_mut().wait_for_background();
     h.run();
 }
