@@ -1,8 +1,10 @@
-//! What a weight-slider drag costs: recomputing a whole hierarchical morph (section 2.4) of 7
-//! prototypes, 20 primitives, 30 s at 120 Hz, 41 points, after one weight changed.
+//! What a weight-slider drag costs on a hierarchical morph (section 2.4) of 7 prototypes, 20
+//! primitives, 30 s at 120 Hz, 41 points, after one weight changed: the whole morph from
+//! scratch, and with the segment cache the editor keeps (the moved primitive and its neighbours
+//! blended again, the rest copied).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
+use hstmm::hierarchy::{HierarchicalModel, HierarchyParams, SegmentCache};
 use hstmm::Motion;
 
 fn bench(c: &mut Criterion) {
@@ -18,18 +20,31 @@ fn bench(c: &mut Criterion) {
     let order: Vec<usize> = (0..20).collect();
     let mut weights: Vec<Vec<f64>> = vec![vec![1.0 / 7.0; 7]; 20];
     let mut k = 0usize;
+    // One slider moved: primitive k's weight of prototype 0 up, the rest rescaled.
+    let mut move_slider = move |weights: &mut Vec<Vec<f64>>| {
+        k = (k + 1) % 20;
+        let w = &mut weights[k];
+        w[0] = if w[0] > 0.5 { 0.1 } else { 0.6 };
+        let rest = (1.0 - w[0]) / 6.0;
+        for v in w.iter_mut().skip(1) {
+            *v = rest;
+        }
+    };
     c.bench_function("hierarchical_morph_7x20_30s_41pts", |b| {
         b.iter(|| {
-            // One slider moved: primitive k's weight of prototype 0 up, the rest rescaled.
-            k = (k + 1) % 20;
-            let w = &mut weights[k];
-            w[0] = if w[0] > 0.5 { 0.1 } else { 0.6 };
-            let rest = (1.0 - w[0]) / 6.0;
-            for v in w.iter_mut().skip(1) {
-                *v = rest;
-            }
+            move_slider(&mut weights);
             model
                 .synthesize(&weights, &order)
+                .map(|s| s.frames)
+                .unwrap_or(0)
+        })
+    });
+    let mut cache = SegmentCache::default();
+    c.bench_function("hierarchical_morph_7x20_30s_41pts_segment_cache", |b| {
+        b.iter(|| {
+            move_slider(&mut weights);
+            model
+                .synthesize_with(&weights, &order, &mut cache)
                 .map(|s| s.frames)
                 .unwrap_or(0)
         })

@@ -8,7 +8,9 @@
 //! weight change costs: eq. 7 per primitive, eq. 9 for start and end points and durations, the
 //! start/end pairs of neighbouring primitives averaged (or, where primitives are reassembled in a
 //! new order, the next one moved to start where the last one ended), un-normalisation and
-//! concatenation.
+//! concatenation. [`HierarchicalModel::synthesize_with`] does the same reusing the output
+//! segments of the last synthesis whose inputs did not change ([`SegmentCache`]): a slider moved
+//! on one primitive blends three segments again.
 
 use serde::Serialize;
 
@@ -148,6 +150,66 @@ pub struct Synthesis {
     /// Per output segment, where its reference samples fall in output frames (fractional
     /// reference sample for each output frame), for rotation blending and plots.
     pub reference_position: Vec<Vec<f64>>,
+    /// Output segments blended by this synthesis; the others were copied from the
+    /// [`SegmentCache`].
+    pub blended_segments: usize,
+}
+
+/// What one output segment is computed from, besides the model.
+#[derive(Debug, Clone, PartialEq)]
+struct SegmentKey {
+    primitive: usize,
+    weights: Vec<f64>,
+    frames: usize,
+    /// 1 when the segment leaves out its first frame (the previous one ends on it).
+    first: usize,
+    start: Vec<f64>,
+    end: Vec<f64>,
+}
+
+impl SegmentKey {
+    /// Output frames the segment writes.
+    fn rows(&self) -> usize {
+        self.frames - self.first
+    }
+}
+
+/// One output segment as computed: its part of the positions, the guard's ranges and the
+/// reference sample of each frame.
+#[derive(Debug, Clone)]
+struct CachedSegment {
+    key: SegmentKey,
+    positions: Vec<f64>,
+    guard: Vec<(f64, f64)>,
+    source: Vec<f64>,
+}
+
+/// The output segments of the last synthesis of one model, for
+/// [`HierarchicalModel::synthesize_with`]: a segment whose primitive, weights, length and end
+/// points are unchanged is copied instead of blended again. A weight slider moves one
+/// primitive, so only its segment and its neighbours' (whose end points it shares) are
+/// recomputed. The cache holds no reference to the model: start a new one when the model
+/// changes.
+#[derive(Debug, Clone, Default)]
+pub struct SegmentCache {
+    segments: Vec<CachedSegment>,
+}
+
+impl SegmentCache {
+    /// Output segments held.
+    pub fn len(&self) -> usize {
+        self.segments.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.segments.is_empty()
+    }
+
+    /// Removes and returns the segment computed from `key`.
+    fn take(&mut self, key: &SegmentKey) -> Option<CachedSegment> {
+        let i = self.segments.iter().position(|s| s.key == *key)?;
+        Some(self.segments.swap_remove(i))
+    }
 }
 
 /// Prototypes at another rate than the first are resampled to its rate, and their cuts (frames)
@@ -386,6 +448,18 @@ impl HierarchicalModel {
         weights: &[Vec<f64>],
         order: &[usize],
     ) -> Result<Synthesis, MorphError> {
+        self.synthesize_with(weights, order, &mut SegmentCache::default())
+    }
+
+    /// [`Self::synthesize`], copying from `cache` every output segment whose inputs are those of
+    /// an earlier synthesis and leaving in it this one's segments. `cache` must have been filled
+    /// by this model only (see [`SegmentCache`]).
+    pub fn synthesize_with(
+        &self,
+        weights: &[Vec<f64>],
+        order: &[usize],
+        cache: &mut SegmentCache,
+    ) -> Result<Synthesis, MorphError> {
         let weights = self.expand_weights(weights)?;
         if order.is_empty() {
             return Err(MorphError::EmptyOrder);
@@ -442,88 +516,108 @@ impl HierarchicalModel {
             }
         }
         let total_frames = frames_of.iter().map(|f| f - 1).sum::<usize>() + 1;
-        // Each output segment is independent now: blend and un-normalise them on all cores,
-        // each into its own part of the output (segments after the first leave out the frame the
-        // previous one ends on).
-        let mut positions = vec![0.0; total_frames * dims];
-        let mut parts: Vec<&mut [f64]> = Vec::with_capacity(order.len());
-        let mut rest = positions.as_mut_slice();
-        for (i, &n) in frames_of.iter().enumerate() {
-            let rows = if i == 0 { n } else { n - 1 };
-            let (part, tail) = rest.split_at_mut(rows * dims);
-            parts.push(part);
-            rest = tail;
-        }
-        let segment = |i: usize, out: &mut [f64]| -> (Vec<(f64, f64)>, Vec<f64>) {
-            let q = order[i];
-            let aligned = &self.primitives[q].aligned;
-            let b = blend_time(aligned, &weights[q]);
-            let job = MorphSegment {
-                aligned,
-                weights: &weights[q],
-                blend: &b,
+        // Each output segment is independent now (segments after the first leave out the frame
+        // the previous one ends on): taken from the cache when it was computed before, else
+        // blended and un-normalised, on all cores when there is enough of it.
+        let mut entries: Vec<Option<CachedSegment>> = Vec::with_capacity(order.len());
+        let mut misses: Vec<(usize, SegmentKey)> = Vec::new();
+        for (i, &q) in order.iter().enumerate() {
+            let key = SegmentKey {
+                primitive: q,
+                weights: weights[q].clone(),
                 frames: frames_of[i],
                 first: usize::from(i > 0),
-                trend: (&starts[i], &ends[i]),
+                start: starts[i].clone(),
+                end: ends[i].clone(),
             };
-            let source = morph_frames_into(&job, out);
-            (
-                b.guard.iter().map(|e| (e.start_u, e.end_u)).collect(),
+            let entry = cache.take(&key);
+            if entry.is_none() {
+                misses.push((i, key));
+            }
+            entries.push(entry);
+        }
+        let segment = |key: SegmentKey| -> CachedSegment {
+            let aligned = &self.primitives[key.primitive].aligned;
+            let b = blend_time(aligned, &key.weights);
+            let job = MorphSegment {
+                aligned,
+                weights: &key.weights,
+                blend: &b,
+                frames: key.frames,
+                first: key.first,
+                trend: (&key.start, &key.end),
+            };
+            let mut positions = vec![0.0; key.rows() * dims];
+            let source = morph_frames_into(&job, &mut positions);
+            CachedSegment {
+                guard: b.guard.iter().map(|e| (e.start_u, e.end_u)).collect(),
+                positions,
                 source,
-            )
+                key,
+            }
         };
+        let miss_count = misses.len();
+        let miss_values: usize = misses.iter().map(|(_, key)| key.rows() * dims).sum();
         let threads = std::thread::available_parallelism()
             .map_or(1, |t| t.get())
-            .min(order.len())
+            .min(miss_count)
             .max(1);
-        let outs: Vec<(Vec<(f64, f64)>, Vec<f64>)> =
-            if threads == 1 || total_frames * dims < 200_000 {
-                parts
-                    .into_iter()
-                    .enumerate()
-                    .map(|(i, out)| segment(i, out))
-                    .collect()
-            } else {
-                let chunk = order.len().div_ceil(threads);
-                let mut groups: Vec<Vec<(usize, &mut [f64])>> = Vec::new();
-                for (i, out) in parts.into_iter().enumerate() {
-                    if i % chunk == 0 {
-                        groups.push(Vec::new());
-                    }
-                    if let Some(g) = groups.last_mut() {
-                        g.push((i, out));
-                    }
+        let computed: Vec<(usize, CachedSegment)> = if threads == 1 || miss_values < 200_000 {
+            misses
+                .into_iter()
+                .map(|(i, key)| (i, segment(key)))
+                .collect()
+        } else {
+            let chunk = miss_count.div_ceil(threads);
+            let mut groups: Vec<Vec<(usize, SegmentKey)>> = Vec::new();
+            for (k, miss) in misses.into_iter().enumerate() {
+                if k % chunk == 0 {
+                    groups.push(Vec::new());
                 }
-                std::thread::scope(|scope| {
-                    let handles: Vec<_> = groups
-                        .into_iter()
-                        .map(|group| {
-                            let segment = &segment;
-                            scope.spawn(move || {
-                                group
-                                    .into_iter()
-                                    .map(|(i, out)| segment(i, out))
-                                    .collect::<Vec<_>>()
-                            })
+                if let Some(g) = groups.last_mut() {
+                    g.push(miss);
+                }
+            }
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = groups
+                    .into_iter()
+                    .map(|group| {
+                        let segment = &segment;
+                        scope.spawn(move || {
+                            group
+                                .into_iter()
+                                .map(|(i, key)| (i, segment(key)))
+                                .collect::<Vec<_>>()
                         })
-                        .collect();
-                    handles
-                        .into_iter()
-                        .flat_map(|h| h.join().unwrap_or_default())
-                        .collect()
-                })
-            };
-        if outs.len() != order.len() {
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .flat_map(|h| h.join().unwrap_or_default())
+                    .collect()
+            })
+        };
+        if computed.len() != miss_count {
             return Err(MorphError::WorkerFailed);
+        }
+        for (i, entry) in computed {
+            entries[i] = Some(entry);
+        }
+        let Some(entries) = entries.into_iter().collect::<Option<Vec<_>>>() else {
+            return Err(MorphError::WorkerFailed);
+        };
+        let mut positions = Vec::with_capacity(total_frames * dims);
+        for entry in &entries {
+            positions.extend_from_slice(&entry.positions);
         }
         let mut boundaries = Vec::with_capacity(order.len() + 1);
         let mut guards = Vec::new();
         let mut reference_position = Vec::with_capacity(order.len());
         let mut first_frame = 0;
-        for (i, (guard, source)) in outs.into_iter().enumerate() {
+        for (i, entry) in entries.iter().enumerate() {
             let n = frames_of[i];
             boundaries.push(first_frame);
-            for (start_u, end_u) in guard {
+            for &(start_u, end_u) in &entry.guard {
                 guards.push(SegmentGuard {
                     segment: i,
                     primitive: order[i],
@@ -531,16 +625,18 @@ impl HierarchicalModel {
                     end_frame: first_frame + (end_u * (n - 1) as f64).ceil() as usize,
                 });
             }
-            reference_position.push(source);
+            reference_position.push(entry.source.clone());
             first_frame += n - 1;
         }
         boundaries.push(total_frames - 1);
+        cache.segments = entries;
         Ok(Synthesis {
             positions,
             frames: total_frames,
             boundaries,
             guards,
             reference_position,
+            blended_segments: miss_count,
         })
     }
 
@@ -551,13 +647,26 @@ impl HierarchicalModel {
         name: &str,
         like: &Motion,
     ) -> Result<Motion, MorphError> {
-        let mut m = Motion::new(
-            name,
-            self.fps,
-            self.point_names.clone(),
-            synthesis.positions.clone(),
-            None,
-        )?;
+        self.motion_of(synthesis.positions.clone(), name, like)
+    }
+
+    /// [`Self::to_motion`] taking the positions instead of copying them.
+    pub fn into_motion(
+        &self,
+        synthesis: Synthesis,
+        name: &str,
+        like: &Motion,
+    ) -> Result<Motion, MorphError> {
+        self.motion_of(synthesis.positions, name, like)
+    }
+
+    fn motion_of(
+        &self,
+        positions: Vec<f64>,
+        name: &str,
+        like: &Motion,
+    ) -> Result<Motion, MorphError> {
+        let mut m = Motion::new(name, self.fps, self.point_names.clone(), positions, None)?;
         m.edges = like.edges.clone();
         m.up_axis = like.up_axis;
         m.source_units = like.source_units.clone();

@@ -201,3 +201,35 @@ fn trajectory_plot_shows_every_figure_with_boundaries() {
     );
     h.snapshot("trajectory_plot");
 }
+
+/// On a software adapter the editor paints egui's shapes with its own cheaper shader; the
+/// picture is egui's own, up to rounding in the font texture's filtering.
+#[test]
+fn the_soft_painter_draws_what_egui_draws() {
+    let mut h = harness();
+    common::gui::load(&mut h, Demo::Kata);
+    assert!(h.state().soft_painting(), "lavapipe is a software adapter");
+    h.run();
+    let soft = h.render().unwrap();
+    h.state_mut().stop_soft_painting();
+    h.run();
+    let egui_own = h.render().unwrap();
+    assert_eq!(soft.dimensions(), egui_own.dimensions());
+    let (mut differing, mut worst) = (0usize, 0u8);
+    for (a, b) in soft.as_raw().chunks(4).zip(egui_own.as_raw().chunks(4)) {
+        let d = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .unwrap_or(0);
+        worst = worst.max(d);
+        differing += usize::from(d > 8);
+    }
+    let pixels = soft.as_raw().len() / 4;
+    eprintln!("{differing} of {pixels} pixels differ by more than 8 levels; at most {worst}");
+    assert!(
+        differing * 1000 < pixels,
+        "{differing} of {pixels} pixels differ"
+    );
+}

@@ -5,7 +5,7 @@ mod common;
 
 use common::synth;
 use hstmm::correspondence::{correspond, CorrespondenceParams};
-use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
+use hstmm::hierarchy::{HierarchicalModel, HierarchyParams, SegmentCache};
 use hstmm::reference::build_reference;
 use hstmm::Motion;
 use proptest::prelude::*;
@@ -349,5 +349,60 @@ proptest! {
         prop_assert!(c.time_map.windows(2).all(|w| w[1] > w[0]));
         // Continuity: no step of the map larger than max_step even steps of the prototype.
         prop_assert!(c.time_map.windows(2).all(|w| w[1] - w[0] <= 3.0 / (n - 1) as f64 + 1e-9));
+    }
+}
+
+/// A weight change reblends only the segments it touches, and the result is exactly that of a
+/// synthesis from scratch, through weight changes, order changes and repeats.
+#[test]
+fn the_segment_cache_changes_nothing_but_the_work() {
+    let built = hstmm::demo::large::large_morph().unwrap();
+    let prototypes: Vec<Motion> = built.iter().take(3).map(|b| b.motion.clone()).collect();
+    let cuts: Vec<Vec<(usize, usize)>> = built.iter().take(3).map(|b| b.cuts.clone()).collect();
+    let model = HierarchicalModel::build(&prototypes, &cuts, &HierarchyParams::default()).unwrap();
+    let primitives = model.primitives.len();
+    let natural: Vec<usize> = (0..primitives).collect();
+    let mut weights = vec![vec![1.0 / 3.0; 3]; primitives];
+    let mut cache = SegmentCache::default();
+    let first = model
+        .synthesize_with(&weights, &natural, &mut cache)
+        .unwrap();
+    assert_eq!(first.blended_segments, primitives);
+    assert_eq!(cache.len(), primitives);
+    let again = model
+        .synthesize_with(&weights, &natural, &mut cache)
+        .unwrap();
+    assert_eq!(again.blended_segments, 0, "nothing changed");
+    assert_eq!(again.positions, first.positions);
+    let mut steps: Vec<(Vec<Vec<f64>>, Vec<usize>)> = Vec::new();
+    for k in [3, 0, primitives - 1, 7] {
+        weights[k] = vec![0.7, 0.2, 0.1];
+        steps.push((weights.clone(), natural.clone()));
+    }
+    let mut reordered = natural.clone();
+    reordered.swap(2, 5);
+    reordered.push(4);
+    steps.push((weights.clone(), reordered.clone()));
+    weights[5] = vec![1.2, -0.1, -0.1];
+    steps.push((weights.clone(), reordered));
+    steps.push((weights.clone(), natural.clone()));
+    for (n, (w, order)) in steps.iter().enumerate() {
+        let cached = model.synthesize_with(w, order, &mut cache).unwrap();
+        let fresh = model.synthesize(w, order).unwrap();
+        assert_eq!(cached.positions, fresh.positions, "step {n}");
+        assert_eq!(cached.boundaries, fresh.boundaries, "step {n}");
+        assert_eq!(cached.guards, fresh.guards, "step {n}");
+        assert_eq!(
+            cached.reference_position, fresh.reference_position,
+            "step {n}"
+        );
+        if n < 4 {
+            // One primitive's weights: it and its neighbours.
+            assert!(
+                cached.blended_segments <= 3,
+                "step {n}: {}",
+                cached.blended_segments
+            );
+        }
     }
 }

@@ -2,7 +2,8 @@
 //! reports N frames; `HSTMM_MEASURE_DRAG=N` opens the large morph (7 prototypes, 20 primitives,
 //! 41 points) and moves a weight slider every frame through the editor's command path, as a
 //! drag does. Both report on stderr the wall time between frames (what the user sees, with
-//! rendering) and the time the app's own update took (edit, morph, UI).
+//! rendering), the time the app's own update took (edit, morph, UI) and the CPU time of the
+//! rasteriser's threads, then close the window.
 
 use std::time::Instant;
 
@@ -18,6 +19,54 @@ pub struct Measure {
     wall_s: Vec<f64>,
     update_s: Vec<f64>,
     started: Option<Instant>,
+    /// CPU seconds of this process's threads when measuring began (after the warm-up).
+    cpu_at_start: Option<ThreadCpu>,
+}
+
+/// CPU time used so far by this process, split into the software rasteriser's threads (Mesa's
+/// `llvmpipe-N`, which lavapipe draws with) and all the rest (including threads that have
+/// exited, such as the synthesis's workers). Linux only; zero elsewhere.
+#[derive(Debug, Clone, Copy, Default)]
+struct ThreadCpu {
+    rasteriser_s: f64,
+    other_s: f64,
+}
+
+impl ThreadCpu {
+    fn now() -> Self {
+        let Some((_, process_s)) = cpu_of_stat("/proc/self/stat") else {
+            return Self::default();
+        };
+        let mut rasteriser_s = 0.0;
+        if let Ok(tasks) = std::fs::read_dir("/proc/self/task") {
+            for task in tasks.flatten() {
+                if let Some((comm, s)) = cpu_of_stat(task.path().join("stat")) {
+                    if comm.starts_with("llvmpipe") {
+                        rasteriser_s += s;
+                    }
+                }
+            }
+        }
+        Self {
+            rasteriser_s,
+            other_s: (process_s - rasteriser_s).max(0.0),
+        }
+    }
+}
+
+/// The command name and the user + system CPU seconds in a `/proc` `stat` file (a process's
+/// counts those of its exited threads too).
+fn cpu_of_stat(path: impl AsRef<std::path::Path>) -> Option<(String, f64)> {
+    // USER_HZ is 100 on every Linux architecture we build for.
+    const TICKS_PER_S: f64 = 100.0;
+    let stat = std::fs::read_to_string(path).ok()?;
+    // "pid (comm) state ..." where comm may hold spaces: split after the last ')'.
+    let (open, close) = (stat.find('(')?, stat.rfind(')')?);
+    let comm = stat.get(open + 1..close)?.to_string();
+    let fields: Vec<&str> = stat.get(close + 1..)?.split_whitespace().collect();
+    // utime and stime are fields 14 and 15 of stat, 12 and 13 after "state".
+    let ticks = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok());
+    Some((comm, (ticks(11)? + ticks(12)?) / TICKS_PER_S))
 }
 
 impl Measure {
@@ -35,6 +84,7 @@ impl Measure {
             wall_s: Vec::new(),
             update_s: Vec::new(),
             started: None,
+            cpu_at_start: None,
         })
     }
 
@@ -57,9 +107,17 @@ impl Measure {
             .map_or(0.0, |t| t.elapsed().as_secs_f64());
         self.wall_s.push(wall_dt_s);
         self.update_s.push(update);
+        if self.wall_s.len() == WARM_UP {
+            self.cpu_at_start = Some(ThreadCpu::now());
+        }
         if self.wall_s.len() != self.frames + WARM_UP {
             return None;
         }
+        let start = self.cpu_at_start.unwrap_or_default();
+        let end = ThreadCpu::now();
+        let per_frame_ms = |a: f64, b: f64| 1000.0 * (b - a) / self.frames as f64;
+        let rasteriser = per_frame_ms(start.rasteriser_s, end.rasteriser_s);
+        let other = per_frame_ms(start.other_s, end.other_s);
         let stats = |v: &[f64]| {
             let mut t = v[WARM_UP..].to_vec();
             t.sort_by(f64::total_cmp);
@@ -71,7 +129,8 @@ impl Measure {
         Some(format!(
             "{} over {} frames: frame time mean {wall:.2} ms ({:.1} fps), 95th percentile \
              {wall95:.2} ms; the app's update (edit, morph, UI) mean {update:.2} ms, 95th \
-             percentile {update95:.2} ms",
+             percentile {update95:.2} ms; CPU per frame: {rasteriser:.1} ms in software-rasteriser \
+             threads, {other:.1} ms in the others",
             if self.drag {
                 "weight drag on the large morph"
             } else {

@@ -9,12 +9,14 @@ mod files;
 mod inspector;
 pub mod jobs;
 mod measure;
+mod pipeline;
 mod plots;
 pub mod png;
 pub mod renderer;
 mod result;
 mod robot_view;
 pub mod scene;
+pub mod soft_paint;
 pub mod timeline;
 mod weights;
 
@@ -30,7 +32,7 @@ use crate::editor::command::Command;
 use crate::editor::command::Editor;
 use crate::editor::playback::Playback;
 use crate::editor::project::{self, Project, PrototypeEntry};
-use crate::hierarchy::{HierarchicalModel, SegmentGuard};
+use crate::hierarchy::{HierarchicalModel, SegmentCache, SegmentGuard};
 use crate::robot::Retargeting;
 use camera::OrbitCamera;
 use jobs::Job;
@@ -137,6 +139,9 @@ pub struct HstmmApp {
     model: Option<(String, HierarchicalModel)>,
     /// Recently used models (undo of a cut edit is instant).
     model_cache: Vec<(String, HierarchicalModel)>,
+    /// The last synthesis's output segments and the key of the model that made them (a weight
+    /// change recomputes only the segments it touches).
+    segment_cache: (String, SegmentCache),
     model_job: Option<Job<result::ModelOutcome>>,
     /// The key whose model failed (not retried until the cuts change).
     model_failed: Option<String>,
@@ -187,6 +192,8 @@ pub struct HstmmApp {
     /// Offered back after a crash: the autosave of `project_path`.
     pub recovery: Option<Project>,
     has_gpu: bool,
+    /// egui's shapes painted by a cheaper shader, on a software adapter (see [`soft_paint`]).
+    soft_painter: Option<soft_paint::SoftPainter>,
     /// eframe clears the frame to the panel colour: panels and views draw no background.
     frame_cleared: bool,
     last_autosave_s: f64,
@@ -248,7 +255,24 @@ impl HstmmApp {
             .tessellation_options_mut(|o| o.feathering = !software);
         let mut app = Self::headless(state);
         app.has_gpu = has_gpu;
+        // HSTMM_SOFT_PAINT=0 leaves all painting to egui (to compare).
+        let soft_paint = std::env::var("HSTMM_SOFT_PAINT").map_or(true, |v| v != "0");
+        app.soft_painter = cc
+            .wgpu_render_state
+            .as_ref()
+            .filter(|_| soft_paint)
+            .and_then(|rs| soft_paint::SoftPainter::for_software_adapter(rs, depth));
         app
+    }
+
+    /// Whether egui's shapes go through [`soft_paint`] (a software adapter).
+    pub fn soft_painting(&self) -> bool {
+        self.soft_painter.is_some()
+    }
+
+    /// Leaves all painting to egui from now on (to compare the two).
+    pub fn stop_soft_painting(&mut self) {
+        self.soft_painter = None;
     }
 
     /// The app without a window (tests): the walking demo loaded.
@@ -260,6 +284,7 @@ impl HstmmApp {
             robot: None,
             model: None,
             model_cache: Vec::new(),
+            segment_cache: (String::new(), SegmentCache::default()),
             model_job: None,
             model_failed: None,
             guards: Vec::new(),
@@ -293,6 +318,7 @@ impl HstmmApp {
             project_path: None,
             recovery: None,
             has_gpu: false,
+            soft_painter: None,
             frame_cleared: false,
             last_autosave_s: 0.0,
             viewport_rect: None,
@@ -785,8 +811,13 @@ impl eframe::App for HstmmApp {
         egui::CentralPanel::default()
             .frame(central)
             .show(ui, |ui| self.viewport(ui));
+        if let Some(painter) = &self.soft_painter {
+            painter.take_over(&ctx);
+        }
         if let Some(report) = self.measure.as_mut().and_then(|m| m.end(wall_dt)) {
             eprintln!("{report}");
+            // A scripted run: done.
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
     }
 

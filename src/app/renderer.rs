@@ -8,6 +8,8 @@
 
 use eframe::egui_wgpu::{self, wgpu};
 
+use super::pipeline;
+
 /// One segment; matches `Segment` in `shaders/lines.wgsl`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
@@ -35,8 +37,7 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 struct View {
     globals: wgpu::Buffer,
     globals_bind_group: wgpu::BindGroup,
-    instances: wgpu::Buffer,
-    instance_capacity: usize,
+    instances: pipeline::GrowingBuffer,
     instance_count: u32,
 }
 
@@ -57,64 +58,38 @@ impl ViewportResources {
     pub fn install(render_state: &egui_wgpu::RenderState, depth: Option<wgpu::TextureFormat>) {
         let device = &render_state.device;
         let format = render_state.target_format;
-        let lines = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("hstmm lines"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/lines.wgsl").into()),
-        });
-        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("hstmm globals"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
-        let line_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("hstmm lines"),
-            bind_group_layouts: &[Some(&globals_layout)],
-            immediate_size: 0,
-        });
+        let lines = pipeline::shader(
+            device,
+            "hstmm lines",
+            include_str!("../../shaders/lines.wgsl"),
+        );
+        let globals_layout = pipeline::vertex_uniform_layout(device, "hstmm globals");
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Float32, 4 => Float32x4];
-        let line_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("hstmm lines"),
-            layout: Some(&line_layout),
-            vertex: wgpu::VertexState {
-                module: &lines,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
+        let line_pipeline = pipeline::render_pipeline(
+            device,
+            pipeline::PipelineSpec {
+                label: "hstmm lines",
+                shader: &lines,
+                bind_group_layouts: &[&globals_layout],
+                vertex_buffer: wgpu::VertexBufferLayout {
                     array_stride: std::mem::size_of::<Segment>() as u64,
                     step_mode: wgpu::VertexStepMode::Instance,
                     attributes: &attributes,
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: depth.map(|format| wgpu::DepthStencilState {
-                format,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &lines,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
+                },
+                depth_stencil: depth.map(|format| wgpu::DepthStencilState {
+                    format,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                target: wgpu::ColorTargetState {
                     format,
                     blend: Some(wgpu::BlendState::ALPHA_BLENDING),
                     write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+                },
+            },
+        );
         render_state
             .renderer
             .write()
@@ -143,18 +118,16 @@ impl ViewportResources {
                     resource: globals.as_entire_binding(),
                 }],
             });
-            let instance_capacity = 4096;
-            let instances = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("hstmm segments"),
-                size: (instance_capacity * std::mem::size_of::<Segment>()) as u64,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
+            let instances = pipeline::GrowingBuffer::new(
+                device,
+                "hstmm segments",
+                wgpu::BufferUsages::VERTEX,
+                (4096 * std::mem::size_of::<Segment>()) as u64,
+            );
             self.views.push(View {
                 globals,
                 globals_bind_group,
                 instances,
-                instance_capacity,
                 instance_count: 0,
             });
         }
@@ -187,17 +160,9 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
             return Vec::new();
         }
         let view = r.view_mut(device, self.view_id);
-        if self.segments.len() > view.instance_capacity {
-            view.instance_capacity = self.segments.len().next_power_of_two();
-            view.instances = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("hstmm segments"),
-                size: (view.instance_capacity * std::mem::size_of::<Segment>()) as u64,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-        }
         queue.write_buffer(&view.globals, 0, bytemuck::bytes_of(&self.globals));
-        queue.write_buffer(&view.instances, 0, bytemuck::cast_slice(&self.segments));
+        view.instances
+            .write(device, queue, bytemuck::cast_slice(&self.segments));
         view.instance_count = self.segments.len() as u32;
         Vec::new()
     }
@@ -217,7 +182,7 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
         // egui has set the viewport to the callback's rectangle and the scissor to its clip.
         render_pass.set_pipeline(&r.line_pipeline);
         render_pass.set_bind_group(0, &view.globals_bind_group, &[]);
-        render_pass.set_vertex_buffer(0, view.instances.slice(..));
+        render_pass.set_vertex_buffer(0, view.instances.buffer().slice(..));
         render_pass.draw(0..6, 0..view.instance_count);
     }
 }

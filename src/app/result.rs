@@ -7,7 +7,7 @@ use glam::DVec3;
 use super::jobs::Job;
 use super::scene::Figure;
 use super::HstmmApp;
-use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
+use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentCache};
 use crate::robot::Retargeting;
 
 /// Models kept for undo besides the current one.
@@ -126,15 +126,20 @@ impl HstmmApp {
 
     /// The result (and the PA-10 writing it) from the current model and weights.
     fn synthesize(&mut self) {
-        let Some((_, model)) = self.model.as_ref() else {
+        let Some((key, model)) = self.model.as_ref() else {
             return;
         };
+        if self.segment_cache.0 != *key {
+            self.segment_cache = (key.clone(), SegmentCache::default());
+        }
         let p = &self.editor.project;
-        let made = model.synthesize(&p.weights, &p.order).and_then(|s| {
-            self.result_boundaries = s.boundaries.clone();
-            self.guards = s.guards.clone();
-            model.to_motion(&s, "result", &self.figures[0].motion)
-        });
+        let made = model
+            .synthesize_with(&p.weights, &p.order, &mut self.segment_cache.1)
+            .and_then(|mut s| {
+                self.result_boundaries = std::mem::take(&mut s.boundaries);
+                self.guards = std::mem::take(&mut s.guards);
+                model.into_motion(s, "result", &self.figures[0].motion)
+            });
         let made = made.and_then(|m| match self.result_pen(m.frame_count()) {
             Some(pen) => m.with_pen_down(pen).map_err(Into::into),
             None => Ok(m),
