@@ -97,7 +97,7 @@ impl HstmmApp {
                 if ui
                     .checkbox(&mut smooth, "Anti-aliased shapes")
                     .on_hover_text(
-                        "Off by default on software renderers, where it costs a fifth of the frame",
+                        "Off by default on software renderers, where the feathered edges cost rasteriser time",
                     )
                     .changed()
                 {

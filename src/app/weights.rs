@@ -151,9 +151,10 @@ impl HstmmApp {
         for (k, c) in corners_px.iter().enumerate() {
             let f = &self.figures[k];
             painter.circle_filled(*c, 5.0, f.color32());
+            // The lower names run outwards from their corners, so long names never meet.
             let (shift, align) = match k {
-                0 => (egui::vec2(-6.0, 7.0), egui::Align2::LEFT_TOP),
-                1 => (egui::vec2(6.0, 7.0), egui::Align2::RIGHT_TOP),
+                0 => (egui::vec2(6.0, 7.0), egui::Align2::RIGHT_TOP),
+                1 => (egui::vec2(-6.0, 7.0), egui::Align2::LEFT_TOP),
                 _ => (egui::vec2(0.0, -8.0), egui::Align2::CENTER_BOTTOM),
             };
             painter.text(
