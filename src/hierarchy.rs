@@ -521,14 +521,14 @@ impl HierarchicalModel {
         // blended and un-normalised, on all cores when there is enough of it.
         let mut entries: Vec<Option<CachedSegment>> = Vec::with_capacity(order.len());
         let mut misses: Vec<(usize, SegmentKey)> = Vec::new();
-        for (i, &q) in order.iter().enumerate() {
+        for (i, ((&q, start), end)) in order.iter().zip(starts).zip(ends).enumerate() {
             let key = SegmentKey {
                 primitive: q,
                 weights: weights[q].clone(),
                 frames: frames_of[i],
                 first: usize::from(i > 0),
-                start: starts[i].clone(),
-                end: ends[i].clone(),
+                start,
+                end,
             };
             let entry = cache.take(&key);
             if entry.is_none() {

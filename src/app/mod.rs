@@ -247,9 +247,10 @@ impl HstmmApp {
         });
         // On a software renderer (lavapipe, llvmpipe) the feathering of shapes costs a fifth of
         // the frame; text keeps its anti-aliasing (it is in the font texture).
-        let software = cc.wgpu_render_state.as_ref().is_some_and(|rs| {
-            rs.adapter.get_info().device_type == eframe::egui_wgpu::wgpu::DeviceType::Cpu
-        });
+        let software = cc
+            .wgpu_render_state
+            .as_ref()
+            .is_some_and(|rs| pipeline::is_software(&rs.adapter));
         // Set either way: egui's persisted options would carry one machine's choice to another.
         cc.egui_ctx
             .tessellation_options_mut(|o| o.feathering = !software);

@@ -1,9 +1,15 @@
 //! What the editor's own render pipelines ([`super::renderer`], [`super::soft_paint`]) share:
-//! a WGSL module from `shaders/`, a uniform bound for the vertex stage, and one pipeline of one
+//! a WGSL module from `shaders/`, a uniform bound for the vertex stage, one pipeline of one
 //! vertex buffer and one colour target drawn into egui's pass (with its depth buffer when it has
-//! one).
+//! one), buffers grown as their data does, and the test for a software adapter.
 
 use eframe::egui_wgpu::wgpu;
+
+/// Whether `adapter` rasterises on the CPU (lavapipe, llvmpipe), where every shaded pixel
+/// counts.
+pub fn is_software(adapter: &wgpu::Adapter) -> bool {
+    adapter.get_info().device_type == wgpu::DeviceType::Cpu
+}
 
 /// A shader module from WGSL source.
 pub fn shader(device: &wgpu::Device, label: &str, wgsl: &'static str) -> wgpu::ShaderModule {
@@ -28,6 +34,31 @@ pub fn vertex_uniform_layout(device: &wgpu::Device, label: &str) -> wgpu::BindGr
             count: None,
         }],
     })
+}
+
+/// A uniform buffer of `size_bytes` (written by copies) and its bind group for a layout from
+/// [`vertex_uniform_layout`].
+pub fn uniform_buffer(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    size_bytes: usize,
+) -> (wgpu::Buffer, wgpu::BindGroup) {
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size_bytes as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: buffer.as_entire_binding(),
+        }],
+    });
+    (buffer, bind_group)
 }
 
 /// One pipeline: `vs_main` and `fs_main` of `shader`, one vertex buffer, one colour target.

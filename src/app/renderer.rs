@@ -104,20 +104,12 @@ impl ViewportResources {
     /// View `id`'s buffers, made on first use.
     fn view_mut(&mut self, device: &wgpu::Device, id: usize) -> &mut View {
         while self.views.len() <= id {
-            let globals = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("hstmm globals"),
-                size: std::mem::size_of::<Globals>() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let globals_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("hstmm globals"),
-                layout: &self.globals_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: globals.as_entire_binding(),
-                }],
-            });
+            let (globals, globals_bind_group) = pipeline::uniform_buffer(
+                device,
+                "hstmm globals",
+                &self.globals_layout,
+                std::mem::size_of::<Globals>(),
+            );
             let instances = pipeline::GrowingBuffer::new(
                 device,
                 "hstmm segments",

@@ -127,20 +127,12 @@ impl UiMeshResources {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("hstmm ui globals"),
-            size: std::mem::size_of::<UiGlobals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let globals_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("hstmm ui globals"),
-            layout: &globals_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
-        });
+        let (globals, globals_bind_group) = pipeline::uniform_buffer(
+            device,
+            "hstmm ui globals",
+            &globals_layout,
+            std::mem::size_of::<UiGlobals>(),
+        );
         render_state
             .renderer
             .write()
@@ -190,8 +182,7 @@ impl SoftPainter {
         render_state: &egui_wgpu::RenderState,
         depth: Option<wgpu::TextureFormat>,
     ) -> Option<Self> {
-        let software = render_state.adapter.get_info().device_type == wgpu::DeviceType::Cpu;
-        if !software || render_state.target_format.is_srgb() {
+        if !pipeline::is_software(&render_state.adapter) || render_state.target_format.is_srgb() {
             return None;
         }
         UiMeshResources::install(render_state, depth);
