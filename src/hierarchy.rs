@@ -116,6 +116,9 @@ pub struct PrimitiveModel {
     pub durations_s: Vec<f64>,
     /// Frames of the cut, per prototype.
     pub cuts: Vec<(usize, usize)>,
+    /// The weight of τ² in eq. 6 in the positions' units (m²): the normalised λ times the
+    /// primitive's spatial variance.
+    pub effective_lambda: f64,
 }
 
 /// The model of a set of prototypes cut into primitives.
@@ -398,6 +401,7 @@ impl HierarchicalModel {
                 ends,
                 durations_s,
                 cuts: segment_cuts,
+                effective_lambda: model.effective_lambda,
             });
         }
         Ok(Self {

@@ -4,7 +4,8 @@
 //! and the prototypes' time shifts average to zero.
 
 use crate::correspondence::{
-    correspond, resample_curve, Correspondence, CorrespondenceError, CorrespondenceParams,
+    correspond_with_lambda, effective_lambda, resample_curve, spatial_variance, Correspondence,
+    CorrespondenceError, CorrespondenceParams,
 };
 use crate::time_axis::{lerp_rows, AxisCursor};
 
@@ -15,6 +16,9 @@ pub struct ReferenceModel {
     /// ζ_0 on normalised time, `samples × dims`.
     pub reference: Vec<f64>,
     pub correspondences: Vec<Correspondence>,
+    /// The weight of τ² in the trajectories' units that all correspondences used: λ times the
+    /// prototypes' spatial variance (eq. 6, [`effective_lambda`]).
+    pub effective_lambda: f64,
 }
 
 /// Builds the reference of `prototypes` (each `samples × dims` on [0, 1], any sample counts),
@@ -38,11 +42,14 @@ pub fn build_reference(
             *r += v / p as f64;
         }
     }
+    // One scale for all prototypes, so that their fields are comparable (eq. 7).
+    let curves: Vec<&[f64]> = normalised.iter().map(|c| c.as_slice()).collect();
+    let lambda = effective_lambda(params, spatial_variance(&curves, dims));
     let mut correspondences: Vec<Correspondence> = Vec::with_capacity(p);
     for round in 0..=rounds {
         correspondences = normalised
             .iter()
-            .map(|c| correspond(&reference, c, dims, params))
+            .map(|c| correspond_with_lambda(&reference, c, dims, params, lambda))
             .collect::<Result<_, _>>()?;
         if round == rounds || p < 2 {
             break;
@@ -64,6 +71,7 @@ pub fn build_reference(
         dims,
         reference,
         correspondences,
+        effective_lambda: lambda,
     })
 }
 

@@ -246,33 +246,86 @@ fn real_handwriting_is_written_exactly_within_limits() {
     );
 }
 
+/// The largest joint step and the mean elbow error for α = 0.001, 0.01, 0.1, 1 (Fig. 16).
+fn alpha_sweep(pen: &[DVec3], markers: Option<&ArmMarkers>, what: &str) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for alpha in [0.001, 0.01, 0.1, 1.0] {
+        let r = check_retargeting(pen, alpha, markers);
+        let max_step = r.joint_velocity.iter().cloned().fold(0.0, f64::max);
+        let mean_elbow = r.elbow_error.iter().sum::<f64>() / r.elbow_error.len() as f64;
+        eprintln!(
+            "{what}, alpha {alpha}: largest joint step {max_step:.4} rad, mean elbow error {mean_elbow:.4}"
+        );
+        if let Some(&(s, e)) = out.last() {
+            assert!(
+                max_step < s,
+                "{what}, alpha {alpha}: joint step {max_step} not below {s}"
+            );
+            assert!(
+                mean_elbow > e,
+                "{what}, alpha {alpha}: elbow error {mean_elbow} not above {e}"
+            );
+        }
+        out.push((max_step, mean_elbow));
+    }
+    out
+}
+
+/// The "Hotel" of both writers.
+fn hotels(data: &std::path::Path) -> Vec<(&'static str, Vec<DVec3>)> {
+    ["gsaa/gsaa1007.dat", "htca/htca1007.dat"]
+        .iter()
+        .map(|f| {
+            let (_, m) = read_file(&data.join("unipen/data/6/sie/word").join(f)).unwrap();
+            assert_eq!(m.labels[0].text, "Hotel");
+            (*f, pen_path(&m))
+        })
+        .collect()
+}
+
 #[test]
 fn alpha_trades_joint_velocity_for_elbow_error() {
     let Some(data) = common::shared_data("alpha_trades_joint_velocity_for_elbow_error") else {
         return;
     };
-    let (_, hotel) = read_file(&data.join("unipen/data/6/sie/word/gsaa/gsaa1007.dat")).unwrap();
-    let pen = pen_path(&hotel);
-    let markers = writer_markers(&pen);
-    let mut last: Option<(f64, f64)> = None;
-    for alpha in [0.001, 0.01, 0.1, 1.0] {
-        let r = check_retargeting(&pen, alpha, Some(&markers));
-        let max_step = r.joint_velocity.iter().cloned().fold(0.0, f64::max);
-        let mean_elbow = r.elbow_error.iter().sum::<f64>() / r.elbow_error.len() as f64;
-        eprintln!(
-            "alpha {alpha}: largest joint step {max_step:.4} rad, mean elbow error {mean_elbow:.4}"
-        );
-        if let Some((s, e)) = last {
-            assert!(
-                max_step < s,
-                "alpha {alpha}: joint step {max_step} not below {s}"
+    for (file, pen) in hotels(&data) {
+        let markers = writer_markers(&pen);
+        alpha_sweep(&pen, Some(&markers), &format!("{file} with arm markers"));
+        alpha_sweep(&pen, None, &format!("{file} without arm markers"));
+    }
+}
+
+#[test]
+fn the_arm_starts_at_the_first_samples_optimum_without_a_jolt() {
+    let Some(data) =
+        common::shared_data("the_arm_starts_at_the_first_samples_optimum_without_a_jolt")
+    else {
+        return;
+    };
+    for (file, pen) in hotels(&data) {
+        for alpha in [0.01, 0.1, 1.0] {
+            let r = check_retargeting(&pen, alpha, None);
+            assert!(r.start.converged, "{file}, α {alpha}: {:?}", r.start);
+            assert!(r.start.cost <= r.start.cost_before + 1e-15, "{:?}", r.start);
+            let overall = r.joint_velocity.iter().cloned().fold(0.0, f64::max);
+            let after = r.joint_velocity[11..].iter().cloned().fold(0.0, f64::max);
+            let first: Vec<String> = r.joint_velocity[1..7]
+                .iter()
+                .map(|v| format!("{v:.3}"))
+                .collect();
+            eprintln!(
+                "{file}, α {alpha}: largest step {overall:.4} rad, after sample 10 {after:.4}; \
+                 samples 1-6 {}; start cost {:.2e} (before settling {:.2e}, {} steps)",
+                first.join(" "),
+                r.start.cost,
+                r.start.cost_before,
+                r.start.iterations
             );
             assert!(
-                mean_elbow > e,
-                "alpha {alpha}: elbow error {mean_elbow} not above {e}"
+                overall <= 1.2 * after,
+                "{file}, α {alpha}: largest step {overall} against {after} after sample 10"
             );
         }
-        last = Some((max_step, mean_elbow));
     }
 }
 

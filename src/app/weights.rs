@@ -39,6 +39,9 @@ impl HstmmApp {
             command = Some(c);
         }
         self.guard_warnings(ui);
+        if let Some(c) = self.lambda_row(ui) {
+            command = Some(c);
+        }
         ui.horizontal(|ui| {
             if ui
                 .add_enabled(self.editor.can_undo(), egui::Button::new("Undo"))
@@ -217,6 +220,53 @@ impl HstmmApp {
                 }
             }
         }
+        command
+    }
+
+    /// λ of eq. 6 (normalised, so the same at any unit and size) and what it is in the
+    /// positions' units for each primitive of the current model.
+    fn lambda_row(&mut self, ui: &mut egui::Ui) -> Option<(Command, Option<u64>)> {
+        let mut lambda = self.editor.project.lambda;
+        let effective: Vec<f64> = self
+            .model
+            .as_ref()
+            .map(|(_, m)| m.primitives.iter().map(|p| p.effective_lambda).collect())
+            .unwrap_or_default();
+        let mut command = None;
+        ui.horizontal(|ui| {
+            let drag = ui
+                .add(
+                    egui::DragValue::new(&mut lambda)
+                        .range(0.0..=100.0)
+                        .speed(0.01)
+                        .prefix("λ = "),
+                )
+                .on_hover_text(
+                    "λ of eq. 6: how much a time shift costs against a spatial shift, measured \
+                     against the prototypes' own spatial variance (a pure number: the same in \
+                     mm or m and at any size). Larger: closer to uniform time; 0: time warps \
+                     freely",
+                );
+            if drag.changed() {
+                command = Some((
+                    Command::SetLambda(lambda),
+                    drag.dragged().then(|| drag.id.value()),
+                ));
+            }
+            let lo = effective.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = effective.iter().cloned().fold(0.0, f64::max);
+            if lo.is_finite() {
+                let text = if hi > lo * 1.0001 {
+                    format!("effective {lo:.2e}..{hi:.2e} m²")
+                } else {
+                    format!("effective {lo:.2e} m²")
+                };
+                ui.label(text).on_hover_text(
+                    "λ times each primitive's spatial variance: the weight of τ² against |ξ|² \
+                     in metres squared that the correspondence used",
+                );
+            }
+        });
         command
     }
 

@@ -26,7 +26,9 @@ pub struct MorphArgs {
     /// The primitives to concatenate, in this order (repeats allowed): "0,2,1,3".
     #[arg(long)]
     order: Option<String>,
-    /// λ of eq. 6 (normalised time squared against metres squared).
+    /// λ of eq. 6, a pure number: the weight of the squared time shift (normalised time)
+    /// against the squared spatial shift divided by the prototypes' spatial variance, so that it
+    /// means the same in any unit and at any size. Default 1.
     #[arg(long)]
     lambda: Option<f64>,
     /// Output file: .trc, .csv or .bvh.
@@ -51,6 +53,10 @@ struct Summary {
     /// Where the time-monotonicity guard held time back (weights outside [0, 1]).
     guards: Vec<SegmentGuard>,
     extrapolated: bool,
+    /// The normalised λ of eq. 6 that was used.
+    lambda: f64,
+    /// Per primitive, λ in the positions' units: λ times the primitive's spatial variance (m²).
+    effective_lambda: Vec<f64>,
 }
 
 pub fn run(args: &MorphArgs) -> Result<(), String> {
@@ -118,6 +124,12 @@ pub fn run(args: &MorphArgs) -> Result<(), String> {
         boundaries: synthesis.boundaries.clone(),
         guards: synthesis.guards.clone(),
         extrapolated,
+        lambda: params.correspondence.lambda,
+        effective_lambda: model
+            .primitives
+            .iter()
+            .map(|p| p.effective_lambda)
+            .collect(),
     };
     if args.json {
         super::print_json(&summary)?;

@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::formats::read_file;
 use crate::motion::Motion;
-use crate::robot::{retarget, ArmMarkers, RetargetParams, Unreachable};
+use crate::robot::{retarget, ArmMarkers, RetargetParams, StartPosture, Unreachable};
 use crate::signal::bridge_gaps;
 
 #[derive(Debug, clap::Args)]
@@ -54,6 +54,8 @@ struct Summary {
     default_posture: bool,
     hand_posture_fitted: bool,
     scale: f64,
+    /// Eq. 18 at the first sample, solved to convergence before tracking.
+    start_posture: StartPosture,
     out: String,
 }
 
@@ -185,6 +187,7 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
         default_posture: r.default_posture,
         hand_posture_fitted: r.hand_posture_fitted,
         scale: r.scale,
+        start_posture: r.start,
         out: args.out.display().to_string(),
     };
     if args.json {
@@ -202,6 +205,17 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
         if r.default_posture {
             say!("note: no arm markers (--arm): the arm started from its default posture");
         }
+        say!(
+            "start posture: eq. 18 cost {:.3e} (before settling {:.3e}, {} steps{})",
+            r.start.cost,
+            r.start.cost_before,
+            r.start.iterations,
+            if r.start.converged {
+                ""
+            } else {
+                ", not converged"
+            }
+        );
         if !r.unreachable.is_empty() {
             say!(
                 "warning: {} samples out of reach (first: sample {}, {:.3} m away)",

@@ -10,8 +10,10 @@ use serde::{Deserialize, Serialize};
 use super::playback::Sync;
 use crate::segmentation::SegmentationParams;
 
-/// The project format's version; files of newer versions are refused, not misread.
-pub const PROJECT_VERSION: u32 = 1;
+/// The project format's version; files of newer versions are refused, not misread. Version 2:
+/// λ is the normalised λ of eq. 6 (a pure number); version 1 kept it in metres squared, which
+/// cannot be converted without the data, so a version-1 project opens with the default λ.
+pub const PROJECT_VERSION: u32 = 2;
 /// Project files larger than this are not read.
 const MAX_PROJECT_BYTES: u64 = 64 << 20;
 
@@ -65,7 +67,7 @@ pub struct Project {
     pub weights: Vec<Vec<f64>>,
     /// The primitives of the result, in order (repeats allowed).
     pub order: Vec<usize>,
-    /// λ of eq. 6.
+    /// λ of eq. 6, normalised by the prototypes' spatial variance.
     pub lambda: f64,
     /// α of eq. 18.
     pub alpha: f64,
@@ -113,7 +115,7 @@ impl Project {
             segmentation: SegmentationParams::default(),
             weights,
             order,
-            lambda: 0.01,
+            lambda: crate::correspondence::DEFAULT_LAMBDA,
             alpha: 0.1,
             view: View::default(),
         }
@@ -259,13 +261,18 @@ impl Project {
                 supported: PROJECT_VERSION,
             });
         }
-        let project: Project =
+        let mut project: Project =
             serde_json::from_value(version).map_err(|e| ProjectError::Parse {
                 path: path.to_path_buf(),
                 line: 0,
                 column: 0,
                 message: e.to_string(),
             })?;
+        if found < 2 {
+            // λ in metres squared (version 1) means nothing on the normalised scale.
+            project.lambda = crate::correspondence::DEFAULT_LAMBDA;
+            project.version = PROJECT_VERSION;
+        }
         project.validate().map_err(|what| ProjectError::Invalid {
             path: path.to_path_buf(),
             what,
@@ -326,6 +333,23 @@ mod tests {
     }
 
     #[test]
+    fn a_version_1_project_opens_with_the_default_normalised_lambda() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("old.json");
+        let mut p = sample(dir.path());
+        p.lambda = 0.02;
+        p.save(&path).unwrap();
+        let text = std::fs::read_to_string(&path)
+            .unwrap()
+            .replace(&format!("\"version\": {PROJECT_VERSION}"), "\"version\": 1");
+        std::fs::write(&path, text).unwrap();
+        let back = Project::load(&path).unwrap();
+        assert_eq!(back.lambda, crate::correspondence::DEFAULT_LAMBDA);
+        assert_eq!(back.version, PROJECT_VERSION);
+        assert_eq!(back.weights, p.weights);
+    }
+
+    #[test]
     fn saves_relative_paths_and_reads_back_the_same() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("p.json");
@@ -334,7 +358,8 @@ mod tests {
         p.save(&path).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(
-            text.contains("\"path\": \"a.trc\"") && text.contains("\"version\": 1"),
+            text.contains("\"path\": \"a.trc\"")
+                && text.contains(&format!("\"version\": {PROJECT_VERSION}")),
             "{text}"
         );
         let back = Project::load(&path).unwrap();

@@ -204,3 +204,68 @@ pub fn step(arm: &Arm, previous: &Joints, problem: &StepProblem) -> StepResult {
         position_error_m,
     }
 }
+
+/// Where the start posture settled (eq. 18 at the first sample, solved to convergence).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settled {
+    pub q: Joints,
+    /// ||e_d − e_r||² of the posture before settling (eq. 16's, or the default posture).
+    pub cost_before: f64,
+    /// ||e_d − e_r||² after: eq. 18's cost at the first sample, whose α term is zero there.
+    pub cost: f64,
+    pub iterations: usize,
+    pub converged: bool,
+    pub position_error_m: f64,
+}
+
+/// The largest joint change below which the start posture counts as settled (radians).
+const SETTLE_TOLERANCE_RAD: f64 = 1e-9;
+/// Proximal steps at most.
+const SETTLE_ITERATIONS: usize = 400;
+
+/// Eq. 18 at the first sample solved to convergence from `start`: steps of eq. 18 each taking the
+/// posture before it as q(t_{i−1}) (proximal steps), until the posture stops moving. The fixed
+/// point minimises ||e_d − e_r||² on the constraint P_r(q) = ζ*(t_1) near `start`, whatever α
+/// is, so tracking then starts where the first sample's optimum is and the first steps do not
+/// pull towards it.
+pub fn settle(arm: &Arm, start: &Joints, problem: &StepProblem) -> Settled {
+    let cost_of = |q: &Joints| {
+        let e_r = plane_normal(problem.left_shoulder, arm.landmarks(q).elbow, problem.p)
+            .unwrap_or(DVec3::Z);
+        (e_r - problem.e_d).length_squared()
+    };
+    let cost_before = cost_of(start);
+    let mut q = *start;
+    let mut position_error_m = (problem.target - arm.end_effector(&q)).length();
+    let mut iterations = 0;
+    let mut converged = false;
+    while iterations < SETTLE_ITERATIONS {
+        iterations += 1;
+        let result = step(arm, &q, problem);
+        let change = result
+            .q
+            .iter()
+            .zip(&q)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        // A step that would leave the path or raise the cost ends the settling where it is.
+        if result.position_error_m > 1e-6 || cost_of(&result.q) > cost_of(&q) + 1e-15 {
+            converged = change < SETTLE_TOLERANCE_RAD;
+            break;
+        }
+        q = result.q;
+        position_error_m = result.position_error_m;
+        if change < SETTLE_TOLERANCE_RAD {
+            converged = true;
+            break;
+        }
+    }
+    Settled {
+        q,
+        cost_before,
+        cost: cost_of(&q),
+        iterations,
+        converged,
+        position_error_m,
+    }
+}

@@ -88,7 +88,24 @@ pub struct Retargeting {
     /// True when eq. 17 ran (a hand marker was given).
     pub hand_posture_fitted: bool,
     pub scale: f64,
+    /// The start posture: eq. 18 at the first sample solved to convergence.
+    pub start: StartPosture,
 }
+
+/// How the start posture was found (eq. 18 at t_1, [`execution::settle`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StartPosture {
+    /// ||e_d − e_r||² of eq. 16's posture (or the default posture) on ζ*(t_1), before settling.
+    pub cost_before: f64,
+    /// ||e_d − e_r||² where it settled: eq. 18's cost at the first sample.
+    pub cost: f64,
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+/// The proximal weight of the settling steps: the fixed point does not depend on it, and a
+/// small one converges in few steps.
+const SETTLE_ALPHA: f64 = 0.01;
 
 /// Retargets a pen path (prototype space, metres) onto the arm.
 pub fn retarget(
@@ -177,6 +194,22 @@ pub fn retarget(
         }
         q0 = best;
     }
+    // Eq. 18 at the first sample solved to convergence, so that tracking starts at its optimum.
+    let first = execution::StepProblem {
+        target: targets[0],
+        e_d: e_d[0],
+        left_shoulder: left,
+        p,
+        alpha: params.alpha.min(SETTLE_ALPHA),
+    };
+    let settled = execution::settle(arm, &q0, &first);
+    q0 = settled.q;
+    let start = StartPosture {
+        cost_before: settled.cost_before,
+        cost: settled.cost,
+        iterations: settled.iterations,
+        converged: settled.converged,
+    };
     // Task execution, eqs. 18-19.
     let n = targets.len();
     let mut joints = Vec::with_capacity(n);
@@ -223,6 +256,7 @@ pub fn retarget(
         default_posture: markers.is_none(),
         hand_posture_fitted,
         scale: mapping.scale,
+        start,
     })
 }
 

@@ -6,6 +6,7 @@ pub mod fixtures;
 #[cfg(feature = "gui")]
 pub mod gui;
 pub mod synth;
+pub mod warped_pairs;
 
 use std::path::{Path, PathBuf};
 

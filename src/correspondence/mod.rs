@@ -4,8 +4,12 @@
 //! temporal shift τ(u) and spatial shift ξ(u) with ζ_p(u + τ(u)) = ζ_0(u) + ξ(u) — eq. 5 with
 //! the fields defined on the reference's time axis, as in Giese & Poggio (2000), so that the
 //! fields of all prototypes share one domain and can be combined by eq. 7. They minimise the
-//! discrete form of eq. 6, Σ_u |ξ(u)|² + λ τ(u)², subject to u ↦ u + τ(u) being continuous,
-//! one-to-one and increasing:
+//! discrete form of eq. 6, Σ_u |ξ(u)|² / σ² + λ τ(u)², subject to u ↦ u + τ(u) being
+//! continuous, one-to-one and increasing. σ² ([`spatial_variance`]) is the prototypes' own spatial
+//! variance, so λ is a pure number: the same motions in millimetres or metres, or scaled by 10,
+//! get the same correspondence. In the trajectories' units the weight of τ² is λ σ²
+//! ([`effective_lambda`]). The default λ was chosen by a sweep on generated and real pairs
+//! (`cargo run --release --example lambda_sweep`, README).
 //!
 //! 1. dynamic programming on temporally sub-sampled trajectories with steps that advance both
 //!    time axes ((1,1), (1,2), (2,1), ... up to `max_step`), so no frame is ever frozen, each step
@@ -16,13 +20,19 @@
 
 use serde::{Deserialize, Serialize};
 
+mod dtw;
+
+use dtw::squared_distance;
+pub use dtw::{dtw, DtwPath};
+
 use crate::time_axis::AxisCursor;
 
 /// Correspondence settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CorrespondenceParams {
     /// Weight λ of the squared temporal shift (normalised time) against the squared spatial
-    /// shift (units of the trajectory, squared) in eq. 6.
+    /// shift divided by the prototypes' spatial variance in eq. 6: a pure number, independent
+    /// of units and size.
     pub lambda: f64,
     /// Length of the sub-sampled trajectories of the dynamic programme.
     pub dp_samples: usize,
@@ -35,11 +45,58 @@ pub struct CorrespondenceParams {
 impl Default for CorrespondenceParams {
     fn default() -> Self {
         Self {
-            lambda: 0.01,
+            lambda: DEFAULT_LAMBDA,
             dp_samples: 64,
             max_step: 3,
             refine_sweeps: 3,
         }
+    }
+}
+
+/// The default normalised λ of eq. 6 (see the module documentation for how it was chosen).
+pub const DEFAULT_LAMBDA: f64 = 1.0;
+
+/// The size σ² of a set of trajectories (each `samples × dims`) that eq. 6's spatial term is
+/// measured against: the mean over the trajectories of the mean squared distance of a
+/// trajectory's samples from its own mean, i.e. the trace of its spatial covariance, in the
+/// trajectories' units squared. It grows with the square of the size and is blind to where each
+/// trajectory lies, so that offsets between prototypes do not count as movement.
+pub fn spatial_variance(curves: &[&[f64]], dims: usize) -> f64 {
+    let mut total = 0.0;
+    let mut counted = 0usize;
+    for curve in curves {
+        let samples = curve.len() / dims.max(1);
+        if samples == 0 {
+            continue;
+        }
+        let mut mean = vec![0.0; dims];
+        for row in curve.chunks_exact(dims) {
+            for (m, v) in mean.iter_mut().zip(row) {
+                *m += v / samples as f64;
+            }
+        }
+        let mut sum = 0.0;
+        for row in curve.chunks_exact(dims) {
+            sum += squared_distance(row, &mean);
+        }
+        total += sum / samples as f64;
+        counted += 1;
+    }
+    if counted == 0 {
+        0.0
+    } else {
+        total / counted as f64
+    }
+}
+
+/// λ in the trajectories' own units, λ σ², the weight of τ² against |ξ|² that the dynamic
+/// programme and the refinement minimise. Trajectories that do not move at all (σ² = 0 or not
+/// finite) keep λ itself: their spatial term is zero whatever the scale.
+pub fn effective_lambda(params: &CorrespondenceParams, variance: f64) -> f64 {
+    if variance.is_finite() && variance > 0.0 {
+        params.lambda * variance
+    } else {
+        params.lambda
     }
 }
 
@@ -58,276 +115,6 @@ pub enum CorrespondenceError {
     BadLambda { lambda: f64 },
     #[error("max_step must be at least 2 (got {max_step})")]
     BadStep { max_step: usize },
-}
-
-/// A monotone alignment path and its cost.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DtwPath {
-    /// (reference index, prototype index), strictly increasing in both.
-    pub path: Vec<(usize, usize)>,
-    pub cost: f64,
-}
-
-#[inline(always)]
-fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
-    if a.len() == 3 && b.len() == 3 {
-        let (x, y, z) = (a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-        return x * x + y * y + z * z;
-    }
-    // Sixteen independent accumulators (four 256-bit registers) let the compiler vectorise
-    // long vectors without waiting on one addition chain.
-    let mut acc = [0.0f64; 16];
-    let mut ca = a.chunks_exact(16);
-    let mut cb = b.chunks_exact(16);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        for l in 0..16 {
-            let d = x[l] - y[l];
-            acc[l] += d * d;
-        }
-    }
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    let mut ca4 = ra.chunks_exact(4);
-    let mut cb4 = rb.chunks_exact(4);
-    for (x, y) in (&mut ca4).zip(&mut cb4) {
-        for l in 0..4 {
-            let d = x[l] - y[l];
-            acc[l] += d * d;
-        }
-    }
-    let mut sum = 0.0;
-    for l in 0..4 {
-        sum += (acc[l] + acc[l + 4]) + (acc[l + 8] + acc[l + 12]);
-    }
-    for (x, y) in ca4.remainder().iter().zip(cb4.remainder()) {
-        let d = x - y;
-        sum += d * d;
-    }
-    sum
-}
-
-/// Dynamic programming of eq. 6 on two sampled trajectories (`dims` values per sample), with
-/// steps that advance both indices. Cells: `reference.len() / dims` × `prototype.len() / dims`.
-pub fn dtw(
-    reference: &[f64],
-    prototype: &[f64],
-    dims: usize,
-    lambda: f64,
-    max_step: usize,
-) -> Result<DtwPath, CorrespondenceError> {
-    let n = reference.len() / dims.max(1);
-    let m = prototype.len() / dims.max(1);
-    if n < 2 || m < 2 {
-        return Err(CorrespondenceError::TooShort {
-            reference: n,
-            prototype: m,
-        });
-    }
-    if !(lambda.is_finite() && lambda >= 0.0) {
-        return Err(CorrespondenceError::BadLambda { lambda });
-    }
-    if !(2..=8).contains(&max_step) {
-        return Err(CorrespondenceError::BadStep { max_step });
-    }
-    if n - 1 > max_step * (m - 1) || m - 1 > max_step * (n - 1) {
-        return Err(CorrespondenceError::Unalignable {
-            reference: n,
-            prototype: m,
-            max_step,
-        });
-    }
-    let mut back = vec![0u8; n * m];
-    let grid = Grid {
-        a: reference,
-        b: prototype,
-        dims,
-        lambda,
-        max_step,
-        n,
-        m,
-    };
-    let cost = fill(&grid, &mut back);
-    // Back-pointer codes: 0 = (1,1); 2k-3 = (1,k); 2k-2 = (k,1) for k >= 2.
-    let step_of = |code: u8| -> (usize, usize) {
-        match code {
-            0 => (1, 1),
-            c if c % 2 == 1 => (1, (c as usize + 3) / 2),
-            c => ((c as usize + 2) / 2, 1),
-        }
-    };
-    let mut path = vec![(n - 1, m - 1)];
-    let (mut i, mut j) = (n - 1, m - 1);
-    while i > 0 || j > 0 {
-        let (di, dj) = step_of(back[i * m + j]);
-        i -= di;
-        j -= dj;
-        path.push((i, j));
-    }
-    path.reverse();
-    Ok(DtwPath { path, cost })
-}
-
-/// The two trajectories and settings of one dynamic programme.
-struct Grid<'a> {
-    a: &'a [f64],
-    b: &'a [f64],
-    dims: usize,
-    lambda: f64,
-    max_step: usize,
-    n: usize,
-    m: usize,
-}
-
-/// Fills the accumulated-cost rows and the back-pointers; returns the cost of the full path.
-fn fill(grid: &Grid, back: &mut [u8]) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if grid.dims >= 8
-            && std::is_x86_feature_detected!("avx2")
-            && std::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU supports the features the function is compiled for.
-            return unsafe { fill_avx2(grid, back) };
-        }
-    }
-    fill_with(grid, back, squared_distance)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn fill_avx2(grid: &Grid, back: &mut [u8]) -> f64 {
-    // SAFETY: this function only runs where AVX2 and FMA are available.
-    fill_with(grid, back, |x, y| unsafe { squared_distance_avx2(x, y) })
-}
-
-/// Squared distance with 256-bit registers: four independent FMA chains of four lanes.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[inline]
-unsafe fn squared_distance_avx2(a: &[f64], b: &[f64]) -> f64 {
-    use std::arch::x86_64::*;
-    let len = a.len().min(b.len());
-    let (pa, pb) = (a.as_ptr(), b.as_ptr());
-    let mut acc = [_mm256_setzero_pd(); 4];
-    let mut k = 0;
-    // SAFETY: every load reads 4 doubles at k..k+4 < len from both slices.
-    unsafe {
-        while k + 16 <= len {
-            for (l, accumulator) in acc.iter_mut().enumerate() {
-                let d = _mm256_sub_pd(
-                    _mm256_loadu_pd(pa.add(k + 4 * l)),
-                    _mm256_loadu_pd(pb.add(k + 4 * l)),
-                );
-                *accumulator = _mm256_fmadd_pd(d, d, *accumulator);
-            }
-            k += 16;
-        }
-        while k + 4 <= len {
-            let d = _mm256_sub_pd(_mm256_loadu_pd(pa.add(k)), _mm256_loadu_pd(pb.add(k)));
-            acc[0] = _mm256_fmadd_pd(d, d, acc[0]);
-            k += 4;
-        }
-        let sum4 = _mm256_add_pd(_mm256_add_pd(acc[0], acc[1]), _mm256_add_pd(acc[2], acc[3]));
-        let mut lanes = [0.0f64; 4];
-        _mm256_storeu_pd(lanes.as_mut_ptr(), sum4);
-        let mut sum = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-        while k < len {
-            let d = a[k] - b[k];
-            sum += d * d;
-            k += 1;
-        }
-        sum
-    }
-}
-
-#[inline(always)]
-fn fill_with(grid: &Grid, back: &mut [u8], distance: impl Fn(&[f64], &[f64]) -> f64) -> f64 {
-    let &Grid {
-        a,
-        b,
-        dims,
-        lambda,
-        max_step,
-        n,
-        m,
-    } = grid;
-    let rows = max_step + 1;
-    let mut acc = vec![f64::INFINITY; rows * m];
-    let du = 1.0 / (n - 1) as f64;
-    let dv = 1.0 / (m - 1) as f64;
-    let weight: Vec<f64> = (0..=max_step).map(|k| (1 + k) as f64 / 2.0).collect();
-    let mut prev = vec![0usize; max_step + 1];
-    // Local costs are computed for blocks of reference rows at a time, so that each prototype
-    // sample is read from memory once per block rather than once per cell.
-    const BLOCK: usize = 8;
-    let mut local = vec![0.0f64; BLOCK * m];
-    for block_start in (0..n).step_by(BLOCK) {
-        let block_end = (block_start + BLOCK).min(n);
-        for j in 0..m {
-            let q = &b[j * dims..(j + 1) * dims];
-            let v = j as f64 * dv;
-            for i in block_start..block_end {
-                let dt = i as f64 * du - v;
-                local[(i - block_start) * m + j] =
-                    distance(&a[i * dims..(i + 1) * dims], q) + lambda * dt * dt;
-            }
-        }
-        for i in block_start..block_end {
-            let cur = (i % rows) * m;
-            let row_local = &local[(i - block_start) * m..(i - block_start + 1) * m];
-            for (k, p) in prev.iter_mut().enumerate() {
-                *p = ((i + rows - k) % rows) * m;
-            }
-            let p1 = prev[1];
-            if i == 0 {
-                acc[cur] = row_local[0];
-                for v in acc[cur + 1..cur + m].iter_mut() {
-                    *v = f64::INFINITY;
-                }
-                continue;
-            }
-            acc[cur] = f64::INFINITY;
-            // Near the first row and column some steps do not exist; inside, all do and the
-            // minimum is taken with selects rather than unpredictable branches.
-            let edge = max_step.min(m);
-            for j in 1..m {
-                let local = row_local[j];
-                let mut best = acc[p1 + j - 1] + local;
-                let mut code = 0u8;
-                if i >= max_step && j >= edge {
-                    for k in 2..=max_step {
-                        let w = weight[k] * local;
-                        let c = acc[p1 + j - k] + w;
-                        code = if c < best { (2 * k - 3) as u8 } else { code };
-                        best = best.min(c);
-                        let c = acc[prev[k] + j - 1] + w;
-                        code = if c < best { (2 * k - 2) as u8 } else { code };
-                        best = best.min(c);
-                    }
-                } else {
-                    for k in 2..=max_step {
-                        let w = weight[k] * local;
-                        if j >= k {
-                            let c = acc[p1 + j - k] + w;
-                            if c < best {
-                                best = c;
-                                code = (2 * k - 3) as u8;
-                            }
-                        }
-                        if i >= k {
-                            let c = acc[prev[k] + j - 1] + w;
-                            if c < best {
-                                best = c;
-                                code = (2 * k - 2) as u8;
-                            }
-                        }
-                    }
-                }
-                acc[cur + j] = best;
-                back[i * m + j] = code;
-            }
-        }
-    }
-    acc[((n - 1) % rows) * m + (m - 1)]
 }
 
 /// The correspondence of a prototype to a reference on normalised time.
@@ -420,13 +207,37 @@ fn map_cost(
     cost
 }
 
-/// Correspondence of `prototype` to `reference` (both `samples × dims` on [0, 1]).
+/// Correspondence of `prototype` to `reference` (both `samples × dims` on [0, 1]), with λ
+/// measured against the two trajectories' [`spatial_variance`].
 pub fn correspond(
     reference: &[f64],
     prototype: &[f64],
     dims: usize,
     params: &CorrespondenceParams,
 ) -> Result<Correspondence, CorrespondenceError> {
+    let variance = spatial_variance(&[reference, prototype], dims);
+    correspond_with_lambda(
+        reference,
+        prototype,
+        dims,
+        params,
+        effective_lambda(params, variance),
+    )
+}
+
+/// Correspondence of `prototype` to `reference` with the weight of τ² given in the
+/// trajectories' own units (`params.lambda` is not used): what [`correspond`] does once λ σ² is
+/// known, and what a model of several prototypes calls with one σ² for all of them.
+pub fn correspond_with_lambda(
+    reference: &[f64],
+    prototype: &[f64],
+    dims: usize,
+    params: &CorrespondenceParams,
+    lambda: f64,
+) -> Result<Correspondence, CorrespondenceError> {
+    if !(lambda.is_finite() && lambda >= 0.0) {
+        return Err(CorrespondenceError::BadLambda { lambda });
+    }
     let m_ref = reference.len() / dims.max(1);
     let m_proto = prototype.len() / dims.max(1);
     if m_ref < 2 || m_proto < 2 {
@@ -439,7 +250,7 @@ pub fn correspond(
     let k = params.dp_samples.clamp(4, m_ref.min(m_proto).max(4));
     let sub_ref = resample_curve(reference, dims, k);
     let sub_proto = resample_curve(prototype, dims, k);
-    let path = dtw(&sub_ref, &sub_proto, dims, params.lambda, params.max_step)?;
+    let path = dtw(&sub_ref, &sub_proto, dims, lambda, params.max_step)?;
     // Knots: the path's nodes as (u, s) on normalised time; strictly increasing in both.
     let last = (k - 1) as f64;
     let knots_u: Vec<f64> = path.path.iter().map(|(i, _)| *i as f64 / last).collect();
@@ -466,7 +277,7 @@ pub fn correspond(
                     reference,
                     prototype,
                     dims,
-                    params.lambda,
+                    lambda,
                     (&knots_u, knots_s),
                     from,
                     to,
@@ -515,7 +326,7 @@ pub fn correspond(
         reference,
         prototype,
         dims,
-        params.lambda,
+        lambda,
         (&knots_u, &knots_s),
         0,
         m_ref,
