@@ -119,6 +119,8 @@ pub struct PrimitiveModel {
     /// The weight of τ² in eq. 6 in the positions' units (m²): the normalised λ times the
     /// primitive's spatial variance.
     pub effective_lambda: f64,
+    /// σ² of the primitive's normalised segments (m², `correspondence::spatial_variance`).
+    pub spatial_variance: f64,
 }
 
 /// The model of a set of prototypes cut into primitives.
@@ -246,8 +248,24 @@ pub fn to_common_rate(
     Ok((motions, moved))
 }
 
-/// Positions of `motion` (points in `names` order), gaps bridged, `frames × 3·names`.
-fn positions_in_order(
+/// Eq. 8 after re-sampling: `segment` (`frames × dims`) resampled to `steps` samples on [0, 1]
+/// with the linear trend from its first to its last frame subtracted.
+pub(crate) fn normalise_segment(segment: &[f64], dims: usize, steps: usize) -> Vec<f64> {
+    let frames = segment.len() / dims.max(1);
+    let (start, end) = (&segment[..dims], &segment[(frames - 1) * dims..]);
+    let mut curve = resample_curve(segment, dims, steps);
+    let last = (steps - 1).max(1) as f64;
+    for k in 0..steps {
+        let a = k as f64 / last;
+        for c in 0..dims {
+            curve[k * dims + c] -= start[c] + a * (end[c] - start[c]);
+        }
+    }
+    curve
+}
+
+/// The motion's points in the order `names`, gaps bridged, `frames × (3 · names)`.
+pub(crate) fn positions_in_order(
     motion: &Motion,
     names: &[String],
     prototype: usize,
@@ -349,16 +367,7 @@ impl HierarchicalModel {
                 let segment = &pos[s * dims..(e + 1) * dims];
                 let start = &pos[s * dims..(s + 1) * dims];
                 let end = &pos[e * dims..(e + 1) * dims];
-                // Eq. 8 after re-sampling: subtract the linear trend from start to end.
-                let mut curve = resample_curve(segment, dims, steps);
-                let last = (steps - 1) as f64;
-                for k in 0..steps {
-                    let a = k as f64 / last;
-                    for c in 0..dims {
-                        curve[k * dims + c] -= start[c] + a * (end[c] - start[c]);
-                    }
-                }
-                normalised.push(curve);
+                normalised.push(normalise_segment(segment, dims, steps));
                 // The segment's own frames, normalised the same way.
                 let count = e - s + 1;
                 let mut own = segment.to_vec();
@@ -402,6 +411,7 @@ impl HierarchicalModel {
                 durations_s,
                 cuts: segment_cuts,
                 effective_lambda: model.effective_lambda,
+                spatial_variance: model.spatial_variance,
             });
         }
         Ok(Self {

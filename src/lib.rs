@@ -30,6 +30,7 @@ pub mod cli;
 pub mod correspondence;
 pub mod demo;
 pub mod editor;
+pub mod estimate;
 pub mod features;
 pub mod formats;
 pub mod hierarchy;

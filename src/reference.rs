@@ -19,6 +19,8 @@ pub struct ReferenceModel {
     /// The weight of τ² in the trajectories' units that all correspondences used: λ times the
     /// prototypes' spatial variance (eq. 6, [`effective_lambda`]).
     pub effective_lambda: f64,
+    /// σ² of the time-normalised prototypes ([`spatial_variance`]).
+    pub spatial_variance: f64,
 }
 
 /// Builds the reference of `prototypes` (each `samples × dims` on [0, 1], any sample counts),
@@ -44,7 +46,8 @@ pub fn build_reference(
     }
     // One scale for all prototypes, so that their fields are comparable (eq. 7).
     let curves: Vec<&[f64]> = normalised.iter().map(|c| c.as_slice()).collect();
-    let lambda = effective_lambda(params, spatial_variance(&curves, dims));
+    let variance = spatial_variance(&curves, dims);
+    let lambda = effective_lambda(params, variance);
     let mut correspondences: Vec<Correspondence> = Vec::with_capacity(p);
     for round in 0..=rounds {
         correspondences = normalised
@@ -72,6 +75,7 @@ pub fn build_reference(
         reference,
         correspondences,
         effective_lambda: lambda,
+        spatial_variance: variance,
     })
 }
 

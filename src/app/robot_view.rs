@@ -55,6 +55,18 @@ impl HstmmApp {
             mean(&r.elbow_error),
             r.unreachable.len(),
             if r.limits_ok { "held" } else { "VIOLATED" }
+        ))
+        .on_hover_text(format!(
+            "The start posture solves eq. 18 at the first sample: |e_d − e_r|² = {:.2e} \
+             ({:.2e} before settling, {} steps{})",
+            r.start.cost,
+            r.start.cost_before,
+            r.start.iterations,
+            if r.start.converged {
+                ""
+            } else {
+                ", not converged"
+            }
         ));
         let series = |v: &[f64]| -> Vec<[f64; 2]> {
             v.iter()

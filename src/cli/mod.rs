@@ -17,6 +17,7 @@ fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
 
 mod convert;
 mod demo;
+mod estimate;
 mod features;
 mod info;
 mod morph;
@@ -56,6 +57,9 @@ enum Command {
     Morph(morph::MorphArgs),
     /// Retarget a pen path onto the PA-10 robot arm (section 5.2).
     Retarget(retarget::RetargetArgs),
+    /// Estimate where performances lie between the prototypes, primitive by primitive
+    /// (analysis by synthesis: style or skill).
+    Estimate(estimate::EstimateArgs),
 }
 
 /// Parses `args` (including the program name) and runs the command: no arguments, or files
@@ -89,6 +93,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Some(Command::Segment(args)) => segment::run(&args),
         Some(Command::Morph(args)) => morph::run(&args),
         Some(Command::Retarget(args)) => retarget::run(&args),
+        Some(Command::Estimate(args)) => estimate::run(&args),
         None => return editor(Vec::new()),
     };
     match result {

@@ -1,0 +1,332 @@
+//! `hstmm estimate PROTOTYPE... --cuts "..." [--labels ...] [--points A,B] PERFORMANCE...
+//! [--json | --jsonl]`: where each performance lies between the prototypes, primitive by
+//! primitive (analysis by synthesis, `crate::estimate`).
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use super::parse;
+use crate::estimate::{
+    estimate, label, segment_performance, EstimateParams, LabelValue, Labels, PrimitiveEstimate,
+};
+use crate::formats::read_file;
+use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
+use crate::motion::Motion;
+use crate::segmentation::SegmentationParams;
+
+#[derive(Debug, clap::Args)]
+pub struct EstimateArgs {
+    /// The prototypes, then the performances. How many are prototypes: --prototypes, else the
+    /// number of --cuts, else the number of --labels.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// How many of the files are prototypes.
+    #[arg(long)]
+    prototypes: Option<usize>,
+    /// One per prototype, in order: its primitives as inclusive frames "s,e;s,e;...". Without
+    /// --cuts every prototype is one primitive.
+    #[arg(long)]
+    cuts: Vec<String>,
+    /// The prototypes' labels, one each: numbers ("1,2,3": the performance gets the weighted
+    /// value) or names ("sad,neutral,happy": the most-weighted name and its margin).
+    #[arg(long)]
+    labels: Option<String>,
+    /// Points whose trajectories are κ for segmenting the performances (`A-B`: A relative to
+    /// B); needed with more than one primitive unless --performance-cuts is given.
+    #[arg(long)]
+    points: Option<String>,
+    /// Cuts of the performances by hand, one per performance: "s,e;s,e;...".
+    #[arg(long)]
+    performance_cuts: Vec<String>,
+    /// Keep every weight ≥ 0 (convex combinations).
+    #[arg(long)]
+    convex: bool,
+    /// λ of eq. 6 (normalised, default 1).
+    #[arg(long)]
+    lambda: Option<f64>,
+    /// Print one JSON object with every performance.
+    #[arg(long)]
+    json: bool,
+    /// Print one JSON line per performance as it is done.
+    #[arg(long)]
+    jsonl: bool,
+    #[command(flatten)]
+    features: parse::FeatureOptions,
+}
+
+#[derive(Serialize)]
+struct PrimitiveOutput {
+    #[serde(flatten)]
+    estimate: PrimitiveEstimate,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    label: Option<LabelValue>,
+}
+
+#[derive(Serialize)]
+struct PerformanceOutput {
+    file: String,
+    weights: Vec<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    label: Option<LabelValue>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    label_margin: Option<f64>,
+    residual: f64,
+    explained: f64,
+    /// "whole", "hand" or "templates of prototype K".
+    segmentation: String,
+    primitives: Vec<PrimitiveOutput>,
+}
+
+#[derive(Serialize)]
+struct Failure {
+    file: String,
+    error: String,
+}
+
+#[derive(Serialize)]
+#[serde(untagged)]
+enum Outcome {
+    Done(Box<PerformanceOutput>),
+    Failed(Failure),
+}
+
+#[derive(Serialize)]
+struct Output {
+    prototypes: Vec<String>,
+    performances: Vec<Outcome>,
+}
+
+fn parse_labels(text: &str, count: usize) -> Result<Labels, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != count {
+        return Err(format!(
+            "--labels: {} labels for {count} prototypes",
+            parts.len()
+        ));
+    }
+    let numbers: Option<Vec<f64>> = parts
+        .iter()
+        .map(|p| p.parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect();
+    Ok(match numbers {
+        Some(v) => Labels::Numeric(v),
+        None => Labels::Categorical(parts.iter().map(|p| p.to_string()).collect()),
+    })
+}
+
+/// What the model needs besides the files.
+struct Setup<'a> {
+    args: &'a EstimateArgs,
+    prototypes: Vec<Motion>,
+    cuts: Vec<Vec<(usize, usize)>>,
+    model: HierarchicalModel,
+    params: HierarchyParams,
+    labels: Option<Labels>,
+    segmentation: SegmentationParams,
+}
+
+fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput, String> {
+    let args = setup.args;
+    let (_, performance) = read_file(path).map_err(|e| e.to_string())?;
+    let primitives = setup.model.primitives.len();
+    let options = EstimateParams {
+        convex: args.convex,
+        ..EstimateParams::default()
+    };
+    let run = |cuts: &[(usize, usize)]| {
+        estimate(&setup.model, &setup.params, &performance, cuts, &options)
+            .map_err(|e| e.to_string())
+    };
+    let (e, how) = if let Some(text) = args.performance_cuts.get(index) {
+        (run(&parse::cuts(text)?)?, "hand".to_string())
+    } else if primitives == 1 {
+        (
+            run(&[(0, performance.frame_count().saturating_sub(1))])?,
+            "whole".to_string(),
+        )
+    } else {
+        let points = args.points.as_deref().ok_or(
+            "more than one primitive: give --points to segment the performance, or \
+             --performance-cuts",
+        )?;
+        let candidates = segment_performance(
+            &setup.prototypes,
+            &setup.cuts,
+            &parse::names(points),
+            &performance,
+            &setup.segmentation,
+        )?;
+        // The segmentation the model explains best (analysis by synthesis).
+        let mut best: Option<(crate::estimate::Estimate, usize)> = None;
+        let mut last_error = String::new();
+        for (cuts, p) in candidates {
+            match run(&cuts) {
+                Ok(e) if best.as_ref().is_none_or(|(b, _)| e.residual < b.residual) => {
+                    best = Some((e, p))
+                }
+                Ok(_) => {}
+                Err(error) => last_error = error,
+            }
+        }
+        let (e, p) = best.ok_or(last_error)?;
+        (e, format!("templates of prototype {p}"))
+    };
+    let (overall_label, margin) = match &setup.labels {
+        Some(l) => {
+            let (v, m) = label(l, &e.weights);
+            (Some(v), m)
+        }
+        None => (None, None),
+    };
+    Ok(PerformanceOutput {
+        file: path.display().to_string(),
+        weights: e.weights.clone(),
+        label: overall_label,
+        label_margin: margin,
+        residual: e.residual,
+        explained: e.explained,
+        segmentation: how,
+        primitives: e
+            .primitives
+            .into_iter()
+            .map(|p| PrimitiveOutput {
+                label: setup.labels.as_ref().map(|l| label(l, &p.weights).0),
+                estimate: p,
+            })
+            .collect(),
+    })
+}
+
+pub fn run(args: &EstimateArgs) -> Result<(), String> {
+    let count = args
+        .prototypes
+        .or((!args.cuts.is_empty()).then_some(args.cuts.len()))
+        .or(args
+            .labels
+            .as_deref()
+            .map(|l| l.split(',').count()))
+        .ok_or("say how many of the files are prototypes: --prototypes N (or one --cuts, or --labels, per prototype)")?;
+    if count == 0 || count >= args.files.len() {
+        return Err(format!(
+            "{count} prototypes among {} files: give at least one prototype and one performance",
+            args.files.len()
+        ));
+    }
+    if !args.cuts.is_empty() && args.cuts.len() != count {
+        return Err(format!(
+            "{} --cuts for {count} prototypes (give one per prototype, in order)",
+            args.cuts.len()
+        ));
+    }
+    let (prototype_files, performance_files) = args.files.split_at(count);
+    if args.performance_cuts.len() > performance_files.len() {
+        return Err(format!(
+            "{} --performance-cuts for {} performances",
+            args.performance_cuts.len(),
+            performance_files.len()
+        ));
+    }
+    let mut prototypes = Vec::with_capacity(count);
+    for path in prototype_files {
+        prototypes.push(read_file(path).map_err(|e| e.to_string())?.1);
+    }
+    let cuts: Vec<Vec<(usize, usize)>> = if args.cuts.is_empty() {
+        prototypes
+            .iter()
+            .map(|m| vec![(0, m.frame_count().saturating_sub(1))])
+            .collect()
+    } else {
+        args.cuts
+            .iter()
+            .map(|c| parse::cuts(c))
+            .collect::<Result<_, _>>()?
+    };
+    let labels = args
+        .labels
+        .as_deref()
+        .map(|l| parse_labels(l, count))
+        .transpose()?;
+    let mut params = HierarchyParams::default();
+    if let Some(lambda) = args.lambda {
+        params.correspondence.lambda = lambda;
+    }
+    let (common, common_cuts) = to_common_rate(&prototypes, &cuts).map_err(|e| e.to_string())?;
+    let model =
+        HierarchicalModel::build(&common, &common_cuts, &params).map_err(|e| e.to_string())?;
+    let mut segmentation = SegmentationParams::default();
+    args.features.apply(&mut segmentation.features);
+    let setup = Setup {
+        args,
+        prototypes,
+        cuts,
+        model,
+        params,
+        labels,
+        segmentation,
+    };
+    let mut outcomes = Vec::with_capacity(performance_files.len());
+    for (index, path) in performance_files.iter().enumerate() {
+        let outcome = match analyse(&setup, index, path) {
+            Ok(o) => Outcome::Done(Box::new(o)),
+            Err(error) => Outcome::Failed(Failure {
+                file: path.display().to_string(),
+                error,
+            }),
+        };
+        if args.jsonl {
+            super::print_json(&outcome)?;
+        } else if !args.json {
+            print_text(&outcome);
+        }
+        outcomes.push(outcome);
+    }
+    if args.json {
+        super::print_json(&Output {
+            prototypes: prototype_files
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect(),
+            performances: outcomes,
+        })?;
+    }
+    Ok(())
+}
+
+fn print_text(outcome: &Outcome) {
+    let fmt = |w: &[f64]| {
+        w.iter()
+            .map(|v| format!("{v:.3}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let text = |l: &Option<LabelValue>| match l {
+        Some(LabelValue::Number(v)) => format!(" label {v:.3}"),
+        Some(LabelValue::Category(c)) => format!(" label {c}"),
+        None => String::new(),
+    };
+    match outcome {
+        Outcome::Failed(f) => say!("{}: error: {}", f.file, f.error),
+        Outcome::Done(o) => {
+            say!(
+                "{}: weights {}{} residual {:.4} ({})",
+                o.file,
+                fmt(&o.weights),
+                text(&o.label),
+                o.residual,
+                o.segmentation
+            );
+            for p in &o.primitives {
+                say!(
+                    "  primitive {:>2} frames {:>5}-{:<5} weights {}{} residual {:.4}",
+                    p.estimate.primitive,
+                    p.estimate.start,
+                    p.estimate.end,
+                    fmt(&p.estimate.weights),
+                    text(&p.label),
+                    p.estimate.residual
+                );
+            }
+        }
+    }
+}
