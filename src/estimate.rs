@@ -157,6 +157,7 @@ impl Normal {
     }
 
     /// The energy at `x`.
+    #[cfg(test)]
     fn energy(&self, x: &[f64]) -> f64 {
         let n = self.len();
         let mut e = self.c;
@@ -467,6 +468,28 @@ pub fn estimate(
     cuts: &[(usize, usize)],
     options: &EstimateParams,
 ) -> Result<Estimate, EstimateError> {
+    let fields = performance_fields(model, params, performance, cuts, options)?;
+    fit_fields(model, &fields, options)
+}
+
+/// A performance's fields against the model, primitive by primitive: the expensive part of
+/// [`estimate`] (a correspondence per primitive).
+pub struct PerformanceFields {
+    terms: Vec<PrimitiveTerms>,
+    /// Per primitive, the performance's start-to-end displacement, scaled as its term.
+    displacements: Vec<Vec<f64>>,
+    /// The cuts in the performance's own frames.
+    frames: Vec<(usize, usize)>,
+}
+
+/// The first stage of [`estimate`]: checks, resampling and the correspondences.
+pub fn performance_fields(
+    model: &HierarchicalModel,
+    params: &HierarchyParams,
+    performance: &Motion,
+    cuts: &[(usize, usize)],
+    options: &EstimateParams,
+) -> Result<PerformanceFields, EstimateError> {
     for value in [options.time_weight, options.displacement_weight] {
         if !(value.is_finite() && value >= 0.0) {
             return Err(EstimateError::BadFitWeight { value });
@@ -514,53 +537,94 @@ pub fn estimate(
         other => EstimateError::Morph(other),
     })?;
     let dims = model.dims;
-    let p = model.prototype_count;
-    let count = cuts.len();
-    // Every primitive's fields, then one fit of all weights: the displacements couple
-    // neighbouring primitives through their shared end points (eq. 9).
-    let mut terms = Vec::with_capacity(count);
+    let mut terms = Vec::with_capacity(cuts.len());
+    let mut displacements = Vec::with_capacity(cuts.len());
     for (l, &(start, end)) in cuts.iter().enumerate() {
         let segment = &positions[start * dims..(end + 1) * dims];
         let duration_s = (end - start) as f64 / model.fps;
-        terms.push(primitive_terms(
-            model, l, params, segment, duration_s, options,
-        )?);
+        let t = primitive_terms(model, l, params, segment, duration_s, options)?;
+        displacements.push(
+            (0..dims)
+                .map(|c| {
+                    (positions[end * dims + c] - positions[start * dims + c]) * t.displacement_scale
+                })
+                .collect(),
+        );
+        terms.push(t);
     }
+    let frames = cuts
+        .iter()
+        .map(|&(s, e)| {
+            (
+                (s as f64 / ratio).round() as usize,
+                (e as f64 / ratio).round() as usize,
+            )
+        })
+        .collect();
+    Ok(PerformanceFields {
+        terms,
+        displacements,
+        frames,
+    })
+}
+
+/// Fits the weights to a performance's fields (the cheap part of [`estimate`]).
+pub fn fit_fields(
+    model: &HierarchicalModel,
+    fields: &PerformanceFields,
+    options: &EstimateParams,
+) -> Result<Estimate, EstimateError> {
+    let p = model.prototype_count;
+    let count = fields.terms.len();
+    // One fit of all weights: the displacements couple neighbouring primitives through their
+    // shared end points (eq. 9).
     let groups: Vec<std::ops::Range<usize>> = (0..count).map(|l| l * p..(l + 1) * p).collect();
     let mut normal = Normal::zero(count * p, groups);
-    let mut parts: Vec<(Normal, Normal)> = Vec::with_capacity(count);
-    for (l, t) in terms.iter().enumerate() {
-        let fields: Vec<(usize, Vec<f64>)> = t
+    let mut moved_columns = Vec::with_capacity(count);
+    for (l, t) in fields.terms.iter().enumerate() {
+        let columns: Vec<(usize, Vec<f64>)> = t
             .columns
             .iter()
             .enumerate()
             .map(|(q, c)| (l * p + q, c.clone()))
             .collect();
-        let (start, end) = cuts[l];
-        let displacement: Vec<f64> = (0..dims)
-            .map(|c| {
-                (positions[end * dims + c] - positions[start * dims + c]) * t.displacement_scale
-            })
-            .collect();
         let moved = displacement_columns(model, l, t.displacement_scale);
-        normal.add_term(&fields, &t.target);
-        normal.add_term(&moved, &displacement);
-        // The same two terms alone, for this primitive's share of the residual.
-        let mut own_fields = Normal::zero(count * p, Vec::new());
-        own_fields.add_term(&fields, &t.target);
-        let mut own_moved = Normal::zero(count * p, Vec::new());
-        own_moved.add_term(&moved, &displacement);
-        parts.push((own_fields, own_moved));
+        normal.add_term(&columns, &t.target);
+        normal.add_term(&moved, &fields.displacements[l]);
+        moved_columns.push(moved);
     }
     let x = fit(&normal, options.convex).ok_or(EstimateError::Degenerate)?;
+    // |Σ_v x_v col_v − target|², each primitive's share of the energy.
+    let misfit = |columns: &mut dyn Iterator<Item = (usize, &[f64])>, target: &[f64]| {
+        let mut r = target.iter().map(|v| -v).collect::<Vec<f64>>();
+        for (v, col) in columns {
+            for (ri, ci) in r.iter_mut().zip(col) {
+                *ri += x[v] * ci;
+            }
+        }
+        r.iter().map(|v| v * v).sum::<f64>()
+    };
     let mut primitives = Vec::with_capacity(count);
-    for (l, (&(start, end), t)) in cuts.iter().zip(&terms).enumerate() {
-        let unexplained_energy = parts[l].0.energy(&x) + parts[l].1.energy(&x);
+    for (l, t) in fields.terms.iter().enumerate() {
+        let own = misfit(
+            &mut t
+                .columns
+                .iter()
+                .enumerate()
+                .map(|(q, c)| (l * p + q, c.as_slice())),
+            &t.target,
+        );
+        let moved = misfit(
+            &mut moved_columns[l].iter().map(|(v, c)| (*v, c.as_slice())),
+            &fields.displacements[l],
+        );
+        let unexplained_energy = own + moved;
         let residual = unexplained_energy / t.variation.max(f64::MIN_POSITIVE);
+        let (start, end) = fields.frames[l];
         primitives.push(PrimitiveEstimate {
             primitive: l,
-            start: (start as f64 / ratio).round() as usize,
-            end: (end as f64 / ratio).round() as usize,
+            start,
+            end,
             weights: x[l * p..(l + 1) * p].to_vec(),
             residual,
             explained: (1.0 - residual).max(0.0),
@@ -588,6 +652,10 @@ pub fn estimate(
     })
 }
 
+/// A performance's cuts (inclusive frames, one per primitive) and the prototype whose templates
+/// found them.
+pub type Candidate = (Vec<(usize, usize)>, usize);
+
 /// The performance cut into the model's primitives automatically (section 2.2): each
 /// prototype's hand cuts are a set of templates, and the performance is segmented with every
 /// set. Returns each segmentation that found all primitives, with the prototype whose templates
@@ -600,11 +668,11 @@ pub fn segment_performance(
     points: &[String],
     performance: &Motion,
     params: &crate::segmentation::SegmentationParams,
-) -> Result<Vec<(Vec<(usize, usize)>, usize)>, String> {
+) -> Result<Vec<Candidate>, String> {
     use crate::editor::auto_segment::kappa;
     use crate::segmentation::{segment_sequence, templates_from_cuts};
     let (sequence, dims) = kappa(performance, points)?;
-    let mut found_all: Vec<(Vec<(usize, usize)>, usize)> = Vec::new();
+    let mut found_all: Vec<Candidate> = Vec::new();
     let mut last_error = String::from("no prototype to take templates from");
     for (p, (prototype, prototype_cuts)) in prototypes.iter().zip(cuts).enumerate() {
         let attempt = kappa(prototype, points).and_then(|(template, template_dims)| {
@@ -689,7 +757,8 @@ mod tests {
     use super::*;
 
     fn normal_from(rows: &[Vec<f64>], b: &[f64]) -> Normal {
-        let mut n = Normal::zero(rows.len(), vec![0..rows.len()]);
+        let everything = 0..rows.len();
+        let mut n = Normal::zero(rows.len(), vec![everything]);
         let columns: Vec<(usize, Vec<f64>)> = rows.iter().cloned().enumerate().collect();
         n.add_term(&columns, b);
         n

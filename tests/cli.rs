@@ -339,6 +339,11 @@ fn morph_command_whole_and_hierarchical() {
         "{j}"
     );
     assert!(j["guards"].as_array().unwrap().is_empty());
+    // λ is reported as given (normalised) and in the positions' units per primitive.
+    assert_eq!(j["lambda"], 0.1);
+    let effective = j["effective_lambda"].as_array().unwrap();
+    assert_eq!(effective.len(), 1);
+    assert!(effective[0].as_f64().unwrap() > 0.0, "{j}");
     // Hierarchical: one --cuts per prototype, a weight list per primitive, another order.
     let ca = cuts_arg(&a.cuts);
     let cb = cuts_arg(&b.cuts);
@@ -420,4 +425,103 @@ fn morph_command_writes_bvh_from_real_walks() {
     let j = info_json(&out);
     assert_eq!(j["format"], "bvh");
     assert_eq!(j["joints"], 22);
+}
+
+#[test]
+fn estimate_command_places_a_morph_between_its_prototypes_and_survives_a_bad_file() {
+    use hstmm::demo::kata::{kata_sequence, BEGINNER, EXPERT, INTERMEDIATE};
+    let dir = tempfile::tempdir().unwrap();
+    let built: Vec<_> = [BEGINNER, EXPERT, INTERMEDIATE]
+        .iter()
+        .map(|s| kata_sequence(*s).unwrap())
+        .collect();
+    let files: Vec<String> = built
+        .iter()
+        .enumerate()
+        .map(|(i, b)| write_csv(dir.path(), &format!("k{i}.csv"), &b.motion))
+        .collect();
+    let missing = dir.path().join("missing.csv");
+    let missing = missing.to_str().unwrap();
+    let (c0, c1, c2) = (
+        cuts_arg(&built[0].cuts),
+        cuts_arg(&built[1].cuts),
+        cuts_arg(&built[2].cuts),
+    );
+    let out = hstmm(&[
+        "estimate",
+        &files[0],
+        &files[1],
+        "--cuts",
+        &c0,
+        "--cuts",
+        &c1,
+        "--labels",
+        "1,3",
+        &files[2],
+        missing,
+        "--performance-cuts",
+        &c2,
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let performances = j["performances"].as_array().unwrap();
+    assert_eq!(performances.len(), 2);
+    let p = &performances[0];
+    assert_eq!(p["segmentation"], "hand");
+    let weights = p["weights"].as_array().unwrap();
+    assert_eq!(weights.len(), 2);
+    let label = p["label"].as_f64().unwrap();
+    assert!(label > 1.5 && label < 2.5, "intermediate placed at {label}");
+    assert!(p["residual"].as_f64().unwrap() < 0.1, "{p}");
+    let primitives = p["primitives"].as_array().unwrap();
+    assert_eq!(primitives.len(), built[2].cuts.len());
+    for (k, q) in primitives.iter().enumerate() {
+        assert_eq!(q["primitive"], k);
+        assert_eq!(q["start"], built[2].cuts[k].0);
+        assert_eq!(q["end"], built[2].cuts[k].1);
+        assert!(q["label"].is_number() && q["residual"].is_number());
+    }
+    // The bad file is reported in its place; the batch goes on.
+    assert!(performances[1]["error"]
+        .as_str()
+        .unwrap()
+        .contains("missing.csv"));
+    // One JSON line per performance with --jsonl, categorical labels as strings.
+    let out = hstmm(&[
+        "estimate",
+        &files[0],
+        &files[1],
+        "--cuts",
+        &c0,
+        "--cuts",
+        &c1,
+        "--labels",
+        "beginner,expert",
+        &files[2],
+        "--performance-cuts",
+        &c2,
+        "--jsonl",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.trim().lines().count(), 1);
+    let line: serde_json::Value = serde_json::from_str(text.trim()).unwrap();
+    assert!(line["label"].is_string());
+    assert!(line["label_margin"].is_number());
+    // Not saying how many files are prototypes is an argument error.
+    let out = hstmm(&["estimate", &files[0], &files[1], &files[2]]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim().lines().count(),
+        1
+    );
 }

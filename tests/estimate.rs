@@ -91,7 +91,14 @@ fn known_weights_are_recovered_for_two_and_three_prototypes() {
             vec![(1.0 - a) * 0.7, 0.3, a * 0.7]
         })
         .collect();
-    let cases: Vec<(&str, &HierarchicalModel, &[Motion], Vec<Vec<f64>>, bool)> = vec![
+    type Case<'a> = (
+        &'a str,
+        &'a HierarchicalModel,
+        &'a [Motion],
+        Vec<Vec<f64>>,
+        bool,
+    );
+    let cases: Vec<Case> = vec![
         (
             "2 prototypes, 0.3/0.7",
             &two,
@@ -149,19 +156,6 @@ fn known_weights_are_recovered_for_two_and_three_prototypes() {
     }
 }
 
-fn mix(a: &Skill, b: &Skill, t: f64) -> Skill {
-    let m = |x: f64, y: f64| x + t * (y - x);
-    Skill {
-        name: "mixed",
-        technique_s: m(a.technique_s, b.technique_s),
-        pause_s: m(a.pause_s, b.pause_s),
-        stance_depth_m: m(a.stance_depth_m, b.stance_depth_m),
-        step_m: m(a.step_m, b.step_m),
-        extension_bend: m(a.extension_bend, b.extension_bend),
-        onset: m(a.onset, b.onset),
-    }
-}
-
 #[test]
 fn generated_karatekas_are_placed_between_the_skill_levels_in_order() {
     let (prototypes, cuts) = kata(&[BEGINNER, INTERMEDIATE, EXPERT]);
@@ -175,7 +169,7 @@ fn generated_karatekas_are_placed_between_the_skill_levels_in_order() {
         (INTERMEDIATE, EXPERT, 0.3),
         (INTERMEDIATE, EXPERT, 0.7),
     ] {
-        let built = kata_sequence(mix(&a, &b, t)).unwrap();
+        let built = kata_sequence(a.towards(&b, t)).unwrap();
         let e = estimate(
             &model,
             &params,

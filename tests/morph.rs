@@ -10,18 +10,8 @@ use hstmm::reference::build_reference;
 use hstmm::Motion;
 use proptest::prelude::*;
 
-/// A 2-point figure tracing a shape φ ∈ [0, 1] → R⁶.
-fn shape(phi: f64) -> [f64; 6] {
-    let a = std::f64::consts::TAU * phi;
-    [
-        0.3 * a.sin(),
-        1.0 + 0.2 * (2.0 * a).cos(),
-        0.1 * phi,
-        0.5 * phi,
-        1.4 + 0.05 * a.sin(),
-        -0.2 * (1.5 * a).sin(),
-    ]
-}
+/// A 2-point figure tracing a shape φ ∈ [0, 1] → R⁶ (the path of the λ pairs).
+use common::warped_pairs::path as shape;
 
 /// A motion tracing the shape along φ = warp(t / duration) at `fps`.
 fn traced(duration_s: f64, fps: f64, warp: impl Fn(f64) -> f64) -> Motion {

@@ -20,6 +20,21 @@ impl HstmmApp {
                         self.open_paths(&paths);
                     }
                 }
+                if ui
+                    .button("Analyse performance…")
+                    .on_hover_text(
+                        "Open a file as a performance: where it lies between the prototypes, \
+                         primitive by primitive",
+                    )
+                    .clicked()
+                {
+                    if let Some(path) = rfd::FileDialog::new()
+                        .add_filter("motion", &["bvh", "c3d", "trc", "csv", "dat"])
+                        .pick_file()
+                    {
+                        self.analyse_performance(&path);
+                    }
+                }
                 ui.menu_button("Open demo", |ui| {
                     for (label, demo) in [
                         ("Walking styles", Demo::Walking),
@@ -198,6 +213,7 @@ impl HstmmApp {
             ui.separator();
             ui.label(format!("Primitives: {names}"));
         }
+        self.analysis_panel(ui);
         self.weights_panel(ui);
         self.segmentation_panel(ui);
         if let Some(recovered) = self.recovery.clone() {

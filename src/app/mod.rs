@@ -3,6 +3,7 @@
 //! primitives, weights, plots, the segmentation inspector and the PA-10 preview, background
 //! [`jobs`], and the UI-free editor state of [`crate::editor`] (playback, projects, commands).
 
+pub mod analysis;
 pub mod camera;
 mod chrome;
 mod files;
@@ -134,6 +135,8 @@ pub struct HstmmApp {
     pub result: Option<Figure>,
     /// The PA-10 writing the result (handwriting).
     pub robot: Option<Figure>,
+    /// A performance being analysed (File > Analyse performance…).
+    pub analysis: Option<analysis::Analysis>,
     /// The hierarchical model of the prototypes and cuts with its key (rebuilt in the
     /// background only when they change; a weight change only synthesises).
     model: Option<(String, HierarchicalModel)>,
@@ -283,6 +286,7 @@ impl HstmmApp {
             figures: Vec::new(),
             result: None,
             robot: None,
+            analysis: None,
             model: None,
             model_cache: Vec::new(),
             segment_cache: (String::new(), SegmentCache::default()),
@@ -392,6 +396,7 @@ impl HstmmApp {
 
     /// Forgets everything derived from the previous session's prototypes.
     fn reset_session(&mut self) {
+        self.analysis = None;
         self.result = None;
         self.robot = None;
         self.retargeting = None;
@@ -457,6 +462,7 @@ impl HstmmApp {
             .iter_mut()
             .chain(self.result.iter_mut())
             .chain(self.robot.iter_mut())
+            .chain(self.analysis.iter_mut().map(|a| &mut a.figure))
         {
             f.offset = DVec3::ZERO;
             if side {
@@ -483,6 +489,7 @@ impl HstmmApp {
             .iter()
             .chain(self.result.iter())
             .chain(self.robot.iter())
+            .chain(self.analysis.iter().map(|a| &a.figure))
     }
 
     /// What the main viewport shows: all figures, the arm only while it has no panel of its own.
@@ -492,6 +499,7 @@ impl HstmmApp {
             .iter()
             .chain(self.result.iter())
             .chain(self.robot.iter().filter(move |_| !arm_elsewhere))
+            .chain(self.analysis.iter().map(|a| &a.figure))
     }
 
     pub fn frame_all(&mut self) {
@@ -740,6 +748,7 @@ impl eframe::App for HstmmApp {
                 Some(1),
             );
         }
+        self.update_analysis();
         self.playback.update(dt);
         if self.playback.playing {
             ctx.request_repaint();

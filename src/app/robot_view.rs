@@ -56,18 +56,7 @@ impl HstmmApp {
             r.unreachable.len(),
             if r.limits_ok { "held" } else { "VIOLATED" }
         ))
-        .on_hover_text(format!(
-            "The start posture solves eq. 18 at the first sample: |e_d − e_r|² = {:.2e} \
-             ({:.2e} before settling, {} steps{})",
-            r.start.cost,
-            r.start.cost_before,
-            r.start.iterations,
-            if r.start.converged {
-                ""
-            } else {
-                ", not converged"
-            }
-        ));
+        .on_hover_text(format!("The start posture settled on eq. 18: {}", r.start));
         let series = |v: &[f64]| -> Vec<[f64; 2]> {
             v.iter()
                 .enumerate()

@@ -231,17 +231,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
     for path in prototype_files {
         prototypes.push(read_file(path).map_err(|e| e.to_string())?.1);
     }
-    let cuts: Vec<Vec<(usize, usize)>> = if args.cuts.is_empty() {
-        prototypes
-            .iter()
-            .map(|m| vec![(0, m.frame_count().saturating_sub(1))])
-            .collect()
-    } else {
-        args.cuts
-            .iter()
-            .map(|c| parse::cuts(c))
-            .collect::<Result<_, _>>()?
-    };
+    let cuts = parse::prototype_cuts(&args.cuts, &prototypes)?;
     let labels = args
         .labels
         .as_deref()

@@ -64,24 +64,7 @@ pub fn run(args: &MorphArgs) -> Result<(), String> {
     for path in &args.prototypes {
         prototypes.push(read_file(path).map_err(|e| e.to_string())?.1);
     }
-    let cuts: Vec<Vec<(usize, usize)>> = if args.cuts.is_empty() {
-        prototypes
-            .iter()
-            .map(|m| vec![(0, m.frame_count().saturating_sub(1))])
-            .collect()
-    } else {
-        if args.cuts.len() != prototypes.len() {
-            return Err(format!(
-                "{} --cuts for {} prototypes (give one per prototype, in order)",
-                args.cuts.len(),
-                prototypes.len()
-            ));
-        }
-        args.cuts
-            .iter()
-            .map(|c| parse::cuts(c))
-            .collect::<Result<_, _>>()?
-    };
+    let cuts = parse::prototype_cuts(&args.cuts, &prototypes)?;
     let (prototypes, cuts) = to_common_rate(&prototypes, &cuts).map_err(|e| e.to_string())?;
     let weights = parse::weights(&args.weights)?;
     let mut params = HierarchyParams::default();

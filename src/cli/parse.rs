@@ -83,6 +83,27 @@ pub fn names(text: &str) -> Vec<String> {
         .collect()
 }
 
+/// One `--cuts` per prototype, in order, or (none given) each prototype whole.
+pub fn prototype_cuts(
+    given: &[String],
+    prototypes: &[crate::motion::Motion],
+) -> Result<Vec<Vec<(usize, usize)>>, String> {
+    if given.is_empty() {
+        return Ok(prototypes
+            .iter()
+            .map(|m| vec![(0, m.frame_count().saturating_sub(1))])
+            .collect());
+    }
+    if given.len() != prototypes.len() {
+        return Err(format!(
+            "{} --cuts for {} prototypes (give one per prototype, in order)",
+            given.len(),
+            prototypes.len()
+        ));
+    }
+    given.iter().map(|c| cuts(c)).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

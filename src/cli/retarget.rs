@@ -205,17 +205,7 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
         if r.default_posture {
             say!("note: no arm markers (--arm): the arm started from its default posture");
         }
-        say!(
-            "start posture: eq. 18 cost {:.3e} (before settling {:.3e}, {} steps{})",
-            r.start.cost,
-            r.start.cost_before,
-            r.start.iterations,
-            if r.start.converged {
-                ""
-            } else {
-                ", not converged"
-            }
-        );
+        say!("start posture: {}", r.start);
         if !r.unreachable.is_empty() {
             say!(
                 "warning: {} samples out of reach (first: sample {}, {:.3} m away)",

@@ -52,6 +52,23 @@ pub const EXPERT: Skill = Skill {
     onset: 0.85,
 };
 
+impl Skill {
+    /// The karateka `t` of the way from `self` to `other` (0: self, 1: other), every parameter
+    /// interpolated linearly: skill levels in between, or beyond for t outside [0, 1].
+    pub fn towards(&self, other: &Skill, t: f64) -> Skill {
+        let m = |x: f64, y: f64| x + t * (y - x);
+        Skill {
+            name: "in between",
+            technique_s: m(self.technique_s, other.technique_s),
+            pause_s: m(self.pause_s, other.pause_s),
+            stance_depth_m: m(self.stance_depth_m, other.stance_depth_m),
+            step_m: m(self.step_m, other.step_m),
+            extension_bend: m(self.extension_bend, other.extension_bend),
+            onset: m(self.onset, other.onset),
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Technique {
     DownBlock,

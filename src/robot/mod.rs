@@ -103,6 +103,19 @@ pub struct StartPosture {
     pub converged: bool,
 }
 
+impl std::fmt::Display for StartPosture {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "eq. 18 cost |e_d − e_r|² {:.2e} at the first sample ({:.2e} before settling, {} steps{})",
+            self.cost,
+            self.cost_before,
+            self.iterations,
+            if self.converged { "" } else { ", not converged" }
+        )
+    }
+}
+
 /// The proximal weight of the settling steps: the fixed point does not depend on it, and a
 /// small one converges in few steps.
 const SETTLE_ALPHA: f64 = 0.01;

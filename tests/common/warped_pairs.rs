@@ -9,7 +9,7 @@
 use hstmm::Motion;
 
 /// The common path, φ ∈ [0, 1] → two points (metres).
-fn path(phi: f64) -> [f64; 6] {
+pub fn path(phi: f64) -> [f64; 6] {
     let a = std::f64::consts::TAU * phi;
     [
         0.3 * a.sin(),

@@ -1,0 +1,265 @@
+//! "Analyse performance" (analysis by synthesis, `crate::estimate`): a file opened as a
+//! performance rather than a prototype is cut into the model's primitives (automatically with
+//! the prototypes' templates, the segmentation the model explains best), its weights are
+//! estimated primitive by primitive and shown as bars with the residual, its figure plays in
+//! sync with the others, and "Use these weights" makes the result reproduce it as far as the
+//! model can (one command, with undo), to push further from there.
+
+use std::path::Path;
+
+use eframe::egui;
+
+use super::scene::Figure;
+use super::HstmmApp;
+use crate::editor::command::Command;
+use crate::estimate::{estimate, segment_performance, Estimate, EstimateParams};
+use crate::formats::read_file;
+use crate::hierarchy::HierarchyParams;
+
+/// Width of a weight bar at weight 1 (points).
+const BAR_PX: f32 = 120.0;
+
+/// A performance under analysis.
+pub struct Analysis {
+    /// The performance, drawn and played with the prototypes.
+    pub figure: Figure,
+    /// Where it came from (shown in the panel).
+    pub source: String,
+    /// The estimate, or why there is none yet.
+    pub outcome: Result<Estimate, String>,
+    /// How the performance was cut.
+    pub how: String,
+    /// The model key the estimate belongs to (estimated again when the model changes).
+    model_key: String,
+}
+
+impl HstmmApp {
+    /// Opens `path` as a performance to analyse (File > Analyse performance…).
+    pub fn analyse_performance(&mut self, path: &Path) {
+        match read_file(path) {
+            Ok((_, motion)) => {
+                let mut figure = Figure::new(motion, 5);
+                figure.color = [0.85, 0.85, 0.85, 1.0];
+                self.analysis = Some(Analysis {
+                    figure,
+                    source: path.display().to_string(),
+                    outcome: Err("waiting for the model".into()),
+                    how: String::new(),
+                    model_key: String::new(),
+                });
+                self.update_analysis();
+                self.layout();
+            }
+            Err(e) => self.errors.push(format!("analyse performance: {e}")),
+        }
+    }
+
+    /// Estimates the performance's weights against the current model if it has not been yet.
+    pub(super) fn update_analysis(&mut self) {
+        let Some((key, model)) = self.model.as_ref() else {
+            return;
+        };
+        let Some(analysis) = self.analysis.as_ref() else {
+            return;
+        };
+        if analysis.model_key == *key {
+            return;
+        }
+        let p = &self.editor.project;
+        let performance = &analysis.figure.motion;
+        let mut params = HierarchyParams::default();
+        params.correspondence.lambda = p.lambda;
+        let options = EstimateParams::default();
+        let primitives = model.primitives.len();
+        let (outcome, how) = if primitives == 1 {
+            let cuts = [(0, performance.frame_count().saturating_sub(1))];
+            (
+                estimate(model, &params, performance, &cuts, &options).map_err(|e| e.to_string()),
+                "whole".to_string(),
+            )
+        } else {
+            let motions: Vec<_> = self.figures.iter().map(|f| f.motion.clone()).collect();
+            let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
+            let points = if p.characteristic_points.is_empty() {
+                crate::editor::auto_segment::default_points(&motions[0])
+            } else {
+                p.characteristic_points.clone()
+            };
+            match segment_performance(&motions, &cuts, &points, performance, &p.segmentation) {
+                Err(e) => (Err(format!("segmentation: {e}")), String::new()),
+                Ok(candidates) => {
+                    // The segmentation the model explains best (analysis by synthesis).
+                    let mut best: Option<(Estimate, usize)> = None;
+                    let mut error = String::from("no segmentation could be estimated");
+                    for (c, q) in candidates {
+                        match estimate(model, &params, performance, &c, &options) {
+                            Ok(e) if best.as_ref().is_none_or(|(b, _)| e.residual < b.residual) => {
+                                best = Some((e, q))
+                            }
+                            Ok(_) => {}
+                            Err(e) => error = e.to_string(),
+                        }
+                    }
+                    match best {
+                        Some((e, q)) => {
+                            let name = self.figures.get(q).map_or("?", |f| f.motion.name.as_str());
+                            (Ok(e), format!("cut with {name}'s templates"))
+                        }
+                        None => (Err(error), String::new()),
+                    }
+                }
+            }
+        };
+        let key = key.clone();
+        if let Some(analysis) = self.analysis.as_mut() {
+            analysis.outcome = outcome;
+            analysis.how = how;
+            analysis.model_key = key;
+        }
+    }
+
+    /// The command that gives every primitive the performance's estimated weights.
+    pub fn use_estimated_weights(&self) -> Option<Command> {
+        let e = self.analysis.as_ref()?.outcome.as_ref().ok()?;
+        Some(Command::Batch(
+            e.primitives
+                .iter()
+                .map(|p| Command::SetWeights {
+                    primitive: Some(p.primitive),
+                    weights: p.weights.clone(),
+                })
+                .collect(),
+        ))
+    }
+
+    pub(super) fn analysis_panel(&mut self, ui: &mut egui::Ui) {
+        let Some(analysis) = self.analysis.as_ref() else {
+            return;
+        };
+        ui.separator();
+        ui.heading("Analysis");
+        ui.label(format!("performance: {}", analysis.figure.motion.name))
+            .on_hover_text(analysis.source.clone());
+        let names: Vec<(String, egui::Color32)> = self
+            .figures
+            .iter()
+            .map(|f| (f.motion.name.clone(), f.color32()))
+            .collect();
+        let primitive_names = self.editor.project.primitive_names.clone();
+        let mut command = None;
+        let mut close = false;
+        let extrapolated = analysis.outcome.as_ref().is_ok_and(|e| {
+            e.primitives
+                .iter()
+                .flat_map(|p| &p.weights)
+                .any(|w| !(0.0..=1.0).contains(w))
+        });
+        match &analysis.outcome {
+            Err(message) => {
+                ui.colored_label(egui::Color32::from_rgb(255, 200, 0), message);
+            }
+            Ok(e) => {
+                let best =
+                    (0..e.weights.len()).max_by(|&a, &b| e.weights[a].total_cmp(&e.weights[b]));
+                if let Some(best) = best {
+                    ui.label(format!(
+                        "most like {}; explained {:.0} % (residual {:.3}); {}",
+                        names.get(best).map_or("?", |n| n.0.as_str()),
+                        100.0 * e.explained,
+                        e.residual,
+                        analysis.how
+                    ))
+                    .on_hover_text(
+                        "Residual: the part of the performance's variation (eq. 6 energy of \
+                         its fields, over its own spatial variation) that no weights explain",
+                    );
+                }
+                weight_bars(ui, &e.weights, &names);
+                ui.label("per primitive (bar: the weights stacked in the prototypes' colours)");
+                for p in &e.primitives {
+                    let title = primitive_names
+                        .get(p.primitive)
+                        .cloned()
+                        .unwrap_or_else(|| format!("{}", p.primitive + 1));
+                    stacked_bar(ui, &title, p.residual, &p.weights, &names);
+                }
+                ui.horizontal(|ui| {
+                    if ui
+                        .button("Use these weights")
+                        .on_hover_text(
+                            "The result reproduces the performance as far as the model can; \
+                             push the sliders further for a caricature (one undo step)",
+                        )
+                        .clicked()
+                    {
+                        command = self.use_estimated_weights();
+                    }
+                    if ui.button("Close").clicked() {
+                        close = true;
+                    }
+                });
+            }
+        }
+        if close {
+            self.analysis = None;
+            self.layout();
+        }
+        if let Some(c) = command {
+            if extrapolated {
+                // Free sliders, so that extrapolated weights show as they are.
+                self.convex_weights = false;
+            }
+            self.edit(c);
+        }
+    }
+}
+
+/// A bar per prototype in its colour, with the weight and the name.
+fn weight_bars(ui: &mut egui::Ui, weights: &[f64], names: &[(String, egui::Color32)]) {
+    for (w, (name, color)) in weights.iter().zip(names) {
+        ui.horizontal(|ui| {
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(BAR_PX, 10.0), egui::Sense::hover());
+            let painter = ui.painter();
+            painter.rect_filled(rect, 0.0, egui::Color32::from_gray(45));
+            let width = (w.clamp(0.0, 1.0) as f32) * BAR_PX;
+            let bar = egui::Rect::from_min_size(rect.min, egui::vec2(width, rect.height()));
+            painter.rect_filled(bar, 0.0, *color);
+            ui.label(format!("{w:.2} {name}"));
+        });
+    }
+}
+
+/// One primitive: its name, the weights as one stacked bar (negative weights count as 0 in
+/// the bar; the tooltip has the numbers) and the residual.
+fn stacked_bar(
+    ui: &mut egui::Ui,
+    title: &str,
+    residual: f64,
+    weights: &[f64],
+    names: &[(String, egui::Color32)],
+) {
+    ui.horizontal(|ui| {
+        let (rect, response) =
+            ui.allocate_exact_size(egui::vec2(BAR_PX, 10.0), egui::Sense::hover());
+        let painter = ui.painter();
+        painter.rect_filled(rect, 0.0, egui::Color32::from_gray(45));
+        let total: f64 = weights.iter().map(|w| w.max(0.0)).sum::<f64>().max(1e-12);
+        let mut x = rect.left();
+        for (w, (_, color)) in weights.iter().zip(names) {
+            let width = (w.max(0.0) / total) as f32 * BAR_PX;
+            let piece = egui::Rect::from_min_size(
+                egui::pos2(x, rect.top()),
+                egui::vec2(width, rect.height()),
+            );
+            painter.rect_filled(piece, 0.0, *color);
+            x += width;
+        }
+        let numbers: Vec<String> = weights
+            .iter()
+            .zip(names)
+            .map(|(w, (n, _))| format!("{n} {w:.3}"))
+            .collect();
+        response.on_hover_text(numbers.join("\n"));
+        ui.label(format!("{title} · residual {residual:.3}"));
+    });
+}
