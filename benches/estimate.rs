@@ -1,11 +1,13 @@
 //! Analysis by synthesis (`hstmm::estimate`) on the large model, 7 prototypes x 20 primitives,
 //! 30 s at 120 Hz, 41 points: the fit of all weights once the performance's fields are known,
-//! and a whole performance of 30 s (its correspondences with every primitive, then the fit), and
-//! the same with its automatic segmentation from the prototypes' templates first.
+//! a whole performance of 30 s (its correspondences with every primitive, then the fit), the same
+//! with its automatic segmentation from one prototype's templates first, and the editor's whole
+//! analysis: segmented with every prototype's templates, the best refined by synthesis.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hstmm::estimate::{
-    estimate, fit_fields, performance_fields, segment_performance, EstimateParams,
+    estimate, fit_fields, performance_fields, segment_and_estimate, segment_performance,
+    EstimateParams,
 };
 use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
 use hstmm::segmentation::SegmentationParams;
@@ -85,6 +87,27 @@ fn bench(c: &mut Criterion) {
                     }
                     Err(_) => f64::NAN,
                 }
+            })
+        },
+    );
+    group.sample_size(10);
+    group.measurement_time(std::time::Duration::from_secs(20));
+    group.bench_function(
+        "whole_performance_segmented_with_all_templates_and_refined",
+        |b| {
+            b.iter(|| {
+                segment_and_estimate(
+                    &model,
+                    &params,
+                    &prototypes,
+                    &cuts,
+                    &points,
+                    &performance,
+                    &segmentation,
+                    &options,
+                )
+                .map(|a| a.estimate.residual)
+                .unwrap_or(f64::NAN)
             })
         },
     );

@@ -122,6 +122,7 @@ pub struct Estimate {
 
 /// A least-squares problem in Gram form, minimise xᵀ G x − 2 hᵀ x + c, over variables split
 /// into groups that each sum to 1 (one group per primitive, one variable per prototype).
+#[derive(Clone)]
 struct Normal {
     gram: Vec<f64>,
     h: Vec<f64>,
@@ -157,7 +158,6 @@ impl Normal {
     }
 
     /// The energy at `x`.
-    #[cfg(test)]
     fn energy(&self, x: &[f64]) -> f64 {
         let n = self.len();
         let mut e = self.c;
@@ -175,11 +175,12 @@ const PRECISE_SWEEPS: usize = 8;
 
 /// What one primitive contributes: its fields' term in feature space, its displacement's scale
 /// and the performance's variation.
+#[derive(Clone)]
 struct PrimitiveTerms {
-    /// Feature vectors of the prototypes (columns of A) and of the performance (b): ξ / σ,
-    /// √λ_t τ, √(λ_t K/3) D / D̄.
-    columns: Vec<Vec<f64>>,
-    target: Vec<f64>,
+    /// |A w − b|² in Gram form over this primitive's P weights, where the columns of A are the
+    /// prototypes' feature vectors and b the performance's: ξ / σ, √λ_t τ, √(λ_t K/3) D / D̄.
+    /// (The vectors themselves, K · dims long, are not kept.)
+    fields: Normal,
     /// √(K/3) / σ times the displacement weight's root.
     displacement_scale: f64,
     variation: f64,
@@ -193,6 +194,7 @@ fn primitive_terms(
     segment: &[f64],
     duration_s: f64,
     options: &EstimateParams,
+    coarse: bool,
 ) -> Result<PrimitiveTerms, EstimateError> {
     let primitive = &model.primitives[l];
     let aligned = &primitive.aligned;
@@ -205,10 +207,13 @@ fn primitive_terms(
     };
     let curve = normalise_segment(segment, dims, k);
     // The performance's fields are what the weights are read from: a finer dynamic programme
-    // and more refinement than the model's own correspondences need.
+    // and more refinement than the model's own correspondences need (a search over cuts makes do
+    // with the model's).
     let mut precise = params.correspondence;
-    precise.dp_samples = precise.dp_samples.max(PRECISE_DP_SAMPLES);
-    precise.refine_sweeps = precise.refine_sweeps.max(PRECISE_SWEEPS);
+    if !coarse {
+        precise.dp_samples = precise.dp_samples.max(PRECISE_DP_SAMPLES);
+        precise.refine_sweeps = precise.refine_sweeps.max(PRECISE_SWEEPS);
+    }
     let own = correspond_with_lambda(
         &aligned.reference,
         &curve,
@@ -242,16 +247,21 @@ fn primitive_terms(
         f.push(d / mean_duration * trend * time);
         f
     };
-    let columns = (0..p)
+    let columns: Vec<(usize, Vec<f64>)> = (0..p)
         .map(|q| {
-            features(
-                &aligned.warped[q * k * dims..(q + 1) * k * dims],
-                &aligned.time_maps[q * k..(q + 1) * k],
-                primitive.durations_s[q],
+            (
+                q,
+                features(
+                    &aligned.warped[q * k * dims..(q + 1) * k * dims],
+                    &aligned.time_maps[q * k..(q + 1) * k],
+                    primitive.durations_s[q],
+                ),
             )
         })
         .collect();
     let target = features(&own.warped, &own.time_map, duration_s);
+    let mut fields = Normal::zero(p, Vec::new());
+    fields.add_term(&columns, &target);
     // The performance's own spatial variation about its mean (normalised by σ²).
     let mut mean = vec![0.0; dims];
     for row in curve.chunks_exact(dims) {
@@ -270,8 +280,7 @@ fn primitive_terms(
         .sum::<f64>()
         / variance;
     Ok(PrimitiveTerms {
-        columns,
-        target,
+        fields,
         displacement_scale: trend * options.displacement_weight.sqrt() * space,
         variation,
     })
@@ -482,26 +491,114 @@ pub struct PerformanceFields {
     frames: Vec<(usize, usize)>,
 }
 
-/// The first stage of [`estimate`]: checks, resampling and the correspondences.
-pub fn performance_fields(
-    model: &HierarchicalModel,
-    params: &HierarchyParams,
-    performance: &Motion,
-    cuts: &[(usize, usize)],
-    options: &EstimateParams,
-) -> Result<PerformanceFields, EstimateError> {
-    for value in [options.time_weight, options.displacement_weight] {
-        if !(value.is_finite() && value >= 0.0) {
-            return Err(EstimateError::BadFitWeight { value });
+/// A performance at the model's rate with its points in the model's order, ready to give the
+/// fields of any cut.
+struct Prepared<'a> {
+    model: &'a HierarchicalModel,
+    params: &'a HierarchyParams,
+    options: &'a EstimateParams,
+    /// `frames × dims`, gaps bridged.
+    positions: Vec<f64>,
+    frames: usize,
+    /// Model frames per performance frame.
+    ratio: f64,
+    /// The model's own correspondence settings rather than the finer ones (for searches).
+    coarse: bool,
+}
+
+impl<'a> Prepared<'a> {
+    fn new(
+        model: &'a HierarchicalModel,
+        params: &'a HierarchyParams,
+        performance: &Motion,
+        options: &'a EstimateParams,
+    ) -> Result<Self, EstimateError> {
+        for value in [options.time_weight, options.displacement_weight] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(EstimateError::BadFitWeight { value });
+            }
         }
+        let ratio = model.fps / performance.fps();
+        let resampled;
+        let motion = if (ratio - 1.0).abs() <= 1e-9 {
+            performance
+        } else {
+            resampled = performance.resample_to_rate(model.fps)?;
+            &resampled
+        };
+        let positions = positions_in_order(motion, &model.point_names, 0).map_err(|e| match e {
+            MorphError::MissingPoint { point, .. } => EstimateError::MissingPoint { point },
+            MorphError::NoSamples { point, .. } => EstimateError::NoSamples { point },
+            other => EstimateError::Morph(other),
+        })?;
+        Ok(Self {
+            model,
+            params,
+            options,
+            frames: motion.frame_count(),
+            positions,
+            ratio,
+            coarse: false,
+        })
     }
+
+    /// Performance frames to model frames and back.
+    fn to_model(&self, (s, e): (usize, usize)) -> (usize, usize) {
+        let last = self.frames.saturating_sub(1);
+        let s = ((s as f64) * self.ratio).round() as usize;
+        (
+            s.min(last),
+            (((e as f64) * self.ratio).round() as usize).clamp(s + 1, last.max(s + 1)),
+        )
+    }
+    fn to_performance(&self, (s, e): (usize, usize)) -> (usize, usize) {
+        (
+            (s as f64 / self.ratio).round() as usize,
+            (e as f64 / self.ratio).round() as usize,
+        )
+    }
+
+    /// The terms of primitive `l` cut at model frames `start..=end`, and its scaled
+    /// displacement.
+    fn primitive(
+        &self,
+        l: usize,
+        (start, end): (usize, usize),
+    ) -> Result<(PrimitiveTerms, Vec<f64>), EstimateError> {
+        let dims = self.model.dims;
+        let segment = &self.positions[start * dims..(end + 1) * dims];
+        let duration_s = (end - start) as f64 / self.model.fps;
+        let t = primitive_terms(
+            self.model,
+            l,
+            self.params,
+            segment,
+            duration_s,
+            self.options,
+            self.coarse,
+        )?;
+        let displacement = (0..dims)
+            .map(|c| {
+                (self.positions[end * dims + c] - self.positions[start * dims + c])
+                    * t.displacement_scale
+            })
+            .collect();
+        Ok((t, displacement))
+    }
+}
+
+/// Checks `cuts` (performance frames) against the model and the performance.
+fn check_cuts(
+    model: &HierarchicalModel,
+    cuts: &[(usize, usize)],
+    frames: usize,
+) -> Result<(), EstimateError> {
     if cuts.len() != model.primitives.len() {
         return Err(EstimateError::PrimitiveCount {
             expected: model.primitives.len(),
             found: cuts.len(),
         });
     }
-    let frames = performance.frame_count();
     for (primitive, &(start, end)) in cuts.iter().enumerate() {
         if start >= end || end >= frames {
             return Err(EstimateError::BadCut {
@@ -512,60 +609,150 @@ pub fn performance_fields(
             });
         }
     }
-    let ratio = model.fps / performance.fps();
-    let (motion, cuts): (std::borrow::Cow<Motion>, Vec<(usize, usize)>) =
-        if (ratio - 1.0).abs() <= 1e-9 {
-            (std::borrow::Cow::Borrowed(performance), cuts.to_vec())
-        } else {
-            let m = performance.resample_to_rate(model.fps)?;
-            let last = m.frame_count().saturating_sub(1);
-            let moved = cuts
-                .iter()
-                .map(|&(s, e)| {
-                    let s = ((s as f64) * ratio).round() as usize;
-                    (
-                        s,
-                        (((e as f64) * ratio).round() as usize).clamp(s + 1, last),
-                    )
-                })
-                .collect();
-            (std::borrow::Cow::Owned(m), moved)
-        };
-    let positions = positions_in_order(&motion, &model.point_names, 0).map_err(|e| match e {
-        MorphError::MissingPoint { point, .. } => EstimateError::MissingPoint { point },
-        MorphError::NoSamples { point, .. } => EstimateError::NoSamples { point },
-        other => EstimateError::Morph(other),
-    })?;
-    let dims = model.dims;
+    Ok(())
+}
+
+/// The first stage of [`estimate`]: checks, resampling and the correspondences.
+pub fn performance_fields(
+    model: &HierarchicalModel,
+    params: &HierarchyParams,
+    performance: &Motion,
+    cuts: &[(usize, usize)],
+    options: &EstimateParams,
+) -> Result<PerformanceFields, EstimateError> {
+    check_cuts(model, cuts, performance.frame_count())?;
+    let prepared = Prepared::new(model, params, performance, options)?;
     let mut terms = Vec::with_capacity(cuts.len());
     let mut displacements = Vec::with_capacity(cuts.len());
-    for (l, &(start, end)) in cuts.iter().enumerate() {
-        let segment = &positions[start * dims..(end + 1) * dims];
-        let duration_s = (end - start) as f64 / model.fps;
-        let t = primitive_terms(model, l, params, segment, duration_s, options)?;
-        displacements.push(
-            (0..dims)
-                .map(|c| {
-                    (positions[end * dims + c] - positions[start * dims + c]) * t.displacement_scale
-                })
-                .collect(),
-        );
+    for (l, &cut) in cuts.iter().enumerate() {
+        let (t, d) = prepared.primitive(l, prepared.to_model(cut))?;
         terms.push(t);
+        displacements.push(d);
     }
-    let frames = cuts
-        .iter()
-        .map(|&(s, e)| {
-            (
-                (s as f64 / ratio).round() as usize,
-                (e as f64 / ratio).round() as usize,
-            )
-        })
-        .collect();
     Ok(PerformanceFields {
         terms,
         displacements,
-        frames,
+        frames: cuts.to_vec(),
     })
+}
+
+/// Shortest primitive the refinement leaves (model frames).
+const MIN_PRIMITIVE_FRAMES: usize = 4;
+/// Rounds over all boundaries.
+const REFINE_SWEEPS: usize = 3;
+
+/// Moves the boundaries of `cuts` (performance frames, e.g. from [`segment_performance`]) to
+/// where the model explains the performance best, by analysis by synthesis: coordinate descent
+/// on the boundaries (one shared by two neighbours moves for both), each tried a quarter of its
+/// shorter neighbour earlier and later, the step halved down to one frame, a move kept when the
+/// unexplained energy of the joint fit falls. Each try costs the correspondences of the two
+/// primitives it changes (the others are kept). Returns the cuts and their estimate.
+pub fn refine_cuts(
+    model: &HierarchicalModel,
+    params: &HierarchyParams,
+    performance: &Motion,
+    cuts: &[(usize, usize)],
+    options: &EstimateParams,
+) -> Result<(Vec<(usize, usize)>, Estimate), EstimateError> {
+    check_cuts(model, cuts, performance.frame_count())?;
+    let mut prepared = Prepared::new(model, params, performance, options)?;
+    prepared.coarse = true;
+    let mut cuts: Vec<(usize, usize)> = cuts.iter().map(|&c| prepared.to_model(c)).collect();
+    let mut cache: std::collections::HashMap<(usize, usize, usize), (PrimitiveTerms, Vec<f64>)> =
+        std::collections::HashMap::new();
+    let mut evaluate = |cuts: &[(usize, usize)]| -> Result<(f64, Estimate), EstimateError> {
+        for (l, &cut) in cuts.iter().enumerate() {
+            if let std::collections::hash_map::Entry::Vacant(v) = cache.entry((l, cut.0, cut.1)) {
+                v.insert(prepared.primitive(l, cut)?);
+            }
+        }
+        let mut terms = Vec::with_capacity(cuts.len());
+        let mut displacements = Vec::with_capacity(cuts.len());
+        for (l, &cut) in cuts.iter().enumerate() {
+            let (t, d) = &cache[&(l, cut.0, cut.1)];
+            terms.push(t.clone());
+            displacements.push(d.clone());
+        }
+        let fields = PerformanceFields {
+            terms,
+            displacements,
+            frames: cuts.iter().map(|&c| prepared.to_performance(c)).collect(),
+        };
+        let e = fit_fields(model, &fields, options)?;
+        let energy = e.primitives.iter().map(|p| p.unexplained_energy).sum();
+        Ok((energy, e))
+    };
+    let (mut best, _) = evaluate(&cuts)?;
+    let last = prepared.frames.saturating_sub(1);
+    // A boundary: the positions (primitive, 0 = start / 1 = end) that share one frame.
+    let handles = |cuts: &[(usize, usize)]| -> Vec<Vec<(usize, usize)>> {
+        let mut out: Vec<Vec<(usize, usize)>> = Vec::new();
+        for (l, &(s, _)) in cuts.iter().enumerate() {
+            match out.last_mut() {
+                Some(h) if l > 0 && cuts[l - 1].1 == s => h.push((l, 0)),
+                _ => out.push(vec![(l, 0)]),
+            }
+            out.push(vec![(l, 1)]);
+        }
+        out
+    };
+    for _ in 0..REFINE_SWEEPS {
+        let mut moved = false;
+        for handle in handles(&cuts) {
+            let span = handle
+                .iter()
+                .map(|&(l, _)| cuts[l].1 - cuts[l].0)
+                .min()
+                .unwrap_or(1);
+            let mut step = (span / 4).max(1);
+            loop {
+                let mut improved = false;
+                for direction in [-1i64, 1] {
+                    let mut trial = cuts.clone();
+                    let mut valid = true;
+                    for &(l, which) in &handle {
+                        let frame = if which == 0 { trial[l].0 } else { trial[l].1 } as i64;
+                        let to = frame + direction * step as i64;
+                        if to < 0 || to as usize > last {
+                            valid = false;
+                            break;
+                        }
+                        if which == 0 {
+                            trial[l].0 = to as usize;
+                        } else {
+                            trial[l].1 = to as usize;
+                        }
+                    }
+                    let ordered = trial.iter().all(|&(s, e)| s + MIN_PRIMITIVE_FRAMES <= e)
+                        && trial.windows(2).all(|w| w[0].1 <= w[1].0);
+                    if !valid || !ordered {
+                        continue;
+                    }
+                    let (energy, _) = evaluate(&trial)?;
+                    if energy < best {
+                        best = energy;
+                        cuts = trial;
+                        improved = true;
+                        moved = true;
+                        break;
+                    }
+                }
+                if !improved {
+                    if step == 1 {
+                        break;
+                    }
+                    step /= 2;
+                }
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+    let cuts: Vec<(usize, usize)> = cuts.iter().map(|&c| prepared.to_performance(c)).collect();
+    // The estimate of the cuts found, with the fine correspondences.
+    let estimate = self::estimate(model, params, performance, &cuts, options)?;
+    Ok((cuts, estimate))
 }
 
 /// Fits the weights to a performance's fields (the cheap part of [`estimate`]).
@@ -581,20 +768,23 @@ pub fn fit_fields(
     let groups: Vec<std::ops::Range<usize>> = (0..count).map(|l| l * p..(l + 1) * p).collect();
     let mut normal = Normal::zero(count * p, groups);
     let mut moved_columns = Vec::with_capacity(count);
+    let n = count * p;
     for (l, t) in fields.terms.iter().enumerate() {
-        let columns: Vec<(usize, Vec<f64>)> = t
-            .columns
-            .iter()
-            .enumerate()
-            .map(|(q, c)| (l * p + q, c.clone()))
-            .collect();
+        // This primitive's block of the fields' term, then its displacement's term.
+        let block = &t.fields;
+        for i in 0..p {
+            for j in 0..p {
+                normal.gram[(l * p + i) * n + l * p + j] += block.gram[i * p + j];
+            }
+            normal.h[l * p + i] += block.h[i];
+        }
+        normal.c += block.c;
         let moved = displacement_columns(model, l, t.displacement_scale);
-        normal.add_term(&columns, &t.target);
         normal.add_term(&moved, &fields.displacements[l]);
         moved_columns.push(moved);
     }
     let x = fit(&normal, options.convex).ok_or(EstimateError::Degenerate)?;
-    // |Σ_v x_v col_v − target|², each primitive's share of the energy.
+    // |Σ_v x_v col_v − target|² of a displacement term.
     let misfit = |columns: &mut dyn Iterator<Item = (usize, &[f64])>, target: &[f64]| {
         let mut r = target.iter().map(|v| -v).collect::<Vec<f64>>();
         for (v, col) in columns {
@@ -606,14 +796,7 @@ pub fn fit_fields(
     };
     let mut primitives = Vec::with_capacity(count);
     for (l, t) in fields.terms.iter().enumerate() {
-        let own = misfit(
-            &mut t
-                .columns
-                .iter()
-                .enumerate()
-                .map(|(q, c)| (l * p + q, c.as_slice())),
-            &t.target,
-        );
+        let own = t.fields.energy(&x[l * p..(l + 1) * p]);
         let moved = misfit(
             &mut moved_columns[l].iter().map(|(v, c)| (*v, c.as_slice())),
             &fields.displacements[l],
@@ -706,6 +889,57 @@ pub fn segment_performance(
     } else {
         Ok(found_all)
     }
+}
+
+/// A performance cut and estimated automatically.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysed {
+    /// The cuts (performance frames) the estimate is for.
+    pub cuts: Vec<(usize, usize)>,
+    pub estimate: Estimate,
+    /// The prototype whose templates proposed the cuts before they were refined.
+    pub template: usize,
+}
+
+/// Cuts `performance` into the model's primitives and estimates its weights: every prototype's
+/// templates propose a segmentation ([`segment_performance`]), the one the model explains best
+/// is refined by synthesis ([`refine_cuts`]). `prototypes` and `cuts` are those the model was
+/// built from (any rate).
+#[allow(clippy::too_many_arguments)]
+pub fn segment_and_estimate(
+    model: &HierarchicalModel,
+    params: &HierarchyParams,
+    prototypes: &[Motion],
+    cuts: &[Vec<(usize, usize)>],
+    points: &[String],
+    performance: &Motion,
+    segmentation: &crate::segmentation::SegmentationParams,
+    options: &EstimateParams,
+) -> Result<Analysed, String> {
+    let candidates = segment_performance(prototypes, cuts, points, performance, segmentation)?;
+    let mut best: Option<(Estimate, Vec<(usize, usize)>, usize)> = None;
+    let mut error = String::from("no segmentation could be estimated");
+    for (found, template) in candidates {
+        match estimate(model, params, performance, &found, options) {
+            Ok(e)
+                if best
+                    .as_ref()
+                    .is_none_or(|(b, _, _)| e.residual < b.residual) =>
+            {
+                best = Some((e, found, template))
+            }
+            Ok(_) => {}
+            Err(e) => error = e.to_string(),
+        }
+    }
+    let (_, found, template) = best.ok_or(error)?;
+    let (cuts, estimate) =
+        refine_cuts(model, params, performance, &found, options).map_err(|e| e.to_string())?;
+    Ok(Analysed {
+        cuts,
+        estimate,
+        template,
+    })
 }
 
 /// What the prototypes are labelled with.

@@ -1,8 +1,7 @@
-//! "Analyse performance" in the real app through egui_kittest: a generated karateka between two
-//! skill levels opened as a performance is cut with the prototypes' templates and shows the
-//! core's estimate, "Use these weights" sets exactly those weights in one undo step, and a
-//! snapshot of the panel. (How well the estimate places performances is tested on the core in
-//! `tests/estimate.rs`; the automatic cut of this one is off by the pauses, see the README.)
+//! "Analyse performance" in the real app through egui_kittest: a generated karateka half way
+//! between two skill levels opened as a performance is cut with the prototypes' templates (the
+//! cuts refined by synthesis), placed half way and shows the core's estimate; "Use these
+//! weights" sets exactly those weights in one undo step; a snapshot of the panel.
 
 mod common;
 
@@ -11,7 +10,7 @@ use eframe::egui;
 use egui_kittest::kittest::Queryable;
 use hstmm::app::Demo;
 use hstmm::demo::kata::{kata_sequence, EXPERT, INTERMEDIATE};
-use hstmm::estimate::{estimate, EstimateParams};
+use hstmm::estimate::{label, segment_and_estimate, EstimateParams, LabelValue, Labels};
 use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
 
 #[test]
@@ -23,6 +22,7 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
     let built = kata_sequence(INTERMEDIATE.towards(&EXPERT, 0.5)).unwrap();
     hstmm::formats::write_file(&built.motion, &path).unwrap();
     h.state_mut().analyse_performance(&path);
+    h.state_mut().wait_for_analysis();
     h.run();
     let app = h.state();
     let analysis = app
@@ -38,26 +38,54 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
     params.correspondence.lambda = p.lambda;
     let (motions, cuts) = to_common_rate(&motions, &cuts).unwrap();
     let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
-    let performance_cuts: Vec<(usize, usize)> =
-        e.primitives.iter().map(|q| (q.start, q.end)).collect();
-    eprintln!(
-        "found cuts {performance_cuts:?}, true {:?} ({})",
-        built.cuts, analysis.how
-    );
-    let core = estimate(
+    let points = hstmm::editor::auto_segment::default_points(&app.figures[0].motion);
+    let originals: Vec<_> = app.figures.iter().map(|f| f.motion.clone()).collect();
+    let original_cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
+    let core = segment_and_estimate(
         &model,
         &params,
+        &originals,
+        &original_cuts,
+        &points,
         &analysis.figure.motion,
-        &performance_cuts,
-        &EstimateParams::default(),
+        &p.segmentation,
+        &EstimateParams {
+            convex: app.convex_weights,
+            ..EstimateParams::default()
+        },
     )
     .unwrap();
+    let off = core
+        .cuts
+        .iter()
+        .zip(&built.cuts)
+        .map(|(a, b)| a.0.abs_diff(b.0).max(a.1.abs_diff(b.1)))
+        .max()
+        .unwrap_or(0);
+    eprintln!(
+        "cuts {:?} (true {:?}, off by {off} frames; {})",
+        core.cuts, built.cuts, analysis.how
+    );
+    let core = core.estimate;
     assert_eq!(core, e, "the panel shows the core's estimate");
     assert_eq!(e.primitives.len(), built.cuts.len());
     let names: Vec<&str> = app.figures.iter().map(|f| f.motion.name.as_str()).collect();
     eprintln!(
         "prototypes {names:?}: weights {:?}, residual {:.4}",
         e.weights, e.residual
+    );
+    // Half way from the intermediate (skill 2) to the expert (3), cut within a frame or so.
+    assert!(off <= 12, "cut {off} frames off");
+    let (level, _) = label(&Labels::Numeric(vec![1.0, 2.0, 3.0]), &e.weights);
+    let LabelValue::Number(level) = level else {
+        panic!("numeric labels give numbers");
+    };
+    eprintln!("skill {level:.3}");
+    assert!((level - 2.5).abs() < 0.1, "skill {level}");
+    assert!(
+        e.weights.iter().all(|w| *w >= 0.0),
+        "convex sliders, convex estimate: {:?}",
+        e.weights
     );
     // The panel names the performance and offers its weights.
     h.get_by_label_contains("most like");

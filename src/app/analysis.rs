@@ -1,6 +1,7 @@
 //! "Analyse performance" (analysis by synthesis, `crate::estimate`): a file opened as a
-//! performance rather than a prototype is cut into the model's primitives (automatically with
-//! the prototypes' templates, the segmentation the model explains best), its weights are
+//! performance rather than a prototype is cut into the model's primitives in the background
+//! (with the prototypes' templates, the segmentation the model explains best, its boundaries
+//! then refined by synthesis), its weights are
 //! estimated primitive by primitive and shown as bars with the residual, its figure plays in
 //! sync with the others, and "Use these weights" makes the result reproduce it as far as the
 //! model can (one command, with undo), to push further from there.
@@ -9,15 +10,20 @@ use std::path::Path;
 
 use eframe::egui;
 
+use super::jobs::Job;
 use super::scene::Figure;
 use super::HstmmApp;
 use crate::editor::command::Command;
-use crate::estimate::{estimate, segment_performance, Estimate, EstimateParams};
+use crate::estimate::{estimate, segment_and_estimate, Estimate, EstimateParams};
 use crate::formats::read_file;
 use crate::hierarchy::HierarchyParams;
 
 /// Width of a weight bar at weight 1 (points).
 const BAR_PX: f32 = 120.0;
+
+/// What the background analysis gives: the estimate (or why there is none) and how the
+/// performance was cut.
+type Outcome = (Result<Estimate, String>, String);
 
 /// A performance under analysis.
 pub struct Analysis {
@@ -29,8 +35,11 @@ pub struct Analysis {
     pub outcome: Result<Estimate, String>,
     /// How the performance was cut.
     pub how: String,
-    /// The model key the estimate belongs to (estimated again when the model changes).
+    /// The model key and weight kind the estimate belongs to (estimated again when either
+    /// changes).
     model_key: String,
+    /// The estimate being made, keyed by its model.
+    job: Option<Job<Outcome>>,
 }
 
 impl HstmmApp {
@@ -46,6 +55,7 @@ impl HstmmApp {
                     outcome: Err("waiting for the model".into()),
                     how: String::new(),
                     model_key: String::new(),
+                    job: None,
                 });
                 self.update_analysis();
                 self.layout();
@@ -54,67 +64,94 @@ impl HstmmApp {
         }
     }
 
-    /// Estimates the performance's weights against the current model if it has not been yet.
+    /// Takes a finished estimate, and starts one in the background when the model has changed
+    /// since the last (cutting the performance and refining its cuts takes seconds).
     pub(super) fn update_analysis(&mut self) {
-        let Some((key, model)) = self.model.as_ref() else {
+        let Some(analysis) = self.analysis.as_mut() else {
             return;
         };
-        let Some(analysis) = self.analysis.as_ref() else {
+        if let Some((key, outcome)) = Job::take_finished(&mut analysis.job) {
+            let (estimate, how) =
+                outcome.unwrap_or_else(|| (Err("the analysis stopped".into()), String::new()));
+            analysis.outcome = estimate;
+            analysis.how = how;
+            analysis.model_key = key;
+        }
+        let Some((model_key, model)) = self.model.as_ref() else {
             return;
         };
-        if analysis.model_key == *key {
+        // The model and the kind of weights (convex sliders: convex estimate).
+        let key = format!("{model_key}|convex {}", self.convex_weights);
+        let pending = analysis.job.as_ref().is_some_and(|j| j.key == key);
+        if analysis.model_key == key || pending {
             return;
         }
         let p = &self.editor.project;
-        let performance = &analysis.figure.motion;
         let mut params = HierarchyParams::default();
         params.correspondence.lambda = p.lambda;
-        let options = EstimateParams::default();
-        let primitives = model.primitives.len();
-        let (outcome, how) = if primitives == 1 {
-            let cuts = [(0, performance.frame_count().saturating_sub(1))];
-            (
-                estimate(model, &params, performance, &cuts, &options).map_err(|e| e.to_string()),
-                "whole".to_string(),
-            )
-        } else {
-            let motions: Vec<_> = self.figures.iter().map(|f| f.motion.clone()).collect();
-            let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
-            let points = if p.characteristic_points.is_empty() {
-                crate::editor::auto_segment::default_points(&motions[0])
-            } else {
-                p.characteristic_points.clone()
-            };
-            match segment_performance(&motions, &cuts, &points, performance, &p.segmentation) {
-                Err(e) => (Err(format!("segmentation: {e}")), String::new()),
-                Ok(candidates) => {
-                    // The segmentation the model explains best (analysis by synthesis).
-                    let mut best: Option<(Estimate, usize)> = None;
-                    let mut error = String::from("no segmentation could be estimated");
-                    for (c, q) in candidates {
-                        match estimate(model, &params, performance, &c, &options) {
-                            Ok(e) if best.as_ref().is_none_or(|(b, _)| e.residual < b.residual) => {
-                                best = Some((e, q))
-                            }
-                            Ok(_) => {}
-                            Err(e) => error = e.to_string(),
-                        }
-                    }
-                    match best {
-                        Some((e, q)) => {
-                            let name = self.figures.get(q).map_or("?", |f| f.motion.name.as_str());
-                            (Ok(e), format!("cut with {name}'s templates"))
-                        }
-                        None => (Err(error), String::new()),
-                    }
-                }
-            }
+        let model = model.clone();
+        let performance = analysis.figure.motion.clone();
+        let motions: Vec<_> = self.figures.iter().map(|f| f.motion.clone()).collect();
+        let names: Vec<String> = motions.iter().map(|m| m.name.clone()).collect();
+        let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
+        let points = match (p.characteristic_points.is_empty(), motions.first()) {
+            (true, Some(first)) => crate::editor::auto_segment::default_points(first),
+            _ => p.characteristic_points.clone(),
         };
-        let key = key.clone();
+        let segmentation = p.segmentation;
+        // Convex sliders, convex estimate; free sliders allow extrapolated weights.
+        let options = EstimateParams {
+            convex: self.convex_weights,
+            ..EstimateParams::default()
+        };
+        analysis.outcome = Err("analysing…".into());
+        analysis.job = Some(Job::spawn(key, 1, move |progress| {
+            let outcome = if model.primitives.len() == 1 {
+                let whole = [(0, performance.frame_count().saturating_sub(1))];
+                (
+                    estimate(&model, &params, &performance, &whole, &options)
+                        .map_err(|e| e.to_string()),
+                    "whole".to_string(),
+                )
+            } else {
+                match segment_and_estimate(
+                    &model,
+                    &params,
+                    &motions,
+                    &cuts,
+                    &points,
+                    &performance,
+                    &segmentation,
+                    &options,
+                ) {
+                    Ok(a) => (
+                        Ok(a.estimate),
+                        format!(
+                            "cut with {}'s templates, refined by synthesis",
+                            names.get(a.template).map_or("?", String::as_str)
+                        ),
+                    ),
+                    Err(e) => (Err(e), String::new()),
+                }
+            };
+            progress.store(1, std::sync::atomic::Ordering::Relaxed);
+            outcome
+        }));
+    }
+
+    /// Blocks until the analysis is done (tests, scripted runs).
+    pub fn wait_for_analysis(&mut self) {
+        self.update_analysis();
         if let Some(analysis) = self.analysis.as_mut() {
-            analysis.outcome = outcome;
-            analysis.how = how;
-            analysis.model_key = key;
+            if let Some(job) = analysis.job.take() {
+                let key = job.key.clone();
+                let (estimate, how) = job
+                    .wait()
+                    .unwrap_or_else(|| (Err("the analysis stopped".into()), String::new()));
+                analysis.outcome = estimate;
+                analysis.how = how;
+                analysis.model_key = key;
+            }
         }
     }
 
@@ -155,6 +192,14 @@ impl HstmmApp {
                 .any(|w| !(0.0..=1.0).contains(w))
         });
         match &analysis.outcome {
+            Err(message) if analysis.job.is_some() => {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.label(message);
+                });
+                ui.ctx()
+                    .request_repaint_after(std::time::Duration::from_millis(100));
+            }
             Err(message) => {
                 ui.colored_label(egui::Color32::from_rgb(255, 200, 0), message);
             }

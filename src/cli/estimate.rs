@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::parse;
 use crate::estimate::{
-    estimate, label, segment_performance, EstimateParams, LabelValue, Labels, PrimitiveEstimate,
+    estimate, label, segment_and_estimate, EstimateParams, LabelValue, Labels, PrimitiveEstimate,
 };
 use crate::formats::read_file;
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
@@ -150,27 +150,23 @@ fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput
             "more than one primitive: give --points to segment the performance, or \
              --performance-cuts",
         )?;
-        let candidates = segment_performance(
+        let analysed = segment_and_estimate(
+            &setup.model,
+            &setup.params,
             &setup.prototypes,
             &setup.cuts,
             &parse::names(points),
             &performance,
             &setup.segmentation,
+            &options,
         )?;
-        // The segmentation the model explains best (analysis by synthesis).
-        let mut best: Option<(crate::estimate::Estimate, usize)> = None;
-        let mut last_error = String::new();
-        for (cuts, p) in candidates {
-            match run(&cuts) {
-                Ok(e) if best.as_ref().is_none_or(|(b, _)| e.residual < b.residual) => {
-                    best = Some((e, p))
-                }
-                Ok(_) => {}
-                Err(error) => last_error = error,
-            }
-        }
-        let (e, p) = best.ok_or(last_error)?;
-        (e, format!("templates of prototype {p}"))
+        (
+            analysed.estimate,
+            format!(
+                "templates of prototype {}, refined by synthesis",
+                analysed.template
+            ),
+        )
     };
     let (overall_label, margin) = match &setup.labels {
         Some(l) => {
