@@ -323,39 +323,6 @@ fn displacement_columns(model: &HierarchicalModel, l: usize, scale: f64) -> Vec<
     columns
 }
 
-/// Solves `m x = rhs` (n × n, row-major) by Gaussian elimination with partial pivoting.
-fn solve_dense(mut m: Vec<f64>, mut rhs: Vec<f64>) -> Option<Vec<f64>> {
-    let n = rhs.len();
-    for col in 0..n {
-        let pivot =
-            (col..n).max_by(|&a, &b| m[a * n + col].abs().total_cmp(&m[b * n + col].abs()))?;
-        if m[pivot * n + col].abs() < 1e-300 {
-            return None;
-        }
-        if pivot != col {
-            for c in 0..n {
-                m.swap(col * n + c, pivot * n + c);
-            }
-            rhs.swap(col, pivot);
-        }
-        for r in col + 1..n {
-            let f = m[r * n + col] / m[col * n + col];
-            if f != 0.0 {
-                for c in col..n {
-                    m[r * n + c] -= f * m[col * n + c];
-                }
-                rhs[r] -= f * rhs[col];
-            }
-        }
-    }
-    let mut x = vec![0.0; n];
-    for r in (0..n).rev() {
-        let s: f64 = (r + 1..n).map(|c| m[r * n + c] * x[c]).sum();
-        x[r] = (rhs[r] - s) / m[r * n + r];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
-}
-
 /// The variables on `free` (the others 0) that minimise the energy with every group summing to
 /// 1: the KKT system [G Eᵀ; E 0] [x; ν] = [h; 1], with a ridge of 1e-10 of G's mean diagonal
 /// against prototypes whose fields coincide. Every group needs a free variable.
@@ -383,7 +350,11 @@ fn solve_on(normal: &Normal, free: &[usize]) -> Option<Vec<f64>> {
     for k in 0..g {
         rhs[f + k] = 1.0;
     }
-    let solution = solve_dense(m, rhs)?;
+    let mut solution = rhs;
+    let solved = crate::dense_solve::solve_in_place(&mut m, &mut solution, 1e-300);
+    if !solved || solution.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
     let mut x = vec![0.0; n];
     for (a, &i) in free.iter().enumerate() {
         x[i] = solution[a];
@@ -660,7 +631,8 @@ pub fn refine_cuts(
     let mut cuts: Vec<(usize, usize)> = cuts.iter().map(|&c| prepared.to_model(c)).collect();
     let mut cache: std::collections::HashMap<(usize, usize, usize), (PrimitiveTerms, Vec<f64>)> =
         std::collections::HashMap::new();
-    let mut evaluate = |cuts: &[(usize, usize)]| -> Result<(f64, Estimate), EstimateError> {
+    // The unexplained energy of the joint fit for `cuts`.
+    let mut evaluate = |cuts: &[(usize, usize)]| -> Result<f64, EstimateError> {
         for (l, &cut) in cuts.iter().enumerate() {
             if let std::collections::hash_map::Entry::Vacant(v) = cache.entry((l, cut.0, cut.1)) {
                 v.insert(prepared.primitive(l, cut)?);
@@ -679,10 +651,9 @@ pub fn refine_cuts(
             frames: cuts.iter().map(|&c| prepared.to_performance(c)).collect(),
         };
         let e = fit_fields(model, &fields, options)?;
-        let energy = e.primitives.iter().map(|p| p.unexplained_energy).sum();
-        Ok((energy, e))
+        Ok(e.primitives.iter().map(|p| p.unexplained_energy).sum())
     };
-    let (mut best, _) = evaluate(&cuts)?;
+    let mut best = evaluate(&cuts)?;
     let last = prepared.frames.saturating_sub(1);
     // A boundary: the positions (primitive, 0 = start / 1 = end) that share one frame.
     let handles = |cuts: &[(usize, usize)]| -> Vec<Vec<(usize, usize)>> {
@@ -728,7 +699,7 @@ pub fn refine_cuts(
                     if !valid || !ordered {
                         continue;
                     }
-                    let (energy, _) = evaluate(&trial)?;
+                    let energy = evaluate(&trial)?;
                     if energy < best {
                         best = energy;
                         cuts = trial;
@@ -917,22 +888,18 @@ pub fn segment_and_estimate(
     options: &EstimateParams,
 ) -> Result<Analysed, String> {
     let candidates = segment_performance(prototypes, cuts, points, performance, segmentation)?;
-    let mut best: Option<(Estimate, Vec<(usize, usize)>, usize)> = None;
+    let mut best: Option<(Estimate, Candidate)> = None;
     let mut error = String::from("no segmentation could be estimated");
-    for (found, template) in candidates {
-        match estimate(model, params, performance, &found, options) {
-            Ok(e)
-                if best
-                    .as_ref()
-                    .is_none_or(|(b, _, _)| e.residual < b.residual) =>
-            {
-                best = Some((e, found, template))
+    for candidate in candidates {
+        match estimate(model, params, performance, &candidate.0, options) {
+            Ok(e) if best.as_ref().is_none_or(|(b, _)| e.residual < b.residual) => {
+                best = Some((e, candidate))
             }
             Ok(_) => {}
             Err(e) => error = e.to_string(),
         }
     }
-    let (_, found, template) = best.ok_or(error)?;
+    let (_, (found, template)) = best.ok_or(error)?;
     let (cuts, estimate) =
         refine_cuts(model, params, performance, &found, options).map_err(|e| e.to_string())?;
     Ok(Analysed {

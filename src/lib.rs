@@ -29,6 +29,7 @@ pub mod atomic_write;
 pub mod cli;
 pub mod correspondence;
 pub mod demo;
+mod dense_solve;
 pub mod editor;
 pub mod estimate;
 pub mod features;

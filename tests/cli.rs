@@ -525,3 +525,33 @@ fn estimate_command_places_a_morph_between_its_prototypes_and_survives_a_bad_fil
         1
     );
 }
+
+#[test]
+fn an_unknown_word_exits_2_with_the_nearest_command_and_no_editor() {
+    // No display is needed: the word is refused before the editor starts.
+    let out = Command::new(env!("CARGO_BIN_EXE_hstmm"))
+        .arg("estimat")
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("\"estimat\"") && err.contains("hstmm estimate"),
+        "{err}"
+    );
+    let out = hstmm(&["no-such-word"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!err.contains("did you mean"), "{err}");
+    // The help names the editor's own form.
+    let out = hstmm(&["--help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("hstmm [FILE | demo:NAME | PROJECT.json]..."),
+        "{text}"
+    );
+}

@@ -305,6 +305,10 @@ fn stacked_bar(
             .map(|(w, (n, _))| format!("{n} {w:.3}"))
             .collect();
         response.on_hover_text(numbers.join("\n"));
-        ui.label(format!("{title} · residual {residual:.3}"));
+        let most = (0..weights.len())
+            .max_by(|&a, &b| weights[a].total_cmp(&weights[b]))
+            .and_then(|k| names.get(k))
+            .map_or("?", |n| n.0.as_str());
+        ui.label(format!("{title}: like {most} · residual {residual:.3}"));
     });
 }

@@ -28,6 +28,8 @@ pub struct Info {
     pub point_count: usize,
     pub points: Vec<String>,
     pub units: String,
+    /// How the unit was guessed, for files that do not name one (BVH).
+    pub unit_guess: Option<crate::motion::UnitGuess>,
     /// Missing samples (one point in one frame).
     pub gaps: usize,
     pub has_skeleton: bool,
@@ -49,6 +51,7 @@ impl Info {
             point_count: m.point_count(),
             points: m.point_names().to_vec(),
             units: m.source_units.clone(),
+            unit_guess: m.unit_guess.clone(),
             gaps: m.gap_count(),
             has_skeleton: m.skeleton().is_some(),
             joints: m.skeleton().map(|s| s.joints.len()),
@@ -75,6 +78,20 @@ pub fn run(args: &InfoArgs) -> Result<(), String> {
         info.start_time_s
     );
     say!("units:     {} (stored in metres)", info.units);
+    if let Some(g) = &info.unit_guess {
+        if g.sure {
+            say!(
+                "           guessed: the figure stands {:.2} units = {:.2} m tall",
+                g.height_units,
+                g.height_m
+            );
+        } else {
+            say!(
+                "           not sure: no unit makes the figure ({:.2} units tall) a person; read in cm",
+                g.height_units
+            );
+        }
+    }
     let total = info.frames * info.point_count;
     let pct = if total > 0 {
         100.0 * info.gaps as f64 / total as f64

@@ -34,7 +34,11 @@ use clap::{CommandFactory, Parser, Subcommand};
 #[command(
     name = "hstmm",
     version,
-    about = "Hierarchical spatio-temporal morphable models of motion capture"
+    about = "Hierarchical spatio-temporal morphable models of motion capture",
+    override_usage = "hstmm [FILE | demo:NAME | PROJECT.json]...   (the editor)\n       hstmm <COMMAND> [ARGS]...",
+    after_help = "Without a command, hstmm opens the editor: on its built-in demo, or on the motion \
+                  files, project (.json) or built-in demos (demo:walking, demo:kata, \
+                  demo:handwriting, demo:large) given."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -72,6 +76,18 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         .any(|c| c.get_name() == first)
         || first.starts_with('-');
     if args.len() <= 1 || !is_command {
+        // Every word must be a file or a demo before the editor (and the display) is touched.
+        if let Some(word) = args.iter().skip(1).find(|a| !opens_in_editor(a)) {
+            let word = word.to_string_lossy();
+            let hint = nearest_command(&word)
+                .map(|c| format!("; did you mean `hstmm {c}`?"))
+                .unwrap_or_default();
+            eprintln!(
+                "error: {word:?} is neither a command nor an existing file or demo:NAME{hint} \
+                 (hstmm --help lists the commands)"
+            );
+            return ExitCode::from(2);
+        }
         return editor(args.iter().skip(1).map(std::path::PathBuf::from).collect());
     }
     let cli = match Cli::try_parse_from(args) {
@@ -103,6 +119,37 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// Whether `word` is something the editor opens: an existing file, or `demo:NAME`.
+fn opens_in_editor(word: &OsString) -> bool {
+    word.to_str().is_some_and(|w| w.starts_with("demo:")) || std::path::Path::new(word).exists()
+}
+
+/// The command nearest to `word` by edit distance, when it is close (a typo).
+fn nearest_command(word: &str) -> Option<String> {
+    let distance = |a: &str, b: &str| -> usize {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut previous = row[0];
+            row[0] = i + 1;
+            for (j, cb) in b.iter().enumerate() {
+                let substitution = previous + usize::from(ca != *cb);
+                previous = row[j + 1];
+                row[j + 1] = substitution.min(row[j] + 1).min(row[j + 1] + 1);
+            }
+        }
+        row[b.len()]
+    };
+    Cli::command()
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .filter(|c| c != "help")
+        .map(|c| (distance(word, &c), c))
+        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
 }
 
 #[cfg(feature = "gui")]

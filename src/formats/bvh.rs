@@ -6,16 +6,18 @@
 //! them). Joint positions come from forward kinematics ([`Skeleton::forward_kinematics`]); bones
 //! become stick-figure edges.
 //!
-//! BVH has no length unit. The reader picks it from the size of the rest pose (see
-//! `guess_unit`): a figure larger than 300 units is in millimetres, one larger than 3 units in
-//! centimetres, else in metres (a human-sized figure is 1.5-2 m tall). [`ReadOptions::bvh_units`] overrides the guess.
+//! BVH has no length unit. The reader picks the one that makes the figure a person (its joints
+//! spanning 1.2-2.1 m, for people 1.4-2.1 m tall), among mm, cm, inch, the CMU database's
+//! 1/0.45 inch and m (see `guess_unit`), reads a
+//! figure no unit makes human in centimetres, and says which and how sure in
+//! `Motion::unit_guess`. [`ReadOptions::bvh_units`] overrides the guess.
 
 use std::fmt::Write as _;
 
 use super::error::{FormatError, FormatErrorKind, Location};
 use super::text::{decode, numbered_lines, parse_count, parse_f64};
 use super::{LengthUnit, ReadOptions};
-use crate::motion::{Channel, Joint, Motion, Skeleton, UpAxis};
+use crate::motion::{Channel, Joint, Motion, Skeleton, UnitGuess, UpAxis};
 
 /// Most joints a BVH file may declare.
 pub const MAX_JOINTS: u64 = 10_000;
@@ -326,15 +328,17 @@ pub fn read(bytes: &[u8], name: &str, options: &ReadOptions) -> Result<Motion, F
     }
     let fps = snap_rate(1.0 / frame_time_s);
     // Length unit from the size of the rest pose (offsets only, no rotation).
-    let unit = options
-        .bvh_units
-        .unwrap_or_else(|| guess_unit(&rest_pose(&joints)));
-    let skeleton = Skeleton::new(joints, unit.metres(), frame_time_s, values).map_err(|e| {
+    // Positions in the file's own units first (one unit = 1), to guess the unit from.
+    let mut skeleton = Skeleton::new(joints, 1.0, frame_time_s, values).map_err(|e| {
         FormatError::whole(FormatErrorKind::Invalid {
             what: e.to_string(),
         })
     })?;
-    let positions = skeleton.all_positions_m();
+    let in_units = skeleton.all_positions_m();
+    let (guessed, guess) = guess_unit(&in_units, skeleton.point_names().len());
+    let unit = options.bvh_units.unwrap_or(guessed);
+    skeleton.metres_per_unit = unit.metres();
+    let positions: Vec<f64> = in_units.iter().map(|v| v * unit.metres()).collect();
     if let Some(bad) = positions.iter().position(|v| !v.is_finite()) {
         let frame_idx = bad / (skeleton.point_names().len() * 3);
         return Err(FormatError::new(
@@ -353,6 +357,7 @@ pub fn read(bytes: &[u8], name: &str, options: &ReadOptions) -> Result<Motion, F
         })?;
     motion.edges = skeleton.edges();
     motion.source_units = unit.name().into();
+    motion.unit_guess = options.bvh_units.is_none().then_some(guess);
     motion.up_axis = UpAxis::Y;
     motion.with_skeleton(skeleton).map_err(|e| {
         FormatError::whole(FormatErrorKind::Invalid {
@@ -372,55 +377,59 @@ pub(crate) fn snap_rate(fps: f64) -> f64 {
     }
 }
 
-/// Joint and end-site positions from the offsets alone, as `x y z` triples.
-fn rest_pose(joints: &[Joint]) -> Vec<f64> {
-    let mut world: Vec<[f64; 3]> = Vec::with_capacity(joints.len());
-    let mut out = Vec::with_capacity(joints.len() * 6);
-    let add = |a: [f64; 3], b: [f64; 3]| [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
-    for j in joints {
-        let pos = match j.parent {
-            Some(p) => add(world[p], j.offset),
-            None => [0.0; 3],
-        };
-        world.push(pos);
-        out.extend(pos);
-        if let Some(e) = j.end_site {
-            out.extend(add(pos, e));
-        }
-    }
-    out
-}
+/// The vertical extent of a standing person's joints (m) a unit must give for the guess to be
+/// sure: people are 1.4-2.1 m tall, and the joints span 85-95 % of that (a head joint is not the
+/// top of the skull), down to about 1.2 m; a figure whose joints span more than 2.1 m is taken
+/// for no person. No two units are within a factor 1.75 of each other, so at most one fits.
+const HUMAN_HEIGHT_M: std::ops::RangeInclusive<f64> = 1.2..=2.1;
 
-/// The unit that makes the figure human-sized. The size is twice the 80th percentile of the
-/// points' distances from their per-axis median, so that a static root left at the world origin
-/// (or a root offset that holds the world position) does not count.
-fn guess_unit(pose: &[f64]) -> LengthUnit {
-    let n = pose.len() / 3;
-    if n == 0 {
-        return LengthUnit::Metre;
-    }
-    let median_of = |axis: usize| {
-        let mut v: Vec<f64> = pose.iter().skip(axis).step_by(3).copied().collect();
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
+/// The unit that makes the figure a person: its height read in millimetres, centimetres,
+/// inches, CMU units (1/0.45 in) or metres must fall in [`HUMAN_HEIGHT_M`]. The height is the
+/// median over frames of the joints' vertical extent (Y up; a walk or a kata stands upright
+/// most of the time). At most one unit fits; when none does (a robot, a hand, a figure lying
+/// down) the figure is read in centimetres, the commonest BVH unit, and the guess says it is
+/// not sure. `positions` are frame-major in file units, `points` per frame.
+fn guess_unit(positions: &[f64], points: usize) -> (LengthUnit, UnitGuess) {
+    let extent = |xyz: &[f64]| {
+        let ys = xyz.iter().skip(1).step_by(3);
+        let hi = ys.clone().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let lo = ys.cloned().fold(f64::INFINITY, f64::min);
+        if hi >= lo {
+            hi - lo
+        } else {
+            0.0
+        }
     };
-    let centre = [median_of(0), median_of(1), median_of(2)];
-    let mut distances: Vec<f64> = pose
-        .chunks_exact(3)
-        .map(|p| {
-            ((p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2) + (p[2] - centre[2]).powi(2))
-                .sqrt()
-        })
+    let per_frame = (points * 3).max(1);
+    let frames = positions.len() / per_frame;
+    // At most 200 frames, evenly spread.
+    let stride = frames.div_ceil(200).max(1);
+    let mut heights: Vec<f64> = (0..frames)
+        .step_by(stride)
+        .map(|f| extent(&positions[f * per_frame..(f + 1) * per_frame]))
+        .filter(|h| h.is_finite())
         .collect();
-    distances.sort_by(f64::total_cmp);
-    let size = 2.0 * distances[(distances.len() * 4 / 5).min(distances.len() - 1)];
-    if size > 300.0 {
-        LengthUnit::Millimetre
-    } else if size > 3.0 {
-        LengthUnit::Centimetre
-    } else {
-        LengthUnit::Metre
-    }
+    heights.sort_by(f64::total_cmp);
+    let standing = heights.get(heights.len() / 2).copied().unwrap_or(0.0);
+    let human = |height: f64| {
+        LengthUnit::ALL
+            .into_iter()
+            .find(|u| HUMAN_HEIGHT_M.contains(&(height * u.metres())))
+    };
+    let (unit, sure) = match human(standing) {
+        Some(u) => (u, true),
+        None => (LengthUnit::Centimetre, false),
+    };
+    let height = standing;
+    (
+        unit,
+        UnitGuess {
+            unit: unit.name().into(),
+            height_units: height,
+            height_m: height * unit.metres(),
+            sure,
+        },
+    )
 }
 
 /// Writes a motion that came from BVH (or was morphed from BVH motions) with its hierarchy.

@@ -74,15 +74,26 @@ pub enum LengthUnit {
     Centimetre,
     Millimetre,
     Inch,
+    /// The CMU motion-capture database's BVH unit, 1/0.45 inch (0.05644 m).
+    CmuUnit,
 }
 
 impl LengthUnit {
+    /// Every unit, smallest first.
+    pub const ALL: [LengthUnit; 5] = [
+        Self::Millimetre,
+        Self::Centimetre,
+        Self::Inch,
+        Self::CmuUnit,
+        Self::Metre,
+    ];
     pub fn metres(self) -> f64 {
         match self {
             Self::Metre => 1.0,
             Self::Centimetre => 0.01,
             Self::Millimetre => 0.001,
             Self::Inch => 0.0254,
+            Self::CmuUnit => 0.0254 / 0.45,
         }
     }
     pub fn name(self) -> &'static str {
@@ -91,6 +102,7 @@ impl LengthUnit {
             Self::Centimetre => "cm",
             Self::Millimetre => "mm",
             Self::Inch => "in",
+            Self::CmuUnit => "cmu",
         }
     }
     /// Parses "mm", "cm", "m", "in", "meters", ... (case-insensitive).
@@ -100,6 +112,7 @@ impl LengthUnit {
             "cm" | "centimeter" | "centimeters" | "centimetre" | "centimetres" => Self::Centimetre,
             "mm" | "millimeter" | "millimeters" | "millimetre" | "millimetres" => Self::Millimetre,
             "in" | "inch" | "inches" => Self::Inch,
+            "cmu" | "1/0.45in" | "1/0.45 in" => Self::CmuUnit,
             _ => return None,
         })
     }

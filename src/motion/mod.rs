@@ -39,6 +39,8 @@ pub struct Motion {
     pub name: String,
     /// Unit the source file used for lengths ("mm", "cm", "m", "in", "pt/508in" ...).
     pub source_units: String,
+    /// How the unit was chosen when the file does not say (BVH).
+    pub unit_guess: Option<UnitGuess>,
     pub up_axis: UpAxis,
     /// Time of frame 0 in seconds (C3D first frame, CSV first time stamp).
     pub start_time_s: f64,
@@ -55,6 +57,23 @@ pub struct Motion {
     skeleton: Option<Skeleton>,
     /// Per frame: whether the pen touches the paper (handwriting only).
     pen_down: Option<Vec<bool>>,
+}
+
+/// The length unit of a file that does not name one, guessed from the figure's size against a
+/// person's.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct UnitGuess {
+    /// The unit chosen ("cm", "cmu", ...).
+    pub unit: String,
+    /// The figure's height in the file's units: the median over frames of its joints' vertical
+    /// extent.
+    pub height_units: f64,
+    /// That height in metres with the chosen unit.
+    pub height_m: f64,
+    /// True when the chosen unit gives a person's joints' extent (1.2-2.1 m, for people
+    /// 1.4-2.1 m tall); false when no unit did and centimetres, the commonest BVH unit, were
+    /// taken.
+    pub sure: bool,
 }
 
 impl Motion {
@@ -107,6 +126,7 @@ impl Motion {
         Ok(Self {
             name: name.into(),
             source_units: "m".into(),
+            unit_guess: None,
             up_axis: UpAxis::Y,
             start_time_s: 0.0,
             edges: Vec::new(),
@@ -289,6 +309,7 @@ impl Motion {
 
     fn copy_metadata_into(&self, out: &mut Self, time_offset_s: f64) {
         out.source_units = self.source_units.clone();
+        out.unit_guess = self.unit_guess.clone();
         out.up_axis = self.up_axis;
         out.start_time_s = self.start_time_s + time_offset_s;
         out.edges = self.edges.clone();

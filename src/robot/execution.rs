@@ -45,31 +45,9 @@ fn elbow_normal_and_jacobian(arm: &Arm, q: &Joints, problem: &StepProblem) -> (D
     (e, cols)
 }
 
-/// Solves `m x = rhs` for a small dense system by Gaussian elimination with partial pivoting.
+/// Solves `m x = rhs` for a small dense system (pivots below 1e-14: singular).
 fn solve<const N: usize>(mut m: [[f64; N]; N], mut rhs: [f64; N]) -> Option<[f64; N]> {
-    for col in 0..N {
-        let pivot = (col..N).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
-        if m[pivot][col].abs() < 1e-14 {
-            return None;
-        }
-        m.swap(col, pivot);
-        rhs.swap(col, pivot);
-        for r in col + 1..N {
-            let f = m[r][col] / m[col][col];
-            if f != 0.0 {
-                for c in col..N {
-                    m[r][c] -= f * m[col][c];
-                }
-                rhs[r] -= f * rhs[col];
-            }
-        }
-    }
-    let mut x = [0.0; N];
-    for r in (0..N).rev() {
-        let s: f64 = (r + 1..N).map(|c| m[r][c] * x[c]).sum();
-        x[r] = (rhs[r] - s) / m[r][r];
-    }
-    Some(x)
+    crate::dense_solve::solve_in_place(m.as_flattened_mut(), &mut rhs, 1e-14).then_some(rhs)
 }
 
 /// One constrained Gauss-Newton step from `q` (joints in `frozen` held).
