@@ -18,11 +18,16 @@
 //! σ² its spatial variance and λ_t a normalised weight like λ of eq. 6 (10 by default,
 //! [`DEFAULT_TIME_WEIGHT`]). Eq. 9 makes neighbouring primitives meet at the average of one's
 //! end and the other's start, so the displacements couple neighbours: all primitives' weights
-//! are fitted at once. The displacement
-//! and duration terms count as much as a linear trend or a uniform time scaling over the K
-//! samples would. The residual is that energy as a fraction of the performance's own spatial
-//! variation about its mean (Σ_u |ζ*(u) − μ*|² / σ², the same units), so that it can be compared
-//! across primitives and files; the explained fraction is one minus it.
+//! are fitted at once. The displacement and duration terms count as much as a linear trend or a
+//! uniform time scaling over the K samples would. The residual is that energy as a fraction of
+//! the performance's own spatial variation about its mean (Σ_u |ζ*(u) − μ*|² / σ², the same
+//! units), so that it can be compared across primitives and files; the explained fraction is
+//! one minus it.
+//!
+//! A performance can be cut by hand, or automatically ([`segment_and_estimate`]): every
+//! prototype's templates propose a segmentation (section 2.2), the one the model explains best
+//! is kept and its boundaries are moved to where the fit's unexplained energy is least
+//! ([`refine_cuts`]), analysis by synthesis once more.
 
 use serde::Serialize;
 

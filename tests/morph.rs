@@ -10,8 +10,8 @@ use hstmm::reference::build_reference;
 use hstmm::Motion;
 use proptest::prelude::*;
 
-/// A 2-point figure tracing a shape φ ∈ [0, 1] → R⁶ (the path of the λ pairs).
-use common::warped_pairs::path as shape;
+// `shape`: a 2-point figure tracing φ ∈ [0, 1] → R⁶ (the path of the λ pairs).
+use common::warped_pairs::{invert, path as shape};
 
 /// A motion tracing the shape along φ = warp(t / duration) at `fps`.
 fn traced(duration_s: f64, fps: f64, warp: impl Fn(f64) -> f64) -> Motion {
@@ -48,19 +48,6 @@ fn warp_a(t: f64) -> f64 {
 }
 fn warp_b(t: f64) -> f64 {
     t - 0.1 * (std::f64::consts::PI * t).sin() * (1.0 - 0.3 * t)
-}
-
-fn invert(w: impl Fn(f64) -> f64, y: f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if w(mid) < y {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 #[test]

@@ -144,3 +144,34 @@ fn real_bandai_walks_are_read_in_centimetres_at_human_size() {
         assert!(g.sure, "{}: {g:?}", file.display());
     }
 }
+
+#[test]
+fn units_on_the_command_line_override_the_guess() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("person.bvh");
+    std::fs::write(&path, person_bvh(LengthUnit::Centimetre, 1.0)).unwrap();
+    let path = path.to_str().unwrap();
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_hstmm"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let json = |out: std::process::Output| -> serde_json::Value {
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let guessed = json(run(&["info", path, "--json"]));
+    assert_eq!(guessed["units"], "cm");
+    assert_eq!(guessed["unit_guess"]["sure"], true);
+    let given = json(run(&["info", path, "--json", "--units", "in"]));
+    assert_eq!(given["units"], "in");
+    assert!(given["unit_guess"].is_null());
+    let out = run(&["info", path, "--units", "furlong"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--units"));
+}

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::formats::{read_file, write_file};
+use crate::formats::write_file;
 
 #[derive(Debug, clap::Args)]
 pub struct ConvertArgs {
@@ -11,10 +11,12 @@ pub struct ConvertArgs {
     /// Output file: .trc, .csv or .bvh (BVH only for motions read from BVH).
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    read: super::parse::ReadArgs,
 }
 
 pub fn run(args: &ConvertArgs) -> Result<(), String> {
-    let (_, motion) = read_file(&args.input).map_err(|e| e.to_string())?;
+    let (_, motion) = args.read.read(&args.input)?;
     let format = write_file(&motion, &args.out).map_err(|e| e.to_string())?;
     say!(
         "wrote {} ({format}, {} frames)",

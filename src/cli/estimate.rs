@@ -10,7 +10,6 @@ use super::parse;
 use crate::estimate::{
     estimate, label, segment_and_estimate, EstimateParams, LabelValue, Labels, PrimitiveEstimate,
 };
-use crate::formats::read_file;
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
 use crate::motion::Motion;
 use crate::segmentation::SegmentationParams;
@@ -53,6 +52,8 @@ pub struct EstimateArgs {
     jsonl: bool,
     #[command(flatten)]
     features: parse::FeatureOptions,
+    #[command(flatten)]
+    read: super::parse::ReadArgs,
 }
 
 #[derive(Serialize)]
@@ -128,7 +129,7 @@ struct Setup<'a> {
 
 fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput, String> {
     let args = setup.args;
-    let (_, performance) = read_file(path).map_err(|e| e.to_string())?;
+    let (_, performance) = setup.args.read.read(path)?;
     let primitives = setup.model.primitives.len();
     let options = EstimateParams {
         convex: args.convex,
@@ -225,7 +226,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
     }
     let mut prototypes = Vec::with_capacity(count);
     for path in prototype_files {
-        prototypes.push(read_file(path).map_err(|e| e.to_string())?.1);
+        prototypes.push(args.read.read(path)?.1);
     }
     let cuts = parse::prototype_cuts(&args.cuts, &prototypes)?;
     let labels = args

@@ -7,7 +7,6 @@ use serde::Serialize;
 
 use super::parse;
 use crate::features::{key_features, parse_point_specs, reduced_trajectory, KeyFeatureParams};
-use crate::formats::read_file;
 
 #[derive(Debug, clap::Args)]
 pub struct FeaturesArgs {
@@ -21,6 +20,8 @@ pub struct FeaturesArgs {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    read: super::parse::ReadArgs,
 }
 
 #[derive(Serialize)]
@@ -32,7 +33,7 @@ struct Output {
 }
 
 pub fn run(args: &FeaturesArgs) -> Result<(), String> {
-    let (_, motion) = read_file(&args.file).map_err(|e| e.to_string())?;
+    let (_, motion) = args.read.read(&args.file)?;
     let names = parse::names(&args.points);
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let specs = parse_point_specs(&motion, &refs).map_err(|e| e.to_string())?;

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use crate::formats::{read_file, Format};
+use crate::formats::Format;
 use crate::motion::Motion;
 
 #[derive(Debug, clap::Args)]
@@ -14,6 +14,8 @@ pub struct InfoArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    read: super::parse::ReadArgs,
 }
 
 /// What `info --json` prints.
@@ -63,7 +65,7 @@ impl Info {
 }
 
 pub fn run(args: &InfoArgs) -> Result<(), String> {
-    let (format, motion) = read_file(&args.file).map_err(|e| e.to_string())?;
+    let (format, motion) = args.read.read(&args.file)?;
     let info = Info::new(args.file.display().to_string(), format, &motion);
     if args.json {
         return super::print_json(&info);

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::parse;
-use crate::formats::{read_file, write_file, Format};
+use crate::formats::{write_file, Format};
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentGuard};
 use crate::motion::Motion;
 use crate::rotation_blend::RotationModel;
@@ -37,6 +37,8 @@ pub struct MorphArgs {
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    read: super::parse::ReadArgs,
 }
 
 #[derive(Serialize)]
@@ -62,7 +64,7 @@ struct Summary {
 pub fn run(args: &MorphArgs) -> Result<(), String> {
     let mut prototypes: Vec<Motion> = Vec::with_capacity(args.prototypes.len());
     for path in &args.prototypes {
-        prototypes.push(read_file(path).map_err(|e| e.to_string())?.1);
+        prototypes.push(args.read.read(path)?.1);
     }
     let cuts = parse::prototype_cuts(&args.cuts, &prototypes)?;
     let (prototypes, cuts) = to_common_rate(&prototypes, &cuts).map_err(|e| e.to_string())?;

@@ -104,6 +104,36 @@ pub fn prototype_cuts(
     given.iter().map(|c| cuts(c)).collect()
 }
 
+/// How the commands read motion files: `--units` for BVH, whose files do not name one.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ReadArgs {
+    /// Length unit of BVH files (mm, cm, in, cmu = 1/0.45 in, m), instead of the one guessed
+    /// from the figure's size.
+    #[arg(long)]
+    pub units: Option<String>,
+}
+
+impl ReadArgs {
+    /// Reads `path` with these settings; the error names the file.
+    pub fn read(
+        &self,
+        path: &std::path::Path,
+    ) -> Result<(crate::formats::Format, crate::motion::Motion), String> {
+        let bvh_units = match &self.units {
+            None => None,
+            Some(text) => Some(
+                crate::formats::LengthUnit::parse(text)
+                    .ok_or_else(|| format!("--units: {text:?} is not one of mm, cm, in, cmu, m"))?,
+            ),
+        };
+        let options = crate::formats::ReadOptions {
+            bvh_units,
+            ..crate::formats::ReadOptions::default()
+        };
+        crate::formats::read_file_with(path, &options).map_err(|e| e.to_string())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

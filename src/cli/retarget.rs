@@ -7,7 +7,6 @@ use std::path::PathBuf;
 use glam::DVec3;
 use serde::Serialize;
 
-use crate::formats::read_file;
 use crate::motion::Motion;
 use crate::robot::{retarget, ArmMarkers, RetargetParams, StartPosture, Unreachable};
 use crate::signal::bridge_gaps;
@@ -40,6 +39,8 @@ pub struct RetargetArgs {
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    read: super::parse::ReadArgs,
 }
 
 #[derive(Serialize)]
@@ -111,7 +112,7 @@ fn pen_point(m: &Motion, requested: Option<&str>) -> Result<String, String> {
 }
 
 pub fn run(args: &RetargetArgs) -> Result<(), String> {
-    let (_, motion) = read_file(&args.input).map_err(|e| e.to_string())?;
+    let (_, motion) = args.read.read(&args.input)?;
     let pen_name = pen_point(&motion, args.pen.as_deref())?;
     let pen = trajectory(&motion, &pen_name)?;
     let markers = match &args.arm {

@@ -7,7 +7,6 @@ use serde::Serialize;
 
 use super::parse;
 use crate::features::{parse_point_specs, reduced_trajectory};
-use crate::formats::read_file;
 use crate::segmentation::{segment_sequence, templates_from_cuts, Segment, SegmentationParams};
 
 #[derive(Debug, clap::Args)]
@@ -30,6 +29,8 @@ pub struct SegmentArgs {
     curves: bool,
     #[command(flatten)]
     features: parse::FeatureOptions,
+    #[command(flatten)]
+    read: super::parse::ReadArgs,
 }
 
 #[derive(Serialize)]
@@ -50,8 +51,8 @@ struct Output {
 }
 
 pub fn run(args: &SegmentArgs) -> Result<(), String> {
-    let (_, template) = read_file(&args.template).map_err(|e| e.to_string())?;
-    let (_, sequence) = read_file(&args.sequence).map_err(|e| e.to_string())?;
+    let (_, template) = args.read.read(&args.template)?;
+    let (_, sequence) = args.read.read(&args.sequence)?;
     let cuts = parse::cuts(&args.cuts)?;
     let names = parse::names(&args.points);
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();

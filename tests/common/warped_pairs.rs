@@ -65,16 +65,7 @@ impl Performer {
     }
 
     fn unwarp(&self, phi: f64) -> f64 {
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if self.warp(mid) < phi {
-                lo = mid
-            } else {
-                hi = mid
-            }
-        }
-        0.5 * (lo + hi)
+        invert(|t| self.warp(t), phi)
     }
 
     fn deviation_at(&self, phi: f64) -> [f64; 6] {
@@ -110,6 +101,20 @@ impl Performer {
     }
 }
 
+/// x in [0, 1] with `f(x) = y`, for an increasing `f` (bisection).
+pub fn invert(f: impl Fn(f64) -> f64, y: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < y {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// Two performers of one path, from `seed`.
 pub fn pair(seed: u64) -> [Performer; 2] {
     let mut noise = Noise(0x9e37_79b9_7f4a_7c15 ^ seed.wrapping_mul(0x2545_f491_4f6c_dd1d) | 1);
@@ -127,16 +132,7 @@ pub fn truth(pair: &[Performer; 2], w: f64, frames: usize) -> Vec<f64> {
     let mut out = Vec::with_capacity(frames * 6);
     for f in 0..frames {
         let t = f as f64 / (frames - 1).max(1) as f64;
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if time_of(mid) < t {
-                lo = mid
-            } else {
-                hi = mid
-            }
-        }
-        let phi = 0.5 * (lo + hi);
+        let phi = invert(time_of, t);
         let (a, b) = (pair[0].at(phi), pair[1].at(phi));
         out.extend((0..6).map(|c| w * a[c] + (1.0 - w) * b[c]));
     }
