@@ -101,6 +101,59 @@ fn a_saved_project_reopens_to_the_same_state() {
 }
 
 #[test]
+fn a_bvh_units_choice_reads_files_in_it_and_the_project_keeps_it() {
+    use common::fixtures::person_bvh;
+    use hstmm::formats::LengthUnit;
+    let dir = tempfile::tempdir().unwrap();
+    let files: Vec<_> = ["a.bvh", "b.bvh"]
+        .iter()
+        .map(|name| {
+            let path = dir.path().join(name);
+            // A person 1.75 m tall written in centimetres.
+            std::fs::write(&path, person_bvh(LengthUnit::Centimetre, 1.0)).unwrap();
+            path
+        })
+        .collect();
+    let height = |app: &hstmm::app::HstmmApp, k: usize| {
+        let m = &app.figures[k].motion;
+        let ys: Vec<f64> = (0..m.point_count())
+            .filter_map(|p| m.position(0, p))
+            .map(|p| p[1])
+            .collect();
+        ys.iter().cloned().fold(f64::MIN, f64::max) - ys.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    let mut h = harness();
+    h.state_mut().open_paths(&files[..1]);
+    assert!((height(h.state(), 0) - 1.75).abs() < 1e-6, "guessed: cm");
+    // Read as inches from now on: the second file joins 2.54 times taller.
+    h.state_mut().bvh_units = Some(LengthUnit::Inch);
+    h.state_mut().open_paths(&files[1..]);
+    h.state_mut().wait_for_background();
+    h.run();
+    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    assert!((height(h.state(), 1) - 1.75 * 2.54).abs() < 1e-6);
+    let p = &h.state().editor.project;
+    assert_eq!(p.prototypes[0].units, None);
+    assert_eq!(p.prototypes[1].units, Some(LengthUnit::Inch));
+    let project = dir.path().join("units.json");
+    h.state_mut().save_project(&project);
+    let mut again = harness();
+    again.state_mut().open_project(&project);
+    again.state_mut().wait_for_background();
+    again.run();
+    assert!(
+        again.state().errors.is_empty(),
+        "{:?}",
+        again.state().errors
+    );
+    assert!((height(again.state(), 0) - 1.75).abs() < 1e-6);
+    assert!(
+        (height(again.state(), 1) - 1.75 * 2.54).abs() < 1e-6,
+        "the project keeps the unit"
+    );
+}
+
+#[test]
 fn viewport_snapshot_of_the_demo() {
     let mut h = harness();
     h.run();

@@ -15,7 +15,7 @@ use super::scene::Figure;
 use super::HstmmApp;
 use crate::editor::command::Command;
 use crate::estimate::{estimate, segment_and_estimate, Estimate, EstimateParams};
-use crate::formats::read_file;
+use crate::formats::read_file_with;
 use crate::hierarchy::HierarchyParams;
 
 /// Width of a weight bar at weight 1 (points).
@@ -45,7 +45,7 @@ pub struct Analysis {
 impl HstmmApp {
     /// Opens `path` as a performance to analyse (File > Analyse performance…).
     pub fn analyse_performance(&mut self, path: &Path) {
-        match read_file(path) {
+        match read_file_with(path, &super::files::read_options(self.bvh_units)) {
             Ok((_, motion)) => {
                 let mut figure = Figure::new(motion, 5);
                 figure.color = [0.85, 0.85, 0.85, 1.0];

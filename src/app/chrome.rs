@@ -35,6 +35,23 @@ impl HstmmApp {
                         self.analyse_performance(&path);
                     }
                 }
+                ui.menu_button("BVH units", |ui| {
+                    use crate::formats::LengthUnit;
+                    let choices = [
+                        (None, "guess from the figure's size"),
+                        (Some(LengthUnit::Millimetre), "millimetres"),
+                        (Some(LengthUnit::Centimetre), "centimetres"),
+                        (Some(LengthUnit::Inch), "inches"),
+                        (Some(LengthUnit::CmuUnit), "CMU units (1/0.45 inch)"),
+                        (Some(LengthUnit::Metre), "metres"),
+                    ];
+                    for (unit, label) in choices {
+                        ui.radio_value(&mut self.bvh_units, unit, label).on_hover_text(
+                            "The length unit of BVH files opened from now on (BVH does not \
+                             name one); kept with each prototype in the project",
+                        );
+                    }
+                });
                 ui.menu_button("Open demo", |ui| {
                     for (label, demo) in [
                         ("Walking styles", Demo::Walking),

@@ -10,7 +10,7 @@ use super::{timeline, HstmmApp};
 use crate::demo::{handwriting, kata, walking};
 use crate::editor::command::Editor;
 use crate::editor::project::{self, Project, PrototypeEntry};
-use crate::formats::{read_file, write_file};
+use crate::formats::{read_file_with, write_file, LengthUnit, ReadOptions};
 
 impl HstmmApp {
     /// Opens files the way the dialog and drag-and-drop do: projects (`.json`) replace the
@@ -28,7 +28,7 @@ impl HstmmApp {
                 self.open_project(path);
                 continue;
             }
-            let motion = match read_file(path) {
+            let motion = match read_file_with(path, &read_options(self.bvh_units)) {
                 Ok((_, motion)) => motion,
                 Err(e) => {
                     self.errors.push(e.to_string());
@@ -67,6 +67,7 @@ impl HstmmApp {
                 path: path.to_string_lossy().into_owned(),
                 cuts,
                 frames,
+                units: self.bvh_units,
             });
             for row in p.weights.iter_mut() {
                 row.push(0.0);
@@ -130,7 +131,9 @@ impl HstmmApp {
         let mut figures = Vec::with_capacity(project.prototypes.len());
         for (i, entry) in project.prototypes.iter().enumerate() {
             let motion = match project.resolve(i, path) {
-                Some(file) => read_file(&file).map(|(_, m)| m).map_err(|e| e.to_string()),
+                Some(file) => read_file_with(&file, &read_options(entry.units))
+                    .map(|(_, m)| m)
+                    .map_err(|e| e.to_string()),
                 None => demo_motion(&entry.path),
             };
             match motion {
@@ -166,6 +169,14 @@ impl HstmmApp {
         if let Err(e) = write_file(&figure.motion, path) {
             self.errors.push(e.to_string());
         }
+    }
+}
+
+/// How files are read: BVH in `units`, or in the unit their figure's size suggests.
+pub(super) fn read_options(units: Option<LengthUnit>) -> ReadOptions {
+    ReadOptions {
+        bvh_units: units,
+        ..ReadOptions::default()
     }
 }
 

@@ -137,6 +137,8 @@ pub struct HstmmApp {
     pub robot: Option<Figure>,
     /// A performance being analysed (File > Analyse performance…).
     pub analysis: Option<analysis::Analysis>,
+    /// The length unit BVH files are opened in (File > BVH units); `None` guesses it.
+    pub bvh_units: Option<crate::formats::LengthUnit>,
     /// The hierarchical model of the prototypes and cuts with its key (rebuilt in the
     /// background only when they change; a weight change only synthesises).
     model: Option<(String, HierarchicalModel)>,
@@ -287,6 +289,7 @@ impl HstmmApp {
             result: None,
             robot: None,
             analysis: None,
+            bvh_units: None,
             model: None,
             model_cache: Vec::new(),
             segment_cache: (String::new(), SegmentCache::default()),
@@ -376,6 +379,7 @@ impl HstmmApp {
                 path: format!("demo:{}", b.motion.name),
                 cuts: b.cuts.clone(),
                 frames: b.motion.frame_count(),
+                units: None,
             })
             .collect();
         let names = built

@@ -399,6 +399,7 @@ mod tests {
             path: format!("p{f}.trc"),
             cuts: vec![(0, 10 + f), (10 + f, 30), (30, 50)],
             frames: 60,
+            units: None,
         };
         Editor::new(Project::new(
             vec![entry(0), entry(2), entry(4)],

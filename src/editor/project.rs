@@ -28,6 +28,10 @@ pub struct PrototypeEntry {
     /// Frames of the file when the project was saved (0: unknown), to check cuts against.
     #[serde(default)]
     pub frames: usize,
+    /// The length unit the file was read in when the user chose one (BVH files do not name
+    /// theirs); `None`: guessed from the figure's size.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub units: Option<crate::formats::LengthUnit>,
 }
 
 /// How the viewport looks at the figures.
@@ -322,11 +326,13 @@ mod tests {
                 path: dir.join("a.trc").to_string_lossy().into_owned(),
                 cuts: vec![(0, 10), (10, 30)],
                 frames: 40,
+                units: None,
             },
             PrototypeEntry {
                 path: "demo:walk_sad".into(),
                 cuts: vec![(0, 12), (12, 25)],
                 frames: 0,
+                units: None,
             },
         ];
         Project::new(entries, vec!["walk".into(), "wave".into()])

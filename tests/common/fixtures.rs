@@ -318,3 +318,52 @@ pub fn unipen_text() -> String {
     out.push_str(".SEGMENT WORD 0-2 ? \"abc\"\n");
     out
 }
+
+/// A standing figure 1.75 m tall (feet at 0, hips at 0.95 m, top of the head at 1.75 m) with
+/// its offsets written in `unit`.
+pub fn person_bvh(unit: hstmm::formats::LengthUnit, scale: f64) -> String {
+    let k = scale / unit.metres();
+    let o = |x: f64, y: f64, z: f64| format!("OFFSET {:.6} {:.6} {:.6}", x * k, y * k, z * k);
+    [
+        "HIERARCHY".to_string(),
+        "ROOT Hips".into(),
+        "{".into(),
+        o(0.0, 0.95, 0.0),
+        "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation".into(),
+        "JOINT Chest".into(),
+        "{".into(),
+        o(0.0, 0.45, 0.0),
+        "CHANNELS 3 Zrotation Xrotation Yrotation".into(),
+        "JOINT Head".into(),
+        "{".into(),
+        o(0.0, 0.2, 0.0),
+        "CHANNELS 3 Zrotation Xrotation Yrotation".into(),
+        "End Site".into(),
+        "{".into(),
+        o(0.0, 0.15, 0.0),
+        "}".into(),
+        "}".into(),
+        "}".into(),
+        "JOINT LeftUpLeg".into(),
+        "{".into(),
+        o(0.1, 0.0, 0.0),
+        "CHANNELS 3 Zrotation Xrotation Yrotation".into(),
+        "JOINT LeftLeg".into(),
+        "{".into(),
+        o(0.0, -0.5, 0.0),
+        "CHANNELS 3 Zrotation Xrotation Yrotation".into(),
+        "End Site".into(),
+        "{".into(),
+        o(0.0, -0.45, 0.0),
+        "}".into(),
+        "}".into(),
+        "}".into(),
+        "}".into(),
+        "MOTION".into(),
+        "Frames: 2".into(),
+        "Frame Time: 0.0333333".into(),
+        format!("0 {} 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0", 0.95 * k),
+        format!("0 {} 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0", 0.95 * k),
+    ]
+    .join("\n")
+}
