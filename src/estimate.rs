@@ -873,13 +873,33 @@ pub struct Analysed {
     /// The cuts (performance frames) the estimate is for.
     pub cuts: Vec<(usize, usize)>,
     pub estimate: Estimate,
-    /// The prototype whose templates proposed the cuts before they were refined.
-    pub template: usize,
+    /// The prototype whose templates proposed the cuts before they were refined; `None` for a
+    /// model of one primitive, where the performance is taken whole.
+    pub template: Option<usize>,
+}
+
+impl Analysed {
+    /// How the performance was cut, for people: "whole", or whose templates and refined.
+    pub fn how(&self, prototype_names: &[String]) -> String {
+        match self.template {
+            None => "whole".into(),
+            Some(p) => format!(
+                "cut with {}'s templates, refined by synthesis",
+                prototype_names.get(p).map_or("?", String::as_str)
+            ),
+        }
+    }
+}
+
+/// The prototype with the largest weight.
+pub fn most_weighted(weights: &[f64]) -> Option<usize> {
+    (0..weights.len()).max_by(|&a, &b| weights[a].total_cmp(&weights[b]))
 }
 
 /// Cuts `performance` into the model's primitives and estimates its weights: every prototype's
 /// templates propose a segmentation ([`segment_performance`]), the one the model explains best
-/// is refined by synthesis ([`refine_cuts`]). `prototypes` and `cuts` are those the model was
+/// is refined by synthesis ([`refine_cuts`]). A model of one primitive takes the performance
+/// whole (`points` are then not used). `prototypes` and `cuts` are those the model was
 /// built from (any rate).
 #[allow(clippy::too_many_arguments)]
 pub fn segment_and_estimate(
@@ -892,6 +912,16 @@ pub fn segment_and_estimate(
     segmentation: &crate::segmentation::SegmentationParams,
     options: &EstimateParams,
 ) -> Result<Analysed, String> {
+    if model.primitives.len() == 1 {
+        let whole = vec![(0, performance.frame_count().saturating_sub(1))];
+        let estimate =
+            estimate(model, params, performance, &whole, options).map_err(|e| e.to_string())?;
+        return Ok(Analysed {
+            cuts: whole,
+            estimate,
+            template: None,
+        });
+    }
     let candidates = segment_performance(prototypes, cuts, points, performance, segmentation)?;
     let mut best: Option<(Estimate, Candidate)> = None;
     let mut error = String::from("no segmentation could be estimated");
@@ -910,7 +940,7 @@ pub fn segment_and_estimate(
     Ok(Analysed {
         cuts,
         estimate,
-        template,
+        template: Some(template),
     })
 }
 

@@ -5,7 +5,9 @@
 mod common;
 
 use hstmm::demo::kata::{kata_sequence, Skill, BEGINNER, EXPERT, INTERMEDIATE};
-use hstmm::estimate::{estimate, label, EstimateError, EstimateParams, LabelValue, Labels};
+use hstmm::estimate::{
+    estimate, label, most_weighted, EstimateError, EstimateParams, LabelValue, Labels,
+};
 use hstmm::formats::read_file;
 use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
 use hstmm::Motion;
@@ -342,9 +344,7 @@ fn real_walks_are_recognised_by_style_and_other_actions_explained_worse() {
     let mut worst_walk: f64 = 0.0;
     for (i, m) in performances.iter().enumerate() {
         let e = estimate(&model, &params, m, &[(0, m.frame_count() - 1)], &options).unwrap();
-        let best = (0..n)
-            .max_by(|&a, &b| e.weights[a].total_cmp(&e.weights[b]))
-            .unwrap();
+        let best = most_weighted(&e.weights).unwrap();
         confusion[i][best] += 1;
         correct += usize::from(best == i);
         worst_walk = worst_walk.max(e.residual);

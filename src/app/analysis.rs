@@ -14,7 +14,7 @@ use super::jobs::Job;
 use super::scene::Figure;
 use super::HstmmApp;
 use crate::editor::command::Command;
-use crate::estimate::{estimate, segment_and_estimate, Estimate, EstimateParams};
+use crate::estimate::{most_weighted, segment_and_estimate, Estimate, EstimateParams};
 use crate::formats::read_file_with;
 use crate::hierarchy::HierarchyParams;
 
@@ -40,6 +40,17 @@ pub struct Analysis {
     model_key: String,
     /// The estimate being made, keyed by its model.
     job: Option<Job<Outcome>>,
+}
+
+impl Analysis {
+    /// Takes the background job's outcome for model key `key` (`None`: the job died).
+    fn take(&mut self, key: String, outcome: Option<Outcome>) {
+        let (estimate, how) =
+            outcome.unwrap_or_else(|| (Err("the analysis stopped".into()), String::new()));
+        self.outcome = estimate;
+        self.how = how;
+        self.model_key = key;
+    }
 }
 
 impl HstmmApp {
@@ -71,11 +82,7 @@ impl HstmmApp {
             return;
         };
         if let Some((key, outcome)) = Job::take_finished(&mut analysis.job) {
-            let (estimate, how) =
-                outcome.unwrap_or_else(|| (Err("the analysis stopped".into()), String::new()));
-            analysis.outcome = estimate;
-            analysis.how = how;
-            analysis.model_key = key;
+            analysis.take(key, outcome);
         }
         let Some((model_key, model)) = self.model.as_ref() else {
             return;
@@ -106,33 +113,21 @@ impl HstmmApp {
         };
         analysis.outcome = Err("analysing…".into());
         analysis.job = Some(Job::spawn(key, 1, move |progress| {
-            let outcome = if model.primitives.len() == 1 {
-                let whole = [(0, performance.frame_count().saturating_sub(1))];
-                (
-                    estimate(&model, &params, &performance, &whole, &options)
-                        .map_err(|e| e.to_string()),
-                    "whole".to_string(),
-                )
-            } else {
-                match segment_and_estimate(
-                    &model,
-                    &params,
-                    &motions,
-                    &cuts,
-                    &points,
-                    &performance,
-                    &segmentation,
-                    &options,
-                ) {
-                    Ok(a) => (
-                        Ok(a.estimate),
-                        format!(
-                            "cut with {}'s templates, refined by synthesis",
-                            names.get(a.template).map_or("?", String::as_str)
-                        ),
-                    ),
-                    Err(e) => (Err(e), String::new()),
+            let outcome = match segment_and_estimate(
+                &model,
+                &params,
+                &motions,
+                &cuts,
+                &points,
+                &performance,
+                &segmentation,
+                &options,
+            ) {
+                Ok(a) => {
+                    let how = a.how(&names);
+                    (Ok(a.estimate), how)
                 }
+                Err(e) => (Err(e), String::new()),
             };
             progress.store(1, std::sync::atomic::Ordering::Relaxed);
             outcome
@@ -144,13 +139,8 @@ impl HstmmApp {
         self.update_analysis();
         if let Some(analysis) = self.analysis.as_mut() {
             if let Some(job) = analysis.job.take() {
-                let key = job.key.clone();
-                let (estimate, how) = job
-                    .wait()
-                    .unwrap_or_else(|| (Err("the analysis stopped".into()), String::new()));
-                analysis.outcome = estimate;
-                analysis.how = how;
-                analysis.model_key = key;
+                let outcome = job.wait();
+                analysis.take(job.key, outcome);
             }
         }
     }
@@ -204,9 +194,7 @@ impl HstmmApp {
                 ui.colored_label(egui::Color32::from_rgb(255, 200, 0), message);
             }
             Ok(e) => {
-                let best =
-                    (0..e.weights.len()).max_by(|&a, &b| e.weights[a].total_cmp(&e.weights[b]));
-                if let Some(best) = best {
+                if let Some(best) = most_weighted(&e.weights) {
                     ui.label(format!(
                         "most like {}; explained {:.0} % (residual {:.3}); {}",
                         names.get(best).map_or("?", |n| n.0.as_str()),
@@ -305,8 +293,7 @@ fn stacked_bar(
             .map(|(w, (n, _))| format!("{n} {w:.3}"))
             .collect();
         response.on_hover_text(numbers.join("\n"));
-        let most = (0..weights.len())
-            .max_by(|&a, &b| weights[a].total_cmp(&weights[b]))
+        let most = most_weighted(weights)
             .and_then(|k| names.get(k))
             .map_or("?", |n| n.0.as_str());
         ui.label(format!("{title}: like {most} · residual {residual:.3}"));

@@ -74,7 +74,7 @@ struct PerformanceOutput {
     label_margin: Option<f64>,
     residual: f64,
     explained: f64,
-    /// "whole", "hand" or "templates of prototype K".
+    /// "whole", "hand" or "cut with prototype K's templates, refined by synthesis".
     segmentation: String,
     primitives: Vec<PrimitiveOutput>,
 }
@@ -130,44 +130,39 @@ struct Setup<'a> {
 fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput, String> {
     let args = setup.args;
     let (_, performance) = setup.args.read.read(path)?;
-    let primitives = setup.model.primitives.len();
     let options = EstimateParams {
         convex: args.convex,
         ..EstimateParams::default()
     };
-    let run = |cuts: &[(usize, usize)]| {
-        estimate(&setup.model, &setup.params, &performance, cuts, &options)
-            .map_err(|e| e.to_string())
-    };
     let (e, how) = if let Some(text) = args.performance_cuts.get(index) {
-        (run(&parse::cuts(text)?)?, "hand".to_string())
-    } else if primitives == 1 {
-        (
-            run(&[(0, performance.frame_count().saturating_sub(1))])?,
-            "whole".to_string(),
-        )
+        let cuts = parse::cuts(text)?;
+        let e = estimate(&setup.model, &setup.params, &performance, &cuts, &options)
+            .map_err(|e| e.to_string())?;
+        (e, "hand".to_string())
     } else {
-        let points = args.points.as_deref().ok_or(
-            "more than one primitive: give --points to segment the performance, or \
-             --performance-cuts",
-        )?;
+        let points = args.points.as_deref().map(parse::names).unwrap_or_default();
+        if points.is_empty() && setup.model.primitives.len() > 1 {
+            return Err(
+                "more than one primitive: give --points to segment the performance, or \
+                        --performance-cuts"
+                    .into(),
+            );
+        }
         let analysed = segment_and_estimate(
             &setup.model,
             &setup.params,
             &setup.prototypes,
             &setup.cuts,
-            &parse::names(points),
+            &points,
             &performance,
             &setup.segmentation,
             &options,
         )?;
-        (
-            analysed.estimate,
-            format!(
-                "templates of prototype {}, refined by synthesis",
-                analysed.template
-            ),
-        )
+        let names: Vec<String> = (0..setup.prototypes.len())
+            .map(|p| format!("prototype {p}"))
+            .collect();
+        let how = analysed.how(&names);
+        (analysed.estimate, how)
     };
     let (overall_label, margin) = match &setup.labels {
         Some(l) => {
@@ -208,12 +203,6 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
         return Err(format!(
             "{count} prototypes among {} files: give at least one prototype and one performance",
             args.files.len()
-        ));
-    }
-    if !args.cuts.is_empty() && args.cuts.len() != count {
-        return Err(format!(
-            "{} --cuts for {count} prototypes (give one per prototype, in order)",
-            args.cuts.len()
         ));
     }
     let (prototype_files, performance_files) = args.files.split_at(count);
