@@ -555,3 +555,56 @@ fn an_unknown_word_exits_2_with_the_nearest_command_and_no_editor() {
         "{text}"
     );
 }
+
+/// The lateral-kick CSVs through `--columns`: a novice's and an expert's kick morph, and unit
+/// weights give the novice's trial back.
+#[test]
+fn morph_command_maps_the_karate_kick_columns() {
+    let Some(data) = common::shared_data("morph_command_maps_the_karate_kick_columns") else {
+        return;
+    };
+    let kick = data.join("karate-kick");
+    let novice = kick.join("novice/02_MEDIA/DM1_LAT_P1.csv");
+    let expert = kick.join("expert/02_MEDIA/DM1_LAT_P3.csv");
+    let columns = "time=min,seg,milseg; kick=x,y; units=cm";
+    let dir = tempfile::tempdir().unwrap();
+    let read = |path: &Path| {
+        let options = ReadOptions {
+            csv_columns: Some(hstmm::formats::csv_columns::ColumnMapping::parse(columns).unwrap()),
+            ..ReadOptions::default()
+        };
+        hstmm::formats::read_file_with(path, &options).unwrap().1
+    };
+    let original = read(&novice);
+    for (weights, name) in [("1,0", "unit.csv"), ("0.5,0.5", "half.csv")] {
+        let out = dir.path().join(name);
+        let o = hstmm(&[
+            "morph",
+            novice.to_str().unwrap(),
+            expert.to_str().unwrap(),
+            "--columns",
+            columns,
+            "--weights",
+            weights,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let m = hstmm::formats::read_file(&out).unwrap().1;
+        assert!(m.frame_count() > 100);
+        if name == "unit.csv" {
+            assert_eq!(m.frame_count(), original.frame_count());
+            assert!(common::max_position_difference(&m, &original) < 1e-6);
+        }
+    }
+    let o = hstmm(&[
+        "info",
+        novice.to_str().unwrap(),
+        "--columns",
+        "time=min; kick=x",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("--columns"), "{err}");
+}

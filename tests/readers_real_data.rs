@@ -303,3 +303,53 @@ fn unipen_pen_up_travel_is_straight() {
     }
     assert!(checked >= 1);
 }
+
+/// The lateral-kick CSVs (x, y, then minutes, seconds and hundredths) through a column mapping:
+/// every trial at its camera rate (30 or 60 Hz), one sample per row (the hundredths' rounding is
+/// no unevenness), and the documented reader's refusal names the way out.
+#[test]
+fn csv_mapping_every_karate_kick_file() {
+    let Some(data) = common::shared_data("csv_mapping_every_karate_kick_file") else {
+        return;
+    };
+    use hstmm::formats::csv_columns::{header_columns, ColumnMapping};
+    use hstmm::formats::{read_file_with, ReadOptions};
+    let files = common::files_with_ext(&data.join("karate-kick"), "csv");
+    assert!(files.len() >= 18, "found {} CSV files", files.len());
+    let mut rates = Vec::new();
+    for path in &files {
+        let bytes = std::fs::read(path).unwrap();
+        let e = read_file(path).unwrap_err().to_string();
+        assert!(e.contains("--columns"), "{e}");
+        // The suggested mapping is the one a person writes.
+        let suggested = ColumnMapping::suggest(&header_columns(&bytes)).unwrap();
+        let written = ColumnMapping::parse("time=min,seg,milseg; kick=x,y").unwrap();
+        assert_eq!(suggested.time, written.time, "{}", path.display());
+        assert_eq!(suggested.points.len(), 1);
+        let options = ReadOptions {
+            csv_columns: Some(written),
+            ..ReadOptions::default()
+        };
+        let (format, m) = read_file_with(path, &options).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(format, Format::Csv);
+        // Spreadsheet exports end with rows of empty cells.
+        let rows = String::from_utf8_lossy(&bytes)
+            .lines()
+            .filter(|l| l.chars().any(|c| c != ',' && !c.is_whitespace()))
+            .count()
+            - 1;
+        assert_eq!(m.frame_count(), rows, "{}", path.display());
+        // Cameras at about 30 or 60 Hz (a trial's stamps say 30.2 Hz).
+        assert!(
+            [30.0, 60.0]
+                .iter()
+                .any(|r| (m.fps() / r - 1.0).abs() < 0.02),
+            "{}: {} Hz",
+            path.display(),
+            m.fps()
+        );
+        assert_eq!(m.gap_count(), 0);
+        rates.push(m.fps());
+    }
+    eprintln!("read {} kick files at {rates:?} Hz", files.len());
+}

@@ -104,13 +104,20 @@ pub fn prototype_cuts(
     given.iter().map(|c| cuts(c)).collect()
 }
 
-/// How the commands read motion files: `--units` for BVH, whose files do not name one.
+/// How the commands read motion files: `--units` for BVH, whose files do not name one, and
+/// `--columns` for CSV files in other layouts.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ReadArgs {
     /// Length unit of BVH files (mm, cm, in, cmu = 1/0.45 in, m), instead of the one guessed
     /// from the figure's size.
     #[arg(long)]
     pub units: Option<String>,
+    /// The column layout of CSV files that do not follow the documented one, as
+    /// `time=COL | time_ms=COL | time=MIN,SEC,HUNDREDTHS | rate=HZ; POINT=X,Y[,Z]; ...;
+    /// units=m|cm|mm|in|METRES`, columns by header name or #N (1-based). Example (the
+    /// lateral-kick files): `--columns "time=min,seg,milseg; kick=x,y; units=cm"`.
+    #[arg(long)]
+    pub columns: Option<String>,
 }
 
 impl ReadArgs {
@@ -126,8 +133,16 @@ impl ReadArgs {
                     .ok_or_else(|| format!("--units: {text:?} is not one of mm, cm, in, cmu, m"))?,
             ),
         };
+        let csv_columns = match &self.columns {
+            None => None,
+            Some(text) => Some(
+                crate::formats::csv_columns::ColumnMapping::parse(text)
+                    .map_err(|e| format!("--columns: {e}"))?,
+            ),
+        };
         let options = crate::formats::ReadOptions {
             bvh_units,
+            csv_columns,
             ..crate::formats::ReadOptions::default()
         };
         crate::formats::read_file_with(path, &options).map_err(|e| e.to_string())

@@ -64,7 +64,8 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Motion, FormatError> {
         return Err(FormatError::at_line(
             header_line,
             FormatErrorKind::Unexpected {
-                expected: "a first column named time".into(),
+                expected: "a first column named time (other layouts: a column mapping, --columns)"
+                    .into(),
                 found: cols[0].into(),
             },
         ));
@@ -230,7 +231,7 @@ fn rate_from_times(times: &[f64]) -> (f64, bool) {
 }
 
 /// Linear resampling of rows with uneven time stamps onto `fps`.
-fn resample_uneven(motion: &Motion, times: &[f64], fps: f64) -> Motion {
+pub(super) fn resample_uneven(motion: &Motion, times: &[f64], fps: f64) -> Motion {
     let t0 = times[0];
     let duration = times[times.len() - 1] - t0;
     let frames = ((duration * fps + 1e-9).floor() as usize + 1).min(times.len() * 16);

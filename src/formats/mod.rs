@@ -9,6 +9,7 @@
 pub mod bvh;
 pub mod c3d;
 pub mod csv;
+pub mod csv_columns;
 mod error;
 mod text;
 pub mod trc;
@@ -125,6 +126,8 @@ pub struct ReadOptions {
     pub bvh_units: Option<LengthUnit>,
     /// Folders to look in for UNIPEN `.INCLUDE` files besides the including file's ancestors.
     pub unipen_include_dirs: Vec<PathBuf>,
+    /// The column layout of CSV files that do not follow the documented one.
+    pub csv_columns: Option<csv_columns::ColumnMapping>,
 }
 
 /// Guesses the format from the first bytes, then from the extension.
@@ -178,7 +181,10 @@ pub fn read_bytes(
         Format::Bvh => bvh::read(bytes, name, options),
         Format::C3d => c3d::read(bytes, name),
         Format::Trc => trc::read(bytes, name),
-        Format::Csv => csv::read(bytes, name),
+        Format::Csv => match &options.csv_columns {
+            Some(mapping) => csv_columns::read(bytes, name, mapping),
+            None => csv::read(bytes, name),
+        },
         Format::Unipen => unipen::read(bytes, name, path, options),
     }
 }
@@ -228,6 +234,9 @@ pub fn read_file_with(path: &Path, options: &ReadOptions) -> Result<(Format, Mot
     let bytes = read_bounded(path)?;
     let format = if bytes.is_empty() {
         Format::from_extension(path)
+    } else if options.csv_columns.is_some() {
+        // A column mapping says what the file is.
+        Some(Format::Csv)
     } else {
         detect(&bytes, path)
     };
