@@ -11,9 +11,9 @@ use hstmm::app::Demo;
 fn starts_on_the_demo_and_space_plays() {
     let mut h = harness();
     h.run();
-    assert_eq!(h.state().figures.len(), 3);
+    assert_eq!(h.state().session.figures.len(), 3);
     assert!(
-        h.state().result.is_some(),
+        h.state().session.morph.result.is_some(),
         "the morph of the demo styles is shown"
     );
     assert!(
@@ -53,17 +53,23 @@ fn opening_files_goes_through_one_path_and_errors_are_shown() {
     let mut h = harness();
     h.run();
     h.state_mut().open_paths(&[broken.clone()]);
+    h.state_mut().wait_for_background();
     h.run();
-    assert_eq!(h.state().errors.len(), 1);
+    assert_eq!(h.state().diagnostics.errors.len(), 1);
     assert!(
         h.query_by_label_contains("broken.bvh").is_some(),
         "the error is in the window"
     );
-    assert_eq!(h.state().figures.len(), 3, "the session goes on");
+    assert_eq!(h.state().session.figures.len(), 3, "the session goes on");
     h.state_mut().open_paths(&[good.clone()]);
+    h.state_mut().wait_for_background();
     h.run();
-    assert_eq!(h.state().figures.len(), 1, "a file replaces the demo");
-    assert_eq!(h.state().figures[0].motion.point_count(), 10);
+    assert_eq!(
+        h.state().session.figures.len(),
+        1,
+        "a file replaces the demo"
+    );
+    assert_eq!(h.state().session.figures[0].motion.point_count(), 10);
     assert_eq!(h.state().state.recent_files.first(), Some(&good));
 }
 
@@ -83,7 +89,11 @@ fn a_saved_project_reopens_to_the_same_state() {
         })
         .unwrap();
     h.state_mut().save_project(&path);
-    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    assert!(
+        h.state().diagnostics.errors.is_empty(),
+        "{:?}",
+        h.state().diagnostics.errors
+    );
     let saved = h.state().editor.project.clone();
     let mut again = harness();
     again.state_mut().load_demo(Demo::Kata);
@@ -91,13 +101,13 @@ fn a_saved_project_reopens_to_the_same_state() {
     again.state_mut().wait_for_background();
     again.run();
     assert!(
-        again.state().errors.is_empty(),
+        again.state().diagnostics.errors.is_empty(),
         "{:?}",
-        again.state().errors
+        again.state().diagnostics.errors
     );
     assert_eq!(again.state().editor.project, saved);
-    assert_eq!(again.state().figures.len(), 3);
-    assert_eq!(again.state().figures[0].motion.name, "walk_sad");
+    assert_eq!(again.state().session.figures.len(), 3);
+    assert_eq!(again.state().session.figures[0].motion.name, "walk_sad");
 }
 
 #[test]
@@ -115,7 +125,7 @@ fn a_bvh_units_choice_reads_files_in_it_and_the_project_keeps_it() {
         })
         .collect();
     let height = |app: &hstmm::app::HstmmApp, k: usize| {
-        let m = &app.figures[k].motion;
+        let m = &app.session.figures[k].motion;
         let ys: Vec<f64> = (0..m.point_count())
             .filter_map(|p| m.position(0, p))
             .map(|p| p[1])
@@ -124,13 +134,18 @@ fn a_bvh_units_choice_reads_files_in_it_and_the_project_keeps_it() {
     };
     let mut h = harness();
     h.state_mut().open_paths(&files[..1]);
+    h.state_mut().wait_for_background();
     assert!((height(h.state(), 0) - 1.75).abs() < 1e-6, "guessed: cm");
     // Read as inches from now on: the second file joins 2.54 times taller.
     h.state_mut().bvh_units = Some(LengthUnit::Inch);
     h.state_mut().open_paths(&files[1..]);
     h.state_mut().wait_for_background();
     h.run();
-    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    assert!(
+        h.state().diagnostics.errors.is_empty(),
+        "{:?}",
+        h.state().diagnostics.errors
+    );
     assert!((height(h.state(), 1) - 1.75 * 2.54).abs() < 1e-6);
     let p = &h.state().editor.project;
     assert_eq!(p.prototypes[0].units, None);
@@ -142,9 +157,9 @@ fn a_bvh_units_choice_reads_files_in_it_and_the_project_keeps_it() {
     again.state_mut().wait_for_background();
     again.run();
     assert!(
-        again.state().errors.is_empty(),
+        again.state().diagnostics.errors.is_empty(),
         "{:?}",
-        again.state().errors
+        again.state().diagnostics.errors
     );
     assert!((height(again.state(), 0) - 1.75).abs() < 1e-6);
     assert!(
@@ -167,9 +182,9 @@ fn handwriting_demo_shows_the_arm_writing_the_morph() {
     h.state_mut().wait_for_background();
     h.run();
     let app = h.state();
-    assert_eq!(app.figures.len(), 2);
-    let robot = app.robot.as_ref().expect("the PA-10 figure");
-    let result = app.result.as_ref().unwrap();
+    assert_eq!(app.session.figures.len(), 2);
+    let robot = app.session.morph.robot.as_ref().expect("the PA-10 figure");
+    let result = app.session.morph.result.as_ref().unwrap();
     assert_eq!(robot.motion.frame_count(), result.motion.frame_count());
     // The flange moves over the board as far as the scaled word: a few decimetres.
     let flange = robot.motion.point_index("PA10_FLANGE").unwrap();
@@ -189,7 +204,15 @@ fn a_weight_edit_changes_the_result_and_undo_restores_it_exactly() {
     let mut h = harness();
     h.run();
     let before = h.state().editor.project.clone();
-    let duration = h.state().result.as_ref().unwrap().motion.duration_s();
+    let duration = h
+        .state()
+        .session
+        .morph
+        .result
+        .as_ref()
+        .unwrap()
+        .motion
+        .duration_s();
     // All primitives to the sad style (the slowest): the result gets longer.
     for p in 0..4 {
         h.state_mut()
@@ -201,7 +224,15 @@ fn a_weight_edit_changes_the_result_and_undo_restores_it_exactly() {
             });
     }
     h.run();
-    let slow = h.state().result.as_ref().unwrap().motion.duration_s();
+    let slow = h
+        .state()
+        .session
+        .morph
+        .result
+        .as_ref()
+        .unwrap()
+        .motion
+        .duration_s();
     assert!(slow > duration + 0.5, "{slow} vs {duration}");
     // The slider of the first primitive's sad weight is there and moves with the keyboard.
     let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "1 walk · walk_sad");
@@ -218,7 +249,14 @@ fn a_weight_edit_changes_the_result_and_undo_restores_it_exactly() {
     }
     assert_eq!(h.state().editor.project, before);
     assert_eq!(
-        h.state().result.as_ref().unwrap().motion.duration_s(),
+        h.state()
+            .session
+            .morph
+            .result
+            .as_ref()
+            .unwrap()
+            .motion
+            .duration_s(),
         duration
     );
     // One slider per primitive and prototype, and the transport's speed and time.
@@ -248,7 +286,7 @@ fn trajectory_plot_shows_every_figure_with_boundaries() {
         );
     }
     assert_eq!(
-        h.state().result_boundaries.len(),
+        h.state().session.morph.boundaries.len(),
         5,
         "four primitives: five boundaries"
     );

@@ -26,20 +26,31 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
     h.run();
     let app = h.state();
     let analysis = app
+        .session
         .analysis
         .as_ref()
         .expect("the performance is under analysis");
     let e = analysis.outcome.as_ref().expect("an estimate").clone();
     // The core's estimate for the same prototypes, cuts and performance cuts.
-    let motions: Vec<_> = app.figures.iter().map(|f| f.motion.clone()).collect();
+    let motions: Vec<_> = app
+        .session
+        .figures
+        .iter()
+        .map(|f| f.motion.clone())
+        .collect();
     let p = &app.editor.project;
     let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
     let mut params = HierarchyParams::default();
     params.correspondence.lambda = p.lambda;
     let (motions, cuts) = to_common_rate(&motions, &cuts).unwrap();
     let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
-    let points = hstmm::editor::auto_segment::default_points(&app.figures[0].motion);
-    let originals: Vec<_> = app.figures.iter().map(|f| f.motion.clone()).collect();
+    let points = hstmm::editor::auto_segment::default_points(&app.session.figures[0].motion);
+    let originals: Vec<_> = app
+        .session
+        .figures
+        .iter()
+        .map(|f| f.motion.clone())
+        .collect();
     let original_cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
     let core = segment_and_estimate(
         &model,
@@ -50,7 +61,7 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
         &analysis.figure.motion,
         &p.segmentation,
         &EstimateParams {
-            convex: app.convex_weights,
+            convex: app.weights.convex,
             ..EstimateParams::default()
         },
     )
@@ -69,7 +80,12 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
     let core = core.estimate;
     assert_eq!(core, e, "the panel shows the core's estimate");
     assert_eq!(e.primitives.len(), built.cuts.len());
-    let names: Vec<&str> = app.figures.iter().map(|f| f.motion.name.as_str()).collect();
+    let names: Vec<&str> = app
+        .session
+        .figures
+        .iter()
+        .map(|f| f.motion.name.as_str())
+        .collect();
     eprintln!(
         "prototypes {names:?}: weights {:?}, residual {:.4}",
         e.weights, e.residual

@@ -15,7 +15,12 @@ use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
 
 /// The morph the core computes for the app's prototypes, cuts and weights.
 fn core_result(app: &HstmmApp) -> Vec<f64> {
-    let motions: Vec<_> = app.figures.iter().map(|f| f.motion.clone()).collect();
+    let motions: Vec<_> = app
+        .session
+        .figures
+        .iter()
+        .map(|f| f.motion.clone())
+        .collect();
     let p = &app.editor.project;
     let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
     let mut params = HierarchyParams::default();
@@ -25,7 +30,7 @@ fn core_result(app: &HstmmApp) -> Vec<f64> {
 }
 
 fn result_positions(app: &HstmmApp) -> Vec<f64> {
-    let m = &app.result.as_ref().expect("a result").motion;
+    let m = &app.session.morph.result.as_ref().expect("a result").motion;
     (0..m.frame_count())
         .flat_map(|f| (0..m.point_count()).flat_map(move |p| m.position(f, p).unwrap()))
         .collect()
@@ -50,7 +55,15 @@ fn dragging_a_weight_slider_changes_the_result_as_the_core_computes_it_and_undo_
     let mut h = harness();
     let before = h.state().editor.project.clone();
     let before_result = result_positions(h.state());
-    let duration = h.state().result.as_ref().unwrap().motion.duration_s();
+    let duration = h
+        .state()
+        .session
+        .morph
+        .result
+        .as_ref()
+        .unwrap()
+        .motion
+        .duration_s();
     let rect = h
         .get_by_role_and_label(egui::accesskit::Role::Slider, "1 walk · walk_sad")
         .rect();
@@ -68,7 +81,14 @@ fn dragging_a_weight_slider_changes_the_result_as_the_core_computes_it_and_undo_
         app.editor.project.weights[1], before.weights[1],
         "other rows stay"
     );
-    let after = app.result.as_ref().unwrap().motion.duration_s();
+    let after = app
+        .session
+        .morph
+        .result
+        .as_ref()
+        .unwrap()
+        .motion
+        .duration_s();
     eprintln!("result {duration:.3} s before, {after:.3} s after the drag");
     assert!(
         (after - duration).abs() > 0.01,
@@ -97,7 +117,7 @@ fn dragging_a_boundary_moves_the_cut_and_rebuilds_the_morph_and_undo_restores_it
     h.state_mut().playback.sync = Sync::Normalized;
     h.run();
     let before = h.state().editor.project.clone();
-    let before_boundaries = h.state().result_boundaries.clone();
+    let before_boundaries = h.state().session.morph.boundaries.clone();
     let before_result = result_positions(h.state());
     let frames = before.prototypes[0].frames;
     let (s, e) = before.prototypes[0].cuts[1];
@@ -130,7 +150,7 @@ fn dragging_a_boundary_moves_the_cut_and_rebuilds_the_morph_and_undo_restores_it
     // The morph is rebuilt in the background and then shown.
     h.state_mut().wait_for_background();
     h.run();
-    assert_ne!(h.state().result_boundaries, before_boundaries);
+    assert_ne!(h.state().session.morph.boundaries, before_boundaries);
     let core = core_result(h.state());
     assert_eq!(
         core,
@@ -141,7 +161,7 @@ fn dragging_a_boundary_moves_the_cut_and_rebuilds_the_morph_and_undo_restores_it
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run();
     assert_eq!(h.state().editor.project, before);
-    assert_eq!(h.state().result_boundaries, before_boundaries);
+    assert_eq!(h.state().session.morph.boundaries, before_boundaries);
     assert_eq!(result_positions(h.state()), before_result);
 }
 
@@ -154,7 +174,7 @@ fn a_boundary_snaps_to_a_key_feature_unless_shift_is_held() {
     let frames = project.prototypes[0].frames;
     let (s, e) = project.prototypes[0].cuts[0];
     let features: Vec<usize> = hstmm::editor::auto_segment::key_feature_frames(
-        &h.state().figures[0].motion,
+        &h.state().session.figures[0].motion,
         &h.state().characteristic_points(),
         &project.segmentation,
     )
@@ -184,8 +204,16 @@ fn reordering_by_text_and_by_drag_is_one_edit_each() {
     h.state_mut().playback.sync = Sync::Normalized;
     h.run();
     let rect = h.get_by_label("track result").rect();
-    let b = h.state().result_boundaries.clone();
-    let frames = h.state().result.as_ref().unwrap().motion.frame_count();
+    let b = h.state().session.morph.boundaries.clone();
+    let frames = h
+        .state()
+        .session
+        .morph
+        .result
+        .as_ref()
+        .unwrap()
+        .motion
+        .frame_count();
     let x_of = |f: usize| rect.left() + f as f32 / (frames - 1) as f32 * rect.width();
     drag(
         &mut h,
@@ -195,7 +223,7 @@ fn reordering_by_text_and_by_drag_is_one_edit_each() {
     h.state_mut().wait_for_background();
     h.run();
     assert_eq!(h.state().editor.project.order, vec![1, 0, 2, 3]);
-    assert_eq!(h.state().result_boundaries.len(), 5);
+    assert_eq!(h.state().session.morph.boundaries.len(), 5);
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run();
     assert_eq!(h.state().editor.project.order, vec![0, 1, 2, 3]);
@@ -212,15 +240,19 @@ fn reordering_by_text_and_by_drag_is_one_edit_each() {
     assert_eq!(h.state().editor.project.order, vec![0, 2, 1, 3]);
     h.state_mut().wait_for_background();
     h.run();
-    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
-    assert_eq!(h.state().result_boundaries.len(), 5);
+    assert!(
+        h.state().diagnostics.errors.is_empty(),
+        "{:?}",
+        h.state().diagnostics.errors
+    );
+    assert_eq!(h.state().session.morph.boundaries.len(), 5);
 }
 
 #[test]
 fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     let mut h = harness();
     // The neutral walk is the template; the sad and happy walks are segmented from it.
-    h.state_mut().segment_template = 1;
+    h.state_mut().session.segmentation.template = 1;
     let truth: Vec<Vec<(usize, usize)>> = [
         hstmm::demo::walking::SAD,
         hstmm::demo::walking::NEUTRAL,
@@ -245,16 +277,22 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     h.state_mut().wait_for_background();
     h.run();
     let app = h.state();
-    assert!(app.errors.is_empty(), "{:?}", app.errors);
-    assert!(app.proposals_pending);
+    assert!(
+        app.diagnostics.errors.is_empty(),
+        "{:?}",
+        app.diagnostics.errors
+    );
+    assert!(app.session.segmentation.pending);
     assert_eq!(
-        app.proposals
+        app.session
+            .segmentation
+            .proposals
             .iter()
             .map(|p| p.prototype)
             .collect::<Vec<_>>(),
         vec![0, 2]
     );
-    for proposal in &app.proposals {
+    for proposal in &app.session.segmentation.proposals {
         let t = &truth[proposal.prototype];
         for (found, truth) in proposal.cuts.iter().zip(t) {
             // The demo's movements cross-fade over 0.35 s (42 frames).
@@ -270,8 +308,14 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     h.get_by_label("Accept").click_accesskit();
     h.run();
     let accepted = h.state().editor.project.clone();
-    assert_eq!(accepted.prototypes[0].cuts, h.state().proposals[0].cuts);
-    assert_eq!(accepted.prototypes[2].cuts, h.state().proposals[1].cuts);
+    assert_eq!(
+        accepted.prototypes[0].cuts,
+        h.state().session.segmentation.proposals[0].cuts
+    );
+    assert_eq!(
+        accepted.prototypes[2].cuts,
+        h.state().session.segmentation.proposals[1].cuts
+    );
     // The δ inspector shows the chosen primitive's curve.
     inspect_delta(&mut h, 1);
     assert!(h.query_by_label("δ of wave").is_some());
@@ -285,7 +329,7 @@ fn split_rename_and_delete_go_through_commands() {
     let before = h.state().editor.project.clone();
     // The cursor into the middle of "wave", then S splits it.
     let (s, e) = before.prototypes[0].cuts[1];
-    let fps = h.state().figures[0].motion.fps();
+    let fps = h.state().session.figures[0].motion.fps();
     h.state_mut().playback.seek((s + e) as f64 / 2.0 / fps);
     h.run();
     h.key_press(egui::Key::S);
@@ -295,8 +339,8 @@ fn split_rename_and_delete_go_through_commands() {
     assert_eq!(h.state().editor.project.order, vec![0, 1, 2, 3, 4]);
     h.state_mut().wait_for_background();
     h.run();
-    assert_eq!(h.state().result_boundaries.len(), 6);
-    h.state_mut().selected_primitive = 2;
+    assert_eq!(h.state().session.morph.boundaries.len(), 6);
+    h.state_mut().session.timeline.selected = 2;
     h.key_press(egui::Key::Delete);
     h.run();
     assert_eq!(
@@ -342,6 +386,8 @@ fn the_arm_writes_the_morph_and_alpha_changes_the_fig16_series() {
     load(&mut h, Demo::Handwriting);
     let first = h
         .state()
+        .session
+        .morph
         .retargeting
         .clone()
         .expect("the arm's retargeting");
@@ -353,7 +399,7 @@ fn the_arm_writes_the_morph_and_alpha_changes_the_fig16_series() {
     h.state_mut()
         .edit(hstmm::editor::command::Command::SetAlpha(2.0));
     h.run();
-    let second = h.state().retargeting.clone().unwrap();
+    let second = h.state().session.morph.retargeting.clone().unwrap();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let max = |v: &[f64]| v.iter().cloned().fold(0.0, f64::max);
     assert!(
@@ -368,6 +414,8 @@ fn the_arm_writes_the_morph_and_alpha_changes_the_fig16_series() {
     // The result has the pen state of the writing: its trace is drawn, pen-up travel is not.
     let pen = h
         .state()
+        .session
+        .morph
         .result
         .as_ref()
         .unwrap()
@@ -395,7 +443,7 @@ fn exaggerated_weights_show_where_the_time_guard_fires() {
             });
     }
     h.run();
-    let guards = h.state().guards.clone();
+    let guards = h.state().session.morph.guards.clone();
     assert!(!guards.is_empty(), "the guard fired");
     assert!(
         h.query_all_by_label_contains("Time held back")
@@ -406,7 +454,7 @@ fn exaggerated_weights_show_where_the_time_guard_fires() {
     // Back to convex weights: no warning.
     h.get_by_label("All equal").click();
     h.run();
-    assert!(h.state().guards.is_empty());
+    assert!(h.state().session.morph.guards.is_empty());
     assert!(h
         .query_all_by_label_contains("Time held back")
         .next()

@@ -17,7 +17,11 @@ fn open(h: &mut Harness<'static, HstmmApp>, files: &[std::path::PathBuf]) {
     h.state_mut().open_paths(files);
     h.state_mut().wait_for_background();
     h.run();
-    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    assert!(
+        h.state().diagnostics.errors.is_empty(),
+        "{:?}",
+        h.state().diagnostics.errors
+    );
 }
 
 #[test]
@@ -35,12 +39,14 @@ fn happy_and_sad_bandai_walks_opened_as_files_blend() {
         ],
     );
     let app = h.state();
-    assert_eq!(app.figures.len(), 2, "the files replace the demo");
+    assert_eq!(app.session.figures.len(), 2, "the files replace the demo");
     let (happy, sad) = (
-        app.figures[0].motion.duration_s(),
-        app.figures[1].motion.duration_s(),
+        app.session.figures[0].motion.duration_s(),
+        app.session.figures[1].motion.duration_s(),
     );
     let result = app
+        .session
+        .morph
         .result
         .as_ref()
         .expect("the two walks blend at once")
@@ -56,7 +62,15 @@ fn happy_and_sad_bandai_walks_opened_as_files_blend() {
         weights: vec![1.0, 0.0],
     });
     h.run();
-    let all_happy = h.state().result.as_ref().unwrap().motion.duration_s();
+    let all_happy = h
+        .state()
+        .session
+        .morph
+        .result
+        .as_ref()
+        .unwrap()
+        .motion
+        .duration_s();
     assert!((all_happy - happy).abs() < 0.05, "{all_happy} vs {happy}");
     // Split in two at the cursor: two primitives, each with its weights, the morph rebuilt.
     h.state_mut().playback.seek(happy / 2.0);
@@ -66,8 +80,12 @@ fn happy_and_sad_bandai_walks_opened_as_files_blend() {
     h.state_mut().wait_for_background();
     h.run();
     assert_eq!(h.state().editor.project.primitive_names.len(), 2);
-    assert_eq!(h.state().result_boundaries.len(), 3);
-    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    assert_eq!(h.state().session.morph.boundaries.len(), 3);
+    assert!(
+        h.state().diagnostics.errors.is_empty(),
+        "{:?}",
+        h.state().diagnostics.errors
+    );
 }
 
 /// gsaa1007's "Hotel" cut into letters by hand (frames read off a plot of its pen path).
@@ -118,15 +136,23 @@ fn a_unipen_word_is_segmented_from_a_hand_cut_template_and_delta_is_inspected() 
     params.features.min_speed = 0.001;
     h.state_mut().edit(Command::SetSegmentation(params));
     h.run();
-    assert!(h.state().errors.is_empty(), "{:?}", h.state().errors);
+    assert!(
+        h.state().diagnostics.errors.is_empty(),
+        "{:?}",
+        h.state().diagnostics.errors
+    );
     assert_eq!(h.state().characteristic_points(), ["pen"]);
     h.get_by_label("Segment automatically").click_accesskit();
     h.run();
     h.state_mut().wait_for_background();
     h.run();
     let app = h.state();
-    assert!(app.errors.is_empty(), "{:?}", app.errors);
-    let proposal = &app.proposals[0];
+    assert!(
+        app.diagnostics.errors.is_empty(),
+        "{:?}",
+        app.diagnostics.errors
+    );
+    let proposal = &app.session.segmentation.proposals[0];
     assert_eq!(proposal.prototype, 1);
     assert_eq!(proposal.cuts.len(), 5);
     // The last letters within 5 frames (75 ms) of where a person cuts them (e 87, l 102).
@@ -147,7 +173,7 @@ fn a_unipen_word_is_segmented_from_a_hand_cut_template_and_delta_is_inspected() 
 }
 
 fn proposal_cuts(h: &Harness<'static, HstmmApp>) -> Vec<(usize, usize)> {
-    h.state().proposals[0].cuts.clone()
+    h.state().session.segmentation.proposals[0].cuts.clone()
 }
 
 #[test]
@@ -164,21 +190,32 @@ fn two_writers_word_is_morphed_and_written_by_the_arm_and_alpha_changes_fig16() 
     );
     let app = h.state();
     assert!(
-        app.result.is_some(),
+        app.session.morph.result.is_some(),
         "the writers at 66.7 and 71.4 Hz morph"
     );
-    let robot = app.robot.as_ref().expect("the arm writes the morph");
+    let robot = app
+        .session
+        .morph
+        .robot
+        .as_ref()
+        .expect("the arm writes the morph");
     assert_eq!(
         robot.motion.frame_count(),
-        app.result.as_ref().unwrap().motion.frame_count()
+        app.session
+            .morph
+            .result
+            .as_ref()
+            .unwrap()
+            .motion
+            .frame_count()
     );
-    let first = app.retargeting.clone().unwrap();
+    let first = app.session.morph.retargeting.clone().unwrap();
     assert!(first.limits_ok && first.unreachable.is_empty());
     let worst = first.position_error_m.iter().cloned().fold(0.0, f64::max);
     assert!(worst < 1e-4, "the flange follows the pen path: {worst} m");
     h.state_mut().edit(Command::SetAlpha(5.0));
     h.run();
-    let second = h.state().retargeting.clone().unwrap();
+    let second = h.state().session.morph.retargeting.clone().unwrap();
     let total = |v: &[f64]| v.iter().sum::<f64>();
     assert!(
         total(&second.joint_velocity) < total(&first.joint_velocity),

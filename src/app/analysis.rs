@@ -11,11 +11,12 @@ use std::path::Path;
 use eframe::egui;
 
 use super::jobs::Job;
+use super::loading::{Purpose, Request};
+use super::result::ModelKey;
 use super::scene::Figure;
 use super::HstmmApp;
 use crate::editor::command::Command;
 use crate::estimate::{most_weighted, segment_and_estimate, Estimate, EstimateParams};
-use crate::formats::read_file_with;
 use crate::hierarchy::HierarchyParams;
 
 /// Width of a weight bar at weight 1 (points).
@@ -37,60 +38,78 @@ pub struct Analysis {
     pub how: String,
     /// The model key and weight kind the estimate belongs to (estimated again when either
     /// changes).
-    model_key: String,
+    estimated_for: Option<AnalysisKey>,
     /// The estimate being made, keyed by its model.
-    job: Option<Job<Outcome>>,
+    job: Option<Job<Outcome, AnalysisKey>>,
+}
+
+/// What an estimate depends on: the model and whether the weights are convex.
+#[derive(Debug, Clone, PartialEq)]
+struct AnalysisKey {
+    model: ModelKey,
+    convex: bool,
 }
 
 impl Analysis {
-    /// Takes the background job's outcome for model key `key` (`None`: the job died).
-    fn take(&mut self, key: String, outcome: Option<Outcome>) {
+    /// Takes the background job's outcome for `key` (`None`: the job died).
+    fn take(&mut self, key: AnalysisKey, outcome: Option<Outcome>) {
         let (estimate, how) =
             outcome.unwrap_or_else(|| (Err("the analysis stopped".into()), String::new()));
         self.outcome = estimate;
         self.how = how;
-        self.model_key = key;
+        self.estimated_for = Some(key);
     }
 }
 
 impl HstmmApp {
-    /// Opens `path` as a performance to analyse (File > Analyse performance…).
+    /// Opens `path` as a performance to analyse (File > Analyse performance…); it is read in
+    /// the background.
     pub fn analyse_performance(&mut self, path: &Path) {
-        match read_file_with(path, &super::files::read_options(self.bvh_units)) {
-            Ok((_, motion)) => {
-                let mut figure = Figure::new(motion, 5);
-                figure.color = [0.85, 0.85, 0.85, 1.0];
-                self.analysis = Some(Analysis {
-                    figure,
-                    source: path.display().to_string(),
-                    outcome: Err("waiting for the model".into()),
-                    how: String::new(),
-                    model_key: String::new(),
-                    job: None,
-                });
-                self.update_analysis();
-                self.layout();
-            }
-            Err(e) => self.errors.push(format!("analyse performance: {e}")),
-        }
+        self.load(
+            Purpose::Performance,
+            Request {
+                path: path.to_path_buf(),
+                units: self.bvh_units,
+                columns: None,
+            },
+        );
+    }
+
+    /// The performance read from `path` joins the scene and its analysis starts.
+    pub(super) fn start_analysis(&mut self, path: &Path, motion: crate::Motion) {
+        let mut figure = Figure::new(motion, 5);
+        figure.color = [0.85, 0.85, 0.85, 1.0];
+        self.session.analysis = Some(Analysis {
+            figure,
+            source: path.display().to_string(),
+            outcome: Err("waiting for the model".into()),
+            how: String::new(),
+            estimated_for: None,
+            job: None,
+        });
+        self.update_analysis();
+        self.layout();
     }
 
     /// Takes a finished estimate, and starts one in the background when the model has changed
     /// since the last (cutting the performance and refining its cuts takes seconds).
     pub(super) fn update_analysis(&mut self) {
-        let Some(analysis) = self.analysis.as_mut() else {
+        let Some(analysis) = self.session.analysis.as_mut() else {
             return;
         };
         if let Some((key, outcome)) = Job::take_finished(&mut analysis.job) {
             analysis.take(key, outcome);
         }
-        let Some((model_key, model)) = self.model.as_ref() else {
+        let Some((model_key, model)) = self.session.morph.model.as_ref() else {
             return;
         };
         // The model and the kind of weights (convex sliders: convex estimate).
-        let key = format!("{model_key}|convex {}", self.convex_weights);
+        let key = AnalysisKey {
+            model: model_key.clone(),
+            convex: self.weights.convex,
+        };
         let pending = analysis.job.as_ref().is_some_and(|j| j.key == key);
-        if analysis.model_key == key || pending {
+        if analysis.estimated_for.as_ref() == Some(&key) || pending {
             return;
         }
         let p = &self.editor.project;
@@ -98,7 +117,12 @@ impl HstmmApp {
         params.correspondence.lambda = p.lambda;
         let model = model.clone();
         let performance = analysis.figure.motion.clone();
-        let motions: Vec<_> = self.figures.iter().map(|f| f.motion.clone()).collect();
+        let motions: Vec<_> = self
+            .session
+            .figures
+            .iter()
+            .map(|f| f.motion.clone())
+            .collect();
         let names: Vec<String> = motions.iter().map(|m| m.name.clone()).collect();
         let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
         let points = match (p.characteristic_points.is_empty(), motions.first()) {
@@ -108,7 +132,7 @@ impl HstmmApp {
         let segmentation = p.segmentation;
         // Convex sliders, convex estimate; free sliders allow extrapolated weights.
         let options = EstimateParams {
-            convex: self.convex_weights,
+            convex: self.weights.convex,
             ..EstimateParams::default()
         };
         analysis.outcome = Err("analysing…".into());
@@ -136,8 +160,9 @@ impl HstmmApp {
 
     /// Blocks until the analysis is done (tests, scripted runs).
     pub fn wait_for_analysis(&mut self) {
+        self.wait_for_loading();
         self.update_analysis();
-        if let Some(analysis) = self.analysis.as_mut() {
+        if let Some(analysis) = self.session.analysis.as_mut() {
             if let Some(job) = analysis.job.take() {
                 let outcome = job.wait();
                 analysis.take(job.key, outcome);
@@ -147,7 +172,7 @@ impl HstmmApp {
 
     /// The command that gives every primitive the performance's estimated weights.
     pub fn use_estimated_weights(&self) -> Option<Command> {
-        let e = self.analysis.as_ref()?.outcome.as_ref().ok()?;
+        let e = self.session.analysis.as_ref()?.outcome.as_ref().ok()?;
         Some(Command::Batch(
             e.primitives
                 .iter()
@@ -160,7 +185,7 @@ impl HstmmApp {
     }
 
     pub(super) fn analysis_panel(&mut self, ui: &mut egui::Ui) {
-        let Some(analysis) = self.analysis.as_ref() else {
+        let Some(analysis) = self.session.analysis.as_ref() else {
             return;
         };
         ui.separator();
@@ -168,6 +193,7 @@ impl HstmmApp {
         ui.label(format!("performance: {}", analysis.figure.motion.name))
             .on_hover_text(analysis.source.clone());
         let names: Vec<(String, egui::Color32)> = self
+            .session
             .figures
             .iter()
             .map(|f| (f.motion.name.clone(), f.color32()))
@@ -234,13 +260,13 @@ impl HstmmApp {
             }
         }
         if close {
-            self.analysis = None;
+            self.session.analysis = None;
             self.layout();
         }
         if let Some(c) = command {
             if extrapolated {
                 // Free sliders, so that extrapolated weights show as they are.
-                self.convex_weights = false;
+                self.weights.convex = false;
             }
             self.edit(c);
         }

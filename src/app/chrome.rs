@@ -53,13 +53,8 @@ impl HstmmApp {
                     }
                 });
                 ui.menu_button("Open demo", |ui| {
-                    for (label, demo) in [
-                        ("Walking styles", Demo::Walking),
-                        ("Kata skill levels", Demo::Kata),
-                        ("Handwriting ICAR", Demo::Handwriting),
-                        ("Large morph (7 × 20 × 41 points)", Demo::Large),
-                    ] {
-                        if ui.button(label).clicked() {
+                    for demo in Demo::ALL {
+                        if ui.button(demo.title()).clicked() {
                             self.load_demo(demo);
                         }
                     }
@@ -199,7 +194,7 @@ impl HstmmApp {
 
     pub(super) fn side_panel(&mut self, ui: &mut egui::Ui) {
         ui.heading("Prototypes");
-        for f in self.figures.iter_mut() {
+        for f in self.session.figures.iter_mut() {
             ui.horizontal(|ui| {
                 let c = f.color;
                 let color = egui::Color32::from_rgb(
@@ -218,7 +213,7 @@ impl HstmmApp {
                 ));
             });
         }
-        if let Some(r) = self.result.as_mut() {
+        if let Some(r) = self.session.morph.result.as_mut() {
             ui.separator();
             ui.checkbox(
                 &mut r.visible,
@@ -254,11 +249,11 @@ impl HstmmApp {
                 }
             });
         }
-        if !self.errors.is_empty() {
+        if !self.diagnostics.errors.is_empty() {
             ui.separator();
             ui.heading("Problems");
             let mut dismiss = None;
-            for (i, e) in self.errors.iter().enumerate() {
+            for (i, e) in self.diagnostics.errors.iter().enumerate() {
                 ui.horizontal_wrapped(|ui| {
                     ui.colored_label(egui::Color32::from_rgb(255, 110, 100), e);
                     if ui.small_button("x").on_hover_text("Dismiss").clicked() {
@@ -267,7 +262,7 @@ impl HstmmApp {
                 });
             }
             if let Some(i) = dismiss {
-                self.errors.remove(i);
+                self.diagnostics.errors.remove(i);
             }
         }
     }

@@ -18,30 +18,36 @@ pub type SegmentOutcome = Result<Vec<Result<Proposal, String>>, String>;
 impl HstmmApp {
     /// The segmentation section of the side panel.
     pub(super) fn segmentation_panel(&mut self, ui: &mut egui::Ui) {
-        if self.figures.len() < 2 || self.editor.project.primitive_names.is_empty() {
+        if self.session.figures.len() < 2 || self.editor.project.primitive_names.is_empty() {
             return;
         }
         ui.separator();
         ui.heading("Segmentation");
-        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
-        self.segment_template = self.segment_template.min(names.len() - 1);
+        let names: Vec<String> = self
+            .session
+            .figures
+            .iter()
+            .map(|f| f.motion.name.clone())
+            .collect();
+        self.session.segmentation.template =
+            self.session.segmentation.template.min(names.len() - 1);
         egui::ComboBox::from_label("template")
-            .selected_text(&names[self.segment_template])
+            .selected_text(&names[self.session.segmentation.template])
             .show_ui(ui, |ui| {
                 for (k, n) in names.iter().enumerate() {
-                    ui.selectable_value(&mut self.segment_template, k, n);
+                    ui.selectable_value(&mut self.session.segmentation.template, k, n);
                 }
             })
             .response
             .on_hover_text("The prototype whose cuts are the templates");
         let points = self.characteristic_points();
-        if !self.points_buffer.1 {
-            self.points_buffer.0 = points.join(", ");
+        if !self.session.segmentation.points_buffer.1 {
+            self.session.segmentation.points_buffer.0 = points.join(", ");
         }
         let label = ui.label("Characteristic points");
         let edit = ui
             .add(
-                egui::TextEdit::singleline(&mut self.points_buffer.0)
+                egui::TextEdit::singleline(&mut self.session.segmentation.points_buffer.0)
                     .hint_text("RFIN-RSHO, LFIN-LSHO, LASI")
                     .id_salt("characteristic points"),
             )
@@ -50,9 +56,11 @@ impl HstmmApp {
                 "Characteristic points for κ (comma separated; A-B is A relative to B). Enter \
                  to use them.",
             );
-        self.points_buffer.1 = edit.has_focus();
+        self.session.segmentation.points_buffer.1 = edit.has_focus();
         if edit.lost_focus() {
             let chosen: Vec<String> = self
+                .session
+                .segmentation
                 .points_buffer
                 .0
                 .split(',')
@@ -64,7 +72,7 @@ impl HstmmApp {
             }
         }
         self.segmentation_settings(ui);
-        match self.segment_job.as_ref() {
+        match self.session.segmentation.job.as_ref() {
             Some(job) => {
                 ui.add(
                     egui::ProgressBar::new(job.fraction())
@@ -85,7 +93,7 @@ impl HstmmApp {
                 }
             }
         }
-        if self.proposals_pending {
+        if self.session.segmentation.pending {
             ui.horizontal(|ui| {
                 if ui
                     .button("Accept")
@@ -99,11 +107,11 @@ impl HstmmApp {
                     .on_hover_text("Keep the current boundaries")
                     .clicked()
                 {
-                    self.proposals_pending = false;
+                    self.session.segmentation.pending = false;
                 }
             });
         }
-        for proposal in &self.proposals {
+        for proposal in &self.session.segmentation.proposals {
             let name = names.get(proposal.prototype).map_or("?", String::as_str);
             let worst = proposal.deltas.iter().cloned().fold(0.0, f64::max);
             ui.label(format!(
@@ -154,9 +162,11 @@ impl HstmmApp {
     /// Starts segmenting every prototype but the template, in the background.
     pub fn start_segmentation(&mut self) {
         let t = self
-            .segment_template
-            .min(self.figures.len().saturating_sub(1));
-        let Some(template) = self.figures.get(t).map(|f| f.motion.clone()) else {
+            .session
+            .segmentation
+            .template
+            .min(self.session.figures.len().saturating_sub(1));
+        let Some(template) = self.session.figures.get(t).map(|f| f.motion.clone()) else {
             return;
         };
         let Some(cuts) = self
@@ -169,6 +179,7 @@ impl HstmmApp {
             return;
         };
         let sequences: Vec<(usize, crate::Motion)> = self
+            .session
             .figures
             .iter()
             .enumerate()
@@ -178,43 +189,49 @@ impl HstmmApp {
         let points = self.characteristic_points();
         let params = self.editor.project.segmentation;
         let total = sequences.len();
-        self.proposals_pending = false;
-        self.segment_job = Some(Job::spawn(template.name.clone(), total, move |progress| {
-            segment_prototypes(&template, &cuts, &sequences, &points, &params, progress)
-        }));
+        self.session.segmentation.pending = false;
+        self.session.segmentation.job =
+            Some(Job::spawn(template.name.clone(), total, move |progress| {
+                segment_prototypes(&template, &cuts, &sequences, &points, &params, progress)
+            }));
     }
 
     /// Takes a finished segmentation; true while one is running.
     pub(super) fn poll_segmentation(&mut self) -> bool {
-        match Job::take_finished(&mut self.segment_job) {
+        match Job::take_finished(&mut self.session.segmentation.job) {
             Some((_, outcome)) => {
                 self.take_segmentation(outcome);
                 false
             }
-            None => self.segment_job.is_some(),
+            None => self.session.segmentation.job.is_some(),
         }
     }
 
     pub(super) fn take_segmentation(&mut self, outcome: Option<SegmentOutcome>) {
         match outcome {
             Some(Ok(list)) => {
-                self.proposals.clear();
+                self.session.segmentation.proposals.clear();
                 for item in list {
                     match item {
-                        Ok(p) => self.proposals.push(p),
-                        Err(e) => self.errors.push(format!("segmentation: {e}")),
+                        Ok(p) => self.session.segmentation.proposals.push(p),
+                        Err(e) => self.diagnostics.errors.push(format!("segmentation: {e}")),
                     }
                 }
-                self.proposals_pending = !self.proposals.is_empty();
+                self.session.segmentation.pending = !self.session.segmentation.proposals.is_empty();
             }
-            Some(Err(e)) => self.errors.push(format!("segmentation: {e}")),
-            None => self.errors.push("segmentation: the worker stopped".into()),
+            Some(Err(e)) => self.diagnostics.errors.push(format!("segmentation: {e}")),
+            None => self
+                .diagnostics
+                .errors
+                .push("segmentation: the worker stopped".into()),
         }
     }
 
     /// Makes the proposed cuts the project's (one edit).
     pub fn accept_proposals(&mut self) {
         let commands = self
+            .session
+            .segmentation
             .proposals
             .iter()
             .map(|p| Command::SetCuts {
@@ -222,62 +239,82 @@ impl HstmmApp {
                 cuts: p.cuts.clone(),
             })
             .collect();
-        self.proposals_pending = false;
+        self.session.segmentation.pending = false;
         self.edit(Command::Batch(commands));
     }
 
     /// δ over window positions for the chosen primitive in the inspected prototype, the best
     /// match and its key features, and the template/sequence feature alignment (Fig. 8).
     pub(super) fn delta_plot(&mut self, ui: &mut egui::Ui) {
-        if self.proposals.is_empty() {
+        if self.session.segmentation.proposals.is_empty() {
             ui.label(
                 "Run \"Segment automatically\" (side panel) to see the δ curves of eq. 4 here.",
             );
             return;
         }
-        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
+        let names: Vec<String> = self
+            .session
+            .figures
+            .iter()
+            .map(|f| f.motion.name.clone())
+            .collect();
         let primitive_names = self.editor.project.primitive_names.clone();
-        let choices: Vec<usize> = self.proposals.iter().map(|p| p.prototype).collect();
-        if !choices.contains(&self.inspected) {
-            self.inspected = choices[0];
+        let choices: Vec<usize> = self
+            .session
+            .segmentation
+            .proposals
+            .iter()
+            .map(|p| p.prototype)
+            .collect();
+        if !choices.contains(&self.session.segmentation.inspected) {
+            self.session.segmentation.inspected = choices[0];
         }
         ui.horizontal(|ui| {
             egui::ComboBox::from_label("sequence")
-                .selected_text(names.get(self.inspected).map_or("?", String::as_str))
+                .selected_text(
+                    names
+                        .get(self.session.segmentation.inspected)
+                        .map_or("?", String::as_str),
+                )
                 .show_ui(ui, |ui| {
                     for &c in &choices {
                         ui.selectable_value(
-                            &mut self.inspected,
+                            &mut self.session.segmentation.inspected,
                             c,
                             names.get(c).map_or("?", String::as_str),
                         );
                     }
                 });
             let l = self
-                .selected_primitive
+                .session
+                .timeline
+                .selected
                 .min(primitive_names.len().saturating_sub(1));
             egui::ComboBox::from_label("primitive")
                 .selected_text(primitive_names.get(l).map_or("?", String::as_str))
                 .show_ui(ui, |ui| {
                     for (k, n) in primitive_names.iter().enumerate() {
-                        ui.selectable_value(&mut self.selected_primitive, k, n);
+                        ui.selectable_value(&mut self.session.timeline.selected, k, n);
                     }
                 });
         });
         let Some(proposal) = self
+            .session
+            .segmentation
             .proposals
             .iter()
-            .find(|p| p.prototype == self.inspected)
+            .find(|p| p.prototype == self.session.segmentation.inspected)
         else {
             return;
         };
-        let l = self.selected_primitive;
+        let l = self.session.timeline.selected;
         let Some(curve) = proposal.curves.get(l) else {
             return;
         };
         let fps = self
+            .session
             .figures
-            .get(self.inspected)
+            .get(self.session.segmentation.inspected)
             .map_or(1.0, |f| f.motion.fps());
         let delta: Vec<[f64; 2]> = curve
             .iter()
@@ -300,8 +337,9 @@ impl HstmmApp {
             })
             .unwrap_or_default();
         let template_fps = self
+            .session
             .figures
-            .get(self.segment_template)
+            .get(self.session.segmentation.template)
             .map_or(1.0, |f| f.motion.fps());
         let alignment: Vec<([f64; 2], [f64; 2])> = best
             .zip(proposal.template_features.get(l))

@@ -6,21 +6,21 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{channel, Receiver, TryRecvError};
 use std::sync::Arc;
 
-/// One piece of background work producing a `T`.
-pub struct Job<T> {
+/// One piece of background work producing a `T`, for what `K` names.
+pub struct Job<T, K = String> {
     receiver: Receiver<T>,
     progress: Arc<AtomicUsize>,
     /// Steps `progress` counts up to.
     pub total: usize,
     /// What the job is for (the model's key, the template's name): a newer request with another
     /// key supersedes it.
-    pub key: String,
+    pub key: K,
 }
 
-impl<T: Send + 'static> Job<T> {
+impl<T: Send + 'static, K> Job<T, K> {
     /// Runs `work` on its own thread; it counts its finished steps in the counter it gets.
     pub fn spawn(
-        key: String,
+        key: K,
         total: usize,
         work: impl FnOnce(&AtomicUsize) -> T + Send + 'static,
     ) -> Self {
@@ -50,7 +50,7 @@ impl<T: Send + 'static> Job<T> {
 
     /// Takes the job out of `slot` once it has finished: its key and its result (`None` when the
     /// thread died without one). Leaves a running job where it is.
-    pub fn take_finished(slot: &mut Option<Self>) -> Option<(String, Option<T>)> {
+    pub fn take_finished(slot: &mut Option<Self>) -> Option<(K, Option<T>)> {
         let outcome = slot.as_ref()?.poll()?;
         let job = slot.take()?;
         Some((job.key, outcome))
@@ -64,7 +64,7 @@ impl<T: Send + 'static> Job<T> {
     /// Finished fraction in [0, 1].
     pub fn fraction(&self) -> f32 {
         let done = self.progress.load(Ordering::Relaxed);
-        (done as f32 / self.total.max(1) as f32).min(1.0)
+        (done as f64 / self.total.max(1) as f64).min(1.0) as f32
     }
 }
 
@@ -74,7 +74,7 @@ mod tests {
 
     #[test]
     fn a_job_reports_progress_and_its_result() {
-        let job = Job::spawn("k".into(), 4, |p| {
+        let job = Job::spawn("k".to_string(), 4, |p| {
             for _ in 0..4 {
                 p.fetch_add(1, Ordering::Relaxed);
             }
@@ -82,7 +82,7 @@ mod tests {
         });
         assert_eq!(job.wait(), Some(42));
         assert_eq!(job.fraction(), 1.0);
-        let dead: Job<i32> = Job::spawn("d".into(), 1, |_| panic!("worker failed"));
+        let dead: Job<i32> = Job::spawn("d".to_string(), 1, |_| panic!("worker failed"));
         std::thread::sleep(std::time::Duration::from_millis(50));
         let mut seen = None;
         for _ in 0..100 {

@@ -70,14 +70,9 @@ fn cpu_of_stat(path: impl AsRef<std::path::Path>) -> Option<(String, f64)> {
 }
 
 impl Measure {
-    /// From the environment, if asked for.
-    pub fn from_env() -> Option<Self> {
-        let parse = |name: &str| -> Option<usize> { std::env::var(name).ok()?.parse().ok() };
-        let (frames, drag) = match (parse("HSTMM_MEASURE_DRAG"), parse("HSTMM_MEASURE_FRAMES")) {
-            (Some(n), _) => (n, true),
-            (None, Some(n)) => (n, false),
-            (None, None) => return None,
-        };
+    /// As the switches ask for ([`super::switches::Switches::measure`]).
+    pub fn from_switches(switches: &super::switches::Switches) -> Option<Self> {
+        let (frames, drag) = switches.measure?;
         Some(Self {
             frames: frames.max(1),
             drag,
@@ -86,6 +81,11 @@ impl Measure {
             started: None,
             cpu_at_start: None,
         })
+    }
+
+    /// Whether the warm-up is over (frames from now on are measured).
+    pub fn warmed_up(&self) -> bool {
+        self.wall_s.len() >= WARM_UP
     }
 
     /// Frame `index` (0-based) of the measurement so far.

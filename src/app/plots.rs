@@ -63,29 +63,29 @@ impl HstmmApp {
     }
 
     fn point_chooser(&mut self, ui: &mut egui::Ui) {
-        let Some(first) = self.figures.first() else {
+        let Some(first) = self.session.figures.first() else {
             return;
         };
         let names = first.motion.point_names().to_vec();
         if names.is_empty() {
             return;
         }
-        if !names.contains(&self.plot_point) {
-            self.plot_point = names
+        if !names.contains(&self.plot.point) {
+            self.plot.point = names
                 .iter()
                 .find(|n| n.contains("FIN") || n.contains("Hand") || *n == "pen")
                 .cloned()
                 .unwrap_or_else(|| names[0].clone());
         }
         egui::ComboBox::from_label("point")
-            .selected_text(&self.plot_point)
+            .selected_text(&self.plot.point)
             .show_ui(ui, |ui| {
                 for n in &names {
-                    ui.selectable_value(&mut self.plot_point, n.clone(), n);
+                    ui.selectable_value(&mut self.plot.point, n.clone(), n);
                 }
             });
         for (axis, label) in ["x", "y", "z"].iter().enumerate() {
-            ui.radio_value(&mut self.plot_axis, axis, *label)
+            ui.radio_value(&mut self.plot.axis, axis, *label)
                 .on_hover_text("Display axis (y is up)");
         }
     }
@@ -107,19 +107,25 @@ impl HstmmApp {
                 frame / fps
             }
         };
-        let features = self.key_features.1.clone();
+        let features: Vec<Vec<usize>> = self
+            .session
+            .timeline
+            .key_features
+            .as_ref()
+            .map(|(_, all)| all.clone())
+            .unwrap_or_default();
         let series: Vec<Series> = self
             .all_figures()
             .enumerate()
             .filter(|(_, f)| f.visible)
             .filter_map(|(i, f)| {
-                let p = f.motion.point_index(&self.plot_point)?;
+                let p = f.motion.point_index(&self.plot.point)?;
                 let m = &f.motion;
                 let value = |k: usize| {
                     m.position(k, p).map(|x| {
                         [
                             x_of(k as f64, m.frame_count(), m.fps()),
-                            display(m, x)[self.plot_axis],
+                            display(m, x)[self.plot.axis],
                         ]
                     })
                 };
@@ -131,7 +137,7 @@ impl HstmmApp {
                     .collect();
                 let marks = features
                     .get(i)
-                    .filter(|_| i < self.figures.len())
+                    .filter(|_| i < self.session.figures.len())
                     .map(|fs| fs.iter().filter_map(|&k| value(k)).collect())
                     .unwrap_or_default();
                 let width = if f.highlighted { 2.5 } else { 1.5 };
@@ -139,10 +145,12 @@ impl HstmmApp {
             })
             .collect();
         let result = self
+            .session
+            .morph
             .result
             .as_ref()
             .map(|r| (r.motion.frame_count(), r.motion.fps()));
-        let boundaries = self.result_boundaries.clone();
+        let boundaries = self.session.morph.boundaries.clone();
         let cursor = self.cursor_x();
         egui_plot::Plot::new("trajectory")
             .height(ui.available_height().max(60.0))
@@ -153,8 +161,8 @@ impl HstmmApp {
             })
             .y_axis_label(format!(
                 "{} {} (m)",
-                self.plot_point,
-                ["x", "y", "z"][self.plot_axis]
+                self.plot.point,
+                ["x", "y", "z"][self.plot.axis]
             ))
             .legend(egui_plot::Legend::default())
             .show(ui, |plot| {
@@ -186,15 +194,15 @@ impl HstmmApp {
     /// τ_p(u) = s_p(u) − u and ξ_p(u) = ζ_p(s_p(u)) − ζ_0(u) of the chosen coordinate, primitive
     /// after primitive in the result's order (x: output segment + reference time u in [0, 1]).
     fn fields_plot(&mut self, ui: &mut egui::Ui) {
-        let Some((_, model)) = self.model.as_ref() else {
+        let Some((_, model)) = self.session.morph.model.as_ref() else {
             ui.label("The correspondence fields appear when the model is built.");
             return;
         };
-        let Some(first) = self.figures.first() else {
+        let Some(first) = self.session.figures.first() else {
             return;
         };
-        let (axis, sign) = file_axis(&first.motion, self.plot_axis);
-        let Some(point) = model.point_names.iter().position(|n| *n == self.plot_point) else {
+        let (axis, sign) = file_axis(&first.motion, self.plot.axis);
+        let Some(point) = model.point_names.iter().position(|n| *n == self.plot.point) else {
             return;
         };
         let dim = point * 3 + axis;
@@ -226,6 +234,7 @@ impl HstmmApp {
             }
         }
         let colors: Vec<(String, egui::Color32)> = self
+            .session
             .figures
             .iter()
             .map(|f| (f.motion.name.clone(), f.color32()))
@@ -280,9 +289,9 @@ impl HstmmApp {
 
     /// The playback cursor as output segment + fraction of it (the fields' x).
     fn cursor_segment_x(&self) -> Option<f64> {
-        let r = self.result.as_ref()?;
+        let r = self.session.morph.result.as_ref()?;
         let frame = self.frame_of(r);
-        let b = &self.result_boundaries;
+        let b = &self.session.morph.boundaries;
         let i = b.windows(2).position(|w| frame >= w[0] && frame <= w[1])?;
         let span = (b[i + 1] - b[i]).max(1) as f64;
         Some(i as f64 + (frame - b[i]) as f64 / span)

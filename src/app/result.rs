@@ -6,6 +6,7 @@ use glam::DVec3;
 
 use super::jobs::Job;
 use super::scene::Figure;
+use super::session::PrototypeKey;
 use super::HstmmApp;
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentCache};
 use crate::robot::Retargeting;
@@ -16,57 +17,90 @@ const MODEL_CACHE: usize = 3;
 /// The model, or why it could not be built.
 pub type ModelOutcome = Result<HierarchicalModel, String>;
 
+/// What a hierarchical model is built from: each prototype's source and cuts, its length, and
+/// λ (bit for bit).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelKey {
+    prototypes: Vec<(PrototypeKey, Vec<(usize, usize)>)>,
+    frames: Vec<usize>,
+    lambda_bits: u64,
+}
+
 impl HstmmApp {
     /// What the model depends on: the prototypes, their cuts and λ (not the weights).
-    fn model_key(&self) -> String {
+    fn model_key(&self) -> ModelKey {
         let p = &self.editor.project;
-        format!(
-            "{:?}|{}|{:?}",
-            p.prototypes
+        ModelKey {
+            prototypes: self
+                .session
+                .sources
                 .iter()
-                .map(|e| (&e.path, &e.cuts))
-                .collect::<Vec<_>>(),
-            p.lambda,
-            self.figures
+                .zip(&p.prototypes)
+                .map(|(k, e)| (k.clone(), e.cuts.clone()))
+                .collect(),
+            frames: self
+                .session
+                .figures
                 .iter()
-                .map(|f| (f.motion.name.as_str(), f.motion.frame_count()))
-                .collect::<Vec<_>>()
-        )
+                .map(|f| f.motion.frame_count())
+                .collect(),
+            lambda_bits: p.lambda.to_bits(),
+        }
     }
 
     /// Brings the result up to date with the project: synthesises at once when the model is
     /// current, else starts building it in the background (the old result stays meanwhile).
     pub fn recompute_result(&mut self) {
         let p = &self.editor.project;
-        if self.figures.len() < 2 || p.primitive_names.is_empty() {
-            self.result = None;
-            self.robot = None;
-            self.model = None;
-            self.model_job = None;
+        if self.session.figures.len() < 2
+            || p.primitive_names.is_empty()
+            || self.session.figures.len() != p.prototypes.len()
+        {
+            self.session.morph.result = None;
+            self.session.morph.robot = None;
+            self.session.morph.model = None;
+            self.session.morph.job = None;
             return;
         }
         let key = self.model_key();
-        if self.model.as_ref().is_some_and(|(k, _)| *k == key) {
+        if self
+            .session
+            .morph
+            .model
+            .as_ref()
+            .is_some_and(|(k, _)| *k == key)
+        {
             self.synthesize();
             return;
         }
-        if let Some(i) = self.model_cache.iter().position(|(k, _)| *k == key) {
-            let cached = self.model_cache.remove(i);
-            self.keep_model(cached);
-            self.model_job = None;
+        if let Some(i) = self.session.morph.cache.iter().position(|(k, _)| *k == key) {
+            if let Some(cached) = self.session.morph.cache.remove(i) {
+                self.keep_model(cached);
+            }
+            self.session.morph.job = None;
             self.synthesize();
             return;
         }
-        let pending = self.model_job.as_ref().is_some_and(|j| j.key == key);
-        if pending || self.model_failed.as_deref() == Some(key.as_str()) {
+        let pending = self
+            .session
+            .morph
+            .job
+            .as_ref()
+            .is_some_and(|j| j.key == key);
+        if pending || self.session.morph.failed.as_ref() == Some(&key) {
             return;
         }
-        let motions: Vec<_> = self.figures.iter().map(|f| f.motion.clone()).collect();
+        let motions: Vec<_> = self
+            .session
+            .figures
+            .iter()
+            .map(|f| f.motion.clone())
+            .collect();
         let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
         let mut params = HierarchyParams::default();
         params.correspondence.lambda = p.lambda;
         let total = cuts.first().map_or(1, Vec::len);
-        self.model_job = Some(Job::spawn(key, total, move |progress| {
+        self.session.morph.job = Some(Job::spawn(key, total, move |progress| {
             // Prototypes at other rates (UNIPEN writers, mixed captures) are resampled to the
             // first one's, their cuts with them.
             let made = to_common_rate(&motions, &cuts)
@@ -79,46 +113,50 @@ impl HstmmApp {
 
     /// Takes a finished model; true while one is still being built.
     pub(super) fn poll_model(&mut self) -> bool {
-        match Job::take_finished(&mut self.model_job) {
+        match Job::take_finished(&mut self.session.morph.job) {
             Some((key, outcome)) => {
                 self.take_model(key, outcome);
                 false
             }
-            None => self.model_job.is_some(),
+            None => self.session.morph.job.is_some(),
         }
     }
 
-    fn take_model(&mut self, key: String, outcome: Option<ModelOutcome>) {
+    fn take_model(&mut self, key: ModelKey, outcome: Option<ModelOutcome>) {
         match outcome {
             Some(Ok(model)) => {
                 self.keep_model((key, model));
-                self.model_failed = None;
+                self.session.morph.failed = None;
                 self.refresh_result();
             }
             Some(Err(e)) => {
-                self.model_failed = Some(key);
-                self.errors.push(format!("morph: {e}"));
+                self.session.morph.failed = Some(key);
+                self.diagnostics.errors.push(format!("morph: {e}"));
             }
-            None => self.errors.push("morph: the model worker stopped".into()),
+            None => self
+                .diagnostics
+                .errors
+                .push("morph: the model worker stopped".into()),
         }
     }
 
     /// Makes `model` the current one; the previous goes to the cache of recent models.
-    fn keep_model(&mut self, model: (String, HierarchicalModel)) {
-        if let Some(previous) = self.model.replace(model) {
-            self.model_cache.insert(0, previous);
-            self.model_cache.truncate(MODEL_CACHE);
+    fn keep_model(&mut self, model: (ModelKey, HierarchicalModel)) {
+        if let Some(previous) = self.session.morph.model.replace(model) {
+            self.session.morph.cache.push_front(previous);
+            self.session.morph.cache.truncate(MODEL_CACHE);
         }
     }
 
     /// Blocks until background work is done and takes its results (tests, scripted runs).
     pub fn wait_for_background(&mut self) {
-        if let Some(job) = self.model_job.take() {
+        self.wait_for_loading();
+        if let Some(job) = self.session.morph.job.take() {
             let key = job.key.clone();
             let outcome = job.wait();
             self.take_model(key, outcome);
         }
-        if let Some(job) = self.segment_job.take() {
+        if let Some(job) = self.session.segmentation.job.take() {
             let outcome = job.wait();
             self.take_segmentation(outcome);
         }
@@ -126,19 +164,20 @@ impl HstmmApp {
 
     /// The result (and the PA-10 writing it) from the current model and weights.
     fn synthesize(&mut self) {
-        let Some((key, model)) = self.model.as_ref() else {
+        let Some((key, model)) = self.session.morph.model.as_ref() else {
             return;
         };
-        if self.segment_cache.0 != *key {
-            self.segment_cache = (key.clone(), SegmentCache::default());
-        }
+        let cache = match &mut self.session.morph.segment_cache {
+            Some((k, cache)) if k == key => cache,
+            slot => &mut slot.insert((key.clone(), SegmentCache::default())).1,
+        };
         let p = &self.editor.project;
         let made = model
-            .synthesize_with(&p.weights, &p.order, &mut self.segment_cache.1)
+            .synthesize_with(&p.weights, &p.order, cache)
             .and_then(|mut s| {
-                self.result_boundaries = std::mem::take(&mut s.boundaries);
-                self.guards = std::mem::take(&mut s.guards);
-                model.into_motion(s, "result", &self.figures[0].motion)
+                self.session.morph.boundaries = std::mem::take(&mut s.boundaries);
+                self.session.morph.guards = std::mem::take(&mut s.guards);
+                model.into_motion(s, "result", &self.session.figures[0].motion)
             });
         let made = made.and_then(|m| match self.result_pen(m.frame_count()) {
             Some(pen) => m.with_pen_down(pen).map_err(Into::into),
@@ -147,19 +186,23 @@ impl HstmmApp {
         match made {
             Ok(m) => {
                 // Writing (prototypes with a pen state) is also written by the PA-10.
-                let writing = self.figures.iter().all(|f| f.motion.pen_down().is_some());
+                let writing = self
+                    .session
+                    .figures
+                    .iter()
+                    .all(|f| f.motion.pen_down().is_some());
                 let robot = if writing {
                     robot_writing(&m, p.alpha)
                 } else {
                     None
                 };
-                self.robot = None;
-                self.retargeting = None;
+                self.session.morph.robot = None;
+                self.session.morph.retargeting = None;
                 if let Some((motion, retargeting)) = robot {
                     let mut f = Figure::new(motion, 4);
                     f.color = [0.85, 0.85, 0.3, 1.0];
-                    self.robot = Some(f);
-                    self.retargeting = Some(retargeting);
+                    self.session.morph.robot = Some(f);
+                    self.session.morph.retargeting = Some(retargeting);
                 }
                 let mut f = Figure::new(m, 0);
                 f.color = if self.state.dark {
@@ -168,10 +211,10 @@ impl HstmmApp {
                     [0.1, 0.1, 0.1, 1.0]
                 };
                 f.highlighted = true;
-                f.visible = self.result.as_ref().is_none_or(|r| r.visible);
-                self.result = Some(f);
+                f.visible = self.session.morph.result.as_ref().is_none_or(|r| r.visible);
+                self.session.morph.result = Some(f);
             }
-            Err(e) => self.errors.push(format!("morph: {e}")),
+            Err(e) => self.diagnostics.errors.push(format!("morph: {e}")),
         }
     }
 
@@ -183,11 +226,12 @@ impl HstmmApp {
         }
         let p = &self.editor.project;
         let pens: Vec<&[bool]> = self
+            .session
             .figures
             .iter()
             .map(|f| f.motion.pen_down())
             .collect::<Option<_>>()?;
-        let b = &self.result_boundaries;
+        let b = &self.session.morph.boundaries;
         let mut out = vec![true; frames];
         for (i, &q) in p.order.iter().enumerate() {
             let (Some(&start), Some(&end), Some(row)) = (b.get(i), b.get(i + 1), p.weights.get(q))
@@ -226,17 +270,19 @@ impl HstmmApp {
     /// (a result seen for the first time is laid out with the rest).
     pub(super) fn refresh_result(&mut self) {
         let offsets = (
-            self.result.as_ref().map(|f| f.offset),
-            self.robot.as_ref().map(|f| f.offset),
+            self.session.morph.result.as_ref().map(|f| f.offset),
+            self.session.morph.robot.as_ref().map(|f| f.offset),
         );
         self.recompute_result();
         match offsets.0 {
-            None if self.result.is_some() => self.layout(),
+            None if self.session.morph.result.is_some() => self.layout(),
             _ => {
-                if let (Some(r), Some(o)) = (self.result.as_mut(), offsets.0) {
+                if let (Some(r), Some(o)) = (self.session.morph.result.as_mut(), offsets.0) {
                     r.offset = o;
                 }
-                if let (Some(r), Some(o)) = (self.robot.as_mut(), offsets.1.or(offsets.0)) {
+                if let (Some(r), Some(o)) =
+                    (self.session.morph.robot.as_mut(), offsets.1.or(offsets.0))
+                {
                     r.offset = o;
                 }
                 self.fit_clock();

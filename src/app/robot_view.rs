@@ -15,6 +15,8 @@ impl HstmmApp {
     pub(super) fn robot_panel(&mut self, ui: &mut egui::Ui) {
         ui.heading("PA-10");
         let Some((frame, fps)) = self
+            .session
+            .morph
             .robot
             .as_ref()
             .map(|r| (self.frame_of(r), r.motion.fps()))
@@ -45,7 +47,7 @@ impl HstmmApp {
             let gesture = slider.dragged().then(|| slider.id.value());
             self.edit_in_gesture(Command::SetAlpha(alpha), gesture);
         }
-        let Some(r) = self.retargeting.as_ref() else {
+        let Some(r) = self.session.morph.retargeting.as_ref() else {
             return;
         };
         let now = frame as f64 / fps;
@@ -109,17 +111,17 @@ impl HstmmApp {
     }
 
     fn draw_robot(&mut self, ui: &mut egui::Ui, rect: egui::Rect, frame: usize) {
-        let Some(robot) = self.robot.as_ref() else {
+        let Some(robot) = self.session.morph.robot.as_ref() else {
             return;
         };
         // The arm at its own place (not where it stands beside the figures).
         let mut arm = robot.clone();
         arm.offset = glam::DVec3::ZERO;
         arm.visible = true;
-        if !self.robot_framed {
+        if !self.session.morph.robot_framed {
             if let Some((lo, hi)) = arm.bounds() {
                 self.robot_camera.frame(lo, hi);
-                self.robot_framed = true;
+                self.session.morph.robot_framed = true;
             }
         }
         let mut segments = Vec::new();

@@ -5,19 +5,14 @@
 
 use eframe::egui;
 
+use super::session::KeyFeaturesKey;
 use super::HstmmApp;
 use crate::editor::auto_segment::snap;
-use crate::editor::command::{applied, Command, Edge};
+use crate::editor::command::{applied, Command};
 use crate::editor::playback::Sync;
-
-/// A boundary being dragged (shown where it would go; applied on release as one edit).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BoundaryDrag {
-    pub prototype: usize,
-    pub primitive: usize,
-    pub edge: Edge,
-    pub frame: usize,
-}
+use crate::editor::timeline::{
+    boundary_range, handles, moved, parse_order, split_command, BoundaryDrag,
+};
 
 /// Height of one track (points).
 const TRACK_H: f32 = 22.0;
@@ -50,67 +45,6 @@ impl Scale {
     fn frame(&self, x: f32) -> f64 {
         ((x - self.left) / self.width.max(1.0)) as f64 * self.span_frames
     }
-}
-
-/// The boundaries of one prototype's cuts one can grab: (frame, primitive, edge), a boundary
-/// shared by neighbours once (as the earlier one's end).
-fn handles(cuts: &[(usize, usize)]) -> Vec<(usize, usize, Edge)> {
-    let mut out = Vec::new();
-    for (l, &(s, e)) in cuts.iter().enumerate() {
-        let shared_start = l > 0 && cuts[l - 1].1 == s;
-        if !shared_start {
-            out.push((s, l, Edge::Start));
-        }
-        out.push((e, l, Edge::End));
-    }
-    out
-}
-
-/// Where a boundary may go: strictly inside its neighbours.
-fn boundary_range(cuts: &[(usize, usize)], l: usize, edge: Edge, frames: usize) -> (usize, usize) {
-    let (s, e) = cuts[l];
-    match edge {
-        Edge::Start => {
-            let lo = if l > 0 && cuts[l - 1].1 == s {
-                cuts[l - 1].0 + 1
-            } else {
-                0
-            };
-            (lo, e.saturating_sub(1).max(lo))
-        }
-        Edge::End => {
-            let hi = if l + 1 < cuts.len() && cuts[l + 1].0 == e {
-                cuts[l + 1].1.saturating_sub(1)
-            } else {
-                frames.saturating_sub(1)
-            };
-            ((s + 1).min(hi), hi)
-        }
-    }
-}
-
-/// `cuts` of a recording of `from_frames` frames stretched onto one of `to_frames` frames,
-/// every primitive at least one frame long; `None` when `to_frames` is too short.
-pub fn scaled_cuts(
-    cuts: &[(usize, usize)],
-    from_frames: usize,
-    to_frames: usize,
-) -> Option<Vec<(usize, usize)>> {
-    if to_frames < cuts.len() + 1 || to_frames < 2 {
-        return None;
-    }
-    let ratio = (to_frames - 1) as f64 / from_frames.saturating_sub(1).max(1) as f64;
-    let last = to_frames - 1;
-    let mut out: Vec<(usize, usize)> = Vec::with_capacity(cuts.len());
-    for &(s, e) in cuts {
-        let mut s = ((s as f64 * ratio).round() as usize).min(last - 1);
-        if let Some(&(_, prev_end)) = out.last() {
-            s = s.max(prev_end.min(last - 1));
-        }
-        let e = ((e as f64 * ratio).round() as usize).clamp(s + 1, last);
-        out.push((s, e));
-    }
-    Some(out)
 }
 
 /// A painter clipped to a track, with the track's outline drawn. No background: the blocks
@@ -188,77 +122,49 @@ fn ticks(
     egui::Shape::mesh(mesh)
 }
 
-/// The order after moving the block at `from` to `to` (positions in the order).
-pub fn moved(order: &[usize], from: usize, to: usize) -> Vec<usize> {
-    let mut out = order.to_vec();
-    if from < out.len() {
-        let item = out.remove(from);
-        out.insert(to.min(out.len()), item);
-    }
-    out
-}
-
-/// Primitive names typed as an order: `I C A R`, `walk, wave, walk back` (commas when names
-/// have spaces), or `ICAR` when every name is one letter. `None` when a name is unknown.
-pub fn parse_order(text: &str, names: &[String]) -> Option<Vec<usize>> {
-    let tokens: Vec<String> = if text.contains(',') {
-        text.split(',')
-            .map(|t| t.trim().to_string())
-            .filter(|t| !t.is_empty())
-            .collect()
-    } else {
-        text.split_whitespace().map(String::from).collect()
-    };
-    let single_letters = names.iter().all(|n| n.chars().count() == 1);
-    let tokens = if tokens.len() == 1 && single_letters {
-        tokens[0].chars().map(String::from).collect()
-    } else {
-        tokens
-    };
-    if tokens.is_empty() {
-        return None;
-    }
-    // A name several primitives share stands for them in turn (the k-th "down block" typed is
-    // the k-th primitive of that name, cycling), so that the shown order parses back to itself.
-    let mut seen: std::collections::HashMap<&str, usize> = std::collections::HashMap::new();
-    tokens
-        .iter()
-        .map(|t| {
-            let candidates: Vec<usize> = (0..names.len()).filter(|&i| names[i] == *t).collect();
-            let k = seen.entry(t.as_str()).or_insert(0);
-            let pick = candidates.get(*k % candidates.len().max(1)).copied();
-            *k += 1;
-            pick
-        })
-        .collect()
-}
-
 impl HstmmApp {
     /// Brings the frames that boundaries snap to (key features of each prototype's
     /// characteristic points) up to date; they are recomputed only when the points, the
     /// settings or the prototypes change. Called once a frame, before the tracks read them.
     pub(super) fn update_snap_features(&mut self) {
         let points = self.characteristic_points();
-        let key = format!(
-            "{points:?}|{:?}|{:?}",
-            self.editor.project.segmentation,
-            self.figures
-                .iter()
-                .map(|f| (&f.motion.name, f.motion.frame_count()))
-                .collect::<Vec<_>>()
-        );
-        if self.key_features.0 != key {
-            let params = self.editor.project.segmentation;
+        let key = KeyFeaturesKey {
+            sources: self.session.sources.clone(),
+            points,
+            params: self.editor.project.segmentation,
+        };
+        if self.session.timeline.key_features.as_ref().map(|(k, _)| k) != Some(&key) {
             let all = self
+                .session
                 .figures
                 .iter()
                 .map(|f| {
-                    crate::editor::auto_segment::key_feature_frames(&f.motion, &points, &params)
-                        .unwrap_or_default()
+                    crate::editor::auto_segment::key_feature_frames(
+                        &f.motion,
+                        &key.points,
+                        &key.params,
+                    )
+                    .unwrap_or_default()
                 })
                 .collect();
-            self.key_features = (key, all);
+            self.session.timeline.key_features = Some((key, all));
         }
+    }
+
+    /// Splits the chosen primitive where the cursor is (see [`split_command`]).
+    pub(super) fn split_command(&self) -> Option<Command> {
+        let frame = self.frame_of(self.session.figures.first()?);
+        split_command(&self.editor.project, frame, self.session.timeline.selected)
+    }
+
+    /// The key-feature frames of prototype `p` that its boundaries snap to.
+    pub(super) fn snap_frames(&self, p: usize) -> Vec<usize> {
+        self.session
+            .timeline
+            .key_features
+            .as_ref()
+            .and_then(|(_, all)| all.get(p).cloned())
+            .unwrap_or_default()
     }
 
     /// The project's characteristic points, or those guessed from the template's names.
@@ -267,10 +173,13 @@ impl HstmmApp {
         if !chosen.is_empty() {
             return chosen.clone();
         }
-        self.figures
+        self.session
+            .figures
             .get(
-                self.segment_template
-                    .min(self.figures.len().saturating_sub(1)),
+                self.session
+                    .segmentation
+                    .template
+                    .min(self.session.figures.len().saturating_sub(1)),
             )
             .map(|f| crate::editor::auto_segment::default_points(&f.motion))
             .unwrap_or_default()
@@ -294,7 +203,7 @@ impl HstmmApp {
         self.timeline_toolbar(ui);
         let dark = self.state.dark;
         let mut command = None;
-        for p in 0..self.figures.len() {
+        for p in 0..self.session.figures.len() {
             if let Some(c) = self.prototype_track(ui, p, dark) {
                 command = Some(c);
             }
@@ -313,27 +222,27 @@ impl HstmmApp {
             ui.label("No primitives: open two or more prototypes to cut and blend them.");
             return;
         }
-        self.selected_primitive = self.selected_primitive.min(names.len() - 1);
-        let l = self.selected_primitive;
+        self.session.timeline.selected = self.session.timeline.selected.min(names.len() - 1);
+        let l = self.session.timeline.selected;
         let mut command = None;
         ui.horizontal(|ui| {
             let label = ui
                 .label("Primitive")
                 .on_hover_text("Click a block to choose a primitive");
-            if self.rename_buffer.0 != l || !self.rename_focus {
-                self.rename_buffer = (l, names[l].clone());
+            if self.session.timeline.rename_buffer.0 != l || !self.session.timeline.rename_focus {
+                self.session.timeline.rename_buffer = (l, names[l].clone());
             }
             let edit = ui
                 .add(
-                    egui::TextEdit::singleline(&mut self.rename_buffer.1)
+                    egui::TextEdit::singleline(&mut self.session.timeline.rename_buffer.1)
                         .desired_width(90.0)
                         .id_salt("rename primitive"),
                 )
                 .labelled_by(label.id);
             let edit = edit.on_hover_text("Rename the chosen primitive (Enter)");
-            self.rename_focus = edit.has_focus();
-            if edit.lost_focus() && self.rename_buffer.1.trim() != names[l] {
-                let name = self.rename_buffer.1.trim().to_string();
+            self.session.timeline.rename_focus = edit.has_focus();
+            if edit.lost_focus() && self.session.timeline.rename_buffer.1.trim() != names[l] {
+                let name = self.session.timeline.rename_buffer.1.trim().to_string();
                 if !name.is_empty() {
                     command = Some(Command::RenamePrimitive { index: l, name });
                 }
@@ -366,27 +275,29 @@ impl HstmmApp {
                 .collect();
             let spaced = names.iter().any(|n| n.contains(' '));
             let shown = current.join(if spaced { ", " } else { " " });
-            if !self.order_buffer.1 || self.order_buffer.0.is_empty() {
-                self.order_buffer.0 = shown.clone();
+            if !self.session.timeline.order_buffer.1
+                || self.session.timeline.order_buffer.0.is_empty()
+            {
+                self.session.timeline.order_buffer.0 = shown.clone();
             }
             let order_edit = ui
                 .add(
-                    egui::TextEdit::singleline(&mut self.order_buffer.0)
+                    egui::TextEdit::singleline(&mut self.session.timeline.order_buffer.0)
                         .desired_width(160.0)
                         .id_salt("order"),
                 )
                 .labelled_by(label.id);
-            self.order_buffer.1 = order_edit.has_focus();
+            self.session.timeline.order_buffer.1 = order_edit.has_focus();
             if order_edit.lost_focus() {
-                match parse_order(&self.order_buffer.0, &names) {
+                match parse_order(&self.session.timeline.order_buffer.0, &names) {
                     Some(order) => command = Some(Command::SetOrder(order)),
-                    None => self.errors.push(format!(
+                    None => self.diagnostics.errors.push(format!(
                         "order {:?}: use the primitive names ({})",
-                        self.order_buffer.0,
+                        self.session.timeline.order_buffer.0,
                         names.join(", ")
                     )),
                 }
-                self.order_buffer = (shown, false);
+                self.session.timeline.order_buffer = (shown, false);
             }
             ui.separator();
             ui.label("Drag a boundary to move it; it snaps to key features (hold Shift for free).")
@@ -399,46 +310,6 @@ impl HstmmApp {
 
     /// Splits the chosen primitive at the cursor: at the same fraction of the primitive in every
     /// prototype as the cursor is in the first.
-    pub(super) fn split_command(&self) -> Option<Command> {
-        let p = &self.editor.project;
-        let first = self.figures.first()?;
-        let frame = self.frame_of(first);
-        let cuts0 = &p.prototypes.first()?.cuts;
-        let l = cuts0
-            .iter()
-            .position(|&(s, e)| frame > s && frame < e)
-            .unwrap_or(self.selected_primitive);
-        let (s, e) = *cuts0.get(l)?;
-        let r = if frame > s && frame < e {
-            (frame - s) as f64 / (e - s) as f64
-        } else {
-            0.5
-        };
-        let frames: Option<Vec<usize>> = p
-            .prototypes
-            .iter()
-            .map(|entry| {
-                let (s, e) = *entry.cuts.get(l)?;
-                (e > s + 1).then(|| (s + (r * (e - s) as f64).round() as usize).clamp(s + 1, e - 1))
-            })
-            .collect();
-        let name = {
-            let base = &p.primitive_names[l];
-            let mut k = 2;
-            let mut name = format!("{base} {k}");
-            while p.primitive_names.contains(&name) {
-                k += 1;
-                name = format!("{base} {k}");
-            }
-            name
-        };
-        Some(Command::SplitPrimitive {
-            index: l,
-            frames: frames?,
-            name,
-        })
-    }
-
     fn track_label(ui: &mut egui::Ui, text: &str, color: egui::Color32) -> egui::Rect {
         let (rect, _) = ui.allocate_exact_size(egui::vec2(LABEL_W, TRACK_H), egui::Sense::hover());
         ui.painter().text(
@@ -455,7 +326,7 @@ impl HstmmApp {
     fn prototype_track(&mut self, ui: &mut egui::Ui, p: usize, dark: bool) -> Option<Command> {
         let entry = self.editor.project.prototypes.get(p)?.clone();
         let (name, frames, fps, color, frame_now) = {
-            let f = &self.figures[p];
+            let f = &self.session.figures[p];
             (
                 f.motion.name.clone(),
                 f.motion.frame_count(),
@@ -464,7 +335,7 @@ impl HstmmApp {
                 self.frame_of(f),
             )
         };
-        let features = self.key_features.1.get(p).cloned().unwrap_or_default();
+        let features = self.snap_frames(p);
         let mut command = None;
         ui.horizontal(|ui| {
             Self::track_label(ui, &name, color);
@@ -479,7 +350,11 @@ impl HstmmApp {
                  primitive and move the cursor"
             ));
             let scale = self.track_scale(rect, frames, fps);
-            let drag = self.boundary_drag.filter(|d| d.prototype == p);
+            let drag = self
+                .session
+                .timeline
+                .boundary_drag
+                .filter(|d| d.prototype == p);
             let mut cuts = entry.cuts.clone();
             if let Some(d) = drag {
                 let moved = applied(
@@ -507,7 +382,7 @@ impl HstmmApp {
                     block,
                     &self.editor.project.primitive_names[l],
                     primitive_color(l, dark),
-                    l == self.selected_primitive,
+                    l == self.session.timeline.selected,
                 );
             }
             painter.add(ticks(
@@ -515,7 +390,13 @@ impl HstmmApp {
                 rect.top() + 1.0..=rect.top() + 4.0,
                 ui.visuals().text_color(),
             ));
-            if let Some(proposal) = self.proposals.iter().find(|q| q.prototype == p) {
+            if let Some(proposal) = self
+                .session
+                .segmentation
+                .proposals
+                .iter()
+                .find(|q| q.prototype == p)
+            {
                 for &(s, e) in &proposal.cuts {
                     for f in [s, e] {
                         let x = scale.x(f as f64);
@@ -562,7 +443,7 @@ impl HstmmApp {
                     .filter(|(d, ..)| *d <= GRAB_PX)
                     .min_by(|a, b| a.0.total_cmp(&b.0));
                 if let Some((_, frame, primitive, edge)) = grabbed {
-                    self.boundary_drag = Some(BoundaryDrag {
+                    self.session.timeline.boundary_drag = Some(BoundaryDrag {
                         prototype: p,
                         primitive,
                         edge,
@@ -571,7 +452,7 @@ impl HstmmApp {
                 }
             }
         }
-        if let (Some(pos), Some(drag)) = (pointer, self.boundary_drag.as_mut()) {
+        if let (Some(pos), Some(drag)) = (pointer, self.session.timeline.boundary_drag.as_mut()) {
             if drag.prototype == p && response.dragged() {
                 let base = &self.editor.project.prototypes[p].cuts;
                 let (lo, hi) = boundary_range(base, drag.primitive, drag.edge, frames);
@@ -587,7 +468,13 @@ impl HstmmApp {
             }
         }
         if response.drag_stopped() {
-            if let Some(d) = self.boundary_drag.take().filter(|d| d.prototype == p) {
+            if let Some(d) = self
+                .session
+                .timeline
+                .boundary_drag
+                .take()
+                .filter(|d| d.prototype == p)
+            {
                 return Some(Command::MoveBoundary {
                     prototype: d.prototype,
                     primitive: d.primitive,
@@ -600,7 +487,7 @@ impl HstmmApp {
             if let Some(pos) = pointer {
                 let frame = scale.frame(pos.x).round().max(0.0) as usize;
                 if let Some(l) = cuts.iter().position(|&(s, e)| frame >= s && frame <= e) {
-                    self.selected_primitive = l;
+                    self.session.timeline.selected = l;
                 }
                 self.seek_to_frame(p, frame.min(frames.saturating_sub(1)), frames, fps);
             }
@@ -623,18 +510,18 @@ impl HstmmApp {
     /// The result's track: its primitives in synthesis order; drag a block to reorder.
     fn result_track(&mut self, ui: &mut egui::Ui, dark: bool) -> Option<Command> {
         let (frames, fps, frame_now) = {
-            let r = self.result.as_ref()?;
+            let r = self.session.morph.result.as_ref()?;
             (r.motion.frame_count(), r.motion.fps(), self.frame_of(r))
         };
         let order = self.editor.project.order.clone();
-        let boundaries = self.result_boundaries.clone();
+        let boundaries = self.session.morph.boundaries.clone();
         if boundaries.len() != order.len() + 1 {
             return None;
         }
         let names = self.editor.project.primitive_names.clone();
         let mut command = None;
         ui.horizontal(|ui| {
-            let status = if self.model_job.is_some() {
+            let status = if self.session.morph.job.is_some() {
                 "result (updating…)"
             } else {
                 "result"
@@ -657,7 +544,11 @@ impl HstmmApp {
                 )
             };
             for (i, &l) in order.iter().enumerate() {
-                let dragged = self.order_drag.is_some_and(|(from, _)| from == i);
+                let dragged = self
+                    .session
+                    .timeline
+                    .order_drag
+                    .is_some_and(|(from, _)| from == i);
                 let fill = primitive_color(l, dark);
                 paint_block(
                     ui,
@@ -672,7 +563,7 @@ impl HstmmApp {
                     false,
                 );
             }
-            for guard in &self.guards {
+            for guard in &self.session.morph.guards {
                 let span = egui::Rect::from_x_y_ranges(
                     scale.x(guard.start_frame as f64)
                         ..=scale
@@ -694,12 +585,13 @@ impl HstmmApp {
             let block_at = |x: f32| (0..order.len()).find(|&i| block_of(i).x_range().contains(x));
             if response.drag_started() {
                 let pressed_at = response.ctx.input(|i| i.pointer.press_origin());
-                self.order_drag = pressed_at.and_then(|p| Some((block_at(p.x)?, p.x)));
+                self.session.timeline.order_drag =
+                    pressed_at.and_then(|p| Some((block_at(p.x)?, p.x)));
             }
-            if let (Some(drag), Some(pos)) = (self.order_drag.as_mut(), pointer) {
+            if let (Some(drag), Some(pos)) = (self.session.timeline.order_drag.as_mut(), pointer) {
                 drag.1 = pos.x;
             }
-            if let Some((from, x)) = self.order_drag {
+            if let Some((from, x)) = self.session.timeline.order_drag {
                 // Where the block would go: before the first block whose middle is right of it.
                 let to = (0..order.len())
                     .filter(|&i| i != from)
@@ -721,7 +613,7 @@ impl HstmmApp {
                     );
                 }
                 if response.drag_stopped() {
-                    self.order_drag = None;
+                    self.session.timeline.order_drag = None;
                     let next = moved(&order, from, to);
                     if next != order {
                         command = Some(Command::SetOrder(next));
@@ -730,65 +622,10 @@ impl HstmmApp {
             }
             if response.clicked() {
                 if let Some(i) = pointer.and_then(|p| block_at(p.x)) {
-                    self.selected_primitive = order[i];
+                    self.session.timeline.selected = order[i];
                 }
             }
         });
         command
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn shared_boundaries_are_one_handle_and_stay_inside_their_neighbours() {
-        let cuts = [(0, 10), (10, 20), (25, 40)];
-        let h = handles(&cuts);
-        assert_eq!(
-            h,
-            vec![
-                (0, 0, Edge::Start),
-                (10, 0, Edge::End),
-                (20, 1, Edge::End),
-                (25, 2, Edge::Start),
-                (40, 2, Edge::End)
-            ]
-        );
-        assert_eq!(boundary_range(&cuts, 0, Edge::End, 50), (1, 19));
-        assert_eq!(boundary_range(&cuts, 2, Edge::Start, 50), (0, 39));
-        assert_eq!(boundary_range(&cuts, 2, Edge::End, 50), (26, 49));
-    }
-
-    #[test]
-    fn cuts_scale_onto_other_lengths() {
-        let cuts = [(0, 50), (50, 99)];
-        assert_eq!(
-            scaled_cuts(&cuts, 100, 199),
-            Some(vec![(0, 100), (100, 198)])
-        );
-        assert_eq!(scaled_cuts(&cuts, 100, 3), Some(vec![(0, 1), (1, 2)]));
-        assert_eq!(scaled_cuts(&cuts, 100, 2), None);
-    }
-
-    #[test]
-    fn orders_move_and_parse() {
-        assert_eq!(moved(&[0, 1, 2, 3], 2, 1), vec![0, 2, 1, 3]);
-        assert_eq!(moved(&[0, 1, 2, 3], 0, 3), vec![1, 2, 3, 0]);
-        let names: Vec<String> = ["I", "C", "A", "R"].map(String::from).to_vec();
-        assert_eq!(parse_order("IACR", &names), Some(vec![0, 2, 1, 3]));
-        assert_eq!(parse_order("I A C R", &names), Some(vec![0, 2, 1, 3]));
-        assert_eq!(parse_order("I, A, C, R", &names), Some(vec![0, 2, 1, 3]));
-        assert_eq!(parse_order("IAXR", &names), None);
-        let words: Vec<String> = ["walk", "wave", "walk back"].map(String::from).to_vec();
-        assert_eq!(parse_order("walk wave walk", &words), Some(vec![0, 1, 0]));
-        assert_eq!(
-            parse_order("wave, walk back , walk", &words),
-            Some(vec![1, 2, 0])
-        );
-        let kata: Vec<String> = ["block", "punch", "block"].map(String::from).to_vec();
-        assert_eq!(parse_order("block punch block", &kata), Some(vec![0, 1, 2]));
-        assert_eq!(parse_order("block block punch", &kata), Some(vec![0, 2, 1]));
     }
 }

@@ -15,22 +15,22 @@ const PAD_PX: f32 = 150.0;
 impl HstmmApp {
     pub(super) fn weights_panel(&mut self, ui: &mut egui::Ui) {
         let p = &self.editor.project;
-        if p.primitive_names.is_empty() || self.figures.len() < 2 {
+        if p.primitive_names.is_empty() || self.session.figures.len() < 2 {
             return;
         }
         ui.separator();
         ui.heading("Weights");
         ui.horizontal(|ui| {
-            ui.checkbox(&mut self.convex_weights, "convex")
+            ui.checkbox(&mut self.weights.convex, "convex")
                 .on_hover_text(
                     "Each row sums to 1; off: free weights for exaggerations (-0.5 to 1.5)",
                 );
-            ui.checkbox(&mut self.same_for_all, "same for all")
+            ui.checkbox(&mut self.weights.same_for_all, "same for all")
                 .on_hover_text("Move every primitive's weight together");
         });
         // An edit and the drag gesture it belongs to (one undo step per drag).
         let mut command = self.presets_row(ui).map(|c| (c, None));
-        if self.figures.len() == 3 {
+        if self.session.figures.len() == 3 {
             if let Some(c) = self.barycentric_pad(ui) {
                 command = Some(c);
             }
@@ -64,11 +64,16 @@ impl HstmmApp {
     }
 
     fn presets_row(&mut self, ui: &mut egui::Ui) -> Option<Command> {
-        let n = self.figures.len();
+        let n = self.session.figures.len();
         let primitives = self.editor.project.primitive_names.len();
-        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
-        self.gradient.0 = self.gradient.0.min(n - 1);
-        self.gradient.1 = self.gradient.1.min(n - 1);
+        let names: Vec<String> = self
+            .session
+            .figures
+            .iter()
+            .map(|f| f.motion.name.clone())
+            .collect();
+        self.weights.gradient.0 = self.weights.gradient.0.min(n - 1);
+        self.weights.gradient.1 = self.weights.gradient.1.min(n - 1);
         let mut command = None;
         ui.horizontal_wrapped(|ui| {
             if ui
@@ -92,15 +97,15 @@ impl HstmmApp {
                 command = Some(presets::gradient_command(
                     primitives,
                     n,
-                    self.gradient.0,
-                    self.gradient.1,
+                    self.weights.gradient.0,
+                    self.weights.gradient.1,
                 ));
             }
             for (which, label) in [(0, "from"), (1, "to")] {
                 let current = if which == 0 {
-                    &mut self.gradient.0
+                    &mut self.weights.gradient.0
                 } else {
-                    &mut self.gradient.1
+                    &mut self.weights.gradient.1
                 };
                 egui::ComboBox::new(("gradient", which), label)
                     .selected_text(names[*current].as_str())
@@ -118,7 +123,9 @@ impl HstmmApp {
     /// primitive's weights (every primitive's with "same for all") barycentrically.
     fn barycentric_pad(&mut self, ui: &mut egui::Ui) -> Option<(Command, Option<u64>)> {
         let l = self
-            .selected_primitive
+            .session
+            .timeline
+            .selected
             .min(self.editor.project.weights.len().saturating_sub(1));
         let row = self.editor.project.weights.get(l)?.clone();
         let width = ui.available_width().clamp(PAD_PX, 2.0 * PAD_PX);
@@ -127,7 +134,7 @@ impl HstmmApp {
         response.widget_info(|| {
             egui::WidgetInfo::labeled(egui::Role::Group, true, "barycentric weights")
         });
-        let response = response.on_hover_text(if self.same_for_all {
+        let response = response.on_hover_text(if self.weights.same_for_all {
             "Drag: the weights of the three prototypes for every primitive".to_string()
         } else {
             format!(
@@ -152,7 +159,7 @@ impl HstmmApp {
             egui::Stroke::new(1.0, ui.visuals().text_color()),
         ));
         for (k, c) in corners_px.iter().enumerate() {
-            let f = &self.figures[k];
+            let f = &self.session.figures[k];
             painter.circle_filled(*c, 5.0, f.color32());
             // The lower names run outwards from their corners, so long names never meet.
             let (shift, align) = match k {
@@ -182,7 +189,11 @@ impl HstmmApp {
         }
         let w = presets::barycentric([pos.x as f64, pos.y as f64], corners);
         let command = Command::SetWeights {
-            primitive: if self.same_for_all { None } else { Some(l) },
+            primitive: if self.weights.same_for_all {
+                None
+            } else {
+                Some(l)
+            },
             weights: w.to_vec(),
         };
         Some((command, response.dragged().then(|| response.id.value())))
@@ -190,12 +201,17 @@ impl HstmmApp {
 
     fn slider_rows(&mut self, ui: &mut egui::Ui) -> Option<(Command, Option<u64>)> {
         let p = &self.editor.project;
-        let range = if self.convex_weights {
+        let range = if self.weights.convex {
             0.0..=1.0
         } else {
             -0.5..=1.5
         };
-        let names: Vec<String> = self.figures.iter().map(|f| f.motion.name.clone()).collect();
+        let names: Vec<String> = self
+            .session
+            .figures
+            .iter()
+            .map(|f| f.motion.name.clone())
+            .collect();
         let mut command = None;
         for (l, primitive) in p.primitive_names.iter().enumerate() {
             ui.label(primitive);
@@ -211,10 +227,14 @@ impl HstmmApp {
                     ));
                 if slider.changed() {
                     let c = Command::SetWeight {
-                        primitive: if self.same_for_all { None } else { Some(l) },
+                        primitive: if self.weights.same_for_all {
+                            None
+                        } else {
+                            Some(l)
+                        },
                         prototype: k,
                         value: w,
-                        convex: self.convex_weights,
+                        convex: self.weights.convex,
                     };
                     command = Some((c, slider.dragged().then(|| slider.id.value())));
                 }
@@ -228,6 +248,8 @@ impl HstmmApp {
     fn lambda_row(&mut self, ui: &mut egui::Ui) -> Option<(Command, Option<u64>)> {
         let mut lambda = self.editor.project.lambda;
         let effective: Vec<f64> = self
+            .session
+            .morph
             .model
             .as_ref()
             .map(|(_, m)| m.primitives.iter().map(|p| p.effective_lambda).collect())
@@ -272,12 +294,17 @@ impl HstmmApp {
 
     /// Where the morph's time had to be held back to stay monotone (section 2.4).
     fn guard_warnings(&self, ui: &mut egui::Ui) {
-        if self.guards.is_empty() {
+        if self.session.morph.guards.is_empty() {
             return;
         }
         let names = &self.editor.project.primitive_names;
-        let fps = self.result.as_ref().map_or(1.0, |r| r.motion.fps());
-        for g in &self.guards {
+        let fps = self
+            .session
+            .morph
+            .result
+            .as_ref()
+            .map_or(1.0, |r| r.motion.fps());
+        for g in &self.session.morph.guards {
             ui.colored_label(
                 egui::Color32::from_rgb(255, 200, 0),
                 format!(

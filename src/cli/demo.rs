@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use crate::demo::{handwriting, kata, walking, Built};
+use crate::demo::{Built, Demo};
 use crate::formats::write_file;
 
 #[derive(Debug, clap::Args)]
@@ -16,16 +16,17 @@ pub struct DemoArgs {
 
 pub fn run(args: &DemoArgs) -> Result<(), String> {
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    let err = |e: crate::motion::MotionError| e.to_string();
     let mut all: Vec<(Built, &str)> = Vec::new();
-    for style in [walking::SAD, walking::NEUTRAL, walking::HAPPY] {
-        all.push((walking::walking_sequence(style).map_err(err)?, "trc"));
-    }
-    for skill in [kata::BEGINNER, kata::INTERMEDIATE, kata::EXPERT] {
-        all.push((kata::kata_sequence(skill).map_err(err)?, "trc"));
-    }
-    for writer in [handwriting::WRITER_A, handwriting::WRITER_B] {
-        all.push((handwriting::icar(writer).map_err(err)?, "csv"));
+    for demo in Demo::ALL.into_iter().filter(|d| d.is_written()) {
+        // Pen data as CSV (its pen_down column), bodies as TRC.
+        let ext = if demo == Demo::Handwriting {
+            "csv"
+        } else {
+            "trc"
+        };
+        for built in demo.prototypes().map_err(|e| e.to_string())? {
+            all.push((built, ext));
+        }
     }
     let mut cuts = String::from("# file\tprimitives\tcuts (inclusive frames)\n");
     for (built, ext) in &all {

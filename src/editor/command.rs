@@ -2,7 +2,9 @@
 //! keeps the previous state for undo and clears the redo list: undo and redo give back exactly
 //! the earlier states, and tests drive edits the way the GUI does.
 
-use super::project::Project;
+use std::collections::VecDeque;
+
+use super::project::{Project, PrototypeEntry};
 
 /// Which end of a primitive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,6 +65,24 @@ pub enum Command {
     SetCharacteristicPoints(Vec<String>),
     /// Smoothing and thresholds of key features and segmentation.
     SetSegmentation(crate::segmentation::SegmentationParams),
+    /// Adds a prototype (its cuts in the entry). Its weight is 0 in every primitive, or, with
+    /// `equal_weights`, every prototype gets an equal share. The first prototype of an empty
+    /// project starts it as one primitive, `whole`.
+    AddPrototype {
+        entry: PrototypeEntry,
+        equal_weights: bool,
+    },
+    /// Removes a prototype; each primitive's weights keep their sum over the rest.
+    RemovePrototype {
+        index: usize,
+    },
+    /// Puts another file in a prototype's place (its cuts in the entry), weights unchanged.
+    ReplacePrototype {
+        index: usize,
+        entry: PrototypeEntry,
+    },
+    /// Replaces the whole project (a first file opened over a demo, a recovered autosave).
+    ReplaceProject(Box<Project>),
 }
 
 /// Why an edit was refused (the project is unchanged).
@@ -78,7 +98,7 @@ pub enum EditError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Editor {
     pub project: Project,
-    undo: Vec<Project>,
+    undo: VecDeque<Project>,
     redo: Vec<Project>,
     /// Whether there are changes since the last save.
     pub dirty: bool,
@@ -94,7 +114,7 @@ impl Editor {
     pub fn new(project: Project) -> Self {
         Self {
             project,
-            undo: Vec::new(),
+            undo: VecDeque::new(),
             redo: Vec::new(),
             dirty: false,
             gesture: None,
@@ -134,9 +154,10 @@ impl Editor {
             self.dirty = true;
             return Ok(());
         }
-        self.undo.push(std::mem::replace(&mut self.project, next));
+        self.undo
+            .push_back(std::mem::replace(&mut self.project, next));
         if self.undo.len() > HISTORY {
-            self.undo.remove(0);
+            self.undo.pop_front();
         }
         self.redo.clear();
         self.dirty = true;
@@ -150,7 +171,7 @@ impl Editor {
 
     pub fn undo(&mut self) -> bool {
         self.gesture = None;
-        match self.undo.pop() {
+        match self.undo.pop_back() {
             Some(previous) => {
                 self.redo
                     .push(std::mem::replace(&mut self.project, previous));
@@ -165,7 +186,8 @@ impl Editor {
         self.gesture = None;
         match self.redo.pop() {
             Some(next) => {
-                self.undo.push(std::mem::replace(&mut self.project, next));
+                self.undo
+                    .push_back(std::mem::replace(&mut self.project, next));
                 self.dirty = true;
                 true
             }
@@ -385,6 +407,57 @@ fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
         Command::SetAlpha(alpha) => p.alpha = alpha,
         Command::SetCharacteristicPoints(points) => p.characteristic_points = points,
         Command::SetSegmentation(params) => p.segmentation = params,
+        Command::AddPrototype {
+            entry,
+            equal_weights,
+        } => {
+            if p.primitive_names.is_empty() {
+                p.primitive_names.push("whole".into());
+                p.order = vec![0];
+                p.weights = vec![vec![1.0; p.prototypes.len()]];
+            }
+            p.prototypes.push(entry);
+            let n = p.prototypes.len();
+            for row in p.weights.iter_mut() {
+                if equal_weights {
+                    *row = super::presets::equal(n);
+                } else {
+                    row.push(0.0);
+                }
+            }
+        }
+        Command::RemovePrototype { index } => {
+            if index >= p.prototypes.len() {
+                return Err(EditError::NoSuch {
+                    what: "prototype",
+                    index,
+                });
+            }
+            if p.prototypes.len() == 1 {
+                return Err(invalid("the last prototype cannot be removed".into()));
+            }
+            p.prototypes.remove(index);
+            for row in p.weights.iter_mut() {
+                let sum: f64 = row.iter().sum();
+                row.remove(index);
+                let rest: f64 = row.iter().sum();
+                let n = row.len() as f64;
+                for w in row.iter_mut() {
+                    *w = if rest.abs() > 1e-12 {
+                        *w * sum / rest
+                    } else {
+                        sum / n
+                    };
+                }
+            }
+        }
+        Command::ReplacePrototype { index, entry } => {
+            *p.prototypes.get_mut(index).ok_or(EditError::NoSuch {
+                what: "prototype",
+                index,
+            })? = entry;
+        }
+        Command::ReplaceProject(project) => *p = *project,
     }
     Ok(())
 }
@@ -400,6 +473,7 @@ mod tests {
             cuts: vec![(0, 10 + f), (10 + f, 30), (30, 50)],
             frames: 60,
             units: None,
+            columns: None,
         };
         Editor::new(Project::new(
             vec![entry(0), entry(2), entry(4)],
@@ -579,5 +653,77 @@ mod tests {
         assert_eq!(e.project.order, [2, 0, 0, 1]);
         while e.undo() {}
         assert_eq!(e.project, editor().project);
+    }
+
+    #[test]
+    fn prototypes_are_added_removed_and_replaced_with_undo() {
+        let mut e = editor();
+        let before = e.project.clone();
+        let entry = PrototypeEntry {
+            path: "p9.trc".into(),
+            cuts: vec![(0, 5), (5, 20), (20, 40)],
+            frames: 41,
+            units: None,
+            columns: None,
+        };
+        e.apply(Command::AddPrototype {
+            entry: entry.clone(),
+            equal_weights: false,
+        })
+        .unwrap();
+        assert_eq!(e.project.prototypes.len(), 4);
+        assert!(e
+            .project
+            .weights
+            .iter()
+            .all(|r| r.len() == 4 && r[3] == 0.0));
+        // Weights keep their sum over the rest.
+        e.apply(Command::SetWeights {
+            primitive: None,
+            weights: vec![0.5, 0.25, 0.0, 0.25],
+        })
+        .unwrap();
+        e.apply(Command::RemovePrototype { index: 0 }).unwrap();
+        for row in &e.project.weights {
+            assert!((row.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{row:?}");
+            assert!((row[0] - 0.5).abs() < 1e-12 && (row[2] - 0.5).abs() < 1e-12);
+        }
+        let bad = PrototypeEntry {
+            cuts: vec![(0, 5)],
+            ..entry.clone()
+        };
+        assert!(e
+            .apply(Command::ReplacePrototype {
+                index: 0,
+                entry: bad
+            })
+            .is_err());
+        e.apply(Command::ReplacePrototype { index: 0, entry })
+            .unwrap();
+        assert_eq!(e.project.prototypes[0].path, "p9.trc");
+        while e.undo() {}
+        assert_eq!(e.project, before);
+        // An empty project: the first prototype starts one primitive, equal weights.
+        let mut empty = Editor::new(Project::new(Vec::new(), Vec::new()));
+        for k in 0..2 {
+            let entry = PrototypeEntry {
+                path: format!("q{k}.trc"),
+                cuts: vec![(0, 30)],
+                frames: 31,
+                units: None,
+                columns: None,
+            };
+            empty
+                .apply(Command::AddPrototype {
+                    entry,
+                    equal_weights: true,
+                })
+                .unwrap();
+        }
+        assert_eq!(empty.project.primitive_names, ["whole"]);
+        assert_eq!(empty.project.weights, [vec![0.5, 0.5]]);
+        assert!(empty.apply(Command::RemovePrototype { index: 5 }).is_err());
+        empty.apply(Command::RemovePrototype { index: 0 }).unwrap();
+        assert!(empty.apply(Command::RemovePrototype { index: 0 }).is_err());
     }
 }

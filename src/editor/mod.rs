@@ -1,7 +1,8 @@
 //! The editor's state, UI-free so that tests drive it without a window: playback
 //! ([`playback`]), the project file ([`project`]) and every edit as one [`command::Command`]
 //! applied through one path with undo and redo ([`command`]), weight presets ([`presets`]) and
-//! automatic segmentation from a template ([`auto_segment`]). The GUI (feature `gui`) draws
+//! automatic segmentation from a template ([`auto_segment`]), and the timeline's rules
+//! ([`timeline`]). The GUI (feature `gui`) draws
 //! this state and turns input into commands.
 
 pub mod auto_segment;
@@ -9,3 +10,4 @@ pub mod command;
 pub mod playback;
 pub mod presets;
 pub mod project;
+pub mod timeline;

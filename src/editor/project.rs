@@ -32,6 +32,20 @@ pub struct PrototypeEntry {
     /// theirs); `None`: guessed from the figure's size.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub units: Option<crate::formats::LengthUnit>,
+    /// The column layout of a CSV file that does not follow the documented one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub columns: Option<crate::formats::csv_columns::ColumnMapping>,
+}
+
+impl PrototypeEntry {
+    /// How its file is read: in its units and through its column mapping.
+    pub fn read_options(&self) -> crate::formats::ReadOptions {
+        crate::formats::ReadOptions {
+            bvh_units: self.units,
+            csv_columns: self.columns.clone(),
+            ..crate::formats::ReadOptions::default()
+        }
+    }
 }
 
 /// How the viewport looks at the figures.
@@ -327,12 +341,14 @@ mod tests {
                 cuts: vec![(0, 10), (10, 30)],
                 frames: 40,
                 units: None,
+                columns: None,
             },
             PrototypeEntry {
                 path: "demo:walk_sad".into(),
                 cuts: vec![(0, 12), (12, 25)],
                 frames: 0,
                 units: None,
+                columns: None,
             },
         ];
         Project::new(entries, vec!["walk".into(), "wave".into()])

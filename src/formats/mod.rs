@@ -191,6 +191,12 @@ pub fn read_bytes(
 
 /// Reads the whole file (bounded by [`MAX_FILE_BYTES`]).
 pub(crate) fn read_bounded(path: &Path) -> Result<Vec<u8>, ReadError> {
+    read_bounded_counting(path, &mut |_| {})
+}
+
+/// Reads the whole file (bounded by [`MAX_FILE_BYTES`]) in chunks, telling `bytes_in` how
+/// many bytes are in so far.
+fn read_bounded_counting(path: &Path, bytes_in: &mut dyn FnMut(u64)) -> Result<Vec<u8>, ReadError> {
     let io = |source| ReadError::Io {
         path: path.to_path_buf(),
         source,
@@ -209,17 +215,26 @@ pub(crate) fn read_bounded(path: &Path) -> Result<Vec<u8>, ReadError> {
         });
     }
     use std::io::Read;
-    let file = std::fs::File::open(path).map_err(io)?;
+    const CHUNK: usize = 4 << 20;
+    let mut file = std::fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::with_capacity(meta.len() as usize);
-    file.take(MAX_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(ReadError::TooLarge {
-            path: path.to_path_buf(),
-            size_bytes: bytes.len() as u64,
-            limit_bytes: MAX_FILE_BYTES,
-        });
+    loop {
+        let before = bytes.len();
+        let got = (&mut file)
+            .take(CHUNK as u64)
+            .read_to_end(&mut bytes)
+            .map_err(io)?;
+        if bytes.len() as u64 > MAX_FILE_BYTES {
+            return Err(ReadError::TooLarge {
+                path: path.to_path_buf(),
+                size_bytes: bytes.len() as u64,
+                limit_bytes: MAX_FILE_BYTES,
+            });
+        }
+        bytes_in(bytes.len() as u64);
+        if got == 0 || bytes.len() == before {
+            break;
+        }
     }
     Ok(bytes)
 }
@@ -231,7 +246,17 @@ pub fn read_file(path: &Path) -> Result<(Format, Motion), ReadError> {
 
 /// Reads a motion file of any supported format.
 pub fn read_file_with(path: &Path, options: &ReadOptions) -> Result<(Format, Motion), ReadError> {
-    let bytes = read_bounded(path)?;
+    read_file_counting(path, options, &mut |_| {})
+}
+
+/// [`read_file_with`] that tells `bytes_in` how many bytes of the file are in so far (a
+/// progress bar); parsing follows the last call.
+pub fn read_file_counting(
+    path: &Path,
+    options: &ReadOptions,
+    bytes_in: &mut dyn FnMut(u64),
+) -> Result<(Format, Motion), ReadError> {
+    let bytes = read_bounded_counting(path, bytes_in)?;
     let format = if bytes.is_empty() {
         Format::from_extension(path)
     } else if options.csv_columns.is_some() {

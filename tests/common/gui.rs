@@ -27,7 +27,7 @@ pub fn load(h: &mut Harness<'static, HstmmApp>, demo: Demo) {
 pub fn inspect_delta(h: &mut Harness<'static, HstmmApp>, primitive: usize) {
     h.state_mut().state.show_plot = true;
     h.state_mut().state.plot_tab = PlotTab::Segmentation;
-    h.state_mut().selected_primitive = primitive;
+    h.state_mut().session.timeline.selected = primitive;
     h.state_mut().wait_for_background();
     h.run();
 }

@@ -1,0 +1,146 @@
+//! What the editor reports: the error list, screenshots of the viewport (`HSTMM_SCREENSHOT`),
+//! frame-time measurements of scripted runs, and the autosave.
+
+use std::path::PathBuf;
+use std::sync::mpsc::{channel, Receiver, Sender};
+
+use eframe::egui;
+
+use super::measure::Measure;
+use super::png;
+use super::switches::Switches;
+use super::HstmmApp;
+use crate::editor::project;
+
+/// Errors, screenshots, measurements and the autosave clock.
+pub struct Diagnostics {
+    pub errors: Vec<String>,
+    /// With `HSTMM_MEASURE_FRAMES=N`: play and report the frame times of N frames on stderr.
+    pub(super) measure: Option<Measure>,
+    pub(super) screenshot_taken: bool,
+    /// Results of screenshots written from eframe's callback.
+    screenshots: (Sender<String>, Receiver<String>),
+    last_autosave_s: f64,
+    /// With `HSTMM_MEASURE_OPEN`: the file to load once the measurement's warm-up is over.
+    measure_open: Option<PathBuf>,
+}
+
+impl Default for Diagnostics {
+    fn default() -> Self {
+        Self {
+            errors: Vec::new(),
+            measure: Measure::from_switches(Switches::get()),
+            screenshot_taken: false,
+            screenshots: channel(),
+            last_autosave_s: 0.0,
+            measure_open: Switches::get().measure_open.clone(),
+        }
+    }
+}
+
+impl HstmmApp {
+    /// Asks eframe for the next frame's pixels and writes the viewport's part of them as PNG.
+    pub fn screenshot(&mut self, ctx: &egui::Context, path: PathBuf) {
+        let rect = self.viewport_rect.unwrap_or(ctx.content_rect());
+        let ppp = ctx.pixels_per_point();
+        let sender = self.diagnostics.screenshots.0.clone();
+        let callback = egui::ScreenshotCallback::new(move |image| {
+            let crop = image.region(&rect, Some(ppp));
+            let rgba: Vec<u8> = crop.pixels.iter().flat_map(|c| c.to_array()).collect();
+            let message = match png::encode_rgba(crop.size[0] as u32, crop.size[1] as u32, &rgba) {
+                Some(bytes) => match crate::atomic_write::write_atomically(&path, &bytes) {
+                    Ok(()) => format!("saved {}", path.display()),
+                    Err(e) => format!("{}: {e}", path.display()),
+                },
+                None => format!("{}: the screenshot was empty", path.display()),
+            };
+            let _ = sender.send(message);
+        });
+        ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(callback));
+    }
+
+    pub(super) fn autosave(&mut self, now_s: f64) {
+        if !self.editor.dirty || now_s - self.diagnostics.last_autosave_s < 10.0 {
+            return;
+        }
+        self.diagnostics.last_autosave_s = now_s;
+        if let Some(path) = &self.project_path {
+            if let Err(e) = project::write_autosave(&self.editor.project, path) {
+                self.diagnostics.errors.push(format!("autosave: {e}"));
+            }
+        }
+    }
+
+    /// Once a frame: the scripted screenshot, two seconds in, and the messages of finished
+    /// screenshots.
+    pub(super) fn screenshots(&mut self, ctx: &egui::Context, now_s: f64) {
+        if let Some(path) = Switches::get()
+            .screenshot
+            .clone()
+            .filter(|_| !self.diagnostics.screenshot_taken)
+        {
+            if now_s > 2.0 && self.viewport_rect.is_some() {
+                self.diagnostics.screenshot_taken = true;
+                self.screenshot(ctx, path);
+            }
+            ctx.request_repaint();
+        }
+        while let Ok(message) = self.diagnostics.screenshots.1.try_recv() {
+            eprintln!("{message}");
+            if !message.starts_with("saved ") {
+                self.diagnostics.errors.push(message);
+            }
+        }
+    }
+
+    /// Begins a measured frame: with `HSTMM_MEASURE_DRAG`, one weight of one primitive moves
+    /// every frame (a slider dragged back and forth); with `HSTMM_MEASURE_OPEN`, that file
+    /// starts loading in the background once the warm-up is over.
+    pub(super) fn measure_begin(&mut self, ctx: &egui::Context) {
+        let Some(m) = self.diagnostics.measure.as_mut() else {
+            return;
+        };
+        m.begin();
+        ctx.request_repaint();
+        let (k, drag, warmed_up) = (m.frame_index(), m.drag, m.warmed_up());
+        if drag {
+            let value = 0.5 + 0.4 * (k as f64 * 0.15).sin();
+            self.edit_in_gesture(
+                crate::editor::command::Command::SetWeight {
+                    primitive: Some(k % self.editor.project.primitive_names.len().max(1)),
+                    prototype: 0,
+                    value,
+                    convex: true,
+                },
+                Some(1),
+            );
+        }
+        if warmed_up {
+            if let Some(path) = self.diagnostics.measure_open.take() {
+                eprintln!("loading {} in the background", path.display());
+                self.open_paths(&[path]);
+            }
+        }
+    }
+
+    /// Ends a measured frame; the report goes to stderr and the window closes when all frames
+    /// are in.
+    pub(super) fn measure_end(&mut self, ctx: &egui::Context, wall_dt_s: f64) {
+        let loading = !self.loading.is_empty();
+        if let Some(report) = self
+            .diagnostics
+            .measure
+            .as_mut()
+            .and_then(|m| m.end(wall_dt_s))
+        {
+            let during = if loading {
+                " (a file still loading)"
+            } else {
+                ""
+            };
+            eprintln!("{report}{during}");
+            // A scripted run: done.
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+}
