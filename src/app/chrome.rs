@@ -3,8 +3,9 @@
 
 use eframe::egui;
 
+use super::loading::{Purpose, Request};
 use super::{Demo, HstmmApp, SHORTCUTS};
-use crate::editor::command::Editor;
+use crate::editor::command::Command;
 use crate::editor::playback::Sync;
 use crate::editor::project;
 
@@ -189,29 +190,78 @@ impl HstmmApp {
                 self.playback.seek(t);
             }
             ui.label(format!("frame {}", self.current_frame(0)));
+            self.loading_bar(ui);
         });
+    }
+
+    /// The bar of the file being read in the background (reading, then parsing).
+    fn loading_bar(&self, ui: &mut egui::Ui) {
+        let Some(load) = self.loads().first() else {
+            return;
+        };
+        let (fraction, read) = load.progress();
+        let text = if read {
+            format!("{}: parsing…", load.label)
+        } else {
+            format!("reading {}: {:.0} %", load.label, 100.0 * fraction)
+        };
+        ui.add(
+            egui::ProgressBar::new(fraction)
+                .desired_width(260.0)
+                .text(text)
+                .animate(read),
+        );
     }
 
     pub(super) fn side_panel(&mut self, ui: &mut egui::Ui) {
         ui.heading("Prototypes");
-        for f in self.session.figures.iter_mut() {
+        let mut command = None;
+        let mut replace = None;
+        let removable = self.session.figures.len() > 1;
+        for (i, f) in self.session.figures.iter_mut().enumerate() {
             ui.horizontal(|ui| {
-                let c = f.color;
-                let color = egui::Color32::from_rgb(
-                    (c[0] * 255.0) as u8,
-                    (c[1] * 255.0) as u8,
-                    (c[2] * 255.0) as u8,
-                );
                 let (swatch, _) =
                     ui.allocate_exact_size(egui::vec2(12.0, 12.0), egui::Sense::hover());
-                ui.painter().rect_filled(swatch, 2.0, color);
+                ui.painter().rect_filled(swatch, 2.0, f.color32());
                 ui.checkbox(&mut f.visible, &f.motion.name);
                 ui.label(format!(
                     "{} frames, {:.1} s",
                     f.motion.frame_count(),
                     f.motion.duration_s()
                 ));
+                ui.menu_button("…", |ui| {
+                    if ui
+                        .button("Replace with another file…")
+                        .on_hover_text("Its cuts are scaled onto the new file; undo brings it back")
+                        .clicked()
+                    {
+                        replace = Some(i);
+                    }
+                    if ui
+                        .add_enabled(removable, egui::Button::new("Remove"))
+                        .on_hover_text("Remove this prototype (undo brings it back)")
+                        .clicked()
+                    {
+                        command = Some(Command::RemovePrototype { index: i });
+                    }
+                });
             });
+        }
+        if let Some(c) = command {
+            self.edit(c);
+        }
+        if let Some(index) = replace {
+            if let Some(path) = rfd::FileDialog::new()
+                .add_filter("motion", &["bvh", "c3d", "trc", "csv", "dat"])
+                .pick_file()
+            {
+                let request = Request {
+                    path,
+                    units: self.bvh_units,
+                    columns: None,
+                };
+                self.load(Purpose::Replace(index), request);
+            }
         }
         if let Some(r) = self.session.morph.result.as_mut() {
             ui.separator();
@@ -236,10 +286,8 @@ impl HstmmApp {
             );
             ui.horizontal(|ui| {
                 if ui.button("Restore").clicked() {
-                    self.editor = Editor::new(recovered);
-                    self.editor.dirty = true;
                     self.recovery = None;
-                    self.recompute_result();
+                    self.edit(Command::ReplaceProject(Box::new(recovered)));
                 }
                 if ui.button("Discard").clicked() {
                     if let Some(p) = &self.project_path {

@@ -6,7 +6,7 @@ use std::sync::mpsc::{channel, Receiver, Sender};
 
 use eframe::egui;
 
-use super::measure::Measure;
+use super::measure::{LoadPhase, Measure};
 use super::png;
 use super::switches::Switches;
 use super::HstmmApp;
@@ -21,7 +21,7 @@ pub struct Diagnostics {
     /// Results of screenshots written from eframe's callback.
     screenshots: (Sender<String>, Receiver<String>),
     last_autosave_s: f64,
-    /// With `HSTMM_MEASURE_OPEN`: the file to load once the measurement's warm-up is over.
+    /// With `HSTMM_MEASURE_OPEN`: the file to load halfway through the measurement.
     measure_open: Option<PathBuf>,
 }
 
@@ -95,14 +95,14 @@ impl HstmmApp {
 
     /// Begins a measured frame: with `HSTMM_MEASURE_DRAG`, one weight of one primitive moves
     /// every frame (a slider dragged back and forth); with `HSTMM_MEASURE_OPEN`, that file
-    /// starts loading in the background once the warm-up is over.
+    /// starts loading in the background halfway through.
     pub(super) fn measure_begin(&mut self, ctx: &egui::Context) {
         let Some(m) = self.diagnostics.measure.as_mut() else {
             return;
         };
         m.begin();
         ctx.request_repaint();
-        let (k, drag, warmed_up) = (m.frame_index(), m.drag, m.warmed_up());
+        let (k, drag, halfway) = (m.frame_index(), m.drag, m.halfway());
         if drag {
             let value = 0.5 + 0.4 * (k as f64 * 0.15).sin();
             self.edit_in_gesture(
@@ -115,7 +115,7 @@ impl HstmmApp {
                 Some(1),
             );
         }
-        if warmed_up {
+        if halfway {
             if let Some(path) = self.diagnostics.measure_open.take() {
                 eprintln!("loading {} in the background", path.display());
                 self.open_paths(&[path]);
@@ -126,19 +126,21 @@ impl HstmmApp {
     /// Ends a measured frame; the report goes to stderr and the window closes when all frames
     /// are in.
     pub(super) fn measure_end(&mut self, ctx: &egui::Context, wall_dt_s: f64) {
-        let loading = !self.loading.is_empty();
+        let loading = if !self.loading.is_empty() {
+            LoadPhase::Loading
+        } else if self.diagnostics.measure_open.is_none() && Switches::get().measure_open.is_some()
+        {
+            LoadPhase::After
+        } else {
+            LoadPhase::Before
+        };
         if let Some(report) = self
             .diagnostics
             .measure
             .as_mut()
-            .and_then(|m| m.end(wall_dt_s))
+            .and_then(|m| m.end(wall_dt_s, loading))
         {
-            let during = if loading {
-                " (a file still loading)"
-            } else {
-                ""
-            };
-            eprintln!("{report}{during}");
+            eprintln!("{report}");
             // A scripted run: done.
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }

@@ -1,18 +1,122 @@
-//! Projects in the editor: saved (temporary file + rename), opened (read in the background by
-//! [`super::loading`]) with their autosave offered back, and the result exported.
+//! What the editor has open: a built-in demo or a project starts a new session (its state the
+//! `Default` one), the figures follow the project's prototypes (from the motion store), projects
+//! are saved (temporary file + rename) and opened (read in the background by
+//! [`super::loading`]) with their autosave offered back, and the result is exported.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::camera::OrbitCamera;
 use super::loading::Loading;
-use super::session::PrototypeKey;
+use super::scene::{self, Figure};
+use super::session::{PrototypeKey, Session};
 use super::HstmmApp;
-use crate::editor::project::{self, Project};
+use crate::demo::Demo;
+use crate::editor::command::Editor;
+use crate::editor::project::{self, Project, PrototypeEntry};
 use crate::formats::write_file;
 use crate::Motion;
 
 impl HstmmApp {
+    /// Replaces the scene with a built-in demo: its prototypes side by side and their morph
+    /// with equal weights, highlighted.
+    pub fn load_demo(&mut self, demo: Demo) {
+        let built = match demo.prototypes() {
+            Ok(b) => b,
+            Err(e) => {
+                self.diagnostics.errors.push(format!("demo: {e}"));
+                return;
+            }
+        };
+        let names = built
+            .first()
+            .map(|b| b.names.iter().map(|s| s.to_string()).collect())
+            .unwrap_or_default();
+        let mut entries = Vec::with_capacity(built.len());
+        for b in built {
+            let entry = PrototypeEntry {
+                path: format!("demo:{}", b.motion.name),
+                cuts: b.cuts.clone(),
+                frames: b.motion.frame_count(),
+                units: None,
+                columns: None,
+            };
+            self.motions
+                .insert(PrototypeKey::of(&entry), Arc::new(b.motion));
+            entries.push(entry);
+        }
+        self.start_session(Project::new(entries, names), None);
+    }
+
+    /// Starts a new session on `project` (its motions already in the store): everything derived
+    /// from the previous one is dropped, and the undo history starts afresh.
+    pub(super) fn start_session(&mut self, project: Project, path: Option<PathBuf>) {
+        self.session = Session::default();
+        self.editor = Editor::new(project);
+        self.project_path = path;
+        let keep: Vec<PrototypeKey> = self
+            .editor
+            .project
+            .prototypes
+            .iter()
+            .map(PrototypeKey::of)
+            .collect();
+        self.motions.retain(&keep);
+        self.sync_figures();
+        self.recompute_result();
+        self.layout();
+    }
+
+    /// Makes the figures those of the project's prototypes, in its order (figures that stay
+    /// keep their visibility; the others come from the motion store). True when they changed.
+    pub(super) fn sync_figures(&mut self) -> bool {
+        let keys: Vec<PrototypeKey> = self
+            .editor
+            .project
+            .prototypes
+            .iter()
+            .map(PrototypeKey::of)
+            .collect();
+        if keys == self.session.sources {
+            return false;
+        }
+        let mut old: Vec<Option<Figure>> = std::mem::take(&mut self.session.figures)
+            .into_iter()
+            .map(Some)
+            .collect();
+        let old_sources = std::mem::take(&mut self.session.sources);
+        for (i, key) in keys.into_iter().enumerate() {
+            let kept = old_sources
+                .iter()
+                .enumerate()
+                .find(|(j, k)| **k == key && old[*j].is_some())
+                .and_then(|(j, _)| old[j].take());
+            let figure = match kept {
+                Some(mut f) => {
+                    f.color = scene::PALETTE[i % scene::PALETTE.len()];
+                    f
+                }
+                None => match self.motions.get(&key) {
+                    Some(motion) => Figure::new((*motion).clone(), i),
+                    None => {
+                        // Not read in this run (cannot happen through the editor's paths).
+                        self.diagnostics
+                            .errors
+                            .push(format!("{}: its motion is not loaded", key.path));
+                        continue;
+                    }
+                },
+            };
+            self.session.figures.push(figure);
+            self.session.sources.push(key);
+        }
+        let n = self.session.figures.len();
+        let seg = &mut self.session.segmentation;
+        seg.template = seg.template.min(n.saturating_sub(1));
+        seg.inspected = seg.inspected.min(n.saturating_sub(1));
+        true
+    }
+
     pub(super) fn remember(&mut self, path: &Path) {
         let path = path.to_path_buf();
         self.state.recent_files.retain(|p| *p != path);

@@ -136,8 +136,10 @@ impl MappingDialog {
         ui.colored_label(ui.visuals().warn_fg_color, &self.error);
         ui.separator();
         let headers = self.headers.clone();
+        // Each combo box has its own id and a short label.
         let column = |ui: &mut egui::Ui, id: &str, value: &mut usize| {
-            egui::ComboBox::new(id, id)
+            let label = id.split(' ').next().unwrap_or(id);
+            egui::ComboBox::new(id, label)
                 .selected_text(headers.get(*value).map_or("?", String::as_str))
                 .show_ui(ui, |ui| {
                     for (i, h) in headers.iter().enumerate() {

@@ -3,12 +3,22 @@
 //! 41 points) and moves a weight slider every frame through the editor's command path, as a
 //! drag does. Both report on stderr the wall time between frames (what the user sees, with
 //! rendering), the time the app's own update took (edit, morph, UI) and the CPU time of the
-//! rasteriser's threads, then close the window.
+//! rasteriser's threads, then close the window. With `HSTMM_MEASURE_OPEN=FILE` the file starts
+//! loading in the background halfway through, and the frames before the load and while it runs
+//! are reported apart (the window must keep drawing while a large file loads).
 
 use std::time::Instant;
 
 /// Frames skipped before measuring (start-up, first allocations).
 const WARM_UP: usize = 30;
+
+/// Where a frame stands to a background load (`HSTMM_MEASURE_OPEN`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LoadPhase {
+    Before,
+    Loading,
+    After,
+}
 
 /// A measurement in progress.
 #[derive(Debug, Clone)]
@@ -18,6 +28,8 @@ pub struct Measure {
     pub drag: bool,
     wall_s: Vec<f64>,
     update_s: Vec<f64>,
+    /// Each frame's phase of a background load: before it, while it runs, after it.
+    loading: Vec<LoadPhase>,
     started: Option<Instant>,
     /// CPU seconds of this process's threads when measuring began (after the warm-up).
     cpu_at_start: Option<ThreadCpu>,
@@ -78,14 +90,15 @@ impl Measure {
             drag,
             wall_s: Vec::new(),
             update_s: Vec::new(),
+            loading: Vec::new(),
             started: None,
             cpu_at_start: None,
         })
     }
 
-    /// Whether the warm-up is over (frames from now on are measured).
-    pub fn warmed_up(&self) -> bool {
-        self.wall_s.len() >= WARM_UP
+    /// Whether half the measured frames are in (a file to load starts then).
+    pub fn halfway(&self) -> bool {
+        self.wall_s.len() >= WARM_UP + self.frames / 2
     }
 
     /// Frame `index` (0-based) of the measurement so far.
@@ -100,7 +113,8 @@ impl Measure {
 
     /// Records one frame: `wall_dt_s` since the last one; the update time since [`Self::begin`].
     /// Returns the report once all frames are in.
-    pub fn end(&mut self, wall_dt_s: f64) -> Option<String> {
+    pub fn end(&mut self, wall_dt_s: f64, loading: LoadPhase) -> Option<String> {
+        self.loading.push(loading);
         let update = self
             .started
             .take()
@@ -126,11 +140,39 @@ impl Measure {
         };
         let (wall, wall95) = stats(&self.wall_s);
         let (update, update95) = stats(&self.update_s);
+        let mut split = String::new();
+        if self.loading.contains(&LoadPhase::Loading) {
+            let of = |want: LoadPhase| -> Vec<f64> {
+                self.wall_s[WARM_UP..]
+                    .iter()
+                    .zip(&self.loading[WARM_UP..])
+                    .filter(|(_, l)| **l == want)
+                    .map(|(w, _)| *w)
+                    .collect()
+            };
+            let part = |v: &[f64]| {
+                let mut t = v.to_vec();
+                t.sort_by(f64::total_cmp);
+                let mean = t.iter().sum::<f64>() / t.len().max(1) as f64;
+                (
+                    1000.0 * mean,
+                    1000.0 * t.get(t.len() * 95 / 100).copied().unwrap_or(0.0),
+                    t.len(),
+                )
+            };
+            let (idle, idle95, n_idle) = part(&of(LoadPhase::Before));
+            let (busy, busy95, n_busy) = part(&of(LoadPhase::Loading));
+            split = format!(
+                "; before loading {idle:.2} ms (95th {idle95:.2} ms, {n_idle} frames), while a \
+                 file loads {busy:.2} ms (95th {busy95:.2} ms, {n_busy} frames): ratio {:.2}",
+                busy / idle.max(1e-9)
+            );
+        }
         Some(format!(
             "{} over {} frames: frame time mean {wall:.2} ms ({:.1} fps), 95th percentile \
              {wall95:.2} ms; the app's update (edit, morph, UI) mean {update:.2} ms, 95th \
              percentile {update95:.2} ms; CPU per frame: {rasteriser:.1} ms in software-rasteriser \
-             threads, {other:.1} ms in the others",
+             threads, {other:.1} ms in the others{split}",
             if self.drag {
                 "weight drag on the large morph"
             } else {

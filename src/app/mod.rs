@@ -31,71 +31,27 @@ pub mod session;
 pub mod soft_paint;
 pub mod switches;
 pub mod timeline;
+mod track_paint;
+mod ui_state;
 mod viewport;
 mod weights;
 
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use eframe::egui;
-use serde::{Deserialize, Serialize};
 
 pub use crate::demo::Demo;
 use crate::editor::command::{Command, Editor};
 use crate::editor::playback::Playback;
-use crate::editor::project::{self, Project, PrototypeEntry};
+use crate::editor::project::{self, Project};
 use camera::OrbitCamera;
 use diagnostics::Diagnostics;
 pub use input::SHORTCUTS;
 pub use plots::PlotTab;
 use renderer::ViewportResources;
-use scene::Figure;
-use session::{MotionStore, PlotState, PrototypeKey, Session, WeightsState};
+use session::{MotionStore, PlotState, Session, WeightsState};
 use switches::Switches;
-
-/// UI state that persists between runs (eframe storage).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct UiState {
-    pub recent_files: Vec<PathBuf>,
-    pub dark: bool,
-    pub last_project: Option<PathBuf>,
-    pub show_panel: bool,
-    /// The plot panel under the viewport (off by default: on a software renderer it costs
-    /// more than the 3-D view).
-    #[serde(default)]
-    pub show_plot: bool,
-    #[serde(default = "default_plot_tab")]
-    pub plot_tab: PlotTab,
-    /// The timeline of primitives.
-    #[serde(default = "yes")]
-    pub show_timeline: bool,
-    /// The PA-10 panel (for writing).
-    #[serde(default = "yes")]
-    pub show_robot: bool,
-}
-
-fn yes() -> bool {
-    true
-}
-
-fn default_plot_tab() -> PlotTab {
-    PlotTab::Trajectory
-}
-
-impl Default for UiState {
-    fn default() -> Self {
-        Self {
-            recent_files: Vec::new(),
-            dark: true,
-            last_project: None,
-            show_panel: true,
-            show_plot: false,
-            plot_tab: PlotTab::Trajectory,
-            show_timeline: true,
-            show_robot: true,
-        }
-    }
-}
+pub use ui_state::UiState;
 
 /// What the GPU gives the app: whether there is one, and the cheaper painting of a software
 /// adapter.
@@ -236,55 +192,6 @@ impl HstmmApp {
         app
     }
 
-    /// Replaces the scene with a built-in demo: its prototypes side by side and their morph
-    /// with equal weights, highlighted.
-    pub fn load_demo(&mut self, demo: Demo) {
-        let built = match demo.prototypes() {
-            Ok(b) => b,
-            Err(e) => {
-                self.diagnostics.errors.push(format!("demo: {e}"));
-                return;
-            }
-        };
-        let names = built
-            .first()
-            .map(|b| b.names.iter().map(|s| s.to_string()).collect())
-            .unwrap_or_default();
-        let mut entries = Vec::with_capacity(built.len());
-        for b in built {
-            let entry = PrototypeEntry {
-                path: format!("demo:{}", b.motion.name),
-                cuts: b.cuts.clone(),
-                frames: b.motion.frame_count(),
-                units: None,
-                columns: None,
-            };
-            self.motions
-                .insert(PrototypeKey::of(&entry), Arc::new(b.motion));
-            entries.push(entry);
-        }
-        self.start_session(Project::new(entries, names), None);
-    }
-
-    /// Starts a new session on `project` (its motions already in the store): everything derived
-    /// from the previous one is dropped, and the undo history starts afresh.
-    fn start_session(&mut self, project: Project, path: Option<PathBuf>) {
-        self.session = Session::default();
-        self.editor = Editor::new(project);
-        self.project_path = path;
-        let keep: Vec<PrototypeKey> = self
-            .editor
-            .project
-            .prototypes
-            .iter()
-            .map(PrototypeKey::of)
-            .collect();
-        self.motions.retain(&keep);
-        self.sync_figures();
-        self.recompute_result();
-        self.layout();
-    }
-
     /// Applies an edit through the editor (one path, with undo) and updates the result in place:
     /// the figures keep their places and the camera stays.
     pub fn edit(&mut self, command: Command) {
@@ -321,56 +228,6 @@ impl HstmmApp {
         } else {
             self.refresh_result();
         }
-    }
-
-    /// Makes the figures those of the project's prototypes, in its order (figures that stay
-    /// keep their visibility; the others come from the motion store). True when they changed.
-    fn sync_figures(&mut self) -> bool {
-        let keys: Vec<PrototypeKey> = self
-            .editor
-            .project
-            .prototypes
-            .iter()
-            .map(PrototypeKey::of)
-            .collect();
-        if keys == self.session.sources {
-            return false;
-        }
-        let mut old: Vec<Option<Figure>> = std::mem::take(&mut self.session.figures)
-            .into_iter()
-            .map(Some)
-            .collect();
-        let old_sources = std::mem::take(&mut self.session.sources);
-        for (i, key) in keys.into_iter().enumerate() {
-            let kept = old_sources
-                .iter()
-                .enumerate()
-                .find(|(j, k)| **k == key && old[*j].is_some())
-                .and_then(|(j, _)| old[j].take());
-            let figure = match kept {
-                Some(mut f) => {
-                    f.color = scene::PALETTE[i % scene::PALETTE.len()];
-                    f
-                }
-                None => match self.motions.get(&key) {
-                    Some(motion) => Figure::new((*motion).clone(), i),
-                    None => {
-                        // Not read in this run (cannot happen through the editor's paths).
-                        self.diagnostics
-                            .errors
-                            .push(format!("{}: its motion is not loaded", key.path));
-                        continue;
-                    }
-                },
-            };
-            self.session.figures.push(figure);
-            self.session.sources.push(key);
-        }
-        let n = self.session.figures.len();
-        let seg = &mut self.session.segmentation;
-        seg.template = seg.template.min(n.saturating_sub(1));
-        seg.inspected = seg.inspected.min(n.saturating_sub(1));
-        true
     }
 }
 

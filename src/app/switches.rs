@@ -2,7 +2,7 @@
 //!
 //! - `HSTMM_MEASURE_FRAMES=N`: play and report the frame times of N frames on stderr, then quit;
 //!   `HSTMM_MEASURE_DRAG=N`: the same while a weight slider is dragged on the large morph.
-//! - `HSTMM_MEASURE_OPEN=FILE`: while measuring, open FILE in the background after the warm-up
+//! - `HSTMM_MEASURE_OPEN=FILE`: while measuring, open FILE in the background halfway through
 //!   (the frame time while a large file loads).
 //! - `HSTMM_SCREENSHOT=PATH.png`: save the viewport once, two seconds in.
 //! - `HSTMM_SOFT_PAINT=0`: leave all painting to egui on a software renderer (to compare).
