@@ -1,5 +1,6 @@
 //! `hstmm convert INPUT --out FILE`: read any supported format, write TRC, CSV or BVH.
 
+use super::error::CliError;
 use std::path::PathBuf;
 
 use crate::formats::write_file;
@@ -15,9 +16,9 @@ pub struct ConvertArgs {
     read: super::parse::ReadArgs,
 }
 
-pub fn run(args: &ConvertArgs) -> Result<(), String> {
+pub fn run(args: &ConvertArgs) -> Result<(), CliError> {
     let (_, motion) = args.read.read(&args.input)?;
-    let format = write_file(&motion, &args.out).map_err(|e| e.to_string())?;
+    let format = write_file(&motion, &args.out)?;
     say!(
         "wrote {} ({format}, {} frames)",
         args.out.display(),

@@ -1,6 +1,7 @@
 //! `hstmm demo --out DIR`: writes the built-in demos (generated in code) as TRC/CSV files with a
 //! cuts file per demo family, for use with `segment`, `morph` and `retarget`.
 
+use super::error::CliError;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -14,8 +15,11 @@ pub struct DemoArgs {
     out: PathBuf,
 }
 
-pub fn run(args: &DemoArgs) -> Result<(), String> {
-    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+pub fn run(args: &DemoArgs) -> Result<(), CliError> {
+    std::fs::create_dir_all(&args.out).map_err(|source| crate::formats::WriteError::Io {
+        path: args.out.clone(),
+        source,
+    })?;
     let mut all: Vec<(Built, &str)> = Vec::new();
     for demo in Demo::ALL.into_iter().filter(|d| d.is_written()) {
         // Pen data as CSV (its pen_down column), bodies as TRC.
@@ -31,7 +35,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
     let mut cuts = String::from("# file\tprimitives\tcuts (inclusive frames)\n");
     for (built, ext) in &all {
         let path = args.out.join(format!("{}.{ext}", built.motion.name));
-        write_file(&built.motion, &path).map_err(|e| e.to_string())?;
+        write_file(&built.motion, &path)?;
         let list: Vec<String> = built.cuts.iter().map(|(s, e)| format!("{s},{e}")).collect();
         let _ = writeln!(
             cuts,
@@ -48,8 +52,12 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         );
     }
     let index = args.out.join("cuts.tsv");
-    crate::atomic_write::write_atomically(&index, cuts.as_bytes())
-        .map_err(|e| format!("{}: {e}", index.display()))?;
+    crate::atomic_write::write_atomically(&index, cuts.as_bytes()).map_err(|source| {
+        crate::formats::WriteError::Io {
+            path: index.to_path_buf(),
+            source,
+        }
+    })?;
     say!("wrote {}", index.display());
     Ok(())
 }

@@ -2,6 +2,7 @@
 //! [--json | --jsonl]`: where each performance lies between the prototypes, primitive by
 //! primitive (analysis by synthesis, `crate::estimate`).
 
+use super::error::CliError;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
@@ -101,10 +102,7 @@ struct Output {
 fn parse_labels(text: &str, count: usize) -> Result<Labels, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != count {
-        return Err(format!(
-            "--labels: {} labels for {count} prototypes",
-            parts.len()
-        ));
+        return Err(format!("--labels: {} labels for {count} prototypes", parts.len()).into());
     }
     let numbers: Option<Vec<f64>> = parts
         .iter()
@@ -129,7 +127,7 @@ struct Setup<'a> {
 
 fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput, String> {
     let args = setup.args;
-    let (_, performance) = setup.args.read.read(path)?;
+    let (_, performance) = setup.args.read.read(path).map_err(|e| e.to_string())?;
     let options = EstimateParams {
         convex: args.convex,
         ..EstimateParams::default()
@@ -190,7 +188,7 @@ fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput
     })
 }
 
-pub fn run(args: &EstimateArgs) -> Result<(), String> {
+pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
     let count = args
         .prototypes
         .or((!args.cuts.is_empty()).then_some(args.cuts.len()))
@@ -203,7 +201,8 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
         return Err(format!(
             "{count} prototypes among {} files: give at least one prototype and one performance",
             args.files.len()
-        ));
+        )
+        .into());
     }
     let (prototype_files, performance_files) = args.files.split_at(count);
     if args.performance_cuts.len() > performance_files.len() {
@@ -211,7 +210,8 @@ pub fn run(args: &EstimateArgs) -> Result<(), String> {
             "{} --performance-cuts for {} performances",
             args.performance_cuts.len(),
             performance_files.len()
-        ));
+        )
+        .into());
     }
     let mut prototypes = Vec::with_capacity(count);
     for path in prototype_files {

@@ -1,6 +1,7 @@
 //! `hstmm features FILE --points A,B [--window-s S] [--json]`: the key features (zero-velocity
 //! points, section 2.1) of a recording's characteristic coordinates.
 
+use super::error::CliError;
 use std::path::PathBuf;
 
 use serde::Serialize;
@@ -32,7 +33,7 @@ struct Output {
     values: Vec<Vec<f64>>,
 }
 
-pub fn run(args: &FeaturesArgs) -> Result<(), String> {
+pub fn run(args: &FeaturesArgs) -> Result<(), CliError> {
     let (_, motion) = args.read.read(&args.file)?;
     let names = parse::names(&args.points);
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();

@@ -1,5 +1,6 @@
 //! `hstmm info FILE [--json]`: a summary of a motion file.
 
+use super::error::CliError;
 use std::path::PathBuf;
 
 use serde::Serialize;
@@ -64,7 +65,7 @@ impl Info {
     }
 }
 
-pub fn run(args: &InfoArgs) -> Result<(), String> {
+pub fn run(args: &InfoArgs) -> Result<(), CliError> {
     let (format, motion) = args.read.read(&args.file)?;
     let info = Info::new(args.file.display().to_string(), format, &motion);
     if args.json {

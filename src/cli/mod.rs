@@ -1,4 +1,5 @@
-//! The `hstmm` command line (clap). Exit codes: 0 success, 1 usage error, 2 bad input.
+//! The `hstmm` command line (clap). Exit codes: 0 success, 2 bad input (arguments, files,
+//! values; see [`error::CliError`]), 1 a failure that does not depend on the input.
 
 /// `println!` that does not panic when stdout is closed (`hstmm info x | head`).
 macro_rules! say {
@@ -9,14 +10,16 @@ macro_rules! say {
 }
 
 /// Prints `value` as one line of JSON.
-fn print_json(value: &impl serde::Serialize) -> Result<(), String> {
-    let text = serde_json::to_string(value).map_err(|e| e.to_string())?;
+fn print_json(value: &impl serde::Serialize) -> Result<(), error::CliError> {
+    let text =
+        serde_json::to_string(value).map_err(|e| error::CliError::Internal(e.to_string()))?;
     say!("{text}");
     Ok(())
 }
 
 mod convert;
 mod demo;
+pub mod error;
 mod estimate;
 mod features;
 mod info;
@@ -94,8 +97,9 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
+            // A usage error is bad input; --help and --version are not errors.
             return if e.use_stderr() {
-                ExitCode::from(1)
+                ExitCode::from(2)
             } else {
                 ExitCode::SUCCESS
             };
@@ -114,9 +118,9 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::from(2)
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
         }
     }
 }
@@ -156,9 +160,10 @@ fn nearest_command(word: &str) -> Option<String> {
 fn editor(files: Vec<std::path::PathBuf>) -> ExitCode {
     match crate::app::run(files) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {message}");
-            ExitCode::from(2)
+        // No display, no GPU: the machine, not the input.
+        Err(e) => {
+            eprintln!("error: the editor could not start: {e}");
+            ExitCode::from(1)
         }
     }
 }

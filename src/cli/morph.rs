@@ -1,6 +1,7 @@
 //! `hstmm morph A B [C ...] --weights ... [--cuts ...]... [--order ...] [--lambda X] --out FILE
 //! [--json]`: whole-file or hierarchical morphs (sections 2.3-2.4).
 
+use super::error::CliError;
 use std::path::PathBuf;
 
 use serde::Serialize;
@@ -61,7 +62,7 @@ struct Summary {
     effective_lambda: Vec<f64>,
 }
 
-pub fn run(args: &MorphArgs) -> Result<(), String> {
+pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     let mut prototypes: Vec<Motion> = Vec::with_capacity(args.prototypes.len());
     for path in &args.prototypes {
         prototypes.push(args.read.read(path)?.1);
@@ -93,7 +94,7 @@ pub fn run(args: &MorphArgs) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         result = result.with_skeleton(skeleton).map_err(|e| e.to_string())?;
     }
-    let written = write_file(&result, &args.out).map_err(|e| e.to_string())?;
+    let written = write_file(&result, &args.out)?;
     let extrapolated = model
         .expand_weights(&weights)
         .map(|lists| lists.iter().flatten().any(|w| !(0.0..=1.0).contains(w)))

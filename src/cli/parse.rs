@@ -125,7 +125,7 @@ impl ReadArgs {
     pub fn read(
         &self,
         path: &std::path::Path,
-    ) -> Result<(crate::formats::Format, crate::motion::Motion), String> {
+    ) -> Result<(crate::formats::Format, crate::motion::Motion), super::error::CliError> {
         let bvh_units = match &self.units {
             None => None,
             Some(text) => Some(
@@ -145,7 +145,7 @@ impl ReadArgs {
             csv_columns,
             ..crate::formats::ReadOptions::default()
         };
-        crate::formats::read_file_with(path, &options).map_err(|e| e.to_string())
+        Ok(crate::formats::read_file_with(path, &options)?)
     }
 }
 

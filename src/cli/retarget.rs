@@ -1,6 +1,7 @@
 //! `hstmm retarget INPUT --alpha X [--pen POINT] [--arm L,R,E] [--plane "p;u;v"] [--size W,H]
 //! --out joints.csv [--json]`: imitation of a writing movement on the PA-10 (section 5.2).
 
+use super::error::CliError;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -111,7 +112,7 @@ fn pen_point(m: &Motion, requested: Option<&str>) -> Result<String, String> {
         })
 }
 
-pub fn run(args: &RetargetArgs) -> Result<(), String> {
+pub fn run(args: &RetargetArgs) -> Result<(), CliError> {
     let (_, motion) = args.read.read(&args.input)?;
     let pen_name = pen_point(&motion, args.pen.as_deref())?;
     let pen = trajectory(&motion, &pen_name)?;
@@ -119,7 +120,7 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
         Some(list) => {
             let names: Vec<&str> = list.split(',').map(str::trim).collect();
             let [l, r, e] = names.as_slice() else {
-                return Err(format!("--arm {list:?}: give L_SHOULDER,R_SHOULDER,ELBOW"));
+                return Err(format!("--arm {list:?}: give L_SHOULDER,R_SHOULDER,ELBOW").into());
             };
             Some(ArmMarkers {
                 left_shoulder: trajectory(&motion, l)?,
@@ -141,9 +142,7 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
     if let Some(plane) = &args.plane {
         let parts: Vec<&str> = plane.split(';').collect();
         let [p, u, v] = parts.as_slice() else {
-            return Err(format!(
-                "--plane {plane:?}: give \"px,py,pz;ux,uy,uz;vx,vy,vz\""
-            ));
+            return Err(format!("--plane {plane:?}: give \"px,py,pz;ux,uy,uz;vx,vy,vz\"").into());
         };
         params.plane.start = triple(p, "--plane start")?;
         params.plane.u = triple(u, "--plane u")?;
@@ -155,7 +154,7 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
             .filter_map(|x| x.trim().parse().ok())
             .collect();
         let [w, h] = wh.as_slice() else {
-            return Err(format!("--size {size:?}: give \"W,H\" in metres"));
+            return Err(format!("--size {size:?}: give \"W,H\" in metres").into());
         };
         params.plane.size_m = [*w, *h];
     }
@@ -175,8 +174,12 @@ pub fn run(args: &RetargetArgs) -> Result<(), String> {
             t.x, t.y, t.z, r.joint_velocity[i], r.elbow_error[i]
         );
     }
-    crate::atomic_write::write_atomically(&args.out, csv.as_bytes())
-        .map_err(|e| format!("{}: {e}", args.out.display()))?;
+    crate::atomic_write::write_atomically(&args.out, csv.as_bytes()).map_err(|source| {
+        crate::formats::WriteError::Io {
+            path: args.out.to_path_buf(),
+            source,
+        }
+    })?;
     let summary = Summary {
         samples: r.joints.len(),
         max_position_error_m: r.position_error_m.iter().cloned().fold(0.0, f64::max),

@@ -1,6 +1,7 @@
 //! `hstmm segment TEMPLATE --cuts ... --points ... SEQUENCE [--json] [--curves]`: automatic
 //! segmentation of a sequence from one hand-cut template (section 2.2).
 
+use super::error::CliError;
 use std::path::PathBuf;
 
 use serde::Serialize;
@@ -50,7 +51,7 @@ struct Output {
     sequence_key_features: Option<Vec<usize>>,
 }
 
-pub fn run(args: &SegmentArgs) -> Result<(), String> {
+pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
     let (_, template) = args.read.read(&args.template)?;
     let (_, sequence) = args.read.read(&args.sequence)?;
     let cuts = parse::cuts(&args.cuts)?;

@@ -92,6 +92,8 @@ pub enum EditError {
     NoSuch { what: &'static str, index: usize },
     #[error("{what}")]
     Invalid { what: String },
+    #[error(transparent)]
+    Project(#[from] super::project::InvalidProject),
 }
 
 /// A project with its edit history.
@@ -201,8 +203,7 @@ impl Editor {
 pub fn applied(project: &Project, command: Command) -> Result<Project, EditError> {
     let mut next = project.clone();
     apply_to(&mut next, command)?;
-    next.validate()
-        .map_err(|what| EditError::Invalid { what })?;
+    next.validate()?;
     Ok(next)
 }
 

@@ -92,6 +92,42 @@ pub struct Project {
     pub view: View,
 }
 
+/// Why a project's parts do not fit together.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InvalidProject {
+    #[error("prototype {prototype} ({path}) has {cuts} cuts for {primitives} primitives")]
+    CutCount {
+        prototype: usize,
+        path: String,
+        cuts: usize,
+        primitives: usize,
+    },
+    #[error("prototype {prototype} ({path}), primitive {primitive}: cut {}..{} is not inside its {frames} frames", cut.0, cut.1)]
+    CutOutside {
+        prototype: usize,
+        path: String,
+        primitive: usize,
+        cut: (usize, usize),
+        frames: usize,
+    },
+    #[error("{rows} weight rows for {primitives} primitives")]
+    WeightRows { rows: usize, primitives: usize },
+    #[error("primitive {primitive}: {weights} weights for {prototypes} prototypes")]
+    WeightCount {
+        primitive: usize,
+        weights: usize,
+        prototypes: usize,
+    },
+    #[error("primitive {primitive}: weight {weight} is not finite")]
+    NonFiniteWeight { primitive: usize, weight: f64 },
+    #[error("order lists primitive {primitive}, but there are {primitives}")]
+    OrderOutOfRange { primitive: usize, primitives: usize },
+    #[error("segmentation settings out of range: {0:?}")]
+    Segmentation(SegmentationParams),
+    #[error("λ = {lambda} and α = {alpha} must be finite (λ ≥ 0, α > 0)")]
+    LambdaAlpha { lambda: f64, alpha: f64 },
+}
+
 /// Ways a project can fail to load or save.
 #[derive(Debug, thiserror::Error)]
 pub enum ProjectError {
@@ -113,8 +149,13 @@ pub enum ProjectError {
         version: u32,
         supported: u32,
     },
-    #[error("{}: {what}", path.display())]
-    Invalid { path: PathBuf, what: String },
+    #[error("{}: {reason}", path.display())]
+    Invalid {
+        path: PathBuf,
+        reason: InvalidProject,
+    },
+    #[error("{}: {message}", path.display())]
+    Serialize { path: PathBuf, message: String },
     #[error("{}: {size_bytes} bytes is larger than a project can be", path.display())]
     TooLarge { path: PathBuf, size_bytes: u64 },
 }
@@ -139,43 +180,56 @@ impl Project {
         }
     }
 
-    /// Checks the project's parts against each other; the message says what is wrong.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the project's parts against each other.
+    pub fn validate(&self) -> Result<(), InvalidProject> {
         let l = self.primitive_names.len();
         for (p, entry) in self.prototypes.iter().enumerate() {
             if entry.cuts.len() != l {
-                return Err(format!(
-                    "prototype {p} ({}) has {} cuts for {l} primitives",
-                    entry.path,
-                    entry.cuts.len()
-                ));
+                return Err(InvalidProject::CutCount {
+                    prototype: p,
+                    path: entry.path.clone(),
+                    cuts: entry.cuts.len(),
+                    primitives: l,
+                });
             }
             for (i, &(s, e)) in entry.cuts.iter().enumerate() {
                 if s >= e || (entry.frames > 0 && e >= entry.frames) {
-                    return Err(format!("prototype {p} ({}), primitive {i}: cut {s}..{e} is not inside its {} frames", entry.path, entry.frames));
+                    return Err(InvalidProject::CutOutside {
+                        prototype: p,
+                        path: entry.path.clone(),
+                        primitive: i,
+                        cut: (s, e),
+                        frames: entry.frames,
+                    });
                 }
             }
         }
         if self.weights.len() != l {
-            return Err(format!(
-                "{} weight rows for {l} primitives",
-                self.weights.len()
-            ));
+            return Err(InvalidProject::WeightRows {
+                rows: self.weights.len(),
+                primitives: l,
+            });
         }
         for (i, row) in self.weights.iter().enumerate() {
             if row.len() != self.prototypes.len() {
-                return Err(format!(
-                    "primitive {i}: {} weights for {} prototypes",
-                    row.len(),
-                    self.prototypes.len()
-                ));
+                return Err(InvalidProject::WeightCount {
+                    primitive: i,
+                    weights: row.len(),
+                    prototypes: self.prototypes.len(),
+                });
             }
-            if let Some(w) = row.iter().find(|w| !w.is_finite()) {
-                return Err(format!("primitive {i}: weight {w} is not finite"));
+            if let Some(&w) = row.iter().find(|w| !w.is_finite()) {
+                return Err(InvalidProject::NonFiniteWeight {
+                    primitive: i,
+                    weight: w,
+                });
             }
         }
         if let Some(&o) = self.order.iter().find(|&&o| o >= l) {
-            return Err(format!("order lists primitive {o}, but there are {l}"));
+            return Err(InvalidProject::OrderOutOfRange {
+                primitive: o,
+                primitives: l,
+            });
         }
         let f = &self.segmentation.features;
         let sane = f.savgol.window_s.is_finite()
@@ -194,18 +248,15 @@ impl Project {
             && self.segmentation.skip_penalty >= 0.0
             && (1..=16).contains(&self.segmentation.window_factor);
         if !sane {
-            return Err(format!(
-                "segmentation settings out of range: {:?}",
-                self.segmentation
-            ));
+            return Err(InvalidProject::Segmentation(self.segmentation));
         }
         if !(self.lambda.is_finite() && self.lambda >= 0.0)
             || !(self.alpha.is_finite() && self.alpha > 0.0)
         {
-            return Err(format!(
-                "λ = {} and α = {} must be finite (λ ≥ 0, α > 0)",
-                self.lambda, self.alpha
-            ));
+            return Err(InvalidProject::LambdaAlpha {
+                lambda: self.lambda,
+                alpha: self.alpha,
+            });
         }
         Ok(())
     }
@@ -227,9 +278,9 @@ impl Project {
     /// Writes the project to `path` (paths made relative to its folder where possible) through
     /// a temporary file and a rename.
     pub fn save(&self, path: &Path) -> Result<(), ProjectError> {
-        self.validate().map_err(|what| ProjectError::Invalid {
+        self.validate().map_err(|reason| ProjectError::Invalid {
             path: path.to_path_buf(),
-            what,
+            reason,
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let mut copy = self.clone();
@@ -238,9 +289,9 @@ impl Project {
                 entry.path = rel.to_string_lossy().into_owned();
             }
         }
-        let text = serde_json::to_string_pretty(&copy).map_err(|e| ProjectError::Invalid {
+        let text = serde_json::to_string_pretty(&copy).map_err(|e| ProjectError::Serialize {
             path: path.to_path_buf(),
-            what: e.to_string(),
+            message: e.to_string(),
         })?;
         crate::atomic_write::write_atomically(path, text.as_bytes()).map_err(|source| {
             ProjectError::Io {
@@ -291,9 +342,9 @@ impl Project {
             project.lambda = crate::correspondence::DEFAULT_LAMBDA;
             project.version = PROJECT_VERSION;
         }
-        project.validate().map_err(|what| ProjectError::Invalid {
+        project.validate().map_err(|reason| ProjectError::Invalid {
             path: path.to_path_buf(),
-            what,
+            reason,
         })?;
         Ok(project)
     }
@@ -409,7 +460,7 @@ mod tests {
         assert!(matches!(p.save(&path), Err(ProjectError::Invalid { .. })));
         let mut p = sample(dir.path());
         p.prototypes[0].cuts[1] = (10, 45);
-        assert!(p.validate().unwrap_err().contains("40 frames"));
+        assert!(p.validate().unwrap_err().to_string().contains("40 frames"));
     }
 
     #[test]

@@ -329,11 +329,8 @@ pub fn read(bytes: &[u8], name: &str, options: &ReadOptions) -> Result<Motion, F
     let fps = snap_rate(1.0 / frame_time_s);
     // Length unit from the size of the rest pose (offsets only, no rotation).
     // Positions in the file's own units first (one unit = 1), to guess the unit from.
-    let mut skeleton = Skeleton::new(joints, 1.0, frame_time_s, values).map_err(|e| {
-        FormatError::whole(FormatErrorKind::Invalid {
-            what: e.to_string(),
-        })
-    })?;
+    let mut skeleton =
+        Skeleton::new(joints, 1.0, frame_time_s, values).map_err(FormatError::from)?;
     let in_units = skeleton.all_positions_m();
     let (guessed, guess) = guess_unit(&in_units, skeleton.point_names().len());
     let unit = options.bvh_units.unwrap_or(guessed);
@@ -349,21 +346,13 @@ pub fn read(bytes: &[u8], name: &str, options: &ReadOptions) -> Result<Motion, F
             },
         ));
     }
-    let mut motion =
-        Motion::new(name, fps, skeleton.point_names(), positions, None).map_err(|e| {
-            FormatError::whole(FormatErrorKind::Invalid {
-                what: e.to_string(),
-            })
-        })?;
+    let mut motion = Motion::new(name, fps, skeleton.point_names(), positions, None)
+        .map_err(FormatError::from)?;
     motion.edges = skeleton.edges();
     motion.source_units = unit.name().into();
     motion.unit_guess = options.bvh_units.is_none().then_some(guess);
     motion.up_axis = UpAxis::Y;
-    motion.with_skeleton(skeleton).map_err(|e| {
-        FormatError::whole(FormatErrorKind::Invalid {
-            what: e.to_string(),
-        })
-    })
+    motion.with_skeleton(skeleton).map_err(FormatError::from)
 }
 
 /// A rate given as a rounded frame time (0.0333333 s, 0.008333 s) back to the integer rate it

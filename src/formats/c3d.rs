@@ -535,11 +535,8 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Motion, FormatError> {
             positions.extend(xyz.map(|v| v * to_m));
         }
     }
-    let mut motion = Motion::new(name, rate, names, positions, Some(present)).map_err(|e| {
-        FormatError::whole(FormatErrorKind::Invalid {
-            what: e.to_string(),
-        })
-    })?;
+    let mut motion =
+        Motion::new(name, rate, names, positions, Some(present)).map_err(FormatError::from)?;
     motion.source_units = unit.name().into();
     motion.up_axis = up_axis;
     motion.start_time_s = first_frame.saturating_sub(1) as f64 / rate;

@@ -197,20 +197,12 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Motion, FormatError> {
     }
     let (fps, resample) = rate_from_times(&times);
     let mut motion =
-        Motion::new(name, fps, point_names, positions, Some(present)).map_err(|e| {
-            FormatError::whole(FormatErrorKind::Invalid {
-                what: e.to_string(),
-            })
-        })?;
+        Motion::new(name, fps, point_names, positions, Some(present)).map_err(FormatError::from)?;
     motion.source_units = unit.name().into();
     motion.up_axis = UpAxis::Y;
     motion.start_time_s = times[0];
     if pen_column.is_some() {
-        motion = motion.with_pen_down(pen).map_err(|e| {
-            FormatError::whole(FormatErrorKind::Invalid {
-                what: e.to_string(),
-            })
-        })?;
+        motion = motion.with_pen_down(pen).map_err(FormatError::from)?;
     }
     if resample {
         motion = resample_uneven(&motion, &times, fps);

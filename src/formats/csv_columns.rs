@@ -508,12 +508,7 @@ pub fn read(bytes: &[u8], name: &str, mapping: &ColumnMapping) -> Result<Motion,
         _ => rate_of_stamps(&times, resolution_s),
     };
     let names = mapping.points.iter().map(|p| p.name.clone()).collect();
-    let invalid = |e: crate::motion::MotionError| {
-        FormatError::whole(FormatErrorKind::Invalid {
-            what: e.to_string(),
-        })
-    };
-    let mut motion = Motion::new(name, fps, names, positions, Some(present)).map_err(invalid)?;
+    let mut motion = Motion::new(name, fps, names, positions, Some(present))?;
     debug_assert_eq!(motion.point_count(), n);
     motion.source_units = LengthUnit::ALL
         .iter()

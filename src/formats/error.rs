@@ -68,6 +68,9 @@ pub enum FormatErrorKind {
     Unsupported { what: String },
     #[error("{what}")]
     Invalid { what: String },
+    /// What the file holds is no valid motion (the readers check before they build one).
+    #[error(transparent)]
+    Motion(#[from] crate::motion::MotionError),
 }
 
 /// A problem with a file's content, without the file's name.
@@ -99,6 +102,12 @@ impl fmt::Display for FormatError {
 }
 
 impl std::error::Error for FormatError {}
+
+impl From<crate::motion::MotionError> for FormatError {
+    fn from(e: crate::motion::MotionError) -> Self {
+        Self::whole(e.into())
+    }
+}
 
 /// A file that could not be read, with the reason.
 #[derive(Debug, thiserror::Error)]

@@ -208,11 +208,7 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Motion, FormatError> {
         positions,
         Some(present),
     )
-    .map_err(|e| {
-        FormatError::whole(FormatErrorKind::Invalid {
-            what: e.to_string(),
-        })
-    })?;
+    .map_err(FormatError::from)?;
     motion.source_units = unit.name().into();
     motion.up_axis = UpAxis::Y;
     motion.start_time_s = start_time_s.unwrap_or(0.0);

@@ -427,16 +427,10 @@ pub fn read(
             })
         })
         .collect();
-    let invalid = |e: crate::motion::MotionError| {
-        FormatError::whole(FormatErrorKind::Invalid {
-            what: e.to_string(),
-        })
-    };
-    let mut motion =
-        Motion::new(name, fps, vec!["pen".into()], positions, None).map_err(invalid)?;
+    let mut motion = Motion::new(name, fps, vec!["pen".into()], positions, None)?;
     motion.source_units = units;
     motion.up_axis = UpAxis::Y;
     motion.start_time_s = if has_t { t0 } else { 0.0 };
     motion.labels = labels;
-    motion.with_pen_down(pen).map_err(invalid)
+    motion.with_pen_down(pen).map_err(FormatError::from)
 }
