@@ -28,6 +28,12 @@ if command -v rustfmt >/dev/null 2>&1; then
   cargo fmt --check
 fi
 
+# Lints: no warnings, no unwrap or expect outside tests (Cargo.toml [lints], clippy.toml).
+if ! cargo clippy --version >/dev/null 2>&1 && command -v rustup >/dev/null 2>&1; then
+  rustup component add clippy
+fi
+cargo clippy --all-targets -- -D warnings
+
 # The numeric core, file formats and CLI build without the GUI stack.
 cargo build --no-default-features
 if cargo tree --no-default-features -e normal --prefix none | grep -E '^(egui|eframe|egui-wgpu|egui_plot|wgpu|rfd)( |$)'; then

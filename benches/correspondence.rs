@@ -3,6 +3,8 @@
 //! `benches/compare_dtaidistance.py` runs this beside dtaidistance's C code on the same data
 //! (it sets HSTMM_DTW_DATA to its data folder).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use hstmm::correspondence::dtw;
 

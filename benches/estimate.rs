@@ -4,6 +4,8 @@
 //! with its automatic segmentation from one prototype's templates first, and the editor's whole
 //! analysis: segmented with every prototype's templates, the best refined by synthesis.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use hstmm::estimate::{
     estimate, fit_fields, performance_fields, segment_and_estimate, segment_performance,

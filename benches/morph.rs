@@ -3,6 +3,8 @@
 //! scratch, and with the segment cache the editor keeps (the moved primitive and its neighbours
 //! blended again, the rest copied).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use hstmm::hierarchy::{HierarchicalModel, HierarchyParams, SegmentCache};
 use hstmm::Motion;

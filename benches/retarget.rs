@@ -1,5 +1,7 @@
 //! Retargeting a 1000-sample pen path onto the PA-10 (section 5.2): time per sample.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use glam::DVec3;
 use hstmm::robot::{retarget, RetargetParams};

@@ -1,5 +1,7 @@
 //! Segmentation (section 2.2) of a 35 s sequence against 20 templates, key features included.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use hstmm::segmentation::{segment_sequence, templates_from_cuts, SegmentationParams};
 

@@ -9,6 +9,8 @@
 //!
 //!     cargo run --release --example lambda_sweep
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 #[path = "../tests/common/warped_pairs.rs"]
 mod warped_pairs;
 

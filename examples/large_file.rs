@@ -6,6 +6,8 @@
 //! HSTMM_MEASURE_FRAMES=600 HSTMM_MEASURE_OPEN=/tmp/large.trc HSTMM_VSYNC=0 hstmm
 //! ```
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use std::io::Write as _;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -581,7 +581,7 @@ mod tests {
         // out 0 -> 0.3 (50 frames), back to 0.1 (40), rest 60 frames, to 0.4 (50).
         let mut x = min_jerk(0.0, 0.3, 50);
         x.extend(min_jerk(0.3, 0.1, 41).into_iter().skip(1));
-        x.extend(std::iter::repeat(0.1).take(60));
+        x.extend(std::iter::repeat_n(0.1, 60));
         x.extend(min_jerk(0.1, 0.4, 50));
         let mut seed = 7u64;
         let kappa: Vec<f64> = x

@@ -217,12 +217,15 @@ impl SegmentCache {
     }
 }
 
+/// One prototype's primitives as inclusive frame ranges.
+pub type Cuts = Vec<(usize, usize)>;
+
 /// Prototypes at another rate than the first are resampled to its rate, and their cuts (frames)
 /// moved with them.
 pub fn to_common_rate(
     prototypes: &[Motion],
     cuts: &[Vec<(usize, usize)>],
-) -> Result<(Vec<Motion>, Vec<Vec<(usize, usize)>>), MorphError> {
+) -> Result<(Vec<Motion>, Vec<Cuts>), MorphError> {
     let first = prototypes.first().ok_or(MorphError::NoPrototypes)?;
     let fps = first.fps();
     let mut motions = Vec::with_capacity(prototypes.len());

@@ -2,6 +2,8 @@
 //! the input, whatever the header claims. Mutations of generated and real files in a property
 //! test, plus the classic cases by hand.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -272,6 +274,7 @@ fn write_temp(dir: &tempfile::TempDir, name: &str, content: &[u8]) -> PathBuf {
     p
 }
 
+#[allow(clippy::ptr_arg)] // called with the PathBufs the cases build
 fn error_of(path: &PathBuf) -> String {
     match read_file(path) {
         Ok(_) => panic!("{} read without error", path.display()),

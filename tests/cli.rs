@@ -1,5 +1,7 @@
 //! The `hstmm` binary: `info`, its JSON, and exit code 2 with a one-line error on bad input.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use std::path::Path;
@@ -55,7 +57,9 @@ fn info_json_for_every_format() {
         analog_channels: 4,
         units: "mm",
     });
-    let files: Vec<(&str, Vec<u8>, &str, usize, f64, usize, usize)> = vec![
+    // name, bytes, format, frames, fps, points, gaps
+    type Case<'a> = (&'a str, Vec<u8>, &'a str, usize, f64, usize, usize);
+    let files: Vec<Case> = vec![
         ("walk.bvh", bvh.clone().into_bytes(), "bvh", 24, 120.0, 9, 0),
         (
             "walk.trc",

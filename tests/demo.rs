@@ -1,6 +1,8 @@
 //! The built-in demos (generated in code): plausible human movement with known primitives, and
 //! the whole pipeline (segment, morph, retarget) running on them.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use hstmm::demo::{handwriting, kata, walking};
 use hstmm::features::{parse_point_specs, reduced_trajectory};
 use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};

@@ -2,6 +2,8 @@
 //! kata performances are placed between the skill levels in order, real walks are recognised by
 //! style, and bad performances get clear errors.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use hstmm::demo::kata::{kata_sequence, Skill, BEGINNER, EXPERT, INTERMEDIATE};

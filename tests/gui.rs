@@ -1,5 +1,7 @@
 //! The editor driven through egui_kittest with a real wgpu device (software Vulkan in CI).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::gui::harness;
@@ -52,7 +54,7 @@ fn opening_files_goes_through_one_path_and_errors_are_shown() {
     hstmm::formats::write_file(&icar.motion, &good).unwrap();
     let mut h = harness();
     h.run();
-    h.state_mut().open_paths(&[broken.clone()]);
+    h.state_mut().open_paths(std::slice::from_ref(&broken));
     h.state_mut().wait_for_background();
     h.run();
     assert_eq!(h.state().diagnostics.errors.len(), 1);
@@ -61,7 +63,7 @@ fn opening_files_goes_through_one_path_and_errors_are_shown() {
         "the error is in the window"
     );
     assert_eq!(h.state().session.figures.len(), 3, "the session goes on");
-    h.state_mut().open_paths(&[good.clone()]);
+    h.state_mut().open_paths(std::slice::from_ref(&good));
     h.state_mut().wait_for_background();
     h.run();
     assert_eq!(

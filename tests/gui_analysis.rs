@@ -3,6 +3,8 @@
 //! cuts refined by synthesis), placed half way and shows the core's estimate; "Use these
 //! weights" sets exactly those weights in one undo step; a snapshot of the panel.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::gui::{harness, load};

@@ -3,6 +3,8 @@
 //! to the exact earlier state, automatic segmentation of the demo, and snapshots of the
 //! timeline, the weights panel, the δ inspector and the PA-10 view.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::gui::{harness, inspect_delta, load};

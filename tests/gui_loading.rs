@@ -2,6 +2,8 @@
 //! added, removed and replaced as undoable edits, and CSVs in other layouts opened through a
 //! column mapping that the project keeps.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::gui::harness;
@@ -128,7 +130,7 @@ fn a_csv_in_another_layout_opens_through_a_mapping_the_project_keeps() {
     let novice = write("novice.csv", 40.0, 160);
     let expert = write("expert.csv", 80.0, 120);
     let mut h = harness();
-    h.state_mut().open_paths(&[novice.clone()]);
+    h.state_mut().open_paths(std::slice::from_ref(&novice));
     h.state_mut().wait_for_background();
     h.run();
     assert_eq!(
@@ -143,7 +145,7 @@ fn a_csv_in_another_layout_opens_through_a_mapping_the_project_keeps() {
     h.state_mut().accept_mapping();
     h.state_mut().wait_for_background();
     h.run();
-    h.state_mut().open_paths(&[expert.clone()]);
+    h.state_mut().open_paths(std::slice::from_ref(&expert));
     h.state_mut().wait_for_background();
     h.state_mut().accept_mapping();
     h.state_mut().wait_for_background();

@@ -3,6 +3,8 @@
 //! opened as files; segment a UNIPEN word from a hand-cut template and inspect δ; morph two
 //! writers' word, watch the arm write it and change α.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::gui::{harness, inspect_delta};

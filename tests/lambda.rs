@@ -3,6 +3,8 @@
 //! λ gives the in-between within 1 % of the range, and the same motions in millimetres or metres,
 //! or at a tenth or ten times the size, give the same morph.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::warped_pairs::{pair, range, rms, truth, Performer};

@@ -1,6 +1,8 @@
 //! Correspondence, reference, morphs and the hierarchical model (sections 2.3-2.4) on motions
 //! with known answers.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::synth;
@@ -62,7 +64,9 @@ fn unit_weights_reproduce_each_prototype_and_half_weights_average_duration() {
     )
     .unwrap();
     for (weights, proto) in [(vec![1.0, 0.0], &a), (vec![0.0, 1.0], &b)] {
-        let s = model.synthesize(&[weights.clone()], &[0]).unwrap();
+        let s = model
+            .synthesize(std::slice::from_ref(&weights), &[0])
+            .unwrap();
         assert_eq!(s.frames, proto.frame_count(), "{weights:?}");
         let err = rms(&s.positions, proto.positions_m());
         eprintln!(

@@ -1,5 +1,7 @@
 //! Every reader on every real recording in `../shared/data` (skipped, with a note, when absent).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use std::path::Path;

@@ -2,6 +2,8 @@
 //! morphed into in-betweens, and a handwritten word of two writers cut into letters and morphed
 //! letter by letter.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use std::path::Path;

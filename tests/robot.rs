@@ -1,6 +1,8 @@
 //! Imitation on the PA-10 (section 5.2): kinematics against an independent DH implementation,
 //! the null-space step against a general constrained optimiser, real handwriting retargeted.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use glam::DVec3;

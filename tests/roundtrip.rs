@@ -1,5 +1,7 @@
 //! Writers: reading what was written gives back the same data, on generated and real files.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::fixtures;

@@ -1,5 +1,7 @@
 //! Automatic segmentation (section 2.2) on sequences built from known primitives.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::synth::{self, Performed};

@@ -1,5 +1,7 @@
 //! Every WGSL shader in `shaders/` parses and validates with naga (no GPU needed).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 #[test]
 fn every_shader_validates() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");

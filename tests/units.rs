@@ -1,6 +1,8 @@
 //! BVH has no length unit: the reader takes the one that makes the rest pose a person (standing
 //! height 1.4-2.1 m) among mm, cm, inch, the CMU database's 1/0.45 inch and m, and says so.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use common::fixtures::person_bvh;

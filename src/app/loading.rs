@@ -52,7 +52,7 @@ pub enum Loaded {
     Motions(Vec<(Request, Result<Motion, Failure>)>),
     Project {
         path: PathBuf,
-        outcome: Result<(Project, Vec<Motion>), String>,
+        outcome: Box<Result<(Project, Vec<Motion>), String>>,
     },
 }
 
@@ -89,7 +89,10 @@ impl Loading {
         let bytes_total = file_size(&path);
         Self::spawn(Purpose::Project, label, bytes_total, move |counter| {
             let outcome = read_project(&path, counter);
-            Loaded::Project { path, outcome }
+            Loaded::Project {
+                path,
+                outcome: Box::new(outcome),
+            }
         })
     }
 
@@ -276,7 +279,7 @@ impl HstmmApp {
 
     fn apply_loaded(&mut self, purpose: Purpose, loaded: Loaded) {
         match loaded {
-            Loaded::Project { path, outcome } => match outcome {
+            Loaded::Project { path, outcome } => match *outcome {
                 Ok((project, motions)) => self.open_loaded_project(&path, project, motions),
                 Err(e) => self.diagnostics.errors.push(e),
             },

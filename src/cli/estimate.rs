@@ -102,7 +102,10 @@ struct Output {
 fn parse_labels(text: &str, count: usize) -> Result<Labels, String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != count {
-        return Err(format!("--labels: {} labels for {count} prototypes", parts.len()).into());
+        return Err(format!(
+            "--labels: {} labels for {count} prototypes",
+            parts.len()
+        ));
     }
     let numbers: Option<Vec<f64>> = parts
         .iter()

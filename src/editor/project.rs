@@ -250,9 +250,9 @@ impl Project {
         if !sane {
             return Err(InvalidProject::Segmentation(self.segmentation));
         }
-        if !(self.lambda.is_finite() && self.lambda >= 0.0)
-            || !(self.alpha.is_finite() && self.alpha > 0.0)
-        {
+        let lambda_ok = self.lambda.is_finite() && self.lambda >= 0.0;
+        let alpha_ok = self.alpha.is_finite() && self.alpha > 0.0;
+        if !(lambda_ok && alpha_ok) {
             return Err(InvalidProject::LambdaAlpha {
                 lambda: self.lambda,
                 alpha: self.alpha,

@@ -84,9 +84,9 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Motion, FormatError> {
                 "x" => (p, 0),
                 "y" => (p, 1),
                 "z" => (p, 2),
-                _ => (c.as_ref(), 3),
+                _ => (*c, 3),
             },
-            _ => (c.as_ref(), 3),
+            _ => (*c, 3),
         };
         if axis == 3 {
             return Err(FormatError::at_line(
@@ -181,7 +181,7 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Motion, FormatError> {
                 missing[col.point] = true;
             } else {
                 frame[col.point * 3 + col.axis] =
-                    parse_f64(field, &cols[idx + 1], line_no)? * unit.metres();
+                    parse_f64(field, cols[idx + 1], line_no)? * unit.metres();
             }
         }
         positions.extend(frame);

@@ -292,7 +292,7 @@ pub fn bvh_text(frames: usize, line_end: &str) -> String {
         ];
         let row: Vec<String> = values.iter().map(|v| format!("{v:.6}")).collect();
         out.push_str(&row.join(" "));
-        out.push_str(" ");
+        out.push(' ');
         out.push_str(line_end);
     }
     out
