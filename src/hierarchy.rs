@@ -478,82 +478,84 @@ impl HierarchicalModel {
         cache: &mut SegmentCache,
     ) -> Result<Synthesis, MorphError> {
         let weights = self.expand_weights(weights)?;
+        self.check_order(order)?;
+        let mut trends = self.end_points(&weights, order);
+        join_continuously(order, &mut trends);
+        let (mut entries, misses) = lookup(cache, &weights, order, trends);
+        let blended_segments = misses.len();
+        for (i, entry) in self.blend_segments(misses)? {
+            entries[i] = Some(entry);
+        }
+        let entries = entries
+            .into_iter()
+            .collect::<Option<Vec<_>>>()
+            .ok_or(MorphError::WorkerFailed)?;
+        let synthesis = assemble(&entries, order, self.dims, blended_segments);
+        cache.segments = entries;
+        Ok(synthesis)
+    }
+
+    /// Every entry of `order` names a primitive.
+    fn check_order(&self, order: &[usize]) -> Result<(), MorphError> {
         if order.is_empty() {
             return Err(MorphError::EmptyOrder);
         }
-        if let Some((index, &value)) = order
+        match order
             .iter()
             .enumerate()
             .find(|(_, &v)| v >= self.primitives.len())
         {
-            return Err(MorphError::BadOrder {
+            Some((index, &value)) => Err(MorphError::BadOrder {
                 index,
                 value,
                 primitives: self.primitives.len(),
-            });
+            }),
+            None => Ok(()),
         }
+    }
+
+    /// Eq. 9: each output segment's start and end points and its length, blended from the
+    /// prototypes' with the primitive's weights.
+    fn end_points(&self, weights: &[Vec<f64>], order: &[usize]) -> Vec<Trend> {
         let dims = self.dims;
-        // Eq. 9: start and end points and durations per output segment.
-        let mut starts: Vec<Vec<f64>> = Vec::with_capacity(order.len());
-        let mut ends: Vec<Vec<f64>> = Vec::with_capacity(order.len());
-        let mut frames_of: Vec<usize> = Vec::with_capacity(order.len());
-        for &q in order {
-            let prim = &self.primitives[q];
-            let w = &weights[q];
-            let mut s = vec![0.0; dims];
-            let mut e = vec![0.0; dims];
-            let mut d = 0.0;
-            for (p, &wp) in w.iter().enumerate() {
-                for c in 0..dims {
-                    s[c] += wp * prim.starts[p * dims + c];
-                    e[c] += wp * prim.ends[p * dims + c];
+        order
+            .iter()
+            .map(|&q| {
+                let prim = &self.primitives[q];
+                let mut trend = Trend {
+                    start: vec![0.0; dims],
+                    end: vec![0.0; dims],
+                    frames: 0,
+                };
+                let mut duration_s = 0.0;
+                for (p, &wp) in weights[q].iter().enumerate() {
+                    for c in 0..dims {
+                        trend.start[c] += wp * prim.starts[p * dims + c];
+                        trend.end[c] += wp * prim.ends[p * dims + c];
+                    }
+                    duration_s += wp * prim.durations_s[p];
                 }
-                d += wp * prim.durations_s[p];
-            }
-            // A segment lasts at least two frames, however the durations extrapolate.
-            frames_of.push(((d * self.fps).round().max(1.0) as usize) + 1);
-            starts.push(s);
-            ends.push(e);
-        }
-        // Continuity: natural neighbours meet at the average of their start and end; a
-        // primitive placed after one it did not follow in the prototypes starts where it ends.
-        for i in 1..order.len() {
-            if order[i] == order[i - 1] + 1 {
-                for c in 0..dims {
-                    let mid = 0.5 * (ends[i - 1][c] + starts[i][c]);
-                    ends[i - 1][c] = mid;
-                    starts[i][c] = mid;
-                }
-            } else {
-                for c in 0..dims {
-                    let shift = ends[i - 1][c] - starts[i][c];
-                    starts[i][c] += shift;
-                    ends[i][c] += shift;
-                }
-            }
-        }
-        let total_frames = frames_of.iter().map(|f| f - 1).sum::<usize>() + 1;
-        // Each output segment is independent now (segments after the first leave out the frame
-        // the previous one ends on): taken from the cache when it was computed before, else
-        // blended and un-normalised, on all cores when there is enough of it.
-        let mut entries: Vec<Option<CachedSegment>> = Vec::with_capacity(order.len());
-        let mut misses: Vec<(usize, SegmentKey)> = Vec::new();
-        for (i, ((&q, start), end)) in order.iter().zip(starts).zip(ends).enumerate() {
-            let key = SegmentKey {
-                primitive: q,
-                weights: weights[q].clone(),
-                frames: frames_of[i],
-                first: usize::from(i > 0),
-                start,
-                end,
-            };
-            let entry = cache.take(&key);
-            if entry.is_none() {
-                misses.push((i, key));
-            }
-            entries.push(entry);
-        }
-        let segment = |key: SegmentKey| -> CachedSegment {
+                // A segment lasts at least two frames, however the durations extrapolate.
+                trend.frames = ((duration_s * self.fps).round().max(1.0) as usize) + 1;
+                trend
+            })
+            .collect()
+    }
+
+    /// Blends and un-normalises the output segments the cache did not have, on all cores when
+    /// there is enough of them.
+    fn blend_segments(
+        &self,
+        misses: Vec<(usize, SegmentKey)>,
+    ) -> Result<Vec<(usize, CachedSegment)>, MorphError> {
+        let dims = self.dims;
+        let values: usize = misses.iter().map(|(_, key)| key.rows() * dims).sum();
+        let threads = if values < PARALLEL_VALUES {
+            1
+        } else {
+            crate::parallel::cores()
+        };
+        let segment = |(i, key): (usize, SegmentKey)| -> (usize, CachedSegment) {
             let aligned = &self.primitives[key.primitive].aligned;
             let b = blend_time(aligned, &key.weights);
             let job = MorphSegment {
@@ -566,95 +568,15 @@ impl HierarchicalModel {
             };
             let mut positions = vec![0.0; key.rows() * dims];
             let source = morph_frames_into(&job, &mut positions);
-            CachedSegment {
+            let entry = CachedSegment {
                 guard: b.guard.iter().map(|e| (e.start_u, e.end_u)).collect(),
                 positions,
                 source,
                 key,
-            }
+            };
+            (i, entry)
         };
-        let miss_count = misses.len();
-        let miss_values: usize = misses.iter().map(|(_, key)| key.rows() * dims).sum();
-        let threads = std::thread::available_parallelism()
-            .map_or(1, |t| t.get())
-            .min(miss_count)
-            .max(1);
-        let computed: Vec<(usize, CachedSegment)> = if threads == 1 || miss_values < 200_000 {
-            misses
-                .into_iter()
-                .map(|(i, key)| (i, segment(key)))
-                .collect()
-        } else {
-            let chunk = miss_count.div_ceil(threads);
-            let mut groups: Vec<Vec<(usize, SegmentKey)>> = Vec::new();
-            for (k, miss) in misses.into_iter().enumerate() {
-                if k % chunk == 0 {
-                    groups.push(Vec::new());
-                }
-                if let Some(g) = groups.last_mut() {
-                    g.push(miss);
-                }
-            }
-            std::thread::scope(|scope| {
-                let handles: Vec<_> = groups
-                    .into_iter()
-                    .map(|group| {
-                        let segment = &segment;
-                        scope.spawn(move || {
-                            group
-                                .into_iter()
-                                .map(|(i, key)| (i, segment(key)))
-                                .collect::<Vec<_>>()
-                        })
-                    })
-                    .collect();
-                handles
-                    .into_iter()
-                    .flat_map(|h| h.join().unwrap_or_default())
-                    .collect()
-            })
-        };
-        if computed.len() != miss_count {
-            return Err(MorphError::WorkerFailed);
-        }
-        for (i, entry) in computed {
-            entries[i] = Some(entry);
-        }
-        let Some(entries) = entries.into_iter().collect::<Option<Vec<_>>>() else {
-            return Err(MorphError::WorkerFailed);
-        };
-        let mut positions = Vec::with_capacity(total_frames * dims);
-        for entry in &entries {
-            positions.extend_from_slice(&entry.positions);
-        }
-        let mut boundaries = Vec::with_capacity(order.len() + 1);
-        let mut guards = Vec::new();
-        let mut reference_position = Vec::with_capacity(order.len());
-        let mut first_frame = 0;
-        for (i, entry) in entries.iter().enumerate() {
-            let n = frames_of[i];
-            boundaries.push(first_frame);
-            for &(start_u, end_u) in &entry.guard {
-                guards.push(SegmentGuard {
-                    segment: i,
-                    primitive: order[i],
-                    start_frame: first_frame + (start_u * (n - 1) as f64).floor() as usize,
-                    end_frame: first_frame + (end_u * (n - 1) as f64).ceil() as usize,
-                });
-            }
-            reference_position.push(entry.source.clone());
-            first_frame += n - 1;
-        }
-        boundaries.push(total_frames - 1);
-        cache.segments = entries;
-        Ok(Synthesis {
-            positions,
-            frames: total_frames,
-            boundaries,
-            guards,
-            reference_position,
-            blended_segments: miss_count,
-        })
+        crate::parallel::map(misses, threads, segment).ok_or(MorphError::WorkerFailed)
     }
 
     /// The synthesis as a motion named `name`, with the stick-figure edges of `like`.
@@ -688,5 +610,152 @@ impl HierarchicalModel {
         m.up_axis = like.up_axis;
         m.source_units = like.source_units.clone();
         Ok(m)
+    }
+}
+
+/// Below this many output values a synthesis blends on the caller's thread (threads cost more
+/// than they save).
+const PARALLEL_VALUES: usize = 200_000;
+
+/// One output segment's trend line (eq. 9) and length in frames.
+#[derive(Debug, Clone, PartialEq)]
+struct Trend {
+    start: Vec<f64>,
+    end: Vec<f64>,
+    frames: usize,
+}
+
+/// The continuity rules of the concatenation (section 2.4): natural neighbours (primitive `q`
+/// then `q + 1`, as in the prototypes) meet at the average of the first's end and the second's
+/// start; a primitive placed after one it did not follow in the prototypes is moved to start
+/// where the previous one ends.
+fn join_continuously(order: &[usize], trends: &mut [Trend]) {
+    for i in 1..order.len().min(trends.len()) {
+        let (before, after) = trends.split_at_mut(i);
+        let (previous, next) = (&mut before[i - 1], &mut after[0]);
+        if order[i] == order[i - 1] + 1 {
+            for (e, s) in previous.end.iter_mut().zip(next.start.iter_mut()) {
+                let mid = 0.5 * (*e + *s);
+                *e = mid;
+                *s = mid;
+            }
+        } else {
+            for ((e, s), n_end) in previous
+                .end
+                .iter()
+                .zip(next.start.iter_mut())
+                .zip(next.end.iter_mut())
+            {
+                let shift = *e - *s;
+                *s += shift;
+                *n_end += shift;
+            }
+        }
+    }
+}
+
+/// Each output segment's cache entry when it was computed before (segments after the first
+/// leave out the frame the previous one ends on), and the keys of those to compute.
+fn lookup(
+    cache: &mut SegmentCache,
+    weights: &[Vec<f64>],
+    order: &[usize],
+    trends: Vec<Trend>,
+) -> (Vec<Option<CachedSegment>>, Vec<(usize, SegmentKey)>) {
+    let mut entries = Vec::with_capacity(order.len());
+    let mut misses = Vec::new();
+    for (i, (&q, trend)) in order.iter().zip(trends).enumerate() {
+        let key = SegmentKey {
+            primitive: q,
+            weights: weights[q].clone(),
+            frames: trend.frames,
+            first: usize::from(i > 0),
+            start: trend.start,
+            end: trend.end,
+        };
+        let entry = cache.take(&key);
+        if entry.is_none() {
+            misses.push((i, key));
+        }
+        entries.push(entry);
+    }
+    (entries, misses)
+}
+
+/// The output segments one after another: positions, boundaries, where time was held back, and
+/// the reference sample of every frame.
+fn assemble(
+    entries: &[CachedSegment],
+    order: &[usize],
+    dims: usize,
+    blended_segments: usize,
+) -> Synthesis {
+    let total_frames = entries.iter().map(|e| e.key.frames - 1).sum::<usize>() + 1;
+    let mut positions = Vec::with_capacity(total_frames * dims);
+    let mut boundaries = Vec::with_capacity(order.len() + 1);
+    let mut guards = Vec::new();
+    let mut reference_position = Vec::with_capacity(order.len());
+    let mut first_frame = 0;
+    for (i, entry) in entries.iter().enumerate() {
+        positions.extend_from_slice(&entry.positions);
+        let n = entry.key.frames;
+        boundaries.push(first_frame);
+        for &(start_u, end_u) in &entry.guard {
+            guards.push(SegmentGuard {
+                segment: i,
+                primitive: order[i],
+                start_frame: first_frame + (start_u * (n - 1) as f64).floor() as usize,
+                end_frame: first_frame + (end_u * (n - 1) as f64).ceil() as usize,
+            });
+        }
+        reference_position.push(entry.source.clone());
+        first_frame += n - 1;
+    }
+    boundaries.push(total_frames - 1);
+    Synthesis {
+        positions,
+        frames: total_frames,
+        boundaries,
+        guards,
+        reference_position,
+        blended_segments,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trend(start: f64, end: f64) -> Trend {
+        Trend {
+            start: vec![start, -start],
+            end: vec![end, -end],
+            frames: 10,
+        }
+    }
+
+    #[test]
+    fn natural_neighbours_meet_at_the_average_of_their_end_points() {
+        let mut trends = vec![trend(0.0, 1.0), trend(3.0, 4.0), trend(5.0, 6.0)];
+        join_continuously(&[0, 1, 2], &mut trends);
+        // 1 and 3 meet at 2; then 4 and 5 at 4.5: each boundary alone.
+        assert_eq!(trends[0], trend(0.0, 2.0));
+        assert_eq!(trends[1], trend(2.0, 4.5));
+        assert_eq!(trends[2], trend(4.5, 6.0));
+    }
+
+    #[test]
+    fn a_primitive_out_of_its_place_starts_where_the_previous_ends() {
+        // Primitive 2 after 0 (not its neighbour): shifted whole, its extent kept; then 1 after
+        // 2 (not its neighbour either) follows on from the shifted end.
+        let mut trends = vec![trend(0.0, 1.0), trend(5.0, 7.0), trend(3.0, 4.0)];
+        join_continuously(&[0, 2, 1], &mut trends);
+        assert_eq!(trends[0], trend(0.0, 1.0), "the first stays");
+        assert_eq!(trends[1], trend(1.0, 3.0));
+        assert_eq!(trends[2], trend(3.0, 4.0));
+        // A repeat (0 then 0) is not a natural neighbour.
+        let mut repeat = vec![trend(0.0, 1.0), trend(0.0, 1.0)];
+        join_continuously(&[0, 0], &mut repeat);
+        assert_eq!(repeat[1], trend(1.0, 2.0));
     }
 }

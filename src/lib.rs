@@ -37,6 +37,7 @@ pub mod formats;
 pub mod hierarchy;
 pub mod morph;
 pub mod motion;
+pub mod parallel;
 pub mod reference;
 pub mod robot;
 pub mod rotation_blend;
