@@ -284,17 +284,17 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
         "{:?}",
         app.diagnostics.errors
     );
-    assert!(app.session.segmentation.pending);
+    assert!(app.session.proposals.pending);
     assert_eq!(
         app.session
-            .segmentation
             .proposals
+            .list
             .iter()
             .map(|p| p.prototype)
             .collect::<Vec<_>>(),
         vec![0, 2]
     );
-    for proposal in &app.session.segmentation.proposals {
+    for proposal in &app.session.proposals.list {
         let t = &truth[proposal.prototype];
         for (found, truth) in proposal.cuts.iter().zip(t) {
             // The demo's movements cross-fade over 0.35 s (42 frames).
@@ -312,11 +312,11 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     let accepted = h.state().editor.project.clone();
     assert_eq!(
         accepted.prototypes[0].cuts,
-        h.state().session.segmentation.proposals[0].cuts
+        h.state().session.proposals.list[0].cuts
     );
     assert_eq!(
         accepted.prototypes[2].cuts,
-        h.state().session.segmentation.proposals[1].cuts
+        h.state().session.proposals.list[1].cuts
     );
     // The δ inspector shows the chosen primitive's curve.
     inspect_delta(&mut h, 1);

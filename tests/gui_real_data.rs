@@ -154,7 +154,7 @@ fn a_unipen_word_is_segmented_from_a_hand_cut_template_and_delta_is_inspected() 
         "{:?}",
         app.diagnostics.errors
     );
-    let proposal = &app.session.segmentation.proposals[0];
+    let proposal = &app.session.proposals.list[0];
     assert_eq!(proposal.prototype, 1);
     assert_eq!(proposal.cuts.len(), 5);
     // The last letters within 5 frames (75 ms) of where a person cuts them (e 87, l 102).
@@ -175,7 +175,7 @@ fn a_unipen_word_is_segmented_from_a_hand_cut_template_and_delta_is_inspected() 
 }
 
 fn proposal_cuts(h: &Harness<'static, HstmmApp>) -> Vec<(usize, usize)> {
-    h.state().session.segmentation.proposals[0].cuts.clone()
+    h.state().session.proposals.list[0].cuts.clone()
 }
 
 #[test]

@@ -4,6 +4,7 @@
 use eframe::egui;
 
 use super::loading::{Purpose, Request};
+use super::panel::panel_view;
 use super::{Demo, HstmmApp, SHORTCUTS};
 use crate::editor::command::Command;
 use crate::editor::playback::Sync;
@@ -276,8 +277,10 @@ impl HstmmApp {
             ui.label(format!("Primitives: {names}"));
         }
         self.analysis_panel(ui);
-        self.weights_panel(ui);
-        self.segmentation_panel(ui);
+        let action = self.weights.ui(ui, &panel_view!(self));
+        self.apply(action);
+        let action = self.session.segmentation.ui(ui, &panel_view!(self));
+        self.apply(action);
         if let Some(recovered) = self.recovery.clone() {
             ui.separator();
             ui.colored_label(

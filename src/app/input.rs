@@ -70,7 +70,7 @@ impl HstmmApp {
             )
         });
         if split {
-            if let Some(c) = self.split_command() {
+            if let Some(c) = super::panel::panel_view!(self).split_command() {
                 self.edit(c);
             }
         }

@@ -7,6 +7,8 @@
 use eframe::egui;
 
 use super::jobs::Job;
+use super::panel::{Action, PanelView};
+use super::session::SegmentationState;
 use super::HstmmApp;
 use crate::editor::auto_segment::{segment_prototypes, Proposal};
 use crate::editor::command::Command;
@@ -15,39 +17,34 @@ use crate::editor::command::Command;
 /// start.
 pub type SegmentOutcome = Result<Vec<Result<Proposal, String>>, String>;
 
-impl HstmmApp {
+impl SegmentationState {
     /// The segmentation section of the side panel.
-    pub(super) fn segmentation_panel(&mut self, ui: &mut egui::Ui) {
-        if self.session.figures.len() < 2 || self.editor.project.primitive_names.is_empty() {
-            return;
+    pub fn ui(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
+        if view.figures.len() < 2 || view.project.primitive_names.is_empty() {
+            return None;
         }
+        let mut action = None;
         ui.separator();
         ui.heading("Segmentation");
-        let names: Vec<String> = self
-            .session
-            .figures
-            .iter()
-            .map(|f| f.motion.name.clone())
-            .collect();
-        self.session.segmentation.template =
-            self.session.segmentation.template.min(names.len() - 1);
+        let names: Vec<String> = view.figures.iter().map(|f| f.motion.name.clone()).collect();
+        self.template = self.template.min(names.len() - 1);
         egui::ComboBox::from_label("template")
-            .selected_text(&names[self.session.segmentation.template])
+            .selected_text(&names[self.template])
             .show_ui(ui, |ui| {
                 for (k, n) in names.iter().enumerate() {
-                    ui.selectable_value(&mut self.session.segmentation.template, k, n);
+                    ui.selectable_value(&mut self.template, k, n);
                 }
             })
             .response
             .on_hover_text("The prototype whose cuts are the templates");
-        let points = self.characteristic_points();
-        if !self.session.segmentation.points_buffer.1 {
-            self.session.segmentation.points_buffer.0 = points.join(", ");
+        let points = view.characteristic_points();
+        if !self.points_buffer.1 {
+            self.points_buffer.0 = points.join(", ");
         }
         let label = ui.label("Characteristic points");
         let edit = ui
             .add(
-                egui::TextEdit::singleline(&mut self.session.segmentation.points_buffer.0)
+                egui::TextEdit::singleline(&mut self.points_buffer.0)
                     .hint_text("RFIN-RSHO, LFIN-LSHO, LASI")
                     .id_salt("characteristic points"),
             )
@@ -56,11 +53,9 @@ impl HstmmApp {
                 "Characteristic points for κ (comma separated; A-B is A relative to B). Enter \
                  to use them.",
             );
-        self.session.segmentation.points_buffer.1 = edit.has_focus();
+        self.points_buffer.1 = edit.has_focus();
         if edit.lost_focus() {
             let chosen: Vec<String> = self
-                .session
-                .segmentation
                 .points_buffer
                 .0
                 .split(',')
@@ -68,11 +63,13 @@ impl HstmmApp {
                 .filter(|s| !s.is_empty())
                 .collect();
             if chosen != points {
-                self.edit(Command::SetCharacteristicPoints(chosen));
+                action = Some(Action::edit(Command::SetCharacteristicPoints(chosen)));
             }
         }
-        self.segmentation_settings(ui);
-        match self.session.segmentation.job.as_ref() {
+        if let Some(a) = settings(ui, view) {
+            action = Some(a);
+        }
+        match view.proposals.job.as_ref() {
             Some(job) => {
                 ui.add(
                     egui::ProgressBar::new(job.fraction())
@@ -89,29 +86,29 @@ impl HstmmApp {
                     )
                     .clicked()
                 {
-                    self.start_segmentation();
+                    action = Some(Action::StartSegmentation);
                 }
             }
         }
-        if self.session.segmentation.pending {
+        if view.proposals.pending {
             ui.horizontal(|ui| {
                 if ui
                     .button("Accept")
                     .on_hover_text("Use the proposed boundaries (one undo step)")
                     .clicked()
                 {
-                    self.accept_proposals();
+                    action = Some(Action::AcceptProposals);
                 }
                 if ui
                     .button("Reject")
                     .on_hover_text("Keep the current boundaries")
                     .clicked()
                 {
-                    self.session.segmentation.pending = false;
+                    action = Some(Action::RejectProposals);
                 }
             });
         }
-        for proposal in &self.session.segmentation.proposals {
+        for proposal in &view.proposals.list {
             let name = names.get(proposal.prototype).map_or("?", String::as_str);
             let worst = proposal.deltas.iter().cloned().fold(0.0, f64::max);
             ui.label(format!(
@@ -119,46 +116,11 @@ impl HstmmApp {
                 proposal.cuts.len()
             ));
         }
+        action
     }
+}
 
-    /// Smoothing and thresholds of the key features (section 2.1) and the skip penalty.
-    fn segmentation_settings(&mut self, ui: &mut egui::Ui) {
-        let mut params = self.editor.project.segmentation;
-        let mut gesture = None;
-        egui::CollapsingHeader::new("Settings")
-            .id_salt("segmentation settings")
-            .show(ui, |ui| {
-                let f = &mut params.features;
-                let rows: [(&str, &mut f64, std::ops::RangeInclusive<f64>, f64, &str); 7] = [
-                    ("smoothing (s)", &mut f.savgol.window_s, 0.02..=2.0, 0.005, "Savitzky-Golay window for the velocity"),
-                    ("still below (m/s)", &mut f.min_speed, 0.0..=1.0, 0.0005, "A coordinate slower than this everywhere gives no features (small for writing)"),
-                    ("quiet below", &mut f.low_fraction, 0.01..=0.5, 0.005, "Fraction of the peak speed that starts a zero-velocity interval"),
-                    ("moving above", &mut f.high_fraction, 0.02..=0.9, 0.005, "Fraction of the peak speed that ends it (hysteresis)"),
-                    ("rest after (s)", &mut f.rest_s, 0.02..=5.0, 0.01, "A longer quiet interval is a rest: two features"),
-                    ("merge within (s)", &mut f.merge_s, 0.0..=1.0, 0.005, "Features closer than this are one"),
-                    ("skip penalty", &mut params.skip_penalty, 0.0..=10.0, 0.01, "Cost of a skipped key feature in eq. 1 (0 as in the paper)"),
-                ];
-                egui::Grid::new("segmentation settings grid").show(ui, |ui| {
-                    for (label, value, range, speed, tip) in rows {
-                        let l = ui.label(label).on_hover_text(tip);
-                        let r = ui
-                            .add(egui::DragValue::new(value).range(range).speed(speed))
-                            .labelled_by(l.id)
-                            .on_hover_text(tip);
-                        if r.changed() {
-                            gesture = Some(r.dragged().then(|| r.id.value()));
-                        }
-                        ui.end_row();
-                    }
-                });
-            });
-        if let Some(g) = gesture {
-            if params != self.editor.project.segmentation {
-                self.edit_in_gesture(Command::SetSegmentation(params), g);
-            }
-        }
-    }
-
+impl HstmmApp {
     /// Starts segmenting every prototype but the template, in the background.
     pub fn start_segmentation(&mut self) {
         let t = self
@@ -189,8 +151,8 @@ impl HstmmApp {
         let points = self.characteristic_points();
         let params = self.editor.project.segmentation;
         let total = sequences.len();
-        self.session.segmentation.pending = false;
-        self.session.segmentation.job =
+        self.session.proposals.pending = false;
+        self.session.proposals.job =
             Some(Job::spawn(template.name.clone(), total, move |progress| {
                 segment_prototypes(&template, &cuts, &sequences, &points, &params, progress)
             }));
@@ -198,26 +160,26 @@ impl HstmmApp {
 
     /// Takes a finished segmentation; true while one is running.
     pub(super) fn poll_segmentation(&mut self) -> bool {
-        match Job::take_finished(&mut self.session.segmentation.job) {
+        match Job::take_finished(&mut self.session.proposals.job) {
             Some((_, outcome)) => {
                 self.take_segmentation(outcome);
                 false
             }
-            None => self.session.segmentation.job.is_some(),
+            None => self.session.proposals.job.is_some(),
         }
     }
 
     pub(super) fn take_segmentation(&mut self, outcome: Option<SegmentOutcome>) {
         match outcome {
             Some(Ok(list)) => {
-                self.session.segmentation.proposals.clear();
+                self.session.proposals.list.clear();
                 for item in list {
                     match item {
-                        Ok(p) => self.session.segmentation.proposals.push(p),
+                        Ok(p) => self.session.proposals.list.push(p),
                         Err(e) => self.diagnostics.errors.push(format!("segmentation: {e}")),
                     }
                 }
-                self.session.segmentation.pending = !self.session.segmentation.proposals.is_empty();
+                self.session.proposals.pending = !self.session.proposals.list.is_empty();
             }
             Some(Err(e)) => self.diagnostics.errors.push(format!("segmentation: {e}")),
             None => self
@@ -231,22 +193,22 @@ impl HstmmApp {
     pub fn accept_proposals(&mut self) {
         let commands = self
             .session
-            .segmentation
             .proposals
+            .list
             .iter()
             .map(|p| Command::SetCuts {
                 prototype: p.prototype,
                 cuts: p.cuts.clone(),
             })
             .collect();
-        self.session.segmentation.pending = false;
+        self.session.proposals.pending = false;
         self.edit(Command::Batch(commands));
     }
 
     /// δ over window positions for the chosen primitive in the inspected prototype, the best
     /// match and its key features, and the template/sequence feature alignment (Fig. 8).
     pub(super) fn delta_plot(&mut self, ui: &mut egui::Ui) {
-        if self.session.segmentation.proposals.is_empty() {
+        if self.session.proposals.list.is_empty() {
             ui.label(
                 "Run \"Segment automatically\" (side panel) to see the δ curves of eq. 4 here.",
             );
@@ -261,8 +223,8 @@ impl HstmmApp {
         let primitive_names = self.editor.project.primitive_names.clone();
         let choices: Vec<usize> = self
             .session
-            .segmentation
             .proposals
+            .list
             .iter()
             .map(|p| p.prototype)
             .collect();
@@ -300,8 +262,8 @@ impl HstmmApp {
         });
         let Some(proposal) = self
             .session
-            .segmentation
             .proposals
+            .list
             .iter()
             .find(|p| p.prototype == self.session.segmentation.inspected)
         else {
@@ -410,4 +372,42 @@ impl HstmmApp {
                 }
             });
     }
+}
+
+/// Smoothing and thresholds of the key features (section 2.1) and the skip penalty.
+fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
+    let mut params = view.project.segmentation;
+    let mut gesture = None;
+    egui::CollapsingHeader::new("Settings")
+        .id_salt("segmentation settings")
+        .show(ui, |ui| {
+            let f = &mut params.features;
+            let rows: [(&str, &mut f64, std::ops::RangeInclusive<f64>, f64, &str); 7] = [
+                ("smoothing (s)", &mut f.savgol.window_s, 0.02..=2.0, 0.005, "Savitzky-Golay window for the velocity"),
+                ("still below (m/s)", &mut f.min_speed, 0.0..=1.0, 0.0005, "A coordinate slower than this everywhere gives no features (small for writing)"),
+                ("quiet below", &mut f.low_fraction, 0.01..=0.5, 0.005, "Fraction of the peak speed that starts a zero-velocity interval"),
+                ("moving above", &mut f.high_fraction, 0.02..=0.9, 0.005, "Fraction of the peak speed that ends it (hysteresis)"),
+                ("rest after (s)", &mut f.rest_s, 0.02..=5.0, 0.01, "A longer quiet interval is a rest: two features"),
+                ("merge within (s)", &mut f.merge_s, 0.0..=1.0, 0.005, "Features closer than this are one"),
+                ("skip penalty", &mut params.skip_penalty, 0.0..=10.0, 0.01, "Cost of a skipped key feature in eq. 1 (0 as in the paper)"),
+            ];
+            egui::Grid::new("segmentation settings grid").show(ui, |ui| {
+                for (label, value, range, speed, tip) in rows {
+                    let l = ui.label(label).on_hover_text(tip);
+                    let r = ui
+                        .add(egui::DragValue::new(value).range(range).speed(speed))
+                        .labelled_by(l.id)
+                        .on_hover_text(tip);
+                    if r.changed() {
+                        gesture = Some(r.dragged().then(|| r.id.value()));
+                    }
+                    ui.end_row();
+                }
+            });
+        });
+    let gesture = gesture?;
+    (params != view.project.segmentation).then_some(Action::Edit {
+        command: Command::SetSegmentation(params),
+        gesture,
+    })
 }

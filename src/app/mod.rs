@@ -20,6 +20,7 @@ pub mod jobs;
 pub mod loading;
 mod mapping_dialog;
 mod measure;
+mod panel;
 mod pipeline;
 mod plots;
 pub mod png;
@@ -218,6 +219,30 @@ impl HstmmApp {
         }
     }
 
+    /// Does what a panel asked for (nothing for `None`).
+    pub fn apply(&mut self, action: Option<panel::Action>) {
+        use panel::Action;
+        let Some(action) = action else {
+            return;
+        };
+        match action {
+            Action::Edit { command, gesture } => self.edit_in_gesture(command, gesture),
+            Action::Undo => self.undo_redo(true),
+            Action::Redo => self.undo_redo(false),
+            Action::Select(primitive) => self.session.timeline.selected = primitive,
+            Action::Seek { time_s } => self.playback.seek(time_s),
+            Action::StartSegmentation => self.start_segmentation(),
+            Action::AcceptProposals => self.accept_proposals(),
+            Action::RejectProposals => self.session.proposals.pending = false,
+            Action::Problem(message) => self.diagnostics.errors.push(message),
+        }
+    }
+
+    /// The project's characteristic points, or those guessed from the template's names.
+    pub fn characteristic_points(&self) -> Vec<String> {
+        panel::panel_view!(self).characteristic_points()
+    }
+
     /// After the project changed: figures for its prototypes, then the result.
     fn after_edit(&mut self) {
         if self.sync_figures() {
@@ -268,9 +293,10 @@ impl eframe::App for HstmmApp {
             .frame(panel)
             .show(ui, |ui| self.transport(ui));
         if self.state.show_timeline {
-            egui::Panel::bottom("timeline")
-                .frame(panel)
-                .show(ui, |ui| self.timeline(ui));
+            egui::Panel::bottom("timeline").frame(panel).show(ui, |ui| {
+                let action = self.session.timeline.ui(ui, &panel::panel_view!(self));
+                self.apply(action);
+            });
         }
         if self.state.show_plot {
             egui::Panel::bottom("plot")

@@ -156,7 +156,7 @@ impl HstmmApp {
             let outcome = job.wait();
             self.take_model(key, outcome);
         }
-        if let Some(job) = self.session.segmentation.job.take() {
+        if let Some(job) = self.session.proposals.job.take() {
             let outcome = job.wait();
             self.take_segmentation(outcome);
         }

@@ -29,6 +29,7 @@ pub struct Session {
     pub morph: MorphState,
     pub timeline: TimelineState,
     pub segmentation: SegmentationState,
+    pub proposals: Proposals,
     /// A performance being analysed (File > Analyse performance…).
     pub analysis: Option<Analysis>,
     /// An opened project's camera is kept when its result arrives.
@@ -100,17 +101,22 @@ pub struct KeyFeaturesKey {
     pub params: crate::segmentation::SegmentationParams,
 }
 
-/// Automatic segmentation: the template prototype, the running job, its proposals, whether
-/// they await accept/reject, and the prototype the inspector shows.
+/// The segmentation panel's choices: the template prototype and the prototype the inspector
+/// shows.
 #[derive(Default)]
 pub struct SegmentationState {
     pub template: usize,
-    pub(super) job: Option<Job<SegmentOutcome>>,
-    pub proposals: Vec<Proposal>,
-    pub pending: bool,
     pub inspected: usize,
     /// The characteristic points being typed, and whether the field has focus.
     pub(super) points_buffer: (String, bool),
+}
+
+/// Automatic segmentation's run: the job, its proposals, and whether they await accept/reject.
+#[derive(Default)]
+pub struct Proposals {
+    pub(super) job: Option<Job<SegmentOutcome>>,
+    pub list: Vec<Proposal>,
+    pub pending: bool,
 }
 
 /// The weights panel's choices (kept across sessions).

@@ -5,75 +5,70 @@
 
 use eframe::egui;
 
-use super::HstmmApp;
+use super::panel::{Action, PanelView};
+use super::session::WeightsState;
 use crate::editor::command::Command;
 use crate::editor::presets;
 
 /// Side of the barycentric pad (points).
 const PAD_PX: f32 = 150.0;
 
-impl HstmmApp {
-    pub(super) fn weights_panel(&mut self, ui: &mut egui::Ui) {
-        let p = &self.editor.project;
-        if p.primitive_names.is_empty() || self.session.figures.len() < 2 {
-            return;
+impl WeightsState {
+    /// The weights section of the side panel.
+    pub fn ui(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
+        let p = view.project;
+        if p.primitive_names.is_empty() || view.figures.len() < 2 {
+            return None;
         }
         ui.separator();
         ui.heading("Weights");
         ui.horizontal(|ui| {
-            ui.checkbox(&mut self.weights.convex, "convex")
-                .on_hover_text(
-                    "Each row sums to 1; off: free weights for exaggerations (-0.5 to 1.5)",
-                );
-            ui.checkbox(&mut self.weights.same_for_all, "same for all")
+            ui.checkbox(&mut self.convex, "convex").on_hover_text(
+                "Each row sums to 1; off: free weights for exaggerations (-0.5 to 1.5)",
+            );
+            ui.checkbox(&mut self.same_for_all, "same for all")
                 .on_hover_text("Move every primitive's weight together");
         });
         // An edit and the drag gesture it belongs to (one undo step per drag).
-        let mut command = self.presets_row(ui).map(|c| (c, None));
-        if self.session.figures.len() == 3 {
-            if let Some(c) = self.barycentric_pad(ui) {
+        let mut command = self.presets_row(ui, view).map(|c| (c, None));
+        if view.figures.len() == 3 {
+            if let Some(c) = self.barycentric_pad(ui, view) {
                 command = Some(c);
             }
         }
-        if let Some(c) = self.slider_rows(ui) {
+        if let Some(c) = self.slider_rows(ui, view) {
             command = Some(c);
         }
-        self.guard_warnings(ui);
-        if let Some(c) = self.lambda_row(ui) {
+        guard_warnings(ui, view);
+        if let Some(c) = lambda_row(ui, view) {
             command = Some(c);
         }
+        let mut action = command.map(|(command, gesture)| Action::Edit { command, gesture });
         ui.horizontal(|ui| {
             if ui
-                .add_enabled(self.editor.can_undo(), egui::Button::new("Undo"))
+                .add_enabled(view.can_undo, egui::Button::new("Undo"))
                 .on_hover_text("Ctrl+Z")
                 .clicked()
             {
-                self.undo_redo(true);
+                action = Some(Action::Undo);
             }
             if ui
-                .add_enabled(self.editor.can_redo(), egui::Button::new("Redo"))
+                .add_enabled(view.can_redo, egui::Button::new("Redo"))
                 .on_hover_text("Ctrl+Shift+Z")
                 .clicked()
             {
-                self.undo_redo(false);
+                action = Some(Action::Redo);
             }
         });
-        if let Some((c, gesture)) = command {
-            self.edit_in_gesture(c, gesture);
-        }
+        action
     }
 
-    fn presets_row(&mut self, ui: &mut egui::Ui) -> Option<Command> {
-        let n = self.session.figures.len();
-        let primitives = self.editor.project.primitive_names.len();
-        let names: Vec<String> = self
-            .session
-            .figures
-            .iter()
-            .map(|f| f.motion.name.clone())
-            .collect();
-        self.weights.gradient.0 = self.weights.gradient.0.min(n - 1);
-        self.weights.gradient.1 = self.weights.gradient.1.min(n - 1);
+    fn presets_row(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Command> {
+        let n = view.figures.len();
+        let primitives = view.project.primitive_names.len();
+        let names: Vec<String> = view.figures.iter().map(|f| f.motion.name.clone()).collect();
+        self.gradient.0 = self.gradient.0.min(n - 1);
+        self.gradient.1 = self.gradient.1.min(n - 1);
         let mut command = None;
         ui.horizontal_wrapped(|ui| {
             if ui
@@ -97,15 +92,15 @@ impl HstmmApp {
                 command = Some(presets::gradient_command(
                     primitives,
                     n,
-                    self.weights.gradient.0,
-                    self.weights.gradient.1,
+                    self.gradient.0,
+                    self.gradient.1,
                 ));
             }
             for (which, label) in [(0, "from"), (1, "to")] {
                 let current = if which == 0 {
-                    &mut self.weights.gradient.0
+                    &mut self.gradient.0
                 } else {
-                    &mut self.weights.gradient.1
+                    &mut self.gradient.1
                 };
                 egui::ComboBox::new(("gradient", which), label)
                     .selected_text(names[*current].as_str())
@@ -121,26 +116,28 @@ impl HstmmApp {
 
     /// A triangle whose corners are the three prototypes; dragging the handle sets the chosen
     /// primitive's weights (every primitive's with "same for all") barycentrically.
-    fn barycentric_pad(&mut self, ui: &mut egui::Ui) -> Option<(Command, Option<u64>)> {
-        let l = self
-            .session
-            .timeline
+    fn barycentric_pad(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &PanelView,
+    ) -> Option<(Command, Option<u64>)> {
+        let l = view
             .selected
-            .min(self.editor.project.weights.len().saturating_sub(1));
-        let row = self.editor.project.weights.get(l)?.clone();
+            .min(view.project.weights.len().saturating_sub(1));
+        let row = view.project.weights.get(l)?.clone();
         let width = ui.available_width().clamp(PAD_PX, 2.0 * PAD_PX);
         let (rect, response) =
             ui.allocate_exact_size(egui::vec2(width, PAD_PX), egui::Sense::click_and_drag());
         response.widget_info(|| {
             egui::WidgetInfo::labeled(egui::Role::Group, true, "barycentric weights")
         });
-        let response = response.on_hover_text(if self.weights.same_for_all {
+        let response = response.on_hover_text(if self.same_for_all {
             "Drag: the weights of the three prototypes for every primitive".to_string()
         } else {
             format!(
                 "Drag: the weights of the three prototypes for primitive {:?} (choose it on the \
                  timeline)",
-                self.editor.project.primitive_names[l]
+                view.project.primitive_names[l]
             )
         });
         // An equilateral triangle in the middle, room for the names below and above.
@@ -159,7 +156,7 @@ impl HstmmApp {
             egui::Stroke::new(1.0, ui.visuals().text_color()),
         ));
         for (k, c) in corners_px.iter().enumerate() {
-            let f = &self.session.figures[k];
+            let f = &view.figures[k];
             painter.circle_filled(*c, 5.0, f.color32());
             // The lower names run outwards from their corners, so long names never meet.
             let (shift, align) = match k {
@@ -189,29 +186,20 @@ impl HstmmApp {
         }
         let w = presets::barycentric([pos.x as f64, pos.y as f64], corners);
         let command = Command::SetWeights {
-            primitive: if self.weights.same_for_all {
-                None
-            } else {
-                Some(l)
-            },
+            primitive: if self.same_for_all { None } else { Some(l) },
             weights: w.to_vec(),
         };
         Some((command, response.dragged().then(|| response.id.value())))
     }
 
-    fn slider_rows(&mut self, ui: &mut egui::Ui) -> Option<(Command, Option<u64>)> {
-        let p = &self.editor.project;
-        let range = if self.weights.convex {
-            0.0..=1.0
-        } else {
-            -0.5..=1.5
-        };
-        let names: Vec<String> = self
-            .session
-            .figures
-            .iter()
-            .map(|f| f.motion.name.clone())
-            .collect();
+    fn slider_rows(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &PanelView,
+    ) -> Option<(Command, Option<u64>)> {
+        let p = &view.project;
+        let range = if self.convex { 0.0..=1.0 } else { -0.5..=1.5 };
+        let names: Vec<String> = view.figures.iter().map(|f| f.motion.name.clone()).collect();
         let mut command = None;
         for (l, primitive) in p.primitive_names.iter().enumerate() {
             ui.label(primitive);
@@ -227,14 +215,10 @@ impl HstmmApp {
                     ));
                 if slider.changed() {
                     let c = Command::SetWeight {
-                        primitive: if self.weights.same_for_all {
-                            None
-                        } else {
-                            Some(l)
-                        },
+                        primitive: if self.same_for_all { None } else { Some(l) },
                         prototype: k,
                         value: w,
-                        convex: self.weights.convex,
+                        convex: self.convex,
                     };
                     command = Some((c, slider.dragged().then(|| slider.id.value())));
                 }
@@ -242,80 +226,74 @@ impl HstmmApp {
         }
         command
     }
+}
 
-    /// λ of eq. 6 (normalised, so the same at any unit and size) and what it is in the
-    /// positions' units for each primitive of the current model.
-    fn lambda_row(&mut self, ui: &mut egui::Ui) -> Option<(Command, Option<u64>)> {
-        let mut lambda = self.editor.project.lambda;
-        let effective: Vec<f64> = self
-            .session
-            .morph
-            .model
-            .as_ref()
-            .map(|(_, m)| m.primitives.iter().map(|p| p.effective_lambda).collect())
-            .unwrap_or_default();
-        let mut command = None;
-        ui.horizontal(|ui| {
-            let drag = ui
-                .add(
-                    egui::DragValue::new(&mut lambda)
-                        .range(0.0..=100.0)
-                        .speed(0.01)
-                        .prefix("λ = "),
-                )
-                .on_hover_text(
-                    "λ of eq. 6: how much a time shift costs against a spatial shift, measured \
-                     against the prototypes' own spatial variance (a pure number: the same in \
-                     mm or m and at any size). Larger: closer to uniform time; 0: time warps \
-                     freely",
-                );
-            if drag.changed() {
-                command = Some((
-                    Command::SetLambda(lambda),
-                    drag.dragged().then(|| drag.id.value()),
-                ));
-            }
-            let lo = effective.iter().cloned().fold(f64::INFINITY, f64::min);
-            let hi = effective.iter().cloned().fold(0.0, f64::max);
-            if lo.is_finite() {
-                let text = if hi > lo * 1.0001 {
-                    format!("effective {lo:.2e}..{hi:.2e} m²")
-                } else {
-                    format!("effective {lo:.2e} m²")
-                };
-                ui.label(text).on_hover_text(
-                    "λ times each primitive's spatial variance: the weight of τ² against |ξ|² \
-                     in metres squared that the correspondence used",
-                );
-            }
-        });
-        command
-    }
-
-    /// Where the morph's time had to be held back to stay monotone (section 2.4).
-    fn guard_warnings(&self, ui: &mut egui::Ui) {
-        if self.session.morph.guards.is_empty() {
-            return;
-        }
-        let names = &self.editor.project.primitive_names;
-        let fps = self
-            .session
-            .morph
-            .result
-            .as_ref()
-            .map_or(1.0, |r| r.motion.fps());
-        for g in &self.session.morph.guards {
-            ui.colored_label(
-                egui::Color32::from_rgb(255, 200, 0),
-                format!(
-                    "Time held back in {} ({:.2}-{:.2} s): these weights run its time \
-                     backwards",
-                    names.get(g.primitive).map_or("?", String::as_str),
-                    g.start_frame as f64 / fps,
-                    g.end_frame as f64 / fps
-                ),
+/// λ of eq. 6 (normalised, so the same at any unit and size) and what it is in the
+/// positions' units for each primitive of the current model.
+fn lambda_row(ui: &mut egui::Ui, view: &PanelView) -> Option<(Command, Option<u64>)> {
+    let mut lambda = view.project.lambda;
+    let effective: Vec<f64> = view
+        .morph
+        .model
+        .as_ref()
+        .map(|(_, m)| m.primitives.iter().map(|p| p.effective_lambda).collect())
+        .unwrap_or_default();
+    let mut command = None;
+    ui.horizontal(|ui| {
+        let drag = ui
+            .add(
+                egui::DragValue::new(&mut lambda)
+                    .range(0.0..=100.0)
+                    .speed(0.01)
+                    .prefix("λ = "),
             )
-            .on_hover_text("The time-monotonicity guard fired (yellow on the result track)");
+            .on_hover_text(
+                "λ of eq. 6: how much a time shift costs against a spatial shift, measured \
+                 against the prototypes' own spatial variance (a pure number: the same in \
+                 mm or m and at any size). Larger: closer to uniform time; 0: time warps \
+                 freely",
+            );
+        if drag.changed() {
+            command = Some((
+                Command::SetLambda(lambda),
+                drag.dragged().then(|| drag.id.value()),
+            ));
         }
+        let lo = effective.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = effective.iter().cloned().fold(0.0, f64::max);
+        if lo.is_finite() {
+            let text = if hi > lo * 1.0001 {
+                format!("effective {lo:.2e}..{hi:.2e} m²")
+            } else {
+                format!("effective {lo:.2e} m²")
+            };
+            ui.label(text).on_hover_text(
+                "λ times each primitive's spatial variance: the weight of τ² against |ξ|² \
+                 in metres squared that the correspondence used",
+            );
+        }
+    });
+    command
+}
+
+/// Where the morph's time had to be held back to stay monotone (section 2.4).
+fn guard_warnings(ui: &mut egui::Ui, view: &PanelView) {
+    if view.morph.guards.is_empty() {
+        return;
+    }
+    let names = &view.project.primitive_names;
+    let fps = view.morph.result.as_ref().map_or(1.0, |r| r.motion.fps());
+    for g in &view.morph.guards {
+        ui.colored_label(
+            egui::Color32::from_rgb(255, 200, 0),
+            format!(
+                "Time held back in {} ({:.2}-{:.2} s): these weights run its time \
+                 backwards",
+                names.get(g.primitive).map_or("?", String::as_str),
+                g.start_frame as f64 / fps,
+                g.end_frame as f64 / fps
+            ),
+        )
+        .on_hover_text("The time-monotonicity guard fired (yellow on the result track)");
     }
 }

@@ -1,0 +1,141 @@
+//! What a panel reads and what it asks for. Each panel (weights, timeline, segmentation) keeps
+//! its own state and draws itself with `ui(&mut self, ui, &PanelView) -> Option<Action>`: it
+//! reads the session through the read-only [`PanelView`] and returns what it wants done, which
+//! the app applies at the end of the frame through one path ([`super::HstmmApp::apply`]), edits
+//! through the editor's undo history.
+
+use super::scene::Figure;
+use super::session::{MorphState, Proposals, PrototypeKey};
+use crate::editor::command::{Command, Editor};
+use crate::editor::playback::Playback;
+use crate::editor::project::Project;
+
+/// The session as the panels see it this frame.
+pub struct PanelView<'a> {
+    pub project: &'a Project,
+    pub figures: &'a [Figure],
+    /// Where each figure's motion came from.
+    pub sources: &'a [PrototypeKey],
+    pub morph: &'a MorphState,
+    /// Automatic segmentation's run and proposals.
+    pub proposals: &'a Proposals,
+    /// The template prototype of automatic segmentation.
+    pub template: usize,
+    pub playback: &'a Playback,
+    /// The primitive chosen on the timeline.
+    pub selected: usize,
+    pub dark: bool,
+    pub can_undo: bool,
+    pub can_redo: bool,
+}
+
+impl<'a> PanelView<'a> {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        editor: &'a Editor,
+        figures: &'a [Figure],
+        sources: &'a [PrototypeKey],
+        morph: &'a MorphState,
+        proposals: &'a Proposals,
+        template: usize,
+        playback: &'a Playback,
+        selected: usize,
+        dark: bool,
+    ) -> Self {
+        Self {
+            project: &editor.project,
+            figures,
+            sources,
+            morph,
+            proposals,
+            template,
+            playback,
+            selected,
+            dark,
+            can_undo: editor.can_undo(),
+            can_redo: editor.can_redo(),
+        }
+    }
+
+    /// The frame figure `f` shows at the playback cursor.
+    pub fn frame_of(&self, f: &Figure) -> usize {
+        self.playback
+            .frame_of(f.motion.frame_count(), f.motion.fps())
+    }
+
+    /// The project's characteristic points, or those guessed from the template's names.
+    pub fn characteristic_points(&self) -> Vec<String> {
+        let chosen = &self.project.characteristic_points;
+        if !chosen.is_empty() {
+            return chosen.clone();
+        }
+        let template = self.template.min(self.figures.len().saturating_sub(1));
+        self.figures
+            .get(template)
+            .map(|f| crate::editor::auto_segment::default_points(&f.motion))
+            .unwrap_or_default()
+    }
+
+    /// The split of the chosen primitive where the cursor is (the S key, Split at cursor).
+    pub fn split_command(&self) -> Option<Command> {
+        let frame = self.frame_of(self.figures.first()?);
+        crate::editor::timeline::split_command(self.project, frame, self.selected)
+    }
+
+    /// The prototypes' names, in order.
+    pub fn names(&self) -> Vec<String> {
+        self.figures.iter().map(|f| f.motion.name.clone()).collect()
+    }
+}
+
+/// What a panel asks the app to do.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// An edit of the project; edits of one drag `gesture` are one undo step.
+    Edit {
+        command: Command,
+        gesture: Option<u64>,
+    },
+    Undo,
+    Redo,
+    /// Choose a primitive (weights pad, inspector, rename, delete).
+    Select(usize),
+    /// Move the playback cursor to this time.
+    Seek {
+        time_s: f64,
+    },
+    /// Segment every prototype but the template, in the background.
+    StartSegmentation,
+    AcceptProposals,
+    RejectProposals,
+    /// Something the user typed that cannot be used: shown in the problems list.
+    Problem(String),
+}
+
+impl Action {
+    /// An edit of its own (not part of a drag).
+    pub fn edit(command: Command) -> Self {
+        Self::Edit {
+            command,
+            gesture: None,
+        }
+    }
+}
+
+/// A [`PanelView`] of `app`'s fields (disjoint from the panel states it is used beside).
+macro_rules! panel_view {
+    ($app:expr) => {
+        $crate::app::panel::PanelView::new(
+            &$app.editor,
+            &$app.session.figures,
+            &$app.session.sources,
+            &$app.session.morph,
+            &$app.session.proposals,
+            $app.session.segmentation.template,
+            &$app.playback,
+            $app.session.timeline.selected,
+            $app.state.dark,
+        )
+    };
+}
+pub(crate) use panel_view;
