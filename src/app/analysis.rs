@@ -117,14 +117,8 @@ impl HstmmApp {
         params.correspondence.lambda = p.lambda;
         let model = model.clone();
         let performance = analysis.figure.motion.clone();
-        let motions: Vec<_> = self
-            .session
-            .figures
-            .iter()
-            .map(|f| f.motion.clone())
-            .collect();
+        let (motions, cuts) = super::result::prototypes_and_cuts(&self.session.figures, p);
         let names: Vec<String> = motions.iter().map(|m| m.name.clone()).collect();
-        let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
         let points = match (p.characteristic_points.is_empty(), motions.first()) {
             (true, Some(first)) => crate::editor::auto_segment::default_points(first),
             _ => p.characteristic_points.clone(),

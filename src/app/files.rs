@@ -54,29 +54,22 @@ impl HstmmApp {
         self.session = Session::default();
         self.editor = Editor::new(project);
         self.project_path = path;
-        let keep: Vec<PrototypeKey> = self
-            .editor
-            .project
-            .prototypes
-            .iter()
-            .map(PrototypeKey::of)
-            .collect();
-        self.motions.retain(&keep);
+        self.motions.retain(&self.prototype_keys());
         self.sync_figures();
         self.recompute_result();
         self.layout();
     }
 
+    /// Where the project's prototypes come from, in order.
+    fn prototype_keys(&self) -> Vec<PrototypeKey> {
+        let prototypes = &self.editor.project.prototypes;
+        prototypes.iter().map(PrototypeKey::of).collect()
+    }
+
     /// Makes the figures those of the project's prototypes, in its order (figures that stay
     /// keep their visibility; the others come from the motion store). True when they changed.
     pub(super) fn sync_figures(&mut self) -> bool {
-        let keys: Vec<PrototypeKey> = self
-            .editor
-            .project
-            .prototypes
-            .iter()
-            .map(PrototypeKey::of)
-            .collect();
+        let keys = self.prototype_keys();
         if keys == self.session.sources {
             return false;
         }

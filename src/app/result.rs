@@ -90,13 +90,7 @@ impl HstmmApp {
         if pending || self.session.morph.failed.as_ref() == Some(&key) {
             return;
         }
-        let motions: Vec<_> = self
-            .session
-            .figures
-            .iter()
-            .map(|f| f.motion.clone())
-            .collect();
-        let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
+        let (motions, cuts) = prototypes_and_cuts(&self.session.figures, p);
         let mut params = HierarchyParams::default();
         params.correspondence.lambda = p.lambda;
         let total = cuts.first().map_or(1, Vec::len);
@@ -289,6 +283,16 @@ impl HstmmApp {
             }
         }
     }
+}
+
+/// Copies of the prototypes' motions and their cuts, for work in the background.
+pub(super) fn prototypes_and_cuts(
+    figures: &[Figure],
+    project: &crate::editor::project::Project,
+) -> (Vec<crate::Motion>, Vec<Vec<(usize, usize)>>) {
+    let motions = figures.iter().map(|f| f.motion.clone()).collect();
+    let cuts = project.prototypes.iter().map(|e| e.cuts.clone()).collect();
+    (motions, cuts)
 }
 
 /// The PA-10 writing `result`'s finger path with the writer's posture (section 5.2), as a

@@ -25,7 +25,7 @@ struct Column {
     axis: usize,
 }
 
-fn split(line: &str) -> Vec<&str> {
+pub(super) fn split(line: &str) -> Vec<&str> {
     line.split(',')
         .map(|f| f.trim().trim_matches('"'))
         .collect()
@@ -145,29 +145,9 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Motion, FormatError> {
             continue;
         }
         let f = split(line);
-        if f.len() != cols.len() {
-            return Err(FormatError::at_line(
-                line_no,
-                FormatErrorKind::CountMismatch {
-                    what: "fields in the row (vs the header)".into(),
-                    declared: cols.len() as u64,
-                    found: f.len() as u64,
-                },
-            ));
-        }
+        check_row(&f, cols.len(), "the header", line_no)?;
         let time = parse_f64(f[0], "time", line_no)?;
-        if let Some(&prev) = times.last() {
-            if time <= prev {
-                return Err(FormatError::at_line(
-                    line_no,
-                    FormatErrorKind::TimeNotIncreasing {
-                        previous_s: prev,
-                        current_s: time,
-                    },
-                ));
-            }
-        }
-        times.push(time);
+        push_time(&mut times, time, line_no)?;
         let mut frame = vec![0.0; n * 3];
         let mut missing = vec![false; n];
         for (idx, col) in columns.iter().enumerate() {
@@ -208,6 +188,43 @@ pub fn read(bytes: &[u8], name: &str) -> Result<Motion, FormatError> {
         motion = resample_uneven(&motion, &times, fps);
     }
     Ok(motion)
+}
+
+/// A row has as many fields as the line it is measured against (`against`, for the message).
+pub(super) fn check_row(
+    fields: &[&str],
+    expected: usize,
+    against: &str,
+    line: usize,
+) -> Result<(), FormatError> {
+    if fields.len() == expected {
+        return Ok(());
+    }
+    Err(FormatError::at_line(
+        line,
+        FormatErrorKind::CountMismatch {
+            what: format!("fields in the row (vs {against})"),
+            declared: expected as u64,
+            found: fields.len() as u64,
+        },
+    ))
+}
+
+/// Appends a row's time stamp, which must come after the previous one.
+pub(super) fn push_time(times: &mut Vec<f64>, time_s: f64, line: usize) -> Result<(), FormatError> {
+    if let Some(&previous_s) = times.last() {
+        if time_s <= previous_s {
+            return Err(FormatError::at_line(
+                line,
+                FormatErrorKind::TimeNotIncreasing {
+                    previous_s,
+                    current_s: time_s,
+                },
+            ));
+        }
+    }
+    times.push(time_s);
+    Ok(())
 }
 
 /// The rate the time stamps stand for, and whether they are uneven enough to need resampling.

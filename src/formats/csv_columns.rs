@@ -25,6 +25,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::csv::{check_row, push_time, split};
 use super::error::{FormatError, FormatErrorKind};
 use super::text::{decode, is_missing_value, numbered_lines, parse_f64};
 use super::LengthUnit;
@@ -323,12 +324,6 @@ pub fn header_columns(bytes: &[u8]) -> Vec<String> {
     }
 }
 
-fn split(line: &str) -> Vec<&str> {
-    line.split(',')
-        .map(|f| f.trim().trim_matches('"'))
-        .collect()
-}
-
 /// The index of `column` (a header name, or `#N`) among `header`.
 fn resolve(column: &str, header: &[&str], line: usize) -> Result<usize, FormatError> {
     if let Some(n) = column
@@ -441,16 +436,7 @@ pub fn read(bytes: &[u8], name: &str, mapping: &ColumnMapping) -> Result<Motion,
         while f.len() > header.len() && f.last().is_some_and(|c| c.is_empty()) {
             f.pop();
         }
-        if f.len() != header.len() {
-            return Err(FormatError::at_line(
-                line_no,
-                FormatErrorKind::CountMismatch {
-                    what: "fields in the row (vs the first row)".into(),
-                    declared: header.len() as u64,
-                    found: f.len() as u64,
-                },
-            ));
-        }
+        check_row(&f, header.len(), "the first row", line_no)?;
         let t = match time {
             TimeReader::Seconds(c, scale) => {
                 decimals = decimals.max(decimals_of(f[c]));
@@ -463,18 +449,7 @@ pub fn read(bytes: &[u8], name: &str, mapping: &ColumnMapping) -> Result<Motion,
             }
             TimeReader::Rate(fps) => times.len() as f64 / fps,
         };
-        if let Some(&previous_s) = times.last() {
-            if t <= previous_s {
-                return Err(FormatError::at_line(
-                    line_no,
-                    FormatErrorKind::TimeNotIncreasing {
-                        previous_s,
-                        current_s: t,
-                    },
-                ));
-            }
-        }
-        times.push(t);
+        push_time(&mut times, t, line_no)?;
         for columns in &point_columns {
             let mut xyz = [0.0; 3];
             let mut missing = false;
