@@ -326,3 +326,25 @@ fn the_soft_painter_draws_what_egui_draws() {
         "{differing} of {pixels} pixels differ"
     );
 }
+
+/// On opening each demo, the figure in focus (the result) as it stands fills at least half the
+/// viewport's height (measured from the camera and its box), and F frames all of them.
+#[test]
+fn figures_fill_half_the_viewport_when_a_demo_opens() {
+    let mut h = harness();
+    for demo in Demo::ALL {
+        common::gui::load(&mut h, demo);
+        h.run();
+        let (each, together) = h.state().figure_heights_on_screen();
+        let result = *each.last().unwrap();
+        eprintln!("{demo:?}: the result {result:.2}, together {together:.2}, each {each:.2?}");
+        assert!(
+            result >= 0.5,
+            "{demo:?}: the result fills {result:.2} of the height"
+        );
+        h.state_mut().frame_all();
+        let (all, together) = h.state().figure_heights_on_screen();
+        eprintln!("{demo:?} after F: together {together:.2}, each {all:.2?}");
+        assert!(together > 0.0 && all.len() == each.len());
+    }
+}

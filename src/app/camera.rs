@@ -71,6 +71,54 @@ impl OrbitCamera {
         self.distance_m = (self.distance_m * (-amount * 0.002).exp()).clamp(0.05, 500.0);
     }
 
+    /// Looks at the box `lo..hi` from the current direction, as close as keeps its eight
+    /// corners inside `fill` of the view (1: the edges) at `aspect` (width / height): the
+    /// projected box, not a sphere around it, so that it fills the view.
+    pub fn frame_tight(&mut self, lo: DVec3, hi: DVec3, aspect: f64, fill: f64) {
+        if !(lo.is_finite() && hi.is_finite()) || hi.cmplt(lo).any() {
+            return;
+        }
+        self.target = (lo + hi) * 0.5;
+        let corners: Vec<DVec3> = (0..8)
+            .map(|i| {
+                DVec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                )
+            })
+            .collect();
+        let fits = |camera: &OrbitCamera| {
+            let m = camera.clip_from_world(aspect);
+            corners.iter().all(|c| {
+                let p = m * c.extend(1.0);
+                p.w > 1e-6 && (p.x / p.w).abs() <= fill && (p.y / p.w).abs() <= fill
+            })
+        };
+        // Fitting gets no worse farther away: bisect the distance.
+        let (mut near, mut far) = (0.05_f64, 1000.0_f64);
+        let mut probe = *self;
+        for _ in 0..50 {
+            probe.distance_m = (near * far).sqrt();
+            if fits(&probe) {
+                far = probe.distance_m;
+            } else {
+                near = probe.distance_m;
+            }
+        }
+        self.distance_m = far;
+    }
+
+    /// Moves the target `rate` of the way (per second, over `dt_s`) towards `point`, keeping the
+    /// direction and distance (following a figure that moves).
+    pub fn follow(&mut self, point: DVec3, dt_s: f64, rate_per_s: f64) {
+        if !point.is_finite() {
+            return;
+        }
+        let a = 1.0 - (-rate_per_s * dt_s.max(0.0)).exp();
+        self.target += (point - self.target) * a;
+    }
+
     /// Looks at the box `lo..hi` so that it fills the view.
     pub fn frame(&mut self, lo: DVec3, hi: DVec3) {
         if !(lo.is_finite() && hi.is_finite()) || hi.cmplt(lo).any() {
@@ -103,6 +151,31 @@ mod tests {
                 "{corner} -> {ndc}"
             );
         }
+        // Tight framing fills the view: some corner reaches its edge.
+        let mut tight = c;
+        tight.frame_tight(
+            DVec3::new(-1.0, 0.0, -1.0),
+            DVec3::new(3.0, 1.8, 1.0),
+            1.6,
+            0.9,
+        );
+        assert!(tight.distance_m < c.distance_m);
+        let m = tight.clip_from_world(1.6);
+        let reach = (0..8)
+            .map(|i| {
+                let corner = DVec3::new(
+                    if i & 1 == 0 { -1.0 } else { 3.0 },
+                    if i & 2 == 0 { 0.0 } else { 1.8 },
+                    if i & 4 == 0 { -1.0 } else { 1.0 },
+                );
+                let p = m * corner.extend(1.0);
+                (p.x / p.w).abs().max((p.y / p.w).abs())
+            })
+            .fold(0.0, f64::max);
+        assert!((reach - 0.9).abs() < 1e-3, "{reach}");
+        let mut follow = tight;
+        follow.follow(DVec3::new(10.0, 0.0, 0.0), 1.0, 100.0);
+        assert!((follow.target - DVec3::new(10.0, 0.0, 0.0)).length() < 1e-6);
         let before = c.distance_m;
         c.zoom(100.0);
         assert!(c.distance_m < before);

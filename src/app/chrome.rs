@@ -118,6 +118,18 @@ impl HstmmApp {
                     ui.radio_value(&mut self.playback.sync, Sync::Normalized, "normalised time");
                     ui.radio_value(&mut self.playback.sync, Sync::Absolute, "absolute time");
                 });
+                ui.checkbox(&mut self.state.follow, "Follow the figures")
+                    .on_hover_text("The camera moves with the figures as they play (panning stops it)");
+                ui.checkbox(&mut self.state.trail, "Trail of the result")
+                    .on_hover_text("The last 1.5 s of the result's path");
+                ui.horizontal(|ui| {
+                    use super::scene::FigureStyle;
+                    ui.label("Figures:");
+                    ui.radio_value(&mut self.state.figure_style, FigureStyle::Shaded, "shaded")
+                        .on_hover_text("Shaded capsules with round joints and shadows");
+                    ui.radio_value(&mut self.state.figure_style, FigureStyle::Lines, "thin lines")
+                        .on_hover_text("The old drawing: cheaper on a slow software renderer");
+                });
                 ui.checkbox(&mut self.state.show_panel, "Side panel");
                 ui.checkbox(&mut self.state.show_timeline, "Timeline");
                 ui.checkbox(&mut self.state.show_plot, "Plots (trajectory, τ/ξ, δ)");

@@ -265,6 +265,7 @@ impl eframe::App for HstmmApp {
         self.update_analysis();
         self.playback.update(dt);
         if self.playback.playing {
+            self.follow_figures(dt);
             ctx.request_repaint();
         }
         if !ctx.input(|i| i.pointer.any_down()) {

@@ -124,24 +124,23 @@ impl HstmmApp {
                 self.session.morph.robot_framed = true;
             }
         }
-        let mut segments = Vec::new();
+        let mut shapes = super::scene::Shapes::default();
         if let Some((lo, hi)) = arm.bounds() {
             super::scene::grid(
                 lo,
                 hi,
                 super::scene::grid_step_m(lo, hi),
                 self.grid_color(),
-                &mut segments,
+                &mut shapes.lines,
             );
         }
-        let grid = segments.len();
-        arm.segments(frame, &mut segments);
-        super::renderer::sort_back_to_front(
-            &mut segments[grid..],
-            self.robot_camera.eye().as_vec3(),
-        );
+        let grid = shapes.lines.len();
+        arm.shapes(frame, self.state.figure_style, &mut shapes);
+        let eye = self.robot_camera.eye().as_vec3();
+        super::renderer::sort_back_to_front(&mut shapes.lines[grid..], eye);
+        super::renderer::sort_capsules_back_to_front(&mut shapes.capsules, eye);
         let camera = self.robot_camera;
-        self.paint_view(ui, rect, &camera, ROBOT_VIEW, segments);
+        self.paint_view(ui, rect, &camera, ROBOT_VIEW, shapes);
     }
 }
 

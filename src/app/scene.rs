@@ -1,9 +1,12 @@
-//! What the viewport shows: figures (a motion, a colour, a place) turned into the segments of
-//! one frame: bones, markers, the pen trace of handwriting, and the ground grid.
+//! What the viewport shows: figures (a motion, a colour, a place) turned into the shapes of one
+//! frame: bones as shaded capsules with round joints and their shadows on the floor (or, in the
+//! old style, thin lines and square markers), the pen trace of handwriting, a short trail of the
+//! result, and the ground grid.
 
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
 
-use super::renderer::Segment;
+use super::renderer::{Capsule, Segment};
 use crate::motion::{Motion, UpAxis};
 
 /// A figure in the scene.
@@ -22,14 +25,38 @@ pub struct Figure {
 }
 
 /// Colours for figures in turn (the result is drawn in white or black).
-pub const PALETTE: [[f32; 4]; 6] = [
+pub const PALETTE: [[f32; 4]; 8] = [
     [0.35, 0.6, 1.0, 1.0],
     [1.0, 0.55, 0.25, 1.0],
     [0.4, 0.85, 0.45, 1.0],
     [0.9, 0.4, 0.75, 1.0],
     [0.95, 0.85, 0.3, 1.0],
     [0.5, 0.85, 0.9, 1.0],
+    [0.75, 0.55, 0.35, 1.0],
+    [0.65, 0.5, 0.95, 1.0],
 ];
+
+/// How figures are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum FigureStyle {
+    /// Shaded capsules with round joints and ground shadows.
+    #[default]
+    Shaded,
+    /// Thin lines and square markers (cheaper on a slow software renderer).
+    Lines,
+}
+
+/// Bone radius as a fraction of the figure's size (1.9 cm for a person 1.7 m tall).
+const BONE_RADIUS: f64 = 0.011;
+/// Joint radius over the bone radius.
+const JOINT_SCALE: f32 = 1.2;
+
+/// The shapes of one frame of a view: lines first, then capsules.
+#[derive(Debug, Clone, Default)]
+pub struct Shapes {
+    pub lines: Vec<Segment>,
+    pub capsules: Vec<Capsule>,
+}
 
 /// A motion's point in the display frame (Y up).
 pub fn display(motion: &Motion, p: [f64; 3]) -> DVec3 {
@@ -63,13 +90,122 @@ impl Figure {
         eframe::egui::Color32::from_rgb(r, g, b)
     }
 
+    /// Bounding box of frame `frame_idx` (display frame, offset applied); writing shows its
+    /// whole trace, so its box is that of all frames.
+    pub fn pose_bounds(&self, frame_idx: usize) -> Option<(DVec3, DVec3)> {
+        let m = &self.motion;
+        if m.frame_count() == 0 {
+            return None;
+        }
+        if m.pen_down().is_some() {
+            return self.bounds();
+        }
+        let f = frame_idx.min(m.frame_count() - 1);
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for p in 0..m.point_count() {
+            if let Some(x) = m.position(f, p) {
+                let d = display(m, x) + self.offset;
+                lo = lo.min(d);
+                hi = hi.max(d);
+            }
+        }
+        lo.is_finite().then_some((lo, hi))
+    }
+
     /// Bounding box of all frames (display frame, offset applied).
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
         self.extent
             .map(|(lo, hi)| (lo + self.offset, hi + self.offset))
     }
 
-    /// The segments of frame `frame_idx`.
+    /// The shapes of frame `frame_idx` in `style`.
+    pub fn shapes(&self, frame_idx: usize, style: FigureStyle, out: &mut Shapes) {
+        if !self.visible || self.motion.frame_count() == 0 {
+            return;
+        }
+        match style {
+            FigureStyle::Lines => self.segments(frame_idx, &mut out.lines),
+            FigureStyle::Shaded => {
+                self.capsules(frame_idx, &mut out.capsules);
+                self.pen_trace(frame_idx, &mut out.lines);
+            }
+        }
+    }
+
+    /// The figure's size: its height (1.7 m for a standing person), or a tenth of its box's
+    /// longest side for a flat figure (writing on a table).
+    fn size_m(&self) -> f64 {
+        self.extent
+            .map_or(1.0, |(lo, hi)| {
+                let d = hi - lo;
+                d.y.max(0.1 * d.max_element())
+            })
+            .max(1e-3)
+    }
+
+    /// Bones as capsules and points as round joints, and their shadows on the floor (the
+    /// lowest point of the figure's box) when the figure stands on one (a skeleton).
+    fn capsules(&self, frame_idx: usize, out: &mut Vec<Capsule>) {
+        let m = &self.motion;
+        let f = frame_idx.min(m.frame_count() - 1);
+        let at = |p: usize| m.position(f, p).map(|x| display(m, x) + self.offset);
+        let scale = if self.highlighted { 1.25 } else { 1.0 };
+        let radius = (BONE_RADIUS * self.size_m() * scale) as f32;
+        // Bodies cast shadows on their floor; writing (a pen state) stands at a board.
+        let floor = self
+            .extent
+            .filter(|_| m.pen_down().is_none())
+            .map(|(lo, _)| lo.y + self.offset.y + 0.002);
+        let shadow = [0.0, 0.0, 0.0, 0.16];
+        for &[a, b] in &m.edges {
+            let (Some(pa), Some(pb)) = (at(a), at(b)) else {
+                continue;
+            };
+            if let Some(y) = floor {
+                out.push(Capsule {
+                    a: [pa.x as f32, y as f32, pa.z as f32],
+                    radius_m: radius * 1.2,
+                    b: [pb.x as f32, y as f32, pb.z as f32],
+                    shade: 0.0,
+                    color: shadow,
+                });
+            }
+            out.push(Capsule {
+                a: pa.as_vec3().to_array(),
+                radius_m: radius,
+                b: pb.as_vec3().to_array(),
+                shade: 1.0,
+                color: self.color,
+            });
+        }
+        let joint_color = [
+            self.color[0] * 0.8 + 0.2,
+            self.color[1] * 0.8 + 0.2,
+            self.color[2] * 0.8 + 0.2,
+            self.color[3],
+        ];
+        let joint = if m.edges.is_empty() {
+            radius * 1.5
+        } else {
+            radius * JOINT_SCALE
+        };
+        for p in 0..m.point_count() {
+            if let Some(pa) = at(p) {
+                let pa = pa.as_vec3().to_array();
+                out.push(Capsule {
+                    a: pa,
+                    radius_m: joint,
+                    b: pa,
+                    shade: 1.0,
+                    color: joint_color,
+                });
+            }
+        }
+    }
+
+    /// The segments of frame `frame_idx` in the old style: thin bones, square markers, the pen
+    /// trace.
     pub fn segments(&self, frame_idx: usize, out: &mut Vec<Segment>) {
         let m = &self.motion;
         if !self.visible || m.frame_count() == 0 {
@@ -109,7 +245,13 @@ impl Figure {
                 });
             }
         }
-        // The pen's trace so far (handwriting), and faintly what is still to be written.
+        self.pen_trace(f, out);
+    }
+
+    /// The pen's trace so far (handwriting), and faintly what is still to be written.
+    fn pen_trace(&self, frame_idx: usize, out: &mut Vec<Segment>) {
+        let m = &self.motion;
+        let f = frame_idx.min(m.frame_count().saturating_sub(1));
         if let Some(pen) = m.pen_down() {
             let tip = m.point_count() - 1;
             let ahead = [self.color[0], self.color[1], self.color[2], 0.3];
@@ -133,6 +275,53 @@ impl Figure {
                     },
                 });
             }
+        }
+    }
+
+    /// The last `seconds` of the path of the figure's centre up to frame `frame_idx`, fading out
+    /// into the past (a trail).
+    pub fn trail(&self, frame_idx: usize, seconds: f64, out: &mut Vec<Segment>) {
+        let m = &self.motion;
+        if !self.visible || m.frame_count() < 2 {
+            return;
+        }
+        let f = frame_idx.min(m.frame_count() - 1);
+        let steps = 40usize;
+        let span = ((seconds * m.fps()) as usize).min(f);
+        if span == 0 {
+            return;
+        }
+        let centre = |k: usize| -> Option<DVec3> {
+            let mut sum = DVec3::ZERO;
+            let mut n = 0.0;
+            for p in 0..m.point_count() {
+                if let Some(x) = m.position(k, p) {
+                    sum += display(m, x);
+                    n += 1.0;
+                }
+            }
+            (n > 0.0).then(|| sum / n + self.offset)
+        };
+        let frame_at = |i: usize| f - span + span * i / steps;
+        let mut previous = centre(frame_at(0));
+        for i in 1..=steps {
+            let next = centre(frame_at(i));
+            if let (Some(a), Some(b)) = (previous, next) {
+                let age = 1.0 - i as f32 / steps as f32;
+                out.push(Segment {
+                    a: a.as_vec3().to_array(),
+                    width_px: 3.0,
+                    b: b.as_vec3().to_array(),
+                    depth_bias: 0.0,
+                    color: [
+                        self.color[0],
+                        self.color[1],
+                        self.color[2],
+                        0.7 * (1.0 - age),
+                    ],
+                });
+            }
+            previous = next;
         }
     }
 }

@@ -26,6 +26,15 @@ pub struct UiState {
     /// The PA-10 panel (for writing).
     #[serde(default = "yes")]
     pub show_robot: bool,
+    /// Shaded capsules, or the old thin lines.
+    #[serde(default)]
+    pub figure_style: super::scene::FigureStyle,
+    /// A short trail of the result's path.
+    #[serde(default)]
+    pub trail: bool,
+    /// The camera follows the figures as they move.
+    #[serde(default = "yes")]
+    pub follow: bool,
 }
 
 fn yes() -> bool {
@@ -47,6 +56,9 @@ impl Default for UiState {
             plot_tab: PlotTab::Trajectory,
             show_timeline: true,
             show_robot: true,
+            figure_style: super::scene::FigureStyle::Shaded,
+            trail: false,
+            follow: true,
         }
     }
 }

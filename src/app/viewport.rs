@@ -5,8 +5,15 @@ use eframe::egui;
 use glam::DVec3;
 
 use super::camera::OrbitCamera;
-use super::renderer::{self, Globals, Segment, ViewportCallback};
-use super::scene::{self, Figure};
+use super::renderer::{self, Globals, ViewportCallback};
+use super::scene::{self, Figure, Shapes};
+
+/// How much of the result's past its trail shows.
+const TRAIL_S: f64 = 1.5;
+/// How much of the view framed figures fill (1: to its edges).
+const FILL: f64 = 0.9;
+/// How fast the camera follows the figures (per second).
+const FOLLOW_PER_S: f64 = 3.0;
 use super::HstmmApp;
 
 impl HstmmApp {
@@ -52,7 +59,7 @@ impl HstmmApp {
         if std::mem::take(&mut self.session.keep_camera_once) {
             return;
         }
-        self.frame_all();
+        self.frame_focus();
     }
 
     /// The prototypes, then the result and the robot where there are.
@@ -82,14 +89,104 @@ impl HstmmApp {
             .chain(self.session.analysis.iter().map(|a| &a.figure))
     }
 
+    /// Frames the figures as they stand now (F, and when a scene opens): as close as keeps them
+    /// all in view, so that they fill it.
     pub fn frame_all(&mut self) {
+        if let Some((lo, hi)) = self.pose_bounds() {
+            self.camera
+                .frame_tight(lo, hi, self.viewport_aspect(), FILL);
+        }
+    }
+
+    /// Frames the figure in focus as it stands now (when a scene opens): the result, else every
+    /// figure, filling the view; the prototypes stand beside it. F frames them all.
+    pub fn frame_focus(&mut self) {
+        if let Some((lo, hi)) = self.focus_bounds() {
+            self.camera
+                .frame_tight(lo, hi, self.viewport_aspect(), FILL);
+        }
+    }
+
+    /// The box of the result as it stands at the playback cursor, else of every figure.
+    fn focus_bounds(&self) -> Option<(DVec3, DVec3)> {
+        self.session
+            .morph
+            .result
+            .as_ref()
+            .filter(|r| r.visible)
+            .and_then(|r| r.pose_bounds(self.frame_of(r)))
+            .or_else(|| self.pose_bounds())
+    }
+
+    /// The box of the viewport's visible figures as they stand at the playback cursor.
+    fn pose_bounds(&self) -> Option<(DVec3, DVec3)> {
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for (a, b) in self.viewport_figures().filter_map(|f| f.bounds()) {
-            lo = lo.min(a);
-            hi = hi.max(b);
+        for f in self.viewport_figures().filter(|f| f.visible) {
+            if let Some((a, b)) = f.pose_bounds(self.frame_of(f)) {
+                lo = lo.min(a);
+                hi = hi.max(b);
+            }
         }
-        self.camera.frame(lo, hi);
+        lo.is_finite().then_some((lo, hi))
+    }
+
+    /// The main viewport's width over its height (its last rectangle; 1.6 before the first).
+    fn viewport_aspect(&self) -> f64 {
+        self.viewport_rect
+            .map_or(1.6, |r| r.width() as f64 / r.height().max(1.0) as f64)
+    }
+
+    /// With View > Follow, the camera's target moves with the figure in focus (called once a
+    /// frame while playing).
+    pub(super) fn follow_figures(&mut self, dt_s: f64) {
+        if !self.state.follow {
+            return;
+        }
+        if let Some((lo, hi)) = self.focus_bounds() {
+            self.camera.follow((lo + hi) * 0.5, dt_s, FOLLOW_PER_S);
+        }
+    }
+
+    /// How much of the main viewport's height each visible figure fills now (prototypes, then
+    /// the result), and the figures together (projected from the camera: tests, the framing's
+    /// measure).
+    pub fn figure_heights_on_screen(&self) -> (Vec<f64>, f64) {
+        let clip = self.camera.clip_from_world(self.viewport_aspect());
+        let vertical = |lo: DVec3, hi: DVec3| -> Option<(f64, f64)> {
+            let mut range = (f64::INFINITY, f64::NEG_INFINITY);
+            for i in 0..8 {
+                let c = DVec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                );
+                let p = clip * c.extend(1.0);
+                if p.w <= 0.0 {
+                    return None;
+                }
+                let y = (p.y / p.w).clamp(-1.0, 1.0);
+                range = (range.0.min(y), range.1.max(y));
+            }
+            Some(range)
+        };
+        let mut each = Vec::new();
+        let mut all = (f64::INFINITY, f64::NEG_INFINITY);
+        for f in self.viewport_figures().filter(|f| f.visible) {
+            if let Some((y0, y1)) = f
+                .pose_bounds(self.frame_of(f))
+                .and_then(|(lo, hi)| vertical(lo, hi))
+            {
+                each.push((y1 - y0) / 2.0);
+                all = (all.0.min(y0), all.1.max(y1));
+            }
+        }
+        let together = if all.0.is_finite() {
+            (all.1 - all.0) / 2.0
+        } else {
+            0.0
+        };
+        (each, together)
     }
 
     /// The frame figure `index` of [`Self::all_figures`] shows now.
@@ -104,9 +201,9 @@ impl HstmmApp {
             .frame_of(f.motion.frame_count(), f.motion.fps())
     }
 
-    /// The segments of the current frame (figures, result, grid).
-    pub fn frame_segments(&self) -> Vec<Segment> {
-        let mut out = Vec::new();
+    /// The shapes of the current frame: the grid, the figures (and the result's trail).
+    pub fn frame_shapes(&self) -> Shapes {
+        let mut out = Shapes::default();
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
         for (a, b) in self.viewport_figures().filter_map(|f| f.bounds()) {
@@ -120,14 +217,21 @@ impl HstmmApp {
                 hi,
                 scene::grid_step_m(lo, hi),
                 self.grid_color(),
-                &mut out,
+                &mut out.lines,
             );
         }
-        let grid = out.len();
+        let grid = out.lines.len();
         for f in self.viewport_figures() {
-            f.segments(self.frame_of(f), &mut out);
+            f.shapes(self.frame_of(f), self.state.figure_style, &mut out);
         }
-        renderer::sort_back_to_front(&mut out[grid..], self.camera.eye().as_vec3());
+        if self.state.trail {
+            if let Some(r) = self.session.morph.result.as_ref() {
+                r.trail(self.frame_of(r), TRAIL_S, &mut out.lines);
+            }
+        }
+        let eye = self.camera.eye().as_vec3();
+        renderer::sort_back_to_front(&mut out.lines[grid..], eye);
+        renderer::sort_capsules_back_to_front(&mut out.capsules, eye);
         out
     }
 
@@ -152,6 +256,8 @@ impl HstmmApp {
         {
             self.camera
                 .pan(delta.x as f64, delta.y as f64, rect.height() as f64);
+            // Panned by hand: the camera stays where it was put.
+            self.state.follow = false;
         }
         if response.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
@@ -159,15 +265,15 @@ impl HstmmApp {
                 self.camera.zoom(scroll as f64);
             }
         }
-        let segments = if self.gpu.has_gpu {
-            self.frame_segments()
+        let shapes = if self.gpu.has_gpu {
+            self.frame_shapes()
         } else {
-            Vec::new()
+            Shapes::default()
         };
-        self.paint_view(ui, rect, &self.camera, 0, segments);
+        self.paint_view(ui, rect, &self.camera, 0, shapes);
     }
 
-    /// Paints a 3-D view of `segments` (back to front) into `rect` as `camera` sees it, through
+    /// Paints a 3-D view of `shapes` (back to front) into `rect` as `camera` sees it, through
     /// the renderer's paint callback; without a GPU it says so instead.
     pub(super) fn paint_view(
         &self,
@@ -175,7 +281,7 @@ impl HstmmApp {
         rect: egui::Rect,
         camera: &OrbitCamera,
         view_id: usize,
-        segments: Vec<Segment>,
+        shapes: Shapes,
     ) {
         if !self.gpu.has_gpu {
             ui.painter().text(
@@ -197,10 +303,12 @@ impl HstmmApp {
             .as_mat4();
         let callback = ViewportCallback {
             view_id,
-            segments,
+            segments: shapes.lines,
+            capsules: shapes.capsules,
             globals: Globals {
                 view_proj: clip.to_cols_array_2d(),
-                viewport: [size_px[0], size_px[1], 0.0, 0.0],
+                // Capsules stay at least 1.5 pixels wide however far they are.
+                viewport: [size_px[0], size_px[1], 1.5 * ppp, 0.0],
             },
         };
         ui.painter()

@@ -1,6 +1,9 @@
-//! Demo (b) of section 4: a short kata (turns, down blocks, lunge punches, a rising block, as in
-//! "Heian Shodan") at three skill levels. Experts move faster with deeper stances, longer steps,
-//! full extension and short pauses; beginners are slower, shallower and hesitate.
+//! Demo (b) of section 4: the kata "Heian Shodan" at the paper's scale: its 20 techniques (turns,
+//! down blocks, lunge punches, a hammer fist, rising blocks, knife-hand blocks) by seven
+//! generated karatekas of the belt levels from white to black, 25-35 s each, numbered 1-7 in
+//! the order of skill ([`heian_shodan`], [`BELTS`]); and a short kata of its first six
+//! techniques at three skill levels ([`kata_sequence`]). Experts move faster with deeper stances,
+//! longer steps, full extension and short pauses; beginners are slower, shallower and hesitate.
 
 use std::f64::consts::PI;
 
@@ -74,6 +77,10 @@ enum Technique {
     DownBlock,
     Punch,
     RisingBlock,
+    /// Tettsui-uchi: the fist swung down from above the head, in place.
+    HammerFist,
+    /// Shuto-uke: the open hand cutting out in front, the other hand at the solar plexus.
+    KnifeHand,
 }
 
 /// The striking arm's (preparation, final) angles and the other arm's final angles.
@@ -101,6 +108,16 @@ fn arm_targets(t: Technique, skill: &Skill) -> (Limb, Limb, Limb) {
             limb(0.9, -0.3, 1.6),
             limb(2.4, 0.25, 1.2 + skill.extension_bend),
             hikite,
+        ),
+        Technique::HammerFist => (
+            limb(2.6, 0.6, 1.0),
+            limb(1.2, 0.7, 0.3 + skill.extension_bend),
+            hikite,
+        ),
+        Technique::KnifeHand => (
+            limb(0.3, -0.5, 2.2),
+            limb(1.0, 0.55, 0.9 + skill.extension_bend),
+            limb(0.7, -0.35, 2.0),
         ),
     }
 }
@@ -135,6 +152,8 @@ fn technique(
                 Technique::DownBlock => "down block",
                 Technique::Punch => "lunge punch",
                 Technique::RisingBlock => "rising block",
+                Technique::HammerFist => "hammer fist",
+                Technique::KnifeHand => "knife-hand block",
             },
             duration_s,
             pose: Box::new(move |t| {
@@ -164,7 +183,14 @@ fn technique(
                 };
                 let heading = start.heading + turn * min_jerk((s / 0.6).min(1.0));
                 let dir = DVec3::new(heading.cos(), 0.0, heading.sin());
-                let step = skill.step_m * progress;
+                // The hammer fist is struck in place; the knife-hand blocks step in a shorter
+                // back stance.
+                let reach = match technique {
+                    Technique::HammerFist => 0.0,
+                    Technique::KnifeHand => 0.7,
+                    _ => 1.0,
+                };
+                let step = reach * skill.step_m * progress;
                 let front = Limb {
                     flexion: 0.6 * progress + 0.3 * (PI * s).sin(),
                     abduction: 0.1,
@@ -219,4 +245,139 @@ pub fn kata_sequence(skill: Skill) -> Result<Built, MotionError> {
         technique(Technique::RisingBlock, 0.0, true, skill, body),
     ];
     build(&format!("kata_{}", skill.name), &body, makers, 120.0, 0.2)
+}
+
+/// A belt level of [`heian_shodan`]: its number in the order of skill (1: white belt, 7: black
+/// belt) and its name.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Belt {
+    pub level: u8,
+    pub name: &'static str,
+}
+
+/// The seven karatekas, in the order of skill.
+pub const BELTS: [Belt; 7] = [
+    Belt {
+        level: 1,
+        name: "white",
+    },
+    Belt {
+        level: 2,
+        name: "yellow",
+    },
+    Belt {
+        level: 3,
+        name: "orange",
+    },
+    Belt {
+        level: 4,
+        name: "green",
+    },
+    Belt {
+        level: 5,
+        name: "blue",
+    },
+    Belt {
+        level: 6,
+        name: "brown",
+    },
+    Belt {
+        level: 7,
+        name: "black",
+    },
+];
+
+/// The first karateka of [`BELTS`]: 1.7 s a technique, 34 s for the kata.
+const WHITE_BELT: Skill = Skill {
+    name: "white",
+    technique_s: 1.08,
+    pause_s: 0.62,
+    stance_depth_m: 0.04,
+    step_m: 0.5,
+    extension_bend: 0.4,
+    onset: 1.35,
+};
+
+/// The last: 1.28 s a technique, 25.6 s for the kata.
+const BLACK_BELT: Skill = Skill {
+    name: "black",
+    technique_s: 0.82,
+    pause_s: 0.46,
+    stance_depth_m: 0.13,
+    step_m: 0.8,
+    extension_bend: 0.05,
+    onset: 0.85,
+};
+
+/// The karateka of belt level `level` (1-7; in between and beyond interpolate).
+pub fn belt_skill(level: f64) -> Skill {
+    let mut skill = WHITE_BELT.towards(&BLACK_BELT, (level - 1.0) / 6.0);
+    skill.name = BELTS
+        .iter()
+        .find(|b| f64::from(b.level) == level)
+        .map_or("in between", |b| b.name);
+    skill
+}
+
+/// Each karateka's build: a little taller and broader with each of the seven, so that no two
+/// share a body (1.66-1.84 m).
+fn karateka_body(level: f64) -> Body {
+    let scale = 0.95 + 0.0167 * (level - 1.0);
+    let b = Body::default();
+    Body {
+        pelvis_half_width: b.pelvis_half_width * scale,
+        thigh: b.thigh * scale,
+        shank: b.shank * scale,
+        foot: b.foot * scale,
+        ankle_height: b.ankle_height,
+        torso: b.torso * scale,
+        neck: b.neck * scale,
+        head: b.head * scale,
+        shoulder_half_width: b.shoulder_half_width * (0.9 + 0.03 * (level - 1.0)),
+        upper_arm: b.upper_arm * scale,
+        forearm: b.forearm * scale,
+        hand: b.hand * scale,
+    }
+}
+
+/// The 20 techniques of Heian Shodan: (technique, turn before it, with the right side).
+const HEIAN_SHODAN: [(Technique, f64, bool); 20] = [
+    (Technique::DownBlock, -PI / 2.0, false),
+    (Technique::Punch, 0.0, true),
+    (Technique::DownBlock, PI, true),
+    (Technique::HammerFist, 0.0, true),
+    (Technique::Punch, 0.0, false),
+    (Technique::DownBlock, -PI / 2.0, false),
+    (Technique::RisingBlock, 0.0, true),
+    (Technique::RisingBlock, 0.0, false),
+    (Technique::RisingBlock, 0.0, true),
+    (Technique::DownBlock, -1.5 * PI, false),
+    (Technique::Punch, 0.0, true),
+    (Technique::DownBlock, PI, true),
+    (Technique::Punch, 0.0, false),
+    (Technique::DownBlock, -PI / 2.0, false),
+    (Technique::Punch, 0.0, true),
+    (Technique::Punch, 0.0, false),
+    (Technique::Punch, 0.0, true),
+    (Technique::KnifeHand, -1.5 * PI, false),
+    (Technique::KnifeHand, PI / 4.0, true),
+    (Technique::KnifeHand, 0.75 * PI, true),
+];
+
+/// Heian Shodan by the karateka of belt level `level` (1-7, see [`BELTS`]; other values give
+/// karatekas in between or beyond) at 120 Hz: the motion (`kata_L<level>_<belt>`) and its 20
+/// techniques' frame ranges.
+pub fn heian_shodan(level: f64) -> Result<Built, MotionError> {
+    let skill = belt_skill(level);
+    let body = karateka_body(level);
+    let makers = HEIAN_SHODAN
+        .iter()
+        .map(|&(t, turn, right)| technique(t, turn, right, skill, body))
+        .collect();
+    let name = if skill.name == "in between" {
+        format!("kata_L{level:.2}")
+    } else {
+        format!("kata_L{level}_{}", skill.name)
+    };
+    build(&name, &body, makers, 120.0, 0.2)
 }

@@ -1,6 +1,6 @@
 //! The built-in demos, generated in code (nothing is downloaded or copied): (a) walking, waving,
-//! turning and walking back in three emotional styles (section 3), (b) a short kata at three
-//! skill levels (section 4), (c) the word "ICAR" written by two hands with the writer's arm
+//! turning and walking back in three emotional styles (section 3), (b) the kata Heian Shodan
+//! (20 techniques) by seven karatekas of the belt levels white to black (section 4), (c) the word "ICAR" written by two hands with the writer's arm
 //! markers (section 5). Each comes with the true frame ranges of its movement primitives.
 
 pub mod body;
@@ -53,7 +53,7 @@ impl Demo {
     pub fn title(self) -> &'static str {
         match self {
             Self::Walking => "Walking styles",
-            Self::Kata => "Kata skill levels",
+            Self::Kata => "Kata: Heian Shodan by 7 belt levels",
             Self::Handwriting => "Handwriting ICAR",
             Self::Large => "Large morph (7 × 20 × 41 points)",
         }
@@ -71,9 +71,9 @@ impl Demo {
                 .iter()
                 .map(|s| walking::walking_sequence(*s))
                 .collect(),
-            Self::Kata => [kata::BEGINNER, kata::INTERMEDIATE, kata::EXPERT]
+            Self::Kata => kata::BELTS
                 .iter()
-                .map(|s| kata::kata_sequence(*s))
+                .map(|b| kata::heian_shodan(f64::from(b.level)))
                 .collect(),
             Self::Handwriting => [handwriting::WRITER_A, handwriting::WRITER_B]
                 .iter()
