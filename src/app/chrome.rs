@@ -108,6 +108,14 @@ impl HstmmApp {
                 if ui.button("Frame all (F)").clicked() {
                     self.frame_all();
                 }
+                if ui
+                    .button("Presentation (F11)")
+                    .on_hover_text("The result full screen with a big slider, for live demos")
+                    .clicked()
+                {
+                    let ctx = ui.ctx().clone();
+                    self.enter_presentation(Some(&ctx));
+                }
                 let mut side = self.editor.project.view.side_by_side;
                 if ui.checkbox(&mut side, "Side by side").changed() {
                     self.editor.project.view.side_by_side = side;

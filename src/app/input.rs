@@ -10,6 +10,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Space", "play or pause"),
     ("Left / Right", "previous or next frame"),
     ("F", "frame all figures"),
+    (
+        "F11",
+        "presentation mode (Esc leaves; arrows, 1-6, Space inside)",
+    ),
     ("S", "split the primitive under the cursor"),
     ("Delete", "join the chosen primitive with its neighbour"),
     ("Ctrl+Z", "undo"),
@@ -62,6 +66,10 @@ impl HstmmApp {
         }
         if f_key {
             self.frame_all();
+        }
+        if ctx.input(|i| i.key_pressed(egui::Key::F11)) {
+            self.enter_presentation(Some(ctx));
+            return;
         }
         let (split, delete) = ctx.input(|i| {
             (

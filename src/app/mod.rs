@@ -24,6 +24,7 @@ mod panel;
 mod pipeline;
 mod plots;
 pub mod png;
+pub mod present;
 pub mod renderer;
 mod result;
 mod robot_view;
@@ -88,6 +89,8 @@ pub struct HstmmApp {
     loading: Vec<loading::Loading>,
     /// A CSV waiting for its column mapping.
     mapping: Option<mapping_dialog::MappingDialog>,
+    /// Presentation mode, while it is on.
+    pub presentation: Option<present::Presenter>,
     gpu: GpuState,
     /// The viewport's last rectangle (points), for screenshots.
     viewport_rect: Option<egui::Rect>,
@@ -176,6 +179,7 @@ impl HstmmApp {
             motions: MotionStore::default(),
             loading: Vec::new(),
             mapping: None,
+            presentation: None,
             gpu: GpuState::default(),
             viewport_rect: None,
         };
@@ -259,7 +263,9 @@ impl HstmmApp {
 impl eframe::App for HstmmApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        self.handle_input(&ctx);
+        if self.presentation.is_none() {
+            self.handle_input(&ctx);
+        }
         let (dt, now, wall_dt) = ctx.input(|i| (i.stable_dt as f64, i.time, i.unstable_dt as f64));
         self.measure_begin(&ctx);
         self.update_analysis();
@@ -279,6 +285,14 @@ impl eframe::App for HstmmApp {
         }
         self.autosave(now);
         self.screenshots(&ctx, now);
+        if self.presentation.is_some() {
+            self.presentation_ui(ui);
+            if let Some(painter) = &self.gpu.soft_painter {
+                painter.take_over(&ctx);
+            }
+            self.measure_end(&ctx, wall_dt);
+            return;
+        }
         // In a window the frame is cleared to the panel colour: panels without a fill of their
         // own spare a software renderer shading every pixel twice.
         let mut panel = egui::Frame::side_top_panel(ui.style());
@@ -341,8 +355,9 @@ impl eframe::App for HstmmApp {
     }
 }
 
-/// Runs the editor; `files` are opened at start (motion files, a project, or `demo:NAME`).
-pub fn run(files: Vec<PathBuf>) -> Result<(), eframe::Error> {
+/// Runs the editor; `files` are opened at start (motion files, a project, or `demo:NAME`), in
+/// presentation mode with `present`.
+pub fn run(files: Vec<PathBuf>, present: bool) -> Result<(), eframe::Error> {
     let mut options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1280.0, 800.0])
@@ -378,6 +393,10 @@ pub fn run(files: Vec<PathBuf>) -> Result<(), eframe::Error> {
             }
             if !files.is_empty() {
                 app.open_paths(&files);
+            }
+            if present {
+                app.wait_for_background();
+                app.enter_presentation(Some(&cc.egui_ctx));
             }
             Ok(Box::new(app))
         }),

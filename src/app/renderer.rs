@@ -68,8 +68,8 @@ pub struct ViewportResources {
     views: Vec<View>,
 }
 
-/// Most views the resources keep (the main viewport and the PA-10 view).
-pub const MAX_VIEWS: usize = 4;
+/// Most views the resources keep (the main viewport, the PA-10 view, presentation's insets).
+pub const MAX_VIEWS: usize = 16;
 
 impl ViewportResources {
     /// Builds the pipeline for egui's target format and, when egui's pass has one, its depth

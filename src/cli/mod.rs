@@ -38,7 +38,7 @@ use clap::{CommandFactory, Parser, Subcommand};
     name = "hstmm",
     version,
     about = "Hierarchical spatio-temporal morphable models of motion capture",
-    override_usage = "hstmm [FILE | demo:NAME | PROJECT.json]...   (the editor)\n       hstmm <COMMAND> [ARGS]...",
+    override_usage = "hstmm [FILE | demo:NAME | PROJECT.json]...   (the editor)\n       hstmm --present FILE... | demo:NAME | PROJECT.json   (presentation mode)\n       hstmm <COMMAND> [ARGS]...",
     after_help = "Without a command, hstmm opens the editor: on its built-in demo, or on the motion \
                   files, project (.json) or built-in demos (demo:walking, demo:kata, \
                   demo:handwriting, demo:large) given."
@@ -72,7 +72,18 @@ enum Command {
 /// Parses `args` (including the program name) and runs the command: no arguments, or files
 /// that are not a command, open the editor (feature `gui`).
 pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
-    let args: Vec<OsString> = args.into_iter().collect();
+    let mut args: Vec<OsString> = args.into_iter().collect();
+    // `hstmm --present FILE | demo:NAME | PROJECT.json`: the editor in presentation mode.
+    let present = args.get(1).is_some_and(|a| a == "--present");
+    if present {
+        args.remove(1);
+        if args.len() <= 1 {
+            eprintln!(
+                "error: --present needs a project, files or demo:NAME (hstmm --present demo:kata)"
+            );
+            return ExitCode::from(2);
+        }
+    }
     let first = args.get(1).and_then(|a| a.to_str()).unwrap_or("");
     let is_command = Cli::command()
         .get_subcommands()
@@ -91,7 +102,10 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
             );
             return ExitCode::from(2);
         }
-        return editor(args.iter().skip(1).map(std::path::PathBuf::from).collect());
+        return editor(
+            args.iter().skip(1).map(std::path::PathBuf::from).collect(),
+            present,
+        );
     }
     let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
@@ -114,7 +128,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Some(Command::Morph(args)) => morph::run(&args),
         Some(Command::Retarget(args)) => retarget::run(&args),
         Some(Command::Estimate(args)) => estimate::run(&args),
-        None => return editor(Vec::new()),
+        None => return editor(Vec::new(), false),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -157,8 +171,8 @@ fn nearest_command(word: &str) -> Option<String> {
 }
 
 #[cfg(feature = "gui")]
-fn editor(files: Vec<std::path::PathBuf>) -> ExitCode {
-    match crate::app::run(files) {
+fn editor(files: Vec<std::path::PathBuf>, present: bool) -> ExitCode {
+    match crate::app::run(files, present) {
         Ok(()) => ExitCode::SUCCESS,
         // No display, no GPU: the machine, not the input.
         Err(e) => {
@@ -170,7 +184,7 @@ fn editor(files: Vec<std::path::PathBuf>) -> ExitCode {
 
 /// Without the `gui` feature there is no editor: the help, and files are an error.
 #[cfg(not(feature = "gui"))]
-fn editor(files: Vec<std::path::PathBuf>) -> ExitCode {
+fn editor(files: Vec<std::path::PathBuf>, _present: bool) -> ExitCode {
     let _ = Cli::command().print_help();
     say!();
     if files.is_empty() {

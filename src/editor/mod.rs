@@ -8,6 +8,7 @@
 pub mod auto_segment;
 pub mod command;
 pub mod playback;
+pub mod presentation;
 pub mod presets;
 pub mod project;
 pub mod timeline;
