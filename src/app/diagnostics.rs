@@ -102,7 +102,15 @@ impl HstmmApp {
         };
         m.begin();
         ctx.request_repaint();
-        let (k, drag, halfway) = (m.frame_index(), m.drag, m.halfway());
+        let (k, drag, halfway, compare) = (m.frame_index(), m.drag, m.halfway(), m.compare);
+        if compare {
+            // Blocks of 20 frames in turn, so that drift in the machine's speed falls on both.
+            self.state.figure_style = if (k / 20) % 2 == 1 {
+                super::scene::FigureStyle::Shaded
+            } else {
+                super::scene::FigureStyle::Lines
+            };
+        }
         if drag {
             let value = 0.5 + 0.4 * (k as f64 * 0.15).sin();
             self.edit_in_gesture(
@@ -115,7 +123,7 @@ impl HstmmApp {
                 Some(1),
             );
         }
-        if halfway {
+        if halfway && !compare {
             if let Some(path) = self.diagnostics.measure_open.take() {
                 eprintln!("loading {} in the background", path.display());
                 self.open_paths(&[path]);
@@ -126,7 +134,13 @@ impl HstmmApp {
     /// Ends a measured frame; the report goes to stderr and the window closes when all frames
     /// are in.
     pub(super) fn measure_end(&mut self, ctx: &egui::Context, wall_dt_s: f64) {
-        let loading = if !self.loading.is_empty() {
+        let compare = self.diagnostics.measure.as_ref().is_some_and(|m| m.compare);
+        let loading = if compare {
+            match self.state.figure_style {
+                super::scene::FigureStyle::Lines => LoadPhase::Before,
+                super::scene::FigureStyle::Shaded => LoadPhase::Loading,
+            }
+        } else if !self.loading.is_empty() {
             LoadPhase::Loading
         } else if self.diagnostics.measure_open.is_none() && Switches::get().measure_open.is_some()
         {

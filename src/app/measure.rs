@@ -5,14 +5,18 @@
 //! rendering), the time the app's own update took (edit, morph, UI) and the CPU time of the
 //! rasteriser's threads, then close the window. With `HSTMM_MEASURE_OPEN=FILE` the file starts
 //! loading in the background halfway through, and the frames before the load and while it runs
-//! are reported apart (the window must keep drawing while a large file loads).
+//! are reported apart (the window must keep drawing while a large file loads). With
+//! `HSTMM_MEASURE_COMPARE=1` the figures are drawn as thin lines (the old drawing) and as shaded
+//! capsules in turns of 20 frames, reported apart: the new drawing's cost as a ratio in one run.
 
 use std::time::Instant;
 
 /// Frames skipped before measuring (start-up, first allocations).
 const WARM_UP: usize = 30;
 
-/// Where a frame stands to a background load (`HSTMM_MEASURE_OPEN`).
+/// Where a frame stands in a measurement of two halves: before a background load
+/// (`HSTMM_MEASURE_OPEN`) or with the old drawing (`HSTMM_MEASURE_COMPARE`), then while the
+/// load runs or with the new drawing; after the load (not reported).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LoadPhase {
     Before,
@@ -26,6 +30,8 @@ pub struct Measure {
     pub frames: usize,
     /// Move a weight every frame.
     pub drag: bool,
+    /// Old drawing in the first half, new in the second.
+    pub compare: bool,
     wall_s: Vec<f64>,
     update_s: Vec<f64>,
     /// Each frame's phase of a background load: before it, while it runs, after it.
@@ -88,6 +94,7 @@ impl Measure {
         Some(Self {
             frames: frames.max(1),
             drag,
+            compare: switches.measure_compare,
             wall_s: Vec::new(),
             update_s: Vec::new(),
             loading: Vec::new(),
@@ -162,9 +169,14 @@ impl Measure {
             };
             let (idle, idle95, n_idle) = part(&of(LoadPhase::Before));
             let (busy, busy95, n_busy) = part(&of(LoadPhase::Loading));
+            let (first, second) = if self.compare {
+                ("with thin lines", "with shaded capsules")
+            } else {
+                ("before loading", "while a file loads")
+            };
             split = format!(
-                "; before loading {idle:.2} ms (95th {idle95:.2} ms, {n_idle} frames), while a \
-                 file loads {busy:.2} ms (95th {busy95:.2} ms, {n_busy} frames): ratio {:.2}",
+                "; {first} {idle:.2} ms (95th {idle95:.2} ms, {n_idle} frames), {second} \
+                 {busy:.2} ms (95th {busy95:.2} ms, {n_busy} frames): ratio {:.2}",
                 busy / idle.max(1e-9)
             );
         }

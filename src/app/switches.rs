@@ -4,6 +4,8 @@
 //!   `HSTMM_MEASURE_DRAG=N`: the same while a weight slider is dragged on the large morph.
 //! - `HSTMM_MEASURE_OPEN=FILE`: while measuring, open FILE in the background halfway through
 //!   (the frame time while a large file loads).
+//! - `HSTMM_MEASURE_COMPARE=1`: while measuring, draw the figures as thin lines and as shaded
+//!   capsules in turns of 20 frames (the new drawing's cost in one run).
 //! - `HSTMM_SCREENSHOT=PATH.png`: save the viewport once, two seconds in.
 //! - `HSTMM_SOFT_PAINT=0`: leave all painting to egui on a software renderer (to compare).
 //! - `HSTMM_VSYNC=0`: do not wait for the display (for measuring).
@@ -17,6 +19,8 @@ pub struct Switches {
     /// Frames to measure, and whether a weight is dragged meanwhile.
     pub measure: Option<(usize, bool)>,
     pub measure_open: Option<PathBuf>,
+    /// Measure the old drawing (thin lines) against the new (capsules) in one run.
+    pub measure_compare: bool,
     pub screenshot: Option<PathBuf>,
     pub soft_paint: bool,
     pub vsync: bool,
@@ -41,6 +45,7 @@ impl Switches {
         Self {
             measure,
             measure_open: var("HSTMM_MEASURE_OPEN").map(PathBuf::from),
+            measure_compare: var("HSTMM_MEASURE_COMPARE").is_some_and(|v| v == "1"),
             screenshot: var("HSTMM_SCREENSHOT").map(PathBuf::from),
             soft_paint: !off("HSTMM_SOFT_PAINT"),
             vsync: !off("HSTMM_VSYNC"),
