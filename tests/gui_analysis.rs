@@ -11,7 +11,7 @@ use common::gui::{harness, load};
 use eframe::egui;
 use egui_kittest::kittest::Queryable;
 use hstmm::app::Demo;
-use hstmm::demo::kata::{kata_sequence, EXPERT, INTERMEDIATE};
+use hstmm::demo::kata::heian_shodan;
 use hstmm::estimate::{label, segment_and_estimate, EstimateParams, LabelValue, Labels};
 use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
 
@@ -21,7 +21,8 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
     load(&mut h, Demo::Kata);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("karateka.trc");
-    let built = kata_sequence(INTERMEDIATE.towards(&EXPERT, 0.5)).unwrap();
+    // A karateka half way between the green (level 4) and the blue belt (5).
+    let built = heian_shodan(4.5).unwrap();
     hstmm::formats::write_file(&built.motion, &path).unwrap();
     h.state_mut().analyse_performance(&path);
     h.state_mut().wait_for_analysis();
@@ -92,14 +93,15 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
         "prototypes {names:?}: weights {:?}, residual {:.4}",
         e.weights, e.residual
     );
-    // Half way from the intermediate (skill 2) to the expert (3), cut within a frame or so.
+    // Half way from the green belt (level 4) to the blue (5), cut within a frame or so.
     assert!(off <= 12, "cut {off} frames off");
-    let (level, _) = label(&Labels::Numeric(vec![1.0, 2.0, 3.0]), &e.weights);
+    let levels = (1..=7).map(f64::from).collect();
+    let (level, _) = label(&Labels::Numeric(levels), &e.weights);
     let LabelValue::Number(level) = level else {
         panic!("numeric labels give numbers");
     };
     eprintln!("skill {level:.3}");
-    assert!((level - 2.5).abs() < 0.1, "skill {level}");
+    assert!((level - 4.5).abs() < 0.1, "skill {level}");
     assert!(
         e.weights.iter().all(|w| *w >= 0.0),
         "convex sliders, convex estimate: {:?}",
@@ -108,6 +110,9 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
     // The panel names the performance and offers its weights.
     h.get_by_label_contains("most like");
     let before = app.editor.project.clone();
+    // With seven karatekas the side panel scrolls.
+    h.get_by_label("Use these weights").scroll_to_me();
+    h.run();
     h.get_by_label("Use these weights").click();
     h.run();
     let weights = &h.state().editor.project.weights;

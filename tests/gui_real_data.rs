@@ -226,3 +226,32 @@ fn two_writers_word_is_morphed_and_written_by_the_arm_and_alpha_changes_fig16() 
         total(&first.joint_velocity)
     );
 }
+
+/// Two real files of each kind open with the figure in focus filling at least half the
+/// viewport's height: Bandai walks (BVH, centimetres) and two writers' UNIPEN "Hotel".
+#[test]
+fn real_files_open_with_the_figures_large() {
+    let Some(data) = common::shared_data("real_files_open_with_the_figures_large") else {
+        return;
+    };
+    let walks = data.join("bandai-walk/data");
+    let words = data.join("unipen/data/6/sie/word");
+    let cases = [
+        vec![
+            walks.join("dataset-1_walk_happy_001.bvh"),
+            walks.join("dataset-1_walk_sad_001.bvh"),
+        ],
+        vec![
+            words.join("gsaa/gsaa1007.dat"),
+            words.join("htca/htca1007.dat"),
+        ],
+    ];
+    for files in cases {
+        let mut h = harness();
+        open(&mut h, &files);
+        let (each, together) = h.state().figure_heights_on_screen();
+        let result = *each.last().unwrap();
+        eprintln!("{files:?}: the result {result:.2}, together {together:.2}, each {each:.2?}");
+        assert!(result >= 0.5, "{files:?}: the result fills {result:.2}");
+    }
+}

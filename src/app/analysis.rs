@@ -228,14 +228,7 @@ impl HstmmApp {
                     );
                 }
                 weight_bars(ui, &e.weights, &names);
-                ui.label("per primitive (bar: the weights stacked in the prototypes' colours)");
-                for p in &e.primitives {
-                    let title = primitive_names
-                        .get(p.primitive)
-                        .cloned()
-                        .unwrap_or_else(|| format!("{}", p.primitive + 1));
-                    stacked_bar(ui, &title, p.residual, &p.weights, &names);
-                }
+                // The actions before the per-primitive rows, which may be many.
                 ui.horizontal(|ui| {
                     if ui
                         .button("Use these weights")
@@ -251,6 +244,14 @@ impl HstmmApp {
                         close = true;
                     }
                 });
+                ui.label("per primitive (bar: the weights stacked in the prototypes' colours)");
+                for p in &e.primitives {
+                    let title = primitive_names
+                        .get(p.primitive)
+                        .cloned()
+                        .unwrap_or_else(|| format!("{}", p.primitive + 1));
+                    stacked_bar(ui, &title, p.residual, &p.weights, &names);
+                }
             }
         }
         if close {

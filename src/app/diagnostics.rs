@@ -41,7 +41,10 @@ impl Default for Diagnostics {
 impl HstmmApp {
     /// Asks eframe for the next frame's pixels and writes the viewport's part of them as PNG.
     pub fn screenshot(&mut self, ctx: &egui::Context, path: PathBuf) {
-        let rect = self.viewport_rect.unwrap_or(ctx.content_rect());
+        let rect = match self.viewport_rect {
+            Some(r) if !Switches::get().screenshot_window => r,
+            _ => ctx.content_rect(),
+        };
         let ppp = ctx.pixels_per_point();
         let sender = self.diagnostics.screenshots.0.clone();
         let callback = egui::ScreenshotCallback::new(move |image| {
@@ -84,11 +87,18 @@ impl HstmmApp {
                 self.screenshot(ctx, path);
             }
             ctx.request_repaint();
+        } else if Switches::get().screenshot.is_some() {
+            // Until the scripted screenshot's message is in.
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         while let Ok(message) = self.diagnostics.screenshots.1.try_recv() {
             eprintln!("{message}");
             if !message.starts_with("saved ") {
                 self.diagnostics.errors.push(message);
+            }
+            if Switches::get().screenshot.is_some() && self.diagnostics.screenshot_taken {
+                // A scripted screenshot: done.
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             }
         }
     }

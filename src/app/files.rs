@@ -13,7 +13,7 @@ use super::session::{PrototypeKey, Session};
 use super::HstmmApp;
 use crate::demo::Demo;
 use crate::editor::command::Editor;
-use crate::editor::project::{self, Project, PrototypeEntry};
+use crate::editor::project::{self, Project};
 use crate::formats::write_file;
 use crate::Motion;
 
@@ -28,24 +28,12 @@ impl HstmmApp {
                 return;
             }
         };
-        let names = built
-            .first()
-            .map(|b| b.names.iter().map(|s| s.to_string()).collect())
-            .unwrap_or_default();
-        let mut entries = Vec::with_capacity(built.len());
-        for b in built {
-            let entry = PrototypeEntry {
-                path: format!("demo:{}", b.motion.name),
-                cuts: b.cuts.clone(),
-                frames: b.motion.frame_count(),
-                units: None,
-                columns: None,
-            };
+        let project = Project::of_demo(&built);
+        for (entry, b) in project.prototypes.iter().zip(built) {
             self.motions
-                .insert(PrototypeKey::of(&entry), Arc::new(b.motion));
-            entries.push(entry);
+                .insert(PrototypeKey::of(entry), Arc::new(b.motion));
         }
-        self.start_session(Project::new(entries, names), None);
+        self.start_session(project, None);
     }
 
     /// Starts a new session on `project` (its motions already in the store): everything derived

@@ -14,6 +14,7 @@ pub mod camera;
 mod chrome;
 mod diagnostics;
 mod files;
+pub mod icon;
 mod input;
 mod inspector;
 pub mod jobs;
@@ -358,11 +359,16 @@ impl eframe::App for HstmmApp {
 /// Runs the editor; `files` are opened at start (motion files, a project, or `demo:NAME`), in
 /// presentation mode with `present`.
 pub fn run(files: Vec<PathBuf>, present: bool) -> Result<(), eframe::Error> {
+    let mut viewport = egui::ViewportBuilder::default()
+        .with_inner_size([1280.0, 800.0])
+        .with_title("hstmm")
+        .with_app_id("hstmm")
+        .with_drag_and_drop(true);
+    if let Some(icon) = icon::window_icon() {
+        viewport = viewport.with_icon(std::sync::Arc::new(icon));
+    }
     let mut options = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default()
-            .with_inner_size([1280.0, 800.0])
-            .with_title("hstmm")
-            .with_drag_and_drop(true),
+        viewport,
         renderer: eframe::Renderer::Wgpu,
         depth_buffer: 32,
         // No gradients to band; dithering costs per pixel on software renderers.
@@ -397,6 +403,11 @@ pub fn run(files: Vec<PathBuf>, present: bool) -> Result<(), eframe::Error> {
             if present {
                 app.wait_for_background();
                 app.enter_presentation(Some(&cc.egui_ctx));
+            }
+            if let Some(t) = Switches::get().start_at_s {
+                app.wait_for_background();
+                app.playback.seek(t);
+                app.frame_focus();
             }
             Ok(Box::new(app))
         }),

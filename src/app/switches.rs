@@ -7,6 +7,8 @@
 //! - `HSTMM_MEASURE_COMPARE=1`: while measuring, draw the figures as thin lines and as shaded
 //!   capsules in turns of 20 frames (the new drawing's cost in one run).
 //! - `HSTMM_SCREENSHOT=PATH.png`: save the viewport once, two seconds in.
+//! - `HSTMM_SCREENSHOT_WINDOW=1`: the screenshot takes the whole window.
+//! - `HSTMM_START_AT_S=T`: the playback cursor starts at T seconds (for screenshots).
 //! - `HSTMM_SOFT_PAINT=0`: leave all painting to egui on a software renderer (to compare).
 //! - `HSTMM_VSYNC=0`: do not wait for the display (for measuring).
 
@@ -22,6 +24,10 @@ pub struct Switches {
     /// Measure the old drawing (thin lines) against the new (capsules) in one run.
     pub measure_compare: bool,
     pub screenshot: Option<PathBuf>,
+    /// The screenshot takes the whole window, not only the viewport.
+    pub screenshot_window: bool,
+    /// Where the playback cursor is put at start (seconds; scripted screenshots).
+    pub start_at_s: Option<f64>,
     pub soft_paint: bool,
     pub vsync: bool,
 }
@@ -47,6 +53,10 @@ impl Switches {
             measure_open: var("HSTMM_MEASURE_OPEN").map(PathBuf::from),
             measure_compare: var("HSTMM_MEASURE_COMPARE").is_some_and(|v| v == "1"),
             screenshot: var("HSTMM_SCREENSHOT").map(PathBuf::from),
+            screenshot_window: var("HSTMM_SCREENSHOT_WINDOW").is_some_and(|v| v == "1"),
+            start_at_s: var("HSTMM_START_AT_S")
+                .and_then(|v| v.to_str()?.trim().parse().ok())
+                .filter(|t: &f64| t.is_finite() && *t >= 0.0),
             soft_paint: !off("HSTMM_SOFT_PAINT"),
             vsync: !off("HSTMM_VSYNC"),
         }

@@ -10,8 +10,9 @@ use super::scene::{self, Figure, Shapes};
 
 /// How much of the result's past its trail shows.
 const TRAIL_S: f64 = 1.5;
-/// How much of the view framed figures fill (1: to its edges).
-const FILL: f64 = 0.9;
+/// How much of the view framed figures fill (1: to its edges): the figure in focus large, its
+/// neighbours in sight at the sides.
+const FILL: f64 = 0.8;
 /// How fast the camera follows the figures (per second).
 const FOLLOW_PER_S: f64 = 3.0;
 use super::HstmmApp;

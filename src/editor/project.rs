@@ -161,6 +161,26 @@ pub enum ProjectError {
 }
 
 impl Project {
+    /// The project of a built-in demo's prototypes: `demo:<name>` entries with their true cuts,
+    /// the first one's primitive names, equal weights.
+    pub fn of_demo(built: &[crate::demo::Built]) -> Self {
+        let entries = built
+            .iter()
+            .map(|b| PrototypeEntry {
+                path: format!("demo:{}", b.motion.name),
+                cuts: b.cuts.clone(),
+                frames: b.motion.frame_count(),
+                units: None,
+                columns: None,
+            })
+            .collect();
+        let names = built
+            .first()
+            .map(|b| b.names.iter().map(|s| s.to_string()).collect())
+            .unwrap_or_default();
+        Self::new(entries, names)
+    }
+
     /// An empty project over `prototypes` with equal weights for one primitive each.
     pub fn new(prototypes: Vec<PrototypeEntry>, primitive_names: Vec<String>) -> Self {
         let p = prototypes.len().max(1);
