@@ -38,6 +38,7 @@ pub mod hierarchy;
 pub mod morph;
 pub mod motion;
 pub mod parallel;
+pub mod quality;
 pub mod reference;
 pub mod robot;
 pub mod rotation_blend;

@@ -207,4 +207,22 @@ impl RotationModel {
         }
         Ok(self.skeleton.with_poses(&poses, 1.0 / model.fps))
     }
+
+    /// Makes `synthesis` rigid: its positions become the forward kinematics of the blended
+    /// rotations with the morphed root, so that every bone has the skeleton's length (in the
+    /// model's point order, which is the skeleton's). Returns the skeleton.
+    pub fn make_rigid(
+        &self,
+        model: &HierarchicalModel,
+        synthesis: &mut Synthesis,
+        weights: &[Vec<f64>],
+        order: &[usize],
+    ) -> Result<Skeleton, MorphError> {
+        let skeleton = self.synthesize(model, synthesis, weights, order)?;
+        let positions = skeleton.all_positions_m();
+        if positions.len() == synthesis.positions.len() {
+            synthesis.positions = positions;
+        }
+        Ok(skeleton)
+    }
 }

@@ -612,3 +612,65 @@ fn morph_command_maps_the_karate_kick_columns() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("--columns"), "{err}");
 }
+
+/// `quality --json` on real walks (feet found by name, bones rigid, a path travelled) and on a
+/// pen path (no feet: said so); `morph --json` of two walks is rigid in every format.
+#[test]
+fn quality_of_real_walks_and_a_rigid_morph_in_every_format() {
+    let Some(data) = common::shared_data("quality_of_real_walks_and_a_rigid_morph_in_every_format")
+    else {
+        return;
+    };
+    let walks = data.join("bandai-walk/data");
+    let happy = walks.join("dataset-1_walk_happy_001.bvh");
+    let sad = walks.join("dataset-1_walk_sad_001.bvh");
+    let pen = data.join("unipen/data/6/sie/word/gsaa/gsaa1007.dat");
+    let o = hstmm(&[
+        "quality",
+        happy.to_str().unwrap(),
+        sad.to_str().unwrap(),
+        pen.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lines: Vec<serde_json::Value> = String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 3);
+    for walk in &lines[..2] {
+        assert_eq!(walk["feet"].as_array().unwrap().len(), 6, "{walk}");
+        let skate = walk["skate_mean_cm_s"].as_f64().unwrap();
+        assert!(skate > 0.5 && skate < 10.0, "{walk}");
+        assert!(
+            walk["bone_length_change_pct"].as_f64().unwrap() < 1e-6,
+            "{walk}"
+        );
+        assert!(
+            walk["floor_penetration_cm"].as_f64().unwrap() < 0.5,
+            "{walk}"
+        );
+        assert!(walk["root_path_m"].as_f64().unwrap() > 3.0, "{walk}");
+    }
+    assert!(lines[2]["contacts_note"].as_str().unwrap().contains("foot"));
+    let dir = tempfile::tempdir().unwrap();
+    for ext in ["trc", "csv", "bvh"] {
+        let out = dir.path().join(format!("m.{ext}"));
+        let o = hstmm(&[
+            "morph",
+            happy.to_str().unwrap(),
+            sad.to_str().unwrap(),
+            "--weights",
+            "0.5,0.5",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(j["rigid"], true, "{ext}");
+        let change = j["quality"]["bone_length_change_pct"].as_f64().unwrap();
+        assert!(change < 0.1, "{ext}: {change}");
+    }
+}

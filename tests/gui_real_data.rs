@@ -255,3 +255,44 @@ fn real_files_open_with_the_figures_large() {
         assert!(result >= 0.5, "{files:?}: the result fills {result:.2}");
     }
 }
+
+/// Two real BVH walks of one hierarchy: the editor's result is that skeleton's forward
+/// kinematics, so every bone keeps its length (within 0.1 %) in the preview and in every export.
+#[test]
+fn the_preview_of_real_bvh_walks_keeps_its_bones() {
+    let Some(data) = common::shared_data("the_preview_of_real_bvh_walks_keeps_its_bones") else {
+        return;
+    };
+    let walks = data.join("bandai-walk/data");
+    let mut h = harness();
+    open(
+        &mut h,
+        &[
+            walks.join("dataset-1_walk_active_001.bvh"),
+            walks.join("dataset-1_walk_tired_001.bvh"),
+        ],
+    );
+    let result = h
+        .state()
+        .session
+        .morph
+        .result
+        .as_ref()
+        .unwrap()
+        .motion
+        .clone();
+    let (change, bone) = hstmm::quality::bone_length_change(&result).unwrap();
+    eprintln!("preview: largest bone change {change:.2e} % ({bone})");
+    assert!(change < 0.1, "{bone} changes {change} %");
+    let dir = tempfile::tempdir().unwrap();
+    for ext in ["trc", "csv", "bvh"] {
+        let path = dir.path().join(format!("result.{ext}"));
+        h.state_mut().export(&path);
+        let back = hstmm::formats::read_file(&path).unwrap().1;
+        let mut back = back;
+        back.edges = result.edges.clone();
+        let (change, bone) = hstmm::quality::bone_length_change(&back).unwrap();
+        eprintln!("{ext}: largest bone change {change:.2e} % ({bone})");
+        assert!(change < 0.1, "{ext}: {bone} changes {change} %");
+    }
+}

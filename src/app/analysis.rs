@@ -100,7 +100,13 @@ impl HstmmApp {
         if let Some((key, outcome)) = Job::take_finished(&mut analysis.job) {
             analysis.take(key, outcome);
         }
-        let Some((model_key, model)) = self.session.morph.model.as_ref() else {
+        let Some((model_key, model)) = self
+            .session
+            .morph
+            .model
+            .as_ref()
+            .map(|(k, b)| (k, &b.model))
+        else {
             return;
         };
         // The model and the kind of weights (convex sliders: convex estimate).

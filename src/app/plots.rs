@@ -194,7 +194,7 @@ impl HstmmApp {
     /// τ_p(u) = s_p(u) − u and ξ_p(u) = ζ_p(s_p(u)) − ζ_0(u) of the chosen coordinate, primitive
     /// after primitive in the result's order (x: output segment + reference time u in [0, 1]).
     fn fields_plot(&mut self, ui: &mut egui::Ui) {
-        let Some((_, model)) = self.session.morph.model.as_ref() else {
+        let Some(model) = self.session.morph.model.as_ref().map(|(_, b)| &b.model) else {
             ui.label("The correspondence fields appear when the model is built.");
             return;
         };

@@ -10,12 +10,21 @@ use super::session::PrototypeKey;
 use super::HstmmApp;
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentCache};
 use crate::robot::Retargeting;
+use crate::rotation_blend::RotationModel;
 
 /// Models kept for undo besides the current one.
 const MODEL_CACHE: usize = 3;
 
+/// A model as the editor keeps it: the hierarchical model, and the rotation model when the
+/// prototypes share one BVH hierarchy (the result is then that skeleton's forward kinematics:
+/// rigid bones).
+pub struct Built {
+    pub model: HierarchicalModel,
+    pub rotations: Option<RotationModel>,
+}
+
 /// The model, or why it could not be built.
-pub type ModelOutcome = Result<HierarchicalModel, String>;
+pub type ModelOutcome = Result<Built, String>;
 
 /// What a hierarchical model is built from: each prototype's source and cuts, its length, and
 /// λ (bit for bit).
@@ -98,7 +107,11 @@ impl HstmmApp {
             // Prototypes at other rates (UNIPEN writers, mixed captures) are resampled to the
             // first one's, their cuts with them.
             let made = to_common_rate(&motions, &cuts)
-                .and_then(|(motions, cuts)| HierarchicalModel::build(&motions, &cuts, &params))
+                .and_then(|(motions, cuts)| {
+                    let model = HierarchicalModel::build(&motions, &cuts, &params)?;
+                    let rotations = RotationModel::build(&motions, &model).ok();
+                    Ok(Built { model, rotations })
+                })
                 .map_err(|e| e.to_string());
             progress.store(total, std::sync::atomic::Ordering::Relaxed);
             made
@@ -135,7 +148,7 @@ impl HstmmApp {
     }
 
     /// Makes `model` the current one; the previous goes to the cache of recent models.
-    fn keep_model(&mut self, model: (ModelKey, HierarchicalModel)) {
+    fn keep_model(&mut self, model: (ModelKey, Built)) {
         if let Some(previous) = self.session.morph.model.replace(model) {
             self.session.morph.cache.push_front(previous);
             self.session.morph.cache.truncate(MODEL_CACHE);
@@ -158,9 +171,10 @@ impl HstmmApp {
 
     /// The result (and the PA-10 writing it) from the current model and weights.
     fn synthesize(&mut self) {
-        let Some((key, model)) = self.session.morph.model.as_ref() else {
+        let Some((key, built)) = self.session.morph.model.as_ref() else {
             return;
         };
+        let model = &built.model;
         let cache = match &mut self.session.morph.segment_cache {
             Some((k, cache)) if k == key => cache,
             slot => &mut slot.insert((key.clone(), SegmentCache::default())).1,
@@ -171,7 +185,15 @@ impl HstmmApp {
             .and_then(|mut s| {
                 self.session.morph.boundaries = std::mem::take(&mut s.boundaries);
                 self.session.morph.guards = std::mem::take(&mut s.guards);
-                model.into_motion(s, "result", &self.session.figures[0].motion)
+                let skeleton = match &built.rotations {
+                    Some(r) => Some(r.make_rigid(model, &mut s, &p.weights, &p.order)?),
+                    None => None,
+                };
+                let m = model.into_motion(s, "result", &self.session.figures[0].motion)?;
+                match skeleton {
+                    Some(sk) => m.with_skeleton(sk).map_err(Into::into),
+                    None => Ok(m),
+                }
             });
         let made = made.and_then(|m| match self.result_pen(m.frame_count()) {
             Some(pen) => m.with_pen_down(pen).map_err(Into::into),

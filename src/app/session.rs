@@ -8,14 +8,14 @@ use std::sync::Arc;
 use super::analysis::Analysis;
 use super::inspector::SegmentOutcome;
 use super::jobs::Job;
-use super::result::{ModelKey, ModelOutcome};
+use super::result::{Built, ModelKey, ModelOutcome};
 use super::scene::Figure;
 use crate::editor::auto_segment::Proposal;
 use crate::editor::project::PrototypeEntry;
 use crate::editor::timeline::BoundaryDrag;
 use crate::formats::csv_columns::ColumnMapping;
 use crate::formats::LengthUnit;
-use crate::hierarchy::{HierarchicalModel, SegmentCache, SegmentGuard};
+use crate::hierarchy::{SegmentCache, SegmentGuard};
 use crate::robot::Retargeting;
 use crate::Motion;
 
@@ -44,9 +44,9 @@ pub struct MorphState {
     pub robot: Option<Figure>,
     /// The hierarchical model of the prototypes and cuts with its key (rebuilt in the
     /// background only when they change; a weight change only synthesises).
-    pub(super) model: Option<(ModelKey, HierarchicalModel)>,
+    pub(super) model: Option<(ModelKey, Built)>,
     /// Recently used models (undo of a cut edit is instant).
-    pub(super) cache: VecDeque<(ModelKey, HierarchicalModel)>,
+    pub(super) cache: VecDeque<(ModelKey, Built)>,
     /// The last synthesis's output segments and the key of the model that made them (a weight
     /// change recomputes only the segments it touches).
     pub(super) segment_cache: Option<(ModelKey, SegmentCache)>,

@@ -236,7 +236,13 @@ fn lambda_row(ui: &mut egui::Ui, view: &PanelView) -> Option<(Command, Option<u6
         .morph
         .model
         .as_ref()
-        .map(|(_, m)| m.primitives.iter().map(|p| p.effective_lambda).collect())
+        .map(|(_, m)| {
+            m.model
+                .primitives
+                .iter()
+                .map(|p| p.effective_lambda)
+                .collect()
+        })
         .unwrap_or_default();
     let mut command = None;
     ui.horizontal(|ui| {

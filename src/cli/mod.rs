@@ -25,6 +25,7 @@ mod features;
 mod info;
 mod morph;
 mod parse;
+mod quality;
 mod retarget;
 mod segment;
 
@@ -67,6 +68,8 @@ enum Command {
     /// Estimate where performances lie between the prototypes, primitive by primitive
     /// (analysis by synthesis: style or skill).
     Estimate(estimate::EstimateArgs),
+    /// Measure what makes a motion usable: foot skate, floor penetration, bone lengths, path.
+    Quality(quality::QualityArgs),
 }
 
 /// Parses `args` (including the program name) and runs the command: no arguments, or files
@@ -128,6 +131,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Some(Command::Morph(args)) => morph::run(&args),
         Some(Command::Retarget(args)) => retarget::run(&args),
         Some(Command::Estimate(args)) => estimate::run(&args),
+        Some(Command::Quality(args)) => quality::run(&args),
         None => return editor(Vec::new(), false),
     };
     match result {

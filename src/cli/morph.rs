@@ -60,6 +60,10 @@ struct Summary {
     lambda: f64,
     /// Per primitive, λ in the positions' units: λ times the primitive's spatial variance (m²).
     effective_lambda: Vec<f64>,
+    /// Whether the result is a skeleton's forward kinematics (bones keep their lengths).
+    rigid: bool,
+    /// Foot skate, floor penetration (against the prototypes' floor), bone lengths, root path.
+    quality: crate::quality::Quality,
 }
 
 pub fn run(args: &MorphArgs) -> Result<(), CliError> {
@@ -79,21 +83,42 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         Some(o) => parse::order(o)?,
         None => (0..model.primitives.len()).collect(),
     };
-    let synthesis = model
+    let mut synthesis = model
         .synthesize(&weights, &order)
         .map_err(|e| e.to_string())?;
+    // Prototypes of one BVH hierarchy: the result is that skeleton's forward kinematics of the
+    // blended rotations (bones keep their lengths) in every output format.
+    let rotations = RotationModel::build(&prototypes, &model);
+    let skeleton = match &rotations {
+        Ok(r) => Some(
+            r.make_rigid(&model, &mut synthesis, &weights, &order)
+                .map_err(|e| e.to_string())?,
+        ),
+        Err(_) => None,
+    };
     let mut result = model
         .to_motion(&synthesis, "morph", &prototypes[0])
         .map_err(|e| e.to_string())?;
     let format = Format::from_extension(&args.out);
-    if format == Some(Format::Bvh) {
-        let rotations = RotationModel::build(&prototypes, &model)
-            .map_err(|e| format!("BVH output needs BVH prototypes with one hierarchy: {e}"))?;
-        let skeleton = rotations
-            .synthesize(&model, &synthesis, &weights, &order)
-            .map_err(|e| e.to_string())?;
-        result = result.with_skeleton(skeleton).map_err(|e| e.to_string())?;
+    match skeleton {
+        Some(skeleton) => result = result.with_skeleton(skeleton).map_err(|e| e.to_string())?,
+        None if format == Some(Format::Bvh) => {
+            let why = rotations.err().map(|e| e.to_string()).unwrap_or_default();
+            return Err(
+                format!("BVH output needs BVH prototypes with one hierarchy: {why}").into(),
+            );
+        }
+        None => {}
     }
+    // The prototypes' floor, for the result's floor penetration.
+    let floor = prototypes
+        .iter()
+        .filter_map(|p| {
+            let feet = crate::quality::foot_points(p);
+            (!feet.is_empty()).then(|| crate::quality::contacts(p, &feet).1)
+        })
+        .fold(None, |lo: Option<f64>, f| Some(lo.map_or(f, |l| l.min(f))));
+    let quality = crate::quality::measure(&result, floor);
     let written = write_file(&result, &args.out)?;
     let extrapolated = model
         .expand_weights(&weights)
@@ -116,6 +141,8 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             .iter()
             .map(|p| p.effective_lambda)
             .collect(),
+        rigid: result.skeleton().is_some(),
+        quality,
     };
     if args.json {
         super::print_json(&summary)?;

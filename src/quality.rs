@@ -1,0 +1,383 @@
+//! What makes a motion usable by an animator, measured: bones that keep their length, feet that
+//! stay planted while they touch the floor and never sink under it, and the path the root
+//! travels (`hstmm quality`, and `morph --json` for its result).
+//!
+//! Foot contacts are found without a click: the foot points are taken from the skeleton's or
+//! marker set's names (heels, toes, ankles, feet), and a foot touches the floor in a frame when
+//! it is low (within 4 % of the figure's height above the floor, the 2nd percentile of the feet's
+//! heights) and slow (below 15 % of the figure's height per second: 25 cm/s for a person), for
+//! at least 0.1 s. The thresholds are relative to the figure's size and the rate, so they
+//! hold in any unit and at any frame rate.
+
+use serde::Serialize;
+
+use crate::motion::{Motion, UpAxis};
+
+/// A foot's height above the floor that may still be a contact, as a fraction of the figure's
+/// height.
+const CONTACT_HEIGHT: f64 = 0.04;
+/// A foot's speed that may still be a contact: fraction of the figure's height per second
+/// (25 cm/s for a person 1.7 m tall).
+const CONTACT_SPEED: f64 = 0.15;
+/// The shortest contact (seconds).
+const CONTACT_MIN_S: f64 = 0.1;
+
+/// The measures of one motion.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Quality {
+    /// The largest change of a bone's length over the motion, in % of its median length
+    /// (`None`: no bones).
+    pub bone_length_change_pct: Option<f64>,
+    /// The bone that changes most (`a-b`).
+    pub worst_bone: Option<String>,
+    /// The feet found, and why contacts were not measured when there are none.
+    pub feet: Vec<String>,
+    pub contacts_note: Option<String>,
+    /// Foot speed while in contact: mean and 95th percentile, cm/s.
+    pub skate_mean_cm_s: Option<f64>,
+    pub skate_p95_cm_s: Option<f64>,
+    /// Frames in contact, summed over the feet.
+    pub contact_frames: usize,
+    /// How far the lowest foot goes below the floor (the feet's 2nd percentile height), cm.
+    pub floor_penetration_cm: Option<f64>,
+    /// The root's (hips, pelvis, else the points' centroid) horizontal path length, m, and its
+    /// heading change, degrees.
+    pub root_path_m: f64,
+    pub heading_change_deg: f64,
+}
+
+/// A point's height (along the up axis).
+fn height(m: &Motion, p: [f64; 3]) -> f64 {
+    match m.up_axis {
+        UpAxis::Y => p[1],
+        UpAxis::Z => p[2],
+    }
+}
+
+/// A point's horizontal coordinates.
+fn ground(m: &Motion, p: [f64; 3]) -> [f64; 2] {
+    match m.up_axis {
+        UpAxis::Y => [p[0], p[2]],
+        UpAxis::Z => [p[0], p[1]],
+    }
+}
+
+fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+fn percentile(values: &mut [f64], q: f64) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(f64::total_cmp);
+    let i = ((values.len() - 1) as f64 * q).round() as usize;
+    Some(values[i])
+}
+
+/// The points whose joint's translation changes over the motion (a skeleton's root, or joints
+/// an exporter gave moving position channels): the edge into such a point is no bone.
+fn moving_points(m: &Motion) -> Vec<usize> {
+    let Some(sk) = m.skeleton() else {
+        return Vec::new();
+    };
+    let names = m.point_names();
+    let n = sk.frame_count();
+    let first = if n > 0 { sk.local_pose(0) } else { Vec::new() };
+    let step = (n / 50).max(1);
+    let later: Vec<_> = (0..n).step_by(step).map(|f| sk.local_pose(f)).collect();
+    sk.joints
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| {
+            later.iter().any(|pose| {
+                let (a, b) = (pose[*j].0, first[*j].0);
+                (a - b).length() > 1e-6 * (1.0 + b.length())
+            })
+        })
+        .filter_map(|(_, joint)| names.iter().position(|n| *n == joint.name))
+        .collect()
+}
+
+/// The largest change of a bone's length over the motion in % of its median length, and the
+/// bone. With a skeleton, edges into joints that translate (a root) are not bones.
+pub fn bone_length_change(m: &Motion) -> Option<(f64, String)> {
+    let names = m.point_names();
+    let moving = moving_points(m);
+    let mut worst: Option<(f64, String)> = None;
+    for &[a, b] in m
+        .edges
+        .iter()
+        .filter(|[a, b]| !moving.contains(a) && !moving.contains(b))
+    {
+        let mut lengths: Vec<f64> = (0..m.frame_count())
+            .filter_map(|f| Some(distance(m.position(f, a)?, m.position(f, b)?)))
+            .collect();
+        let Some(median) = percentile(&mut lengths, 0.5).filter(|l| *l > 1e-9) else {
+            continue;
+        };
+        let (lo, hi) = (lengths[0], lengths[lengths.len() - 1]);
+        let change = 100.0 * (hi - lo) / median;
+        if worst.as_ref().is_none_or(|(w, _)| change > *w) {
+            worst = Some((change, format!("{}-{}", names[a], names[b])));
+        }
+    }
+    worst
+}
+
+/// The points that are feet, by name: heels, toes, ankles, feet (`LeftToe`, `Toes_L`, `RHEE`,
+/// `LANK`, `Foot_R`, ...).
+pub fn foot_points(m: &Motion) -> Vec<usize> {
+    const WORDS: [&str; 9] = [
+        "toe", "heel", "hee", "ank", "foot", "ball", "mt5", "mtp", "meta",
+    ];
+    m.point_names()
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| {
+            let n = n.to_ascii_lowercase();
+            WORDS.iter().any(|w| n.contains(w))
+        })
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// The figure's height: the median over frames of its points' vertical extent.
+fn figure_height(m: &Motion) -> f64 {
+    let step = (m.frame_count() / 100).max(1);
+    let mut extents: Vec<f64> = (0..m.frame_count())
+        .step_by(step)
+        .filter_map(|f| {
+            let hs: Vec<f64> = (0..m.point_count())
+                .filter_map(|p| m.position(f, p).map(|x| height(m, x)))
+                .collect();
+            let lo = hs.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = hs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            (hi > lo).then_some(hi - lo)
+        })
+        .collect();
+    percentile(&mut extents, 0.5).unwrap_or(1.0)
+}
+
+/// Frames in which each foot point touches the floor (see the module's rule), and the floor's
+/// height.
+pub fn contacts(m: &Motion, feet: &[usize]) -> (Vec<Vec<bool>>, f64) {
+    let n = m.frame_count();
+    let size = figure_height(m);
+    let mut heights: Vec<f64> = feet
+        .iter()
+        .flat_map(|&p| (0..n).filter_map(move |f| m.position(f, p).map(|x| height(m, x))))
+        .collect();
+    let floor = percentile(&mut heights, 0.02).unwrap_or(0.0);
+    let fps = m.fps();
+    let min_frames = ((CONTACT_MIN_S * fps).round() as usize).max(2);
+    let per_foot = feet
+        .iter()
+        .map(|&p| {
+            let mut on: Vec<bool> = (0..n)
+                .map(|f| {
+                    let before = if f == 0 { 1.min(n - 1) } else { f - 1 };
+                    let (Some(x), Some(prev)) = (m.position(f, p), m.position(before, p)) else {
+                        return false;
+                    };
+                    let speed = distance(x, prev) * fps;
+                    height(m, x) - floor <= CONTACT_HEIGHT * size && speed <= CONTACT_SPEED * size
+                })
+                .collect();
+            // Runs shorter than the shortest contact are none.
+            let mut f = 0;
+            while f < n {
+                if on[f] {
+                    let start = f;
+                    while f < n && on[f] {
+                        f += 1;
+                    }
+                    if f - start < min_frames {
+                        on[start..f].iter_mut().for_each(|c| *c = false);
+                    }
+                } else {
+                    f += 1;
+                }
+            }
+            on
+        })
+        .collect();
+    (per_foot, floor)
+}
+
+/// All the measures of `m`; `floor` is the height of the floor to measure penetration against
+/// (the prototypes' floor for a morph), else the motion's own.
+pub fn measure(m: &Motion, floor: Option<f64>) -> Quality {
+    let (bone, worst) = bone_length_change(m).map_or((None, None), |(c, b)| (Some(c), Some(b)));
+    let feet = foot_points(m);
+    let names = m.point_names();
+    let mut q = Quality {
+        bone_length_change_pct: bone,
+        worst_bone: worst,
+        feet: feet.iter().map(|&p| names[p].clone()).collect(),
+        contacts_note: None,
+        skate_mean_cm_s: None,
+        skate_p95_cm_s: None,
+        contact_frames: 0,
+        floor_penetration_cm: None,
+        root_path_m: 0.0,
+        heading_change_deg: 0.0,
+    };
+    let n = m.frame_count();
+    if feet.is_empty() {
+        q.contacts_note = Some(
+            "no point is named like a foot (toe, heel, ankle, foot): contacts not measured".into(),
+        );
+    } else if n > 1 {
+        let (on, own_floor) = contacts(m, &feet);
+        let floor = floor.unwrap_or(own_floor);
+        let mut speeds = Vec::new();
+        for (k, &p) in feet.iter().enumerate() {
+            for f in 1..n {
+                if on[k][f] && on[k][f - 1] {
+                    if let (Some(a), Some(b)) = (m.position(f - 1, p), m.position(f, p)) {
+                        let (ga, gb) = (ground(m, a), ground(m, b));
+                        let d = ((ga[0] - gb[0]).powi(2) + (ga[1] - gb[1]).powi(2)).sqrt();
+                        speeds.push(100.0 * d * m.fps());
+                    }
+                }
+            }
+        }
+        q.contact_frames = on.iter().flatten().filter(|c| **c).count();
+        if speeds.is_empty() {
+            q.contacts_note = Some("no foot stays low and slow for 0.1 s: no contacts".into());
+        } else {
+            q.skate_mean_cm_s = Some(speeds.iter().sum::<f64>() / speeds.len() as f64);
+            q.skate_p95_cm_s = percentile(&mut speeds, 0.95);
+        }
+        let lowest = feet
+            .iter()
+            .flat_map(|&p| (0..n).filter_map(move |f| m.position(f, p).map(|x| height(m, x))))
+            .fold(f64::INFINITY, f64::min);
+        q.floor_penetration_cm = Some((100.0 * (floor - lowest)).max(0.0));
+    }
+    // The root: the hips or pelvis by name, else the centroid of the points.
+    let pelvis = names.iter().position(|n| {
+        let n = n.to_ascii_lowercase();
+        n == "hips" || n.contains("pelvis") || n.ends_with("_hips") || n == "hip"
+    });
+    let root: Vec<[f64; 2]> = (0..n)
+        .filter_map(|f| match pelvis {
+            Some(p) => m.position(f, p).map(|x| ground(m, x)),
+            None => {
+                let points: Vec<[f64; 2]> = (0..m.point_count())
+                    .filter_map(|p| m.position(f, p).map(|x| ground(m, x)))
+                    .collect();
+                let k = points.len().max(1) as f64;
+                (!points.is_empty()).then(|| {
+                    let sum = points
+                        .iter()
+                        .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
+                    [sum[0] / k, sum[1] / k]
+                })
+            }
+        })
+        .collect();
+    q.root_path_m = root
+        .windows(2)
+        .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
+        .sum();
+    // Heading from the direction of travel over half-second windows.
+    let lag = ((0.5 * m.fps()) as usize).max(1);
+    let headings: Vec<f64> = root
+        .windows(lag + 1)
+        .step_by(lag)
+        .filter_map(|w| {
+            let (a, b) = (w[0], w[lag]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            ((d[0] * d[0] + d[1] * d[1]).sqrt() > 0.05).then(|| d[1].atan2(d[0]))
+        })
+        .collect();
+    q.heading_change_deg = headings
+        .windows(2)
+        .map(|w| {
+            let mut d = w[1] - w[0];
+            while d > std::f64::consts::PI {
+                d -= 2.0 * std::f64::consts::PI;
+            }
+            while d < -std::f64::consts::PI {
+                d += 2.0 * std::f64::consts::PI;
+            }
+            d.abs()
+        })
+        .sum::<f64>()
+        .to_degrees();
+    q
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A walker 1.7 m tall (markers `Hips`, `Head`, `LToe`, `RToe`) stepping along x at 1 m/s:
+    /// each foot planted half the time, swinging at 2 m/s the other half.
+    fn walker(fps: f64, frames: usize, skate_m_s: f64, sink_m: f64) -> Motion {
+        let names = ["Hips", "Head", "LToe", "RToe"].map(String::from).to_vec();
+        // Heels swing at 2 m/s: above the contact speed.
+        let mut positions = Vec::new();
+        let period = (fps as usize).max(2);
+        let mut feet = [0.0f64, 0.5];
+        for f in 0..frames {
+            let t = f as f64 / fps;
+            let x = t;
+            positions.extend([x, 0.95, 0.0, x, 1.7, 0.0]);
+            for (k, foot) in feet.iter_mut().enumerate() {
+                let phase = ((f + k * period / 2) % period) as f64 / period as f64;
+                let planted = phase < 0.5;
+                *foot += if planted {
+                    skate_m_s
+                } else {
+                    2.0 * 1.0 + skate_m_s
+                } / fps;
+                let lift = if planted {
+                    -sink_m
+                } else {
+                    0.1 * (std::f64::consts::PI * (phase - 0.5) * 2.0).sin()
+                };
+                positions.extend([*foot, lift.max(-sink_m), 0.1 * (k as f64 - 0.5)]);
+            }
+        }
+        let mut m = Motion::new("walker", fps, names, positions, None).unwrap();
+        m.edges = vec![[0, 1], [0, 2], [0, 3]];
+        m
+    }
+
+    #[test]
+    fn planted_feet_measure_no_skate_at_any_rate() {
+        for fps in [30.0, 120.0] {
+            let m = walker(fps, (4.0 * fps) as usize, 0.0, 0.0);
+            let q = measure(&m, None);
+            assert_eq!(q.feet, ["LToe", "RToe"]);
+            assert!(q.contact_frames > m.frame_count() / 2, "{q:?}");
+            assert!(q.skate_mean_cm_s.unwrap() < 0.5, "{q:?}");
+            assert!((q.root_path_m - 4.0).abs() < 0.05, "{q:?}");
+            assert!(q.heading_change_deg < 1.0, "{q:?}");
+        }
+        // Sliding 5 cm/s while planted.
+        let m = walker(60.0, 240, 0.05, 0.0);
+        let q = measure(&m, None);
+        assert!((q.skate_mean_cm_s.unwrap() - 5.0).abs() < 1.0, "{q:?}");
+    }
+
+    #[test]
+    fn bones_and_floor_and_missing_feet() {
+        let m = walker(30.0, 90, 0.0, 0.0);
+        let q = measure(&m, Some(0.03));
+        assert!((q.floor_penetration_cm.unwrap() - 3.0).abs() < 0.1, "{q:?}");
+        // Hips-Head is rigid; the feet's "bones" stretch as they swing.
+        assert!(q.bone_length_change_pct.unwrap() > 10.0);
+        let mut rigid = m.clone();
+        rigid.edges = vec![[0, 1]];
+        assert!(bone_length_change(&rigid).unwrap().0 < 1e-9);
+        let names = ["a", "b"].map(String::from).to_vec();
+        let no_feet = Motion::new("x", 30.0, names, vec![0.0; 2 * 3 * 10], None).unwrap();
+        let q = measure(&no_feet, None);
+        assert!(q.contacts_note.unwrap().contains("foot"));
+        assert_eq!(q.skate_mean_cm_s, None);
+    }
+}
