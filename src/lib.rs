@@ -23,6 +23,7 @@
 //! - `app` (feature `gui`): the desktop editor.
 //! - [`cli`]: the `hstmm` command line.
 
+pub mod align;
 #[cfg(feature = "gui")]
 pub mod app;
 pub mod atomic_write;

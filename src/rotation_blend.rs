@@ -25,6 +25,10 @@ pub struct RotationModel {
     skeleton: Skeleton,
     /// (joint, point) pairs of joints whose translation moves over time.
     moving: Vec<(usize, usize)>,
+    /// Each prototype's joint offsets and end sites (file units): takes of one hierarchy by
+    /// other people differ in bone lengths, blended with the weights.
+    offsets: Vec<Vec<[f64; 3]>>,
+    end_sites: Vec<Vec<Option<[f64; 3]>>>,
 }
 
 /// Why a rotation model cannot be built (the position morph still works).
@@ -126,6 +130,14 @@ impl RotationModel {
             frames,
             skeleton: first.clone(),
             moving,
+            offsets: skeletons
+                .iter()
+                .map(|sk| sk.joints.iter().map(|j| j.offset).collect())
+                .collect(),
+            end_sites: skeletons
+                .iter()
+                .map(|sk| sk.joints.iter().map(|j| j.end_site).collect())
+                .collect(),
         })
     }
 
@@ -185,8 +197,32 @@ impl RotationModel {
                 poses.push(pose);
             }
         }
+        // The output skeleton's offsets and end sites: the prototypes' blended with the mean
+        // weights over the order (bones are constant over a take).
+        let mut skeleton = self.skeleton.clone();
+        let count = self.offsets.len();
+        let mut mean = vec![0.0; count];
+        for &q in order {
+            for (m, w) in mean.iter_mut().zip(&weights[q]) {
+                *m += w / order.len() as f64;
+            }
+        }
+        for (j, joint) in skeleton.joints.iter_mut().enumerate() {
+            let mut offset = [0.0; 3];
+            let mut end = [0.0; 3];
+            for (p, &w) in mean.iter().enumerate() {
+                for c in 0..3 {
+                    offset[c] += w * self.offsets[p][j][c];
+                    end[c] += w * self.end_sites[p][j].map_or(0.0, |e| e[c]);
+                }
+            }
+            joint.offset = offset;
+            if joint.end_site.is_some() {
+                joint.end_site = Some(end);
+            }
+        }
         // Moving joints go where the position morph puts them: t = R_parent⁻¹ (P − p_parent).
-        let joints = &self.skeleton.joints;
+        let joints = &skeleton.joints;
         for (f, pose) in poses.iter_mut().enumerate() {
             let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(joints.len());
             for (j, joint) in joints.iter().enumerate() {
@@ -205,7 +241,7 @@ impl RotationModel {
                 });
             }
         }
-        Ok(self.skeleton.with_poses(&poses, 1.0 / model.fps))
+        Ok(skeleton.with_poses(&poses, 1.0 / model.fps))
     }
 
     /// Makes `synthesis` rigid: its positions become the forward kinematics of the blended

@@ -46,7 +46,15 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
     let mut params = HierarchyParams::default();
     params.correspondence.lambda = p.lambda;
     let (motions, cuts) = to_common_rate(&motions, &cuts).unwrap();
+    // Bodies aligned as the editor aligns them, the performance with them.
+    let (motions, placements) = hstmm::align::for_morph(motions, p.align);
     let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
+    let performance = match placements {
+        Some(_) => {
+            hstmm::align::to_reference(&app.session.figures[0].motion, &analysis.figure.motion)
+        }
+        None => analysis.figure.motion.clone(),
+    };
     let points = hstmm::editor::auto_segment::default_points(&app.session.figures[0].motion);
     let originals: Vec<_> = app
         .session
@@ -61,7 +69,7 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
         &originals,
         &original_cuts,
         &points,
-        &analysis.figure.motion,
+        &performance,
         &p.segmentation,
         &EstimateParams {
             convex: app.weights.convex,

@@ -7,29 +7,13 @@
 
 mod common;
 
+use common::gui::core_result;
 use common::gui::{harness, inspect_delta, load};
 use eframe::egui;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use hstmm::app::{Demo, HstmmApp};
 use hstmm::editor::playback::Sync;
-use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
-
-/// The morph the core computes for the app's prototypes, cuts and weights.
-fn core_result(app: &HstmmApp) -> Vec<f64> {
-    let motions: Vec<_> = app
-        .session
-        .figures
-        .iter()
-        .map(|f| f.motion.clone())
-        .collect();
-    let p = &app.editor.project;
-    let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
-    let mut params = HierarchyParams::default();
-    params.correspondence.lambda = p.lambda;
-    let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
-    model.synthesize(&p.weights, &p.order).unwrap().positions
-}
 
 fn result_positions(app: &HstmmApp) -> Vec<f64> {
     let m = &app.session.morph.result.as_ref().expect("a result").motion;

@@ -5,28 +5,11 @@
 
 mod common;
 
+use common::gui::core_result;
 use common::gui::{harness, load};
 use eframe::egui;
 use hstmm::app::Demo;
 use hstmm::editor::presentation::{Axis, STEP};
-use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
-
-/// The result the core synthesises from the app's prototypes, cuts, λ, weights and order.
-fn core_result(app: &hstmm::app::HstmmApp) -> Vec<f64> {
-    let motions: Vec<_> = app
-        .session
-        .figures
-        .iter()
-        .map(|f| f.motion.clone())
-        .collect();
-    let p = &app.editor.project;
-    let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
-    let mut params = HierarchyParams::default();
-    params.correspondence.lambda = p.lambda;
-    let (motions, cuts) = to_common_rate(&motions, &cuts).unwrap();
-    let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
-    model.synthesize(&p.weights, &p.order).unwrap().positions
-}
 
 fn result_positions(app: &hstmm::app::HstmmApp) -> Vec<f64> {
     let m = &app.session.morph.result.as_ref().expect("a result").motion;

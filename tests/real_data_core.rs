@@ -310,3 +310,97 @@ fn handwriting_is_segmented_into_letters_and_morphed_letter_by_letter() {
         "rms {err} m (the word is about 3 cm wide)"
     );
 }
+
+/// Real walks that travel in different directions (Bandai walk-left and walk-right, a walk and
+/// a walk back) morph aligned: the 0.5 morph travels at least 80 % of the prototypes' mean path
+/// with its shoulders as wide as theirs (within 2 %); unit weights give each prototype back
+/// where it was recorded (within 1 mm). Without alignment the morph walks on the spot.
+#[test]
+fn walks_in_other_directions_morph_aligned() {
+    let Some(data) = common::shared_data("walks_in_other_directions_morph_aligned") else {
+        return;
+    };
+    use hstmm::align::{blended, for_morph, placed};
+    use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
+    use hstmm::rotation_blend::RotationModel;
+    let actions = data.join("bandai-actions/data");
+    let walks = data.join("bandai-walk/data");
+    let pairs = [
+        (
+            actions.join("dataset-1_walk-left_normal_001.bvh"),
+            actions.join("dataset-1_walk-right_normal_001.bvh"),
+        ),
+        (
+            walks.join("dataset-1_walk_normal_001.bvh"),
+            actions.join("dataset-1_walk-back_normal_001.bvh"),
+        ),
+    ];
+    let width = |m: &hstmm::Motion| {
+        let (l, r) = (
+            m.point_index("UpperArm_L").unwrap(),
+            m.point_index("UpperArm_R").unwrap(),
+        );
+        let mut w: Vec<f64> = (0..m.frame_count())
+            .map(|f| {
+                let (a, b) = (m.position(f, l).unwrap(), m.position(f, r).unwrap());
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+            })
+            .collect();
+        w.sort_by(f64::total_cmp);
+        w[w.len() / 2]
+    };
+    for (a, b) in pairs {
+        let protos = vec![
+            hstmm::formats::read_file(&a).unwrap().1,
+            hstmm::formats::read_file(&b).unwrap().1,
+        ];
+        let cuts: Vec<_> = protos
+            .iter()
+            .map(|m| vec![(0, m.frame_count() - 1)])
+            .collect();
+        let paths: Vec<f64> = protos
+            .iter()
+            .map(|m| hstmm::quality::measure(m, None).root_path_m)
+            .collect();
+        let mean_path = (paths[0] + paths[1]) / 2.0;
+        let mean_width = (width(&protos[0]) + width(&protos[1])) / 2.0;
+        let morph = |align: bool, w: &[f64]| {
+            let (motions, placements) = for_morph(protos.clone(), align);
+            let model =
+                HierarchicalModel::build(&motions, &cuts, &HierarchyParams::default()).unwrap();
+            let weights = vec![w.to_vec()];
+            let mut s = model.synthesize(&weights, &[0]).unwrap();
+            let r = RotationModel::build(&motions, &model).unwrap();
+            let sk = r.make_rigid(&model, &mut s, &weights, &[0]).unwrap();
+            let m = model
+                .to_motion(&s, "m", &motions[0])
+                .unwrap()
+                .with_skeleton(sk)
+                .unwrap();
+            match placements {
+                Some(ps) => placed(&m, &blended(&ps, w)),
+                None => m,
+            }
+        };
+        let half = morph(true, &[0.5, 0.5]);
+        let path = hstmm::quality::measure(&half, None).root_path_m;
+        let w = width(&half);
+        let still = hstmm::quality::measure(&morph(false, &[0.5, 0.5]), None).root_path_m;
+        eprintln!(
+            "{}: paths {paths:.2?}, aligned morph {path:.2} m ({:.0} %), shoulders {:.3} vs {mean_width:.3} m; unaligned {still:.2} m",
+            b.file_name().unwrap().to_string_lossy(),
+            100.0 * path / mean_path,
+            w
+        );
+        assert!(path >= 0.8 * mean_path, "{path} of {mean_path}");
+        assert!((w / mean_width - 1.0).abs() < 0.02, "{w} vs {mean_width}");
+        for (k, proto) in protos.iter().enumerate() {
+            let mut unit = [0.0, 0.0];
+            unit[k] = 1.0;
+            let back = morph(true, &unit);
+            assert_eq!(back.frame_count(), proto.frame_count());
+            let worst = common::max_position_difference(&back, proto);
+            assert!(worst < 1e-3, "prototype {k}: {worst} m");
+        }
+    }
+}

@@ -100,12 +100,12 @@ impl HstmmApp {
         if let Some((key, outcome)) = Job::take_finished(&mut analysis.job) {
             analysis.take(key, outcome);
         }
-        let Some((model_key, model)) = self
+        let Some((model_key, model, built_placements)) = self
             .session
             .morph
             .model
             .as_ref()
-            .map(|(k, b)| (k, &b.model))
+            .map(|(k, b)| (k, &b.model, b.placements.is_some()))
         else {
             return;
         };
@@ -122,7 +122,13 @@ impl HstmmApp {
         let mut params = HierarchyParams::default();
         params.correspondence.lambda = p.lambda;
         let model = model.clone();
-        let performance = analysis.figure.motion.clone();
+        // In the prototypes' frame, as the model is (bodies aligned to the first prototype).
+        let performance = match (built_placements, self.session.figures.first()) {
+            (true, Some(first)) => {
+                crate::align::to_reference(&first.motion, &analysis.figure.motion)
+            }
+            _ => analysis.figure.motion.clone(),
+        };
         let (motions, cuts) = super::result::prototypes_and_cuts(&self.session.figures, p);
         let names: Vec<String> = motions.iter().map(|m| m.name.clone()).collect();
         let points = match (p.characteristic_points.is_empty(), motions.first()) {

@@ -21,6 +21,8 @@ const MODEL_CACHE: usize = 3;
 pub struct Built {
     pub model: HierarchicalModel,
     pub rotations: Option<RotationModel>,
+    /// Each prototype's placement (world from aligned) when bodies are aligned.
+    pub placements: Option<Vec<crate::align::Placement>>,
 }
 
 /// The model, or why it could not be built.
@@ -33,6 +35,7 @@ pub struct ModelKey {
     prototypes: Vec<(PrototypeKey, Vec<(usize, usize)>)>,
     frames: Vec<usize>,
     lambda_bits: u64,
+    align: bool,
 }
 
 impl HstmmApp {
@@ -54,6 +57,7 @@ impl HstmmApp {
                 .map(|f| f.motion.frame_count())
                 .collect(),
             lambda_bits: p.lambda.to_bits(),
+            align: p.align,
         }
     }
 
@@ -103,14 +107,31 @@ impl HstmmApp {
         let mut params = HierarchyParams::default();
         params.correspondence.lambda = p.lambda;
         let total = cuts.first().map_or(1, Vec::len);
+        let align = p.align;
         self.session.morph.job = Some(Job::spawn(key, total, move |progress| {
             // Prototypes at other rates (UNIPEN writers, mixed captures) are resampled to the
             // first one's, their cuts with them.
             let made = to_common_rate(&motions, &cuts)
                 .and_then(|(motions, cuts)| {
+                    // Bodies aligned (pen data is placed where it was written).
+                    let writing = motions.iter().all(|m| m.pen_down().is_some());
+                    let placements =
+                        (align && !writing).then(|| crate::align::placements(&motions));
+                    let motions = match &placements {
+                        Some(ps) => motions
+                            .iter()
+                            .zip(ps)
+                            .map(|(m, p)| crate::align::placed(m, &p.inverse()))
+                            .collect(),
+                        None => motions,
+                    };
                     let model = HierarchicalModel::build(&motions, &cuts, &params)?;
                     let rotations = RotationModel::build(&motions, &model).ok();
-                    Ok(Built { model, rotations })
+                    Ok(Built {
+                        model,
+                        rotations,
+                        placements,
+                    })
                 })
                 .map_err(|e| e.to_string());
             progress.store(total, std::sync::atomic::Ordering::Relaxed);
@@ -190,10 +211,19 @@ impl HstmmApp {
                     None => None,
                 };
                 let m = model.into_motion(s, "result", &self.session.figures[0].motion)?;
-                match skeleton {
-                    Some(sk) => m.with_skeleton(sk).map_err(Into::into),
-                    None => Ok(m),
-                }
+                let m = match skeleton {
+                    Some(sk) => m.with_skeleton(sk)?,
+                    None => m,
+                };
+                // Where the weighted prototypes start (the first primitive's weights).
+                Ok(match &built.placements {
+                    Some(ps) => {
+                        let first = p.order.first().and_then(|&q| p.weights.get(q));
+                        let w = first.cloned().unwrap_or_default();
+                        crate::align::placed(&m, &crate::align::blended(ps, &w))
+                    }
+                    None => m,
+                })
             });
         let made = made.and_then(|m| match self.result_pen(m.frame_count()) {
             Some(pen) => m.with_pen_down(pen).map_err(Into::into),

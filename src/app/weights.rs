@@ -43,6 +43,19 @@ impl WeightsState {
         if let Some(c) = lambda_row(ui, view) {
             command = Some(c);
         }
+        let mut align = view.project.align;
+        if ui
+            .checkbox(&mut align, "align prototypes")
+            .on_hover_text(
+                "Morph bodies in one frame: each prototype turned about the vertical and shifted \
+                 so that its root path fits the first one's, the result placed where the \
+                 weighted prototypes start. Off: morph them where they were recorded. Pen data \
+                 is never aligned",
+            )
+            .changed()
+        {
+            command = Some((Command::SetAlign(align), None));
+        }
         let mut action = command.map(|(command, gesture)| Action::Edit { command, gesture });
         ui.horizontal(|ui| {
             if ui

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::parse;
+use crate::align;
 use crate::formats::{write_file, Format};
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentGuard};
 use crate::motion::Motion;
@@ -38,8 +39,52 @@ pub struct MorphArgs {
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
+    /// Morph the prototypes where they were recorded (for motions whose absolute placement
+    /// matters). By default bodies are aligned first (their root paths fitted to the first
+    /// prototype's by a turn about the vertical and a shift) and pen data is not.
+    #[arg(long)]
+    no_align: bool,
+    /// Where the result starts: "x,z,heading_deg" (its root at x, z metres, travelling at
+    /// heading_deg counter-clockwise from +x seen from above). Default: the weighted
+    /// prototypes' own start.
+    #[arg(long, allow_hyphen_values = true)]
+    start: Option<String>,
     #[command(flatten)]
     read: super::parse::ReadArgs,
+}
+
+/// `"x,z,heading_deg"` → (x, z, heading in radians).
+fn parse_start(text: &str) -> Result<(f64, f64, f64), String> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("--start {text:?}: expected \"x,z,heading_deg\""))?;
+    match v.as_slice() {
+        [x, z, h] if v.iter().all(|a| a.is_finite()) => Ok((*x, *z, h.to_radians())),
+        _ => Err(format!(
+            "--start {text:?}: expected three finite numbers x,z,heading_deg"
+        )),
+    }
+}
+
+/// The placement that puts `result`'s root at `x, z` travelling at `heading_rad`.
+fn start_placement(result: &Motion, (x, z, heading_rad): (f64, f64, f64)) -> align::Placement {
+    let path = align::root_path(result);
+    let first = path.first().copied().unwrap_or([0.0, 0.0]);
+    let lag = ((0.5 * result.fps()) as usize).clamp(1, path.len().saturating_sub(1).max(1));
+    let later = path.get(lag).copied().unwrap_or(first);
+    let travel = (later[1] - first[1]).atan2(later[0] - first[0]);
+    let turn = align::Placement {
+        heading_rad: heading_rad - travel,
+        offset_m: [0.0, 0.0],
+    };
+    let (s, c) = turn.heading_rad.sin_cos();
+    let turned = [c * first[0] - s * first[1], s * first[0] + c * first[1]];
+    align::Placement {
+        heading_rad: turn.heading_rad,
+        offset_m: [x - turned[0], z - turned[1]],
+    }
 }
 
 #[derive(Serialize)]
@@ -64,6 +109,12 @@ struct Summary {
     rigid: bool,
     /// Foot skate, floor penetration (against the prototypes' floor), bone lengths, root path.
     quality: crate::quality::Quality,
+    /// Whether the prototypes were aligned before the morph.
+    aligned: bool,
+    /// Each prototype's placement relative to the first (world from aligned).
+    placements: Vec<align::Placement>,
+    /// Where the result was placed.
+    placement: align::Placement,
 }
 
 pub fn run(args: &MorphArgs) -> Result<(), CliError> {
@@ -74,6 +125,12 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     let cuts = parse::prototype_cuts(&args.cuts, &prototypes)?;
     let (prototypes, cuts) = to_common_rate(&prototypes, &cuts).map_err(|e| e.to_string())?;
     let weights = parse::weights(&args.weights)?;
+    let start = args.start.as_deref().map(parse_start).transpose()?;
+    // Bodies are morphed aligned, pen data where it was written (unless told otherwise).
+    let (prototypes, placements) = align::for_morph(prototypes, !args.no_align);
+    let aligned = placements.is_some();
+    let placements =
+        placements.unwrap_or_else(|| vec![align::Placement::IDENTITY; prototypes.len()]);
     let mut params = HierarchyParams::default();
     if let Some(lambda) = args.lambda {
         params.correspondence.lambda = lambda;
@@ -110,7 +167,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         }
         None => {}
     }
-    // The prototypes' floor, for the result's floor penetration.
+    // The prototypes' floor (alignment keeps heights), for the result's floor penetration.
     let floor = prototypes
         .iter()
         .filter_map(|p| {
@@ -119,6 +176,21 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         })
         .fold(None, |lo: Option<f64>, f| Some(lo.map_or(f, |l| l.min(f))));
     let quality = crate::quality::measure(&result, floor);
+    // Placed where the weighted prototypes start (the first primitive's weights), or at
+    // --start: unit weights leave a prototype where it was recorded.
+    let first_weights = model
+        .expand_weights(&weights)
+        .map_err(|e| e.to_string())?
+        .get(order.first().copied().unwrap_or(0))
+        .cloned()
+        .unwrap_or_default();
+    let placement = match start {
+        Some(start) => start_placement(&result, start),
+        None => align::blended(&placements, &first_weights),
+    };
+    if aligned || start.is_some() {
+        result = align::placed(&result, &placement);
+    }
     let written = write_file(&result, &args.out)?;
     let extrapolated = model
         .expand_weights(&weights)
@@ -143,6 +215,9 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             .collect(),
         rigid: result.skeleton().is_some(),
         quality,
+        aligned,
+        placements,
+        placement,
     };
     if args.json {
         super::print_json(&summary)?;

@@ -61,6 +61,8 @@ pub enum Command {
     Batch(Vec<Command>),
     SetLambda(f64),
     SetAlpha(f64),
+    /// Whether bodies are aligned before the morph.
+    SetAlign(bool),
     /// The characteristic points of automatic segmentation (`RFIN-RSHO`, ...).
     SetCharacteristicPoints(Vec<String>),
     /// Smoothing and thresholds of key features and segmentation.
@@ -406,6 +408,7 @@ fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
         Command::SetOrder(order) => p.order = order,
         Command::SetLambda(lambda) => p.lambda = lambda,
         Command::SetAlpha(alpha) => p.alpha = alpha,
+        Command::SetAlign(align) => p.align = align,
         Command::SetCharacteristicPoints(points) => p.characteristic_points = points,
         Command::SetSegmentation(params) => p.segmentation = params,
         Command::AddPrototype {

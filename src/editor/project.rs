@@ -89,6 +89,9 @@ pub struct Project {
     pub lambda: f64,
     /// α of eq. 18.
     pub alpha: f64,
+    /// Bodies are aligned before the morph (`crate::align`); pen data never is.
+    #[serde(default = "yes")]
+    pub align: bool,
     pub view: View,
 }
 
@@ -126,6 +129,10 @@ pub enum InvalidProject {
     Segmentation(SegmentationParams),
     #[error("λ = {lambda} and α = {alpha} must be finite (λ ≥ 0, α > 0)")]
     LambdaAlpha { lambda: f64, alpha: f64 },
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// Ways a project can fail to load or save.
@@ -196,6 +203,7 @@ impl Project {
             order,
             lambda: crate::correspondence::DEFAULT_LAMBDA,
             alpha: 0.1,
+            align: true,
             view: View::default(),
         }
     }

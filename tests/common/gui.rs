@@ -31,3 +31,34 @@ pub fn inspect_delta(h: &mut Harness<'static, HstmmApp>, primitive: usize) {
     h.state_mut().wait_for_background();
     h.run();
 }
+
+/// The morph the core computes for the app's prototypes, cuts, λ, weights and order: at the
+/// common rate, bodies aligned (when the project says so), the result placed where the weighted
+/// prototypes start; its positions, frame after frame.
+#[allow(dead_code)]
+pub fn core_result(app: &HstmmApp) -> Vec<f64> {
+    use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
+    let motions: Vec<_> = app
+        .session
+        .figures
+        .iter()
+        .map(|f| f.motion.clone())
+        .collect();
+    let p = &app.editor.project;
+    let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
+    let mut params = HierarchyParams::default();
+    params.correspondence.lambda = p.lambda;
+    let (motions, cuts) = to_common_rate(&motions, &cuts).unwrap();
+    let (motions, placements) = hstmm::align::for_morph(motions, p.align);
+    let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
+    let s = model.synthesize(&p.weights, &p.order).unwrap();
+    let mut m = model.to_motion(&s, "core", &motions[0]).unwrap();
+    if let Some(ps) = placements {
+        let w = p.weights[p.order[0]].clone();
+        m = hstmm::align::placed(&m, &hstmm::align::blended(&ps, &w));
+    }
+    let m = &m;
+    (0..m.frame_count())
+        .flat_map(|f| (0..m.point_count()).flat_map(move |q| m.position(f, q).unwrap()))
+        .collect()
+}
