@@ -28,7 +28,7 @@ pub mod png;
 pub mod present;
 pub mod renderer;
 mod result;
-mod robot_view;
+pub mod robot_view;
 pub mod scene;
 pub mod session;
 pub mod soft_paint;
@@ -75,7 +75,6 @@ pub struct HstmmApp {
     pub editor: Editor,
     pub playback: Playback,
     pub camera: OrbitCamera,
-    pub robot_camera: OrbitCamera,
     pub weights: WeightsState,
     pub plot: PlotState,
     pub diagnostics: Diagnostics,
@@ -152,6 +151,11 @@ impl HstmmApp {
         app
     }
 
+    /// Whether the 3-D views have a GPU to draw with.
+    pub fn has_gpu(&self) -> bool {
+        self.gpu.has_gpu
+    }
+
     /// Whether egui's shapes go through [`soft_paint`] (a software adapter).
     pub fn soft_painting(&self) -> bool {
         self.gpu.soft_painter.is_some()
@@ -170,7 +174,6 @@ impl HstmmApp {
             editor: Editor::new(Project::new(Vec::new(), Vec::new())),
             playback: Playback::new(0.0, 120.0),
             camera: OrbitCamera::from_view(&project::View::default()),
-            robot_camera: OrbitCamera::from_view(&project::View::default()),
             weights: WeightsState::default(),
             plot: PlotState::default(),
             diagnostics: Diagnostics::default(),
@@ -326,7 +329,10 @@ impl eframe::App for HstmmApp {
                 .frame(panel)
                 .resizable(true)
                 .default_size(340.0)
-                .show(ui, |ui| self.robot_panel(ui));
+                .show(ui, |ui| {
+                    let action = self.session.robot.ui(ui, &panel::panel_view!(self));
+                    self.apply(action);
+                });
         }
         if self.state.show_panel {
             egui::Panel::left("figures")

@@ -25,6 +25,9 @@ pub struct PanelView<'a> {
     /// The primitive chosen on the timeline.
     pub selected: usize,
     pub dark: bool,
+    /// How figures are drawn, and whether there is a GPU to draw 3-D views with.
+    pub figure_style: super::scene::FigureStyle,
+    pub has_gpu: bool,
     pub can_undo: bool,
     pub can_redo: bool,
 }
@@ -40,7 +43,8 @@ impl<'a> PanelView<'a> {
         template: usize,
         playback: &'a Playback,
         selected: usize,
-        dark: bool,
+        ui_state: &super::UiState,
+        has_gpu: bool,
     ) -> Self {
         Self {
             project: &editor.project,
@@ -51,7 +55,9 @@ impl<'a> PanelView<'a> {
             template,
             playback,
             selected,
-            dark,
+            dark: ui_state.dark,
+            figure_style: ui_state.figure_style,
+            has_gpu,
             can_undo: editor.can_undo(),
             can_redo: editor.can_redo(),
         }
@@ -134,7 +140,8 @@ macro_rules! panel_view {
             $app.session.segmentation.template,
             &$app.playback,
             $app.session.timeline.selected,
-            $app.state.dark,
+            &$app.state,
+            $app.has_gpu(),
         )
     };
 }

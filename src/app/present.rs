@@ -389,7 +389,14 @@ impl HstmmApp {
             let camera = *camera;
             let eye = camera.eye().as_vec3();
             super::renderer::sort_capsules_back_to_front(&mut shapes.capsules, eye);
-            self.paint_view(ui, rect, &camera, FIRST_INSET_VIEW + k, shapes);
+            super::viewport::paint_view(
+                self.gpu.has_gpu,
+                ui,
+                rect,
+                &camera,
+                FIRST_INSET_VIEW + k,
+                shapes,
+            );
             ui.painter().text(
                 rect.center_bottom() - egui::vec2(0.0, 2.0),
                 egui::Align2::CENTER_BOTTOM,
@@ -419,7 +426,7 @@ impl HstmmApp {
         if self.state.trail {
             shown.trail(frame, 1.5, &mut shapes.lines);
         }
-        let grid_color = self.grid_color();
+        let grid_color = super::viewport::grid_color(self.state.dark);
         if let Some((lo, hi)) = bounds {
             let (glo, ghi) = (lo - glam::DVec3::splat(1.5), hi + glam::DVec3::splat(1.5));
             let mut grid = Vec::new();
@@ -441,7 +448,7 @@ impl HstmmApp {
         let eye = camera.eye().as_vec3();
         super::renderer::sort_capsules_back_to_front(&mut shapes.capsules, eye);
         self.viewport_rect = Some(rect);
-        self.paint_view(ui, rect, &camera, 0, shapes);
+        super::viewport::paint_view(self.gpu.has_gpu, ui, rect, &camera, 0, shapes);
         ui.painter().text(
             rect.left_top() + egui::vec2(12.0, 8.0),
             egui::Align2::LEFT_TOP,

@@ -5,24 +5,41 @@
 
 use eframe::egui;
 
-use super::HstmmApp;
+use super::camera::OrbitCamera;
+use super::panel::{Action, PanelView};
 use crate::editor::command::Command;
+use crate::editor::project;
 
 /// The PA-10 view's id in the renderer.
 pub const ROBOT_VIEW: usize = 1;
 
-impl HstmmApp {
-    pub(super) fn robot_panel(&mut self, ui: &mut egui::Ui) {
+/// The PA-10 panel's own state: its camera, framed on the arm the first time it is drawn.
+pub struct RobotPanel {
+    pub camera: OrbitCamera,
+    framed: bool,
+}
+
+impl Default for RobotPanel {
+    fn default() -> Self {
+        Self {
+            camera: OrbitCamera::from_view(&project::View::default()),
+            framed: false,
+        }
+    }
+}
+
+impl RobotPanel {
+    /// The PA-10 panel: the arm, α, and the Fig. 16 plots.
+    pub fn ui(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
         ui.heading("PA-10");
-        let Some((frame, fps)) = self
-            .session
+        let Some((frame, fps)) = view
             .morph
             .robot
             .as_ref()
-            .map(|r| (self.frame_of(r), r.motion.fps()))
+            .map(|r| (view.frame_of(r), r.motion.fps()))
         else {
             ui.label("The arm writes the result of writing prototypes (finger marker RFIN).");
-            return;
+            return None;
         };
         let height = (ui.available_height() * 0.5).max(120.0);
         let (rect, response) = ui.allocate_exact_size(
@@ -30,9 +47,10 @@ impl HstmmApp {
             egui::Sense::click_and_drag(),
         );
         let response = response.on_hover_text("Drag to orbit, right-drag to pan, scroll to zoom");
-        self.robot_camera_input(&response, rect);
-        self.draw_robot(ui, rect, frame);
-        let mut alpha = self.editor.project.alpha;
+        self.camera_input(&response, rect);
+        self.draw_robot(ui, view, rect, frame);
+        let mut alpha = view.project.alpha;
+        let mut action = None;
         let slider = ui
             .add(
                 egui::Slider::new(&mut alpha, 0.001..=10.0)
@@ -44,11 +62,13 @@ impl HstmmApp {
                  moves the joints less and follows the writer's elbow less",
             );
         if slider.changed() {
-            let gesture = slider.dragged().then(|| slider.id.value());
-            self.edit_in_gesture(Command::SetAlpha(alpha), gesture);
+            action = Some(Action::Edit {
+                command: Command::SetAlpha(alpha),
+                gesture: slider.dragged().then(|| slider.id.value()),
+            });
         }
-        let Some(r) = self.session.morph.retargeting.as_ref() else {
-            return;
+        let Some(r) = view.morph.retargeting.as_ref() else {
+            return action;
         };
         let now = frame as f64 / fps;
         ui.label(format!(
@@ -92,36 +112,37 @@ impl HstmmApp {
                     );
                 });
         }
+        action
     }
 
-    fn robot_camera_input(&mut self, response: &egui::Response, rect: egui::Rect) {
+    fn camera_input(&mut self, response: &egui::Response, rect: egui::Rect) {
         let delta = response.drag_delta();
         if response.dragged_by(egui::PointerButton::Primary) {
-            self.robot_camera.orbit(delta.x as f64, delta.y as f64);
+            self.camera.orbit(delta.x as f64, delta.y as f64);
         } else if response.dragged_by(egui::PointerButton::Secondary) {
-            self.robot_camera
+            self.camera
                 .pan(delta.x as f64, delta.y as f64, rect.height() as f64);
         }
         if response.hovered() {
             let scroll = response.ctx.input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
-                self.robot_camera.zoom(scroll as f64);
+                self.camera.zoom(scroll as f64);
             }
         }
     }
 
-    fn draw_robot(&mut self, ui: &mut egui::Ui, rect: egui::Rect, frame: usize) {
-        let Some(robot) = self.session.morph.robot.as_ref() else {
+    fn draw_robot(&mut self, ui: &mut egui::Ui, view: &PanelView, rect: egui::Rect, frame: usize) {
+        let Some(robot) = view.morph.robot.as_ref() else {
             return;
         };
         // The arm at its own place (not where it stands beside the figures).
         let mut arm = robot.clone();
         arm.offset = glam::DVec3::ZERO;
         arm.visible = true;
-        if !self.session.morph.robot_framed {
+        if !self.framed {
             if let Some((lo, hi)) = arm.bounds() {
-                self.robot_camera.frame(lo, hi);
-                self.session.morph.robot_framed = true;
+                self.camera.frame(lo, hi);
+                self.framed = true;
             }
         }
         let mut shapes = super::scene::Shapes::default();
@@ -130,17 +151,16 @@ impl HstmmApp {
                 lo,
                 hi,
                 super::scene::grid_step_m(lo, hi),
-                self.grid_color(),
+                super::viewport::grid_color(view.dark),
                 &mut shapes.lines,
             );
         }
         let grid = shapes.lines.len();
-        arm.shapes(frame, self.state.figure_style, &mut shapes);
-        let eye = self.robot_camera.eye().as_vec3();
+        arm.shapes(frame, view.figure_style, &mut shapes);
+        let eye = self.camera.eye().as_vec3();
         super::renderer::sort_back_to_front(&mut shapes.lines[grid..], eye);
         super::renderer::sort_capsules_back_to_front(&mut shapes.capsules, eye);
-        let camera = self.robot_camera;
-        self.paint_view(ui, rect, &camera, ROBOT_VIEW, shapes);
+        super::viewport::paint_view(view.has_gpu, ui, rect, &self.camera, ROBOT_VIEW, shapes);
     }
 }
 

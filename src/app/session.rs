@@ -30,6 +30,8 @@ pub struct Session {
     pub timeline: TimelineState,
     pub segmentation: SegmentationState,
     pub proposals: Proposals,
+    /// The PA-10 panel (its camera is framed on each session's arm).
+    pub robot: super::robot_view::RobotPanel,
     /// A performance being analysed (File > Analyse performance…).
     pub analysis: Option<Analysis>,
     /// An opened project's camera is kept when its result arrives.
@@ -57,7 +59,6 @@ pub struct MorphState {
     pub guards: Vec<SegmentGuard>,
     /// The PA-10's retargeting of the result (Fig. 16 series).
     pub retargeting: Option<Retargeting>,
-    pub(super) robot_framed: bool,
     /// First frame of each of the result's primitives, then its last frame.
     pub boundaries: Vec<usize>,
 }

@@ -217,7 +217,7 @@ impl HstmmApp {
                 lo,
                 hi,
                 scene::grid_step_m(lo, hi),
-                self.grid_color(),
+                grid_color(self.state.dark),
                 &mut out.lines,
             );
         }
@@ -234,15 +234,6 @@ impl HstmmApp {
         renderer::sort_back_to_front(&mut out.lines[grid..], eye);
         renderer::sort_capsules_back_to_front(&mut out.capsules, eye);
         out
-    }
-
-    /// The ground grid's colour.
-    pub(super) fn grid_color(&self) -> [f32; 4] {
-        if self.state.dark {
-            [0.35, 0.35, 0.4, 1.0]
-        } else {
-            [0.7, 0.7, 0.75, 1.0]
-        }
     }
 
     pub(super) fn viewport(&mut self, ui: &mut egui::Ui) {
@@ -271,50 +262,59 @@ impl HstmmApp {
         } else {
             Shapes::default()
         };
-        self.paint_view(ui, rect, &self.camera, 0, shapes);
+        paint_view(self.gpu.has_gpu, ui, rect, &self.camera, 0, shapes);
     }
+}
 
-    /// Paints a 3-D view of `shapes` (back to front) into `rect` as `camera` sees it, through
-    /// the renderer's paint callback; without a GPU it says so instead.
-    pub(super) fn paint_view(
-        &self,
-        ui: &egui::Ui,
-        rect: egui::Rect,
-        camera: &OrbitCamera,
-        view_id: usize,
-        shapes: Shapes,
-    ) {
-        if !self.gpu.has_gpu {
-            ui.painter().text(
-                rect.center(),
-                egui::Align2::CENTER_CENTER,
-                "no GPU: the 3-D view is off",
-                egui::FontId::default(),
-                egui::Color32::GRAY,
-            );
-            return;
-        }
-        let ppp = ui.ctx().pixels_per_point();
-        let size_px = [
-            (rect.width() * ppp).round().max(1.0),
-            (rect.height() * ppp).round().max(1.0),
-        ];
-        let clip = camera
-            .clip_from_world(rect.width() as f64 / rect.height().max(1.0) as f64)
-            .as_mat4();
-        let callback = ViewportCallback {
-            view_id,
-            segments: shapes.lines,
-            capsules: shapes.capsules,
-            globals: Globals {
-                view_proj: clip.to_cols_array_2d(),
-                // Capsules stay at least 1.5 pixels wide however far they are.
-                viewport: [size_px[0], size_px[1], 1.5 * ppp, 0.0],
-            },
-        };
-        ui.painter()
-            .add(eframe::egui_wgpu::Callback::new_paint_callback(
-                rect, callback,
-            ));
+/// The ground grid's colour.
+pub(super) fn grid_color(dark: bool) -> [f32; 4] {
+    if dark {
+        [0.35, 0.35, 0.4, 1.0]
+    } else {
+        [0.7, 0.7, 0.75, 1.0]
     }
+}
+
+/// Paints a 3-D view of `shapes` (back to front) into `rect` as `camera` sees it, through
+/// the renderer's paint callback; without a GPU it says so instead.
+pub(super) fn paint_view(
+    has_gpu: bool,
+    ui: &egui::Ui,
+    rect: egui::Rect,
+    camera: &OrbitCamera,
+    view_id: usize,
+    shapes: Shapes,
+) {
+    if !has_gpu {
+        ui.painter().text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "no GPU: the 3-D view is off",
+            egui::FontId::default(),
+            egui::Color32::GRAY,
+        );
+        return;
+    }
+    let ppp = ui.ctx().pixels_per_point();
+    let size_px = [
+        (rect.width() * ppp).round().max(1.0),
+        (rect.height() * ppp).round().max(1.0),
+    ];
+    let clip = camera
+        .clip_from_world(rect.width() as f64 / rect.height().max(1.0) as f64)
+        .as_mat4();
+    let callback = ViewportCallback {
+        view_id,
+        segments: shapes.lines,
+        capsules: shapes.capsules,
+        globals: Globals {
+            view_proj: clip.to_cols_array_2d(),
+            // Capsules stay at least 1.5 pixels wide however far they are.
+            viewport: [size_px[0], size_px[1], 1.5 * ppp, 0.0],
+        },
+    };
+    ui.painter()
+        .add(eframe::egui_wgpu::Callback::new_paint_callback(
+            rect, callback,
+        ));
 }
