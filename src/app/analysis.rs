@@ -12,6 +12,7 @@ use eframe::egui;
 
 use super::jobs::Job;
 use super::loading::{Purpose, Request};
+use super::panel::{Action, PanelView};
 use super::result::ModelKey;
 use super::scene::Figure;
 use super::HstmmApp;
@@ -51,6 +52,85 @@ struct AnalysisKey {
 }
 
 impl Analysis {
+    /// The analysis section of the side panel: the estimate's bars, overall and per primitive,
+    /// and "Use these weights".
+    pub fn ui(&self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
+        let analysis = self;
+        ui.separator();
+        ui.heading("Analysis");
+        ui.label(format!("performance: {}", analysis.figure.motion.name))
+            .on_hover_text(analysis.source.clone());
+        let names: Vec<(String, egui::Color32)> = view
+            .figures
+            .iter()
+            .map(|f| (f.motion.name.clone(), f.color32()))
+            .collect();
+        let primitive_names = view.project.primitive_names.clone();
+        let mut command = None;
+        let extrapolated = analysis.outcome.as_ref().is_ok_and(|e| {
+            e.primitives
+                .iter()
+                .flat_map(|p| &p.weights)
+                .any(|w| !(0.0..=1.0).contains(w))
+        });
+        match &analysis.outcome {
+            Err(message) if analysis.job.is_some() => {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.label(message);
+                });
+                ui.ctx()
+                    .request_repaint_after(std::time::Duration::from_millis(100));
+            }
+            Err(message) => {
+                ui.colored_label(egui::Color32::from_rgb(255, 200, 0), message);
+            }
+            Ok(e) => {
+                if let Some(best) = most_weighted(&e.weights) {
+                    ui.label(format!(
+                        "most like {}; explained {:.0} % (residual {:.3}); {}",
+                        names.get(best).map_or("?", |n| n.0.as_str()),
+                        100.0 * e.explained,
+                        e.residual,
+                        analysis.how
+                    ))
+                    .on_hover_text(
+                        "Residual: the part of the performance's variation (eq. 6 energy of \
+                         its fields, over its own spatial variation) that no weights explain",
+                    );
+                }
+                weight_bars(ui, &e.weights, &names);
+                // The actions before the per-primitive rows, which may be many.
+                ui.horizontal(|ui| {
+                    if ui
+                        .button("Use these weights")
+                        .on_hover_text(
+                            "The result reproduces the performance as far as the model can; \
+                             push the sliders further for a caricature (one undo step)",
+                        )
+                        .clicked()
+                    {
+                        command = Some(Action::UseEstimatedWeights {
+                            free_sliders: extrapolated,
+                        });
+                    }
+                    if ui.button("Close").clicked() {
+                        command = Some(Action::CloseAnalysis);
+                    }
+                });
+                ui.label("per primitive (bar: the weights stacked in the prototypes' colours)");
+                for p in &e.primitives {
+                    let title = primitive_names
+                        .get(p.primitive)
+                        .cloned()
+                        .unwrap_or_else(|| format!("{}", p.primitive + 1));
+                    stacked_bar(ui, &title, p.residual, &p.weights, &names);
+                }
+            }
+        }
+        command
+    }
+
     /// Takes the background job's outcome for `key` (`None`: the job died).
     fn take(&mut self, key: AnalysisKey, outcome: Option<Outcome>) {
         let (estimate, how) =
@@ -188,95 +268,6 @@ impl HstmmApp {
                 })
                 .collect(),
         ))
-    }
-
-    pub(super) fn analysis_panel(&mut self, ui: &mut egui::Ui) {
-        let Some(analysis) = self.session.analysis.as_ref() else {
-            return;
-        };
-        ui.separator();
-        ui.heading("Analysis");
-        ui.label(format!("performance: {}", analysis.figure.motion.name))
-            .on_hover_text(analysis.source.clone());
-        let names: Vec<(String, egui::Color32)> = self
-            .session
-            .figures
-            .iter()
-            .map(|f| (f.motion.name.clone(), f.color32()))
-            .collect();
-        let primitive_names = self.editor.project.primitive_names.clone();
-        let mut command = None;
-        let mut close = false;
-        let extrapolated = analysis.outcome.as_ref().is_ok_and(|e| {
-            e.primitives
-                .iter()
-                .flat_map(|p| &p.weights)
-                .any(|w| !(0.0..=1.0).contains(w))
-        });
-        match &analysis.outcome {
-            Err(message) if analysis.job.is_some() => {
-                ui.horizontal(|ui| {
-                    ui.spinner();
-                    ui.label(message);
-                });
-                ui.ctx()
-                    .request_repaint_after(std::time::Duration::from_millis(100));
-            }
-            Err(message) => {
-                ui.colored_label(egui::Color32::from_rgb(255, 200, 0), message);
-            }
-            Ok(e) => {
-                if let Some(best) = most_weighted(&e.weights) {
-                    ui.label(format!(
-                        "most like {}; explained {:.0} % (residual {:.3}); {}",
-                        names.get(best).map_or("?", |n| n.0.as_str()),
-                        100.0 * e.explained,
-                        e.residual,
-                        analysis.how
-                    ))
-                    .on_hover_text(
-                        "Residual: the part of the performance's variation (eq. 6 energy of \
-                         its fields, over its own spatial variation) that no weights explain",
-                    );
-                }
-                weight_bars(ui, &e.weights, &names);
-                // The actions before the per-primitive rows, which may be many.
-                ui.horizontal(|ui| {
-                    if ui
-                        .button("Use these weights")
-                        .on_hover_text(
-                            "The result reproduces the performance as far as the model can; \
-                             push the sliders further for a caricature (one undo step)",
-                        )
-                        .clicked()
-                    {
-                        command = self.use_estimated_weights();
-                    }
-                    if ui.button("Close").clicked() {
-                        close = true;
-                    }
-                });
-                ui.label("per primitive (bar: the weights stacked in the prototypes' colours)");
-                for p in &e.primitives {
-                    let title = primitive_names
-                        .get(p.primitive)
-                        .cloned()
-                        .unwrap_or_else(|| format!("{}", p.primitive + 1));
-                    stacked_bar(ui, &title, p.residual, &p.weights, &names);
-                }
-            }
-        }
-        if close {
-            self.session.analysis = None;
-            self.layout();
-        }
-        if let Some(c) = command {
-            if extrapolated {
-                // Free sliders, so that extrapolated weights show as they are.
-                self.weights.convex = false;
-            }
-            self.edit(c);
-        }
     }
 }
 

@@ -296,7 +296,12 @@ impl HstmmApp {
             ui.separator();
             ui.label(format!("Primitives: {names}"));
         }
-        self.analysis_panel(ui);
+        let action = self
+            .session
+            .analysis
+            .as_ref()
+            .and_then(|a| a.ui(ui, &panel_view!(self)));
+        self.apply(action);
         let action = self.weights.ui(ui, &panel_view!(self));
         self.apply(action);
         let action = self.session.segmentation.ui(ui, &panel_view!(self));

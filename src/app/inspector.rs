@@ -8,7 +8,7 @@ use eframe::egui;
 
 use super::jobs::Job;
 use super::panel::{Action, PanelView};
-use super::session::SegmentationState;
+use super::session::{KeyFeaturesKey, SegmentationState};
 use super::HstmmApp;
 use crate::editor::auto_segment::{segment_prototypes, Proposal};
 use crate::editor::command::Command;
@@ -18,6 +18,156 @@ use crate::editor::command::Command;
 pub type SegmentOutcome = Result<Vec<Result<Proposal, String>>, String>;
 
 impl SegmentationState {
+    /// δ over window positions for the chosen primitive in the inspected prototype, the best
+    /// match and its key features, and the template/sequence feature alignment (Fig. 8).
+    pub fn delta_ui(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
+        let mut selected = view.selected;
+        if view.proposals.list.is_empty() {
+            ui.label(
+                "Run \"Segment automatically\" (side panel) to see the δ curves of eq. 4 here.",
+            );
+            return None;
+        }
+        let names: Vec<String> = view.figures.iter().map(|f| f.motion.name.clone()).collect();
+        let primitive_names = view.project.primitive_names.clone();
+        let choices: Vec<usize> = view.proposals.list.iter().map(|p| p.prototype).collect();
+        if !choices.contains(&self.inspected) {
+            self.inspected = choices[0];
+        }
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_label("sequence")
+                .selected_text(names.get(self.inspected).map_or("?", String::as_str))
+                .show_ui(ui, |ui| {
+                    for &c in &choices {
+                        ui.selectable_value(
+                            &mut self.inspected,
+                            c,
+                            names.get(c).map_or("?", String::as_str),
+                        );
+                    }
+                });
+            let l = selected.min(primitive_names.len().saturating_sub(1));
+            egui::ComboBox::from_label("primitive")
+                .selected_text(primitive_names.get(l).map_or("?", String::as_str))
+                .show_ui(ui, |ui| {
+                    for (k, n) in primitive_names.iter().enumerate() {
+                        ui.selectable_value(&mut selected, k, n);
+                    }
+                });
+        });
+        // Choosing a primitive here chooses it everywhere (the timeline, the weights pad).
+        let action = (selected != view.selected).then_some(Action::Select(selected));
+        let Some(proposal) = view
+            .proposals
+            .list
+            .iter()
+            .find(|p| p.prototype == self.inspected)
+        else {
+            return action;
+        };
+        let l = selected;
+        let Some(curve) = proposal.curves.get(l) else {
+            return action;
+        };
+        let fps = view
+            .figures
+            .get(self.inspected)
+            .map_or(1.0, |f| f.motion.fps());
+        let delta: Vec<[f64; 2]> = curve
+            .iter()
+            .map(|m| [m.start_frame as f64 / fps, m.delta])
+            .collect();
+        let chosen = proposal.cuts.get(l).copied();
+        let best = curve
+            .iter()
+            .filter(|m| Some((m.start_frame, m.end_frame)) == chosen)
+            .min_by(|a, b| a.delta.total_cmp(&b.delta))
+            .or_else(|| curve.iter().min_by(|a, b| a.delta.total_cmp(&b.delta)));
+        let features: Vec<f64> = best
+            .map(|m| {
+                m.matched
+                    .iter()
+                    .flatten()
+                    .filter_map(|&k| proposal.sequence_features.get(k))
+                    .map(|&f| f as f64 / fps)
+                    .collect()
+            })
+            .unwrap_or_default();
+        let template_fps = view
+            .figures
+            .get(self.template)
+            .map_or(1.0, |f| f.motion.fps());
+        let alignment: Vec<([f64; 2], [f64; 2])> = best
+            .zip(proposal.template_features.get(l))
+            .map(|(m, tf)| {
+                let t0 = tf.first().copied().unwrap_or(0) as f64 / template_fps;
+                let s0 = m.start_frame as f64 / fps;
+                m.matched
+                    .iter()
+                    .zip(tf)
+                    .filter_map(|(seq, &t)| {
+                        let s = *proposal.sequence_features.get((*seq)?)? as f64 / fps;
+                        // The template's features drawn from the match's start.
+                        Some(([s0 + t as f64 / template_fps - t0, 1.0], [s, 0.0]))
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        let half = (ui.available_height() * 0.62).max(60.0);
+        let best_point = best.map(|m| [m.start_frame as f64 / fps, m.delta]);
+        let link = egui::Id::unique("delta x");
+        egui_plot::Plot::new("delta")
+            .height(half)
+            .link_axis(link, [true, false])
+            .x_axis_label("window start (s)")
+            .y_axis_label("δ (eq. 4)")
+            .legend(egui_plot::Legend::default())
+            .show(ui, |plot| {
+                plot.line(
+                    egui_plot::Line::new(
+                        format!(
+                            "δ of {}",
+                            primitive_names.get(l).map_or("?", String::as_str)
+                        ),
+                        delta,
+                    )
+                    .stroke((1.5, egui::Color32::from_rgb(120, 180, 255))),
+                );
+                if let Some(b) = best_point {
+                    plot.points(
+                        egui_plot::Points::new("best match", vec![b])
+                            .radius(5.0)
+                            .color(egui::Color32::from_rgb(255, 170, 40)),
+                    );
+                }
+                for &x in &features {
+                    plot.vline(
+                        egui_plot::VLine::new("matched key features", x)
+                            .stroke((1.0, egui::Color32::from_rgb(255, 170, 40))),
+                    );
+                }
+            });
+        egui_plot::Plot::new("alignment")
+            .height((ui.available_height()).max(40.0))
+            .link_axis(link, [true, false])
+            .show_y(false)
+            .x_axis_label("time (s): template features (top) matched to the sequence's (bottom)")
+            .show(ui, |plot| {
+                for (k, (a, b)) in alignment.into_iter().enumerate() {
+                    plot.line(
+                        egui_plot::Line::new(format!("pair {k}"), vec![a, b])
+                            .stroke((1.0, egui::Color32::from_gray(160))),
+                    );
+                    plot.points(
+                        egui_plot::Points::new("features", vec![a, b])
+                            .radius(3.0)
+                            .color(egui::Color32::from_rgb(255, 170, 40)),
+                    );
+                }
+            });
+        action
+    }
+
     /// The segmentation section of the side panel.
     pub fn ui(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
         if view.figures.len() < 2 || view.project.primitive_names.is_empty() {
@@ -121,6 +271,34 @@ impl SegmentationState {
 }
 
 impl HstmmApp {
+    /// Brings the frames that boundaries snap to (key features of each prototype's
+    /// characteristic points) up to date; they are recomputed only when the points, the
+    /// settings or the prototypes change. Called once a frame, before the panels read them.
+    pub(super) fn update_key_features(&mut self) {
+        let points = self.characteristic_points();
+        let key = KeyFeaturesKey {
+            sources: self.session.sources.clone(),
+            points,
+            params: self.editor.project.segmentation,
+        };
+        if self.session.key_features.as_ref().map(|(k, _)| k) != Some(&key) {
+            let all = self
+                .session
+                .figures
+                .iter()
+                .map(|f| {
+                    crate::editor::auto_segment::key_feature_frames(
+                        &f.motion,
+                        &key.points,
+                        &key.params,
+                    )
+                    .unwrap_or_default()
+                })
+                .collect();
+            self.session.key_features = Some((key, all));
+        }
+    }
+
     /// Starts segmenting every prototype but the template, in the background.
     pub fn start_segmentation(&mut self) {
         let t = self
@@ -203,174 +381,6 @@ impl HstmmApp {
             .collect();
         self.session.proposals.pending = false;
         self.edit(Command::Batch(commands));
-    }
-
-    /// δ over window positions for the chosen primitive in the inspected prototype, the best
-    /// match and its key features, and the template/sequence feature alignment (Fig. 8).
-    pub(super) fn delta_plot(&mut self, ui: &mut egui::Ui) {
-        if self.session.proposals.list.is_empty() {
-            ui.label(
-                "Run \"Segment automatically\" (side panel) to see the δ curves of eq. 4 here.",
-            );
-            return;
-        }
-        let names: Vec<String> = self
-            .session
-            .figures
-            .iter()
-            .map(|f| f.motion.name.clone())
-            .collect();
-        let primitive_names = self.editor.project.primitive_names.clone();
-        let choices: Vec<usize> = self
-            .session
-            .proposals
-            .list
-            .iter()
-            .map(|p| p.prototype)
-            .collect();
-        if !choices.contains(&self.session.segmentation.inspected) {
-            self.session.segmentation.inspected = choices[0];
-        }
-        ui.horizontal(|ui| {
-            egui::ComboBox::from_label("sequence")
-                .selected_text(
-                    names
-                        .get(self.session.segmentation.inspected)
-                        .map_or("?", String::as_str),
-                )
-                .show_ui(ui, |ui| {
-                    for &c in &choices {
-                        ui.selectable_value(
-                            &mut self.session.segmentation.inspected,
-                            c,
-                            names.get(c).map_or("?", String::as_str),
-                        );
-                    }
-                });
-            let l = self
-                .session
-                .timeline
-                .selected
-                .min(primitive_names.len().saturating_sub(1));
-            egui::ComboBox::from_label("primitive")
-                .selected_text(primitive_names.get(l).map_or("?", String::as_str))
-                .show_ui(ui, |ui| {
-                    for (k, n) in primitive_names.iter().enumerate() {
-                        ui.selectable_value(&mut self.session.timeline.selected, k, n);
-                    }
-                });
-        });
-        let Some(proposal) = self
-            .session
-            .proposals
-            .list
-            .iter()
-            .find(|p| p.prototype == self.session.segmentation.inspected)
-        else {
-            return;
-        };
-        let l = self.session.timeline.selected;
-        let Some(curve) = proposal.curves.get(l) else {
-            return;
-        };
-        let fps = self
-            .session
-            .figures
-            .get(self.session.segmentation.inspected)
-            .map_or(1.0, |f| f.motion.fps());
-        let delta: Vec<[f64; 2]> = curve
-            .iter()
-            .map(|m| [m.start_frame as f64 / fps, m.delta])
-            .collect();
-        let chosen = proposal.cuts.get(l).copied();
-        let best = curve
-            .iter()
-            .filter(|m| Some((m.start_frame, m.end_frame)) == chosen)
-            .min_by(|a, b| a.delta.total_cmp(&b.delta))
-            .or_else(|| curve.iter().min_by(|a, b| a.delta.total_cmp(&b.delta)));
-        let features: Vec<f64> = best
-            .map(|m| {
-                m.matched
-                    .iter()
-                    .flatten()
-                    .filter_map(|&k| proposal.sequence_features.get(k))
-                    .map(|&f| f as f64 / fps)
-                    .collect()
-            })
-            .unwrap_or_default();
-        let template_fps = self
-            .session
-            .figures
-            .get(self.session.segmentation.template)
-            .map_or(1.0, |f| f.motion.fps());
-        let alignment: Vec<([f64; 2], [f64; 2])> = best
-            .zip(proposal.template_features.get(l))
-            .map(|(m, tf)| {
-                let t0 = tf.first().copied().unwrap_or(0) as f64 / template_fps;
-                let s0 = m.start_frame as f64 / fps;
-                m.matched
-                    .iter()
-                    .zip(tf)
-                    .filter_map(|(seq, &t)| {
-                        let s = *proposal.sequence_features.get((*seq)?)? as f64 / fps;
-                        // The template's features drawn from the match's start.
-                        Some(([s0 + t as f64 / template_fps - t0, 1.0], [s, 0.0]))
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
-        let half = (ui.available_height() * 0.62).max(60.0);
-        let best_point = best.map(|m| [m.start_frame as f64 / fps, m.delta]);
-        let link = egui::Id::unique("delta x");
-        egui_plot::Plot::new("delta")
-            .height(half)
-            .link_axis(link, [true, false])
-            .x_axis_label("window start (s)")
-            .y_axis_label("δ (eq. 4)")
-            .legend(egui_plot::Legend::default())
-            .show(ui, |plot| {
-                plot.line(
-                    egui_plot::Line::new(
-                        format!(
-                            "δ of {}",
-                            primitive_names.get(l).map_or("?", String::as_str)
-                        ),
-                        delta,
-                    )
-                    .stroke((1.5, egui::Color32::from_rgb(120, 180, 255))),
-                );
-                if let Some(b) = best_point {
-                    plot.points(
-                        egui_plot::Points::new("best match", vec![b])
-                            .radius(5.0)
-                            .color(egui::Color32::from_rgb(255, 170, 40)),
-                    );
-                }
-                for &x in &features {
-                    plot.vline(
-                        egui_plot::VLine::new("matched key features", x)
-                            .stroke((1.0, egui::Color32::from_rgb(255, 170, 40))),
-                    );
-                }
-            });
-        egui_plot::Plot::new("alignment")
-            .height((ui.available_height()).max(40.0))
-            .link_axis(link, [true, false])
-            .show_y(false)
-            .x_axis_label("time (s): template features (top) matched to the sequence's (bottom)")
-            .show(ui, |plot| {
-                for (k, (a, b)) in alignment.into_iter().enumerate() {
-                    plot.line(
-                        egui_plot::Line::new(format!("pair {k}"), vec![a, b])
-                            .stroke((1.0, egui::Color32::from_gray(160))),
-                    );
-                    plot.points(
-                        egui_plot::Points::new("features", vec![a, b])
-                            .radius(3.0)
-                            .color(egui::Color32::from_rgb(255, 170, 40)),
-                    );
-                }
-            });
     }
 }
 

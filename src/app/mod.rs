@@ -243,6 +243,19 @@ impl HstmmApp {
             Action::AcceptProposals => self.accept_proposals(),
             Action::RejectProposals => self.session.proposals.pending = false,
             Action::Problem(message) => self.diagnostics.errors.push(message),
+            Action::UseEstimatedWeights { free_sliders } => {
+                if let Some(c) = self.use_estimated_weights() {
+                    if free_sliders {
+                        // Free sliders, so that extrapolated weights show as they are.
+                        self.weights.convex = false;
+                    }
+                    self.edit(c);
+                }
+            }
+            Action::CloseAnalysis => {
+                self.session.analysis = None;
+                self.layout();
+            }
         }
     }
 
@@ -273,6 +286,7 @@ impl eframe::App for HstmmApp {
         let (dt, now, wall_dt) = ctx.input(|i| (i.stable_dt as f64, i.time, i.unstable_dt as f64));
         self.measure_begin(&ctx);
         self.update_analysis();
+        self.update_key_features();
         self.playback.update(dt);
         if self.playback.playing {
             self.follow_figures(dt);
@@ -322,7 +336,17 @@ impl eframe::App for HstmmApp {
                 .frame(panel)
                 .resizable(true)
                 .default_size(220.0)
-                .show(ui, |ui| self.plot_panel(ui));
+                .show(ui, |ui| {
+                    let mut tab = self.state.plot_tab;
+                    let action = self.plot.ui(ui, &panel::panel_view!(self), &mut tab);
+                    self.state.plot_tab = tab;
+                    self.apply(action);
+                    if tab == PlotTab::Segmentation {
+                        let view = panel::panel_view!(self);
+                        let action = self.session.segmentation.delta_ui(ui, &view);
+                        self.apply(action);
+                    }
+                });
         }
         if self.state.show_robot && self.session.morph.robot.is_some() {
             egui::Panel::right("pa10")

@@ -19,6 +19,10 @@ pub struct PanelView<'a> {
     pub morph: &'a MorphState,
     /// Automatic segmentation's run and proposals.
     pub proposals: &'a Proposals,
+    /// Key-feature frames per prototype.
+    pub key_features: &'a [Vec<usize>],
+    /// A performance under analysis.
+    pub analysis: Option<&'a Figure>,
     /// The template prototype of automatic segmentation.
     pub template: usize,
     pub playback: &'a Playback,
@@ -40,6 +44,8 @@ impl<'a> PanelView<'a> {
         sources: &'a [PrototypeKey],
         morph: &'a MorphState,
         proposals: &'a Proposals,
+        key_features: &'a [Vec<usize>],
+        analysis: Option<&'a Figure>,
         template: usize,
         playback: &'a Playback,
         selected: usize,
@@ -52,6 +58,8 @@ impl<'a> PanelView<'a> {
             sources,
             morph,
             proposals,
+            key_features,
+            analysis,
             template,
             playback,
             selected,
@@ -88,6 +96,15 @@ impl<'a> PanelView<'a> {
         crate::editor::timeline::split_command(self.project, frame, self.selected)
     }
 
+    /// The prototypes, then the result, the robot and a performance under analysis.
+    pub fn all_figures(&self) -> impl Iterator<Item = &'a Figure> {
+        self.figures
+            .iter()
+            .chain(self.morph.result.iter())
+            .chain(self.morph.robot.iter())
+            .chain(self.analysis)
+    }
+
     /// The prototypes' names, in order.
     pub fn names(&self) -> Vec<String> {
         self.figures.iter().map(|f| f.motion.name.clone()).collect()
@@ -116,6 +133,13 @@ pub enum Action {
     RejectProposals,
     /// Something the user typed that cannot be used: shown in the problems list.
     Problem(String),
+    /// Every primitive's weights from the analysed performance's estimate (with free sliders
+    /// when the estimate extrapolates).
+    UseEstimatedWeights {
+        free_sliders: bool,
+    },
+    /// Close the analysis of a performance.
+    CloseAnalysis,
 }
 
 impl Action {
@@ -137,6 +161,11 @@ macro_rules! panel_view {
             &$app.session.sources,
             &$app.session.morph,
             &$app.session.proposals,
+            $app.session
+                .key_features
+                .as_ref()
+                .map_or(&[][..], |(_, all)| all.as_slice()),
+            $app.session.analysis.as_ref().map(|a| &a.figure),
             $app.session.segmentation.template,
             &$app.playback,
             $app.session.timeline.selected,

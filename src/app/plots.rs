@@ -4,8 +4,9 @@
 
 use eframe::egui;
 
+use super::panel::{Action, PanelView};
 use super::scene::display;
-use super::HstmmApp;
+use super::session::PlotState;
 use crate::editor::playback::Sync;
 
 /// Which plot the plot panel shows.
@@ -28,11 +29,12 @@ fn file_axis(motion: &crate::Motion, axis: usize) -> (usize, f64) {
     }
 }
 
-impl HstmmApp {
-    /// The plot panel: tabs and the chosen plot.
-    pub(super) fn plot_panel(&mut self, ui: &mut egui::Ui) {
+impl PlotState {
+    /// The plot panel's tabs and point chooser, and the trajectory or field plots (the δ
+    /// inspector of the third tab is the segmentation panel's).
+    pub fn ui(&mut self, ui: &mut egui::Ui, view: &PanelView, tab: &mut PlotTab) -> Option<Action> {
         ui.horizontal(|ui| {
-            for (tab, label, tip) in [
+            for (this, label, tip) in [
                 (
                     PlotTab::Trajectory,
                     "Trajectory",
@@ -49,57 +51,58 @@ impl HstmmApp {
                     "Segmentation distance over window positions (Fig. 8)",
                 ),
             ] {
-                ui.selectable_value(&mut self.state.plot_tab, tab, label)
+                ui.selectable_value(&mut *tab, this, label)
                     .on_hover_text(tip);
             }
             ui.separator();
-            self.point_chooser(ui);
+            self.point_chooser(ui, view);
         });
-        match self.state.plot_tab {
-            PlotTab::Trajectory => self.trajectory_plot(ui),
-            PlotTab::Fields => self.fields_plot(ui),
-            PlotTab::Segmentation => self.delta_plot(ui),
+        match *tab {
+            PlotTab::Trajectory => self.trajectory_plot(ui, view),
+            PlotTab::Fields => self.fields_plot(ui, view),
+            PlotTab::Segmentation => {}
         }
+        None
     }
 
-    fn point_chooser(&mut self, ui: &mut egui::Ui) {
-        let Some(first) = self.session.figures.first() else {
+    fn point_chooser(&mut self, ui: &mut egui::Ui, view: &PanelView) {
+        let Some(first) = view.figures.first() else {
             return;
         };
         let names = first.motion.point_names().to_vec();
         if names.is_empty() {
             return;
         }
-        if !names.contains(&self.plot.point) {
-            self.plot.point = names
+        if !names.contains(&self.point) {
+            self.point = names
                 .iter()
                 .find(|n| n.contains("FIN") || n.contains("Hand") || *n == "pen")
                 .cloned()
                 .unwrap_or_else(|| names[0].clone());
         }
         egui::ComboBox::from_label("point")
-            .selected_text(&self.plot.point)
+            .selected_text(&self.point)
             .show_ui(ui, |ui| {
                 for n in &names {
-                    ui.selectable_value(&mut self.plot.point, n.clone(), n);
+                    ui.selectable_value(&mut self.point, n.clone(), n);
                 }
             });
         for (axis, label) in ["x", "y", "z"].iter().enumerate() {
-            ui.radio_value(&mut self.plot.axis, axis, *label)
+            ui.radio_value(&mut self.axis, axis, *label)
                 .on_hover_text("Display axis (y is up)");
         }
     }
 
     /// Cursor x in the trajectory plot's units.
-    fn cursor_x(&self) -> f64 {
-        match self.playback.sync {
-            Sync::Normalized => self.playback.fraction(),
-            Sync::Absolute => self.playback.time_s(),
+    fn cursor_x(view: &PanelView) -> f64 {
+        match view.playback.sync {
+            Sync::Normalized => view.playback.fraction(),
+            Sync::Absolute => view.playback.time_s(),
         }
     }
 
-    fn trajectory_plot(&mut self, ui: &mut egui::Ui) {
-        let normalized = self.playback.sync == Sync::Normalized;
+    fn trajectory_plot(&mut self, ui: &mut egui::Ui, view: &PanelView) {
+        let normalized = view.playback.sync == Sync::Normalized;
         let x_of = |frame: f64, frames: usize, fps: f64| {
             if normalized {
                 frame / frames.saturating_sub(1).max(1) as f64
@@ -107,25 +110,19 @@ impl HstmmApp {
                 frame / fps
             }
         };
-        let features: Vec<Vec<usize>> = self
-            .session
-            .timeline
-            .key_features
-            .as_ref()
-            .map(|(_, all)| all.clone())
-            .unwrap_or_default();
-        let series: Vec<Series> = self
+        let features = view.key_features;
+        let series: Vec<Series> = view
             .all_figures()
             .enumerate()
             .filter(|(_, f)| f.visible)
             .filter_map(|(i, f)| {
-                let p = f.motion.point_index(&self.plot.point)?;
+                let p = f.motion.point_index(&self.point)?;
                 let m = &f.motion;
                 let value = |k: usize| {
                     m.position(k, p).map(|x| {
                         [
                             x_of(k as f64, m.frame_count(), m.fps()),
-                            display(m, x)[self.plot.axis],
+                            display(m, x)[self.axis],
                         ]
                     })
                 };
@@ -137,21 +134,20 @@ impl HstmmApp {
                     .collect();
                 let marks = features
                     .get(i)
-                    .filter(|_| i < self.session.figures.len())
+                    .filter(|_| i < view.figures.len())
                     .map(|fs| fs.iter().filter_map(|&k| value(k)).collect())
                     .unwrap_or_default();
                 let width = if f.highlighted { 2.5 } else { 1.5 };
                 Some((m.name.clone(), f.color32(), width, points, marks))
             })
             .collect();
-        let result = self
-            .session
+        let result = view
             .morph
             .result
             .as_ref()
             .map(|r| (r.motion.frame_count(), r.motion.fps()));
-        let boundaries = self.session.morph.boundaries.clone();
-        let cursor = self.cursor_x();
+        let boundaries = view.morph.boundaries.clone();
+        let cursor = Self::cursor_x(view);
         egui_plot::Plot::new("trajectory")
             .height(ui.available_height().max(60.0))
             .x_axis_label(if normalized {
@@ -159,11 +155,7 @@ impl HstmmApp {
             } else {
                 "time (s)"
             })
-            .y_axis_label(format!(
-                "{} {} (m)",
-                self.plot.point,
-                ["x", "y", "z"][self.plot.axis]
-            ))
+            .y_axis_label(format!("{} {} (m)", self.point, ["x", "y", "z"][self.axis]))
             .legend(egui_plot::Legend::default())
             .show(ui, |plot| {
                 for (name, color, width, points, marks) in series {
@@ -193,20 +185,20 @@ impl HstmmApp {
 
     /// τ_p(u) = s_p(u) − u and ξ_p(u) = ζ_p(s_p(u)) − ζ_0(u) of the chosen coordinate, primitive
     /// after primitive in the result's order (x: output segment + reference time u in [0, 1]).
-    fn fields_plot(&mut self, ui: &mut egui::Ui) {
-        let Some(model) = self.session.morph.model.as_ref().map(|(_, b)| &b.model) else {
+    fn fields_plot(&mut self, ui: &mut egui::Ui, view: &PanelView) {
+        let Some(model) = view.morph.model.as_ref().map(|(_, b)| &b.model) else {
             ui.label("The correspondence fields appear when the model is built.");
             return;
         };
-        let Some(first) = self.session.figures.first() else {
+        let Some(first) = view.figures.first() else {
             return;
         };
-        let (axis, sign) = file_axis(&first.motion, self.plot.axis);
-        let Some(point) = model.point_names.iter().position(|n| *n == self.plot.point) else {
+        let (axis, sign) = file_axis(&first.motion, self.axis);
+        let Some(point) = model.point_names.iter().position(|n| *n == self.point) else {
             return;
         };
         let dim = point * 3 + axis;
-        let order = &self.editor.project.order;
+        let order = &view.project.order;
         let mut tau: Vec<Vec<[f64; 2]>> = vec![Vec::new(); model.prototype_count];
         let mut xi: Vec<Vec<[f64; 2]>> = vec![Vec::new(); model.prototype_count];
         for (i, &q) in order.iter().enumerate() {
@@ -233,14 +225,13 @@ impl HstmmApp {
                 xi[p].push([f64::NAN, f64::NAN]);
             }
         }
-        let colors: Vec<(String, egui::Color32)> = self
-            .session
+        let colors: Vec<(String, egui::Color32)> = view
             .figures
             .iter()
             .map(|f| (f.motion.name.clone(), f.color32()))
             .collect();
-        let names = self.editor.project.primitive_names.clone();
-        let segment_x = self.cursor_segment_x();
+        let names = view.project.primitive_names.clone();
+        let segment_x = Self::cursor_segment_x(view);
         let half = (ui.available_height() / 2.0 - 4.0).max(50.0);
         let link = egui::Id::unique("fields x");
         for (title, data, unit) in [
@@ -288,10 +279,10 @@ impl HstmmApp {
     }
 
     /// The playback cursor as output segment + fraction of it (the fields' x).
-    fn cursor_segment_x(&self) -> Option<f64> {
-        let r = self.session.morph.result.as_ref()?;
-        let frame = self.frame_of(r);
-        let b = &self.session.morph.boundaries;
+    fn cursor_segment_x(view: &PanelView) -> Option<f64> {
+        let r = view.morph.result.as_ref()?;
+        let frame = view.frame_of(r);
+        let b = &view.morph.boundaries;
         let i = b.windows(2).position(|w| frame >= w[0] && frame <= w[1])?;
         let span = (b[i + 1] - b[i]).max(1) as f64;
         Some(i as f64 + (frame - b[i]) as f64 / span)

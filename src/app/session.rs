@@ -30,6 +30,9 @@ pub struct Session {
     pub timeline: TimelineState,
     pub segmentation: SegmentationState,
     pub proposals: Proposals,
+    /// Key-feature frames per prototype (boundaries snap to them, the trajectory plot marks
+    /// them), with what they were found from.
+    pub(super) key_features: Option<(KeyFeaturesKey, Vec<Vec<usize>>)>,
     /// The PA-10 panel (its camera is framed on each session's arm).
     pub robot: super::robot_view::RobotPanel,
     /// A performance being analysed (File > Analyse performance…).
@@ -76,8 +79,6 @@ pub struct TimelineState {
     pub(super) rename_focus: bool,
     /// The order being typed, and whether its field has focus.
     pub(super) order_buffer: (String, bool),
-    /// Key-feature frames per prototype for snapping, with the settings they were found with.
-    pub(super) key_features: Option<(KeyFeaturesKey, Vec<Vec<usize>>)>,
 }
 
 impl Default for TimelineState {
@@ -89,7 +90,6 @@ impl Default for TimelineState {
             rename_buffer: (usize::MAX, String::new()),
             rename_focus: false,
             order_buffer: (String::new(), false),
-            key_features: None,
         }
     }
 }

@@ -6,7 +6,7 @@
 use eframe::egui;
 
 use super::panel::{Action, PanelView};
-use super::session::{KeyFeaturesKey, TimelineState};
+use super::session::TimelineState;
 use crate::editor::auto_segment::snap;
 use crate::editor::command::{applied, Command};
 use crate::editor::playback::Sync;
@@ -18,44 +18,13 @@ use super::track_paint::{
 };
 
 impl TimelineState {
-    /// Brings the frames that boundaries snap to (key features of each prototype's
-    /// characteristic points) up to date; they are recomputed only when the points, the
-    /// settings or the prototypes change. Called once a frame, before the tracks read them.
-    fn update_snap_features(&mut self, view: &PanelView) {
-        let points = view.characteristic_points();
-        let key = KeyFeaturesKey {
-            sources: view.sources.to_vec(),
-            points,
-            params: view.project.segmentation,
-        };
-        if self.key_features.as_ref().map(|(k, _)| k) != Some(&key) {
-            let all = view
-                .figures
-                .iter()
-                .map(|f| {
-                    crate::editor::auto_segment::key_feature_frames(
-                        &f.motion,
-                        &key.points,
-                        &key.params,
-                    )
-                    .unwrap_or_default()
-                })
-                .collect();
-            self.key_features = Some((key, all));
-        }
-    }
-
     /// The key-feature frames of prototype `p` that its boundaries snap to.
-    pub(super) fn snap_frames(&self, p: usize) -> Vec<usize> {
-        self.key_features
-            .as_ref()
-            .and_then(|(_, all)| all.get(p).cloned())
-            .unwrap_or_default()
+    fn snap_frames(view: &PanelView, p: usize) -> Vec<usize> {
+        view.key_features.get(p).cloned().unwrap_or_default()
     }
 
     /// The timeline panel: the toolbar, one track per prototype, the result's track.
     pub fn ui(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
-        self.update_snap_features(view);
         let mut action = self.toolbar(ui, view);
         for p in 0..view.figures.len() {
             if let Some(a) = self.prototype_track(ui, view, p) {
@@ -188,7 +157,7 @@ impl TimelineState {
                 view.frame_of(f),
             )
         };
-        let features = self.snap_frames(p);
+        let features = Self::snap_frames(view, p);
         let mut action = None;
         ui.horizontal(|ui| {
             Self::track_label(ui, &name, color);
