@@ -273,8 +273,9 @@ pub fn to_reference(reference: &Motion, performance: &Motion) -> Motion {
     placed(performance, &fit)
 }
 
-/// The figure's height (median vertical extent over frames), for the travel threshold.
-fn figure_height(m: &Motion) -> f64 {
+/// The figure's height: the median over (up to 50 sampled) frames of its points' vertical
+/// extent (for the travel threshold here and the contact thresholds of `crate::quality`).
+pub fn figure_height(m: &Motion) -> f64 {
     let step = (m.frame_count() / 50).max(1);
     let mut hs: Vec<f64> = (0..m.frame_count())
         .step_by(step)

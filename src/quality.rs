@@ -142,28 +142,11 @@ pub fn foot_points(m: &Motion) -> Vec<usize> {
         .collect()
 }
 
-/// The figure's height: the median over frames of its points' vertical extent.
-fn figure_height(m: &Motion) -> f64 {
-    let step = (m.frame_count() / 100).max(1);
-    let mut extents: Vec<f64> = (0..m.frame_count())
-        .step_by(step)
-        .filter_map(|f| {
-            let hs: Vec<f64> = (0..m.point_count())
-                .filter_map(|p| m.position(f, p).map(|x| height(m, x)))
-                .collect();
-            let lo = hs.iter().cloned().fold(f64::INFINITY, f64::min);
-            let hi = hs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-            (hi > lo).then_some(hi - lo)
-        })
-        .collect();
-    percentile(&mut extents, 0.5).unwrap_or(1.0)
-}
-
 /// Frames in which each foot point touches the floor (see the module's rule), and the floor's
 /// height.
 pub fn contacts(m: &Motion, feet: &[usize]) -> (Vec<Vec<bool>>, f64) {
     let n = m.frame_count();
-    let size = figure_height(m);
+    let size = crate::align::figure_height(m);
     let mut heights: Vec<f64> = feet
         .iter()
         .flat_map(|&p| (0..n).filter_map(move |f| m.position(f, p).map(|x| height(m, x))))
@@ -257,27 +240,7 @@ pub fn measure(m: &Motion, floor: Option<f64>) -> Quality {
         q.floor_penetration_cm = Some((100.0 * (floor - lowest)).max(0.0));
     }
     // The root: the hips or pelvis by name, else the centroid of the points.
-    let pelvis = names.iter().position(|n| {
-        let n = n.to_ascii_lowercase();
-        n == "hips" || n.contains("pelvis") || n.ends_with("_hips") || n == "hip"
-    });
-    let root: Vec<[f64; 2]> = (0..n)
-        .filter_map(|f| match pelvis {
-            Some(p) => m.position(f, p).map(|x| ground(m, x)),
-            None => {
-                let points: Vec<[f64; 2]> = (0..m.point_count())
-                    .filter_map(|p| m.position(f, p).map(|x| ground(m, x)))
-                    .collect();
-                let k = points.len().max(1) as f64;
-                (!points.is_empty()).then(|| {
-                    let sum = points
-                        .iter()
-                        .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
-                    [sum[0] / k, sum[1] / k]
-                })
-            }
-        })
-        .collect();
+    let root = crate::align::root_path(m);
     q.root_path_m = root
         .windows(2)
         .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())

@@ -215,14 +215,15 @@ impl HstmmApp {
         });
     }
 
+    /// The prototypes' names, in order.
+    fn prototype_names(&self) -> Vec<String> {
+        let figures = &self.session.figures;
+        figures.iter().map(|f| f.motion.name.clone()).collect()
+    }
+
     /// Which prototypes the axis runs along, in order.
     fn axis_menu(&mut self, ui: &mut egui::Ui) {
-        let names: Vec<String> = self
-            .session
-            .figures
-            .iter()
-            .map(|f| f.motion.name.clone())
-            .collect();
+        let names = self.prototype_names();
         let Some(p) = self.presentation.as_mut() else {
             return;
         };
@@ -245,12 +246,7 @@ impl HstmmApp {
 
     /// The big slider and its labels.
     fn presentation_slider(&mut self, ui: &mut egui::Ui) {
-        let names: Vec<String> = self
-            .session
-            .figures
-            .iter()
-            .map(|f| f.motion.name.clone())
-            .collect();
+        let names = self.prototype_names();
         let Some(p) = self.presentation.as_ref() else {
             return;
         };
