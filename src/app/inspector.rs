@@ -271,6 +271,11 @@ impl SegmentationState {
 }
 
 impl HstmmApp {
+    /// The project's characteristic points, or those guessed from the template's names.
+    pub fn characteristic_points(&self) -> Vec<String> {
+        panel::panel_view!(self).characteristic_points()
+    }
+
     /// Brings the frames that boundaries snap to (key features of each prototype's
     /// characteristic points) up to date; they are recomputed only when the points, the
     /// settings or the prototypes change. Called once a frame, before the panels read them.

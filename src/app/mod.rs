@@ -13,6 +13,7 @@ pub mod analysis;
 pub mod camera;
 mod chrome;
 mod diagnostics;
+mod edits;
 mod files;
 pub mod icon;
 mod input;
@@ -44,7 +45,7 @@ use std::path::PathBuf;
 use eframe::egui;
 
 pub use crate::demo::Demo;
-use crate::editor::command::{Command, Editor};
+use crate::editor::command::Editor;
 use crate::editor::playback::Playback;
 use crate::editor::project::{self, Project};
 use camera::OrbitCamera;
@@ -199,81 +200,6 @@ impl HstmmApp {
             None => app.load_demo(Demo::Walking),
         }
         app
-    }
-
-    /// Applies an edit through the editor (one path, with undo) and updates the result in place:
-    /// the figures keep their places and the camera stays.
-    pub fn edit(&mut self, command: Command) {
-        self.edit_in_gesture(command, None);
-    }
-
-    /// An edit that belongs to a continuous gesture (a drag): the gesture is one undo step.
-    pub fn edit_in_gesture(&mut self, command: Command, gesture: Option<u64>) {
-        match self.editor.apply_in_gesture(command, gesture) {
-            Ok(()) => self.after_edit(),
-            Err(e) => self.diagnostics.errors.push(e.to_string()),
-        }
-    }
-
-    /// Undo (`true`) or redo (`false`) one edit.
-    pub fn undo_redo(&mut self, undo: bool) {
-        let changed = if undo {
-            self.editor.undo()
-        } else {
-            self.editor.redo()
-        };
-        if changed {
-            self.after_edit();
-        }
-    }
-
-    /// Does what a panel asked for (nothing for `None`).
-    pub fn apply(&mut self, action: Option<panel::Action>) {
-        use panel::Action;
-        let Some(action) = action else {
-            return;
-        };
-        match action {
-            Action::Edit { command, gesture } => self.edit_in_gesture(command, gesture),
-            Action::Undo => self.undo_redo(true),
-            Action::Redo => self.undo_redo(false),
-            Action::Select(primitive) => self.session.timeline.selected = primitive,
-            Action::Seek { time_s } => self.playback.seek(time_s),
-            Action::StartSegmentation => self.start_segmentation(),
-            Action::AcceptProposals => self.accept_proposals(),
-            Action::RejectProposals => self.session.proposals.pending = false,
-            Action::Problem(message) => self.diagnostics.errors.push(message),
-            Action::UseEstimatedWeights { free_sliders } => {
-                if let Some(c) = self.use_estimated_weights() {
-                    if free_sliders {
-                        // Free sliders, so that extrapolated weights show as they are.
-                        self.weights.convex = false;
-                    }
-                    self.edit(c);
-                }
-            }
-            Action::CloseAnalysis => {
-                self.session.analysis = None;
-                self.layout();
-            }
-        }
-    }
-
-    /// The project's characteristic points, or those guessed from the template's names.
-    pub fn characteristic_points(&self) -> Vec<String> {
-        panel::panel_view!(self).characteristic_points()
-    }
-
-    /// After the project changed: figures for its prototypes, then the result.
-    fn after_edit(&mut self) {
-        if self.sync_figures() {
-            self.session.morph.result = None;
-            self.session.morph.robot = None;
-            self.recompute_result();
-            self.layout();
-        } else {
-            self.refresh_result();
-        }
     }
 }
 
