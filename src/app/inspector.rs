@@ -273,7 +273,7 @@ impl SegmentationState {
 impl HstmmApp {
     /// The project's characteristic points, or those guessed from the template's names.
     pub fn characteristic_points(&self) -> Vec<String> {
-        panel::panel_view!(self).characteristic_points()
+        super::panel::panel_view!(self).characteristic_points()
     }
 
     /// Brings the frames that boundaries snap to (key features of each prototype's
