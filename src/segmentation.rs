@@ -388,3 +388,37 @@ pub fn segment_sequence(
         sequence_features: seq,
     })
 }
+
+/// How sure each identified primitive is, in [0, 1]: one minus the ratio of its δ to the best δ
+/// of a clearly different placement (a window starting more than a quarter of the primitive's
+/// duration away). 0: another placement matches as well; near 1: no other comes close. A
+/// primitive with no other placement at all is 1.
+pub fn confidences(result: &SegmentationResult) -> Vec<f64> {
+    result
+        .segments
+        .iter()
+        .map(|seg| {
+            let Some(curve) = result.curves.get(seg.primitive) else {
+                return 0.0;
+            };
+            let reach = (seg.end.saturating_sub(seg.start) / 4).max(1);
+            let other = curve
+                .iter()
+                .filter(|m| m.start_frame.abs_diff(seg.start) > reach)
+                .map(|m| m.delta)
+                .fold(f64::INFINITY, f64::min);
+            if !other.is_finite() {
+                return 1.0;
+            }
+            if other <= 0.0 {
+                return 0.0;
+            }
+            (1.0 - seg.delta / other).clamp(0.0, 1.0)
+        })
+        .collect()
+}
+
+/// The confidence of each boundary between neighbouring primitives: the lesser of theirs.
+pub fn boundary_confidences(per_primitive: &[f64]) -> Vec<f64> {
+    per_primitive.windows(2).map(|w| w[0].min(w[1])).collect()
+}

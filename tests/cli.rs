@@ -674,3 +674,52 @@ fn quality_of_real_walks_and_a_rigid_morph_in_every_format() {
         assert!(change < 0.1, "{ext}: {change}");
     }
 }
+
+/// `segment` of many sequences: one JSON line each in the given order, a bad file's line names
+/// its error and the rest go on; every primitive and boundary has a confidence in [0, 1], and
+/// a sequence segmented from itself is sure of every boundary.
+#[test]
+fn segment_command_batches_sequences_with_confidences() {
+    use common::synth;
+    let dir = tempfile::tempdir().unwrap();
+    let prims = synth::library(4, 31);
+    let order: Vec<usize> = (0..4).collect();
+    let template = synth::perform(&prims, &order, 120.0, synth::CLEAN, 1);
+    let t = write_csv(dir.path(), "template.csv", &template.motion);
+    let mut files = vec![t.clone()];
+    for seed in 2..5 {
+        let seq = synth::perform(&prims, &order, 120.0, synth::SLOPPY, seed);
+        files.push(write_csv(dir.path(), &format!("s{seed}.csv"), &seq.motion));
+    }
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "time,a.x\n0,1\n").unwrap();
+    files.insert(2, bad.to_str().unwrap().to_string());
+    let cuts = cuts_arg(&template.cuts);
+    let mut args = vec!["segment", &t, "--cuts", &cuts, "--points", "hand-shoulder"];
+    args.extend(files.iter().map(String::as_str));
+    args.extend(["--jsonl", "--jobs", "2"]);
+    let out = hstmm(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), files.len(), "one line per sequence");
+    for (line, file) in lines.iter().zip(&files) {
+        assert_eq!(line["file"], file.as_str());
+        if file.ends_with("bad.csv") {
+            assert!(line["error"].as_str().unwrap().contains("bad.csv"), "{line}");
+            continue;
+        }
+        let confidence = line["confidence"].as_array().unwrap();
+        assert_eq!(confidence.len(), 4);
+        assert!(confidence
+            .iter()
+            .all(|c| (0.0..=1.0).contains(&c.as_f64().unwrap())));
+        assert_eq!(line["boundaries"].as_array().unwrap().len(), 3);
+    }
+    // The template against itself: every boundary sure.
+    let own = lines[0]["boundaries"].as_array().unwrap();
+    assert!(own.iter().all(|b| b["confidence"].as_f64().unwrap() > 0.5), "{own:?}");
+}
