@@ -699,7 +699,11 @@ fn segment_command_batches_sequences_with_confidences() {
     args.extend(files.iter().map(String::as_str));
     args.extend(["--jsonl", "--jobs", "2"]);
     let out = hstmm(&args);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
         .unwrap()
         .lines()
@@ -709,7 +713,10 @@ fn segment_command_batches_sequences_with_confidences() {
     for (line, file) in lines.iter().zip(&files) {
         assert_eq!(line["file"], file.as_str());
         if file.ends_with("bad.csv") {
-            assert!(line["error"].as_str().unwrap().contains("bad.csv"), "{line}");
+            assert!(
+                line["error"].as_str().unwrap().contains("bad.csv"),
+                "{line}"
+            );
             continue;
         }
         let confidence = line["confidence"].as_array().unwrap();
@@ -721,5 +728,8 @@ fn segment_command_batches_sequences_with_confidences() {
     }
     // The template against itself: every boundary sure.
     let own = lines[0]["boundaries"].as_array().unwrap();
-    assert!(own.iter().all(|b| b["confidence"].as_f64().unwrap() > 0.5), "{own:?}");
+    assert!(
+        own.iter().all(|b| b["confidence"].as_f64().unwrap() > 0.5),
+        "{own:?}"
+    );
 }
