@@ -170,7 +170,13 @@ fn failure(path: &Path, mapped: bool, e: ReadError) -> Failure {
         )
     );
     if layout && !mapped {
-        if let Ok(bytes) = std::fs::read(path) {
+        // The header is in the first bytes; a large file is not read again.
+        let head = std::fs::File::open(path).and_then(|f| {
+            use std::io::Read as _;
+            let mut bytes = Vec::new();
+            f.take(64 * 1024).read_to_end(&mut bytes).map(|_| bytes)
+        });
+        if let Ok(bytes) = head {
             let headers = header_columns(&bytes);
             if !headers.is_empty() {
                 return Failure::NeedsMapping {
