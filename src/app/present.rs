@@ -34,6 +34,9 @@ pub struct Presenter {
     prototypes: usize,
     /// Entered this frame: its keys (F11) were the editor's.
     fresh: bool,
+    /// What the weights are when they are not the axis's at its position: presentation mode
+    /// entered with other weights, or a preset that is no point on the axis.
+    off_axis: Option<String>,
 }
 
 impl Presenter {
@@ -44,6 +47,7 @@ impl Presenter {
             framed: false,
             prototypes,
             fresh: true,
+            off_axis: None,
         }
     }
 }
@@ -54,7 +58,11 @@ impl HstmmApp {
     pub fn enter_presentation(&mut self, ctx: Option<&egui::Context>) {
         let n = self.session.figures.len();
         let mut presenter = Presenter::new(n, 0.5);
-        presenter.axis.position = self.nearest_axis_position(&presenter.axis);
+        let (position, on_axis) = self.nearest_axis_position(&presenter.axis);
+        presenter.axis.position = position;
+        presenter.off_axis = (!on_axis).then(|| {
+            "the weights as they were (not on the axis): move the slider to set them".to_string()
+        });
         self.presentation = Some(presenter);
         self.playback.looping = true;
         if let Some(ctx) = ctx {
@@ -72,10 +80,11 @@ impl HstmmApp {
     }
 
     /// The axis position whose weights are nearest the first primitive's (entering keeps the
-    /// weights as they are).
-    fn nearest_axis_position(&self, axis: &Axis) -> f64 {
-        let Some(row) = self.editor.project.weights.first() else {
-            return 0.5;
+    /// weights as they are), and whether every primitive's weights are the axis's there.
+    fn nearest_axis_position(&self, axis: &Axis) -> (f64, bool) {
+        let weights = &self.editor.project.weights;
+        let Some(row) = weights.first() else {
+            return (0.5, false);
         };
         let distance = |x: f64| {
             axis.weights_at(row.len(), x)
@@ -84,10 +93,15 @@ impl HstmmApp {
                 .map(|(a, b)| (a - b).powi(2))
                 .sum::<f64>()
         };
-        (0..=200)
+        let best = (0..=200)
             .map(|k| -0.5 + 2.0 * k as f64 / 200.0)
             .min_by(|a, b| distance(*a).total_cmp(&distance(*b)))
-            .unwrap_or(0.5)
+            .unwrap_or(0.5);
+        let there = axis.weights_at(row.len(), best);
+        let on_axis = weights
+            .iter()
+            .all(|r| r.iter().zip(&there).all(|(a, b)| (a - b).abs() < 1e-9));
+        (best, on_axis)
     }
 
     /// Keys of presentation mode; true when it was left.
@@ -139,6 +153,7 @@ impl HstmmApp {
             return;
         };
         p.axis.step(steps);
+        p.off_axis = None;
         let command = p.axis.command(n);
         self.edit(command);
     }
@@ -151,6 +166,10 @@ impl HstmmApp {
             return;
         };
         let command = p.axis.apply_preset(*preset, n, primitives);
+        p.off_axis = match preset {
+            crate::editor::presentation::Preset::At(_) => None,
+            _ => PRESETS.get(k).map(|(_, name)| name.to_string()),
+        };
         self.edit(command);
     }
 
@@ -253,7 +272,10 @@ impl HstmmApp {
         let axis = p.axis.clone();
         let first = axis.prototypes.first().and_then(|&k| names.get(k));
         let last = axis.prototypes.last().and_then(|&k| names.get(k));
-        let here = axis_label(&axis, &names);
+        let here = p
+            .off_axis
+            .clone()
+            .unwrap_or_else(|| axis_label(&axis, &names));
         ui.add_space(8.0);
         ui.vertical_centered(|ui| {
             let text = egui::RichText::new(here).size(LABEL_PT).strong();
@@ -334,6 +356,7 @@ impl HstmmApp {
             let n = names.len();
             if let Some(p) = self.presentation.as_mut() {
                 p.axis.position = position;
+                p.off_axis = None;
                 let command = p.axis.command(n);
                 self.edit_in_gesture(command, Some(PRESENT_GESTURE));
             }
