@@ -60,8 +60,16 @@ impl Placement {
     }
 }
 
+/// A point's height along the up axis.
+pub(crate) fn height(up: UpAxis, p: [f64; 3]) -> f64 {
+    match up {
+        UpAxis::Y => p[1],
+        UpAxis::Z => p[2],
+    }
+}
+
 /// Horizontal coordinates of a point, and back.
-fn ground(up: UpAxis, p: [f64; 3]) -> [f64; 2] {
+pub(crate) fn ground(up: UpAxis, p: [f64; 3]) -> [f64; 2] {
     match up {
         UpAxis::Y => [p[0], p[2]],
         UpAxis::Z => [p[0], p[1]],
@@ -179,26 +187,9 @@ pub fn placed(m: &Motion, placement: &Placement) -> Motion {
             }
         }
     }
-    let Ok(mut moved) = Motion::new(
-        m.name.clone(),
-        m.fps(),
-        m.point_names().to_vec(),
-        positions,
-        Some(present),
-    ) else {
+    let Ok(mut moved) = m.with_positions(positions, present) else {
         return m.clone();
     };
-    moved.edges = m.edges.clone();
-    moved.up_axis = m.up_axis;
-    moved.source_units = m.source_units.clone();
-    moved.start_time_s = m.start_time_s;
-    moved.unit_guess = m.unit_guess.clone();
-    if let Some(pen) = m.pen_down() {
-        // Same frames by construction: the pen state always fits.
-        if let Ok(with_pen) = moved.clone().with_pen_down(pen.to_vec()) {
-            moved = with_pen;
-        }
-    }
     if let Some(sk) = m.skeleton() {
         let axis = match m.up_axis {
             UpAxis::Y => DVec3::Y,
@@ -225,9 +216,11 @@ pub fn placed(m: &Motion, placement: &Placement) -> Motion {
             })
             .collect();
         let skeleton = sk.with_poses(&poses, sk.frame_time_s);
-        if let Ok(with_skeleton) = moved.clone().with_skeleton(skeleton) {
-            moved = with_skeleton;
-        }
+        // Same frames by construction: the skeleton always fits.
+        moved = match moved.with_skeleton(skeleton) {
+            Ok(with_skeleton) => with_skeleton,
+            Err(_) => return m.clone(),
+        };
     }
     moved
 }
@@ -281,12 +274,7 @@ pub fn figure_height(m: &Motion) -> f64 {
         .step_by(step)
         .filter_map(|f| {
             let ys: Vec<f64> = (0..m.point_count())
-                .filter_map(|p| {
-                    m.position(f, p).map(|x| match m.up_axis {
-                        UpAxis::Y => x[1],
-                        UpAxis::Z => x[2],
-                    })
-                })
+                .filter_map(|p| m.position(f, p).map(|x| height(m.up_axis, x)))
                 .collect();
             let lo = ys.iter().cloned().fold(f64::INFINITY, f64::min);
             let hi = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max);

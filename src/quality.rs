@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 
-use crate::motion::{Motion, UpAxis};
+use crate::motion::Motion;
 
 /// A foot's height above the floor that may still be a contact, as a fraction of the figure's
 /// height.
@@ -48,18 +48,12 @@ pub struct Quality {
 
 /// A point's height (along the up axis).
 fn height(m: &Motion, p: [f64; 3]) -> f64 {
-    match m.up_axis {
-        UpAxis::Y => p[1],
-        UpAxis::Z => p[2],
-    }
+    crate::align::height(m.up_axis, p)
 }
 
 /// A point's horizontal coordinates.
 fn ground(m: &Motion, p: [f64; 3]) -> [f64; 2] {
-    match m.up_axis {
-        UpAxis::Y => [p[0], p[2]],
-        UpAxis::Z => [p[0], p[1]],
-    }
+    crate::align::ground(m.up_axis, p)
 }
 
 fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -82,20 +76,9 @@ fn moving_points(m: &Motion) -> Vec<usize> {
         return Vec::new();
     };
     let names = m.point_names();
-    let n = sk.frame_count();
-    let first = if n > 0 { sk.local_pose(0) } else { Vec::new() };
-    let step = (n / 50).max(1);
-    let later: Vec<_> = (0..n).step_by(step).map(|f| sk.local_pose(f)).collect();
-    sk.joints
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| {
-            later.iter().any(|pose| {
-                let (a, b) = (pose[*j].0, first[*j].0);
-                (a - b).length() > 1e-6 * (1.0 + b.length())
-            })
-        })
-        .filter_map(|(_, joint)| names.iter().position(|n| *n == joint.name))
+    sk.moving_joints()
+        .into_iter()
+        .filter_map(|j| names.iter().position(|n| *n == sk.joints[j].name))
         .collect()
 }
 

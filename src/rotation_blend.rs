@@ -94,16 +94,9 @@ impl RotationModel {
             }
         }
         // Joints whose translation is not constant in prototype 0.
-        let first_poses: Vec<Pose> = (0..first.frame_count())
-            .map(|f| first.local_pose(f))
-            .collect();
-        let moving = (0..first.joints.len())
-            .filter(|&j| {
-                let t0 = first_poses.first().map_or(DVec3::ZERO, |p| p[j].0);
-                first_poses
-                    .iter()
-                    .any(|p| (p[j].0 - t0).length() > 1e-6 * (1.0 + t0.length()))
-            })
+        let moving = first
+            .moving_joints()
+            .into_iter()
             .filter_map(|j| {
                 model
                     .point_names

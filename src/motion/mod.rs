@@ -307,6 +307,33 @@ impl Motion {
         Ok(out)
     }
 
+    /// The same motion (name, rate, points, metadata, labels, pen state) at other positions of
+    /// the same frames; the skeleton is left out, as its poses no longer match them.
+    pub fn with_positions(
+        &self,
+        positions_m: Vec<f64>,
+        present: Vec<bool>,
+    ) -> Result<Motion, MotionError> {
+        let mut out = Motion::new(
+            self.name.clone(),
+            self.fps,
+            self.point_names.clone(),
+            positions_m,
+            Some(present),
+        )?;
+        if out.frame_count() != self.frame_count() {
+            return Err(MotionError::FrameCountMismatch {
+                what: "positions",
+                expected: self.frame_count(),
+                found: out.frame_count(),
+            });
+        }
+        self.copy_metadata_into(&mut out, 0.0);
+        out.labels = self.labels.clone();
+        out.pen_down = self.pen_down.clone();
+        Ok(out)
+    }
+
     fn copy_metadata_into(&self, out: &mut Self, time_offset_s: f64) {
         out.source_units = self.source_units.clone();
         out.unit_guess = self.unit_guess.clone();

@@ -229,6 +229,23 @@ impl Skeleton {
         }
     }
 
+    /// The joints whose local translation changes over the motion (roots, and joints an
+    /// exporter gave moving position channels): the others keep their bone's length.
+    pub fn moving_joints(&self) -> Vec<usize> {
+        let first = match self.frame_count() {
+            0 => return Vec::new(),
+            _ => self.local_pose(0),
+        };
+        let mut moving = vec![false; self.joints.len()];
+        for f in 1..self.frame_count() {
+            for (j, (t, _)) in self.local_pose(f).iter().enumerate() {
+                let t0 = first[j].0;
+                moving[j] |= (*t - t0).length() > 1e-6 * (1.0 + t0.length());
+            }
+        }
+        (0..self.joints.len()).filter(|&j| moving[j]).collect()
+    }
+
     /// Positions of all frames in metres, frame-major.
     pub fn all_positions_m(&self) -> Vec<f64> {
         let per_frame = self.point_names().len() * 3;
