@@ -206,7 +206,8 @@ impl HstmmApp {
 impl eframe::App for HstmmApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        if self.presentation.is_none() {
+        let presenting = self.presentation.is_some();
+        if !presenting {
             self.handle_input(&ctx);
         }
         let (dt, now, wall_dt) = ctx.input(|i| (i.stable_dt as f64, i.time, i.unstable_dt as f64));
@@ -230,7 +231,7 @@ impl eframe::App for HstmmApp {
         self.autosave(now);
         self.screenshots(&ctx, now);
         if self.presentation.is_some() {
-            self.presentation_ui(ui);
+            self.presentation_ui(ui, presenting);
             if let Some(painter) = &self.gpu.soft_painter {
                 painter.take_over(&ctx);
             }

@@ -32,8 +32,6 @@ pub struct Presenter {
     framed: bool,
     /// The axis is chosen again when the number of prototypes changes.
     prototypes: usize,
-    /// Entered this frame: its keys (F11) were the editor's.
-    fresh: bool,
     /// What the weights are when they are not the axis's at its position: presentation mode
     /// entered with other weights, or a preset that is no point on the axis.
     off_axis: Option<String>,
@@ -46,7 +44,6 @@ impl Presenter {
             insets: vec![None; prototypes],
             framed: false,
             prototypes,
-            fresh: true,
             off_axis: None,
         }
     }
@@ -106,10 +103,6 @@ impl HstmmApp {
 
     /// Keys of presentation mode; true when it was left.
     fn presentation_keys(&mut self, ctx: &egui::Context) -> bool {
-        if let Some(p) = self.presentation.as_mut().filter(|p| p.fresh) {
-            p.fresh = false;
-            return false;
-        }
         let (left, right, space, escape, f11, digit) = ctx.input(|i| {
             let digits = [
                 egui::Key::Num1,
@@ -173,10 +166,11 @@ impl HstmmApp {
         self.edit(command);
     }
 
-    /// Draws presentation mode over the whole window.
-    pub(super) fn presentation_ui(&mut self, ui: &mut egui::Ui) {
+    /// Draws presentation mode over the whole window; `keys`: its keys are read (not in the
+    /// frame it was entered, whose keys were the editor's).
+    pub(super) fn presentation_ui(&mut self, ui: &mut egui::Ui, keys: bool) {
         let ctx = ui.ctx().clone();
-        if self.presentation_keys(&ctx) {
+        if keys && self.presentation_keys(&ctx) {
             return;
         }
         let n = self.session.figures.len();
@@ -184,7 +178,6 @@ impl HstmmApp {
             if p.prototypes != n {
                 let position = p.axis.position;
                 *p = Presenter::new(n, position);
-                p.fresh = false;
             }
         }
         egui::Panel::top("present title").show(ui, |ui| self.presentation_title(ui));
