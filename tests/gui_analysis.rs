@@ -13,7 +13,6 @@ use egui_kittest::kittest::Queryable;
 use hstmm::app::Demo;
 use hstmm::demo::kata::heian_shodan;
 use hstmm::estimate::{label, segment_and_estimate, EstimateParams, LabelValue, Labels};
-use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
 
 #[test]
 fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
@@ -35,20 +34,9 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
         .expect("the performance is under analysis");
     let e = analysis.outcome.as_ref().expect("an estimate").clone();
     // The core's estimate for the same prototypes, cuts and performance cuts.
-    let motions: Vec<_> = app
-        .session
-        .figures
-        .iter()
-        .map(|f| f.motion.clone())
-        .collect();
     let p = &app.editor.project;
-    let cuts: Vec<_> = p.prototypes.iter().map(|e| e.cuts.clone()).collect();
-    let mut params = HierarchyParams::default();
-    params.correspondence.lambda = p.lambda;
-    let (motions, cuts) = to_common_rate(&motions, &cuts).unwrap();
     // Bodies aligned as the editor aligns them, the performance with them.
-    let (motions, placements) = hstmm::align::for_morph(motions, p.align);
-    let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
+    let (model, params, _, placements) = common::gui::core_model(app);
     let performance = match placements {
         Some(_) => {
             hstmm::align::to_reference(&app.session.figures[0].motion, &analysis.figure.motion)

@@ -32,11 +32,18 @@ pub fn inspect_delta(h: &mut Harness<'static, HstmmApp>, primitive: usize) {
     h.run();
 }
 
-/// The morph the core computes for the app's prototypes, cuts, λ, weights and order: at the
-/// common rate, bodies aligned (when the project says so), the result placed where the weighted
-/// prototypes start; its positions, frame after frame.
+/// The model the core builds for the app's prototypes, cuts and λ: at the common rate, bodies
+/// aligned when the project says so; with the parameters, the aligned prototypes and their
+/// placements.
 #[allow(dead_code)]
-pub fn core_result(app: &HstmmApp) -> Vec<f64> {
+pub fn core_model(
+    app: &HstmmApp,
+) -> (
+    hstmm::hierarchy::HierarchicalModel,
+    hstmm::hierarchy::HierarchyParams,
+    Vec<hstmm::Motion>,
+    Option<Vec<hstmm::align::Placement>>,
+) {
     use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
     let motions: Vec<_> = app
         .session
@@ -51,6 +58,16 @@ pub fn core_result(app: &HstmmApp) -> Vec<f64> {
     let (motions, cuts) = to_common_rate(&motions, &cuts).unwrap();
     let (motions, placements) = hstmm::align::for_morph(motions, p.align);
     let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
+    (model, params, motions, placements)
+}
+
+/// The morph the core computes for the app's prototypes, cuts, λ, weights and order
+/// ([`core_model`]), placed where the weighted prototypes start; its positions, frame after
+/// frame.
+#[allow(dead_code)]
+pub fn core_result(app: &HstmmApp) -> Vec<f64> {
+    let (model, _, motions, placements) = core_model(app);
+    let p = &app.editor.project;
     let s = model.synthesize(&p.weights, &p.order).unwrap();
     let mut m = model.to_motion(&s, "core", &motions[0]).unwrap();
     if let Some(ps) = placements {
