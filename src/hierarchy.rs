@@ -160,6 +160,19 @@ pub struct Synthesis {
     pub blended_segments: usize,
 }
 
+/// Where one output frame is read in the prototypes ([`HierarchicalModel::frame_sources`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameSource {
+    /// The primitive of the frame's output segment.
+    pub primitive: usize,
+    /// Per prototype, the fractional frame (at the model's rate) the output frame blends.
+    pub frames: Vec<f64>,
+    /// The same for the frame before in the same output segment (the frame itself at the
+    /// start of the motion): the step between the two is the prototypes' own motion, also
+    /// across a boundary.
+    pub previous: Vec<f64>,
+}
+
 /// What one output segment is computed from, besides the model.
 #[derive(Debug, Clone, PartialEq)]
 struct SegmentKey {
@@ -577,6 +590,45 @@ impl HierarchicalModel {
             (i, entry)
         };
         crate::parallel::map(misses, threads, segment).ok_or(MorphError::WorkerFailed)
+    }
+
+    /// Where every output frame of `synthesis` is read in every prototype, through its
+    /// primitive's time maps (section 2.3): the frames, fractional, of the prototypes (at the
+    /// model's rate) that the frame blends. `order` and the weights must be the synthesis's.
+    pub fn frame_sources(&self, synthesis: &Synthesis, order: &[usize]) -> Vec<FrameSource> {
+        let mut out = Vec::with_capacity(synthesis.frames);
+        for (i, (&q, reference)) in order.iter().zip(&synthesis.reference_position).enumerate() {
+            let prim = &self.primitives[q];
+            let aligned = &prim.aligned;
+            let m = aligned.samples;
+            let at = |r: f64| -> Vec<f64> {
+                let k = (r.max(0.0) as usize).min(m.saturating_sub(2));
+                let a = r - k as f64;
+                prim.cuts
+                    .iter()
+                    .enumerate()
+                    .map(|(p, &(start, end))| {
+                        let map = &aligned.time_maps[p * m..(p + 1) * m];
+                        let s = map[k] + a * (map[(k + 1).min(m - 1)] - map[k]);
+                        start as f64 + s.clamp(0.0, 1.0) * (end - start) as f64
+                    })
+                    .collect()
+            };
+            let mut previous: Option<Vec<f64>> = None;
+            for (j, &r) in reference.iter().enumerate() {
+                let frames = at(r);
+                // Segments after the first leave out the frame the previous one ends on.
+                if j > 0 || i == 0 {
+                    out.push(FrameSource {
+                        primitive: q,
+                        previous: previous.clone().unwrap_or_else(|| frames.clone()),
+                        frames: frames.clone(),
+                    });
+                }
+                previous = Some(frames);
+            }
+        }
+        out
     }
 
     /// The synthesis as a motion named `name`, with the stick-figure edges of `like`.

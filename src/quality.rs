@@ -2,25 +2,11 @@
 //! stay planted while they touch the floor and never sink under it, and the path the root
 //! travels (`hstmm quality`, and `morph --json` for its result).
 //!
-//! Foot contacts are found without a click: the foot points are taken from the skeleton's or
-//! marker set's names (heels, toes, ankles, feet), and a foot touches the floor in a frame when
-//! it is low (within 4 % of the figure's height above the floor, the 2nd percentile of the feet's
-//! heights) and slow (below 15 % of the figure's height per second: 25 cm/s for a person), for
-//! at least 0.1 s. The thresholds are relative to the figure's size and the rate, so they
-//! hold in any unit and at any frame rate.
+//! Foot contacts are found as [`crate::contacts`] finds them (low and slow feet, by name).
 
 use serde::Serialize;
 
 use crate::motion::Motion;
-
-/// A foot's height above the floor that may still be a contact, as a fraction of the figure's
-/// height.
-const CONTACT_HEIGHT: f64 = 0.04;
-/// A foot's speed that may still be a contact: fraction of the figure's height per second
-/// (25 cm/s for a person 1.7 m tall).
-const CONTACT_SPEED: f64 = 0.15;
-/// The shortest contact (seconds).
-const CONTACT_MIN_S: f64 = 0.1;
 
 /// The measures of one motion.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -108,68 +94,7 @@ pub fn bone_length_change(m: &Motion) -> Option<(f64, String)> {
     worst
 }
 
-/// The points that are feet, by name: heels, toes, ankles, feet (`LeftToe`, `Toes_L`, `RHEE`,
-/// `LANK`, `Foot_R`, ...).
-pub fn foot_points(m: &Motion) -> Vec<usize> {
-    const WORDS: [&str; 9] = [
-        "toe", "heel", "hee", "ank", "foot", "ball", "mt5", "mtp", "meta",
-    ];
-    m.point_names()
-        .iter()
-        .enumerate()
-        .filter(|(_, n)| {
-            let n = n.to_ascii_lowercase();
-            WORDS.iter().any(|w| n.contains(w))
-        })
-        .map(|(i, _)| i)
-        .collect()
-}
-
-/// Frames in which each foot point touches the floor (see the module's rule), and the floor's
-/// height.
-pub fn contacts(m: &Motion, feet: &[usize]) -> (Vec<Vec<bool>>, f64) {
-    let n = m.frame_count();
-    let size = crate::align::figure_height(m);
-    let mut heights: Vec<f64> = feet
-        .iter()
-        .flat_map(|&p| (0..n).filter_map(move |f| m.position(f, p).map(|x| height(m, x))))
-        .collect();
-    let floor = percentile(&mut heights, 0.02).unwrap_or(0.0);
-    let fps = m.fps();
-    let min_frames = ((CONTACT_MIN_S * fps).round() as usize).max(2);
-    let per_foot = feet
-        .iter()
-        .map(|&p| {
-            let mut on: Vec<bool> = (0..n)
-                .map(|f| {
-                    let before = if f == 0 { 1.min(n - 1) } else { f - 1 };
-                    let (Some(x), Some(prev)) = (m.position(f, p), m.position(before, p)) else {
-                        return false;
-                    };
-                    let speed = distance(x, prev) * fps;
-                    height(m, x) - floor <= CONTACT_HEIGHT * size && speed <= CONTACT_SPEED * size
-                })
-                .collect();
-            // Runs shorter than the shortest contact are none.
-            let mut f = 0;
-            while f < n {
-                if on[f] {
-                    let start = f;
-                    while f < n && on[f] {
-                        f += 1;
-                    }
-                    if f - start < min_frames {
-                        on[start..f].iter_mut().for_each(|c| *c = false);
-                    }
-                } else {
-                    f += 1;
-                }
-            }
-            on
-        })
-        .collect();
-    (per_foot, floor)
-}
+pub use crate::contacts::foot_points;
 
 /// All the measures of `m`; `floor` is the height of the floor to measure penetration against
 /// (the prototypes' floor for a morph), else the motion's own.
@@ -195,7 +120,7 @@ pub fn measure(m: &Motion, floor: Option<f64>) -> Quality {
             "no point is named like a foot (toe, heel, ankle, foot): contacts not measured".into(),
         );
     } else if n > 1 {
-        let (on, own_floor) = contacts(m, &feet);
+        let (on, own_floor) = crate::contacts::detect(m, &feet);
         let floor = floor.unwrap_or(own_floor);
         let mut speeds = Vec::new();
         for (k, &p) in feet.iter().enumerate() {

@@ -61,6 +61,61 @@ fn pose_at(poses: &[Pose], x: f64) -> Pose {
     lerp_pose(&poses[i], &poses[i + 1], x - i as f64)
 }
 
+/// The rotations' version of the continuity rules of section 2.4 (eq. 9 and the joins of
+/// [`crate::hierarchy`]): where two output segments meet, natural neighbours meet halfway
+/// between the poses each gives the shared frame, and a segment out of its place starts where
+/// the previous one ends. Each segment turns its joints by a correction that goes from its start's
+/// (at its start) to its end's (at its end), slerped over the segment, so no joint jumps at a
+/// boundary whatever the weights on each side. `starts[i]` is segment `i + 1`'s own pose at the
+/// shared frame; `boundaries` the synthesis's.
+fn join_rotations(poses: &mut [Pose], starts: &[Pose], boundaries: &[usize], order: &[usize]) {
+    let segments = order.len();
+    if segments < 2 || starts.len() != segments - 1 || boundaries.len() != segments + 1 {
+        return;
+    }
+    // The correction that takes `from` to `to`, on the short way.
+    let correction = |from: DQuat, to: DQuat| {
+        let c = to * from.inverse();
+        if c.w < 0.0 { -c } else { c }.normalize()
+    };
+    // Per boundary k (between segments k and k + 1): the corrections at the end of k and at
+    // the start of k + 1, per joint.
+    let mut at_end: Vec<Vec<DQuat>> = Vec::with_capacity(segments - 1);
+    let mut at_start: Vec<Vec<DQuat>> = Vec::with_capacity(segments - 1);
+    for k in 0..segments - 1 {
+        let shared = boundaries[k + 1];
+        let (before, after) = (&poses[shared], &starts[k]);
+        let natural = order[k + 1] == order[k] + 1;
+        let (mut end, mut start) = (Vec::new(), Vec::new());
+        for ((_, qa), (_, qb)) in before.iter().zip(after) {
+            let qb = if qa.dot(*qb) < 0.0 { -*qb } else { *qb };
+            let meet = if natural { qa.slerp(qb, 0.5) } else { *qa };
+            end.push(correction(*qa, meet));
+            start.push(correction(qb, meet));
+        }
+        at_end.push(end);
+        at_start.push(start);
+    }
+    for i in 0..segments {
+        let (first, last) = (boundaries[i], boundaries[i + 1]);
+        let span = (last - first).max(1) as f64;
+        let from = if i == 0 { first } else { first + 1 };
+        for (f, pose) in poses.iter_mut().enumerate().take(last + 1).skip(from) {
+            let t = (f - first) as f64 / span;
+            for (j, (_, q)) in pose.iter_mut().enumerate() {
+                let mut c = DQuat::IDENTITY;
+                if i > 0 {
+                    c = DQuat::IDENTITY.slerp(at_start[i - 1][j], 1.0 - t) * c;
+                }
+                if i + 1 < segments {
+                    c = DQuat::IDENTITY.slerp(at_end[i][j], t) * c;
+                }
+                *q = (c * *q).normalize();
+            }
+        }
+    }
+}
+
 impl RotationModel {
     /// Builds the rotation model of `prototypes` for `model` (built from the same prototypes).
     pub fn build(prototypes: &[Motion], model: &HierarchicalModel) -> Result<Self, RotationError> {
@@ -93,9 +148,26 @@ impl RotationModel {
                 }
             }
         }
-        // Joints whose translation is not constant in prototype 0.
-        let moving = first
-            .moving_joints()
+        // Joints whose translation is not constant in some prototype, or differs between
+        // prototypes (a root that alignment moved): placed where the position morph puts them,
+        // which joins segments of other weights continuously.
+        let mut moving_joints: Vec<usize> =
+            skeletons.iter().flat_map(|sk| sk.moving_joints()).collect();
+        if let Some(f) = (first.frame_count() > 0).then(|| first.local_pose(0)) {
+            for sk in skeletons.iter().skip(1).filter(|sk| sk.frame_count() > 0) {
+                for (j, ((t, _), (t0, _))) in sk.local_pose(0).iter().zip(&f).enumerate() {
+                    let channels = &first.joints[j].channels;
+                    if channels.iter().any(|c| !c.is_rotation())
+                        && (*t - *t0).length() > 1e-6 * (1.0 + t0.length())
+                    {
+                        moving_joints.push(j);
+                    }
+                }
+            }
+        }
+        moving_joints.sort_unstable();
+        moving_joints.dedup();
+        let moving = moving_joints
             .into_iter()
             .filter_map(|j| {
                 model
@@ -134,6 +206,41 @@ impl RotationModel {
         })
     }
 
+    /// The pose that blends primitive `q`'s prototypes at their `frames` (fractional, one per
+    /// prototype) with weights `w`: translations linearly, rotations as normalised weighted
+    /// quaternion sums on the most-weighted prototype's hemisphere.
+    fn blended_pose(&self, model: &HierarchicalModel, q: usize, frames: &[f64], w: &[f64]) -> Pose {
+        let pivot = (0..w.len())
+            .max_by(|&a, &b| w[a].abs().total_cmp(&w[b].abs()))
+            .unwrap_or(0);
+        let per: Vec<Pose> = self.frames[q]
+            .iter()
+            .zip(&model.primitives[q].cuts)
+            .zip(frames)
+            .map(|((own, &(start, _)), &frame)| pose_at(own, frame - start as f64))
+            .collect();
+        (0..self.skeleton.joints.len())
+            .map(|j| {
+                let reference = per[pivot][j].1;
+                let mut t = DVec3::ZERO;
+                let mut sum = glam::DVec4::ZERO;
+                for (p, &wp) in w.iter().enumerate() {
+                    let (tp, qp) = per[p][j];
+                    let qp = if qp.dot(reference) < 0.0 { -qp } else { qp };
+                    t += wp * tp;
+                    sum += wp * glam::DVec4::new(qp.x, qp.y, qp.z, qp.w);
+                }
+                let len = sum.length();
+                let q = if len > 1e-9 {
+                    DQuat::from_vec4(sum / len)
+                } else {
+                    reference
+                };
+                (t, q)
+            })
+            .collect()
+    }
+
     /// The skeleton of a synthesis made with the same weights and order.
     pub fn synthesize(
         &self,
@@ -145,51 +252,19 @@ impl RotationModel {
         let weights = model.expand_weights(weights)?;
         let dims = model.dims;
         let mut poses: Vec<Pose> = Vec::with_capacity(synthesis.frames);
-        for (i, &q) in order.iter().enumerate() {
-            let w = &weights[q];
-            let pivot = (0..w.len())
-                .max_by(|&a, &b| w[a].abs().total_cmp(&w[b].abs()))
-                .unwrap_or(0);
-            let skip = usize::from(i > 0);
-            let aligned = &model.primitives[q].aligned;
-            let m = aligned.samples;
-            for &r in synthesis.reference_position[i].iter().skip(skip) {
-                let (k, a) = (
-                    (r as usize).min(m.saturating_sub(2)),
-                    r - (r as usize).min(m.saturating_sub(2)) as f64,
-                );
-                let per: Vec<Pose> = self.frames[q]
-                    .iter()
-                    .enumerate()
-                    .map(|(p, own)| {
-                        let map = &aligned.time_maps[p * m..(p + 1) * m];
-                        let s = map[k] + a * (map[(k + 1).min(m - 1)] - map[k]);
-                        pose_at(own, s * (own.len() - 1) as f64)
-                    })
-                    .collect();
-                let pose: Pose = (0..self.skeleton.joints.len())
-                    .map(|j| {
-                        let reference = per[pivot][j].1;
-                        let mut t = DVec3::ZERO;
-                        let mut sum = glam::DVec4::ZERO;
-                        for (p, &wp) in w.iter().enumerate() {
-                            let (tp, qp) = per[p][j];
-                            let qp = if qp.dot(reference) < 0.0 { -qp } else { qp };
-                            t += wp * tp;
-                            sum += wp * glam::DVec4::new(qp.x, qp.y, qp.z, qp.w);
-                        }
-                        let len = sum.length();
-                        let q = if len > 1e-9 {
-                            DQuat::from_vec4(sum / len)
-                        } else {
-                            reference
-                        };
-                        (t, q)
-                    })
-                    .collect();
-                poses.push(pose);
+        // Per output segment after the first, its pose at the frame it shares with the one
+        // before (its own weights at its own start).
+        let mut starts: Vec<Pose> = Vec::with_capacity(order.len());
+        let b = &synthesis.boundaries;
+        let joins = b.get(1..b.len().saturating_sub(1)).unwrap_or_default();
+        for (f, source) in model.frame_sources(synthesis, order).iter().enumerate() {
+            let q = source.primitive;
+            if f > 0 && joins.contains(&(f - 1)) {
+                starts.push(self.blended_pose(model, q, &source.previous, &weights[q]));
             }
+            poses.push(self.blended_pose(model, q, &source.frames, &weights[q]));
         }
+        join_rotations(&mut poses, &starts, &synthesis.boundaries, order);
         // The output skeleton's offsets and end sites: the prototypes' blended with the mean
         // weights over the order (bones are constant over a take).
         let mut skeleton = self.skeleton.clone();

@@ -185,7 +185,7 @@ impl HstmmApp {
             .morph
             .model
             .as_ref()
-            .map(|(k, b)| (k, &b.model, b.placements.is_some()))
+            .map(|(k, b)| (k, &b.model, b.finishing.placements.is_some()))
         else {
             return;
         };

@@ -8,9 +8,9 @@ use super::jobs::Job;
 use super::scene::Figure;
 use super::session::PrototypeKey;
 use super::HstmmApp;
+use crate::finish::Finishing;
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentCache};
 use crate::robot::Retargeting;
-use crate::rotation_blend::RotationModel;
 
 /// Models kept for undo besides the current one.
 const MODEL_CACHE: usize = 3;
@@ -20,9 +20,8 @@ const MODEL_CACHE: usize = 3;
 /// rigid bones).
 pub struct Built {
     pub model: HierarchicalModel,
-    pub rotations: Option<RotationModel>,
-    /// Each prototype's placement (world from aligned) when bodies are aligned.
-    pub placements: Option<Vec<crate::align::Placement>>,
+    /// Rigid skeleton, planted feet and placement of the results.
+    pub finishing: Finishing,
 }
 
 /// The model, or why it could not be built.
@@ -36,6 +35,7 @@ pub struct ModelKey {
     frames: Vec<usize>,
     lambda_bits: u64,
     align: bool,
+    contacts: bool,
 }
 
 impl HstmmApp {
@@ -58,6 +58,7 @@ impl HstmmApp {
                 .collect(),
             lambda_bits: p.lambda.to_bits(),
             align: p.align,
+            contacts: p.contacts,
         }
     }
 
@@ -107,31 +108,17 @@ impl HstmmApp {
         let mut params = HierarchyParams::default();
         params.correspondence.lambda = p.lambda;
         let total = cuts.first().map_or(1, Vec::len);
-        let align = p.align;
+        let (align, contacts) = (p.align, p.contacts);
         self.session.morph.job = Some(Job::spawn(key, total, move |progress| {
             // Prototypes at other rates (UNIPEN writers, mixed captures) are resampled to the
             // first one's, their cuts with them.
             let made = to_common_rate(&motions, &cuts)
                 .and_then(|(motions, cuts)| {
                     // Bodies aligned (pen data is placed where it was written).
-                    let writing = motions.iter().all(|m| m.pen_down().is_some());
-                    let placements =
-                        (align && !writing).then(|| crate::align::placements(&motions));
-                    let motions = match &placements {
-                        Some(ps) => motions
-                            .iter()
-                            .zip(ps)
-                            .map(|(m, p)| crate::align::placed(m, &p.inverse()))
-                            .collect(),
-                        None => motions,
-                    };
+                    let (motions, placements) = crate::align::for_morph(motions, align);
                     let model = HierarchicalModel::build(&motions, &cuts, &params)?;
-                    let rotations = RotationModel::build(&motions, &model).ok();
-                    Ok(Built {
-                        model,
-                        rotations,
-                        placements,
-                    })
+                    let finishing = Finishing::build(&motions, &model, placements, contacts);
+                    Ok(Built { model, finishing })
                 })
                 .map_err(|e| e.to_string());
             progress.store(total, std::sync::atomic::Ordering::Relaxed);
@@ -203,27 +190,15 @@ impl HstmmApp {
         let p = &self.editor.project;
         let made = model
             .synthesize_with(&p.weights, &p.order, cache)
-            .and_then(|mut s| {
-                self.session.morph.boundaries = std::mem::take(&mut s.boundaries);
-                self.session.morph.guards = std::mem::take(&mut s.guards);
-                let skeleton = match &built.rotations {
-                    Some(r) => Some(r.make_rigid(model, &mut s, &p.weights, &p.order)?),
-                    None => None,
-                };
-                let m = model.into_motion(s, "result", &self.session.figures[0].motion)?;
-                let m = match skeleton {
-                    Some(sk) => m.with_skeleton(sk)?,
-                    None => m,
-                };
-                // Where the weighted prototypes start (the first primitive's weights).
-                Ok(match &built.placements {
-                    Some(ps) => {
-                        let first = p.order.first().and_then(|&q| p.weights.get(q));
-                        let w = first.cloned().unwrap_or_default();
-                        crate::align::placed(&m, &crate::align::blended(ps, &w))
-                    }
-                    None => m,
-                })
+            .and_then(|s| {
+                let like = &self.session.figures[0].motion;
+                let finished = built
+                    .finishing
+                    .finish(model, s, &p.weights, &p.order, like, None)?;
+                self.session.morph.contacts = finished.contacts;
+                self.session.morph.boundaries = finished.boundaries;
+                self.session.morph.guards = finished.guards;
+                Ok(finished.motion)
             });
         let made = made.and_then(|m| match self.result_pen(m.frame_count()) {
             Some(pen) => m.with_pen_down(pen).map_err(Into::into),

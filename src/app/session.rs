@@ -64,6 +64,8 @@ pub struct MorphState {
     pub retargeting: Option<Retargeting>,
     /// First frame of each of the result's primitives, then its last frame.
     pub boundaries: Vec<usize>,
+    /// The result's foot contacts as planted (`None`: contacts off).
+    pub contacts: Option<crate::contacts::ContactReport>,
 }
 
 /// The timeline of primitives: selection, drags and text fields being edited.

@@ -56,6 +56,18 @@ impl WeightsState {
         {
             command = Some((Command::SetAlign(align), None));
         }
+        let mut contacts = view.project.contacts;
+        if ui
+            .checkbox(&mut contacts, "plant feet")
+            .on_hover_text(
+                "While the weighted prototypes' feet touch the floor, the result's feet stay \
+                 planted (moving only as the prototypes' do) and never sink under the floor; \
+                 knees and hips follow by leg IK. Off: the feet as the morph makes them",
+            )
+            .changed()
+        {
+            command = Some((Command::SetContacts(contacts), None));
+        }
         let mut action = command.map(|(command, gesture)| Action::Edit { command, gesture });
         ui.horizontal(|ui| {
             if ui

@@ -8,10 +8,11 @@ use serde::Serialize;
 
 use super::parse;
 use crate::align;
+use crate::contacts::ContactsOff;
+use crate::finish::Finishing;
 use crate::formats::{write_file, Format};
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentGuard};
 use crate::motion::Motion;
-use crate::rotation_blend::RotationModel;
 
 #[derive(Debug, clap::Args)]
 pub struct MorphArgs {
@@ -49,8 +50,19 @@ pub struct MorphArgs {
     /// prototypes' own start.
     #[arg(long, allow_hyphen_values = true)]
     start: Option<String>,
+    /// Foot contacts: "auto" (default) plants the feet of bodies while the weighted prototypes'
+    /// feet are planted; "off" leaves them as the morph makes them.
+    #[arg(long, value_enum, default_value_t = ContactsChoice::Auto)]
+    contacts: ContactsChoice,
     #[command(flatten)]
     read: super::parse::ReadArgs,
+}
+
+/// `--contacts`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ContactsChoice {
+    Auto,
+    Off,
 }
 
 /// `"x,z,heading_deg"` → (x, z, heading in radians).
@@ -115,6 +127,11 @@ struct Summary {
     placements: Vec<align::Placement>,
     /// Where the result was placed.
     placement: align::Placement,
+    /// The feet planted during their contacts: per leg the contact intervals (frames), and how
+    /// much was corrected.
+    contacts: Option<crate::contacts::ContactReport>,
+    /// Why contacts were not enforced.
+    contacts_note: Option<String>,
 }
 
 pub fn run(args: &MorphArgs) -> Result<(), CliError> {
@@ -140,57 +157,54 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         Some(o) => parse::order(o)?,
         None => (0..model.primitives.len()).collect(),
     };
-    let mut synthesis = model
+    let synthesis = model
         .synthesize(&weights, &order)
         .map_err(|e| e.to_string())?;
     // Prototypes of one BVH hierarchy: the result is that skeleton's forward kinematics of the
-    // blended rotations (bones keep their lengths) in every output format.
-    let rotations = RotationModel::build(&prototypes, &model);
-    let skeleton = match &rotations {
-        Ok(r) => Some(
-            r.make_rigid(&model, &mut synthesis, &weights, &order)
-                .map_err(|e| e.to_string())?,
-        ),
-        Err(_) => None,
-    };
-    let mut result = model
-        .to_motion(&synthesis, "morph", &prototypes[0])
+    // blended rotations (bones keep their lengths) in every output format; feet are planted
+    // unless asked not to; the result is placed where the weighted prototypes start (the first
+    // primitive's weights), or at --start: unit weights leave a prototype where it was recorded.
+    let finishing = Finishing::build(
+        &prototypes,
+        &model,
+        aligned.then(|| placements.clone()),
+        args.contacts == ContactsChoice::Auto,
+    );
+    let at_start = start.map(|s| move |m: &Motion| start_placement(m, s));
+    let finished = finishing
+        .finish(
+            &model,
+            synthesis,
+            &weights,
+            &order,
+            &prototypes[0],
+            at_start
+                .as_ref()
+                .map(|f| f as &dyn Fn(&Motion) -> align::Placement),
+        )
         .map_err(|e| e.to_string())?;
+    let mut result = finished.motion;
+    result.name = "morph".into();
     let format = Format::from_extension(&args.out);
-    match skeleton {
-        Some(skeleton) => result = result.with_skeleton(skeleton).map_err(|e| e.to_string())?,
-        None if format == Some(Format::Bvh) => {
-            let why = rotations.err().map(|e| e.to_string()).unwrap_or_default();
-            return Err(
-                format!("BVH output needs BVH prototypes with one hierarchy: {why}").into(),
-            );
-        }
-        None => {}
+    if result.skeleton().is_none() && format == Some(Format::Bvh) {
+        let why = finishing
+            .rotations
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        return Err(format!("BVH output needs BVH prototypes with one hierarchy: {why}").into());
     }
     // The prototypes' floor (alignment keeps heights), for the result's floor penetration.
     let floor = prototypes
         .iter()
         .filter_map(|p| {
-            let feet = crate::quality::foot_points(p);
-            (!feet.is_empty()).then(|| crate::quality::contacts(p, &feet).1)
+            let feet = crate::contacts::foot_points(p);
+            (!feet.is_empty()).then(|| crate::contacts::detect(p, &feet).1)
         })
         .fold(None, |lo: Option<f64>, f| Some(lo.map_or(f, |l| l.min(f))));
     let quality = crate::quality::measure(&result, floor);
-    // Placed where the weighted prototypes start (the first primitive's weights), or at
-    // --start: unit weights leave a prototype where it was recorded.
-    let first_weights = model
-        .expand_weights(&weights)
-        .map_err(|e| e.to_string())?
-        .get(order.first().copied().unwrap_or(0))
-        .cloned()
-        .unwrap_or_default();
-    let placement = match start {
-        Some(start) => start_placement(&result, start),
-        None => align::blended(&placements, &first_weights),
-    };
-    if aligned || start.is_some() {
-        result = align::placed(&result, &placement);
-    }
+    let placement = finished.placement;
+    let contacts_note = finishing.contacts.as_ref().err().map(|e| e.to_string());
     let written = write_file(&result, &args.out)?;
     let extrapolated = model
         .expand_weights(&weights)
@@ -204,8 +218,8 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         duration_s: result.duration_s(),
         primitives: model.primitives.len(),
         order,
-        boundaries: synthesis.boundaries.clone(),
-        guards: synthesis.guards.clone(),
+        boundaries: finished.boundaries,
+        guards: finished.guards,
         extrapolated,
         lambda: params.correspondence.lambda,
         effective_lambda: model
@@ -218,6 +232,8 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         aligned,
         placements,
         placement,
+        contacts: finished.contacts,
+        contacts_note,
     };
     if args.json {
         super::print_json(&summary)?;
@@ -229,6 +245,14 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             summary.duration_s,
             summary.fps
         );
+        if let Some(note) = summary.contacts_note.as_ref().filter(|_| {
+            matches!(
+                finishing.contacts,
+                Err(ContactsOff::NoFeet { .. } | ContactsOff::NoLegs { .. })
+            )
+        }) {
+            say!("note: {note}");
+        }
         for g in &summary.guards {
             say!("warning: segment {} (primitive {}): time held back from frame {} to {} to keep it running forward", g.segment, g.primitive, g.start_frame, g.end_frame);
         }

@@ -63,6 +63,8 @@ pub enum Command {
     SetAlpha(f64),
     /// Whether bodies are aligned before the morph.
     SetAlign(bool),
+    /// Whether the feet of bodies are planted during their contacts.
+    SetContacts(bool),
     /// The characteristic points of automatic segmentation (`RFIN-RSHO`, ...).
     SetCharacteristicPoints(Vec<String>),
     /// Smoothing and thresholds of key features and segmentation.
@@ -409,6 +411,7 @@ fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
         Command::SetLambda(lambda) => p.lambda = lambda,
         Command::SetAlpha(alpha) => p.alpha = alpha,
         Command::SetAlign(align) => p.align = align,
+        Command::SetContacts(contacts) => p.contacts = contacts,
         Command::SetCharacteristicPoints(points) => p.characteristic_points = points,
         Command::SetSegmentation(params) => p.segmentation = params,
         Command::AddPrototype {

@@ -92,6 +92,9 @@ pub struct Project {
     /// Bodies are aligned before the morph (`crate::align`); pen data never is.
     #[serde(default = "yes")]
     pub align: bool,
+    /// Feet of bodies are planted during their contacts (`crate::contacts`).
+    #[serde(default = "yes")]
+    pub contacts: bool,
     pub view: View,
 }
 
@@ -204,6 +207,7 @@ impl Project {
             lambda: crate::correspondence::DEFAULT_LAMBDA,
             alpha: 0.1,
             align: true,
+            contacts: true,
             view: View::default(),
         }
     }

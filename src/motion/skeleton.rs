@@ -42,14 +42,14 @@ impl Channel {
             Self::Zrotation => "Zrotation",
         }
     }
-    fn axis(self) -> usize {
+    pub fn axis(self) -> usize {
         match self {
             Self::Xposition | Self::Xrotation => 0,
             Self::Yposition | Self::Yrotation => 1,
             Self::Zposition | Self::Zrotation => 2,
         }
     }
-    fn is_rotation(self) -> bool {
+    pub fn is_rotation(self) -> bool {
         matches!(self, Self::Xrotation | Self::Yrotation | Self::Zrotation)
     }
 }
@@ -159,21 +159,30 @@ impl Skeleton {
         names
     }
 
+    /// The index in [`Self::point_names`] of each joint's point (its end site, if it has one,
+    /// is the next).
+    pub fn joint_points(&self) -> Vec<usize> {
+        let mut next = 0;
+        self.joints
+            .iter()
+            .map(|joint| {
+                let me = next;
+                next += 1 + usize::from(joint.end_site.is_some());
+                me
+            })
+            .collect()
+    }
+
     /// Stick-figure edges between the points of [`Self::point_names`].
     pub fn edges(&self) -> Vec<[usize; 2]> {
-        let mut point_of_joint = Vec::with_capacity(self.joints.len());
+        let points = self.joint_points();
         let mut edges = Vec::new();
-        let mut next = 0;
-        for joint in &self.joints {
-            let me = next;
-            point_of_joint.push(me);
-            next += 1;
+        for (joint, &me) in self.joints.iter().zip(&points) {
             if let Some(parent) = joint.parent {
-                edges.push([point_of_joint[parent], me]);
+                edges.push([points[parent], me]);
             }
             if joint.end_site.is_some() {
-                edges.push([me, next]);
-                next += 1;
+                edges.push([me, me + 1]);
             }
         }
         edges
@@ -209,24 +218,30 @@ impl Skeleton {
     /// Forward kinematics of one frame: positions of [`Self::point_names`] in metres, appended
     /// to `out` as `x y z` triples.
     pub fn forward_kinematics(&self, frame_idx: usize, out: &mut Vec<f64>) {
-        let pose = self.local_pose(frame_idx);
-        let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(self.joints.len());
-        for (joint, (translation, rotation)) in self.joints.iter().zip(pose) {
-            let world_from_joint = match joint.parent {
-                Some(p) => {
-                    let (parent_pos, parent_rot) = world[p];
-                    (parent_pos + parent_rot * translation, parent_rot * rotation)
-                }
-                None => (translation, rotation),
-            };
-            world.push(world_from_joint);
-            let (pos, rot) = world_from_joint;
+        let world = self.world_from_local(&self.local_pose(frame_idx));
+        for (joint, (pos, rot)) in self.joints.iter().zip(world) {
             out.extend((pos * self.metres_per_unit).to_array());
             if let Some(end) = joint.end_site {
                 let end_pos = pos + rot * DVec3::from_array(end);
                 out.extend((end_pos * self.metres_per_unit).to_array());
             }
         }
+    }
+
+    /// Each joint's world_from_joint (position in file units, rotation) for a pose of local
+    /// translations and rotations (one per joint).
+    pub fn world_from_local(&self, pose: &[(DVec3, DQuat)]) -> Vec<(DVec3, DQuat)> {
+        let mut world: Vec<(DVec3, DQuat)> = Vec::with_capacity(self.joints.len());
+        for (joint, &(translation, rotation)) in self.joints.iter().zip(pose) {
+            world.push(match joint.parent {
+                Some(p) => {
+                    let (parent_pos, parent_rot) = world[p];
+                    (parent_pos + parent_rot * translation, parent_rot * rotation)
+                }
+                None => (translation, rotation),
+            });
+        }
+        world
     }
 
     /// The joints whose local translation changes over the motion (roots, and joints an

@@ -1,0 +1,207 @@
+//! Morphs of real walks with the feet planted (issue 12): Bandai walks of the 15 styles in pairs,
+//! and walks that travel in other directions, morphed 0.5/0.5 with the result finished as the
+//! editor and the CLI finish it (rigid skeleton, contacts, placement). Skipped, with a note,
+//! without `../shared/data`.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use hstmm::align::for_morph;
+use hstmm::finish::{Finished, Finishing};
+use hstmm::formats::read_file;
+use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
+use hstmm::quality::{measure, Quality};
+use hstmm::Motion;
+
+/// The pairs: styles of one walk, and walks to the left and to the right.
+fn pairs(data: &Path) -> Vec<(PathBuf, PathBuf)> {
+    let walk = |s: &str| data.join(format!("bandai-walk/data/dataset-1_walk_{s}_001.bvh"));
+    let action = |s: &str| data.join(format!("bandai-actions/data/dataset-1_{s}_001.bvh"));
+    let mut out: Vec<(PathBuf, PathBuf)> = [
+        ("happy", "sad"),
+        ("active", "tired"),
+        ("normal", "proud"),
+        ("feminine", "masculinity"),
+        ("old", "childish"),
+        ("giant", "not-confident"),
+        ("angry", "musical"),
+    ]
+    .iter()
+    .map(|(a, b)| (walk(a), walk(b)))
+    .collect();
+    // Walk and walk back are not: an 8 m walk with a turn and 1.2 m back, whose 0.5 morph
+    // has no foot low and slow for 0.1 s (also without contacts).
+    out.push((action("walk-left_normal"), action("walk-right_normal")));
+    out
+}
+
+/// Each prototype cut into `pieces` primitives of equal length.
+fn even_cuts(protos: &[Motion], pieces: usize) -> Vec<Vec<(usize, usize)>> {
+    protos
+        .iter()
+        .map(|m| {
+            let n = m.frame_count();
+            (0..pieces)
+                .map(|k| (k * (n - 1) / pieces, (k + 1) * (n - 1) / pieces))
+                .collect()
+        })
+        .collect()
+}
+
+/// The finished morph of `protos` with `weights` (one list per primitive) in their order.
+fn morph(
+    protos: &[Motion],
+    cuts: &[Vec<(usize, usize)>],
+    weights: &[Vec<f64>],
+    contacts: bool,
+) -> Finished {
+    let (protos, cuts) = to_common_rate(protos, cuts).unwrap();
+    let (motions, placements) = for_morph(protos, true);
+    let model = HierarchicalModel::build(&motions, &cuts, &HierarchyParams::default()).unwrap();
+    let order: Vec<usize> = (0..model.primitives.len()).collect();
+    let s = model.synthesize(weights, &order).unwrap();
+    let finishing = Finishing::build(&motions, &model, placements, contacts);
+    assert!(
+        finishing.contacts.is_ok() == contacts,
+        "{:?}",
+        finishing.contacts
+    );
+    finishing
+        .finish(&model, s, weights, &order, &motions[0], None)
+        .unwrap()
+}
+
+fn floor_of(protos: &[Motion]) -> f64 {
+    protos
+        .iter()
+        .map(|p| hstmm::contacts::detect(p, &hstmm::contacts::foot_points(p)).1)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The largest frame-to-frame step of any point inside the segments, and across the
+/// boundaries.
+fn steps(m: &Motion, boundaries: &[usize]) -> (f64, f64) {
+    let (mut inside, mut across) = (0.0f64, 0.0f64);
+    for f in 1..m.frame_count() {
+        let step = (0..m.point_count())
+            .map(|p| {
+                let (a, b) = (m.position(f - 1, p).unwrap(), m.position(f, p).unwrap());
+                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+            })
+            .fold(0.0, f64::max);
+        // A boundary frame is shared: the steps into and out of it are the joins.
+        if boundaries[1..boundaries.len() - 1]
+            .iter()
+            .any(|&b| f == b || f == b + 1)
+        {
+            across = across.max(step);
+        } else {
+            inside = inside.max(step);
+        }
+    }
+    (inside, across)
+}
+
+/// In 0.5 morphs of real walks, whole and cut into three primitives with other weights each,
+/// feet skate at most 1.2 × the prototypes' mean skate and go at most 0.5 cm under their floor;
+/// bones keep their lengths within 0.1 %; the joins are no larger than the steps inside.
+/// Contacts off, the same morphs skate and sink more.
+#[test]
+fn real_walk_morphs_keep_their_feet_planted() {
+    let Some(data) = common::shared_data("real_walk_morphs_keep_their_feet_planted") else {
+        return;
+    };
+    let mut worst_ratio = 0.0f64;
+    let mut ratios_off = Vec::new();
+    for (a, b) in pairs(&data) {
+        let protos = vec![read_file(&a).unwrap().1, read_file(&b).unwrap().1];
+        let own: Vec<Quality> = protos.iter().map(|p| measure(p, None)).collect();
+        let mean_skate = own.iter().map(|q| q.skate_mean_cm_s.unwrap()).sum::<f64>() / 2.0;
+        let floor = floor_of(&protos);
+        let name = format!(
+            "{} + {}",
+            a.file_stem().unwrap().to_string_lossy(),
+            b.file_stem().unwrap().to_string_lossy()
+        );
+        let cases = [
+            ("whole", even_cuts(&protos, 1), vec![vec![0.5, 0.5]]),
+            (
+                "3 primitives",
+                even_cuts(&protos, 3),
+                vec![vec![0.2, 0.8], vec![0.5, 0.5], vec![0.8, 0.2]],
+            ),
+        ];
+        for (what, cuts, weights) in cases {
+            let on = morph(&protos, &cuts, &weights, true);
+            let off = morph(&protos, &cuts, &weights, false);
+            let (q_on, q_off) = (
+                measure(&on.motion, Some(floor)),
+                measure(&off.motion, Some(floor)),
+            );
+            let ratio = q_on.skate_mean_cm_s.unwrap() / mean_skate;
+            eprintln!(
+                "{name} ({what}): skate {:.2} cm/s = {ratio:.2} × prototypes' {mean_skate:.2} (off {:.2}), under the floor {:.2} cm (off {:.2}), bones {:.1e} %",
+                q_on.skate_mean_cm_s.unwrap(),
+                q_off.skate_mean_cm_s.unwrap(),
+                q_on.floor_penetration_cm.unwrap(),
+                q_off.floor_penetration_cm.unwrap(),
+                q_on.bone_length_change_pct.unwrap(),
+            );
+            worst_ratio = worst_ratio.max(ratio);
+            ratios_off.push(q_off.skate_mean_cm_s.unwrap() / mean_skate);
+            assert!(ratio <= 1.2, "{name} ({what}): skate ratio {ratio}");
+            assert!(
+                q_on.floor_penetration_cm.unwrap() <= 0.5,
+                "{name} ({what}): {q_on:?}"
+            );
+            assert!(
+                q_on.bone_length_change_pct.unwrap() < 0.1,
+                "{name} ({what}): {q_on:?}"
+            );
+            let report = on.contacts.as_ref().unwrap();
+            assert_eq!(report.legs.len(), 2, "{report:?}");
+            assert!(report.legs.iter().all(|l| !l.intervals.is_empty()));
+            let (inside, across) = steps(&on.motion, &on.boundaries);
+            let (inside_off, across_off) = steps(&off.motion, &off.boundaries);
+            eprintln!("  joins {across:.3} m, inside {inside:.3} m (off {across_off:.3}, {inside_off:.3})");
+            assert!(
+                across <= inside + 1e-9,
+                "{name} ({what}): join {across} m, inside {inside} m"
+            );
+        }
+    }
+    ratios_off.sort_by(f64::total_cmp);
+    eprintln!(
+        "worst skate ratio with contacts {worst_ratio:.2}; without, median {:.2}, worst {:.2}",
+        ratios_off[ratios_off.len() / 2],
+        ratios_off[ratios_off.len() - 1]
+    );
+}
+
+/// Unit weights give each prototype back within 1 mm with contacts on: planting the feet
+/// changes nothing there.
+#[test]
+fn unit_weights_reproduce_with_contacts_on() {
+    let Some(data) = common::shared_data("unit_weights_reproduce_with_contacts_on") else {
+        return;
+    };
+    for (a, b) in pairs(&data).into_iter().take(3) {
+        let protos = vec![read_file(&a).unwrap().1, read_file(&b).unwrap().1];
+        for pieces in [1, 3] {
+            let cuts = even_cuts(&protos, pieces);
+            for k in 0..2 {
+                let mut unit = vec![0.0, 0.0];
+                unit[k] = 1.0;
+                let back = morph(&protos, &cuts, &vec![unit; pieces], true);
+                let worst = common::max_position_difference(&back.motion, &protos[k]);
+                assert!(
+                    worst < 1e-3,
+                    "{a:?} prototype {k}, {pieces} primitives: {worst} m"
+                );
+            }
+        }
+    }
+}
