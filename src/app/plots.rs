@@ -9,6 +9,12 @@ use super::scene::display;
 use super::session::PlotState;
 use crate::editor::playback::Sync;
 
+/// Colours of the contacts of a result's legs (timeline strips, trajectory plot).
+pub const CONTACT_COLORS: [egui::Color32; 2] = [
+    egui::Color32::from_rgb(40, 170, 230),
+    egui::Color32::from_rgb(230, 120, 40),
+];
+
 /// Which plot the plot panel shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum PlotTab {
@@ -147,6 +153,35 @@ impl PlotState {
             .as_ref()
             .map(|r| (r.motion.frame_count(), r.motion.fps()));
         let boundaries = view.morph.boundaries.clone();
+        // The result's foot contacts, drawn over its curve: one stretch per contact.
+        let contacts: Vec<(usize, String, Vec<[f64; 2]>)> =
+            match (&view.morph.result, &view.morph.contacts) {
+                (Some(r), Some(report)) => {
+                    let m = &r.motion;
+                    let p = m.point_index(&self.point);
+                    let axis = self.axis;
+                    report
+                        .legs
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(l, leg)| {
+                            leg.intervals.iter().map(move |&(a, b)| {
+                                let points = (a..=b.min(m.frame_count().saturating_sub(1)))
+                                    .filter_map(|k| {
+                                        let x = m.position(k, p?)?;
+                                        Some([
+                                            x_of(k as f64, m.frame_count(), m.fps()),
+                                            display(m, x)[axis],
+                                        ])
+                                    })
+                                    .collect();
+                                (l, format!("result: {} planted", leg.leg), points)
+                            })
+                        })
+                        .collect()
+                }
+                _ => Vec::new(),
+            };
         let cursor = Self::cursor_x(view);
         egui_plot::Plot::new("trajectory")
             .height(ui.available_height().max(60.0))
@@ -167,6 +202,10 @@ impl PlotState {
                                 .color(color),
                         );
                     }
+                }
+                for (l, name, points) in contacts {
+                    let color = CONTACT_COLORS[l % 2].gamma_multiply(0.7);
+                    plot.line(egui_plot::Line::new(name, points).stroke((6.0, color)));
                 }
                 if let Some((frames, fps)) = result {
                     for &b in &boundaries {

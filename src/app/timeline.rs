@@ -219,6 +219,19 @@ impl TimelineState {
                     }
                 }
             }
+            // Where the result's feet are planted: a strip per leg along the top.
+            if let Some(report) = &view.morph.contacts {
+                for (l, leg) in report.legs.iter().enumerate() {
+                    let top = rect.top() + 1.0 + 4.0 * l as f32;
+                    for &(a, b) in &leg.intervals {
+                        let span = egui::Rect::from_x_y_ranges(
+                            scale.x(a as f64)..=scale.x(b as f64).max(scale.x(a as f64) + 2.0),
+                            top..=top + 3.0,
+                        );
+                        painter.rect_filled(span, 0.0, super::plots::CONTACT_COLORS[l % 2]);
+                    }
+                }
+            }
             let x_now = scale.x(frame_now as f64);
             painter.line_segment(
                 [
@@ -331,9 +344,24 @@ impl TimelineState {
                 ui.allocate_exact_size(egui::vec2(width, TRACK_H), egui::Sense::click_and_drag());
             response
                 .widget_info(|| egui::WidgetInfo::labeled(egui::Role::Group, true, "track result"));
-            let response = response.on_hover_text(
-                "The morph in synthesis order: drag a block to reorder (reassembly)",
-            );
+            let feet = view
+                .morph
+                .contacts
+                .as_ref()
+                .map_or(String::new(), |report| {
+                    let legs: Vec<String> = report
+                        .legs
+                        .iter()
+                        .map(|l| format!("{} {}", l.leg, l.intervals.len()))
+                        .collect();
+                    format!(
+                        "\nStrips along the top: the feet planted (contacts per foot: {})",
+                        legs.join(", ")
+                    )
+                });
+            let response = response.on_hover_text(format!(
+                "The morph in synthesis order: drag a block to reorder (reassembly){feet}"
+            ));
             let scale = track_scale(view, rect, frames, fps);
             let painter = track_painter(ui, rect);
             let block_of = |i: usize| {

@@ -33,6 +33,12 @@ pub struct Info {
     pub units: String,
     /// How the unit was guessed, for files that do not name one (BVH).
     pub unit_guess: Option<crate::motion::UnitGuess>,
+    /// The axis that points up, and why: "--up", "BVH convention", "pen data", "data" (the
+    /// axis the figure spreads most along) or "file" (the data did not decide).
+    pub up_axis: crate::motion::UpAxis,
+    pub up_axis_from: String,
+    /// The points' median extents along Y and Z (metres), which the data decides by.
+    pub up_extents_m: [f64; 2],
     /// Missing samples (one point in one frame).
     pub gaps: usize,
     pub has_skeleton: bool,
@@ -43,8 +49,23 @@ pub struct Info {
 }
 
 impl Info {
-    pub fn new(file: String, format: Format, m: &Motion) -> Self {
+    pub fn new(file: String, format: Format, m: &Motion, up_asked: bool) -> Self {
+        let data = crate::motion::up::from_data(m);
+        let up_axis_from = if up_asked {
+            "--up"
+        } else if format == Format::Bvh {
+            "BVH convention"
+        } else if format == Format::Unipen || m.pen_down().is_some() {
+            "pen data"
+        } else if data.axis == Some(m.up_axis) {
+            "data"
+        } else {
+            "file"
+        };
         Self {
+            up_axis: m.up_axis,
+            up_axis_from: up_axis_from.into(),
+            up_extents_m: [data.extent_y_m, data.extent_z_m],
             file,
             format,
             frames: m.frame_count(),
@@ -67,7 +88,12 @@ impl Info {
 
 pub fn run(args: &InfoArgs) -> Result<(), CliError> {
     let (format, motion) = args.read.read(&args.file)?;
-    let info = Info::new(args.file.display().to_string(), format, &motion);
+    let info = Info::new(
+        args.file.display().to_string(),
+        format,
+        &motion,
+        args.read.up.is_some(),
+    );
     if args.json {
         return super::print_json(&info);
     }
@@ -81,6 +107,13 @@ pub fn run(args: &InfoArgs) -> Result<(), CliError> {
         info.start_time_s
     );
     say!("units:     {} (stored in metres)", info.units);
+    say!(
+        "up axis:   {:?} ({}; extents Y {:.2} m, Z {:.2} m)",
+        info.up_axis,
+        info.up_axis_from,
+        info.up_extents_m[0],
+        info.up_extents_m[1]
+    );
     if let Some(g) = &info.unit_guess {
         if g.sure {
             say!(

@@ -118,6 +118,26 @@ pub struct ReadArgs {
     /// lateral-kick files): `--columns "time=min,seg,milseg; kick=x,y; units=cm"`.
     #[arg(long)]
     pub columns: Option<String>,
+    /// The axis that points up (y or z), instead of BVH's convention (Y) and the one decided
+    /// from C3D, TRC and CSV data (the axis a standing figure spreads most along).
+    #[arg(long, value_enum)]
+    pub up: Option<UpChoice>,
+}
+
+/// `--up`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum UpChoice {
+    Y,
+    Z,
+}
+
+impl From<UpChoice> for crate::motion::UpAxis {
+    fn from(up: UpChoice) -> Self {
+        match up {
+            UpChoice::Y => Self::Y,
+            UpChoice::Z => Self::Z,
+        }
+    }
 }
 
 impl ReadArgs {
@@ -143,6 +163,7 @@ impl ReadArgs {
         let options = crate::formats::ReadOptions {
             bvh_units,
             csv_columns,
+            up: self.up.map(Into::into),
             ..crate::formats::ReadOptions::default()
         };
         Ok(crate::formats::read_file_with(path, &options)?)

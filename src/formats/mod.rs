@@ -128,6 +128,9 @@ pub struct ReadOptions {
     pub unipen_include_dirs: Vec<PathBuf>,
     /// The column layout of CSV files that do not follow the documented one.
     pub csv_columns: Option<csv_columns::ColumnMapping>,
+    /// The up axis, instead of BVH's convention and the one C3D, TRC and CSV data decide
+    /// ([`crate::motion::up`]).
+    pub up: Option<crate::motion::UpAxis>,
 }
 
 /// Guesses the format from the first bytes, then from the extension.
@@ -177,7 +180,7 @@ pub fn read_bytes(
     if bytes.is_empty() {
         return Err(FormatError::whole(FormatErrorKind::Empty));
     }
-    match format {
+    let mut motion = match format {
         Format::Bvh => bvh::read(bytes, name, options),
         Format::C3d => c3d::read(bytes, name),
         Format::Trc => trc::read(bytes, name),
@@ -186,7 +189,27 @@ pub fn read_bytes(
             None => csv::read(bytes, name),
         },
         Format::Unipen => unipen::read(bytes, name, path, options),
+    }?;
+    motion.up_axis = up_axis(format, &motion, options.up);
+    Ok(motion)
+}
+
+/// The up axis of a motion read from `format`: `asked`, else Y for BVH (convention) and pen
+/// data (the page's y), else what the data decides, else what the reader took.
+pub fn up_axis(
+    format: Format,
+    motion: &Motion,
+    asked: Option<crate::motion::UpAxis>,
+) -> crate::motion::UpAxis {
+    if let Some(up) = asked {
+        return up;
     }
+    if format == Format::Bvh || format == Format::Unipen || motion.pen_down().is_some() {
+        return motion.up_axis;
+    }
+    crate::motion::up::from_data(motion)
+        .axis
+        .unwrap_or(motion.up_axis)
 }
 
 /// Reads the whole file (bounded by [`MAX_FILE_BYTES`]).

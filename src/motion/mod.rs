@@ -9,6 +9,7 @@ mod error;
 mod marker_sets;
 mod resample;
 mod skeleton;
+pub mod up;
 
 pub use error::MotionError;
 pub use marker_sets::marker_edges;
