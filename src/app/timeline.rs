@@ -219,19 +219,6 @@ impl TimelineState {
                     }
                 }
             }
-            // Where the result's feet are planted: a strip per leg along the top.
-            if let Some(report) = &view.morph.contacts {
-                for (l, leg) in report.legs.iter().enumerate() {
-                    let top = rect.top() + 1.0 + 4.0 * l as f32;
-                    for &(a, b) in &leg.intervals {
-                        let span = egui::Rect::from_x_y_ranges(
-                            scale.x(a as f64)..=scale.x(b as f64).max(scale.x(a as f64) + 2.0),
-                            top..=top + 3.0,
-                        );
-                        painter.rect_filled(span, 0.0, super::plots::CONTACT_COLORS[l % 2]);
-                    }
-                }
-            }
             let x_now = scale.x(frame_now as f64);
             painter.line_segment(
                 [
@@ -395,6 +382,19 @@ impl TimelineState {
                     rect.bottom() - 4.0..=rect.bottom(),
                 );
                 painter.rect_filled(span, 0.0, egui::Color32::from_rgb(255, 200, 0));
+            }
+            // Where the result's feet are planted: a strip per leg along the top.
+            if let Some(report) = &view.morph.contacts {
+                for (l, leg) in report.legs.iter().enumerate() {
+                    let top = rect.top() + 1.0 + 4.0 * l as f32;
+                    for &(a, b) in &leg.intervals {
+                        let span = egui::Rect::from_x_y_ranges(
+                            scale.x(a as f64)..=scale.x(b as f64).max(scale.x(a as f64) + 2.0),
+                            top..=top + 3.0,
+                        );
+                        painter.rect_filled(span, 0.0, super::plots::CONTACT_COLORS[l % 2]);
+                    }
+                }
             }
             let x_now = scale.x(frame_now as f64);
             painter.line_segment(
