@@ -62,18 +62,18 @@ pub fn core_model(
 }
 
 /// The morph the core computes for the app's prototypes, cuts, λ, weights and order
-/// ([`core_model`]), placed where the weighted prototypes start; its positions, frame after
-/// frame.
+/// ([`core_model`]), finished as the core finishes it (rigid skeleton, planted feet when the
+/// project asks, placed where the weighted prototypes start); its positions, frame after frame.
 #[allow(dead_code)]
 pub fn core_result(app: &HstmmApp) -> Vec<f64> {
     let (model, _, motions, placements) = core_model(app);
     let p = &app.editor.project;
     let s = model.synthesize(&p.weights, &p.order).unwrap();
-    let mut m = model.to_motion(&s, "core", &motions[0]).unwrap();
-    if let Some(ps) = placements {
-        let w = p.weights[p.order[0]].clone();
-        m = hstmm::align::placed(&m, &hstmm::align::blended(&ps, &w));
-    }
+    let finishing = hstmm::finish::Finishing::build(&motions, &model, placements, p.contacts);
+    let m = finishing
+        .finish(&model, s, &p.weights, &p.order, &motions[0], None)
+        .unwrap()
+        .motion;
     let m = &m;
     (0..m.frame_count())
         .flat_map(|f| (0..m.point_count()).flat_map(move |q| m.position(f, q).unwrap()))
