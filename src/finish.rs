@@ -1,24 +1,24 @@
 //! The result of a morph as an animator gets it, the same in the editor and the CLI: the
 //! synthesis of section 2.4 made rigid (a shared skeleton's forward kinematics of the blended
-//! rotations, [`crate::rotation_blend`]), its feet planted ([`crate::contacts`]), and placed
-//! where the weighted prototypes stand ([`crate::align`]).
+//! rotations, [`crate::rotation_blend`]), placed where the weighted prototypes go
+//! ([`crate::align`]), and its feet planted ([`crate::contacts`]).
 
-use crate::align::{self, Placement};
+use crate::align::{self, Alignment, Placement, Prepared};
 use crate::contacts::{ContactModel, ContactReport, ContactsOff};
 use crate::hierarchy::{HierarchicalModel, MorphError, SegmentGuard, Synthesis};
 use crate::motion::Motion;
 use crate::rotation_blend::{RotationError, RotationModel};
 
-/// What a model's results are finished with, built once per model from the prototypes the
-/// model was built from (aligned, at one rate).
+/// What a model's results are finished with, built once per model from the prepared
+/// prototypes the model was built from (at one rate).
 #[derive(Debug, Clone)]
 pub struct Finishing {
     /// The rotation model when the prototypes share one BVH hierarchy.
     pub rotations: Result<RotationModel, RotationError>,
     /// The prototypes' legs and foot contacts, or why the feet are left alone.
     pub contacts: Result<ContactModel, ContactsOff>,
-    /// Each prototype's placement (world from aligned) when bodies were aligned.
-    pub placements: Option<Vec<Placement>>,
+    /// How the prototypes were aligned.
+    pub alignment: Alignment,
 }
 
 /// A finished result and what was done to it.
@@ -26,7 +26,7 @@ pub struct Finishing {
 pub struct Finished {
     /// Placed (when the prototypes were aligned), rigid when they share a skeleton.
     pub motion: Motion,
-    /// Where the result was placed (identity when not aligned).
+    /// Where the result starts (world from its first local frame; identity when not aligned).
     pub placement: Placement,
     /// What planting the feet did (`None` when contacts are off).
     pub contacts: Option<ContactReport>,
@@ -38,39 +38,22 @@ pub struct Finished {
 
 impl Finishing {
     /// `contacts`: whether feet are planted (`ContactsOff::Asked` otherwise).
-    pub fn build(
-        prototypes: &[Motion],
-        model: &HierarchicalModel,
-        placements: Option<Vec<Placement>>,
-        contacts: bool,
-    ) -> Self {
+    pub fn build(prepared: &Prepared, model: &HierarchicalModel, contacts: bool) -> Self {
+        let headings = prepared.alignment.headings(&prepared.world);
         Self {
-            rotations: RotationModel::build(prototypes, model),
+            rotations: RotationModel::build(&prepared.motions, model),
             contacts: if contacts {
-                ContactModel::build(prototypes)
+                ContactModel::build(&prepared.world, &headings)
             } else {
                 Err(ContactsOff::Asked)
             },
-            placements,
-        }
-    }
-
-    /// Where the result of `weights` (expanded: one list per primitive) and `order` stands by
-    /// default: the weighted prototypes' placements with the first primitive's weights, so
-    /// that unit weights leave a prototype where it was recorded.
-    pub fn placement(&self, weights: &[Vec<f64>], order: &[usize]) -> Placement {
-        match &self.placements {
-            Some(ps) => {
-                let first = order.first().and_then(|&q| weights.get(q));
-                align::blended(ps, first.map_or(&[][..], Vec::as_slice))
-            }
-            None => Placement::IDENTITY,
+            alignment: prepared.alignment.clone(),
         }
     }
 
     /// The finished result of `synthesis` (made by `model` with `weights` and `order`), named
-    /// `result`, with the stick figure and units of `like`. `start` places it instead of the
-    /// default placement (it gets the unplaced result).
+    /// `result`, with the stick figure and units of `like`. `start` moves the placed result
+    /// (it gets it and says how).
     pub fn finish(
         &self,
         model: &HierarchicalModel,
@@ -81,19 +64,11 @@ impl Finishing {
         start: Option<&dyn Fn(&Motion) -> Placement>,
     ) -> Result<Finished, MorphError> {
         let expanded = model.expand_weights(weights)?;
-        let mut skeleton = match &self.rotations {
+        let skeleton = match &self.rotations {
             Ok(r) => Some(r.make_rigid(model, &mut synthesis, weights, order)?),
             Err(_) => None,
         };
-        let contacts = self.contacts.as_ref().ok().map(|c| {
-            let sources = model.frame_sources(&synthesis, order);
-            c.enforce(
-                &sources,
-                &expanded,
-                &mut synthesis.positions,
-                skeleton.as_mut(),
-            )
-        });
+        let sources = model.frame_sources(&synthesis, order);
         let boundaries = std::mem::take(&mut synthesis.boundaries);
         let guards = std::mem::take(&mut synthesis.guards);
         let motion = model.into_motion(synthesis, "result", like)?;
@@ -101,14 +76,50 @@ impl Finishing {
             Some(sk) => motion.with_skeleton(sk)?,
             None => motion,
         };
-        let placement = match start {
-            Some(at) => at(&motion),
-            None => self.placement(&expanded, order),
+        // Placed frame by frame where the weighted prototypes go, then moved to `start`.
+        let track = self.alignment.result_track(&sources, &expanded);
+        let mut motion = match &track {
+            Some(t) => align::placed_frames(&motion, &|f| {
+                t.get(f).copied().unwrap_or(Placement::IDENTITY)
+            }),
+            None => motion,
         };
-        let motion = if self.placements.is_some() || start.is_some() {
-            align::placed(&motion, &placement)
-        } else {
-            motion
+        let mut placement = track
+            .as_ref()
+            .and_then(|t| t.first().copied())
+            .unwrap_or(Placement::IDENTITY);
+        let mut turned_rad = 0.0;
+        if let Some(at) = start {
+            let moved = at(&motion);
+            motion = align::placed(&motion, &moved);
+            placement = compose(&moved, &placement);
+            turned_rad = moved.heading_rad;
+        }
+        let contacts = match &self.contacts {
+            Ok(c) => {
+                // The result's heading in every frame, which its planted feet's steps turn with.
+                let headings: Vec<f64> = match &track {
+                    Some(t) => t.iter().map(|p| p.heading_rad + turned_rad).collect(),
+                    None => vec![turned_rad; motion.frame_count()],
+                };
+                let mut positions = motion.positions_m().to_vec();
+                let mut skeleton = motion.skeleton().cloned();
+                let report = c.enforce(
+                    &sources,
+                    &expanded,
+                    &headings,
+                    &mut positions,
+                    skeleton.as_mut(),
+                );
+                let present = motion.present().to_vec();
+                let mut planted = motion.with_positions(positions, present)?;
+                if let Some(sk) = skeleton {
+                    planted = planted.with_skeleton(sk)?;
+                }
+                motion = planted;
+                Some(report)
+            }
+            Err(_) => None,
         };
         Ok(Finished {
             motion,
@@ -117,5 +128,14 @@ impl Finishing {
             boundaries,
             guards,
         })
+    }
+}
+
+/// `outer` after `inner`: world_from_local of a placement `inner` then moved by `outer`.
+fn compose(outer: &Placement, inner: &Placement) -> Placement {
+    let o = outer.apply(inner.offset_m);
+    Placement {
+        heading_rad: outer.heading_rad + inner.heading_rad,
+        offset_m: o,
     }
 }

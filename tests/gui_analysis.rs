@@ -36,13 +36,10 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
     // The core's estimate for the same prototypes, cuts and performance cuts.
     let p = &app.editor.project;
     // Bodies aligned as the editor aligns them, the performance with them.
-    let (model, params, _, placements) = common::gui::core_model(app);
-    let performance = match placements {
-        Some(_) => {
-            hstmm::align::to_reference(&app.session.figures[0].motion, &analysis.figure.motion)
-        }
-        None => analysis.figure.motion.clone(),
-    };
+    let (model, params, prepared) = common::gui::core_model(app);
+    let performance = prepared
+        .alignment
+        .performance(&app.session.figures[0].motion, &analysis.figure.motion);
     let points = hstmm::editor::auto_segment::default_points(&app.session.figures[0].motion);
     let originals: Vec<_> = app
         .session

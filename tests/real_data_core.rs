@@ -320,9 +320,9 @@ fn walks_in_other_directions_morph_aligned() {
     let Some(data) = common::shared_data("walks_in_other_directions_morph_aligned") else {
         return;
     };
-    use hstmm::align::{blended, for_morph, placed};
+    use hstmm::align::prepare;
+    use hstmm::finish::Finishing;
     use hstmm::hierarchy::{HierarchicalModel, HierarchyParams};
-    use hstmm::rotation_blend::RotationModel;
     let actions = data.join("bandai-actions/data");
     let walks = data.join("bandai-walk/data");
     let pairs = [
@@ -365,22 +365,18 @@ fn walks_in_other_directions_morph_aligned() {
         let mean_path = (paths[0] + paths[1]) / 2.0;
         let mean_width = (width(&protos[0]) + width(&protos[1])) / 2.0;
         let morph = |align: bool, w: &[f64]| {
-            let (motions, placements) = for_morph(protos.clone(), align);
+            let prepared = prepare(protos.clone(), align);
             let model =
-                HierarchicalModel::build(&motions, &cuts, &HierarchyParams::default()).unwrap();
+                HierarchicalModel::build(&prepared.motions, &cuts, &HierarchyParams::default())
+                    .unwrap();
             let weights = vec![w.to_vec()];
-            let mut s = model.synthesize(&weights, &[0]).unwrap();
-            let r = RotationModel::build(&motions, &model).unwrap();
-            let sk = r.make_rigid(&model, &mut s, &weights, &[0]).unwrap();
-            let m = model
-                .to_motion(&s, "m", &motions[0])
+            let s = model.synthesize(&weights, &[0]).unwrap();
+            let finishing = Finishing::build(&prepared, &model, true);
+            assert!(finishing.rotations.is_ok());
+            finishing
+                .finish(&model, s, &weights, &[0], &prepared.motions[0], None)
                 .unwrap()
-                .with_skeleton(sk)
-                .unwrap();
-            match placements {
-                Some(ps) => placed(&m, &blended(&ps, w)),
-                None => m,
-            }
+                .motion
         };
         let half = morph(true, &[0.5, 0.5]);
         let path = hstmm::quality::measure(&half, None).root_path_m;

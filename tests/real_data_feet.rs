@@ -9,7 +9,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use hstmm::align::for_morph;
+use hstmm::align::prepare;
 use hstmm::finish::{Finished, Finishing};
 use hstmm::formats::read_file;
 use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
@@ -59,18 +59,19 @@ fn morph(
     contacts: bool,
 ) -> Finished {
     let (protos, cuts) = to_common_rate(protos, cuts).unwrap();
-    let (motions, placements) = for_morph(protos, true);
-    let model = HierarchicalModel::build(&motions, &cuts, &HierarchyParams::default()).unwrap();
+    let prepared = prepare(protos, true);
+    let model =
+        HierarchicalModel::build(&prepared.motions, &cuts, &HierarchyParams::default()).unwrap();
     let order: Vec<usize> = (0..model.primitives.len()).collect();
     let s = model.synthesize(weights, &order).unwrap();
-    let finishing = Finishing::build(&motions, &model, placements, contacts);
+    let finishing = Finishing::build(&prepared, &model, contacts);
     assert!(
         finishing.contacts.is_ok() == contacts,
         "{:?}",
         finishing.contacts
     );
     finishing
-        .finish(&model, s, weights, &order, &motions[0], None)
+        .finish(&model, s, weights, &order, &prepared.motions[0], None)
         .unwrap()
 }
 

@@ -180,12 +180,12 @@ impl HstmmApp {
         if let Some((key, outcome)) = Job::take_finished(&mut analysis.job) {
             analysis.take(key, outcome);
         }
-        let Some((model_key, model, built_placements)) = self
+        let Some((model_key, model, alignment)) = self
             .session
             .morph
             .model
             .as_ref()
-            .map(|(k, b)| (k, &b.model, b.finishing.placements.is_some()))
+            .map(|(k, b)| (k, &b.model, &b.finishing.alignment))
         else {
             return;
         };
@@ -202,12 +202,10 @@ impl HstmmApp {
         let mut params = HierarchyParams::default();
         params.correspondence.lambda = p.lambda;
         let model = model.clone();
-        // In the prototypes' frame, as the model is (bodies aligned to the first prototype).
-        let performance = match (built_placements, self.session.figures.first()) {
-            (true, Some(first)) => {
-                crate::align::to_reference(&first.motion, &analysis.figure.motion)
-            }
-            _ => analysis.figure.motion.clone(),
+        // In the frame the model's prototypes were brought to.
+        let performance = match self.session.figures.first() {
+            Some(first) => alignment.performance(&first.motion, &analysis.figure.motion),
+            None => analysis.figure.motion.clone(),
         };
         let (motions, cuts) = super::result::prototypes_and_cuts(&self.session.figures, p);
         let names: Vec<String> = motions.iter().map(|m| m.name.clone()).collect();

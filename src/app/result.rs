@@ -115,9 +115,9 @@ impl HstmmApp {
             let made = to_common_rate(&motions, &cuts)
                 .and_then(|(motions, cuts)| {
                     // Bodies aligned (pen data is placed where it was written).
-                    let (motions, placements) = crate::align::for_morph(motions, align);
-                    let model = HierarchicalModel::build(&motions, &cuts, &params)?;
-                    let finishing = Finishing::build(&motions, &model, placements, contacts);
+                    let prepared = crate::align::prepare(motions, align);
+                    let model = HierarchicalModel::build(&prepared.motions, &cuts, &params)?;
+                    let finishing = Finishing::build(&prepared, &model, contacts);
                     Ok(Built { model, finishing })
                 })
                 .map_err(|e| e.to_string());

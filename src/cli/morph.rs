@@ -123,9 +123,12 @@ struct Summary {
     quality: crate::quality::Quality,
     /// Whether the prototypes were aligned before the morph.
     aligned: bool,
-    /// Each prototype's placement relative to the first (world from aligned).
-    placements: Vec<align::Placement>,
-    /// Where the result was placed.
+    /// How: "per frame" (each frame in the frame of its root and heading), "per take" (one
+    /// placement per prototype: bodies without a left/right pair to face by) or "none".
+    alignment: &'static str,
+    /// Per take: each prototype's placement relative to the first (world from aligned).
+    placements: Option<Vec<align::Placement>>,
+    /// Where the result starts (world from its first local frame).
     placement: align::Placement,
     /// The feet planted during their contacts: per leg the contact intervals (frames), and how
     /// much was corrected.
@@ -144,15 +147,13 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     let weights = parse::weights(&args.weights)?;
     let start = args.start.as_deref().map(parse_start).transpose()?;
     // Bodies are morphed aligned, pen data where it was written (unless told otherwise).
-    let (prototypes, placements) = align::for_morph(prototypes, !args.no_align);
-    let aligned = placements.is_some();
-    let placements =
-        placements.unwrap_or_else(|| vec![align::Placement::IDENTITY; prototypes.len()]);
+    let prepared = align::prepare(prototypes, !args.no_align);
+    let prototypes = &prepared.motions;
     let mut params = HierarchyParams::default();
     if let Some(lambda) = args.lambda {
         params.correspondence.lambda = lambda;
     }
-    let model = HierarchicalModel::build(&prototypes, &cuts, &params).map_err(|e| e.to_string())?;
+    let model = HierarchicalModel::build(prototypes, &cuts, &params).map_err(|e| e.to_string())?;
     let order = match &args.order {
         Some(o) => parse::order(o)?,
         None => (0..model.primitives.len()).collect(),
@@ -164,12 +165,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     // blended rotations (bones keep their lengths) in every output format; feet are planted
     // unless asked not to; the result is placed where the weighted prototypes start (the first
     // primitive's weights), or at --start: unit weights leave a prototype where it was recorded.
-    let finishing = Finishing::build(
-        &prototypes,
-        &model,
-        aligned.then(|| placements.clone()),
-        args.contacts == ContactsChoice::Auto,
-    );
+    let finishing = Finishing::build(&prepared, &model, args.contacts == ContactsChoice::Auto);
     let at_start = start.map(|s| move |m: &Motion| start_placement(m, s));
     let finished = finishing
         .finish(
@@ -195,7 +191,8 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         return Err(format!("BVH output needs BVH prototypes with one hierarchy: {why}").into());
     }
     // The prototypes' floor (alignment keeps heights), for the result's floor penetration.
-    let floor = prototypes
+    let floor = prepared
+        .world
         .iter()
         .filter_map(|p| {
             let feet = crate::contacts::foot_points(p);
@@ -229,8 +226,16 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             .collect(),
         rigid: result.skeleton().is_some(),
         quality,
-        aligned,
-        placements,
+        aligned: prepared.alignment.is_aligned(),
+        alignment: match &prepared.alignment {
+            align::Alignment::None => "none",
+            align::Alignment::Whole(_) => "per take",
+            align::Alignment::Frames(_) => "per frame",
+        },
+        placements: match &prepared.alignment {
+            align::Alignment::Whole(ps) => Some(ps.clone()),
+            _ => None,
+        },
         placement,
         contacts: finished.contacts,
         contacts_note,

@@ -152,11 +152,13 @@ pub enum ContactsOff {
 }
 
 /// One foot point of one prototype: where it is in every frame (metres, gaps filled from the
-/// nearest sample) and whether it touches the floor.
+/// nearest sample), whether it touches the floor, and which way the prototype faces (radians
+/// about the up axis, as `crate::align` measures headings).
 #[derive(Debug, Clone)]
 struct Track {
     positions: Vec<DVec3>,
     on: Vec<bool>,
+    headings: Vec<f64>,
 }
 
 impl Track {
@@ -169,6 +171,11 @@ impl Track {
             0 => self.positions[0],
             _ => self.positions[i].lerp(self.positions[i + 1], x - i as f64),
         }
+    }
+
+    fn heading_at(&self, x: f64) -> f64 {
+        let i = (x.round().max(0.0) as usize).min(self.headings.len().saturating_sub(1));
+        self.headings.get(i).copied().unwrap_or(0.0)
     }
 
     fn on_at(&self, x: f64) -> bool {
@@ -215,9 +222,9 @@ pub struct ContactReport {
 }
 
 impl ContactModel {
-    /// Legs, foot tracks and contacts of `prototypes` (those the model was built from: same
-    /// points, one rate).
-    pub fn build(prototypes: &[Motion]) -> Result<Self, ContactsOff> {
+    /// Legs, foot tracks and contacts of `prototypes` (those the model was built from, as
+    /// recorded: same points, one rate), with each one's heading in every frame.
+    pub fn build(prototypes: &[Motion], headings: &[Vec<f64>]) -> Result<Self, ContactsOff> {
         let first = prototypes.first().ok_or(ContactsOff::Asked)?;
         if prototypes.iter().any(|m| m.pen_down().is_some()) {
             return Err(ContactsOff::Writing);
@@ -242,14 +249,20 @@ impl ContactModel {
         let mut floor_m = f64::INFINITY;
         let tracks = prototypes
             .iter()
-            .map(|m| {
+            .enumerate()
+            .map(|(k, m)| {
                 let (on, floor) = detect(m, &feet);
                 floor_m = floor_m.min(floor);
+                let facing = headings
+                    .get(k)
+                    .cloned()
+                    .unwrap_or_else(|| vec![0.0; m.frame_count()]);
                 feet.iter()
                     .zip(on)
                     .map(|(&p, on)| Track {
                         positions: filled_positions(m, p),
                         on,
+                        headings: facing.clone(),
                     })
                     .collect()
             })
@@ -271,12 +284,14 @@ impl ContactModel {
     }
 
     /// Plants the feet of a result: `positions` (`frames × points × 3`, metres) of the output
-    /// frames `sources` with the model's expanded `weights`; a `skeleton` result gets its hip,
-    /// knee and ankle rotations changed and `positions` become its forward kinematics again.
+    /// frames `sources` with the model's expanded `weights`, facing `headings` (one per frame);
+    /// a `skeleton` result gets its hip, knee and ankle rotations changed and `positions` become
+    /// its forward kinematics again.
     pub fn enforce(
         &self,
         sources: &[FrameSource],
         weights: &[Vec<f64>],
+        headings: &[f64],
         positions: &mut [f64],
         skeleton: Option<&mut Skeleton>,
     ) -> ContactReport {
@@ -361,7 +376,8 @@ impl ContactModel {
                 let mut offsets = Vec::with_capacity(end + 1 - start);
                 for g in start..=end {
                     if g > start {
-                        travelled += self.blended_step(slot_k, &sources[g], weights);
+                        let facing = headings.get(g - 1).copied().unwrap_or(0.0);
+                        travelled += self.blended_step(slot_k, &sources[g], weights, facing);
                     }
                     offsets.push(travelled);
                 }
@@ -429,16 +445,32 @@ impl ContactModel {
     }
 
     /// The step of foot point `k` into the frame of `source`: the weighted steps of the
-    /// prototypes whose point is down there, their weights renormalised (none down: no step).
-    fn blended_step(&self, k: usize, source: &FrameSource, weights: &[Vec<f64>]) -> DVec3 {
+    /// prototypes whose point is down there, their weights renormalised (none down: no step),
+    /// each turned from the way its prototype faced to `facing_rad`, the result's.
+    fn blended_step(
+        &self,
+        k: usize,
+        source: &FrameSource,
+        weights: &[Vec<f64>],
+        facing_rad: f64,
+    ) -> DVec3 {
+        let up = up_vector(self.up);
+        // Headings turn counter-clockwise seen from above: about +Z for Z up, about -Y for Y up
+        // (x towards z), as `crate::align` turns positions.
+        let turn = |angle: f64| match self.up {
+            UpAxis::Y => DQuat::from_axis_angle(up, -angle),
+            UpAxis::Z => DQuat::from_axis_angle(up, angle),
+        };
         let (mut step, mut total) = (DVec3::ZERO, 0.0);
         for ((wp, (&now, &before)), tracks) in weights[source.primitive]
             .iter()
             .zip(source.frames.iter().zip(&source.previous))
             .zip(&self.tracks)
         {
-            if tracks[k].on_at(now) {
-                step += *wp * (tracks[k].at(now) - tracks[k].at(before));
+            let track = &tracks[k];
+            if track.on_at(now) {
+                let own = track.at(now) - track.at(before);
+                step += *wp * (turn(facing_rad - track.heading_at(before)) * own);
                 total += *wp;
             }
         }

@@ -41,8 +41,7 @@ pub fn core_model(
 ) -> (
     hstmm::hierarchy::HierarchicalModel,
     hstmm::hierarchy::HierarchyParams,
-    Vec<hstmm::Motion>,
-    Option<Vec<hstmm::align::Placement>>,
+    hstmm::align::Prepared,
 ) {
     use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
     let motions: Vec<_> = app
@@ -56,9 +55,9 @@ pub fn core_model(
     let mut params = HierarchyParams::default();
     params.correspondence.lambda = p.lambda;
     let (motions, cuts) = to_common_rate(&motions, &cuts).unwrap();
-    let (motions, placements) = hstmm::align::for_morph(motions, p.align);
-    let model = HierarchicalModel::build(&motions, &cuts, &params).unwrap();
-    (model, params, motions, placements)
+    let prepared = hstmm::align::prepare(motions, p.align);
+    let model = HierarchicalModel::build(&prepared.motions, &cuts, &params).unwrap();
+    (model, params, prepared)
 }
 
 /// The morph the core computes for the app's prototypes, cuts, λ, weights and order
@@ -66,12 +65,12 @@ pub fn core_model(
 /// project asks, placed where the weighted prototypes start); its positions, frame after frame.
 #[allow(dead_code)]
 pub fn core_result(app: &HstmmApp) -> Vec<f64> {
-    let (model, _, motions, placements) = core_model(app);
+    let (model, _, prepared) = core_model(app);
     let p = &app.editor.project;
     let s = model.synthesize(&p.weights, &p.order).unwrap();
-    let finishing = hstmm::finish::Finishing::build(&motions, &model, placements, p.contacts);
+    let finishing = hstmm::finish::Finishing::build(&prepared, &model, p.contacts);
     let m = finishing
-        .finish(&model, s, &p.weights, &p.order, &motions[0], None)
+        .finish(&model, s, &p.weights, &p.order, &prepared.motions[0], None)
         .unwrap()
         .motion;
     let m = &m;

@@ -16,6 +16,12 @@ use serde::Serialize;
 
 use crate::motion::{Motion, UpAxis};
 
+mod heading;
+mod track;
+
+pub use heading::{heading_track, side_pair, wrap};
+pub use track::{prepare, Alignment, Prepared};
+
 /// Samples of a root path the fit compares (by normalised time).
 const FIT_SAMPLES: usize = 64;
 /// Headings that spread more than this (the weighted mean's resultant below it) are not
@@ -38,7 +44,7 @@ impl Placement {
     };
 
     /// `p` (horizontal coordinates) placed.
-    fn apply(&self, p: [f64; 2]) -> [f64; 2] {
+    pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
         let (s, c) = self.heading_rad.sin_cos();
         [
             c * p[0] - s * p[1] + self.offset_m[0],
@@ -83,29 +89,40 @@ fn with_ground(up: UpAxis, p: [f64; 3], g: [f64; 2]) -> [f64; 3] {
     }
 }
 
-/// The root's horizontal path: the hips or pelvis by name, else the centroid of the points.
+/// The root's horizontal path: the hips or pelvis by name, else the centroid of the points
+/// (frames without a root sample left out).
 pub fn root_path(m: &Motion) -> Vec<[f64; 2]> {
-    let pelvis = m.point_names().iter().position(|n| {
+    let pelvis = pelvis(m);
+    (0..m.frame_count())
+        .filter_map(|f| root_at(m, pelvis, f))
+        .collect()
+}
+
+/// The hips or pelvis point, by name.
+pub(crate) fn pelvis(m: &Motion) -> Option<usize> {
+    m.point_names().iter().position(|n| {
         let n = n.to_ascii_lowercase();
         n == "hips" || n == "hip" || n.contains("pelvis") || n.ends_with("_hips")
-    });
-    (0..m.frame_count())
-        .filter_map(|f| match pelvis {
-            Some(p) => m.position(f, p).map(|x| ground(m.up_axis, x)),
-            None => {
-                let points: Vec<[f64; 2]> = (0..m.point_count())
-                    .filter_map(|p| m.position(f, p).map(|x| ground(m.up_axis, x)))
-                    .collect();
-                (!points.is_empty()).then(|| {
-                    let k = points.len() as f64;
-                    let s = points
-                        .iter()
-                        .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
-                    [s[0] / k, s[1] / k]
-                })
-            }
-        })
-        .collect()
+    })
+}
+
+/// The root on the floor in frame `f`: the `pelvis` point, else the centroid of the points.
+pub(crate) fn root_at(m: &Motion, pelvis: Option<usize>, f: usize) -> Option<[f64; 2]> {
+    match pelvis {
+        Some(p) => m.position(f, p).map(|x| ground(m.up_axis, x)),
+        None => {
+            let points: Vec<[f64; 2]> = (0..m.point_count())
+                .filter_map(|p| m.position(f, p).map(|x| ground(m.up_axis, x)))
+                .collect();
+            (!points.is_empty()).then(|| {
+                let k = points.len() as f64;
+                let s = points
+                    .iter()
+                    .fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
+                [s[0] / k, s[1] / k]
+            })
+        }
+    }
 }
 
 /// `path` at `samples` evenly spaced normalised times.
@@ -169,14 +186,20 @@ pub fn fit(reference: &[[f64; 2]], path: &[[f64; 2]], min_travel_m: f64) -> Plac
 
 /// `m` moved by `placement` (positions, and the skeleton's root joints).
 pub fn placed(m: &Motion, placement: &Placement) -> Motion {
+    placed_frames(m, &|_| *placement)
+}
+
+/// `m` with frame `f` moved by `placement(f)` (positions, and the skeleton's root joints).
+pub fn placed_frames(m: &Motion, placement: &dyn Fn(usize) -> Placement) -> Motion {
     let n = m.point_count();
     let mut positions = Vec::with_capacity(m.frame_count() * n * 3);
     let mut present = Vec::with_capacity(m.frame_count() * n);
     for f in 0..m.frame_count() {
+        let at = placement(f);
         for p in 0..n {
             match m.position(f, p) {
                 Some(x) => {
-                    let g = placement.apply(ground(m.up_axis, x));
+                    let g = at.apply(ground(m.up_axis, x));
                     positions.extend(with_ground(m.up_axis, x, g));
                     present.push(true);
                 }
@@ -195,16 +218,18 @@ pub fn placed(m: &Motion, placement: &Placement) -> Motion {
             UpAxis::Y => DVec3::Y,
             UpAxis::Z => DVec3::Z,
         };
-        // Y up: x, z rotate with a turn about +Y of -θ (x→z counter-clockwise is about -Y).
-        let angle = match m.up_axis {
-            UpAxis::Y => -placement.heading_rad,
-            UpAxis::Z => placement.heading_rad,
-        };
-        let turn = DQuat::from_axis_angle(axis, angle);
-        let shift = with_ground(m.up_axis, [0.0; 3], placement.offset_m);
-        let shift = DVec3::from_array(shift) / sk.metres_per_unit;
         let poses: Vec<_> = (0..sk.frame_count())
             .map(|f| {
+                let at = placement(f);
+                // Y up: x, z rotate with a turn about +Y of -θ (x→z counter-clockwise is about
+                // -Y).
+                let angle = match m.up_axis {
+                    UpAxis::Y => -at.heading_rad,
+                    UpAxis::Z => at.heading_rad,
+                };
+                let turn = DQuat::from_axis_angle(axis, angle);
+                let shift = with_ground(m.up_axis, [0.0; 3], at.offset_m);
+                let shift = DVec3::from_array(shift) / sk.metres_per_unit;
                 let mut pose = sk.local_pose(f);
                 for (j, joint) in sk.joints.iter().enumerate() {
                     if joint.parent.is_none() {
@@ -239,23 +264,6 @@ pub fn placements(prototypes: &[Motion]) -> Vec<Placement> {
             fit(&reference, &root_path(m), 0.2 * size).inverse()
         })
         .collect()
-}
-
-/// The prototypes as the morph sees them: with `align`, bodies aligned to the first prototype
-/// and each one's placement (world from aligned); pen data (every prototype has a pen state) is
-/// never aligned.
-pub fn for_morph(prototypes: Vec<Motion>, align: bool) -> (Vec<Motion>, Option<Vec<Placement>>) {
-    let writing = prototypes.iter().all(|m| m.pen_down().is_some());
-    if !align || writing || prototypes.len() < 2 {
-        return (prototypes, None);
-    }
-    let ps = placements(&prototypes);
-    let aligned = prototypes
-        .iter()
-        .zip(&ps)
-        .map(|(m, p)| placed(m, &p.inverse()))
-        .collect();
-    (aligned, Some(ps))
 }
 
 /// A performance in the frame of the prototypes aligned to `reference` (the first prototype),

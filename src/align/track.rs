@@ -1,0 +1,279 @@
+//! Alignment frame by frame, so that a walk, a turn and a walk back morph as well as straight
+//! walks: every prototype is expressed in the frame of its own root on the floor and its heading
+//! ([`super::heading_track`]) in every frame, which removes where it is and which way it faces
+//! at every moment, not only once per take. The morph blends these local motions; the result's
+//! root then follows the weighted prototypes' local root steps and turning rates at the frames
+//! each output frame blends, integrated from the weighted prototypes' start placement. Unit
+//! weights integrate a prototype's own steps and turns: it comes back where it was recorded.
+//! Primitives join continuously in position and heading because the integration runs on over
+//! the boundaries.
+//!
+//! Bodies without a left/right pair to take a heading from are aligned once per take
+//! ([`super::placements`]); pen data is never aligned.
+
+use super::{blended, pelvis, placed, placed_frames, placements, root_at, Placement};
+use crate::hierarchy::FrameSource;
+use crate::motion::Motion;
+
+/// How the prototypes were aligned.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Alignment {
+    /// Morphed where they were recorded (pen data, `--no-align`).
+    None,
+    /// One placement per prototype (world from aligned).
+    Whole(Vec<Placement>),
+    /// Per prototype and frame, world from local: the root on the floor and the heading.
+    Frames(Vec<Vec<Placement>>),
+}
+
+/// The prototypes as recorded and as the morph sees them.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub world: Vec<Motion>,
+    pub motions: Vec<Motion>,
+    pub alignment: Alignment,
+}
+
+/// Each frame's world_from_local of `m`: its root on the floor and its heading; `None` without a
+/// left/right pair or a root in every frame. The heading is the body's facing turned by the
+/// take's usual angle between where the root travels and where the body faces (0 for a walk
+/// forward, half a turn for a walk backwards, none for a take that hardly travels), so that
+/// takes line up by the way they travel and, where they stand, by the way they face.
+pub fn frame_track(m: &Motion) -> Option<Vec<Placement>> {
+    let headings = super::heading_track(m)?;
+    let pelvis = pelvis(m);
+    let mut last = None;
+    let mut roots = Vec::with_capacity(m.frame_count());
+    for f in 0..headings.len() {
+        let root = root_at(m, pelvis, f).or(last)?;
+        last = Some(root);
+        roots.push(root);
+    }
+    // Steps over half a second, as angles from the facing, weighted by their length.
+    let lag = ((0.5 * m.fps()) as usize).max(1);
+    let (mut s, mut c, mut travelled) = (0.0, 0.0, 0.0);
+    for f in (lag..roots.len()).step_by(lag) {
+        let d = [
+            roots[f][0] - roots[f - lag][0],
+            roots[f][1] - roots[f - lag][1],
+        ];
+        let length = d[0].hypot(d[1]);
+        let angle = d[1].atan2(d[0]) - headings[f - lag];
+        s += length * angle.sin();
+        c += length * angle.cos();
+        travelled += length;
+    }
+    let size = super::figure_height(m);
+    let offset = if travelled > MIN_TRAVEL_HEIGHTS * size && s.hypot(c) > 0.5 * travelled {
+        s.atan2(c)
+    } else {
+        0.0
+    };
+    Some(
+        headings
+            .into_iter()
+            .zip(roots)
+            .map(|(h, root)| Placement {
+                heading_rad: h + offset,
+                offset_m: root,
+            })
+            .collect(),
+    )
+}
+
+/// A take travels (and its travel direction counts) when its root goes further than this many
+/// figure heights.
+const MIN_TRAVEL_HEIGHTS: f64 = 0.5;
+
+/// The prototypes as the morph sees them: with `align`, bodies in their frame-by-frame local
+/// frames (or, without a heading, aligned once to the first prototype); pen data (every
+/// prototype has a pen state) is never aligned.
+pub fn prepare(prototypes: Vec<Motion>, align: bool) -> Prepared {
+    let writing = prototypes.iter().all(|m| m.pen_down().is_some());
+    if !align || writing || prototypes.len() < 2 {
+        return Prepared {
+            motions: prototypes.clone(),
+            world: prototypes,
+            alignment: Alignment::None,
+        };
+    }
+    let tracks: Option<Vec<Vec<Placement>>> = prototypes.iter().map(frame_track).collect();
+    let (motions, alignment) = match tracks {
+        Some(tracks) => {
+            let local = prototypes
+                .iter()
+                .zip(&tracks)
+                .map(|(m, t)| placed_frames(m, &|f| t[f].inverse()))
+                .collect();
+            (local, Alignment::Frames(tracks))
+        }
+        None => {
+            let ps = placements(&prototypes);
+            let aligned = prototypes
+                .iter()
+                .zip(&ps)
+                .map(|(m, p)| placed(m, &p.inverse()))
+                .collect();
+            (aligned, Alignment::Whole(ps))
+        }
+    };
+    Prepared {
+        world: prototypes,
+        motions,
+        alignment,
+    }
+}
+
+/// The placement of `track` at fractional frame `x`.
+fn track_at(track: &[Placement], x: f64) -> Placement {
+    let last = track.len().saturating_sub(1);
+    let x = x.clamp(0.0, last as f64);
+    let i = (x.floor() as usize).min(last.saturating_sub(1));
+    let (a, b) = (track[i], track[(i + 1).min(last)]);
+    let t = x - i as f64;
+    Placement {
+        heading_rad: a.heading_rad + t * (b.heading_rad - a.heading_rad),
+        offset_m: [
+            a.offset_m[0] + t * (b.offset_m[0] - a.offset_m[0]),
+            a.offset_m[1] + t * (b.offset_m[1] - a.offset_m[1]),
+        ],
+    }
+}
+
+impl Alignment {
+    pub fn is_aligned(&self) -> bool {
+        !matches!(self, Alignment::None)
+    }
+
+    /// Each prototype's heading in each of its frames (radians; 0 when not aligned).
+    pub fn headings(&self, world: &[Motion]) -> Vec<Vec<f64>> {
+        world
+            .iter()
+            .enumerate()
+            .map(|(p, m)| match self {
+                Alignment::None => vec![0.0; m.frame_count()],
+                Alignment::Whole(ps) => {
+                    vec![ps.get(p).map_or(0.0, |q| q.heading_rad); m.frame_count()]
+                }
+                Alignment::Frames(tracks) => tracks[p].iter().map(|q| q.heading_rad).collect(),
+            })
+            .collect()
+    }
+
+    /// A performance in the frame the model's prototypes were brought to (for analysis).
+    pub fn performance(&self, reference: &Motion, performance: &Motion) -> Motion {
+        match self {
+            Alignment::None => performance.clone(),
+            Alignment::Whole(_) => super::to_reference(reference, performance),
+            Alignment::Frames(_) => match frame_track(performance) {
+                Some(t) => placed_frames(performance, &|f| t[f].inverse()),
+                None => super::to_reference(reference, performance),
+            },
+        }
+    }
+
+    /// Where the result stands in each of its frames (`sources`, made with the expanded
+    /// `weights`): `None` when not aligned.
+    pub fn result_track(
+        &self,
+        sources: &[FrameSource],
+        weights: &[Vec<f64>],
+    ) -> Option<Vec<Placement>> {
+        let first = sources.first()?;
+        let w0 = weights.get(first.primitive)?;
+        match self {
+            Alignment::None => None,
+            Alignment::Whole(ps) => Some(vec![blended(ps, w0); sources.len()]),
+            Alignment::Frames(tracks) => {
+                let starts: Vec<Placement> = tracks
+                    .iter()
+                    .zip(&first.frames)
+                    .map(|(t, &x)| track_at(t, x))
+                    .collect();
+                let mut now = blended(&starts, w0);
+                let mut out = Vec::with_capacity(sources.len());
+                out.push(now);
+                for s in &sources[1..] {
+                    let w = &weights[s.primitive];
+                    let (mut turn, mut step) = (0.0, [0.0, 0.0]);
+                    for ((t, &x), (&before, wp)) in
+                        tracks.iter().zip(&s.frames).zip(s.previous.iter().zip(w))
+                    {
+                        let (a, b) = (track_at(t, before), track_at(t, x));
+                        // The step in the prototype's own frame (as it faced before it).
+                        let local = Placement {
+                            heading_rad: -a.heading_rad,
+                            offset_m: [0.0, 0.0],
+                        }
+                        .apply([b.offset_m[0] - a.offset_m[0], b.offset_m[1] - a.offset_m[1]]);
+                        turn += wp * (b.heading_rad - a.heading_rad);
+                        step = [step[0] + wp * local[0], step[1] + wp * local[1]];
+                    }
+                    let world_step = Placement {
+                        heading_rad: now.heading_rad,
+                        offset_m: [0.0, 0.0],
+                    }
+                    .apply(step);
+                    now = Placement {
+                        heading_rad: now.heading_rad + turn,
+                        offset_m: [
+                            now.offset_m[0] + world_step[0],
+                            now.offset_m[1] + world_step[1],
+                        ],
+                    };
+                    out.push(now);
+                }
+                Some(out)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::ground;
+    use super::*;
+
+    /// A walker with hips and thighs that walks `dist` metres along heading `dir`, then turns by
+    /// `turn` over a second and walks on.
+    fn walker(dir: f64, turn: f64, frames: usize) -> Motion {
+        let names = ["Hips", "UpperLeg_L", "UpperLeg_R", "Head"]
+            .map(String::from)
+            .to_vec();
+        let fps = 30.0;
+        let mut pos = Vec::new();
+        let (mut x, mut z, mut h) = (1.0, -2.0, dir);
+        for f in 0..frames {
+            let t = f as f64 / fps;
+            if (3.0..4.0).contains(&t) {
+                h += turn / fps;
+            }
+            x += 1.2 / fps * h.cos();
+            z += 1.2 / fps * h.sin();
+            // Left→right hip line along the heading + 90° (so the heading is the line's).
+            let (s, c) = h.sin_cos();
+            pos.extend([x, 0.95, z]);
+            pos.extend([x - 0.1 * c, 0.9, z - 0.1 * s]);
+            pos.extend([x + 0.1 * c, 0.9, z + 0.1 * s]);
+            pos.extend([x, 1.7, z]);
+        }
+        Motion::new("w", fps, names, pos, None).unwrap()
+    }
+
+    #[test]
+    fn local_frames_round_trip_and_remove_the_turn() {
+        let m = walker(0.3, std::f64::consts::PI, 240);
+        let track = frame_track(&m).unwrap();
+        let local = placed_frames(&m, &|f| track[f].inverse());
+        let back = placed_frames(&local, &|f| track[f]);
+        for (a, b) in m.positions_m().iter().zip(back.positions_m()) {
+            assert!((a - b).abs() < 1e-9);
+        }
+        // In its own frame the walker stands at the origin.
+        let hips = local.point_index("Hips").unwrap();
+        for f in 0..local.frame_count() {
+            let g = ground(local.up_axis, local.position(f, hips).unwrap());
+            assert!(g[0].abs() < 1e-9 && g[1].abs() < 1e-9);
+        }
+    }
+}
