@@ -78,7 +78,7 @@ fn bench(c: &mut Criterion) {
                     &prototypes[..1],
                     &cuts[..1],
                     &points,
-                    &performance,
+                    hstmm::estimate::Performance::as_recorded(&performance),
                     &segmentation,
                 );
                 match found {
@@ -104,7 +104,7 @@ fn bench(c: &mut Criterion) {
                     &prototypes,
                     &cuts,
                     &points,
-                    &performance,
+                    hstmm::estimate::Performance::as_recorded(&performance),
                     &segmentation,
                     &options,
                 )

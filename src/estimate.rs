@@ -896,11 +896,30 @@ pub fn most_weighted(weights: &[f64]) -> Option<usize> {
     (0..weights.len()).max_by(|&a, &b| weights[a].total_cmp(&weights[b]))
 }
 
+/// A performance as recorded (segmented against the prototypes as recorded) and in the frame the
+/// model's prototypes were brought to (explained by the model, [`crate::align::Alignment`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Performance<'a> {
+    pub as_recorded: &'a Motion,
+    pub in_model_frame: &'a Motion,
+}
+
+impl<'a> Performance<'a> {
+    /// A performance whose model was built from prototypes as recorded.
+    pub fn as_recorded(m: &'a Motion) -> Self {
+        Self {
+            as_recorded: m,
+            in_model_frame: m,
+        }
+    }
+}
+
 /// Cuts `performance` into the model's primitives and estimates its weights: every prototype's
 /// templates propose a segmentation ([`segment_performance`]), the one the model explains best
 /// is refined by synthesis ([`refine_cuts`]). A model of one primitive takes the performance
 /// whole (`points` are then not used). `prototypes` and `cuts` are those the model was
-/// built from (any rate).
+/// built from (any rate), as recorded: they are segmented against the performance as
+/// recorded, and the model explains it in its own frame.
 #[allow(clippy::too_many_arguments)]
 pub fn segment_and_estimate(
     model: &HierarchicalModel,
@@ -908,10 +927,14 @@ pub fn segment_and_estimate(
     prototypes: &[Motion],
     cuts: &[Vec<(usize, usize)>],
     points: &[String],
-    performance: &Motion,
+    performance: Performance,
     segmentation: &crate::segmentation::SegmentationParams,
     options: &EstimateParams,
 ) -> Result<Analysed, String> {
+    let Performance {
+        as_recorded,
+        in_model_frame: performance,
+    } = performance;
     if model.primitives.len() == 1 {
         let whole = vec![(0, performance.frame_count().saturating_sub(1))];
         let estimate =
@@ -922,7 +945,7 @@ pub fn segment_and_estimate(
             template: None,
         });
     }
-    let candidates = segment_performance(prototypes, cuts, points, performance, segmentation)?;
+    let candidates = segment_performance(prototypes, cuts, points, as_recorded, segmentation)?;
     let mut best: Option<(Estimate, Candidate)> = None;
     let mut error = String::from("no segmentation could be estimated");
     for candidate in candidates {

@@ -54,7 +54,10 @@ fn a_performance_is_analysed_and_its_weights_are_used_with_undo() {
         &originals,
         &original_cuts,
         &points,
-        &performance,
+        hstmm::estimate::Performance {
+            as_recorded: &analysis.figure.motion,
+            in_model_frame: &performance,
+        },
         &p.segmentation,
         &EstimateParams {
             convex: app.weights.convex,

@@ -126,7 +126,7 @@ pub(crate) fn root_at(m: &Motion, pelvis: Option<usize>, f: usize) -> Option<[f6
 }
 
 /// `path` at `samples` evenly spaced normalised times.
-fn resampled(path: &[[f64; 2]], samples: usize) -> Vec<[f64; 2]> {
+pub(crate) fn resampled(path: &[[f64; 2]], samples: usize) -> Vec<[f64; 2]> {
     if path.is_empty() {
         return Vec::new();
     }

@@ -34,56 +34,74 @@ pub struct Prepared {
     pub alignment: Alignment,
 }
 
-/// Each frame's world_from_local of `m`: its root on the floor and its heading; `None` without a
-/// left/right pair or a root in every frame. The heading is the body's facing turned by the
-/// take's usual angle between where the root travels and where the body faces (0 for a walk
-/// forward, half a turn for a walk backwards, none for a take that hardly travels), so that
-/// takes line up by the way they travel and, where they stand, by the way they face.
+/// Each frame's world_from_local of `m`: its root on the floor and the way it faces; `None`
+/// without a left/right pair or a root in every frame.
 pub fn frame_track(m: &Motion) -> Option<Vec<Placement>> {
     let headings = super::heading_track(m)?;
     let pelvis = pelvis(m);
     let mut last = None;
-    let mut roots = Vec::with_capacity(m.frame_count());
-    for f in 0..headings.len() {
+    let mut track = Vec::with_capacity(m.frame_count());
+    for (f, heading_rad) in headings.into_iter().enumerate() {
         let root = root_at(m, pelvis, f).or(last)?;
         last = Some(root);
-        roots.push(root);
+        track.push(Placement {
+            heading_rad,
+            offset_m: root,
+        });
     }
-    // Steps over half a second, as angles from the facing, weighted by their length.
-    let lag = ((0.5 * m.fps()) as usize).max(1);
-    let (mut s, mut c, mut travelled) = (0.0, 0.0, 0.0);
-    for f in (lag..roots.len()).step_by(lag) {
-        let d = [
-            roots[f][0] - roots[f - lag][0],
-            roots[f][1] - roots[f - lag][1],
-        ];
-        let length = d[0].hypot(d[1]);
-        let angle = d[1].atan2(d[0]) - headings[f - lag];
-        s += length * angle.sin();
-        c += length * angle.cos();
-        travelled += length;
-    }
-    let size = super::figure_height(m);
-    let offset = if travelled > MIN_TRAVEL_HEIGHTS * size && s.hypot(c) > 0.5 * travelled {
-        s.atan2(c)
-    } else {
-        0.0
-    };
-    Some(
-        headings
-            .into_iter()
-            .zip(roots)
-            .map(|(h, root)| Placement {
-                heading_rad: h + offset,
-                offset_m: root,
-            })
-            .collect(),
-    )
+    Some(track)
 }
 
-/// A take travels (and its travel direction counts) when its root goes further than this many
-/// figure heights.
-const MIN_TRAVEL_HEIGHTS: f64 = 0.5;
+/// How much more than facing `reference` the way it does `m` must turn to travel the way the
+/// reference travels, in quarter turns: half a turn for a walk backwards against a walk
+/// forward, none for takes that travel the way they face alike (or hardly travel). Found as the
+/// difference between the whole-take fit of the root paths ([`super::fit`]) and the mean
+/// difference of the headings over normalised time, rounded to a quarter turn.
+fn travel_offset(
+    reference: &Motion,
+    reference_track: &[Placement],
+    m: &Motion,
+    track: &[Placement],
+) -> f64 {
+    use std::f64::consts::FRAC_PI_2;
+    let min_travel_m = 0.2 * super::figure_height(m);
+    let (a, b) = (super::root_path(reference), super::root_path(m));
+    let travel = |p: &[[f64; 2]]| {
+        p.windows(2)
+            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .sum::<f64>()
+    };
+    if travel(&a) < 2.0 * min_travel_m || travel(&b) < 2.0 * min_travel_m {
+        return 0.0;
+    }
+    let turn = super::fit(&a, &b, min_travel_m).heading_rad;
+    let headings =
+        |t: &[Placement]| -> Vec<[f64; 2]> { t.iter().map(|p| [p.heading_rad, 0.0]).collect() };
+    let (ha, hb) = (
+        super::resampled(&headings(reference_track), 64),
+        super::resampled(&headings(track), 64),
+    );
+    let (mut s, mut c) = (0.0, 0.0);
+    for (x, y) in ha.iter().zip(&hb) {
+        let d = x[0] - y[0];
+        s += d.sin();
+        c += d.cos();
+    }
+    let facing_turn = s.atan2(c);
+    let extra = super::wrap(turn - facing_turn);
+    (extra / FRAC_PI_2).round() * FRAC_PI_2
+}
+
+/// `track` turned so that its local frame turns `offset_rad` more.
+fn turned_by(track: Vec<Placement>, offset_rad: f64) -> Vec<Placement> {
+    track
+        .into_iter()
+        .map(|p| Placement {
+            heading_rad: p.heading_rad - offset_rad,
+            ..p
+        })
+        .collect()
+}
 
 /// The prototypes as the morph sees them: with `align`, bodies in their frame-by-frame local
 /// frames (or, without a heading, aligned once to the first prototype); pen data (every
@@ -99,7 +117,11 @@ pub fn prepare(prototypes: Vec<Motion>, align: bool) -> Prepared {
     }
     let tracks: Option<Vec<Vec<Placement>>> = prototypes.iter().map(frame_track).collect();
     let (motions, alignment) = match tracks {
-        Some(tracks) => {
+        Some(mut tracks) => {
+            for p in 1..tracks.len() {
+                let offset = travel_offset(&prototypes[0], &tracks[0], &prototypes[p], &tracks[p]);
+                tracks[p] = turned_by(std::mem::take(&mut tracks[p]), offset);
+            }
             let local = prototypes
                 .iter()
                 .zip(&tracks)
@@ -165,9 +187,13 @@ impl Alignment {
         match self {
             Alignment::None => performance.clone(),
             Alignment::Whole(_) => super::to_reference(reference, performance),
-            Alignment::Frames(_) => match frame_track(performance) {
-                Some(t) => placed_frames(performance, &|f| t[f].inverse()),
-                None => super::to_reference(reference, performance),
+            Alignment::Frames(tracks) => match (frame_track(performance), tracks.first()) {
+                (Some(t), Some(first)) => {
+                    let offset = travel_offset(reference, first, performance, &t);
+                    let t = turned_by(t, offset);
+                    placed_frames(performance, &|f| t[f].inverse())
+                }
+                _ => super::to_reference(reference, performance),
             },
         }
     }

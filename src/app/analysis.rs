@@ -202,10 +202,11 @@ impl HstmmApp {
         let mut params = HierarchyParams::default();
         params.correspondence.lambda = p.lambda;
         let model = model.clone();
-        // In the frame the model's prototypes were brought to.
+        // In the frame the model's prototypes were brought to, and as recorded.
+        let recorded = analysis.figure.motion.clone();
         let performance = match self.session.figures.first() {
-            Some(first) => alignment.performance(&first.motion, &analysis.figure.motion),
-            None => analysis.figure.motion.clone(),
+            Some(first) => alignment.performance(&first.motion, &recorded),
+            None => recorded.clone(),
         };
         let (motions, cuts) = super::result::prototypes_and_cuts(&self.session.figures, p);
         let names: Vec<String> = motions.iter().map(|m| m.name.clone()).collect();
@@ -227,7 +228,10 @@ impl HstmmApp {
                 &motions,
                 &cuts,
                 &points,
-                &performance,
+                crate::estimate::Performance {
+                    as_recorded: &recorded,
+                    in_model_frame: &performance,
+                },
                 &segmentation,
                 &options,
             ) {

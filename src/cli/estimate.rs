@@ -155,7 +155,7 @@ fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput
             &setup.prototypes,
             &setup.cuts,
             &points,
-            &performance,
+            crate::estimate::Performance::as_recorded(&performance),
             &setup.segmentation,
             &options,
         )?;
