@@ -53,5 +53,50 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// What finishing a result adds to a weight change (`hstmm::finish`: per-frame placement and
+/// planted feet with leg IK) on the walking demo: 3 prototypes, 4 primitives, about 11 s at
+/// 120 Hz, 41 markers, against the cached synthesis alone.
+fn finish(c: &mut Criterion) {
+    use hstmm::demo::Demo;
+    let built = Demo::Walking.prototypes().unwrap();
+    let prototypes: Vec<Motion> = built.iter().map(|b| b.motion.clone()).collect();
+    let cuts: Vec<Vec<(usize, usize)>> = built.iter().map(|b| b.cuts.clone()).collect();
+    let prepared = hstmm::align::prepare(prototypes, true);
+    let model =
+        HierarchicalModel::build(&prepared.motions, &cuts, &HierarchyParams::default()).unwrap();
+    let finishing = hstmm::finish::Finishing::build(&prepared, &model, true);
+    assert!(finishing.contacts.is_ok());
+    let order: Vec<usize> = (0..model.primitives.len()).collect();
+    let mut weights = vec![vec![1.0 / 3.0; 3]; order.len()];
+    let mut k = 0usize;
+    let mut move_slider = move |weights: &mut Vec<Vec<f64>>| {
+        k = (k + 1) % weights.len();
+        let w = &mut weights[k];
+        w[0] = if w[0] > 0.5 { 0.2 } else { 0.6 };
+        w[1] = (1.0 - w[0]) / 2.0;
+        w[2] = w[1];
+    };
+    let mut cache = SegmentCache::default();
+    c.bench_function("walking_demo_weight_change_synthesis", |b| {
+        b.iter(|| {
+            move_slider(&mut weights);
+            model
+                .synthesize_with(&weights, &order, &mut cache)
+                .map(|s| s.frames)
+                .unwrap_or(0)
+        })
+    });
+    c.bench_function("walking_demo_weight_change_synthesis_and_finish", |b| {
+        b.iter(|| {
+            move_slider(&mut weights);
+            let s = model.synthesize_with(&weights, &order, &mut cache).unwrap();
+            finishing
+                .finish(&model, s, &weights, &order, &prepared.motions[0], None)
+                .map(|f| f.motion.frame_count())
+                .unwrap_or(0)
+        })
+    });
+}
+
+criterion_group!(benches, bench, finish);
 criterion_main!(benches);

@@ -335,20 +335,7 @@ fn walks_in_other_directions_morph_aligned() {
             actions.join("dataset-1_walk-back_normal_001.bvh"),
         ),
     ];
-    let width = |m: &hstmm::Motion| {
-        let (l, r) = (
-            m.point_index("UpperArm_L").unwrap(),
-            m.point_index("UpperArm_R").unwrap(),
-        );
-        let mut w: Vec<f64> = (0..m.frame_count())
-            .map(|f| {
-                let (a, b) = (m.position(f, l).unwrap(), m.position(f, r).unwrap());
-                ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-            })
-            .collect();
-        w.sort_by(f64::total_cmp);
-        w[w.len() / 2]
-    };
+    let width = common::shoulder_width;
     for (a, b) in pairs {
         let protos = vec![
             hstmm::formats::read_file(&a).unwrap().1,

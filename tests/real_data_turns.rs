@@ -58,21 +58,6 @@ fn travel_directions(m: &Motion) -> (f64, f64) {
     (dir(path[0], path[s]), dir(path[n - 1 - s], path[n - 1]))
 }
 
-fn shoulder_width(m: &Motion) -> f64 {
-    let (l, r) = (
-        m.point_index("UpperArm_L").unwrap(),
-        m.point_index("UpperArm_R").unwrap(),
-    );
-    let mut w: Vec<f64> = (0..m.frame_count())
-        .map(|f| {
-            let (a, b) = (m.position(f, l).unwrap(), m.position(f, r).unwrap());
-            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
-        })
-        .collect();
-    w.sort_by(f64::total_cmp);
-    w[w.len() / 2]
-}
-
 fn wrap(a: f64) -> f64 {
     hstmm::align::wrap(a)
 }
@@ -141,8 +126,8 @@ fn a_walk_turn_and_walk_on_morphs_primitive_by_primitive() {
     let path = hstmm::quality::measure(&half, None).root_path_m;
     let mean_path = 0.5 * (paths[0] + paths[1]);
     let (width, mean_width) = (
-        shoulder_width(&half),
-        0.5 * (shoulder_width(&protos[0]) + shoulder_width(&protos[1])),
+        common::shoulder_width(&half),
+        0.5 * (common::shoulder_width(&protos[0]) + common::shoulder_width(&protos[1])),
     );
     eprintln!(
         "turns {:.0}° and {:.0}°: the 0.5 morph turns {:.0}°, travels {path:.2} m of {mean_path:.2} m, shoulders {width:.3} vs {mean_width:.3} m",

@@ -66,3 +66,21 @@ pub fn max_position_difference(a: &hstmm::Motion, b: &hstmm::Motion) -> f64 {
     }
     worst
 }
+
+/// The median over frames of the distance between a Bandai skeleton's upper arms (its shoulder
+/// width).
+#[allow(dead_code)]
+pub fn shoulder_width(m: &hstmm::Motion) -> f64 {
+    let (l, r) = (
+        m.point_index("UpperArm_L").unwrap(),
+        m.point_index("UpperArm_R").unwrap(),
+    );
+    let mut w: Vec<f64> = (0..m.frame_count())
+        .map(|f| {
+            let (a, b) = (m.position(f, l).unwrap(), m.position(f, r).unwrap());
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+        })
+        .collect();
+    w.sort_by(f64::total_cmp);
+    w[w.len() / 2]
+}
