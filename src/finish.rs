@@ -7,6 +7,7 @@ use crate::align::{self, Alignment, Placement, Prepared};
 use crate::contacts::{ContactModel, ContactReport, ContactsOff};
 use crate::hierarchy::{HierarchicalModel, MorphError, SegmentGuard, Synthesis};
 use crate::motion::Motion;
+use crate::rigid_edges::{RigidEdges, RigidEdgesReport};
 use crate::rotation_blend::{RotationError, RotationModel};
 
 /// What a model's results are finished with, built once per model from the prepared
@@ -19,6 +20,8 @@ pub struct Finishing {
     pub contacts: Result<ContactModel, ContactsOff>,
     /// How the prototypes were aligned.
     pub alignment: Alignment,
+    /// The marker figure's rigid edges, kept rigid when asked ([`Self::with_rigid_edges`]).
+    pub rigid_edges: Option<RigidEdges>,
 }
 
 /// A finished result and what was done to it.
@@ -34,6 +37,8 @@ pub struct Finished {
     /// was held back.
     pub boundaries: Vec<usize>,
     pub guards: Vec<SegmentGuard>,
+    /// What keeping a marker figure's edges rigid did (`None` when not asked or none are).
+    pub rigid_edges: Option<RigidEdgesReport>,
 }
 
 impl Finishing {
@@ -48,7 +53,17 @@ impl Finishing {
                 Err(ContactsOff::Asked)
             },
             alignment: prepared.alignment.clone(),
+            rigid_edges: None,
         }
+    }
+
+    /// Keeps the rigid edges of a marker figure rigid (prototypes without a shared skeleton,
+    /// whose results are made rigid by forward kinematics instead).
+    pub fn with_rigid_edges(mut self, prepared: &Prepared) -> Self {
+        if self.rotations.is_err() {
+            self.rigid_edges = RigidEdges::find(&prepared.motions);
+        }
+        self
     }
 
     /// The finished result of `synthesis` (made by `model` with `weights` and `order`), named
@@ -69,6 +84,10 @@ impl Finishing {
             Err(_) => None,
         };
         let sources = model.frame_sources(&synthesis, order);
+        let rigid_edges = self
+            .rigid_edges
+            .as_ref()
+            .map(|r| r.enforce(&sources, &expanded, &mut synthesis.positions));
         let boundaries = std::mem::take(&mut synthesis.boundaries);
         let guards = std::mem::take(&mut synthesis.guards);
         let motion = model.into_motion(synthesis, "result", like)?;
@@ -127,6 +146,7 @@ impl Finishing {
             contacts,
             boundaries,
             guards,
+            rigid_edges,
         })
     }
 }

@@ -43,6 +43,7 @@ pub mod motion;
 pub mod parallel;
 pub mod quality;
 pub mod reference;
+pub mod rigid_edges;
 pub mod robot;
 pub mod rotation_blend;
 pub mod segmentation;

@@ -387,3 +387,36 @@ fn the_segment_cache_changes_nothing_but_the_work() {
         }
     }
 }
+
+/// The walking demo's marker figures morphed with rigid edges kept: the edges that stay within
+/// 5 % in every prototype (heel-toe, knee-thigh marker, ...) stretch by up to about 20 % in the
+/// plain position morph and within 1 % with them kept; unit weights still give a prototype back
+/// within 1 mm.
+#[test]
+fn rigid_edges_of_a_marker_figure_stay_rigid() {
+    use hstmm::finish::Finishing;
+    let built = hstmm::demo::Demo::Walking.prototypes().unwrap();
+    let prototypes: Vec<Motion> = built.iter().map(|b| b.motion.clone()).collect();
+    let cuts: Vec<Vec<(usize, usize)>> = built.iter().map(|b| b.cuts.clone()).collect();
+    let prepared = hstmm::align::prepare(prototypes.clone(), true);
+    let model =
+        HierarchicalModel::build(&prepared.motions, &cuts, &HierarchyParams::default()).unwrap();
+    let finishing = Finishing::build(&prepared, &model, true).with_rigid_edges(&prepared);
+    let order: Vec<usize> = (0..model.primitives.len()).collect();
+    let finish = |w: Vec<f64>| {
+        let weights = vec![w; order.len()];
+        let s = model.synthesize(&weights, &order).unwrap();
+        finishing
+            .finish(&model, s, &weights, &order, &prepared.motions[0], None)
+            .unwrap()
+    };
+    let half = finish(vec![0.5, 0.25, 0.25]);
+    let report = half.rigid_edges.unwrap();
+    eprintln!("{report:?}");
+    assert!(report.edges >= 20, "{report:?}");
+    assert!(report.worst_before_pct > 5.0, "{report:?}");
+    assert!(report.worst_after_pct < 1.0, "{report:?}");
+    let back = finish(vec![0.0, 1.0, 0.0]);
+    let worst = common::max_position_difference(&back.motion, &prototypes[1]);
+    assert!(worst < 1e-3, "{worst} m");
+}

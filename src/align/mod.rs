@@ -45,7 +45,11 @@ impl Placement {
 
     /// `p` (horizontal coordinates) placed.
     pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
-        let (s, c) = self.heading_rad.sin_cos();
+        self.apply_turned(self.heading_rad.sin_cos(), p)
+    }
+
+    /// [`Self::apply`] with the heading's sine and cosine given (once for many points).
+    fn apply_turned(&self, (s, c): (f64, f64), p: [f64; 2]) -> [f64; 2] {
         [
             c * p[0] - s * p[1] + self.offset_m[0],
             s * p[0] + c * p[1] + self.offset_m[1],
@@ -196,10 +200,11 @@ pub fn placed_frames(m: &Motion, placement: &dyn Fn(usize) -> Placement) -> Moti
     let mut present = Vec::with_capacity(m.frame_count() * n);
     for f in 0..m.frame_count() {
         let at = placement(f);
+        let turn = at.heading_rad.sin_cos();
         for p in 0..n {
             match m.position(f, p) {
                 Some(x) => {
-                    let g = at.apply(ground(m.up_axis, x));
+                    let g = at.apply_turned(turn, ground(m.up_axis, x));
                     positions.extend(with_ground(m.up_axis, x, g));
                     present.push(true);
                 }

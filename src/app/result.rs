@@ -36,6 +36,7 @@ pub struct ModelKey {
     lambda_bits: u64,
     align: bool,
     contacts: bool,
+    rigid_edges: bool,
 }
 
 impl HstmmApp {
@@ -59,6 +60,7 @@ impl HstmmApp {
             lambda_bits: p.lambda.to_bits(),
             align: p.align,
             contacts: p.contacts,
+            rigid_edges: p.rigid_edges,
         }
     }
 
@@ -108,7 +110,7 @@ impl HstmmApp {
         let mut params = HierarchyParams::default();
         params.correspondence.lambda = p.lambda;
         let total = cuts.first().map_or(1, Vec::len);
-        let (align, contacts) = (p.align, p.contacts);
+        let (align, contacts, rigid_edges) = (p.align, p.contacts, p.rigid_edges);
         self.session.morph.job = Some(Job::spawn(key, total, move |progress| {
             // Prototypes at other rates (UNIPEN writers, mixed captures) are resampled to the
             // first one's, their cuts with them.
@@ -117,7 +119,10 @@ impl HstmmApp {
                     // Bodies aligned (pen data is placed where it was written).
                     let prepared = crate::align::prepare(motions, align);
                     let model = HierarchicalModel::build(&prepared.motions, &cuts, &params)?;
-                    let finishing = Finishing::build(&prepared, &model, contacts);
+                    let mut finishing = Finishing::build(&prepared, &model, contacts);
+                    if rigid_edges {
+                        finishing = finishing.with_rigid_edges(&prepared);
+                    }
                     Ok(Built { model, finishing })
                 })
                 .map_err(|e| e.to_string());

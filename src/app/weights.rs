@@ -68,6 +68,31 @@ impl WeightsState {
         {
             command = Some((Command::SetContacts(contacts), None));
         }
+        // Why the feet are left alone, when the prototypes have none to plant.
+        let finishing = view.morph.model.as_ref().map(|(_, built)| &built.finishing);
+        // Marker figures only: a skeleton's result is rigid by forward kinematics, pen data
+        // has no figure.
+        let writing = view.figures.iter().all(|f| f.motion.pen_down().is_some());
+        if !writing && finishing.is_some_and(|f| f.rotations.is_err()) {
+            let mut rigid = view.project.rigid_edges;
+            if ui
+                .checkbox(&mut rigid, "rigid marker edges")
+                .on_hover_text(
+                    "Keep the stick figure's edges that stay within 5 % in every prototype \
+                     (heel to toe, thigh to knee marker) at the weighted prototypes' lengths",
+                )
+                .changed()
+            {
+                command = Some((Command::SetRigidEdges(rigid), None));
+            }
+        }
+        if let Some(Err(
+            why @ (crate::contacts::ContactsOff::NoFeet { .. }
+            | crate::contacts::ContactsOff::NoLegs { .. }),
+        )) = finishing.map(|f| &f.contacts)
+        {
+            ui.label(egui::RichText::new(why.to_string()).small().weak());
+        }
         let mut action = command.map(|(command, gesture)| Action::Edit { command, gesture });
         ui.horizontal(|ui| {
             if ui

@@ -54,6 +54,10 @@ pub struct MorphArgs {
     /// feet are planted; "off" leaves them as the morph makes them.
     #[arg(long, value_enum, default_value_t = ContactsChoice::Auto)]
     contacts: ContactsChoice,
+    /// Marker figures: keep the stick figure's rigid edges (those whose length stays within 5 %
+    /// in every prototype) at the weighted prototypes' lengths. Skeletons are rigid anyway.
+    #[arg(long)]
+    rigid_edges: bool,
     #[command(flatten)]
     read: super::parse::ReadArgs,
 }
@@ -135,6 +139,9 @@ struct Summary {
     contacts: Option<crate::contacts::ContactReport>,
     /// Why contacts were not enforced.
     contacts_note: Option<String>,
+    /// With --rigid-edges: how many edges were kept rigid and their worst change before and
+    /// after (%).
+    rigid_edges: Option<crate::rigid_edges::RigidEdgesReport>,
 }
 
 pub fn run(args: &MorphArgs) -> Result<(), CliError> {
@@ -165,7 +172,10 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     // blended rotations (bones keep their lengths) in every output format; feet are planted
     // unless asked not to; the result is placed where the weighted prototypes start (the first
     // primitive's weights), or at --start: unit weights leave a prototype where it was recorded.
-    let finishing = Finishing::build(&prepared, &model, args.contacts == ContactsChoice::Auto);
+    let mut finishing = Finishing::build(&prepared, &model, args.contacts == ContactsChoice::Auto);
+    if args.rigid_edges {
+        finishing = finishing.with_rigid_edges(&prepared);
+    }
     let at_start = start.map(|s| move |m: &Motion| start_placement(m, s));
     let finished = finishing
         .finish(
@@ -239,6 +249,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         placement,
         contacts: finished.contacts,
         contacts_note,
+        rigid_edges: finished.rigid_edges,
     };
     if args.json {
         super::print_json(&summary)?;

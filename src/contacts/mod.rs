@@ -60,28 +60,42 @@ fn low_percentile(values: &mut [f64]) -> Option<f64> {
     if values.is_empty() {
         return None;
     }
-    values.sort_by(f64::total_cmp);
-    Some(values[((values.len() - 1) as f64 * 0.02).round() as usize])
+    let k = ((values.len() - 1) as f64 * 0.02).round() as usize;
+    Some(*values.select_nth_unstable_by(k, f64::total_cmp).1)
 }
 
 /// Frames in which each foot point of `feet` touches the floor (see the module's rule), and the
 /// floor's height.
 pub fn detect(m: &Motion, feet: &[usize]) -> (Vec<Vec<bool>>, f64) {
-    detect_with(m, feet, 1.0)
+    let samples = Samples {
+        frames: m.frame_count(),
+        fps: m.fps(),
+        up: m.up_axis,
+        size_m: crate::align::figure_height(m),
+        position: &|f, p| m.position(f, p),
+    };
+    detect_with(&samples, feet, 1.0)
+}
+
+/// The samples contacts are found in: a motion's, or a result's positions as they are made.
+struct Samples<'a> {
+    frames: usize,
+    fps: f64,
+    up: UpAxis,
+    /// The figure's height, metres.
+    size_m: f64,
+    position: &'a dyn Fn(usize, usize) -> Option<[f64; 3]>,
 }
 
 /// [`detect`] with the speed threshold times `speed_factor`.
-fn detect_with(m: &Motion, feet: &[usize], speed_factor: f64) -> (Vec<Vec<bool>>, f64) {
-    let n = m.frame_count();
-    let size = crate::align::figure_height(m);
+fn detect_with(m: &Samples, feet: &[usize], speed_factor: f64) -> (Vec<Vec<bool>>, f64) {
+    let (n, size, fps) = (m.frames, m.size_m, m.fps);
+    let height = |x: [f64; 3]| crate::align::height(m.up, x);
     let mut heights: Vec<f64> = feet
         .iter()
-        .flat_map(|&p| {
-            (0..n).filter_map(move |f| m.position(f, p).map(|x| crate::align::height(m.up_axis, x)))
-        })
+        .flat_map(|&p| (0..n).filter_map(move |f| (m.position)(f, p).map(height)))
         .collect();
     let floor = low_percentile(&mut heights).unwrap_or(0.0);
-    let fps = m.fps();
     let min_frames = min_contact_frames(fps);
     let per_foot = feet
         .iter()
@@ -89,11 +103,12 @@ fn detect_with(m: &Motion, feet: &[usize], speed_factor: f64) -> (Vec<Vec<bool>>
             let mut on: Vec<bool> = (0..n)
                 .map(|f| {
                     let before = if f == 0 { 1.min(n - 1) } else { f - 1 };
-                    let (Some(x), Some(prev)) = (m.position(f, p), m.position(before, p)) else {
+                    let (Some(x), Some(prev)) = ((m.position)(f, p), (m.position)(before, p))
+                    else {
                         return false;
                     };
                     let speed = DVec3::from_array(x).distance(DVec3::from_array(prev)) * fps;
-                    crate::align::height(m.up_axis, x) - floor <= CONTACT_HEIGHT * size
+                    height(x) - floor <= CONTACT_HEIGHT * size
                         && speed <= speed_factor * CONTACT_SPEED * size
                 })
                 .collect();
@@ -196,6 +211,8 @@ pub struct ContactModel {
     up: UpAxis,
     fps: f64,
     names: Vec<String>,
+    /// The prototypes' mean figure height (metres), for the result's own contacts.
+    size_m: f64,
 }
 
 /// The contacts of one leg in a result.
@@ -275,6 +292,11 @@ impl ContactModel {
             up: first.up_axis,
             fps: first.fps(),
             names: first.point_names().to_vec(),
+            size_m: prototypes
+                .iter()
+                .map(crate::align::figure_height)
+                .sum::<f64>()
+                / prototypes.len() as f64,
         })
     }
 
@@ -307,18 +329,22 @@ impl ContactModel {
         };
         // Only where the result's own foot is low and slowish: where the result's timing
         // differs from the prototypes', a foot already in the air is not pulled down.
-        let own = Motion::new(
-            "result",
-            self.fps,
-            self.names.clone(),
-            positions.to_vec(),
-            None,
+        let read = |f: usize, p: usize| {
+            let i = (f * points + p) * 3;
+            Some([positions[i], positions[i + 1], positions[i + 2]])
+        };
+        let own = detect_with(
+            &Samples {
+                frames,
+                fps: self.fps,
+                up: self.up,
+                size_m: self.size_m,
+                position: &read,
+            },
+            &self.feet,
+            RESULT_SPEED_FACTOR,
         )
-        .map(|mut m| {
-            m.up_axis = self.up;
-            detect_with(&m, &self.feet, RESULT_SPEED_FACTOR).0
-        })
-        .unwrap_or_default();
+        .0;
         let blend = (BLEND_S * self.fps).round().max(1.0) as usize;
         let min_frames = min_contact_frames(self.fps);
         let up = up_vector(self.up);

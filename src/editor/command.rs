@@ -65,6 +65,8 @@ pub enum Command {
     SetAlign(bool),
     /// Whether the feet of bodies are planted during their contacts.
     SetContacts(bool),
+    /// Whether a marker figure's rigid edges are kept rigid.
+    SetRigidEdges(bool),
     /// The characteristic points of automatic segmentation (`RFIN-RSHO`, ...).
     SetCharacteristicPoints(Vec<String>),
     /// Smoothing and thresholds of key features and segmentation.
@@ -412,6 +414,7 @@ fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
         Command::SetAlpha(alpha) => p.alpha = alpha,
         Command::SetAlign(align) => p.align = align,
         Command::SetContacts(contacts) => p.contacts = contacts,
+        Command::SetRigidEdges(rigid) => p.rigid_edges = rigid,
         Command::SetCharacteristicPoints(points) => p.characteristic_points = points,
         Command::SetSegmentation(params) => p.segmentation = params,
         Command::AddPrototype {

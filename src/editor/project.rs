@@ -95,6 +95,9 @@ pub struct Project {
     /// Feet of bodies are planted during their contacts (`crate::contacts`).
     #[serde(default = "yes")]
     pub contacts: bool,
+    /// A marker figure's rigid edges are kept rigid (`crate::rigid_edges`).
+    #[serde(default)]
+    pub rigid_edges: bool,
     pub view: View,
 }
 
@@ -208,6 +211,7 @@ impl Project {
             alpha: 0.1,
             align: true,
             contacts: true,
+            rigid_edges: false,
             view: View::default(),
         }
     }
