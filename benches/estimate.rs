@@ -78,7 +78,7 @@ fn bench(c: &mut Criterion) {
                     &prototypes[..1],
                     &cuts[..1],
                     &points,
-                    hstmm::estimate::Performance::as_recorded(&performance),
+                    &performance,
                     &segmentation,
                 );
                 match found {
