@@ -83,7 +83,16 @@ impl Finishing {
             Ok(r) => Some(r.make_rigid(model, &mut synthesis, weights, order)?),
             Err(_) => None,
         };
-        let sources = model.frame_sources(&synthesis, order);
+        // Where each frame is read in the prototypes, when something needs it.
+        let needs_sources = self.contacts.is_ok()
+            || self.rigid_edges.is_some()
+            || matches!(self.alignment, Alignment::Frames(_));
+        let sources = if needs_sources {
+            model.frame_sources(&synthesis, order)
+        } else {
+            Vec::new()
+        };
+        let frames = synthesis.frames;
         let rigid_edges = self
             .rigid_edges
             .as_ref()
@@ -96,7 +105,10 @@ impl Finishing {
             None => motion,
         };
         // Placed frame by frame where the weighted prototypes go, then moved to `start`.
-        let track = self.alignment.result_track(&sources, &expanded);
+        let first = order.first().copied().unwrap_or(0);
+        let track = self
+            .alignment
+            .result_track(first, frames, &sources, &expanded);
         let mut motion = match &track {
             Some(t) => align::placed_frames(&motion, &|f| {
                 t.get(f).copied().unwrap_or(Placement::IDENTITY)

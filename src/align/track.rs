@@ -198,19 +198,22 @@ impl Alignment {
         }
     }
 
-    /// Where the result stands in each of its frames (`sources`, made with the expanded
-    /// `weights`): `None` when not aligned.
+    /// Where the result stands in each of its `frames` (made with the expanded `weights`, the
+    /// first of them of `first_primitive`): `None` when not aligned. Alignment frame by frame
+    /// needs the frames' `sources`; once per take does not.
     pub fn result_track(
         &self,
+        first_primitive: usize,
+        frames: usize,
         sources: &[FrameSource],
         weights: &[Vec<f64>],
     ) -> Option<Vec<Placement>> {
-        let first = sources.first()?;
-        let w0 = weights.get(first.primitive)?;
+        let w0 = weights.get(first_primitive)?;
         match self {
             Alignment::None => None,
-            Alignment::Whole(ps) => Some(vec![blended(ps, w0); sources.len()]),
+            Alignment::Whole(ps) => Some(vec![blended(ps, w0); frames]),
             Alignment::Frames(tracks) => {
+                let first = sources.first()?;
                 let starts: Vec<Placement> = tracks
                     .iter()
                     .zip(&first.frames)
