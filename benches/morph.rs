@@ -41,12 +41,31 @@ fn bench(c: &mut Criterion) {
                 .unwrap_or(0)
         })
     });
+    cached_synthesis(
+        c,
+        "hierarchical_morph_7x20_30s_41pts_segment_cache",
+        &model,
+        &order,
+        &mut weights,
+        &mut move_slider,
+    );
+}
+
+/// A weight change synthesised with the segment cache the editor keeps.
+fn cached_synthesis(
+    c: &mut Criterion,
+    name: &str,
+    model: &HierarchicalModel,
+    order: &[usize],
+    weights: &mut Vec<Vec<f64>>,
+    move_slider: &mut dyn FnMut(&mut Vec<Vec<f64>>),
+) {
     let mut cache = SegmentCache::default();
-    c.bench_function("hierarchical_morph_7x20_30s_41pts_segment_cache", |b| {
+    c.bench_function(name, |b| {
         b.iter(|| {
-            move_slider(&mut weights);
+            move_slider(weights);
             model
-                .synthesize_with(&weights, &order, &mut cache)
+                .synthesize_with(weights, order, &mut cache)
                 .map(|s| s.frames)
                 .unwrap_or(0)
         })
@@ -76,16 +95,15 @@ fn finish(c: &mut Criterion) {
         w[1] = (1.0 - w[0]) / 2.0;
         w[2] = w[1];
     };
+    cached_synthesis(
+        c,
+        "walking_demo_weight_change_synthesis",
+        &model,
+        &order,
+        &mut weights,
+        &mut move_slider,
+    );
     let mut cache = SegmentCache::default();
-    c.bench_function("walking_demo_weight_change_synthesis", |b| {
-        b.iter(|| {
-            move_slider(&mut weights);
-            model
-                .synthesize_with(&weights, &order, &mut cache)
-                .map(|s| s.frames)
-                .unwrap_or(0)
-        })
-    });
     c.bench_function("walking_demo_weight_change_synthesis_and_finish", |b| {
         b.iter(|| {
             move_slider(&mut weights);

@@ -12,11 +12,18 @@
 //! - [`features`]: key features, the zero-velocity points of κ(t) (section 2.1).
 //! - [`segmentation`]: identification of movement primitives (section 2.2, eqs. 1-4).
 //! - [`correspondence`]: spatio-temporal correspondence τ(t), ξ(t) (section 2.3, eqs. 5-6).
-//! - [`reference`]: the reference trajectory ζ_0 (section 2.3, footnote 2).
+//! - [`reference`](mod@reference): the reference trajectory ζ_0 (section 2.3, footnote 2).
 //! - [`morph`]: linear combination of the shifts (section 2.3, eq. 7).
 //! - [`hierarchy`]: the hierarchical model, normalisation, blend and concatenation (section 2.4,
 //!   eqs. 8-9).
 //! - [`rotation_blend`]: BVH joint rotations combined on the same correspondence.
+//! - [`align`]: prototypes in the frame of their root and heading, frame by frame (after Kovar
+//!   and Gleicher's registration), and the result placed by integrating their steps and turns.
+//! - [`contacts`]: foot contacts found, carried to the result and enforced with leg IK (after
+//!   Kovar, Schreiner and Gleicher's footskate cleanup).
+//! - [`rigid_edges`]: a marker figure's rigid edges kept rigid.
+//! - [`finish`]: the result as the editor and the CLI give it (rigid, placed, feet planted).
+//! - [`quality`]: what makes a result usable, measured (skate, floor, bones, path).
 //! - [`robot`]: imitation on the PA-10 robot arm (section 5.2, eqs. 10-19).
 //! - [`demo`]: the built-in demos (walking styles, kata skill levels, two writers' "ICAR").
 //! - [`editor`]: the editor's UI-free state: playback, projects, commands with undo.

@@ -9,14 +9,20 @@
 //!   rate, so they hold in any unit and at any frame rate.
 //! - **Transfer.** An output frame is a contact of a foot point when the weights of the
 //!   prototypes in contact at the frames it blends ([`HierarchicalModel::frame_sources`]) sum to
-//!   at least one half.
+//!   at least one half, and the result's own foot there is low and slower than twice the
+//!   contact speed (where the result's timing differs, a foot already in the air is not pulled
+//!   down).
 //! - **Enforcement.** During a contact the planted point (the ankle, or the toe once the heel is
-//!   up) moves exactly as the weighted prototypes' planted points move at the frames blended,
-//!   anchored where the result's foot is on average over the contact: the result skates no more
-//!   than the weighted prototypes do, and unit weights change nothing. No foot point goes below
-//!   the prototypes' floor, unless the weighted prototypes do at that frame. The foot keeps its
-//!   orientation; knee and hip follow by two-bone IK that keeps the knee's direction; the
-//!   correction fades in and out over 0.1 s beside each contact, so nothing pops.
+//!   up) moves exactly as the prototypes' planted points move at the frames blended (the
+//!   weights renormalised over the prototypes in contact, each step turned from the way its
+//!   prototype faced to the way the result faces), anchored where the result's foot is on
+//!   average over the contact: the result skates no more than the prototypes do, and unit
+//!   weights change nothing. No foot point goes below the prototypes' floor, unless the
+//!   weighted prototypes do at that frame. The foot keeps its orientation; knee and hip follow
+//!   by two-bone IK that keeps the knee's direction; the correction fades in and out over 0.1 s
+//!   beside each contact, so nothing pops.
+//!
+//! [`HierarchicalModel::frame_sources`]: crate::hierarchy::HierarchicalModel::frame_sources
 
 mod ik;
 mod legs;
