@@ -291,6 +291,53 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
         }
         assert_eq!(proposal.curves.len(), 4, "a δ curve per primitive");
     }
+    // Doubtful boundaries are listed (and marked red on the timeline) as the core finds them:
+    // at the default threshold, then all of them at 1.
+    let names = ["walk_sad", "walk_neutral", "walk_happy"];
+    let listed = |app: &hstmm::app::HstmmApp, threshold: f64| -> Vec<String> {
+        let primitives = &app.editor.project.primitive_names;
+        app.session
+            .proposals
+            .list
+            .iter()
+            .flat_map(|p| {
+                p.doubtful_boundaries(threshold).into_iter().map(move |b| {
+                    format!(
+                        "{}: {} | {} at frame {}, confidence {:.2}",
+                        names[p.prototype],
+                        primitives[b.after],
+                        primitives[b.after + 1],
+                        b.frame,
+                        b.confidence
+                    )
+                })
+            })
+            .collect()
+    };
+    let default = hstmm::editor::auto_segment::DOUBTFUL_CONFIDENCE;
+    let doubtful = listed(h.state(), default);
+    eprintln!("doubtful at {default}: {doubtful:?}");
+    for text in &doubtful {
+        h.get_by_label(text);
+    }
+    if doubtful.is_empty() {
+        h.get_by_label("no doubtful boundaries");
+    }
+    h.state_mut().session.segmentation.doubtful_below = 1.0;
+    h.run();
+    let all = listed(h.state(), 1.0);
+    assert_eq!(
+        all.len(),
+        2 * 3,
+        "three boundaries in each of two proposals: {all:?}"
+    );
+    for text in &all {
+        h.get_by_label(text).scroll_to_me();
+    }
+    h.run();
+    h.snapshot("doubtful_boundaries");
+    h.state_mut().session.segmentation.doubtful_below = default;
+    h.run();
     h.get_by_label("Accept").click_accesskit();
     h.run();
     let accepted = h.state().editor.project.clone();

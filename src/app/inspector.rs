@@ -17,6 +17,9 @@ use crate::editor::command::Command;
 /// start.
 pub type SegmentOutcome = Result<Vec<Result<Proposal, String>>, String>;
 
+/// The colour of doubtful proposed boundaries (timeline, list).
+pub const DOUBTFUL_COLOR: egui::Color32 = egui::Color32::from_rgb(235, 60, 60);
+
 impl SegmentationState {
     /// δ over window positions for the chosen primitive in the inspected prototype, the best
     /// match and its key features, and the template/sequence feature alignment (Fig. 8).
@@ -266,7 +269,53 @@ impl SegmentationState {
                 proposal.cuts.len()
             ));
         }
+        if !view.proposals.list.is_empty() {
+            self.doubtful_list(ui, view, &names);
+        }
         action
+    }
+
+    /// The proposed boundaries to inspect (marked red on the timeline): those whose confidence
+    /// is below the chosen threshold.
+    fn doubtful_list(&mut self, ui: &mut egui::Ui, view: &PanelView, names: &[String]) {
+        ui.horizontal(|ui| {
+            ui.label("doubtful below");
+            ui.add(
+                egui::Slider::new(&mut self.doubtful_below, 0.0..=1.0)
+                    .fixed_decimals(2)
+                    .text("confidence"),
+            )
+            .on_hover_text(
+                "A boundary's confidence is the lesser of its primitives': one minus the ratio \
+                 of the chosen match's δ to the best clearly different placement's",
+            );
+        });
+        let primitive = |i: usize| {
+            view.project
+                .primitive_names
+                .get(i)
+                .map_or("?", String::as_str)
+        };
+        let mut any = false;
+        for proposal in &view.proposals.list {
+            let name = names.get(proposal.prototype).map_or("?", String::as_str);
+            for b in proposal.doubtful_boundaries(self.doubtful_below) {
+                any = true;
+                ui.colored_label(
+                    DOUBTFUL_COLOR,
+                    format!(
+                        "{name}: {} | {} at frame {}, confidence {:.2}",
+                        primitive(b.after),
+                        primitive(b.after + 1),
+                        b.frame,
+                        b.confidence
+                    ),
+                );
+            }
+        }
+        if !any {
+            ui.label("no doubtful boundaries");
+        }
     }
 }
 

@@ -25,6 +25,8 @@ pub struct PanelView<'a> {
     pub analysis: Option<&'a Figure>,
     /// The template prototype of automatic segmentation.
     pub template: usize,
+    /// Proposed boundaries below this confidence are doubtful.
+    pub doubtful_below: f64,
     pub playback: &'a Playback,
     /// The primitive chosen on the timeline.
     pub selected: usize,
@@ -46,7 +48,7 @@ impl<'a> PanelView<'a> {
         proposals: &'a Proposals,
         key_features: &'a [Vec<usize>],
         analysis: Option<&'a Figure>,
-        template: usize,
+        (template, doubtful_below): (usize, f64),
         playback: &'a Playback,
         selected: usize,
         ui_state: &super::UiState,
@@ -61,6 +63,7 @@ impl<'a> PanelView<'a> {
             key_features,
             analysis,
             template,
+            doubtful_below,
             playback,
             selected,
             dark: ui_state.dark,
@@ -166,7 +169,10 @@ macro_rules! panel_view {
                 .as_ref()
                 .map_or(&[][..], |(_, all)| all.as_slice()),
             $app.session.analysis.as_ref().map(|a| &a.figure),
-            $app.session.segmentation.template,
+            (
+                $app.session.segmentation.template,
+                $app.session.segmentation.doubtful_below,
+            ),
             &$app.playback,
             $app.session.timeline.selected,
             &$app.state,

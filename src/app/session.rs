@@ -104,14 +104,25 @@ pub struct KeyFeaturesKey {
     pub params: crate::segmentation::SegmentationParams,
 }
 
-/// The segmentation panel's choices: the template prototype and the prototype the inspector
-/// shows.
-#[derive(Default)]
+/// The segmentation panel's choices: the template prototype, the prototype the inspector
+/// shows, and below which confidence a proposed boundary is doubtful.
 pub struct SegmentationState {
     pub template: usize,
     pub inspected: usize,
     /// The characteristic points being typed, and whether the field has focus.
     pub(super) points_buffer: (String, bool),
+    pub doubtful_below: f64,
+}
+
+impl Default for SegmentationState {
+    fn default() -> Self {
+        Self {
+            template: 0,
+            inspected: 0,
+            points_buffer: (String::new(), false),
+            doubtful_below: crate::editor::auto_segment::DOUBTFUL_CONFIDENCE,
+        }
+    }
 }
 
 /// Automatic segmentation's run: the job, its proposals, and whether they await accept/reject.

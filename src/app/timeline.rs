@@ -218,6 +218,21 @@ impl TimelineState {
                         );
                     }
                 }
+                // Doubtful boundaries, to inspect: thicker, red, with a question mark.
+                for b in proposal.doubtful_boundaries(view.doubtful_below) {
+                    let x = scale.x(b.frame as f64);
+                    painter.line_segment(
+                        [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+                        egui::Stroke::new(3.5, super::inspector::DOUBTFUL_COLOR),
+                    );
+                    painter.text(
+                        egui::pos2(x + 3.0, rect.top()),
+                        egui::Align2::LEFT_TOP,
+                        "?",
+                        egui::FontId::proportional(11.0),
+                        super::inspector::DOUBTFUL_COLOR,
+                    );
+                }
             }
             let x_now = scale.x(frame_now as f64);
             painter.line_segment(

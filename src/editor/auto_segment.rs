@@ -26,6 +26,38 @@ pub struct Proposal {
     pub sequence_features: Vec<usize>,
     /// Per primitive, frames of the template's key features.
     pub template_features: Vec<Vec<usize>>,
+    /// How sure each primitive is ([`crate::segmentation::confidences`]).
+    pub confidences: Vec<f64>,
+}
+
+/// Boundaries below this confidence are doubtful by default: the editor marks and lists them.
+pub const DOUBTFUL_CONFIDENCE: f64 = 0.3;
+
+/// A boundary of a proposal to inspect: between primitives `after` and `after + 1`, at `frame`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DoubtfulBoundary {
+    pub after: usize,
+    pub frame: usize,
+    pub confidence: f64,
+}
+
+impl Proposal {
+    /// The boundaries between neighbouring primitives whose confidence (the lesser of the two
+    /// primitives') is below `threshold`.
+    pub fn doubtful_boundaries(&self, threshold: f64) -> Vec<DoubtfulBoundary> {
+        crate::segmentation::boundary_confidences(&self.confidences)
+            .into_iter()
+            .enumerate()
+            .filter(|(_, c)| *c < threshold)
+            .filter_map(|(after, confidence)| {
+                Some(DoubtfulBoundary {
+                    after,
+                    frame: self.cuts.get(after)?.1,
+                    confidence,
+                })
+            })
+            .collect()
+    }
 }
 
 /// κ of `motion` for characteristic points such as `RFIN-RSHO` (names or differences).
@@ -87,6 +119,7 @@ pub fn segment_prototypes(
             });
             progress.fetch_add(1, Ordering::Relaxed);
             let r = made?;
+            let confidences = crate::segmentation::confidences(&r);
             Ok(Proposal {
                 prototype: *index,
                 cuts: r.segments.iter().map(|s| (s.start, s.end)).collect(),
@@ -94,6 +127,7 @@ pub fn segment_prototypes(
                 curves: r.curves,
                 sequence_features: r.sequence_features.frames,
                 template_features: template_features.clone(),
+                confidences,
             })
         })
         .collect())
@@ -212,6 +246,24 @@ pub fn default_points(motion: &Motion) -> Vec<String> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn doubtful_boundaries_are_those_below_the_threshold() {
+        let p = super::Proposal {
+            prototype: 0,
+            cuts: vec![(0, 10), (10, 20), (20, 30)],
+            deltas: vec![0.0; 3],
+            curves: Vec::new(),
+            sequence_features: Vec::new(),
+            template_features: Vec::new(),
+            confidences: vec![0.9, 0.2, 0.6],
+        };
+        let d = p.doubtful_boundaries(0.3);
+        assert_eq!(d.len(), 2, "{d:?}");
+        assert_eq!((d[0].after, d[0].frame, d[0].confidence), (0, 10, 0.2));
+        assert_eq!((d[1].after, d[1].frame), (1, 20));
+        assert!(p.doubtful_boundaries(0.1).is_empty());
+    }
+
     use super::*;
 
     fn motion(names: &[&str]) -> Motion {
