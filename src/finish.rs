@@ -79,18 +79,19 @@ impl Finishing {
         start: Option<&dyn Fn(&Motion) -> Placement>,
     ) -> Result<Finished, MorphError> {
         let expanded = model.expand_weights(weights)?;
-        let skeleton = match &self.rotations {
-            Ok(r) => Some(r.make_rigid(model, &mut synthesis, weights, order)?),
-            Err(_) => None,
-        };
-        // Where each frame is read in the prototypes, when something needs it.
-        let needs_sources = self.contacts.is_ok()
+        // Where each frame is read in the prototypes, once, when something needs it.
+        let needs_sources = self.rotations.is_ok()
+            || self.contacts.is_ok()
             || self.rigid_edges.is_some()
             || matches!(self.alignment, Alignment::Frames(_));
         let sources = if needs_sources {
             model.frame_sources(&synthesis, order)
         } else {
             Vec::new()
+        };
+        let skeleton = match &self.rotations {
+            Ok(r) => Some(r.make_rigid(model, &mut synthesis, &sources, weights, order)?),
+            Err(_) => None,
         };
         let frames = synthesis.frames;
         let rigid_edges = self

@@ -11,7 +11,7 @@
 
 use glam::{DQuat, DVec3};
 
-use crate::hierarchy::{HierarchicalModel, MorphError, Synthesis};
+use crate::hierarchy::{FrameSource, HierarchicalModel, MorphError, Synthesis};
 use crate::motion::{Motion, Skeleton};
 
 type Pose = Vec<(DVec3, DQuat)>;
@@ -249,6 +249,20 @@ impl RotationModel {
         weights: &[Vec<f64>],
         order: &[usize],
     ) -> Result<Skeleton, MorphError> {
+        let sources = model.frame_sources(synthesis, order);
+        self.synthesize_from(model, synthesis, &sources, weights, order)
+    }
+
+    /// [`Self::synthesize`] with the synthesis's frame sources
+    /// ([`HierarchicalModel::frame_sources`]) already at hand.
+    fn synthesize_from(
+        &self,
+        model: &HierarchicalModel,
+        synthesis: &Synthesis,
+        sources: &[FrameSource],
+        weights: &[Vec<f64>],
+        order: &[usize],
+    ) -> Result<Skeleton, MorphError> {
         let weights = model.expand_weights(weights)?;
         let dims = model.dims;
         let mut poses: Vec<Pose> = Vec::with_capacity(synthesis.frames);
@@ -257,7 +271,7 @@ impl RotationModel {
         let mut starts: Vec<Pose> = Vec::with_capacity(order.len());
         let b = &synthesis.boundaries;
         let joins = b.get(1..b.len().saturating_sub(1)).unwrap_or_default();
-        for (f, source) in model.frame_sources(synthesis, order).iter().enumerate() {
+        for (f, source) in sources.iter().enumerate() {
             let q = source.primitive;
             if f > 0 && joins.contains(&(f - 1)) {
                 starts.push(self.blended_pose(model, q, &source.previous, &weights[q]));
@@ -314,15 +328,17 @@ impl RotationModel {
 
     /// Makes `synthesis` rigid: its positions become the forward kinematics of the blended
     /// rotations with the morphed root, so that every bone has the skeleton's length (in the
-    /// model's point order, which is the skeleton's). Returns the skeleton.
+    /// model's point order, which is the skeleton's). `sources` are the synthesis's
+    /// ([`HierarchicalModel::frame_sources`]). Returns the skeleton.
     pub fn make_rigid(
         &self,
         model: &HierarchicalModel,
         synthesis: &mut Synthesis,
+        sources: &[FrameSource],
         weights: &[Vec<f64>],
         order: &[usize],
     ) -> Result<Skeleton, MorphError> {
-        let skeleton = self.synthesize(model, synthesis, weights, order)?;
+        let skeleton = self.synthesize_from(model, synthesis, sources, weights, order)?;
         let positions = skeleton.all_positions_m();
         if positions.len() == synthesis.positions.len() {
             synthesis.positions = positions;

@@ -1,11 +1,12 @@
-//! Alignment of prototypes before correspondence (the rigid part of Kovar and Gleicher's
-//! registration): every prototype is expressed in a frame that removes where it starts and which
-//! way it travels, by a rotation about the vertical axis and a horizontal translation found by a
-//! 2-D rigid (Procrustes) fit of its root path to the reference's; the morph is made of the
-//! aligned motions, and its result is placed by the weighted prototypes' placements, so that
-//! unit weights leave a prototype exactly where it was recorded. Walks that travel in opposite
-//! or perpendicular directions then blend like walks in one direction, instead of averaging
-//! into a figure that stays in place with its shoulders squeezed together.
+//! Alignment of prototypes before correspondence (after Kovar and Gleicher's registration):
+//! bodies are expressed frame by frame in the frame of their root on the floor and their heading
+//! ([`track`]: what the morph sees, and how its result's root is integrated from the weighted
+//! prototypes' steps and turns); bodies without a left/right pair to face by are aligned once
+//! per take, by a rotation about the vertical axis and a horizontal translation found by a 2-D
+//! rigid (Procrustes) fit of the root path to the reference's ([`fit`], [`placements`]). Unit
+//! weights leave a prototype exactly where it was recorded either way. Walks that travel in
+//! opposite or perpendicular directions then blend like walks in one direction, instead of
+//! averaging into a figure that stays in place with its shoulders squeezed together.
 //!
 //! The root is the hips or pelvis by name, else the points' centroid. A root that hardly
 //! travels (less than a fifth of the figure's height) gives no direction: only the translation
@@ -67,6 +68,16 @@ impl Placement {
             heading_rad: -self.heading_rad,
             offset_m: [-o[0], -o[1]],
         }
+    }
+}
+
+/// The 3-D rotation that turns horizontal coordinates by `heading_rad` as
+/// [`Placement::apply`] does (counter-clockwise seen from above): about +Z for Z up, about -Y
+/// for Y up (x towards z).
+pub(crate) fn turn_about_up(up: UpAxis, heading_rad: f64) -> DQuat {
+    match up {
+        UpAxis::Y => DQuat::from_axis_angle(DVec3::Y, -heading_rad),
+        UpAxis::Z => DQuat::from_axis_angle(DVec3::Z, heading_rad),
     }
 }
 
@@ -219,20 +230,10 @@ pub fn placed_frames(m: &Motion, placement: &dyn Fn(usize) -> Placement) -> Moti
         return m.clone();
     };
     if let Some(sk) = m.skeleton() {
-        let axis = match m.up_axis {
-            UpAxis::Y => DVec3::Y,
-            UpAxis::Z => DVec3::Z,
-        };
         let poses: Vec<_> = (0..sk.frame_count())
             .map(|f| {
                 let at = placement(f);
-                // Y up: x, z rotate with a turn about +Y of -θ (x→z counter-clockwise is about
-                // -Y).
-                let angle = match m.up_axis {
-                    UpAxis::Y => -at.heading_rad,
-                    UpAxis::Z => at.heading_rad,
-                };
-                let turn = DQuat::from_axis_angle(axis, angle);
+                let turn = turn_about_up(m.up_axis, at.heading_rad);
                 let shift = with_ground(m.up_axis, [0.0; 3], at.offset_m);
                 let shift = DVec3::from_array(shift) / sk.metres_per_unit;
                 let mut pose = sk.local_pose(f);

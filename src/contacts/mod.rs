@@ -173,13 +173,17 @@ pub enum ContactsOff {
 }
 
 /// One foot point of one prototype: where it is in every frame (metres, gaps filled from the
-/// nearest sample), whether it touches the floor, and which way the prototype faces (radians
-/// about the up axis, as `crate::align` measures headings).
+/// nearest sample) and whether it touches the floor.
 #[derive(Debug, Clone)]
 struct Track {
     positions: Vec<DVec3>,
     on: Vec<bool>,
-    headings: Vec<f64>,
+}
+
+/// A prototype's heading at the frame nearest `x`.
+fn heading_at(headings: &[f64], x: f64) -> f64 {
+    let i = (x.round().max(0.0) as usize).min(headings.len().saturating_sub(1));
+    headings.get(i).copied().unwrap_or(0.0)
 }
 
 impl Track {
@@ -194,11 +198,6 @@ impl Track {
         }
     }
 
-    fn heading_at(&self, x: f64) -> f64 {
-        let i = (x.round().max(0.0) as usize).min(self.headings.len().saturating_sub(1));
-        self.headings.get(i).copied().unwrap_or(0.0)
-    }
-
     fn on_at(&self, x: f64) -> bool {
         let i = (x.round().max(0.0) as usize).min(self.on.len() - 1);
         self.on[i]
@@ -211,6 +210,9 @@ pub struct ContactModel {
     legs: Vec<Leg>,
     /// `[prototype][foot point of the legs]`; the foot points are `feet`.
     tracks: Vec<Vec<Track>>,
+    /// `[prototype][frame]`: which way each prototype faces (radians about the up axis, as
+    /// `crate::align` measures headings).
+    headings: Vec<Vec<f64>>,
     feet: Vec<usize>,
     /// The lowest of the prototypes' floors (heights, metres).
     pub floor_m: f64,
@@ -272,27 +274,25 @@ impl ContactModel {
         let mut floor_m = f64::INFINITY;
         let tracks = prototypes
             .iter()
-            .enumerate()
-            .map(|(k, m)| {
+            .map(|m| {
                 let (on, floor) = detect(m, &feet);
                 floor_m = floor_m.min(floor);
-                let facing = headings
-                    .get(k)
-                    .cloned()
-                    .unwrap_or_else(|| vec![0.0; m.frame_count()]);
                 feet.iter()
                     .zip(on)
                     .map(|(&p, on)| Track {
                         positions: filled_positions(m, p),
                         on,
-                        headings: facing.clone(),
                     })
                     .collect()
             })
             .collect();
+        let headings = (0..prototypes.len())
+            .map(|k| headings.get(k).cloned().unwrap_or_default())
+            .collect();
         Ok(Self {
             legs,
             tracks,
+            headings,
             feet,
             floor_m,
             up: first.up_axis,
@@ -304,11 +304,6 @@ impl ContactModel {
                 .sum::<f64>()
                 / prototypes.len() as f64,
         })
-    }
-
-    /// The legs found (ankle names).
-    pub fn leg_names(&self) -> Vec<String> {
-        self.legs.iter().map(|l| l.name.clone()).collect()
     }
 
     /// Plants the feet of a result: `positions` (`frames × points × 3`, metres) of the output
@@ -486,23 +481,19 @@ impl ContactModel {
         weights: &[Vec<f64>],
         facing_rad: f64,
     ) -> DVec3 {
-        let up = up_vector(self.up);
-        // Headings turn counter-clockwise seen from above: about +Z for Z up, about -Y for Y up
-        // (x towards z), as `crate::align` turns positions.
-        let turn = |angle: f64| match self.up {
-            UpAxis::Y => DQuat::from_axis_angle(up, -angle),
-            UpAxis::Z => DQuat::from_axis_angle(up, angle),
-        };
         let (mut step, mut total) = (DVec3::ZERO, 0.0);
-        for ((wp, (&now, &before)), tracks) in weights[source.primitive]
+        for (((wp, (&now, &before)), tracks), headings) in weights[source.primitive]
             .iter()
             .zip(source.frames.iter().zip(&source.previous))
             .zip(&self.tracks)
+            .zip(&self.headings)
         {
             let track = &tracks[k];
             if track.on_at(now) {
                 let own = track.at(now) - track.at(before);
-                step += *wp * (turn(facing_rad - track.heading_at(before)) * own);
+                let facing = heading_at(headings, before);
+                let turn = crate::align::turn_about_up(self.up, facing_rad - facing);
+                step += *wp * (turn * own);
                 total += *wp;
             }
         }
