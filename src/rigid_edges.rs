@@ -30,13 +30,11 @@ pub struct RigidEdges {
 
 /// `values` at fractional index `x`.
 fn at(values: &[f64], x: f64) -> f64 {
-    let last = values.len().saturating_sub(1);
-    let x = x.clamp(0.0, last as f64);
-    let i = (x.floor() as usize).min(last.saturating_sub(1));
-    match last {
-        0 => values.first().copied().unwrap_or(0.0),
-        _ => values[i] + (x - i as f64) * (values[i + 1] - values[i]),
+    if values.is_empty() {
+        return 0.0;
     }
+    let (i, j, a) = crate::time_axis::bracket(values.len(), x);
+    values[i] + a * (values[j] - values[i])
 }
 
 /// What keeping the edges rigid did to a result.

@@ -52,13 +52,10 @@ fn lerp_pose(a: &Pose, b: &Pose, t: f64) -> Pose {
 
 /// Pose at fractional index `x` of `poses`.
 fn pose_at(poses: &[Pose], x: f64) -> Pose {
-    let last = poses.len() - 1;
-    let x = x.clamp(0.0, last as f64);
-    let i = (x.floor() as usize).min(last.saturating_sub(1));
-    if last == 0 {
-        return poses[0].clone();
+    match crate::time_axis::bracket(poses.len(), x) {
+        (i, j, _) if i == j => poses[i].clone(),
+        (i, j, a) => lerp_pose(&poses[i], &poses[j], a),
     }
-    lerp_pose(&poses[i], &poses[i + 1], x - i as f64)
 }
 
 /// The rotations' version of the continuity rules of section 2.4 (eq. 9 and the joins of

@@ -35,6 +35,18 @@ impl<'a> AxisCursor<'a> {
     }
 }
 
+/// The samples `(i, j)` around fractional index `x` of `len` samples (clamped to them; `j = i +
+/// 1`, or both 0 for a single sample) and the fraction `a` of the way from `i` to `j`.
+pub fn bracket(len: usize, x: f64) -> (usize, usize, f64) {
+    if len < 2 {
+        return (0, 0, 0.0);
+    }
+    let last = len - 1;
+    let x = x.clamp(0.0, last as f64);
+    let i = (x.floor() as usize).min(last - 1);
+    (i, i + 1, x - i as f64)
+}
+
 /// `rows × dims` values at `times`, linearly interpolated into `out` at `t`.
 pub fn lerp_rows(values: &[f64], dims: usize, (i, j, a): (usize, usize, f64), out: &mut [f64]) {
     let (p, q) = (
@@ -49,6 +61,14 @@ pub fn lerp_rows(values: &[f64], dims: usize, (i, j, a): (usize, usize, f64), ou
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn brackets_fractional_indices() {
+        assert_eq!(bracket(4, 1.25), (1, 2, 0.25));
+        assert_eq!(bracket(4, 3.0), (2, 3, 1.0));
+        assert_eq!(bracket(4, -1.0), (0, 1, 0.0));
+        assert_eq!(bracket(1, 0.7), (0, 0, 0.0));
+    }
 
     #[test]
     fn locates_in_order() {

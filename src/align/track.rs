@@ -148,11 +148,8 @@ pub fn prepare(prototypes: Vec<Motion>, align: bool) -> Prepared {
 
 /// The placement of `track` at fractional frame `x`.
 fn track_at(track: &[Placement], x: f64) -> Placement {
-    let last = track.len().saturating_sub(1);
-    let x = x.clamp(0.0, last as f64);
-    let i = (x.floor() as usize).min(last.saturating_sub(1));
-    let (a, b) = (track[i], track[(i + 1).min(last)]);
-    let t = x - i as f64;
+    let (i, j, t) = crate::time_axis::bracket(track.len(), x);
+    let (a, b) = (track[i], track[j]);
     Placement {
         heading_rad: a.heading_rad + t * (b.heading_rad - a.heading_rad),
         offset_m: [

@@ -189,13 +189,8 @@ fn heading_at(headings: &[f64], x: f64) -> f64 {
 impl Track {
     /// The position at fractional frame `x`.
     fn at(&self, x: f64) -> DVec3 {
-        let last = self.positions.len() - 1;
-        let x = x.clamp(0.0, last as f64);
-        let i = (x.floor() as usize).min(last.saturating_sub(1));
-        match last {
-            0 => self.positions[0],
-            _ => self.positions[i].lerp(self.positions[i + 1], x - i as f64),
-        }
+        let (i, j, a) = crate::time_axis::bracket(self.positions.len(), x);
+        self.positions[i].lerp(self.positions[j], a)
     }
 
     fn on_at(&self, x: f64) -> bool {
