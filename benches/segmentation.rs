@@ -1,9 +1,13 @@
-//! Segmentation (section 2.2) of a 35 s sequence against 20 templates, key features included.
+//! Segmentation (section 2.2) of a 35 s sequence against 20 templates, key features included:
+//! eqs. 1-4 alone (`segment_35s_20_templates`) and with the refinement by whole trajectories
+//! (`segment_refined_35s_20_templates`, what `hstmm segment` does).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hstmm::segmentation::{segment_sequence, templates_from_cuts, SegmentationParams};
+use hstmm::segmentation::{
+    segment_sequence, segment_with_templates, templates_from_cuts, SegmentationParams,
+};
 
 #[path = "../tests/common/synth.rs"]
 #[allow(dead_code)]
@@ -36,6 +40,14 @@ fn bench(c: &mut Criterion) {
     c.bench_function("segment_35s_20_templates", |b| {
         b.iter(|| {
             segment_sequence(&templates, &k, 3, fps, &params)
+                .map(|r| r.segments.len())
+                .unwrap_or(0)
+        })
+    });
+    let sets = vec![templates];
+    c.bench_function("segment_refined_35s_20_templates", |b| {
+        b.iter(|| {
+            segment_with_templates(&sets, &k, 3, fps, &params)
                 .map(|r| r.segments.len())
                 .unwrap_or(0)
         })

@@ -25,6 +25,21 @@ pub enum FeatureError {
     NoPoints,
     #[error(transparent)]
     Signal(#[from] SignalError),
+    #[error("κ in the body's frame needs the body's heading, and {motion:?} has no left/right pair of hips or shoulders (points: {available})")]
+    NoHeading { motion: String, available: String },
+}
+
+/// The axes κ's coordinates are given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum KappaFrame {
+    /// As recorded.
+    #[default]
+    World,
+    /// Turned about the up axis by the body's heading in each frame (its left→right hip line,
+    /// else shoulders, smoothed; [`crate::align::heading_track`]): a movement has the same
+    /// coordinates whichever way the performer faces or travels, and a left-hand move still
+    /// differs from its mirror image. Meant for points relative to another (`Hand-Hips`).
+    Body,
 }
 
 /// One characteristic point, optionally relative to another (hands relative to shoulders).
@@ -68,6 +83,42 @@ pub fn parse_point_specs(motion: &Motion, names: &[&str]) -> Result<Vec<PointSpe
 
 /// κ(t): frame-major, `3 * specs.len()` coordinates per frame, gaps bridged.
 pub fn reduced_trajectory(motion: &Motion, specs: &[PointSpec]) -> Result<Vec<f64>, FeatureError> {
+    reduced_trajectory_in(motion, specs, KappaFrame::World)
+}
+
+/// κ(t) with its coordinates in `frame`'s axes.
+pub fn reduced_trajectory_in(
+    motion: &Motion,
+    specs: &[PointSpec],
+    frame: KappaFrame,
+) -> Result<Vec<f64>, FeatureError> {
+    let mut kappa = world_trajectory(motion, specs)?;
+    if frame == KappaFrame::Body {
+        let heading =
+            crate::align::heading_track(motion).ok_or_else(|| FeatureError::NoHeading {
+                motion: motion.name.clone(),
+                available: motion.point_names().join(", "),
+            })?;
+        let dims = specs.len() * 3;
+        let (a, b) = match motion.up_axis {
+            crate::motion::UpAxis::Y => (0, 2),
+            crate::motion::UpAxis::Z => (0, 1),
+        };
+        for (values, &h) in kappa.chunks_exact_mut(dims.max(1)).zip(&heading) {
+            // The ground coordinates the heading was measured in, turned by −heading: the
+            // left→right line lies along the first one in every frame.
+            let (sin, cos) = h.sin_cos();
+            for p in values.chunks_exact_mut(3) {
+                let (x, y) = (p[a], p[b]);
+                p[a] = cos * x + sin * y;
+                p[b] = -sin * x + cos * y;
+            }
+        }
+    }
+    Ok(kappa)
+}
+
+fn world_trajectory(motion: &Motion, specs: &[PointSpec]) -> Result<Vec<f64>, FeatureError> {
     let frames = motion.frame_count();
     let n = motion.point_count();
     let channel = |p: usize, axis: usize| -> Result<Vec<f64>, FeatureError> {

@@ -10,7 +10,8 @@
 //! - [`formats`]: reading recordings (BVH, C3D, TRC, CSV, UNIPEN) and writing results.
 //! - [`signal`]: Savitzky-Golay smoothing and velocity (footnote 5).
 //! - [`features`]: key features, the zero-velocity points of κ(t) (section 2.1).
-//! - [`segmentation`]: identification of movement primitives (section 2.2, eqs. 1-4).
+//! - [`segmentation`]: identification of movement primitives (section 2.2, eqs. 1-4), refined by
+//!   aligning whole trajectories (section 2.3), with a confidence per boundary.
 //! - [`correspondence`]: spatio-temporal correspondence τ(t), ξ(t) (section 2.3, eqs. 5-6).
 //! - [`reference`](mod@reference): the reference trajectory ζ_0 (section 2.3, footnote 2).
 //! - [`morph`]: linear combination of the shifts (section 2.3, eq. 7).

@@ -256,15 +256,65 @@ fn segment_command_prints_the_segments() {
         &params,
     )
     .unwrap();
-    let expected =
-        hstmm::segmentation::segment_sequence(&templates, &kappa(&s_read), 3, 120.0, &params)
-            .unwrap();
-    for (l, (seg, want)) in segments.iter().zip(&expected.segments).enumerate() {
-        assert_eq!(seg["primitive"], l);
-        assert_eq!(seg["start"], want.start);
-        assert_eq!(seg["end"], want.end);
-        assert!((seg["delta"].as_f64().unwrap() - want.delta).abs() < 1e-9);
+    let expected = hstmm::segmentation::segment_with_templates(
+        std::slice::from_ref(&templates),
+        &kappa(&s_read),
+        3,
+        120.0,
+        &params,
+    )
+    .unwrap();
+    let same = |segments: &[serde_json::Value], want: &[hstmm::segmentation::Segment]| {
+        assert_eq!(segments.len(), want.len());
+        for (l, (seg, want)) in segments.iter().zip(want).enumerate() {
+            assert_eq!(seg["primitive"], l);
+            assert_eq!(seg["start"], want.start);
+            assert_eq!(seg["end"], want.end);
+            assert!((seg["delta"].as_f64().unwrap() - want.delta).abs() < 1e-9);
+        }
+    };
+    same(segments, &expected.segments);
+    for (b, c) in j["boundaries"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(&expected.boundary_confidence)
+    {
+        assert!((b["confidence"].as_f64().unwrap() - c).abs() < 1e-12);
     }
+    // --first-stage: eqs. 1-4 alone, as the library's first stage gives them.
+    let cuts = cuts_arg(&template.cuts);
+    let first = |extra: &[&str]| {
+        let mut a = vec![
+            "segment",
+            &t,
+            "--cuts",
+            &cuts,
+            "--points",
+            "hand-shoulder",
+            &s,
+            "--json",
+        ];
+        a.extend_from_slice(extra);
+        let out = hstmm(&a);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let eqs = hstmm::segmentation::segment_sequence(&templates, &kappa(&s_read), 3, 120.0, &params)
+        .unwrap();
+    same(
+        first(&["--first-stage"])["segments"].as_array().unwrap(),
+        &eqs.segments,
+    );
+    // A second cut example (here the same one again): every primitive says which matched.
+    let also = format!("{t}={cuts}");
+    let two = first(&["--also", &also]);
+    same(two["segments"].as_array().unwrap(), &expected.segments);
+    assert_eq!(two["template_set"].as_array().unwrap().len(), 4);
     let _ = &seq;
     // With --curves the δ curve of every primitive comes too.
     let out = hstmm(&[

@@ -1,6 +1,7 @@
-//! `hstmm segment TEMPLATE --cuts ... --points ... SEQUENCE... [--json | --jsonl] [--curves]
-//! [--jobs N]`: automatic segmentation of sequences from one hand-cut template (section 2.2),
-//! with a confidence for every primitive and boundary; many sequences are segmented on all
+//! `hstmm segment TEMPLATE --cuts ... --points ... SEQUENCE... [--also FILE=CUTS]...
+//! [--body-frame] [--first-stage] [--json | --jsonl] [--curves] [--jobs N]`: automatic
+//! segmentation of sequences from hand-cut templates (section 2.2, refined by aligning whole
+//! trajectories), with a confidence for every primitive and boundary; many sequences are segmented on all
 //! cores, one JSON line each (a file that fails is `{file, error}` and the rest go on), with a
 //! progress bar on stderr when it is a terminal.
 
@@ -10,10 +11,10 @@ use std::path::PathBuf;
 use serde::Serialize;
 
 use super::parse;
-use crate::features::{parse_point_specs, reduced_trajectory};
+use crate::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use crate::segmentation::{
-    boundary_confidences, confidences, segment_sequence, templates_from_cuts, Segment,
-    SegmentationParams,
+    boundary_confidences, confidences, segment_sequence, segment_with_templates,
+    templates_from_cuts, Segment, SegmentationParams, SegmentationResult,
 };
 
 #[derive(Debug, clap::Args)]
@@ -41,6 +42,17 @@ pub struct SegmentArgs {
     /// Include the δ curve of every primitive (Fig. 8) and the key features in the JSON.
     #[arg(long)]
     curves: bool,
+    /// Another cut example of the same primitives, "FILE=s0,e0;s1,e1;..." (repeatable): each
+    /// primitive is matched with whichever example fits it best.
+    #[arg(long = "also", value_name = "FILE=CUTS")]
+    also: Vec<String>,
+    /// κ in the body's frame (turned with its heading): movements match whichever way the
+    /// performers face. Use points relative to another ("Hand_R-Hips").
+    #[arg(long)]
+    body_frame: bool,
+    /// Eqs. 1-4 alone (the paper's method), without the refinement by whole trajectories.
+    #[arg(long)]
+    first_stage: bool,
     #[command(flatten)]
     features: parse::FeatureOptions,
     #[command(flatten)]
@@ -67,8 +79,11 @@ struct Output {
     #[serde(skip_serializing_if = "Option::is_none")]
     file: Option<String>,
     segments: Vec<Segment>,
-    /// Per primitive, in [0, 1] (see `segmentation::confidences`).
+    /// Per primitive, in [0, 1] (see `segmentation::Segmentation`).
     confidence: Vec<f64>,
+    /// Per primitive, which cut example matched it (0: TEMPLATE, 1..: each --also).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    template_set: Option<Vec<usize>>,
     boundaries: Vec<Boundary>,
     #[serde(skip_serializing_if = "Option::is_none")]
     curves: Option<Vec<Vec<CurvePoint>>>,
@@ -78,27 +93,70 @@ struct Output {
 
 /// The template's templates and its point specs, made once for every sequence.
 struct Setup {
-    templates: Vec<crate::segmentation::Template>,
+    /// One set of templates per cut example.
+    sets: Vec<Vec<crate::segmentation::Template>>,
     names: Vec<String>,
+    frame: KappaFrame,
     params: SegmentationParams,
 }
 
+/// The templates of one cut example.
+fn template_set(
+    args: &SegmentArgs,
+    path: &std::path::Path,
+    cuts: &str,
+    names: &[&str],
+    frame: KappaFrame,
+    params: &SegmentationParams,
+) -> Result<Vec<crate::segmentation::Template>, CliError> {
+    let (_, template) = args.read.read(path)?;
+    let cuts = parse::cuts(cuts).map_err(|e| format!("{}: {e}", path.display()))?;
+    let specs =
+        parse_point_specs(&template, names).map_err(|e| format!("{}: {e}", path.display()))?;
+    let kappa = reduced_trajectory_in(&template, &specs, frame)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let dims = specs.len() * 3;
+    Ok(
+        templates_from_cuts(&kappa, dims, template.fps(), &cuts, params)
+            .map_err(|e| format!("template {}: {e}", path.display()))?,
+    )
+}
+
 pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
-    let (_, template) = args.read.read(&args.template)?;
-    let cuts = parse::cuts(&args.cuts)?;
     let names = parse::names(&args.points);
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-    let t_specs = parse_point_specs(&template, &refs)
-        .map_err(|e| format!("{}: {e}", args.template.display()))?;
-    let t_kappa = reduced_trajectory(&template, &t_specs).map_err(|e| e.to_string())?;
-    let dims = t_specs.len() * 3;
     let mut params = SegmentationParams::default();
     args.features.apply(&mut params.features);
-    let templates = templates_from_cuts(&t_kappa, dims, template.fps(), &cuts, &params)
-        .map_err(|e| format!("template: {e}"))?;
+    let frame = if args.body_frame {
+        KappaFrame::Body
+    } else {
+        KappaFrame::World
+    };
+    let mut sets = vec![template_set(
+        args,
+        &args.template,
+        &args.cuts,
+        &refs,
+        frame,
+        &params,
+    )?];
+    for also in &args.also {
+        let (file, cuts) = also
+            .rsplit_once('=')
+            .ok_or_else(|| format!("--also {also:?}: expected FILE=CUTS"))?;
+        sets.push(template_set(
+            args,
+            std::path::Path::new(file),
+            cuts,
+            &refs,
+            frame,
+            &params,
+        )?);
+    }
     let setup = Setup {
-        templates,
+        sets,
         names,
+        frame,
         params,
     };
     if args.sequences.len() == 1 && !args.jsonl {
@@ -149,6 +207,16 @@ fn progress_bar(total: usize) -> Option<indicatif::ProgressBar> {
     Some(bar)
 }
 
+/// What either method found in one sequence.
+struct Found {
+    segments: Vec<Segment>,
+    confidence: Vec<f64>,
+    boundary_confidence: Vec<f64>,
+    template_sets: Option<Vec<usize>>,
+    /// Eqs. 1-4's result, for the δ curves.
+    first: Option<SegmentationResult>,
+}
+
 /// One sequence segmented: the output and the sequence's rate.
 fn segment_one(
     args: &SegmentArgs,
@@ -159,22 +227,45 @@ fn segment_one(
     let refs: Vec<&str> = setup.names.iter().map(String::as_str).collect();
     let s_specs =
         parse_point_specs(&sequence, &refs).map_err(|e| format!("{}: {e}", path.display()))?;
-    let s_kappa = reduced_trajectory(&sequence, &s_specs).map_err(|e| e.to_string())?;
+    let s_kappa = reduced_trajectory_in(&sequence, &s_specs, setup.frame)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     let dims = s_specs.len() * 3;
-    let result = segment_sequence(
-        &setup.templates,
-        &s_kappa,
-        dims,
-        sequence.fps(),
-        &setup.params,
-    )
-    .map_err(|e| format!("{}: {e}", path.display()))?;
-    let confidence = confidences(&result);
-    let boundaries = result
-        .segments
+    let failed = |e: crate::segmentation::SegmentationError| format!("{}: {e}", path.display());
+    let Found {
+        segments,
+        confidence,
+        boundary_confidence,
+        template_sets,
+        first,
+    } = if args.first_stage {
+        let templates = setup.sets.first().ok_or("no templates")?;
+        let r = segment_sequence(templates, &s_kappa, dims, sequence.fps(), &setup.params)
+            .map_err(failed)?;
+        let confidence = confidences(&r);
+        let boundary = boundary_confidences(&confidence);
+        Found {
+            segments: r.segments.clone(),
+            confidence,
+            boundary_confidence: boundary,
+            template_sets: None,
+            first: Some(r),
+        }
+    } else {
+        let r = segment_with_templates(&setup.sets, &s_kappa, dims, sequence.fps(), &setup.params)
+            .map_err(failed)?;
+        let sets = (setup.sets.len() > 1).then(|| r.template_set.clone());
+        Found {
+            segments: r.segments,
+            confidence: r.confidence,
+            boundary_confidence: r.boundary_confidence,
+            template_sets: sets,
+            first: r.first_stage.ok(),
+        }
+    };
+    let boundaries = segments
         .windows(2)
-        .zip(boundary_confidences(&confidence))
-        .map(|(w, confidence)| Boundary {
+        .zip(&boundary_confidence)
+        .map(|(w, &confidence)| Boundary {
             frame: w[1].start,
             confidence,
         })
@@ -182,8 +273,9 @@ fn segment_one(
     let output = Output {
         file: (args.sequences.len() > 1 || args.jsonl).then(|| path.display().to_string()),
         confidence,
+        template_set: template_sets,
         boundaries,
-        curves: args.curves.then(|| {
+        curves: first.as_ref().filter(|_| args.curves).map(|result| {
             result
                 .curves
                 .iter()
@@ -199,8 +291,11 @@ fn segment_one(
                 })
                 .collect()
         }),
-        sequence_key_features: args.curves.then(|| result.sequence_features.frames.clone()),
-        segments: result.segments,
+        sequence_key_features: first
+            .as_ref()
+            .filter(|_| args.curves)
+            .map(|result| result.sequence_features.frames.clone()),
+        segments,
     };
     Ok((output, sequence.fps()))
 }

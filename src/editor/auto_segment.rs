@@ -31,7 +31,7 @@ pub struct Proposal {
 }
 
 /// Boundaries below this confidence are doubtful by default: the editor marks and lists them.
-pub const DOUBTFUL_CONFIDENCE: f64 = 0.3;
+pub use crate::segmentation::DOUBTFUL_CONFIDENCE;
 
 /// A boundary of a proposal to inspect: between primitives `after` and `after + 1`, at `frame`.
 #[derive(Debug, Clone, Copy, PartialEq)]

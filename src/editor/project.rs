@@ -132,7 +132,7 @@ pub enum InvalidProject {
     #[error("order lists primitive {primitive}, but there are {primitives}")]
     OrderOutOfRange { primitive: usize, primitives: usize },
     #[error("segmentation settings out of range: {0:?}")]
-    Segmentation(SegmentationParams),
+    Segmentation(Box<SegmentationParams>),
     #[error("λ = {lambda} and α = {alpha} must be finite (λ ≥ 0, α > 0)")]
     LambdaAlpha { lambda: f64, alpha: f64 },
 }
@@ -282,9 +282,10 @@ impl Project {
             && f.merge_s >= 0.0
             && self.segmentation.skip_penalty.is_finite()
             && self.segmentation.skip_penalty >= 0.0
-            && (1..=16).contains(&self.segmentation.window_factor);
+            && (1..=16).contains(&self.segmentation.window_factor)
+            && self.segmentation.refine.validate().is_ok();
         if !sane {
-            return Err(InvalidProject::Segmentation(self.segmentation));
+            return Err(InvalidProject::Segmentation(Box::new(self.segmentation)));
         }
         let lambda_ok = self.lambda.is_finite() && self.lambda >= 0.0;
         let alpha_ok = self.alpha.is_finite() && self.alpha > 0.0;

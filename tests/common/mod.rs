@@ -2,6 +2,7 @@
 //! project generates itself (none of `../shared/data` is copied).
 #![allow(dead_code)]
 
+pub mod concat;
 pub mod fixtures;
 #[cfg(feature = "gui")]
 pub mod gui;

@@ -14,9 +14,16 @@
 //! steps win over one-to-one matches; [`SegmentationParams::skip_penalty`] adds a small cost per
 //! skipped feature (0 gives the paper's cost exactly).
 
+mod refine;
+
 use serde::{Deserialize, Serialize};
 
 use crate::features::{key_features, FeatureError, KeyFeatureParams, KeyFeatures};
+pub use refine::{Normalisation, RefineParams};
+
+/// Boundaries with a confidence below this are doubtful: the editor marks them, and they are
+/// the ones to inspect.
+pub const DOUBTFUL_CONFIDENCE: f64 = 0.3;
 
 /// Segmentation settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -26,6 +33,9 @@ pub struct SegmentationParams {
     pub skip_penalty: f64,
     /// Window length in multiples of the template's key-feature count (the paper: 2).
     pub window_factor: usize,
+    /// The second stage: boundaries refined by aligning whole trajectories.
+    #[serde(default)]
+    pub refine: RefineParams,
 }
 
 impl Default for SegmentationParams {
@@ -34,6 +44,7 @@ impl Default for SegmentationParams {
             features: KeyFeatureParams::default(),
             skip_penalty: 0.1,
             window_factor: 2,
+            refine: RefineParams::default(),
         }
     }
 }
@@ -64,14 +75,34 @@ pub enum SegmentationError {
     },
     #[error("the characteristic coordinates differ: template {template}, sequence {sequence}")]
     DimensionMismatch { template: usize, sequence: usize },
+    #[error("no templates given")]
+    NoTemplates,
+    #[error("refinement setting {name} = {value} is out of range")]
+    BadRefineParams { name: &'static str, value: f64 },
+    #[error("template set {set} has {primitives} primitives, the first has {first}")]
+    TemplateSetsDiffer {
+        set: usize,
+        primitives: usize,
+        first: usize,
+    },
+    #[error("the templates' trajectories cannot be aligned with the sequence's {samples} samples in order")]
+    NoAlignment { samples: usize },
 }
 
-/// The key features of one template primitive.
+/// The key features of one template primitive, and its whole trajectory for the refinement.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Template {
     pub features: KeyFeatures,
     pub start_frame: usize,
     pub end_frame: usize,
+    /// The template recording's rate.
+    pub fps: f64,
+    /// Smoothed κ of the frames cut by hand (not moved to key features).
+    pub smooth: Vec<f64>,
+    /// κ's velocity there.
+    pub velocity: Vec<f64>,
+    /// The centre and scales of κ over the whole template recording.
+    pub normalisation: Normalisation,
 }
 
 /// Templates from hand cuts `[start, end]` (frames, inclusive) of a template recording's κ:
@@ -86,9 +117,14 @@ pub fn templates_from_cuts(
     let frames = kappa.len() / dims.max(1);
     let (all, kin) = key_features(kappa, dims, fps, &params.features)?;
     let merge = (params.features.merge_s * fps).round() as usize;
+    // Over the whole recording, as a sequence's is: one recording segmented from itself
+    // gives identical samples.
+    let every: Vec<usize> = (0..frames).collect();
+    let normalisation = refine::normalisation(&kin.smooth, &kin.velocity, dims, &every);
     cuts.iter()
         .enumerate()
         .map(|(index, &(start, end))| {
+            let cut = (start, end);
             if start >= end || end >= frames {
                 return Err(SegmentationError::BadCut {
                     index,
@@ -135,6 +171,10 @@ pub fn templates_from_cuts(
                 features,
                 start_frame: start,
                 end_frame: end,
+                fps,
+                smooth: kin.smooth[cut.0 * dims..(cut.1 + 1) * dims].to_vec(),
+                velocity: kin.velocity[cut.0 * dims..(cut.1 + 1) * dims].to_vec(),
+                normalisation: normalisation.clone(),
             })
         })
         .collect()
@@ -421,4 +461,280 @@ pub fn confidences(result: &SegmentationResult) -> Vec<f64> {
 /// The confidence of each boundary between neighbouring primitives: the lesser of theirs.
 pub fn boundary_confidences(per_primitive: &[f64]) -> Vec<f64> {
     per_primitive.windows(2).map(|w| w[0].min(w[1])).collect()
+}
+
+/// A segmentation of one sequence: eqs. 1-4 first, then the boundaries refined by aligning
+/// whole trajectories ([`refine`]'s module doc).
+#[derive(Debug, Clone)]
+pub struct Segmentation {
+    /// The primitives as refined, each from where it starts moving to where it stops (a pause
+    /// between two belongs to neither); `delta` is the mean alignment cost per sample.
+    pub segments: Vec<Segment>,
+    /// Per primitive, which template set's template matched it.
+    pub template_set: Vec<usize>,
+    /// Per primitive, in [0, 1]: the lesser of its boundaries' confidences.
+    pub confidence: Vec<f64>,
+    /// Per boundary between primitives l and l + 1, in [0, 1].
+    pub boundary_confidence: Vec<f64>,
+    /// Eqs. 1-4's result with the first template set (δ curves, key features), or why they
+    /// could not place the primitives (the second stage then searched the whole sequence).
+    pub first_stage: Result<SegmentationResult, SegmentationError>,
+}
+
+/// Segments a sequence κ from a template recording's κ cut by hand at `cuts`.
+pub fn segment(
+    template_kappa: &[f64],
+    cuts: &[(usize, usize)],
+    kappa: &[f64],
+    dims: usize,
+    fps: f64,
+    params: &SegmentationParams,
+) -> Result<Segmentation, SegmentationError> {
+    let templates = templates_from_cuts(template_kappa, dims, fps, cuts, params)?;
+    segment_with_templates(&[templates], kappa, dims, fps, params)
+}
+
+/// Segments a sequence κ from one or more template sets (each the primitives of one cut
+/// example, in the same order; other performers or styles): every set's first stage bounds
+/// where each primitive is searched, and each primitive is aligned with whichever set's
+/// template fits it best.
+pub fn segment_with_templates(
+    sets: &[Vec<Template>],
+    kappa: &[f64],
+    dims: usize,
+    fps: f64,
+    params: &SegmentationParams,
+) -> Result<Segmentation, SegmentationError> {
+    let Some(first_set) = sets.first() else {
+        return Err(SegmentationError::NoTemplates);
+    };
+    params
+        .refine
+        .validate()
+        .map_err(|(name, value)| SegmentationError::BadRefineParams { name, value })?;
+    let count = first_set.len();
+    if let Some((set, other)) = sets.iter().enumerate().find(|(_, s)| s.len() != count) {
+        return Err(SegmentationError::TemplateSetsDiffer {
+            set,
+            primitives: other.len(),
+            first: count,
+        });
+    }
+    // A set whose key features cannot place the primitives leaves the search to the second
+    // stage (the whole sequence); other errors are the caller's.
+    let mut stages: Vec<Result<SegmentationResult, SegmentationError>> = Vec::new();
+    for set in sets {
+        match segment_sequence(set, kappa, dims, fps, params) {
+            Ok(r) => stages.push(Ok(r)),
+            Err(
+                e @ (SegmentationError::SequenceTooShort { .. }
+                | SegmentationError::NoPlacement { .. }),
+            ) => stages.push(Err(e)),
+            Err(e) => return Err(e),
+        }
+    }
+    let placed: Vec<&SegmentationResult> = stages.iter().flatten().collect();
+    let frames = kappa.len() / dims.max(1);
+    if frames < 2 {
+        return Err(SegmentationError::SequenceTooShort {
+            features: frames,
+            primitives: count,
+        });
+    }
+    let rp = &params.refine;
+    let step = ((fps / rp.rate_hz.max(1e-9)).round() as usize).max(1);
+    let samples = frames.div_ceil(step);
+    let rate = fps / step as f64;
+    let kin = crate::features::kinematics(kappa, dims, fps, &params.features)?;
+    let all: Vec<usize> = (0..frames).collect();
+    let norm = refine::normalisation(&kin.smooth, &kin.velocity, dims, &all);
+    let seq = refine::feature_samples(
+        &kin.smooth,
+        &kin.velocity,
+        dims,
+        (0..samples).map(|i| i * step),
+        &norm,
+        rp,
+    );
+    let fdims = 2 * dims;
+    let rest = refine::rest_samples(&seq, dims, rp);
+    // Every set's templates at the sequence's sample rate.
+    let resampled: Vec<Vec<refine::TemplateSamples>> = (0..count)
+        .map(|l| {
+            sets.iter()
+                .map(|set| template_samples(&set[l], dims, rate, rp))
+                .collect()
+        })
+        .collect();
+    let levels: Vec<Vec<&refine::TemplateSamples>> =
+        resampled.iter().map(|ts| ts.iter().collect()).collect();
+    let mut bands: Vec<(usize, usize)> = (0..count)
+        .map(|l| {
+            let longest = resampled[l]
+                .iter()
+                .map(|t| t.values.len() / fdims)
+                .max()
+                .unwrap_or(0);
+            let reach = (rp.band * longest as f64).ceil() as usize;
+            let lo = placed
+                .iter()
+                .map(|s| s.segments[l].start)
+                .min()
+                .unwrap_or(0)
+                / step;
+            let hi = placed
+                .iter()
+                .map(|s| s.segments[l].end)
+                .max()
+                .unwrap_or(frames)
+                / step;
+            (lo.saturating_sub(reach), (hi + reach).min(samples - 1))
+        })
+        .collect();
+    // A stretch the first stage left between two primitives is searched by both.
+    for l in 1..count {
+        let (hi, lo) = (bands[l - 1].1, bands[l].0);
+        if hi < lo {
+            bands[l - 1].1 = lo;
+            bands[l].0 = hi;
+        }
+    }
+    let refined = refine::refine(&seq, fdims, &rest, &levels, &bands, rp)
+        .ok_or(SegmentationError::NoAlignment { samples })?;
+    // Each primitive where it moves: a pause between two primitives belongs to neither.
+    let segments: Vec<Segment> = refined
+        .levels
+        .iter()
+        .enumerate()
+        .map(|(l, level)| Segment {
+            primitive: l,
+            start: level.active_start * step,
+            end: (level.active_end * step).min(frames - 1),
+            delta: level.cost,
+        })
+        .collect();
+    let b = &refined.boundary_confidence;
+    let confidence = (0..count)
+        .map(|l| {
+            let before = l.checked_sub(1).and_then(|k| b.get(k)).copied();
+            let after = b.get(l).copied();
+            before.unwrap_or(1.0).min(after.unwrap_or(1.0))
+        })
+        .collect();
+    Ok(Segmentation {
+        segments,
+        template_set: refined.levels.iter().map(|l| l.template).collect(),
+        confidence,
+        boundary_confidence: refined.boundary_confidence,
+        first_stage: stages
+            .into_iter()
+            .next()
+            .ok_or(SegmentationError::NoTemplates)?,
+    })
+}
+
+/// A template's trajectory at `rate` samples per second (linear interpolation), as features.
+fn template_samples(
+    t: &Template,
+    dims: usize,
+    rate: f64,
+    params: &RefineParams,
+) -> refine::TemplateSamples {
+    let frames = t.smooth.len() / dims.max(1);
+    let duration_s = frames.saturating_sub(1) as f64 / t.fps;
+    let count = ((duration_s * rate).round() as usize + 1).max(2);
+    let mut smooth = Vec::with_capacity(count * dims);
+    let mut velocity = Vec::with_capacity(count * dims);
+    for k in 0..count {
+        let x = k as f64 / (count - 1) as f64 * frames.saturating_sub(1) as f64;
+        let (a, b, u) = crate::time_axis::bracket(frames, x);
+        for c in 0..dims {
+            smooth.push(t.smooth[a * dims + c] * (1.0 - u) + t.smooth[b * dims + c] * u);
+            velocity.push(t.velocity[a * dims + c] * (1.0 - u) + t.velocity[b * dims + c] * u);
+        }
+    }
+    refine::TemplateSamples {
+        values: refine::feature_samples(
+            &smooth,
+            &velocity,
+            dims,
+            0..count,
+            &t.normalisation,
+            params,
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three reaching moves of a 1-D hand (x only) with rests between them, at 100 Hz.
+    fn moves(durations_s: &[f64], rest_s: f64, amplitude: f64) -> (Vec<f64>, Vec<(usize, usize)>) {
+        let fps = 100.0;
+        let mut x = vec![0.0; (rest_s * fps) as usize];
+        let mut cuts = Vec::new();
+        let mut at = 0.0;
+        for (k, d) in durations_s.iter().enumerate() {
+            let n = (d * fps) as usize;
+            let target = if k % 2 == 0 { amplitude } else { 0.0 };
+            let start = x.len();
+            for i in 0..n {
+                let s = i as f64 / (n - 1) as f64;
+                x.push(
+                    at + (target - at) * (10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5)),
+                );
+            }
+            cuts.push((start, x.len() - 1));
+            at = target;
+            x.extend(std::iter::repeat_n(at, (rest_s * fps) as usize));
+        }
+        (x.iter().flat_map(|&v| [v, 0.1, 0.0]).collect(), cuts)
+    }
+
+    #[test]
+    fn a_sequence_segmented_from_itself_is_cut_where_it_was_cut_and_sure() {
+        let (kappa, cuts) = moves(&[0.8, 0.6, 1.0], 0.4, 0.3);
+        let params = SegmentationParams::default();
+        let r = segment(&kappa, &cuts, &kappa, 3, 100.0, &params).unwrap();
+        for (seg, &(s, e)) in r.segments.iter().zip(&cuts) {
+            assert!(
+                seg.start.abs_diff(s) <= 3 && seg.end.abs_diff(e) <= 3,
+                "{seg:?} vs {s}..{e}"
+            );
+        }
+        assert!(
+            r.boundary_confidence.iter().all(|&c| c > 0.5),
+            "{:?}",
+            r.boundary_confidence
+        );
+    }
+
+    #[test]
+    fn slower_and_smaller_performances_are_cut_at_their_own_moves() {
+        let (template, cuts) = moves(&[0.8, 0.6, 1.0], 0.4, 0.3);
+        let (seq, truth) = moves(&[1.1, 0.45, 1.3], 0.25, 0.22);
+        let params = SegmentationParams::default();
+        let r = segment(&template, &cuts, &seq, 3, 100.0, &params).unwrap();
+        for (seg, &(s, e)) in r.segments.iter().zip(&truth) {
+            let tol = (e - s) / 20 + 3;
+            assert!(
+                seg.start.abs_diff(s) <= tol && seg.end.abs_diff(e) <= tol,
+                "{seg:?} vs {s}..{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn bad_refinement_settings_are_named() {
+        let (kappa, cuts) = moves(&[0.8, 0.6], 0.4, 0.3);
+        let mut params = SegmentationParams::default();
+        params.refine.rate_hz = f64::NAN;
+        let e = segment(&kappa, &cuts, &kappa, 3, 100.0, &params).unwrap_err();
+        assert!(e.to_string().contains("rate_hz"), "{e}");
+        assert!(matches!(
+            segment_with_templates(&[], &kappa, 3, 100.0, &SegmentationParams::default()),
+            Err(SegmentationError::NoTemplates)
+        ));
+    }
 }

@@ -1,0 +1,511 @@
+//! Boundaries refined by correspondence: the second stage after eqs. 1-4 (section 2.2), using
+//! the time alignment of section 2.3 on whole trajectories.
+//!
+//! Eqs. 1-4 place each primitive from a handful of key features, which a style change (other
+//! amplitudes, a hesitation, a missing reversal) can move. This stage aligns every template's
+//! whole trajectory with the sequence, all primitives in one dynamic programme ("level
+//! building" of connected-word recognition):
+//!
+//! - a sample is κ's position centred on its recording's mean and divided by the recording's
+//!   spread, and κ's velocity divided by the recording's RMS speed: invariant to the figure's
+//!   size, to a style's overall amplitude and speed, and keeping which limb moved which way
+//!   (a left-hand wave and a right-hand wave differ);
+//! - each sequence sample costs the distance to the template sample it is aligned with, so
+//!   every segmentation is scored jointly by one sum over the sequence: one badly matching
+//!   primitive cannot move its neighbours unless that makes the whole sum smaller;
+//! - a template may run up to four times as fast as performed or be held (each skipped or
+//!   held sample costs [`RefineParams::warp_penalty`] more); holding its first or last sample costs nothing extra,
+//!   so a pause before or after a primitive is absorbed;
+//! - several templates (other examples, other styles) may stand for one primitive: the best
+//!   matching one is used where it matches best;
+//! - sequence samples outside every primitive cost [`RefineParams::unexplained_cost`] each;
+//! - each primitive is searched within [`RefineParams::band`] template durations of where
+//!   eqs. 1-4 put it.
+//!
+//! The same programme run backwards gives, for every boundary and every sequence sample, the
+//! least total cost of a segmentation with that boundary there: a boundary's confidence is how
+//! much more the best segmentation with it elsewhere (further than 5 % of its primitives'
+//! durations and outside the rest it lies in) costs, relative to the cost of the two
+//! primitives it separates.
+
+use serde::{Deserialize, Serialize};
+
+/// Settings of the refinement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RefineParams {
+    /// Samples per second the trajectories are aligned at (recordings faster than this are
+    /// decimated).
+    pub rate_hz: f64,
+    /// Weight of the normalised velocity against the normalised position.
+    pub velocity_weight: f64,
+    /// Extra cost of a step that runs the template faster or holds it inside.
+    pub warp_penalty: f64,
+    /// Cost of a sequence sample no primitive explains (before the first, after the last).
+    pub unexplained_cost: f64,
+    /// A primitive is searched within this many of its template's durations of the first
+    /// stage's placement.
+    pub band: f64,
+    /// A sample is at rest when its normalised speed is below this.
+    pub rest_speed: f64,
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        Self {
+            rate_hz: 40.0,
+            velocity_weight: 1.0,
+            warp_penalty: 0.1,
+            unexplained_cost: 2.0,
+            band: 1.0,
+            rest_speed: 0.1,
+        }
+    }
+}
+
+impl RefineParams {
+    /// The first setting out of range, named with its value.
+    pub fn validate(&self) -> Result<(), (&'static str, f64)> {
+        let checks = [
+            (
+                "rate_hz",
+                self.rate_hz,
+                self.rate_hz >= 1.0 && self.rate_hz <= 1000.0,
+            ),
+            (
+                "velocity_weight",
+                self.velocity_weight,
+                self.velocity_weight >= 0.0 && self.velocity_weight <= 1e3,
+            ),
+            (
+                "warp_penalty",
+                self.warp_penalty,
+                self.warp_penalty >= 0.0 && self.warp_penalty <= 1e3,
+            ),
+            (
+                "unexplained_cost",
+                self.unexplained_cost,
+                self.unexplained_cost >= 0.0 && self.unexplained_cost <= 1e3,
+            ),
+            ("band", self.band, self.band >= 0.0 && self.band <= 100.0),
+            (
+                "rest_speed",
+                self.rest_speed,
+                self.rest_speed >= 0.0 && self.rest_speed <= 1e3,
+            ),
+        ];
+        // NaN fails every comparison above.
+        match checks.iter().find(|c| !c.2) {
+            Some(&(name, value, _)) => Err((name, value)),
+            None => Ok(()),
+        }
+    }
+}
+
+/// One template as aligned: its samples' features, `fdims` values each.
+pub(crate) struct TemplateSamples {
+    pub values: Vec<f64>,
+}
+
+impl TemplateSamples {
+    fn len(&self, fdims: usize) -> usize {
+        self.values.len() / fdims
+    }
+}
+
+/// Centre and scales of one recording's κ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Normalisation {
+    mean: Vec<f64>,
+    position_scale: f64,
+    velocity_scale: f64,
+}
+
+/// The normalisation of κ over `frames` of a recording (smoothed κ and its velocity).
+pub(crate) fn normalisation(
+    smooth: &[f64],
+    velocity: &[f64],
+    dims: usize,
+    frames: &[usize],
+) -> Normalisation {
+    let count = frames.len().max(1) as f64;
+    let mut mean = vec![0.0; dims];
+    for &f in frames {
+        for (m, v) in mean.iter_mut().zip(&smooth[f * dims..(f + 1) * dims]) {
+            *m += v / count;
+        }
+    }
+    let (mut spread, mut speed) = (0.0, 0.0);
+    for &f in frames {
+        for c in 0..dims {
+            spread += (smooth[f * dims + c] - mean[c]).powi(2);
+            speed += velocity[f * dims + c].powi(2);
+        }
+    }
+    let points = (dims / 3).max(1) as f64;
+    let position_scale = (spread / count / points).sqrt();
+    let velocity_scale = (speed / count / points).sqrt();
+    Normalisation {
+        mean,
+        position_scale: if position_scale > 1e-12 {
+            position_scale
+        } else {
+            1.0
+        },
+        velocity_scale: if velocity_scale > 1e-12 {
+            velocity_scale
+        } else {
+            1.0
+        },
+    }
+}
+
+/// Features of `frames`: position then weighted velocity, `2 * dims` values a sample.
+pub(crate) fn feature_samples(
+    smooth: &[f64],
+    velocity: &[f64],
+    dims: usize,
+    frames: impl Iterator<Item = usize>,
+    norm: &Normalisation,
+    params: &RefineParams,
+) -> Vec<f64> {
+    let mut out = Vec::new();
+    for f in frames {
+        for c in 0..dims {
+            out.push((smooth[f * dims + c] - norm.mean[c]) / norm.position_scale);
+        }
+        for c in 0..dims {
+            out.push(params.velocity_weight * velocity[f * dims + c] / norm.velocity_scale);
+        }
+    }
+    out
+}
+
+/// Whether each sample is at rest (its normalised speed below the rest speed).
+pub(crate) fn rest_samples(features: &[f64], dims: usize, params: &RefineParams) -> Vec<bool> {
+    let w = params.velocity_weight.max(1e-12);
+    features
+        .chunks_exact(2 * dims)
+        .map(|s| {
+            let speed = s[dims..]
+                .iter()
+                .map(|v| (v / w).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            speed / ((dims / 3).max(1) as f64).sqrt() < params.rest_speed
+        })
+        .collect()
+}
+
+/// Distance of two samples per characteristic point: two poses and velocities one spread and
+/// one RMS speed apart in every point are 2^½ apart.
+fn distance(a: &[f64], b: &[f64], points: f64) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / points).sqrt()
+}
+
+/// The best alignment of one level ending at each sequence sample.
+struct LevelEnds {
+    /// Least total cost with this level's template ending at sample i (∞: impossible).
+    cost: Vec<f64>,
+    /// The sample this level was entered at on that path.
+    entry: Vec<usize>,
+    /// The last sample aligned with the template's first (after any pause before it).
+    active_start: Vec<usize>,
+    /// The first sample aligned with the template's last (before any pause after it).
+    active_end: Vec<usize>,
+    /// Which of the level's templates.
+    template: Vec<usize>,
+}
+
+/// Where a path through one template's alignment came from.
+#[derive(Clone, Copy)]
+struct Cell {
+    cost: f64,
+    entry: usize,
+    active_start: usize,
+    active_end: usize,
+}
+
+const NO_CELL: Cell = Cell {
+    cost: f64::INFINITY,
+    entry: usize::MAX,
+    active_start: usize::MAX,
+    active_end: usize::MAX,
+};
+
+/// Keeps `from` (its cost raised by `extra`) when it is cheaper than `best`.
+fn consider(best: &mut Cell, from: Cell, extra: f64) {
+    if from.cost + extra < best.cost {
+        *best = from;
+        best.cost += extra;
+    }
+}
+
+/// One level's alignment for every template of it: `entry_cost[i]` is the least cost of
+/// everything before a level entered at sample i.
+fn level_pass(
+    seq: &[f64],
+    fdims: usize,
+    templates: &[&TemplateSamples],
+    band: (usize, usize),
+    entry_cost: &[f64],
+    params: &RefineParams,
+) -> LevelEnds {
+    let n = seq.len() / fdims;
+    let mut ends = LevelEnds {
+        cost: vec![f64::INFINITY; n],
+        entry: vec![usize::MAX; n],
+        active_start: vec![usize::MAX; n],
+        active_end: vec![usize::MAX; n],
+        template: vec![usize::MAX; n],
+    };
+    let (lo, hi) = (band.0, band.1.min(n.saturating_sub(1)));
+    let eta = params.warp_penalty;
+    let points = (fdims / 6).max(1) as f64;
+    for (t, template) in templates.iter().enumerate() {
+        let m = template.len(fdims);
+        if m == 0 {
+            continue;
+        }
+        let mut prev = vec![NO_CELL; m];
+        let mut row = vec![NO_CELL; m];
+        for i in lo..=hi {
+            let s = &seq[i * fdims..(i + 1) * fdims];
+            for j in 0..m {
+                let c = distance(s, &template.values[j * fdims..(j + 1) * fdims], points);
+                let mut best = NO_CELL;
+                if j == 0 {
+                    consider(
+                        &mut best,
+                        Cell {
+                            cost: entry_cost[i],
+                            entry: i,
+                            active_start: i,
+                            active_end: usize::MAX,
+                        },
+                        0.0,
+                    );
+                    // Held at its start: a pause before the primitive.
+                    consider(&mut best, prev[0], 0.0);
+                    best.active_start = i;
+                } else {
+                    consider(&mut best, prev[j - 1], 0.0);
+                    // Up to four times as fast as the template, each skipped sample penalised.
+                    for skip in 1..=3usize.min(j - 1) {
+                        consider(&mut best, prev[j - 1 - skip], eta * skip as f64);
+                    }
+                    if j == m - 1 {
+                        best.active_end = i;
+                    }
+                    // Held: free at the end (a pause after the primitive), else penalised.
+                    let hold = if j == m - 1 { 0.0 } else { eta };
+                    consider(&mut best, prev[j], hold);
+                }
+                if m == 1 {
+                    best.active_end = best.active_end.min(i);
+                }
+                best.cost += c;
+                row[j] = best;
+            }
+            let last = row[m - 1];
+            if last.cost < ends.cost[i] {
+                ends.cost[i] = last.cost;
+                ends.entry[i] = last.entry;
+                ends.active_start[i] = last.active_start;
+                ends.active_end[i] = last.active_end;
+                ends.template[i] = t;
+            }
+            std::mem::swap(&mut prev, &mut row);
+        }
+    }
+    ends
+}
+
+/// The levels' best ends, in order, for a sequence of `n` samples.
+fn forward(
+    seq: &[f64],
+    fdims: usize,
+    levels: &[Vec<&TemplateSamples>],
+    bands: &[(usize, usize)],
+    params: &RefineParams,
+) -> Vec<LevelEnds> {
+    let n = seq.len() / fdims;
+    let rho = params.unexplained_cost;
+    let mut out: Vec<LevelEnds> = Vec::with_capacity(levels.len());
+    for (l, templates) in levels.iter().enumerate() {
+        let entry_cost: Vec<f64> = match out.last() {
+            None => (0..n).map(|i| rho * i as f64).collect(),
+            Some(previous) => (0..n)
+                .map(|i| {
+                    if i == 0 {
+                        f64::INFINITY
+                    } else {
+                        previous.cost[i - 1]
+                    }
+                })
+                .collect(),
+        };
+        out.push(level_pass(
+            seq,
+            fdims,
+            templates,
+            bands[l],
+            &entry_cost,
+            params,
+        ));
+    }
+    out
+}
+
+/// One primitive as aligned, in samples.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RefinedLevel {
+    /// First and last sample it covers, pauses before and after included.
+    pub first: usize,
+    pub last: usize,
+    /// Where it moves: from the last sample aligned with the template's first to the first
+    /// aligned with its last.
+    pub active_start: usize,
+    pub active_end: usize,
+    /// Which of its templates.
+    pub template: usize,
+    /// Mean cost per covered sample.
+    pub cost: f64,
+}
+
+/// The refined segmentation, in samples.
+pub(crate) struct Refined {
+    /// Per level, in order.
+    pub levels: Vec<RefinedLevel>,
+    /// Per boundary between levels l and l+1, its confidence in [0, 1].
+    pub boundary_confidence: Vec<f64>,
+}
+
+/// Aligns the levels' templates with the sequence (`fdims` features per sample) within
+/// `bands` (first and last sample each level may cover); `None` when no placement fits.
+pub(crate) fn refine(
+    seq: &[f64],
+    fdims: usize,
+    rest: &[bool],
+    levels: &[Vec<&TemplateSamples>],
+    bands: &[(usize, usize)],
+    params: &RefineParams,
+) -> Option<Refined> {
+    let n = seq.len() / fdims;
+    let count = levels.len();
+    if n == 0 || count == 0 {
+        return None;
+    }
+    let rho = params.unexplained_cost;
+    let fwd = forward(seq, fdims, levels, bands, params);
+    let last = fwd.last()?;
+    let (mut end, _) = (0..n)
+        .map(|i| (i, last.cost[i] + rho * (n - 1 - i) as f64))
+        .filter(|(_, c)| c.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let mut placed = Vec::with_capacity(count);
+    for l in (0..count).rev() {
+        let entry = fwd[l].entry[end];
+        if entry == usize::MAX || entry > end {
+            return None;
+        }
+        let before = if l == 0 {
+            rho * entry as f64
+        } else {
+            fwd[l - 1]
+                .cost
+                .get(entry.wrapping_sub(1))
+                .copied()
+                .unwrap_or(0.0)
+        };
+        let own = fwd[l].cost[end] - before;
+        placed.push(RefinedLevel {
+            first: entry,
+            last: end,
+            active_start: fwd[l].active_start[end].clamp(entry, end),
+            active_end: fwd[l].active_end[end].clamp(entry, end),
+            template: fwd[l].template[end],
+            cost: own / (end - entry + 1) as f64,
+        });
+        if l > 0 {
+            end = entry.checked_sub(1)?;
+        }
+    }
+    placed.reverse();
+    // Backwards: the same programme on the reversed sequence, templates and order.
+    let reversed_seq: Vec<f64> = seq.chunks_exact(fdims).rev().flatten().copied().collect();
+    let reversed_templates: Vec<Vec<TemplateSamples>> = levels
+        .iter()
+        .rev()
+        .map(|ts| {
+            ts.iter()
+                .map(|t| TemplateSamples {
+                    values: t
+                        .values
+                        .chunks_exact(fdims)
+                        .rev()
+                        .flatten()
+                        .copied()
+                        .collect(),
+                })
+                .collect()
+        })
+        .collect();
+    let reversed_levels: Vec<Vec<&TemplateSamples>> = reversed_templates
+        .iter()
+        .map(|ts| ts.iter().collect())
+        .collect();
+    let reversed_bands: Vec<(usize, usize)> = bands
+        .iter()
+        .rev()
+        .map(|&(lo, hi)| (n - 1 - hi.min(n - 1), n - 1 - lo.min(n - 1)))
+        .collect();
+    let bwd = forward(
+        &reversed_seq,
+        fdims,
+        &reversed_levels,
+        &reversed_bands,
+        params,
+    );
+    let boundary_confidence = (0..count.saturating_sub(1))
+        .map(|l| {
+            // Total cost with level l ending at sample i and level l + 1 starting at i + 1.
+            let after = &bwd[count - 2 - l];
+            let total = |i: usize| -> f64 {
+                if i + 1 >= n {
+                    return f64::INFINITY;
+                }
+                fwd[l].cost[i] + after.cost[n - 1 - (i + 1)]
+            };
+            let b = placed[l].last;
+            let best = total(b);
+            let shorter =
+                (placed[l].last - placed[l].first).min(placed[l + 1].last - placed[l + 1].first);
+            let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
+            let (mut lo, mut hi) = (b.saturating_sub(tol), (b + tol).min(n - 1));
+            while lo > 0 && rest[lo - 1] && rest[lo] {
+                lo -= 1;
+            }
+            while hi + 1 < n && rest[hi + 1] && rest[hi] {
+                hi += 1;
+            }
+            let other = (0..n)
+                .filter(|&i| i < lo || i > hi)
+                .map(total)
+                .fold(f64::INFINITY, f64::min);
+            let covered = |p: &RefinedLevel| p.cost * (p.last - p.first + 1) as f64;
+            let local = (covered(&placed[l]) + covered(&placed[l + 1])).max(1e-12);
+            if !other.is_finite() {
+                return 1.0;
+            }
+            ((other - best) / local / CONFIDENT_MARGIN).clamp(0.0, 1.0)
+        })
+        .collect();
+    Some(Refined {
+        levels: placed,
+        boundary_confidence,
+    })
+}
+
+/// A boundary whose best alternative costs this fraction of its two primitives' cost more
+/// has confidence 1.
+const CONFIDENT_MARGIN: f64 = 0.2;
