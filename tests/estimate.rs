@@ -261,23 +261,7 @@ fn a_performance_missing_points_or_primitives_gets_a_clear_error() {
     );
 }
 
-const STYLES: [&str; 15] = [
-    "normal",
-    "happy",
-    "sad",
-    "angry",
-    "proud",
-    "not-confident",
-    "masculinity",
-    "feminine",
-    "childish",
-    "old",
-    "tired",
-    "active",
-    "musical",
-    "giant",
-    "chimpira",
-];
+use common::BANDAI_STYLES as STYLES;
 
 /// Two gait cycles from the middle of a Bandai walk: from one forward-most point of the left
 /// foot (relative to the hips, about heel strike) to the one two cycles later, so that every

@@ -24,23 +24,7 @@ use hstmm::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use hstmm::segmentation::{segment, SegmentationParams};
 use hstmm::Motion;
 
-const STYLES: [&str; 15] = [
-    "normal",
-    "happy",
-    "sad",
-    "angry",
-    "proud",
-    "not-confident",
-    "masculinity",
-    "feminine",
-    "childish",
-    "old",
-    "tired",
-    "active",
-    "musical",
-    "giant",
-    "chimpira",
-];
+use common::BANDAI_STYLES as STYLES;
 
 /// The actions every style has; "bye-mirrored" is the one-hand wave mirrored.
 const ACTIONS: [&str; 11] = [

@@ -11,6 +11,25 @@ pub mod warped_pairs;
 
 use std::path::{Path, PathBuf};
 
+/// The 15 styles every Bandai action is performed in.
+pub const BANDAI_STYLES: [&str; 15] = [
+    "normal",
+    "happy",
+    "sad",
+    "angry",
+    "proud",
+    "not-confident",
+    "masculinity",
+    "feminine",
+    "childish",
+    "old",
+    "tired",
+    "active",
+    "musical",
+    "giant",
+    "chimpira",
+];
+
 /// `../shared/data` beside the checkout, or `None` (and a note on stderr) when it is absent.
 pub fn shared_data(test: &str) -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
