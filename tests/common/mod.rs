@@ -11,7 +11,7 @@ pub mod warped_pairs;
 
 use std::path::{Path, PathBuf};
 
-/// The 15 styles every Bandai action is performed in.
+/// The 15 styles of the Bandai takes (most actions are performed in all of them).
 pub const BANDAI_STYLES: [&str; 15] = [
     "normal",
     "happy",
