@@ -119,8 +119,7 @@ pub fn templates_from_cuts(
     let merge = (params.features.merge_s * fps).round() as usize;
     // Over the whole recording, as a sequence's is: one recording segmented from itself
     // gives identical samples.
-    let every: Vec<usize> = (0..frames).collect();
-    let normalisation = refine::normalisation(&kin.smooth, &kin.velocity, dims, &every);
+    let normalisation = refine::normalisation(&kin.smooth, &kin.velocity, dims);
     cuts.iter()
         .enumerate()
         .map(|(index, &(start, end))| {
@@ -326,15 +325,29 @@ pub fn segment_sequence(
     fps: f64,
     params: &SegmentationParams,
 ) -> Result<SegmentationResult, SegmentationError> {
-    if let Some(t) = templates.first() {
-        if t.features.dims != dims {
-            return Err(SegmentationError::DimensionMismatch {
-                template: t.features.dims,
-                sequence: dims,
-            });
-        }
-    }
+    same_dims(templates, dims)?;
     let (seq, _) = key_features(kappa, dims, fps, &params.features)?;
+    place_primitives(templates, seq, params)
+}
+
+/// The templates' characteristic coordinates must be the sequence's.
+fn same_dims(templates: &[Template], dims: usize) -> Result<(), SegmentationError> {
+    match templates.first() {
+        Some(t) if t.features.dims != dims => Err(SegmentationError::DimensionMismatch {
+            template: t.features.dims,
+            sequence: dims,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// The order DP of [`segment_sequence`] over a sequence's key features.
+fn place_primitives(
+    templates: &[Template],
+    seq: KeyFeatures,
+    params: &SegmentationParams,
+) -> Result<SegmentationResult, SegmentationError> {
+    let dims = seq.dims;
     let curves: Vec<Vec<WindowMatch>> = templates
         .iter()
         .map(|t| delta_curve(t, &seq, params))
@@ -520,11 +533,16 @@ pub fn segment_with_templates(
             first: count,
         });
     }
+    for set in sets {
+        same_dims(set, dims)?;
+    }
+    // The sequence's key features and kinematics, once for both stages and every set.
+    let (seq_features, kin) = key_features(kappa, dims, fps, &params.features)?;
     // A set whose key features cannot place the primitives leaves the search to the second
     // stage (the whole sequence); other errors are the caller's.
     let mut stages: Vec<Result<SegmentationResult, SegmentationError>> = Vec::new();
     for set in sets {
-        match segment_sequence(set, kappa, dims, fps, params) {
+        match place_primitives(set, seq_features.clone(), params) {
             Ok(r) => stages.push(Ok(r)),
             Err(
                 e @ (SegmentationError::SequenceTooShort { .. }
@@ -545,9 +563,7 @@ pub fn segment_with_templates(
     let step = ((fps / rp.rate_hz.max(1e-9)).round() as usize).max(1);
     let samples = frames.div_ceil(step);
     let rate = fps / step as f64;
-    let kin = crate::features::kinematics(kappa, dims, fps, &params.features)?;
-    let all: Vec<usize> = (0..frames).collect();
-    let norm = refine::normalisation(&kin.smooth, &kin.velocity, dims, &all);
+    let norm = refine::normalisation(&kin.smooth, &kin.velocity, dims);
     let seq = refine::feature_samples(
         &kin.smooth,
         &kin.velocity,
@@ -557,7 +573,13 @@ pub fn segment_with_templates(
         rp,
     );
     let fdims = 2 * dims;
-    let rest = refine::rest_samples(&seq, dims, rp);
+    let rest = refine::rest_samples(
+        &kin.velocity,
+        dims,
+        (0..samples).map(|i| i * step),
+        &norm,
+        rp,
+    );
     // Every set's templates at the sequence's sample rate.
     let resampled: Vec<Vec<refine::TemplateSamples>> = (0..count)
         .map(|l| {

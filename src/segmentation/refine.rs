@@ -66,35 +66,18 @@ impl RefineParams {
     /// The first setting out of range, named with its value.
     pub fn validate(&self) -> Result<(), (&'static str, f64)> {
         let checks = [
-            (
-                "rate_hz",
-                self.rate_hz,
-                self.rate_hz >= 1.0 && self.rate_hz <= 1000.0,
-            ),
-            (
-                "velocity_weight",
-                self.velocity_weight,
-                self.velocity_weight >= 0.0 && self.velocity_weight <= 1e3,
-            ),
-            (
-                "warp_penalty",
-                self.warp_penalty,
-                self.warp_penalty >= 0.0 && self.warp_penalty <= 1e3,
-            ),
-            (
-                "unexplained_cost",
-                self.unexplained_cost,
-                self.unexplained_cost >= 0.0 && self.unexplained_cost <= 1e3,
-            ),
-            ("band", self.band, self.band >= 0.0 && self.band <= 100.0),
-            (
-                "rest_speed",
-                self.rest_speed,
-                self.rest_speed >= 0.0 && self.rest_speed <= 1e3,
-            ),
+            ("rate_hz", self.rate_hz, 1.0..=1000.0),
+            ("velocity_weight", self.velocity_weight, 0.0..=1e3),
+            ("warp_penalty", self.warp_penalty, 0.0..=1e3),
+            ("unexplained_cost", self.unexplained_cost, 0.0..=1e3),
+            ("band", self.band, 0.0..=100.0),
+            ("rest_speed", self.rest_speed, 0.0..=1e3),
         ];
-        // NaN fails every comparison above.
-        match checks.iter().find(|c| !c.2) {
+        // A range contains no NaN.
+        match checks
+            .iter()
+            .find(|(_, value, range)| !range.contains(value))
+        {
             Some(&(name, value, _)) => Err((name, value)),
             None => Ok(()),
         }
@@ -120,27 +103,21 @@ pub struct Normalisation {
     velocity_scale: f64,
 }
 
-/// The normalisation of κ over `frames` of a recording (smoothed κ and its velocity).
-pub(crate) fn normalisation(
-    smooth: &[f64],
-    velocity: &[f64],
-    dims: usize,
-    frames: &[usize],
-) -> Normalisation {
-    let count = frames.len().max(1) as f64;
+/// The normalisation of κ over a whole recording (smoothed κ and its velocity, frame-major).
+pub(crate) fn normalisation(smooth: &[f64], velocity: &[f64], dims: usize) -> Normalisation {
+    let dims = dims.max(1);
+    let count = (smooth.len() / dims).max(1) as f64;
     let mut mean = vec![0.0; dims];
-    for &f in frames {
-        for (m, v) in mean.iter_mut().zip(&smooth[f * dims..(f + 1) * dims]) {
+    for frame in smooth.chunks_exact(dims) {
+        for (m, v) in mean.iter_mut().zip(frame) {
             *m += v / count;
         }
     }
-    let (mut spread, mut speed) = (0.0, 0.0);
-    for &f in frames {
-        for c in 0..dims {
-            spread += (smooth[f * dims + c] - mean[c]).powi(2);
-            speed += velocity[f * dims + c].powi(2);
-        }
-    }
+    let spread: f64 = smooth
+        .chunks_exact(dims)
+        .flat_map(|frame| frame.iter().zip(&mean).map(|(v, m)| (v - m).powi(2)))
+        .sum();
+    let speed: f64 = velocity.iter().map(|v| v * v).sum();
     let points = (dims / 3).max(1) as f64;
     let position_scale = (spread / count / points).sqrt();
     let velocity_scale = (speed / count / points).sqrt();
@@ -180,18 +157,25 @@ pub(crate) fn feature_samples(
     out
 }
 
-/// Whether each sample is at rest (its normalised speed below the rest speed).
-pub(crate) fn rest_samples(features: &[f64], dims: usize, params: &RefineParams) -> Vec<bool> {
-    let w = params.velocity_weight.max(1e-12);
-    features
-        .chunks_exact(2 * dims)
-        .map(|s| {
-            let speed = s[dims..]
+/// Whether each of `frames` is at rest: κ's speed, divided by the recording's RMS speed, below
+/// the rest speed per point (whatever weight velocity has in the features).
+pub(crate) fn rest_samples(
+    velocity: &[f64],
+    dims: usize,
+    frames: impl Iterator<Item = usize>,
+    norm: &Normalisation,
+    params: &RefineParams,
+) -> Vec<bool> {
+    let points = (dims / 3).max(1) as f64;
+    frames
+        .map(|f| {
+            let speed = velocity[f * dims..(f + 1) * dims]
                 .iter()
-                .map(|v| (v / w).powi(2))
+                .map(|v| v * v)
                 .sum::<f64>()
-                .sqrt();
-            speed / ((dims / 3).max(1) as f64).sqrt() < params.rest_speed
+                .sqrt()
+                / norm.velocity_scale;
+            speed / points.sqrt() < params.rest_speed
         })
         .collect()
 }
