@@ -100,18 +100,17 @@ pub fn reduced_trajectory_in(
                 available: motion.point_names().join(", "),
             })?;
         let dims = specs.len() * 3;
-        let (a, b) = match motion.up_axis {
-            crate::motion::UpAxis::Y => (0, 2),
-            crate::motion::UpAxis::Z => (0, 1),
-        };
+        let up = motion.up_axis;
         for (values, &h) in kappa.chunks_exact_mut(dims.max(1)).zip(&heading) {
             // The ground coordinates the heading was measured in, turned by −heading: the
             // left→right line lies along the first one in every frame.
             let (sin, cos) = h.sin_cos();
             for p in values.chunks_exact_mut(3) {
-                let (x, y) = (p[a], p[b]);
-                p[a] = cos * x + sin * y;
-                p[b] = -sin * x + cos * y;
+                let point = [p[0], p[1], p[2]];
+                let [x, y] = crate::align::ground(up, point);
+                let turned =
+                    crate::align::with_ground(up, point, [cos * x + sin * y, -sin * x + cos * y]);
+                p.copy_from_slice(&turned);
             }
         }
     }
@@ -660,5 +659,52 @@ mod tests {
         assert!(f[2].abs_diff(89) <= 3, "{f:?}");
         let d = features.difference(1);
         assert!((d[0] - 0.3).abs() < 0.01, "{d:?}");
+    }
+
+    /// A hand moving forward and to the left of a figure, recorded facing two other ways: in
+    /// the body's frame κ is the same (within rounding), and its mirror image is not.
+    #[test]
+    fn the_body_frame_follows_the_heading() {
+        let record = |turn: f64, mirror: f64| {
+            let (s, c) = turn.sin_cos();
+            let names: Vec<String> = ["LeftUpLeg", "RightUpLeg", "Hips", "Hand"]
+                .map(String::from)
+                .to_vec();
+            let mut positions = Vec::new();
+            for f in 0..50 {
+                let t = f as f64 / 49.0;
+                // Body coordinates (left→right along x, forward along -z, Y up).
+                let points = [
+                    [-0.1, 0.9, 0.0],
+                    [0.1, 0.9, 0.0],
+                    [0.0, 0.9, 0.0],
+                    [mirror * (-0.2 - 0.2 * t), 1.2, -0.3 * t],
+                ];
+                for p in points {
+                    // Turned about +Y by `turn`, and moved 2 m away.
+                    positions.extend([c * p[0] + s * p[2] + 2.0, p[1], -s * p[0] + c * p[2]]);
+                }
+            }
+            let m = Motion::new("hand", 50.0, names, positions, None).unwrap();
+            let specs = parse_point_specs(&m, &["Hand-Hips"]).unwrap();
+            reduced_trajectory_in(&m, &specs, KappaFrame::Body).unwrap()
+        };
+        let a = record(0.0, 1.0);
+        for turn in [1.2, -2.5] {
+            let b = record(turn, 1.0);
+            let worst = a
+                .iter()
+                .zip(&b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+            assert!(worst < 1e-9, "turned {turn}: {worst}");
+        }
+        let mirrored = record(0.0, -1.0);
+        assert!(
+            (mirrored[0] - a[0]).abs() > 0.3,
+            "{} vs {}",
+            mirrored[0],
+            a[0]
+        );
     }
 }

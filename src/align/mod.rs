@@ -97,7 +97,8 @@ pub(crate) fn ground(up: UpAxis, p: [f64; 3]) -> [f64; 2] {
     }
 }
 
-fn with_ground(up: UpAxis, p: [f64; 3], g: [f64; 2]) -> [f64; 3] {
+/// `p` with its ground coordinates replaced by `g`, its height kept.
+pub(crate) fn with_ground(up: UpAxis, p: [f64; 3], g: [f64; 2]) -> [f64; 3] {
     match up {
         UpAxis::Y => [g[0], p[1], g[1]],
         UpAxis::Z => [g[0], g[1], p[2]],
