@@ -376,7 +376,7 @@ fn real_sequences_across_styles() {
     // does better than eqs. 1-4 alone, and not worse than measured when it was written.
     assert!(sequences >= 50);
     assert!(right > first_right, "{right} vs {first_right} of {total}");
-    assert!(right as f64 >= 0.35 * total as f64, "{right} of {total}");
+    assert!(right as f64 >= 0.55 * total as f64, "{right} of {total}");
 }
 
 /// UNIPEN "Hotel" across writers: gs's word (gsaa1007) cut into letters by hand segments

@@ -14,6 +14,7 @@
 //! steps win over one-to-one matches; [`SegmentationParams::skip_penalty`] adds a small cost per
 //! skipped feature (0 gives the paper's cost exactly).
 
+mod cycle;
 mod refine;
 
 use serde::{Deserialize, Serialize};
@@ -675,16 +676,13 @@ fn template_samples(
             velocity.push(t.velocity[a * dims + c] * (1.0 - u) + t.velocity[b * dims + c] * u);
         }
     }
-    refine::TemplateSamples {
-        values: refine::feature_samples(
-            &smooth,
-            &velocity,
-            dims,
-            0..count,
-            &t.normalisation,
-            params,
-        ),
-    }
+    let values =
+        refine::feature_samples(&smooth, &velocity, dims, 0..count, &t.normalisation, params);
+    let points = (dims / 3).max(1) as f64;
+    let cycle = cycle::cycle_of(&values, 2 * dims, rate, |a, b| {
+        refine::distance(a, b, points)
+    });
+    refine::TemplateSamples { values, cycle }
 }
 
 #[cfg(test)]

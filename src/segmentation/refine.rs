@@ -16,6 +16,9 @@
 //! - a template may run up to four times as fast as performed or be held (each skipped or
 //!   held sample costs [`RefineParams::warp_penalty`] more); holding its first or last sample costs nothing extra,
 //!   so a pause before or after a primitive is absorbed;
+//! - a template that repeats a movement (a walk's steps, a wave) may loop back one period or
+//!   skip one forward at that cost ([`super::cycle`]): a style changes how many cycles are
+//!   performed, not only how fast;
 //! - several templates (other examples, other styles) may stand for one primitive: the best
 //!   matching one is used where it matches best;
 //! - sequence samples outside every primitive cost [`RefineParams::unexplained_cost`] each;
@@ -29,6 +32,8 @@
 //! primitives it separates.
 
 use serde::{Deserialize, Serialize};
+
+use super::cycle::Cycle;
 
 /// Settings of the refinement.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -56,7 +61,7 @@ impl Default for RefineParams {
             velocity_weight: 1.0,
             warp_penalty: 0.1,
             unexplained_cost: 2.0,
-            band: 1.0,
+            band: 3.0,
             rest_speed: 0.1,
         }
     }
@@ -87,6 +92,8 @@ impl RefineParams {
 /// One template as aligned: its samples' features, `fdims` values each.
 pub(crate) struct TemplateSamples {
     pub values: Vec<f64>,
+    /// Its period when it repeats a movement ([`super::cycle`]).
+    pub cycle: Option<Cycle>,
 }
 
 impl TemplateSamples {
@@ -182,7 +189,7 @@ pub(crate) fn rest_samples(
 
 /// Distance of two samples per characteristic point: two poses and velocities one spread and
 /// one RMS speed apart in every point are 2^½ apart.
-fn distance(a: &[f64], b: &[f64], points: f64) -> f64 {
+pub(crate) fn distance(a: &[f64], b: &[f64], points: f64) -> f64 {
     (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / points).sqrt()
 }
 
@@ -283,6 +290,17 @@ fn level_pass(
                     // Held: free at the end (a pause after the primitive), else penalised.
                     let hold = if j == m - 1 { 0.0 } else { eta };
                     consider(&mut best, prev[j], hold);
+                    // A repeated movement: one cycle more (back from j + period) or one fewer
+                    // (on from j - period).
+                    if let Some(cycle) = &template.cycle {
+                        let p = cycle.period;
+                        if cycle.ok[j] {
+                            consider(&mut best, prev[j + p], eta);
+                        }
+                        if j >= p && cycle.ok[j - p] {
+                            consider(&mut best, prev[j - p], eta);
+                        }
+                    }
                 }
                 if m == 1 {
                     best.active_end = best.active_end.min(i);
@@ -430,6 +448,7 @@ pub(crate) fn refine(
                         .flatten()
                         .copied()
                         .collect(),
+                    cycle: t.cycle.as_ref().map(|c| c.reversed(t.len(fdims))),
                 })
                 .collect()
         })
