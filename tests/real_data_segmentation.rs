@@ -21,7 +21,9 @@ mod common;
 
 use common::concat::{join, mirrored, Joined};
 use hstmm::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
-use hstmm::segmentation::{segment, SegmentationParams};
+use hstmm::segmentation::{
+    segment, segment_with_templates, templates_from_cuts, SegmentationParams,
+};
 use hstmm::Motion;
 
 use common::BANDAI_STYLES as STYLES;
@@ -159,18 +161,15 @@ struct Outcome {
     first_right: usize,
 }
 
-fn evaluate(template: &Joined, sequence: &Joined, actions: &[usize]) -> Outcome {
+fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outcome {
     let dims = POINTS.len() * 3;
     let fps = sequence.motion.fps();
     let params = SegmentationParams::default();
-    let result = match segment(
-        &kappa(&template.motion),
-        &template.cuts,
-        &kappa(&sequence.motion),
-        dims,
-        fps,
-        &params,
-    ) {
+    let sets: Vec<_> = templates
+        .iter()
+        .map(|t| templates_from_cuts(&kappa(&t.motion), dims, fps, &t.cuts, &params).unwrap())
+        .collect();
+    let result = match segment_with_templates(&sets, &kappa(&sequence.motion), dims, fps, &params) {
         Ok(r) => r,
         Err(e) => {
             let total = sequence.cuts.len() - 1;
@@ -261,14 +260,23 @@ fn evaluate(template: &Joined, sequence: &Joined, actions: &[usize]) -> Outcome 
     outcome
 }
 
-/// Every ordered pair of styles, one sequence each: at least 95 % of boundaries right, both
-/// waves found where they are, and low-confidence boundaries wrong more often than the rest.
-#[test]
-fn real_sequences_across_styles() {
-    let Some(data) = common::shared_data("real_sequences_across_styles") else {
-        return;
-    };
-    let takes = load(&data);
+/// What one evaluation over every ordered style pair found.
+struct Totals {
+    right: usize,
+    total: usize,
+    first_right: usize,
+    sequences: usize,
+    /// % wrong of the doubtful boundaries (confidence below `DOUBTFUL_CONFIDENCE`) and of the
+    /// others.
+    doubtful_wrong_pct: f64,
+    confident_wrong_pct: f64,
+}
+
+/// Every ordered pair of styles (template style, sequence style), one sequence each, segmented
+/// from templates of the pair's template style and of `extra` more styles (the next ones
+/// after it that are not the sequence's). Every `debug_stride`-th pair in a debug build, to
+/// keep the test suite short. Prints the table the README quotes.
+fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
     let (mut right, mut total, mut first_right) = (0, 0, 0);
     let mut graded = Vec::new();
     let (mut mirror_right, mut mirror_total) = (0, 0);
@@ -276,9 +284,11 @@ fn real_sequences_across_styles() {
     let mut by_sequence = vec![(0usize, 0usize); STYLES.len()];
     let mut sequences = 0;
     let mut errors: Vec<i64> = Vec::new();
-    // Every ordered pair in an optimised build; every third in a debug build (70 sequences,
-    // every style as template and as sequence), to keep the test suite short.
-    let stride = if cfg!(debug_assertions) { 3 } else { 1 };
+    let stride = if cfg!(debug_assertions) {
+        debug_stride
+    } else {
+        1
+    };
     let mut pair = 0usize;
     for (ti, _) in STYLES.iter().enumerate() {
         for (si, _) in STYLES.iter().enumerate() {
@@ -289,11 +299,19 @@ fn real_sequences_across_styles() {
             if pair % stride != 0 {
                 continue;
             }
+            let template_styles: Vec<usize> = (0..STYLES.len())
+                .map(|k| (ti + k) % STYLES.len())
+                .filter(|&t| t != si)
+                .take(1 + extra)
+                .collect();
             // Takes shorter than 1.2 s are fragments of the action (the normal style's dash,
             // run and walk-back: 0.7-1.0 s, where every other style takes 2-13 s); they are
             // left out of the pairs they would be in.
             let usable = |a: usize| {
-                takes.takes[ti][a].duration_s() >= 1.2 && takes.takes[si][a].duration_s() >= 1.2
+                takes.takes[si][a].duration_s() >= 1.2
+                    && template_styles
+                        .iter()
+                        .all(|&t| takes.takes[t][a].duration_s() >= 1.2)
             };
             let actions = actions_of(sequences, &usable);
             sequences += 1;
@@ -303,9 +321,12 @@ fn real_sequences_across_styles() {
                     .map(|&a| takes.takes[style][a].clone())
                     .collect()
             };
-            let template = join(&pick(ti), 0.3);
+            let templates: Vec<Joined> = template_styles
+                .iter()
+                .map(|&t| join(&pick(t), 0.3))
+                .collect();
             let sequence = join(&pick(si), 0.3);
-            let o = evaluate(&template, &sequence, &actions);
+            let o = evaluate(&templates, &sequence, &actions);
             right += o.right;
             first_right += o.first_right;
             total += o.total;
@@ -325,6 +346,7 @@ fn real_sequences_across_styles() {
         }
     }
     let pct = |(r, t): (usize, usize)| 100.0 * r as f64 / t.max(1) as f64;
+    eprintln!("templates from {} style(s)", 1 + extra);
     eprintln!("style       as template   as sequence");
     for (i, s) in STYLES.iter().enumerate() {
         eprintln!(
@@ -347,36 +369,106 @@ fn real_sequences_across_styles() {
         q(0.9),
         q(1.0)
     );
-    let threshold = hstmm::segmentation::DOUBTFUL_CONFIDENCE;
-    let low: Vec<bool> = graded
-        .iter()
-        .filter(|g| g.0 < threshold)
-        .map(|g| g.1)
-        .collect();
-    let high: Vec<bool> = graded
-        .iter()
-        .filter(|g| g.0 >= threshold)
-        .map(|g| g.1)
-        .collect();
     let wrong_rate =
         |v: &[bool]| 100.0 * v.iter().filter(|ok| !**ok).count() as f64 / v.len().max(1) as f64;
+    let sides = |threshold: f64| -> (Vec<bool>, Vec<bool>) {
+        let side = |low: bool| {
+            graded
+                .iter()
+                .filter(|g| (g.0 < threshold) == low)
+                .map(|g| g.1)
+                .collect()
+        };
+        (side(true), side(false))
+    };
+    let split = |threshold: f64| -> String {
+        let (low, high) = sides(threshold);
+        format!(
+            "confidence < {threshold}: {} boundaries, {:.1} % wrong; >= {threshold}: {}, {:.1} % wrong",
+            low.len(),
+            wrong_rate(&low),
+            high.len(),
+            wrong_rate(&high)
+        )
+    };
     eprintln!(
-        "real cross-style: {right} of {total} boundaries right ({:.1} %) over {sequences} sequences; both waves right in {mirror_right} of {mirror_total}; confidence < {threshold}: {} boundaries, {:.1} % wrong; >= {threshold}: {}, {:.1} % wrong",
+        "real cross-style, templates from {} style(s): {right} of {total} boundaries right ({:.1} %) over {sequences} sequences; both waves right in {mirror_right} of {mirror_total}",
+        1 + extra,
         pct((right, total)),
-        low.len(),
-        wrong_rate(&low),
-        high.len(),
-        wrong_rate(&high),
     );
+    eprintln!("  {}", split(hstmm::segmentation::DOUBTFUL_CONFIDENCE));
+    for t in [0.1, 0.5, 0.7] {
+        eprintln!("  {}", split(t));
+    }
     eprintln!(
-        "eqs. 1-4 alone: {first_right} of {total} ({:.1} %)",
+        "  eqs. 1-4 alone: {first_right} of {total} ({:.1} %)",
         pct((first_right, total))
     );
-    // The issue asks for 95 %; this is far from it (README). What is held here: the refinement
-    // does better than eqs. 1-4 alone, and not worse than measured when it was written.
-    assert!(sequences >= 50);
-    assert!(right > first_right, "{right} vs {first_right} of {total}");
-    assert!(right as f64 >= 0.55 * total as f64, "{right} of {total}");
+    let (doubtful, confident) = sides(hstmm::segmentation::DOUBTFUL_CONFIDENCE);
+    Totals {
+        right,
+        total,
+        first_right,
+        sequences,
+        doubtful_wrong_pct: wrong_rate(&doubtful),
+        confident_wrong_pct: wrong_rate(&confident),
+    }
+}
+
+/// Templates from one other style. The issue asks for 95 %; this is far from it (README).
+/// What is held here: the refinement does better than eqs. 1-4 alone, and not worse than
+/// measured when it was written.
+#[test]
+fn real_sequences_across_styles() {
+    let Some(data) = common::shared_data("real_sequences_across_styles") else {
+        return;
+    };
+    // Every third pair in a debug build: 70 sequences, every style as template and sequence.
+    let t = across_styles(&load(&data), 0, 3);
+    assert!(t.sequences >= 50);
+    assert!(
+        t.right > t.first_right,
+        "{} vs {} of {}",
+        t.right,
+        t.first_right,
+        t.total
+    );
+    assert!(
+        t.right as f64 >= 0.55 * t.total as f64,
+        "{} of {}",
+        t.right,
+        t.total
+    );
+    confidence_tells(&t);
+}
+
+/// Doubtful boundaries are the ones to inspect: wrong several times as often as the rest.
+fn confidence_tells(t: &Totals) {
+    assert!(
+        t.doubtful_wrong_pct >= 3.0 * t.confident_wrong_pct,
+        "{:.1} % vs {:.1} %",
+        t.doubtful_wrong_pct,
+        t.confident_wrong_pct
+    );
+}
+
+/// Templates from three other styles, each primitive matched with whichever fits: how a
+/// researcher with a few cut examples works.
+#[test]
+fn real_sequences_from_three_template_styles() {
+    let Some(data) = common::shared_data("real_sequences_from_three_template_styles") else {
+        return;
+    };
+    // Every seventh pair in a debug build (30 sequences).
+    let t = across_styles(&load(&data), 2, 7);
+    assert!(t.sequences >= 30);
+    assert!(
+        t.right as f64 >= 0.65 * t.total as f64,
+        "{} of {}",
+        t.right,
+        t.total
+    );
+    confidence_tells(&t);
 }
 
 /// UNIPEN "Hotel" across writers: gs's word (gsaa1007) cut into letters by hand segments

@@ -511,4 +511,4 @@ pub(crate) fn refine(
 
 /// A boundary whose best alternative costs this fraction of its two primitives' cost more
 /// has confidence 1.
-const CONFIDENT_MARGIN: f64 = 0.2;
+const CONFIDENT_MARGIN: f64 = 0.06;
