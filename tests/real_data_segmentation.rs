@@ -22,7 +22,7 @@ mod common;
 use common::concat::{join, mirrored, Joined};
 use hstmm::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use hstmm::segmentation::{
-    segment, segment_with_templates, templates_from_cuts, SegmentationParams,
+    segment, segment_sequence, segment_with_templates, templates_from_cuts, SegmentationParams,
 };
 use hstmm::Motion;
 
@@ -169,6 +169,8 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
         .iter()
         .map(|t| templates_from_cuts(&kappa(&t.motion), dims, fps, &t.cuts, &params).unwrap())
         .collect();
+    // Eqs. 1-4 alone with the first set, for comparison.
+    let first_stage = segment_sequence(&sets[0], &kappa(&sequence.motion), dims, fps, &params);
     let result = match segment_with_templates(&sets, &kappa(&sequence.motion), dims, fps, &params) {
         Ok(r) => r,
         Err(e) => {
@@ -202,11 +204,7 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
             .min(sequence.cuts[b + 1].1 - sequence.cuts[b + 1].0);
         let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
         let found = result.segments[b + 1].start;
-        let first_found = result
-            .first_stage
-            .as_ref()
-            .map(|r| r.segments[b + 1].start)
-            .ok();
+        let first_found = first_stage.as_ref().map(|r| r.segments[b + 1].start).ok();
         // The rest between the two actions: rest frames touching the cross-fade (the fade
         // itself is the transition), extended outwards.
         let fade = (0.3 * fps).round() as usize;
@@ -500,9 +498,8 @@ fn handwriting_across_writers_keeps_h_and_o_apart() {
         let m = word(f);
         let r = segment(&pen(&gs), &cuts, &pen(&m), 3, m.fps(), &params).unwrap();
         let starts: Vec<usize> = r.segments.iter().map(|s| s.start).collect();
-        let first: Vec<usize> = r
-            .first_stage
-            .as_ref()
+        let templates = templates_from_cuts(&pen(&gs), 3, gs.fps(), &cuts, &params).unwrap();
+        let first: Vec<usize> = segment_sequence(&templates, &pen(&m), 3, m.fps(), &params)
             .map(|f| f.segments.iter().map(|s| s.start).collect())
             .unwrap_or_default();
         eprintln!(

@@ -1,8 +1,8 @@
 //! `hstmm segment TEMPLATE --cuts ... --points ... SEQUENCE... [--also FILE=CUTS]...
 //! [--body-frame] [--first-stage] [--json | --jsonl] [--curves] [--jobs N]`: automatic
-//! segmentation of sequences from hand-cut templates (section 2.2, refined by aligning whole
-//! trajectories), with a confidence for every primitive and boundary; many sequences are segmented on all
-//! cores, one JSON line each (a file that fails is `{file, error}` and the rest go on), with a
+//! segmentation of sequences from hand-cut templates by aligning whole trajectories (section
+//! 2.2's task; `--first-stage`: eqs. 1-4 alone), with a confidence for every primitive and
+//! boundary; many sequences are segmented on all cores, one JSON line each (a file that fails is `{file, error}` and the rest go on), with a
 //! progress bar on stderr when it is a terminal.
 
 use super::error::CliError;
@@ -254,12 +254,19 @@ fn segment_one(
         let r = segment_with_templates(&setup.sets, &s_kappa, dims, sequence.fps(), &setup.params)
             .map_err(failed)?;
         let sets = (setup.sets.len() > 1).then(|| r.template_set.clone());
+        // Eqs. 1-4's δ curves are shown, not used: computed only when asked for.
+        let first = match setup.sets.first() {
+            Some(templates) if args.curves => {
+                segment_sequence(templates, &s_kappa, dims, sequence.fps(), &setup.params).ok()
+            }
+            _ => None,
+        };
         Found {
             segments: r.segments,
             confidence: r.confidence,
             boundary_confidence: r.boundary_confidence,
             template_sets: sets,
-            first: r.first_stage.ok(),
+            first,
         }
     };
     let boundaries = segments

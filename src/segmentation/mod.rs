@@ -477,8 +477,9 @@ pub fn boundary_confidences(per_primitive: &[f64]) -> Vec<f64> {
     per_primitive.windows(2).map(|w| w[0].min(w[1])).collect()
 }
 
-/// A segmentation of one sequence: eqs. 1-4 first, then the boundaries refined by aligning
-/// whole trajectories ([`refine`]'s module doc).
+/// A segmentation of one sequence by aligning whole trajectories ([`refine`]'s module doc):
+/// first coarsely over the whole sequence, then at the full rate around that. Eqs. 1-4
+/// ([`segment_sequence`]) are not needed for it; their δ curves are for display.
 #[derive(Debug, Clone)]
 pub struct Segmentation {
     /// The primitives as refined, each from where it starts moving to where it stops (a pause
@@ -490,9 +491,6 @@ pub struct Segmentation {
     pub confidence: Vec<f64>,
     /// Per boundary between primitives l and l + 1, in [0, 1].
     pub boundary_confidence: Vec<f64>,
-    /// Eqs. 1-4's result with the first template set (δ curves, key features), or why they
-    /// could not place the primitives (the second stage then searched the whole sequence).
-    pub first_stage: Result<SegmentationResult, SegmentationError>,
 }
 
 /// Segments a sequence κ from a template recording's κ cut by hand at `cuts`.
@@ -509,9 +507,9 @@ pub fn segment(
 }
 
 /// Segments a sequence κ from one or more template sets (each the primitives of one cut
-/// example, in the same order; other performers or styles): every set's first stage bounds
-/// where each primitive is searched, and each primitive is aligned with whichever set's
-/// template fits it best.
+/// example, in the same order; other performers or styles) by aligning whole trajectories
+/// ([`refine`]'s module doc): each primitive is aligned with whichever set's template fits it
+/// best.
 pub fn segment_with_templates(
     sets: &[Vec<Template>],
     kappa: &[f64],
@@ -537,22 +535,7 @@ pub fn segment_with_templates(
     for set in sets {
         same_dims(set, dims)?;
     }
-    // The sequence's key features and kinematics, once for both stages and every set.
-    let (seq_features, kin) = key_features(kappa, dims, fps, &params.features)?;
-    // A set whose key features cannot place the primitives leaves the search to the second
-    // stage (the whole sequence); other errors are the caller's.
-    let mut stages: Vec<Result<SegmentationResult, SegmentationError>> = Vec::new();
-    for set in sets {
-        match place_primitives(set, seq_features.clone(), params) {
-            Ok(r) => stages.push(Ok(r)),
-            Err(
-                e @ (SegmentationError::SequenceTooShort { .. }
-                | SegmentationError::NoPlacement { .. }),
-            ) => stages.push(Err(e)),
-            Err(e) => return Err(e),
-        }
-    }
-    let placed: Vec<&SegmentationResult> = stages.iter().flatten().collect();
+    let kin = crate::features::kinematics(kappa, dims, fps, &params.features)?;
     let frames = kappa.len() / dims.max(1);
     if frames < 2 {
         return Err(SegmentationError::SequenceTooShort {
@@ -561,60 +544,45 @@ pub fn segment_with_templates(
         });
     }
     let rp = &params.refine;
-    let step = ((fps / rp.rate_hz.max(1e-9)).round() as usize).max(1);
-    let samples = frames.div_ceil(step);
-    let rate = fps / step as f64;
     let norm = refine::normalisation(&kin.smooth, &kin.velocity, dims);
-    let seq = refine::feature_samples(
-        &kin.smooth,
-        &kin.velocity,
-        dims,
-        (0..samples).map(|i| i * step),
-        &norm,
-        rp,
-    );
     let fdims = 2 * dims;
-    let rest = refine::rest_samples(
-        &kin.velocity,
-        dims,
-        (0..samples).map(|i| i * step),
-        &norm,
-        rp,
-    );
-    // Every set's templates at the sequence's sample rate.
-    let resampled: Vec<Vec<refine::TemplateSamples>> = (0..count)
-        .map(|l| {
-            sets.iter()
-                .map(|set| template_samples(&set[l], dims, rate, rp))
-                .collect()
-        })
-        .collect();
-    let levels: Vec<Vec<&refine::TemplateSamples>> =
-        resampled.iter().map(|ts| ts.iter().collect()).collect();
-    let mut bands: Vec<(usize, usize)> = (0..count)
-        .map(|l| {
-            let longest = resampled[l]
+    // Where each primitive is: the whole sequence searched at a coarse rate, fine enough that
+    // the shortest template keeps a few samples.
+    let shortest_s = sets
+        .iter()
+        .flatten()
+        .map(|t| (t.smooth.len() / dims.max(1)).saturating_sub(1) as f64 / t.fps)
+        .fold(f64::INFINITY, f64::min);
+    let coarse_rate_hz = rp
+        .coarse_rate_hz
+        .max(COARSE_SAMPLES_PER_TEMPLATE / shortest_s)
+        .min(rp.rate_hz);
+    let coarse = Sampled::new(&kin, dims, fps, sets, &norm, coarse_rate_hz, rp);
+    let whole = vec![(0, coarse.samples - 1); count];
+    let (_, rough) = refine::align(&coarse.seq, fdims, &coarse.levels(), &whole, rp).ok_or(
+        SegmentationError::NoAlignment {
+            samples: coarse.samples,
+        },
+    )?;
+    // Its boundaries at the full rate, within `band` template durations of there.
+    let fine = Sampled::new(&kin, dims, fps, sets, &norm, rp.rate_hz, rp);
+    let (step, samples) = (fine.step, fine.samples);
+    let mut bands: Vec<(usize, usize)> = rough
+        .iter()
+        .enumerate()
+        .map(|(l, level)| {
+            let longest = fine.templates[l]
                 .iter()
                 .map(|t| t.values.len() / fdims)
                 .max()
                 .unwrap_or(0);
             let reach = (rp.band * longest as f64).ceil() as usize;
-            let lo = placed
-                .iter()
-                .map(|s| s.segments[l].start)
-                .min()
-                .unwrap_or(0)
-                / step;
-            let hi = placed
-                .iter()
-                .map(|s| s.segments[l].end)
-                .max()
-                .unwrap_or(frames)
-                / step;
+            let lo = level.first * coarse.step / step;
+            let hi = ((level.last + 1) * coarse.step).div_ceil(step);
             (lo.saturating_sub(reach), (hi + reach).min(samples - 1))
         })
         .collect();
-    // A stretch the first stage left between two primitives is searched by both.
+    // A stretch left between two primitives is searched by both.
     for l in 1..count {
         let (hi, lo) = (bands[l - 1].1, bands[l].0);
         if hi < lo {
@@ -622,7 +590,8 @@ pub fn segment_with_templates(
             bands[l].0 = hi;
         }
     }
-    let refined = refine::refine(&seq, fdims, &rest, &levels, &bands, rp)
+    let (seq, rest, levels) = (&fine.seq, &fine.rest, fine.levels());
+    let refined = refine::refine(seq, fdims, rest, &levels, &bands, rp)
         .ok_or(SegmentationError::NoAlignment { samples })?;
     // Each primitive where it moves: a pause between two primitives belongs to neither.
     let segments: Vec<Segment> = refined
@@ -649,11 +618,60 @@ pub fn segment_with_templates(
         template_set: refined.levels.iter().map(|l| l.template).collect(),
         confidence,
         boundary_confidence: refined.boundary_confidence,
-        first_stage: stages
-            .into_iter()
-            .next()
-            .ok_or(SegmentationError::NoTemplates)?,
     })
+}
+
+/// The coarse alignment samples the shortest template at least this many times.
+const COARSE_SAMPLES_PER_TEMPLATE: f64 = 8.0;
+
+/// The sequence and every set's templates as features at one sample rate.
+struct Sampled {
+    /// Sequence frames per sample.
+    step: usize,
+    samples: usize,
+    seq: Vec<f64>,
+    rest: Vec<bool>,
+    /// Per primitive, one template per set.
+    templates: Vec<Vec<refine::TemplateSamples>>,
+}
+
+impl Sampled {
+    fn new(
+        kin: &crate::features::Kinematics,
+        dims: usize,
+        fps: f64,
+        sets: &[Vec<Template>],
+        norm: &Normalisation,
+        rate_hz: f64,
+        rp: &RefineParams,
+    ) -> Self {
+        let frames = kin.smooth.len() / dims.max(1);
+        let step = ((fps / rate_hz.max(1e-9)).round() as usize).max(1);
+        let samples = frames.div_ceil(step);
+        let at = || (0..samples).map(|i| i * step);
+        let rate = fps / step as f64;
+        let count = sets.first().map_or(0, |s| s.len());
+        Sampled {
+            step,
+            samples,
+            seq: refine::feature_samples(&kin.smooth, &kin.velocity, dims, at(), norm, rp),
+            rest: refine::rest_samples(&kin.velocity, dims, at(), norm, rp),
+            templates: (0..count)
+                .map(|l| {
+                    sets.iter()
+                        .map(|set| template_samples(&set[l], dims, rate, rp))
+                        .collect()
+                })
+                .collect(),
+        }
+    }
+
+    fn levels(&self) -> Vec<Vec<&refine::TemplateSamples>> {
+        self.templates
+            .iter()
+            .map(|ts| ts.iter().collect())
+            .collect()
+    }
 }
 
 /// A template's trajectory at `rate` samples per second (linear interpolation), as features.

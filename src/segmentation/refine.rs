@@ -1,9 +1,9 @@
-//! Boundaries refined by correspondence: the second stage after eqs. 1-4 (section 2.2), using
-//! the time alignment of section 2.3 on whole trajectories.
+//! Segmentation by correspondence (section 2.2's task with section 2.3's time alignment, on
+//! whole trajectories).
 //!
 //! Eqs. 1-4 place each primitive from a handful of key features, which a style change (other
-//! amplitudes, a hesitation, a missing reversal) can move. This stage aligns every template's
-//! whole trajectory with the sequence, all primitives in one dynamic programme ("level
+//! amplitudes, a hesitation, a missing reversal) can move. Here every template's whole
+//! trajectory is aligned with the sequence, all primitives in one dynamic programme ("level
 //! building" of connected-word recognition):
 //!
 //! - a sample is κ's position centred on its recording's mean and divided by the recording's
@@ -14,16 +14,18 @@
 //!   every segmentation is scored jointly by one sum over the sequence: one badly matching
 //!   primitive cannot move its neighbours unless that makes the whole sum smaller;
 //! - a template may run up to four times as fast as performed or be held (each skipped or
-//!   held sample costs [`RefineParams::warp_penalty`] more); holding its first or last sample costs nothing extra,
-//!   so a pause before or after a primitive is absorbed;
+//!   held sample costs [`RefineParams::warp_penalty`] more); holding its first or last sample
+//!   costs nothing extra, so a pause before or after a primitive is absorbed;
 //! - a template that repeats a movement (a walk's steps, a wave) may loop back one period or
 //!   skip one forward at that cost ([`super::cycle`]): a style changes how many cycles are
 //!   performed, not only how fast;
 //! - several templates (other examples, other styles) may stand for one primitive: the best
 //!   matching one is used where it matches best;
 //! - sequence samples outside every primitive cost [`RefineParams::unexplained_cost`] each;
-//! - each primitive is searched within [`RefineParams::band`] template durations of where
-//!   eqs. 1-4 put it.
+//! - the programme runs twice: over the whole sequence at a coarse rate
+//!   ([`RefineParams::coarse_rate_hz`], or finer so that the shortest template keeps eight
+//!   samples), then at [`RefineParams::rate_hz`] with each primitive searched within
+//!   [`RefineParams::band`] template durations of where the coarse one put it.
 //!
 //! The same programme run backwards gives, for every boundary and every sequence sample, the
 //! least total cost of a segmentation with that boundary there: a boundary's confidence is how
@@ -47,8 +49,12 @@ pub struct RefineParams {
     pub warp_penalty: f64,
     /// Cost of a sequence sample no primitive explains (before the first, after the last).
     pub unexplained_cost: f64,
-    /// A primitive is searched within this many of its template's durations of the first
-    /// stage's placement.
+    /// Samples per second of the first, coarse alignment over the whole sequence, which
+    /// bounds where each primitive is searched at `rate_hz`.
+    #[serde(default = "default_coarse_rate_hz")]
+    pub coarse_rate_hz: f64,
+    /// A primitive is searched within this many of its template's durations of the coarse
+    /// alignment's placement.
     pub band: f64,
     /// A sample is at rest when its normalised speed is below this.
     pub rest_speed: f64,
@@ -57,14 +63,19 @@ pub struct RefineParams {
 impl Default for RefineParams {
     fn default() -> Self {
         Self {
-            rate_hz: 40.0,
+            rate_hz: 30.0,
             velocity_weight: 1.0,
             warp_penalty: 0.1,
             unexplained_cost: 2.0,
-            band: 3.0,
+            coarse_rate_hz: default_coarse_rate_hz(),
+            band: 0.5,
             rest_speed: 0.1,
         }
     }
+}
+
+fn default_coarse_rate_hz() -> f64 {
+    5.0
 }
 
 impl RefineParams {
@@ -72,6 +83,7 @@ impl RefineParams {
     pub fn validate(&self) -> Result<(), (&'static str, f64)> {
         let checks = [
             ("rate_hz", self.rate_hz, 1.0..=1000.0),
+            ("coarse_rate_hz", self.coarse_rate_hz, 1.0..=1000.0),
             ("velocity_weight", self.velocity_weight, 0.0..=1e3),
             ("warp_penalty", self.warp_penalty, 0.0..=1e3),
             ("unexplained_cost", self.unexplained_cost, 0.0..=1e3),
@@ -194,7 +206,7 @@ pub(crate) fn distance(a: &[f64], b: &[f64], points: f64) -> f64 {
 }
 
 /// The best alignment of one level ending at each sequence sample.
-struct LevelEnds {
+pub(crate) struct LevelEnds {
     /// Least total cost with this level's template ending at sample i (∞: impossible).
     cost: Vec<f64>,
     /// The sample this level was entered at on that path.
@@ -209,27 +221,17 @@ struct LevelEnds {
 
 /// Where a path through one template's alignment came from.
 #[derive(Clone, Copy)]
-struct Cell {
-    cost: f64,
+struct Origin {
     entry: usize,
     active_start: usize,
     active_end: usize,
 }
 
-const NO_CELL: Cell = Cell {
-    cost: f64::INFINITY,
+const NO_ORIGIN: Origin = Origin {
     entry: usize::MAX,
     active_start: usize::MAX,
     active_end: usize::MAX,
 };
-
-/// Keeps `from` (its cost raised by `extra`) when it is cheaper than `best`.
-fn consider(best: &mut Cell, from: Cell, extra: f64) {
-    if from.cost + extra < best.cost {
-        *best = from;
-        best.cost += extra;
-    }
-}
 
 /// One level's alignment for every template of it: `entry_cost[i]` is the least cost of
 /// everything before a level entered at sample i.
@@ -257,66 +259,86 @@ fn level_pass(
         if m == 0 {
             continue;
         }
-        let mut prev = vec![NO_CELL; m];
-        let mut row = vec![NO_CELL; m];
-        for i in lo..=hi {
+        // Nothing is reachable before the level can be entered, and a path moves at most
+        // `reach` template samples a step: cells beyond are never computed (they stay ∞).
+        let Some(first) = (lo..=hi).find(|&i| entry_cost[i].is_finite()) else {
+            continue;
+        };
+        let reach = template.cycle.as_ref().map_or(4, |c| c.period.max(4));
+        let mut top = 0usize;
+        // Costs and where paths came from, for the previous and the current sample.
+        let mut prev_cost = vec![f64::INFINITY; m];
+        let mut row_cost = vec![f64::INFINITY; m];
+        let mut prev = vec![NO_ORIGIN; m];
+        let mut row = vec![NO_ORIGIN; m];
+        let cycle = template.cycle.as_ref();
+        for i in first..=hi {
             let s = &seq[i * fdims..(i + 1) * fdims];
-            for j in 0..m {
+            for j in 0..=top {
                 let c = distance(s, &template.values[j * fdims..(j + 1) * fdims], points);
-                let mut best = NO_CELL;
+                // The cheapest way in: its cost and which previous cell (`m`: entering here).
+                let (mut best, mut from) = (f64::INFINITY, usize::MAX);
+                let mut take = |cost: f64, k: usize| {
+                    if cost < best {
+                        best = cost;
+                        from = k;
+                    }
+                };
                 if j == 0 {
-                    consider(
-                        &mut best,
-                        Cell {
-                            cost: entry_cost[i],
-                            entry: i,
-                            active_start: i,
-                            active_end: usize::MAX,
-                        },
-                        0.0,
-                    );
+                    take(entry_cost[i], m);
                     // Held at its start: a pause before the primitive.
-                    consider(&mut best, prev[0], 0.0);
-                    best.active_start = i;
+                    take(prev_cost[0], 0);
                 } else {
-                    consider(&mut best, prev[j - 1], 0.0);
+                    take(prev_cost[j - 1], j - 1);
                     // Up to four times as fast as the template, each skipped sample penalised.
                     for skip in 1..=3usize.min(j - 1) {
-                        consider(&mut best, prev[j - 1 - skip], eta * skip as f64);
-                    }
-                    if j == m - 1 {
-                        best.active_end = i;
+                        take(prev_cost[j - 1 - skip] + eta * skip as f64, j - 1 - skip);
                     }
                     // Held: free at the end (a pause after the primitive), else penalised.
                     let hold = if j == m - 1 { 0.0 } else { eta };
-                    consider(&mut best, prev[j], hold);
+                    take(prev_cost[j] + hold, j);
                     // A repeated movement: one cycle more (back from j + period) or one fewer
                     // (on from j - period).
-                    if let Some(cycle) = &template.cycle {
+                    if let Some(cycle) = cycle {
                         let p = cycle.period;
                         if cycle.ok[j] {
-                            consider(&mut best, prev[j + p], eta);
+                            take(prev_cost[j + p] + eta, j + p);
                         }
                         if j >= p && cycle.ok[j - p] {
-                            consider(&mut best, prev[j - p], eta);
+                            take(prev_cost[j - p] + eta, j - p);
                         }
                     }
                 }
-                if m == 1 {
-                    best.active_end = best.active_end.min(i);
+                let mut origin = match from {
+                    k if k == m => Origin {
+                        entry: i,
+                        active_start: i,
+                        active_end: usize::MAX,
+                    },
+                    usize::MAX => NO_ORIGIN,
+                    k => prev[k],
+                };
+                if j == 0 {
+                    origin.active_start = i;
                 }
-                best.cost += c;
-                row[j] = best;
+                // Reaching the template's last sample from another: where its movement ends.
+                if j == m - 1 && from != j {
+                    origin.active_end = i;
+                }
+                row_cost[j] = best + c;
+                row[j] = origin;
             }
-            let last = row[m - 1];
-            if last.cost < ends.cost[i] {
-                ends.cost[i] = last.cost;
-                ends.entry[i] = last.entry;
-                ends.active_start[i] = last.active_start;
-                ends.active_end[i] = last.active_end;
+            let last = row_cost[m - 1];
+            if last < ends.cost[i] {
+                ends.cost[i] = last;
+                ends.entry[i] = row[m - 1].entry;
+                ends.active_start[i] = row[m - 1].active_start;
+                ends.active_end[i] = row[m - 1].active_end;
                 ends.template[i] = t;
             }
+            std::mem::swap(&mut prev_cost, &mut row_cost);
             std::mem::swap(&mut prev, &mut row);
+            top = (top + reach).min(m - 1);
         }
     }
     ends
@@ -374,24 +396,15 @@ pub(crate) struct RefinedLevel {
     pub cost: f64,
 }
 
-/// The refined segmentation, in samples.
-pub(crate) struct Refined {
-    /// Per level, in order.
-    pub levels: Vec<RefinedLevel>,
-    /// Per boundary between levels l and l+1, its confidence in [0, 1].
-    pub boundary_confidence: Vec<f64>,
-}
-
-/// Aligns the levels' templates with the sequence (`fdims` features per sample) within
-/// `bands` (first and last sample each level may cover); `None` when no placement fits.
-pub(crate) fn refine(
+/// The best placement of every level (forward pass and its trace back), and the forward
+/// pass's ends; `None` when no placement fits.
+pub(crate) fn align(
     seq: &[f64],
     fdims: usize,
-    rest: &[bool],
     levels: &[Vec<&TemplateSamples>],
     bands: &[(usize, usize)],
     params: &RefineParams,
-) -> Option<Refined> {
+) -> Option<(Vec<LevelEnds>, Vec<RefinedLevel>)> {
     let n = seq.len() / fdims;
     let count = levels.len();
     if n == 0 || count == 0 {
@@ -433,6 +446,30 @@ pub(crate) fn refine(
         }
     }
     placed.reverse();
+    Some((fwd, placed))
+}
+
+/// The refined segmentation, in samples.
+pub(crate) struct Refined {
+    /// Per level, in order.
+    pub levels: Vec<RefinedLevel>,
+    /// Per boundary between levels l and l+1, its confidence in [0, 1].
+    pub boundary_confidence: Vec<f64>,
+}
+
+/// Aligns the levels' templates with the sequence (`fdims` features per sample) within
+/// `bands` (first and last sample each level may cover); `None` when no placement fits.
+pub(crate) fn refine(
+    seq: &[f64],
+    fdims: usize,
+    rest: &[bool],
+    levels: &[Vec<&TemplateSamples>],
+    bands: &[(usize, usize)],
+    params: &RefineParams,
+) -> Option<Refined> {
+    let n = seq.len() / fdims;
+    let count = levels.len();
+    let (fwd, placed) = align(seq, fdims, levels, bands, params)?;
     // Backwards: the same programme on the reversed sequence, templates and order.
     let reversed_seq: Vec<f64> = seq.chunks_exact(fdims).rev().flatten().copied().collect();
     let reversed_templates: Vec<Vec<TemplateSamples>> = levels
