@@ -326,11 +326,23 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     h.state_mut().session.segmentation.doubtful_below = 1.0;
     h.run();
     let all = listed(h.state(), 1.0);
-    assert_eq!(
-        all.len(),
-        2 * 3,
-        "three boundaries in each of two proposals: {all:?}"
-    );
+    let unsure: usize = h
+        .state()
+        .session
+        .proposals
+        .list
+        .iter()
+        .map(|p| {
+            assert_eq!(
+                p.boundary_confidences.len(),
+                3,
+                "three boundaries a proposal"
+            );
+            p.boundary_confidences.iter().filter(|&&c| c < 1.0).count()
+        })
+        .sum();
+    assert!(!all.is_empty());
+    assert_eq!(all.len(), unsure, "every boundary not fully sure: {all:?}");
     for text in &all {
         h.get_by_label(text).scroll_to_me();
     }

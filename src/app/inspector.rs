@@ -264,8 +264,13 @@ impl SegmentationState {
         for proposal in &view.proposals.list {
             let name = names.get(proposal.prototype).map_or("?", String::as_str);
             let worst = proposal.deltas.iter().cloned().fold(0.0, f64::max);
+            let delta = if proposal.deltas.is_empty() {
+                "eqs. 1-4 could not place them".to_string()
+            } else {
+                format!("largest δ {worst:.3}")
+            };
             ui.label(format!(
-                "{name}: {} primitives, largest δ {worst:.3}",
+                "{name}: {} primitives, {delta}",
                 proposal.cuts.len()
             ));
         }
@@ -286,8 +291,8 @@ impl SegmentationState {
                     .text("confidence"),
             )
             .on_hover_text(
-                "A boundary's confidence is the lesser of its primitives': one minus the ratio \
-                 of the chosen match's δ to the best clearly different placement's",
+                "A boundary's confidence: how much more the best segmentation with this \
+                 boundary clearly elsewhere costs, relative to its two primitives' cost",
             );
         });
         let primitive = |i: usize| {

@@ -1,7 +1,8 @@
-//! Automatic segmentation of a project's prototypes from a template prototype (section 2.2,
-//! eqs. 1-4), as the editor runs it in the background: the template's cuts give the templates'
-//! key features, every other prototype is segmented against them, and the δ curves (Fig. 8) and
-//! feature alignments are kept for the inspector. Also the key-feature frames that boundaries
+//! Automatic segmentation of a project's prototypes from a template prototype (section 2.2), as
+//! the editor runs it in the background: the template's cuts give the templates, every other
+//! prototype is segmented against them by aligning whole trajectories
+//! ([`crate::segmentation::segment_with_templates`], with a confidence per boundary), and eqs.
+//! 1-4's δ curves (Fig. 8) and feature alignments are kept for the inspector. Also the key-feature frames that boundaries
 //! snap to, and a guess of characteristic points from point names.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -9,25 +10,29 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::features::{key_features, parse_point_specs, reduced_trajectory};
 use crate::motion::Motion;
 use crate::segmentation::{
-    segment_sequence, templates_from_cuts, SegmentationParams, Template, WindowMatch,
+    segment_sequence, segment_with_templates, templates_from_cuts, SegmentationParams, Template,
+    WindowMatch,
 };
 
 /// A proposed segmentation of one prototype, with what the inspector shows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Proposal {
     pub prototype: usize,
-    /// One `(start, end)` per primitive.
+    /// One `(start, end)` per primitive, where it moves (a pause between two belongs to
+    /// neither).
     pub cuts: Vec<(usize, usize)>,
-    /// δ of eq. 4 of each chosen match.
+    /// δ of eq. 4 of each primitive's match by eqs. 1-4 alone (empty when they could not
+    /// place the primitives).
     pub deltas: Vec<f64>,
-    /// Per primitive, δ at every window position (Fig. 8).
+    /// Per primitive, δ at every window position (Fig. 8; empty as `deltas`).
     pub curves: Vec<Vec<WindowMatch>>,
     /// Frames of the prototype's key features (the `matched` indices of [`WindowMatch`]).
     pub sequence_features: Vec<usize>,
     /// Per primitive, frames of the template's key features.
     pub template_features: Vec<Vec<usize>>,
-    /// How sure each primitive is ([`crate::segmentation::confidences`]).
-    pub confidences: Vec<f64>,
+    /// How sure each boundary between primitives l and l + 1 is
+    /// ([`crate::segmentation::Segmentation::boundary_confidence`]).
+    pub boundary_confidences: Vec<f64>,
 }
 
 /// Boundaries below this confidence are doubtful by default: the editor marks and lists them.
@@ -42,17 +47,17 @@ pub struct DoubtfulBoundary {
 }
 
 impl Proposal {
-    /// The boundaries between neighbouring primitives whose confidence (the lesser of the two
-    /// primitives') is below `threshold`.
+    /// The boundaries between neighbouring primitives whose confidence is below `threshold`,
+    /// each at the frame where the later primitive starts.
     pub fn doubtful_boundaries(&self, threshold: f64) -> Vec<DoubtfulBoundary> {
-        crate::segmentation::boundary_confidences(&self.confidences)
-            .into_iter()
+        self.boundary_confidences
+            .iter()
             .enumerate()
-            .filter(|(_, c)| *c < threshold)
-            .filter_map(|(after, confidence)| {
+            .filter(|(_, c)| **c < threshold)
+            .filter_map(|(after, &confidence)| {
                 Some(DoubtfulBoundary {
                     after,
-                    frame: self.cuts.get(after)?.1,
+                    frame: self.cuts.get(after + 1)?.0,
                     confidence,
                 })
             })
@@ -114,20 +119,39 @@ pub fn segment_prototypes(
                 if d != dims {
                     return Err(format!("{}: {d} coordinates, template {dims}", motion.name));
                 }
-                segment_sequence(&templates, &k, d, motion.fps(), params)
-                    .map_err(|e| format!("{}: {e}", motion.name))
+                let r = segment_with_templates(
+                    std::slice::from_ref(&templates),
+                    &k,
+                    d,
+                    motion.fps(),
+                    params,
+                )
+                .map_err(|e| format!("{}: {e}", motion.name))?;
+                // Eqs. 1-4 for the inspector's δ curves; a sequence they cannot place still
+                // has its proposal.
+                Ok((
+                    r,
+                    segment_sequence(&templates, &k, d, motion.fps(), params).ok(),
+                ))
             });
             progress.fetch_add(1, Ordering::Relaxed);
-            let r = made?;
-            let confidences = crate::segmentation::confidences(&r);
+            let (r, first) = made?;
+            let (deltas, curves, sequence_features) = match first {
+                Some(f) => (
+                    f.segments.iter().map(|s| s.delta).collect(),
+                    f.curves,
+                    f.sequence_features.frames,
+                ),
+                None => (Vec::new(), Vec::new(), Vec::new()),
+            };
             Ok(Proposal {
                 prototype: *index,
                 cuts: r.segments.iter().map(|s| (s.start, s.end)).collect(),
-                deltas: r.segments.iter().map(|s| s.delta).collect(),
-                curves: r.curves,
-                sequence_features: r.sequence_features.frames,
+                deltas,
+                curves,
+                sequence_features,
                 template_features: template_features.clone(),
-                confidences,
+                boundary_confidences: r.boundary_confidence,
             })
         })
         .collect())
@@ -250,17 +274,17 @@ mod tests {
     fn doubtful_boundaries_are_those_below_the_threshold() {
         let p = super::Proposal {
             prototype: 0,
-            cuts: vec![(0, 10), (10, 20), (20, 30)],
+            cuts: vec![(0, 10), (12, 20), (20, 30)],
             deltas: vec![0.0; 3],
             curves: Vec::new(),
             sequence_features: Vec::new(),
             template_features: Vec::new(),
-            confidences: vec![0.9, 0.2, 0.6],
+            boundary_confidences: vec![0.2, 0.6],
         };
         let d = p.doubtful_boundaries(0.3);
-        assert_eq!(d.len(), 2, "{d:?}");
-        assert_eq!((d[0].after, d[0].frame, d[0].confidence), (0, 10, 0.2));
-        assert_eq!((d[1].after, d[1].frame), (1, 20));
+        assert_eq!(d.len(), 1, "{d:?}");
+        assert_eq!((d[0].after, d[0].frame, d[0].confidence), (0, 12, 0.2));
+        assert_eq!(p.doubtful_boundaries(0.7).len(), 2);
         assert!(p.doubtful_boundaries(0.1).is_empty());
     }
 
