@@ -282,6 +282,8 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
     let mut by_sequence = vec![(0usize, 0usize); STYLES.len()];
     let mut sequences = 0;
     let mut errors: Vec<i64> = Vec::new();
+    // (wrong, counted) of boundaries right after a wrong one.
+    let mut after_wrong = (0usize, 0usize);
     let stride = if cfg!(debug_assertions) {
         debug_stride
     } else {
@@ -332,6 +334,13 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
             by_template[ti].1 += o.total;
             by_sequence[si].0 += o.right;
             by_sequence[si].1 += o.total;
+            // Cascades: how often the boundary after a wrong one is wrong too.
+            for w in o.graded.windows(2) {
+                if !w[0].1 {
+                    after_wrong.1 += 1;
+                    after_wrong.0 += !w[1].1 as usize;
+                }
+            }
             graded.extend(o.graded);
             errors.extend(o.errors);
             if let Some(ok) = o.mirror_ok {
@@ -395,6 +404,13 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
         pct((right, total)),
     );
     eprintln!("  {}", split(hstmm::segmentation::DOUBTFUL_CONFIDENCE));
+    eprintln!(
+        "  after a wrong boundary the next is wrong in {} of {} ({:.1} %; {:.1} % of all are wrong)",
+        after_wrong.0,
+        after_wrong.1,
+        pct(after_wrong),
+        100.0 - pct((right, total))
+    );
     for t in [0.1, 0.5, 0.7] {
         eprintln!("  {}", split(t));
     }

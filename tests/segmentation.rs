@@ -104,9 +104,12 @@ fn finds_the_boundaries_of_sloppy_performances() {
 /// 0.4 s, 1 mm noise) are measured: at least 95 % (the issue asks 97 %).
 #[test]
 fn harsh_performances_are_mostly_right() {
-    let (right, total, sequences, perfect, _) = run(synth::HARSH, 0..12, 3, false);
+    let (right, total, sequences, perfect, wrong) = run(synth::HARSH, 0..12, 3, false);
     let (first, ..) = run(synth::HARSH, 0..12, 3, true);
     eprintln!("harsh, eqs. 1-4 alone: {first} of {total}");
     eprintln!("harsh: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right");
+    for w in &wrong {
+        eprintln!("  {w}");
+    }
     assert!(right as f64 >= 0.95 * total as f64, "{right} of {total}");
 }
