@@ -50,7 +50,11 @@ pub(crate) fn cycle_of(
     let by_lag: Vec<f64> = (0..=max_lag + 1)
         .map(|lag| if lag < min_lag - 1 { 0.0 } else { mean_at(lag) })
         .collect();
-    let baseline_lags: Vec<usize> = (min_lag..m.saturating_sub(min_lag)).step_by(3).collect();
+    // At most 64 lags, so that a long template costs no more than a few of its own passes.
+    let span = m.saturating_sub(2 * min_lag);
+    let baseline_lags: Vec<usize> = (min_lag..m.saturating_sub(min_lag))
+        .step_by((span / 64).max(3))
+        .collect();
     if baseline_lags.is_empty() {
         return None;
     }

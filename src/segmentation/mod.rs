@@ -88,6 +88,12 @@ pub enum SegmentationError {
     },
     #[error("the templates' trajectories cannot be aligned with the sequence's {samples} samples in order")]
     NoAlignment { samples: usize },
+    #[error("{primitives} primitives over {samples} samples is more than the alignment's limit of {limit} (cut the sequence or lower rate_hz)")]
+    TooLarge {
+        primitives: usize,
+        samples: usize,
+        limit: usize,
+    },
 }
 
 /// The key features of one template primitive, and its whole trajectory for the refinement.
@@ -535,15 +541,24 @@ pub fn segment_with_templates(
     for set in sets {
         same_dims(set, dims)?;
     }
-    let kin = crate::features::kinematics(kappa, dims, fps, &params.features)?;
     let frames = kappa.len() / dims.max(1);
+    let rp = &params.refine;
+    // Each pass keeps a few numbers per primitive and sample: bounded before anything is made.
+    let full_samples = frames.div_ceil(((fps / rp.rate_hz.max(1e-9)).round() as usize).max(1));
+    if count.saturating_mul(full_samples) > MAX_PRIMITIVE_SAMPLES {
+        return Err(SegmentationError::TooLarge {
+            primitives: count,
+            samples: full_samples,
+            limit: MAX_PRIMITIVE_SAMPLES,
+        });
+    }
+    let kin = crate::features::kinematics(kappa, dims, fps, &params.features)?;
     if frames < 2 {
         return Err(SegmentationError::SequenceTooShort {
             features: frames,
             primitives: count,
         });
     }
-    let rp = &params.refine;
     let norm = refine::normalisation(&kin.smooth, &kin.velocity, dims);
     let fdims = 2 * dims;
     // Where each primitive is: the whole sequence searched at a coarse rate, fine enough that
@@ -620,6 +635,10 @@ pub fn segment_with_templates(
         boundary_confidence: refined.boundary_confidence,
     })
 }
+
+/// Primitives times sequence samples the alignment takes on (each of its two passes keeps 40
+/// bytes per primitive and sample: 160 MB at this limit).
+const MAX_PRIMITIVE_SAMPLES: usize = 4_000_000;
 
 /// The coarse alignment samples the shortest template at least this many times.
 const COARSE_SAMPLES_PER_TEMPLATE: f64 = 8.0;
@@ -774,5 +793,28 @@ mod tests {
             segment_with_templates(&[], &kappa, 3, 100.0, &SegmentationParams::default()),
             Err(SegmentationError::NoTemplates)
         ));
+    }
+
+    #[test]
+    fn an_absurdly_long_sequence_is_refused_before_it_is_aligned() {
+        let (kappa, cuts) = moves(&[0.8, 0.6], 0.4, 0.3);
+        let params = SegmentationParams::default();
+        let templates = templates_from_cuts(&kappa, 3, 100.0, &cuts, &params).unwrap();
+        // Two primitives over 2.1 million samples (5.8 hours at 100 Hz, aligned at 100 Hz).
+        let mut params = params;
+        params.refine.rate_hz = 100.0;
+        let long = vec![0.0; 2_100_000 * 3];
+        let e = segment_with_templates(&[templates], &long, 3, 100.0, &params).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                SegmentationError::TooLarge {
+                    primitives: 2,
+                    samples: 2_100_000,
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 }
