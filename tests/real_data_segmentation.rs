@@ -12,6 +12,10 @@
 //! within 5 % of the shorter neighbour's duration, or anywhere in the rest between the two
 //! actions (every point slower than 0.15 m/s relative to the hips, touching the cross-fade).
 //!
+//! The same again with templates of three styles (the pair's and the next two), each primitive
+//! matched with whichever fits. Both print the share of boundaries right, how wrong the
+//! doubtful (low-confidence) boundaries are against the others, and cascades.
+//!
 //! `cargo test --release --test real_data_segmentation -- --nocapture` prints the table the
 //! README quotes.
 
