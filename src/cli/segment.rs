@@ -2,8 +2,8 @@
 //! [--body-frame] [--first-stage] [--json | --jsonl] [--curves] [--jobs N]`: automatic
 //! segmentation of sequences from hand-cut templates by aligning whole trajectories (section
 //! 2.2's task; `--first-stage`: eqs. 1-4 alone), with a confidence for every primitive and
-//! boundary; many sequences are segmented on all cores, one JSON line each (a file that fails is `{file, error}` and the rest go on), with a
-//! progress bar on stderr when it is a terminal.
+//! boundary; many sequences are segmented on all cores, one JSON line each (a file that fails
+//! is `{file, error}` and the rest go on), with a progress bar on stderr when it is a terminal.
 
 use super::error::CliError;
 use std::path::PathBuf;
