@@ -605,8 +605,15 @@ pub fn segment_with_templates(
             bands[l].0 = hi;
         }
     }
-    let (seq, rest, levels) = (&fine.seq, &fine.rest, fine.levels());
-    let refined = refine::refine(seq, fdims, rest, &levels, &bands, rp)
+    // Rest only matters for the confidences, which only the fine pass gives.
+    let rest = refine::rest_samples(
+        &kin.velocity,
+        dims,
+        (0..samples).map(|i| i * step),
+        &norm,
+        rp,
+    );
+    let refined = refine::refine(&fine.seq, fdims, &rest, &fine.levels(), &bands, rp)
         .ok_or(SegmentationError::NoAlignment { samples })?;
     // Each primitive where it moves: a pause between two primitives belongs to neither.
     let segments: Vec<Segment> = refined
@@ -649,7 +656,6 @@ struct Sampled {
     step: usize,
     samples: usize,
     seq: Vec<f64>,
-    rest: Vec<bool>,
     /// Per primitive, one template per set.
     templates: Vec<Vec<refine::TemplateSamples>>,
 }
@@ -674,7 +680,6 @@ impl Sampled {
             step,
             samples,
             seq: refine::feature_samples(&kin.smooth, &kin.velocity, dims, at(), norm, rp),
-            rest: refine::rest_samples(&kin.velocity, dims, at(), norm, rp),
             templates: (0..count)
                 .map(|l| {
                     sets.iter()

@@ -209,12 +209,8 @@ pub(crate) fn distance(a: &[f64], b: &[f64], points: f64) -> f64 {
 pub(crate) struct LevelEnds {
     /// Least total cost with this level's template ending at sample i (∞: impossible).
     cost: Vec<f64>,
-    /// The sample this level was entered at on that path.
-    entry: Vec<usize>,
-    /// The last sample aligned with the template's first (after any pause before it).
-    active_start: Vec<usize>,
-    /// The first sample aligned with the template's last (before any pause after it).
-    active_end: Vec<usize>,
+    /// Where that path entered the level and moved.
+    origin: Vec<Origin>,
     /// Which of the level's templates.
     template: Vec<usize>,
 }
@@ -222,8 +218,11 @@ pub(crate) struct LevelEnds {
 /// Where a path through one template's alignment came from.
 #[derive(Clone, Copy)]
 struct Origin {
+    /// The sample the level was entered at.
     entry: usize,
+    /// The last sample aligned with the template's first (after any pause before it).
     active_start: usize,
+    /// The first sample aligned with the template's last (before any pause after it).
     active_end: usize,
 }
 
@@ -246,9 +245,7 @@ fn level_pass(
     let n = seq.len() / fdims;
     let mut ends = LevelEnds {
         cost: vec![f64::INFINITY; n],
-        entry: vec![usize::MAX; n],
-        active_start: vec![usize::MAX; n],
-        active_end: vec![usize::MAX; n],
+        origin: vec![NO_ORIGIN; n],
         template: vec![usize::MAX; n],
     };
     let (lo, hi) = (band.0, band.1.min(n.saturating_sub(1)));
@@ -331,9 +328,7 @@ fn level_pass(
             let last = row_cost[m - 1];
             if last < ends.cost[i] {
                 ends.cost[i] = last;
-                ends.entry[i] = row[m - 1].entry;
-                ends.active_start[i] = row[m - 1].active_start;
-                ends.active_end[i] = row[m - 1].active_end;
+                ends.origin[i] = row[m - 1];
                 ends.template[i] = t;
             }
             std::mem::swap(&mut prev_cost, &mut row_cost);
@@ -419,7 +414,8 @@ pub(crate) fn align(
         .min_by(|a, b| a.1.total_cmp(&b.1))?;
     let mut placed = Vec::with_capacity(count);
     for l in (0..count).rev() {
-        let entry = fwd[l].entry[end];
+        let origin = fwd[l].origin[end];
+        let entry = origin.entry;
         if entry == usize::MAX || entry > end {
             return None;
         }
@@ -436,8 +432,8 @@ pub(crate) fn align(
         placed.push(RefinedLevel {
             first: entry,
             last: end,
-            active_start: fwd[l].active_start[end].clamp(entry, end),
-            active_end: fwd[l].active_end[end].clamp(entry, end),
+            active_start: origin.active_start.clamp(entry, end),
+            active_end: origin.active_end.clamp(entry, end),
             template: fwd[l].template[end],
             cost: own / (end - entry + 1) as f64,
         });
