@@ -720,7 +720,7 @@ fn template_samples(
     }
     let values =
         refine::feature_samples(&smooth, &velocity, dims, 0..count, &t.normalisation, params);
-    let points = (dims / 3).max(1) as f64;
+    let points = refine::points_of(dims);
     let cycle = cycle::cycle_of(&values, 2 * dims, rate, |a, b| {
         refine::distance(a, b, points)
     });

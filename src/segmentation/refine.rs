@@ -13,8 +13,12 @@
 //! - each sequence sample costs the distance to the template sample it is aligned with, so
 //!   every segmentation is scored jointly by one sum over the sequence: one badly matching
 //!   primitive cannot move its neighbours unless that makes the whole sum smaller;
-//! - a template may run up to four times as fast as performed or be held (each skipped or
-//!   held sample costs [`RefineParams::warp_penalty`] more); holding its first or last sample
+//! - samples are compared by the sum of absolute differences ([`distance`]), so a point a
+//!   style holds elsewhere (a bent back, a raised elbow) weighs no more than its share;
+//! - a template may run up to [`RefineParams::max_speedup`] times as fast as performed or be
+//!   held (each skipped or held sample costs [`RefineParams::warp_penalty`] more): a style
+//!   may hurry through or leave out a part of a movement (a shorter hold, a smaller wind-up)
+//!   as well as dwell on one; holding its first or last sample
 //!   costs nothing extra, so a pause before or after a primitive is absorbed;
 //! - a template that repeats a movement (a walk's steps, a wave) may loop back one period or
 //!   skip one forward at that cost ([`super::cycle`]): a style changes how many cycles are
@@ -47,6 +51,10 @@ pub struct RefineParams {
     pub velocity_weight: f64,
     /// Extra cost of a step that runs the template faster or holds it inside.
     pub warp_penalty: f64,
+    /// A template may run up to this many times as fast as performed (skipping up to one
+    /// fewer of its samples a step).
+    #[serde(default = "default_max_speedup")]
+    pub max_speedup: usize,
     /// Cost of a sequence sample no primitive explains (before the first, after the last).
     pub unexplained_cost: f64,
     /// Samples per second of the first, coarse alignment over the whole sequence, which
@@ -66,6 +74,7 @@ impl Default for RefineParams {
             rate_hz: 30.0,
             velocity_weight: 1.0,
             warp_penalty: 0.1,
+            max_speedup: default_max_speedup(),
             unexplained_cost: 2.0,
             coarse_rate_hz: default_coarse_rate_hz(),
             band: 0.5,
@@ -78,6 +87,10 @@ fn default_coarse_rate_hz() -> f64 {
     5.0
 }
 
+fn default_max_speedup() -> usize {
+    11
+}
+
 impl RefineParams {
     /// The first setting out of range, named with its value.
     pub fn validate(&self) -> Result<(), (&'static str, f64)> {
@@ -86,6 +99,7 @@ impl RefineParams {
             ("coarse_rate_hz", self.coarse_rate_hz, 1.0..=1000.0),
             ("velocity_weight", self.velocity_weight, 0.0..=1e3),
             ("warp_penalty", self.warp_penalty, 0.0..=1e3),
+            ("max_speedup", self.max_speedup as f64, 1.0..=100.0),
             ("unexplained_cost", self.unexplained_cost, 0.0..=1e3),
             ("band", self.band, 0.0..=100.0),
             ("rest_speed", self.rest_speed, 0.0..=1e3),
@@ -137,7 +151,7 @@ pub(crate) fn normalisation(smooth: &[f64], velocity: &[f64], dims: usize) -> No
         .flat_map(|frame| frame.iter().zip(&mean).map(|(v, m)| (v - m).powi(2)))
         .sum();
     let speed: f64 = velocity.iter().map(|v| v * v).sum();
-    let points = (dims / 3).max(1) as f64;
+    let points = points_of(dims);
     let position_scale = (spread / count / points).sqrt();
     let velocity_scale = (speed / count / points).sqrt();
     Normalisation {
@@ -185,7 +199,7 @@ pub(crate) fn rest_samples(
     norm: &Normalisation,
     params: &RefineParams,
 ) -> Vec<bool> {
-    let points = (dims / 3).max(1) as f64;
+    let points = points_of(dims);
     frames
         .map(|f| {
             let speed = velocity[f * dims..(f + 1) * dims]
@@ -199,10 +213,32 @@ pub(crate) fn rest_samples(
         .collect()
 }
 
-/// Distance of two samples per characteristic point: two poses and velocities one spread and
-/// one RMS speed apart in every point are 2^½ apart.
+/// Distance of two samples ([`feature_samples`]): half their L1 distance, per characteristic
+/// point (`points` of them). Two poses and velocities one spread and one RMS speed apart along
+/// one axis in every point are 1 apart. Summing absolute differences rather than squares
+/// lets a point a style holds elsewhere (a bent back, a raised elbow) weigh no more than its
+/// share, and needs no square root in the alignment's inner loop.
 pub(crate) fn distance(a: &[f64], b: &[f64], points: f64) -> f64 {
-    (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / points).sqrt()
+    // Four sums side by side, which the compiler keeps in vector registers.
+    let mut sums = [0.0f64; 4];
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let rest: f64 = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .map(|(x, y)| (x - y).abs())
+        .sum();
+    for (p, q) in a4.zip(b4) {
+        for k in 0..4 {
+            sums[k] += (p[k] - q[k]).abs();
+        }
+    }
+    (sums[0] + sums[1] + sums[2] + sums[3] + rest) * 0.5 / points
+}
+
+/// The characteristic points of κ with `dims` coordinates.
+pub(crate) fn points_of(dims: usize) -> f64 {
+    dims.div_ceil(3).max(1) as f64
 }
 
 /// The best alignment of one level ending at each sequence sample.
@@ -250,7 +286,12 @@ fn level_pass(
     };
     let (lo, hi) = (band.0, band.1.min(n.saturating_sub(1)));
     let eta = params.warp_penalty;
-    let points = (fdims / 6).max(1) as f64;
+    let points = points_of(fdims / 2);
+    let max_skip = params.max_speedup.saturating_sub(1);
+    // The cheapest earlier cell of the previous sample a skip may come from, as a window
+    // minimum of its cost less `eta` per sample (the skip penalty grows by `eta` a sample).
+    // (A queue kept in a vector: each row pushes every k once, `head` is its front.)
+    let mut window: Vec<usize> = Vec::new();
     for (t, template) in templates.iter().enumerate() {
         let m = template.len(fdims);
         if m == 0 {
@@ -261,7 +302,10 @@ fn level_pass(
         let Some(first) = (lo..=hi).find(|&i| entry_cost[i].is_finite()) else {
             continue;
         };
-        let reach = template.cycle.as_ref().map_or(4, |c| c.period.max(4));
+        let reach = template
+            .cycle
+            .as_ref()
+            .map_or(max_skip + 1, |c| c.period.max(max_skip + 1));
         let mut top = 0usize;
         // Costs and where paths came from, for the previous and the current sample.
         let mut prev_cost = vec![f64::INFINITY; m];
@@ -271,6 +315,8 @@ fn level_pass(
         let cycle = template.cycle.as_ref();
         for i in first..=hi {
             let s = &seq[i * fdims..(i + 1) * fdims];
+            window.clear();
+            let mut head = 0;
             for j in 0..=top {
                 let c = distance(s, &template.values[j * fdims..(j + 1) * fdims], points);
                 // The cheapest way in: its cost and which previous cell (`m`: entering here).
@@ -287,9 +333,23 @@ fn level_pass(
                     take(prev_cost[0], 0);
                 } else {
                     take(prev_cost[j - 1], j - 1);
-                    // Up to four times as fast as the template, each skipped sample penalised.
-                    for skip in 1..=3usize.min(j - 1) {
-                        take(prev_cost[j - 1 - skip] + eta * skip as f64, j - 1 - skip);
+                    // Faster than the template: from j - 1 - skip, each skipped sample
+                    // penalised (the window holds k from j - 1 - max_skip to j - 2).
+                    if j >= 2 && max_skip > 0 {
+                        let k = j - 2;
+                        let value = |k: usize| prev_cost[k] - eta * k as f64;
+                        let v = value(k);
+                        while window.len() > head
+                            && window.last().is_some_and(|&b| value(b) >= v)
+                        {
+                            window.pop();
+                        }
+                        window.push(k);
+                        while window[head] + 1 + max_skip < j {
+                            head += 1;
+                        }
+                        let k = window[head];
+                        take(value(k) + eta * (j - 1) as f64, k);
                     }
                     // Held: free at the end (a pause after the primitive), else penalised.
                     let hold = if j == m - 1 { 0.0 } else { eta };
