@@ -451,9 +451,9 @@ fn real_sequences_across_styles() {
         t.first_right,
         t.total
     );
-    // 58.6 % over every pair (release), 52.7 % over the debug build's every third.
+    // 69.0 % over every pair (release), 64.9 % over the debug build's every third.
     assert!(
-        t.right as f64 >= 0.5 * t.total as f64,
+        t.right as f64 >= 0.6 * t.total as f64,
         "{} of {}",
         t.right,
         t.total
@@ -478,11 +478,11 @@ fn real_sequences_from_three_template_styles() {
     let Some(data) = common::shared_data("real_sequences_from_three_template_styles") else {
         return;
     };
-    // Every seventh pair in a debug build (30 sequences).
+    // Every seventh pair in a debug build (30 sequences): 90.5 %; 82.7 % over every pair.
     let t = across_styles(&load(&data), 2, 7);
     assert!(t.sequences >= 30);
     assert!(
-        t.right as f64 >= 0.65 * t.total as f64,
+        t.right as f64 >= 0.8 * t.total as f64,
         "{} of {}",
         t.right,
         t.total

@@ -101,7 +101,7 @@ fn finds_the_boundaries_of_sloppy_performances() {
 }
 
 /// The harsher performances (±30 % durations, ±25 % warps, ±20 % amplitudes, pauses up to
-/// 0.4 s, 1 mm noise) are measured: at least 95 % (the issue asks 97 %).
+/// 0.4 s, 1 mm noise): at least 97 %, as the issue asks.
 #[test]
 fn harsh_performances_are_mostly_right() {
     let (right, total, sequences, perfect, wrong) = run(synth::HARSH, 0..12, 3, false);
@@ -111,5 +111,5 @@ fn harsh_performances_are_mostly_right() {
     for w in &wrong {
         eprintln!("  {w}");
     }
-    assert!(right as f64 >= 0.95 * total as f64, "{right} of {total}");
+    assert!(right as f64 >= 0.97 * total as f64, "{right} of {total}");
 }

@@ -73,7 +73,7 @@ impl Default for RefineParams {
         Self {
             rate_hz: 30.0,
             velocity_weight: 1.0,
-            warp_penalty: 0.1,
+            warp_penalty: 0.02,
             max_speedup: default_max_speedup(),
             unexplained_cost: 2.0,
             coarse_rate_hz: default_coarse_rate_hz(),
@@ -604,4 +604,4 @@ pub(crate) fn refine(
 
 /// A boundary whose best alternative costs this fraction of its two primitives' cost more
 /// has confidence 1.
-const CONFIDENT_MARGIN: f64 = 0.06;
+const CONFIDENT_MARGIN: f64 = 0.03;
