@@ -339,9 +339,7 @@ fn level_pass(
                         let k = j - 2;
                         let value = |k: usize| prev_cost[k] - eta * k as f64;
                         let v = value(k);
-                        while window.len() > head
-                            && window.last().is_some_and(|&b| value(b) >= v)
-                        {
+                        while window.len() > head && window.last().is_some_and(|&b| value(b) >= v) {
                             window.pop();
                         }
                         window.push(k);
