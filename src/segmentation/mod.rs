@@ -787,6 +787,27 @@ mod tests {
         }
     }
 
+    /// A style may perform a movement several times as fast as the example (a quick wave
+    /// against a slow one): up to `max_speedup`.
+    #[test]
+    fn much_faster_performances_are_cut_at_their_own_moves() {
+        let (template, cuts) = moves(&[3.0, 2.4, 3.6], 0.4, 0.3);
+        let (seq, truth) = moves(&[0.5, 0.4, 0.6], 0.25, 0.3);
+        let params = SegmentationParams::default();
+        let r = segment(&template, &cuts, &seq, 3, 100.0, &params).unwrap();
+        // Each primitive holds its whole move and no part of its neighbours' (a boundary
+        // anywhere in the pause between two moves is right).
+        for (l, (seg, &(s, e))) in r.segments.iter().zip(&truth).enumerate() {
+            let tol = (e - s) / 20 + 3;
+            let after_previous = l == 0 || seg.start + tol >= truth[l - 1].1;
+            let before_next = l + 1 == truth.len() || seg.end <= truth[l + 1].0 + tol;
+            assert!(
+                seg.start <= s + tol && seg.end + tol >= e && after_previous && before_next,
+                "{seg:?} vs {s}..{e}"
+            );
+        }
+    }
+
     #[test]
     fn bad_refinement_settings_are_named() {
         let (kappa, cuts) = moves(&[0.8, 0.6], 0.4, 0.3);
@@ -794,6 +815,10 @@ mod tests {
         params.refine.rate_hz = f64::NAN;
         let e = segment(&kappa, &cuts, &kappa, 3, 100.0, &params).unwrap_err();
         assert!(e.to_string().contains("rate_hz"), "{e}");
+        let mut params = SegmentationParams::default();
+        params.refine.max_speedup = 0;
+        let e = segment(&kappa, &cuts, &kappa, 3, 100.0, &params).unwrap_err();
+        assert!(e.to_string().contains("max_speedup"), "{e}");
         assert!(matches!(
             segment_with_templates(&[], &kappa, 3, 100.0, &SegmentationParams::default()),
             Err(SegmentationError::NoTemplates)
