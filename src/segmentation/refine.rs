@@ -84,7 +84,7 @@ impl Default for RefineParams {
 }
 
 fn default_coarse_rate_hz() -> f64 {
-    5.0
+    7.5
 }
 
 fn default_max_speedup() -> usize {
