@@ -2,8 +2,9 @@
 //! the editor runs it in the background: the template's cuts give the templates, every other
 //! prototype is segmented against them by aligning whole trajectories
 //! ([`crate::segmentation::segment_with_templates`], with a confidence per boundary), and eqs.
-//! 1-4's δ curves (Fig. 8) and feature alignments are kept for the inspector. Also the key-feature frames that boundaries
-//! snap to, and a guess of characteristic points from point names.
+//! 1-4's δ curves (Fig. 8) and feature alignments are kept for the inspector. Also the
+//! key-feature frames that boundaries snap to, and a guess of characteristic points from
+//! point names.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 

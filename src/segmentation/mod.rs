@@ -544,7 +544,7 @@ pub fn segment_with_templates(
     let frames = kappa.len() / dims.max(1);
     let rp = &params.refine;
     // Each pass keeps a few numbers per primitive and sample: bounded before anything is made.
-    let full_samples = frames.div_ceil(((fps / rp.rate_hz.max(1e-9)).round() as usize).max(1));
+    let full_samples = frames.div_ceil(frames_per_sample(fps, rp.rate_hz));
     if count.saturating_mul(full_samples) > MAX_PRIMITIVE_SAMPLES {
         return Err(SegmentationError::TooLarge {
             primitives: count,
@@ -650,6 +650,11 @@ const MAX_PRIMITIVE_SAMPLES: usize = 4_000_000;
 /// The coarse alignment samples the shortest template at least this many times.
 const COARSE_SAMPLES_PER_TEMPLATE: f64 = 8.0;
 
+/// Recording frames per alignment sample at `rate_hz` (decimation, never interpolation).
+fn frames_per_sample(fps: f64, rate_hz: f64) -> usize {
+    ((fps / rate_hz.max(1e-9)).round() as usize).max(1)
+}
+
 /// The sequence and every set's templates as features at one sample rate.
 struct Sampled {
     /// Sequence frames per sample.
@@ -671,7 +676,7 @@ impl Sampled {
         rp: &RefineParams,
     ) -> Self {
         let frames = kin.smooth.len() / dims.max(1);
-        let step = ((fps / rate_hz.max(1e-9)).round() as usize).max(1);
+        let step = frames_per_sample(fps, rate_hz);
         let samples = frames.div_ceil(step);
         let at = || (0..samples).map(|i| i * step);
         let rate = fps / step as f64;

@@ -18,8 +18,8 @@
 //! - a template may run up to [`RefineParams::max_speedup`] times as fast as performed or be
 //!   held (each skipped or held sample costs [`RefineParams::warp_penalty`] more): a style
 //!   may hurry through or leave out a part of a movement (a shorter hold, a smaller wind-up)
-//!   as well as dwell on one; holding its first or last sample
-//!   costs nothing extra, so a pause before or after a primitive is absorbed;
+//!   as well as dwell on one; holding its first or last sample costs nothing extra, so a
+//!   pause before or after a primitive is absorbed;
 //! - a template that repeats a movement (a walk's steps, a wave) may loop back one period or
 //!   skip one forward at that cost ([`super::cycle`]): a style changes how many cycles are
 //!   performed, not only how fast;
