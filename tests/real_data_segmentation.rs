@@ -451,9 +451,9 @@ fn real_sequences_across_styles() {
         t.first_right,
         t.total
     );
-    // 70.1 % over every pair (release), 66.1 % over the debug build's every third.
+    // 75.0 % over every pair (release), 73.1 % over the debug build's every third.
     assert!(
-        t.right as f64 >= 0.6 * t.total as f64,
+        t.right as f64 >= 0.68 * t.total as f64,
         "{} of {}",
         t.right,
         t.total
@@ -478,7 +478,7 @@ fn real_sequences_from_three_template_styles() {
     let Some(data) = common::shared_data("real_sequences_from_three_template_styles") else {
         return;
     };
-    // Every seventh pair in a debug build (30 sequences): 90.5 %; 84.1 % over every pair.
+    // Every seventh pair in a debug build (30 sequences): 92.4 %; 83.7 % over every pair.
     let t = across_styles(&load(&data), 2, 7);
     assert!(t.sequences >= 30);
     assert!(

@@ -824,6 +824,10 @@ mod tests {
         params.refine.max_speedup = 0;
         let e = segment(&kappa, &cuts, &kappa, 3, 100.0, &params).unwrap_err();
         assert!(e.to_string().contains("max_speedup"), "{e}");
+        let mut params = SegmentationParams::default();
+        params.refine.position_saturation = -1.0;
+        let e = segment(&kappa, &cuts, &kappa, 3, 100.0, &params).unwrap_err();
+        assert!(e.to_string().contains("position_saturation"), "{e}");
         assert!(matches!(
             segment_with_templates(&[], &kappa, 3, 100.0, &SegmentationParams::default()),
             Err(SegmentationError::NoTemplates)

@@ -13,6 +13,10 @@
 //! - each sequence sample costs the distance to the template sample it is aligned with, so
 //!   every segmentation is scored jointly by one sum over the sequence: one badly matching
 //!   primitive cannot move its neighbours unless that makes the whole sum smaller;
+//! - each normalised coordinate saturates ([`saturate`]): a pose or a speed far from the
+//!   recording's usual ones (a hand held high through a whole wave, a wave three times as
+//!   vigorous) counts about as much as one a little outside them, so a style's exaggeration of
+//!   one movement does not outweigh the shape the movement shares with the template;
 //! - samples are compared by the sum of absolute differences ([`distance`]), so a point a
 //!   style holds elsewhere (a bent back, a raised elbow) weighs no more than its share;
 //! - a template may run up to [`RefineParams::max_speedup`] times as fast as performed or be
@@ -49,6 +53,14 @@ pub struct RefineParams {
     pub rate_hz: f64,
     /// Weight of the normalised velocity against the normalised position.
     pub velocity_weight: f64,
+    /// A normalised position coordinate (in the recording's spreads from its mean) saturates
+    /// at about this ([`saturate`]); 0 leaves it linear.
+    #[serde(default = "default_position_saturation")]
+    pub position_saturation: f64,
+    /// A normalised velocity coordinate (in the recording's RMS speeds) saturates at about
+    /// this; 0 leaves it linear.
+    #[serde(default = "default_velocity_saturation")]
+    pub velocity_saturation: f64,
     /// Extra cost of a step that runs the template faster or holds it inside.
     pub warp_penalty: f64,
     /// A template may run up to this many times as fast as performed (skipping up to one
@@ -73,6 +85,8 @@ impl Default for RefineParams {
         Self {
             rate_hz: 30.0,
             velocity_weight: 1.0,
+            position_saturation: default_position_saturation(),
+            velocity_saturation: default_velocity_saturation(),
             warp_penalty: 0.02,
             max_speedup: default_max_speedup(),
             unexplained_cost: 2.0,
@@ -81,6 +95,14 @@ impl Default for RefineParams {
             rest_speed: 0.1,
         }
     }
+}
+
+fn default_position_saturation() -> f64 {
+    0.7
+}
+
+fn default_velocity_saturation() -> f64 {
+    1.5
 }
 
 fn default_coarse_rate_hz() -> f64 {
@@ -98,6 +120,8 @@ impl RefineParams {
             ("rate_hz", self.rate_hz, 1.0..=1000.0),
             ("coarse_rate_hz", self.coarse_rate_hz, 1.0..=1000.0),
             ("velocity_weight", self.velocity_weight, 0.0..=1e3),
+            ("position_saturation", self.position_saturation, 0.0..=1e3),
+            ("velocity_saturation", self.velocity_saturation, 0.0..=1e3),
             ("warp_penalty", self.warp_penalty, 0.0..=1e3),
             ("max_speedup", self.max_speedup as f64, 1.0..=100.0),
             ("unexplained_cost", self.unexplained_cost, 0.0..=1e3),
@@ -169,7 +193,8 @@ pub(crate) fn normalisation(smooth: &[f64], velocity: &[f64], dims: usize) -> No
     }
 }
 
-/// Features of `frames`: position then weighted velocity, `2 * dims` values a sample.
+/// Features of `frames`: normalised position, then weighted normalised velocity, each
+/// coordinate saturated ([`saturate`]); `2 * dims` values a sample.
 pub(crate) fn feature_samples(
     smooth: &[f64],
     velocity: &[f64],
@@ -179,15 +204,37 @@ pub(crate) fn feature_samples(
     params: &RefineParams,
 ) -> Vec<f64> {
     let mut out = Vec::new();
+    let (p_sat, v_sat) = (params.position_saturation, params.velocity_saturation);
     for f in frames {
         for c in 0..dims {
-            out.push((smooth[f * dims + c] - norm.mean[c]) / norm.position_scale);
+            let x = (smooth[f * dims + c] - norm.mean[c]) / norm.position_scale;
+            out.push(saturate(x, p_sat));
         }
         for c in 0..dims {
-            out.push(params.velocity_weight * velocity[f * dims + c] / norm.velocity_scale);
+            let v = velocity[f * dims + c] / norm.velocity_scale;
+            out.push(params.velocity_weight * saturate(v, v_sat));
         }
     }
     out
+}
+
+/// `x` squashed smoothly towards ±`limit`, which is `x` near 0 and reaches the limit at three
+/// times it; a limit of 0 (or less) leaves `x` as it is.
+///
+/// `limit · g(x / limit)` with g tanh's Padé approximant u (27 + u²) / (27 + 9 u²), within
+/// 2.5 % of tanh, monotone (g' = 9 (u² - 9)² / (27 + 9 u²)² ≥ 0) and 1 with slope 0 at
+/// u = 3, beyond which it stays 1. A third of libm's tanh's time: it runs for every
+/// coordinate of every sample of both passes.
+pub(crate) fn saturate(x: f64, limit: f64) -> f64 {
+    if limit <= 0.0 {
+        return x;
+    }
+    let u = x / limit;
+    if u.abs() >= 3.0 {
+        return limit * u.signum();
+    }
+    let u2 = u * u;
+    limit * u * (27.0 + u2) / (27.0 + 9.0 * u2)
 }
 
 /// Whether each of `frames` is at rest: κ's speed, divided by the recording's RMS speed, below
@@ -214,8 +261,9 @@ pub(crate) fn rest_samples(
 }
 
 /// Distance of two samples ([`feature_samples`]): half their L1 distance, per characteristic
-/// point (`points` of them). Two poses and velocities one spread and one RMS speed apart along
-/// one axis in every point are 1 apart. Summing absolute differences rather than squares
+/// point (`points` of them). Two samples one unit apart in one position and one velocity
+/// coordinate of every point (units after saturation) are 1 apart. Summing absolute
+/// differences rather than squares
 /// lets a point a style holds elsewhere (a bent back, a raised elbow) weigh no more than its
 /// share, and needs no square root in the alignment's inner loop.
 pub(crate) fn distance(a: &[f64], b: &[f64], points: f64) -> f64 {
@@ -603,3 +651,42 @@ pub(crate) fn refine(
 /// A boundary whose best alternative costs this fraction of its two primitives' cost more
 /// has confidence 1.
 const CONFIDENT_MARGIN: f64 = 0.03;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Saturation keeps order and sign, never passes its limit, and is the identity near 0
+        /// (and everywhere with a limit of 0).
+        #[test]
+        fn saturation_is_monotone_bounded_and_linear_near_zero(
+            a in -50.0f64..50.0,
+            b in -50.0f64..50.0,
+            limit in 0.1f64..10.0,
+        ) {
+            let (sa, sb) = (saturate(a, limit), saturate(b, limit));
+            if a < b {
+                prop_assert!(sa <= sb);
+            }
+            prop_assert!(sa.abs() <= limit);
+            prop_assert_eq!(sa.signum(), a.signum());
+            let small = a * 1e-5 * limit;
+            prop_assert!((saturate(small, limit) - small).abs() <= 1e-9 * limit);
+            prop_assert_eq!(saturate(a, 0.0), a);
+            prop_assert!((saturate(a, limit) - limit * (a / limit).tanh()).abs() <= 0.025 * limit);
+        }
+    }
+
+    /// Projects saved before the saturation settings existed read with today's defaults.
+    #[test]
+    fn older_settings_read_with_default_saturation() {
+        let mut value = serde_json::to_value(RefineParams::default()).unwrap();
+        let object = value.as_object_mut().unwrap();
+        object.remove("position_saturation");
+        object.remove("velocity_saturation");
+        let read: RefineParams = serde_json::from_value(value).unwrap();
+        assert_eq!(read, RefineParams::default());
+    }
+}
