@@ -223,8 +223,8 @@ pub(crate) fn feature_samples(
 ///
 /// `limit · g(x / limit)` with g tanh's Padé approximant u (27 + u²) / (27 + 9 u²), within
 /// 2.5 % of tanh, monotone (g' = 9 (u² - 9)² / (27 + 9 u²)² ≥ 0) and 1 with slope 0 at
-/// u = 3, beyond which it stays 1. A third of libm's tanh's time: it runs for every
-/// coordinate of every sample of both passes.
+/// u = 3, beyond which it stays 1. No call to libm: it runs for every coordinate of every
+/// sample of both passes.
 pub(crate) fn saturate(x: f64, limit: f64) -> f64 {
     if limit <= 0.0 {
         return x;
@@ -263,9 +263,9 @@ pub(crate) fn rest_samples(
 /// Distance of two samples ([`feature_samples`]): half their L1 distance, per characteristic
 /// point (`points` of them). Two samples one unit apart in one position and one velocity
 /// coordinate of every point (units after saturation) are 1 apart. Summing absolute
-/// differences rather than squares
-/// lets a point a style holds elsewhere (a bent back, a raised elbow) weigh no more than its
-/// share, and needs no square root in the alignment's inner loop.
+/// differences rather than squares lets a point a style holds elsewhere (a bent back, a raised
+/// elbow) weigh no more than its share, and needs no square root in the alignment's inner
+/// loop.
 pub(crate) fn distance(a: &[f64], b: &[f64], points: f64) -> f64 {
     // Four sums side by side, which the compiler keeps in vector registers.
     let mut sums = [0.0f64; 4];
