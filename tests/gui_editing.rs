@@ -505,3 +505,30 @@ fn exaggerated_weights_show_where_the_time_guard_fires() {
         .next()
         .is_none());
 }
+
+/// The alignment's settings are in the segmentation panel's Settings, and an edit there is one
+/// undoable edit of the project like any other.
+#[test]
+fn an_alignment_setting_is_edited_in_the_panel_and_undone() {
+    let mut h = harness();
+    let before = h.state().editor.project.clone();
+    h.get_by_label("Settings").click_accesskit();
+    h.run();
+    let warp = h.get_by_role_and_label(egui::accesskit::Role::SpinButton, "warp penalty");
+    warp.focus();
+    h.run();
+    h.key_press(egui::Key::ArrowUp);
+    h.run();
+    let after = &h.state().editor.project.segmentation.refine;
+    assert!(
+        after.warp_penalty > before.segmentation.refine.warp_penalty,
+        "{} -> {}",
+        before.segmentation.refine.warp_penalty,
+        after.warp_penalty
+    );
+    h.get_by_role_and_label(egui::accesskit::Role::SpinButton, "max speed-up");
+    h.key_press(egui::Key::Escape);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().editor.project, before);
+}

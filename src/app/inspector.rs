@@ -443,7 +443,8 @@ impl HstmmApp {
     }
 }
 
-/// Smoothing and thresholds of the key features (section 2.1) and the skip penalty.
+/// Smoothing and thresholds of the key features (section 2.1), the skip penalty and the
+/// alignment's settings.
 fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
     let mut params = view.project.segmentation;
     let mut gesture = None;
@@ -460,18 +461,43 @@ fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
                 ("merge within (s)", &mut f.merge_s, 0.0..=1.0, 0.005, "Features closer than this are one"),
                 ("skip penalty", &mut params.skip_penalty, 0.0..=10.0, 0.01, "Cost of a skipped key feature in eq. 1 (0 as in the paper)"),
             ];
+            let mut row = |ui: &mut egui::Ui, label: &str, value: egui::DragValue, tip: &str| {
+                let l = ui.label(label).on_hover_text(tip);
+                let r = ui.add(value).labelled_by(l.id).on_hover_text(tip);
+                if r.changed() {
+                    gesture = Some(r.dragged().then(|| r.id.value()));
+                }
+                ui.end_row();
+            };
             egui::Grid::new("segmentation settings grid").show(ui, |ui| {
                 for (label, value, range, speed, tip) in rows {
-                    let l = ui.label(label).on_hover_text(tip);
-                    let r = ui
-                        .add(egui::DragValue::new(value).range(range).speed(speed))
-                        .labelled_by(l.id)
-                        .on_hover_text(tip);
-                    if r.changed() {
-                        gesture = Some(r.dragged().then(|| r.id.value()));
-                    }
-                    ui.end_row();
+                    row(ui, label, egui::DragValue::new(value).range(range).speed(speed), tip);
                 }
+            });
+            // The alignment of whole trajectories (what "Segment automatically" proposes).
+            ui.label("Alignment");
+            let a = &mut params.refine;
+            let rows: [(&str, &mut f64, std::ops::RangeInclusive<f64>, f64, &str); 9] = [
+                ("rate (Hz)", &mut a.rate_hz, 1.0..=240.0, 0.5, "Samples per second the trajectories are aligned at"),
+                ("coarse rate (Hz)", &mut a.coarse_rate_hz, 1.0..=240.0, 0.1, "Samples per second of the first pass over the whole sequence"),
+                ("search band", &mut a.band, 0.0..=10.0, 0.01, "The fine pass searches this many template durations around the coarse placement"),
+                ("velocity weight", &mut a.velocity_weight, 0.0..=10.0, 0.01, "Weight of the normalised velocity against the position"),
+                ("position saturation", &mut a.position_saturation, 0.0..=10.0, 0.01, "A position further than about this many spreads from the mean counts as this far (0: linear)"),
+                ("velocity saturation", &mut a.velocity_saturation, 0.0..=10.0, 0.01, "A velocity above about this many RMS speeds counts as this fast (0: linear)"),
+                ("warp penalty", &mut a.warp_penalty, 0.0..=10.0, 0.001, "Extra cost of a step that runs a template faster or holds it"),
+                ("unexplained cost", &mut a.unexplained_cost, 0.0..=100.0, 0.01, "Cost of a sequence sample before the first or after the last primitive"),
+                ("rest below", &mut a.rest_speed, 0.0..=10.0, 0.005, "Normalised speed under which a sample is at rest (for the confidences)"),
+            ];
+            egui::Grid::new("alignment settings grid").show(ui, |ui| {
+                for (label, value, range, speed, tip) in rows {
+                    row(ui, label, egui::DragValue::new(value).range(range).speed(speed), tip);
+                }
+                row(
+                    ui,
+                    "max speed-up",
+                    egui::DragValue::new(&mut a.max_speedup).range(1..=100),
+                    "A template may run up to this many times as fast as performed",
+                );
             });
         });
     let gesture = gesture?;

@@ -13,7 +13,10 @@ use crate::segmentation::SegmentationParams;
 /// The project format's version; files of newer versions are refused, not misread. Version 2:
 /// λ is the normalised λ of eq. 6 (a pure number); version 1 kept it in metres squared, which
 /// cannot be converted without the data, so a version-1 project opens with the default λ.
-pub const PROJECT_VERSION: u32 = 2;
+/// Version 3: the alignment's settings (`segmentation.refine`) can be edited in the editor;
+/// before, a project only kept the defaults of the day it was saved (a warp penalty of 0.1, a
+/// coarse pass at 5 Hz, no saturation), so a project of version 1 or 2 opens with today's.
+pub const PROJECT_VERSION: u32 = 3;
 /// Project files larger than this are not read.
 const MAX_PROJECT_BYTES: u64 = 64 << 20;
 
@@ -377,8 +380,12 @@ impl Project {
         if found < 2 {
             // λ in metres squared (version 1) means nothing on the normalised scale.
             project.lambda = crate::correspondence::DEFAULT_LAMBDA;
-            project.version = PROJECT_VERSION;
         }
+        if found < 3 {
+            // Nobody chose these: they are the defaults of the day the project was saved.
+            project.segmentation.refine = crate::segmentation::RefineParams::default();
+        }
+        project.version = PROJECT_VERSION;
         project.validate().map_err(|reason| ProjectError::Invalid {
             path: path.to_path_buf(),
             reason,
@@ -457,6 +464,34 @@ mod tests {
         assert_eq!(back.lambda, crate::correspondence::DEFAULT_LAMBDA);
         assert_eq!(back.version, PROJECT_VERSION);
         assert_eq!(back.weights, p.weights);
+    }
+
+    /// Alignment settings saved before they could be edited are the old defaults: a version-2
+    /// project opens with today's; a version-3 project keeps what was chosen.
+    #[test]
+    fn a_version_2_project_opens_with_todays_alignment_settings() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("old.json");
+        let mut p = sample(dir.path());
+        p.segmentation.refine.warp_penalty = 0.1;
+        p.segmentation.refine.coarse_rate_hz = 5.0;
+        p.segmentation.features.savgol.window_s = 0.3;
+        p.save(&path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let old = text.replace(&format!("\"version\": {PROJECT_VERSION}"), "\"version\": 2");
+        assert_ne!(old, text);
+        std::fs::write(&path, old).unwrap();
+        let back = Project::load(&path).unwrap();
+        assert_eq!(
+            back.segmentation.refine,
+            crate::segmentation::RefineParams::default()
+        );
+        assert_eq!(back.segmentation.features.savgol.window_s, 0.3);
+        assert_eq!(back.lambda, p.lambda);
+        assert_eq!(back.version, PROJECT_VERSION);
+        std::fs::write(&path, text).unwrap();
+        let kept = Project::load(&path).unwrap();
+        assert_eq!(kept.segmentation.refine, p.segmentation.refine);
     }
 
     #[test]
