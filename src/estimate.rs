@@ -817,7 +817,8 @@ pub type Candidate = (Vec<(usize, usize)>, usize);
 
 /// The performance cut into the model's primitives automatically (section 2.2): each
 /// prototype's hand cuts are a set of templates, and the performance is segmented with every
-/// set. Returns each segmentation that found all primitives, with the prototype whose templates
+/// set by aligning whole trajectories ([`crate::segmentation::segment_with_templates`], as
+/// `segment` and the editor do; a pause between two primitives belongs to neither). Returns each segmentation that found all primitives, with the prototype whose templates
 /// made it; δ of different template sets is not comparable, so the caller picks the one the
 /// model explains best ([`estimate`]'s residual: analysis by synthesis). κ is made of `points`
 /// (`A-B`: A relative to B).
@@ -829,7 +830,7 @@ pub fn segment_performance(
     params: &crate::segmentation::SegmentationParams,
 ) -> Result<Vec<Candidate>, String> {
     use crate::editor::auto_segment::kappa;
-    use crate::segmentation::{segment_sequence, templates_from_cuts};
+    use crate::segmentation::{segment_with_templates, templates_from_cuts};
     let (sequence, dims) = kappa(performance, points)?;
     let mut found_all: Vec<Candidate> = Vec::new();
     let mut last_error = String::from("no prototype to take templates from");
@@ -844,7 +845,8 @@ pub fn segment_performance(
             let templates =
                 templates_from_cuts(&template, dims, prototype.fps(), prototype_cuts, params)
                     .map_err(|e| format!("templates of {}: {e}", prototype.name))?;
-            segment_sequence(&templates, &sequence, dims, performance.fps(), params)
+            let sets = [templates];
+            segment_with_templates(&sets, &sequence, dims, performance.fps(), params)
                 .map_err(|e| format!("segmentation with {}'s templates: {e}", prototype.name))
         });
         match attempt {
