@@ -818,9 +818,10 @@ pub type Candidate = (Vec<(usize, usize)>, usize);
 /// The performance cut into the model's primitives automatically (section 2.2): each
 /// prototype's hand cuts are a set of templates, and the performance is segmented with every
 /// set by aligning whole trajectories ([`crate::segmentation::segment_with_templates`], as
-/// `segment` and the editor do; a pause between two primitives belongs to neither). Returns each segmentation that found all primitives, with the prototype whose templates
-/// made it; δ of different template sets is not comparable, so the caller picks the one the
-/// model explains best ([`estimate`]'s residual: analysis by synthesis). κ is made of `points`
+/// `segment` and the editor do; a pause between two primitives belongs to neither). Returns
+/// each segmentation that found all primitives, with the prototype whose templates made it;
+/// δ of different template sets is not comparable, so the caller picks the one the model
+/// explains best ([`estimate`]'s residual: analysis by synthesis). κ is made of `points`
 /// (`A-B`: A relative to B).
 pub fn segment_performance(
     prototypes: &[Motion],
