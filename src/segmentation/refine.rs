@@ -299,21 +299,23 @@ pub(crate) struct LevelEnds {
     template: Vec<usize>,
 }
 
-/// Where a path through one template's alignment came from.
+/// Where a path through one template's alignment came from (sample indices; a sequence has
+/// at most `MAX_PRIMITIVE_SAMPLES` samples, so they fit in 32 bits, which halves what each
+/// cell copies).
 #[derive(Clone, Copy)]
 struct Origin {
     /// The sample the level was entered at.
-    entry: usize,
+    entry: u32,
     /// The last sample aligned with the template's first (after any pause before it).
-    active_start: usize,
+    active_start: u32,
     /// The first sample aligned with the template's last (before any pause after it).
-    active_end: usize,
+    active_end: u32,
 }
 
 const NO_ORIGIN: Origin = Origin {
-    entry: usize::MAX,
-    active_start: usize::MAX,
-    active_end: usize::MAX,
+    entry: u32::MAX,
+    active_start: u32::MAX,
+    active_end: u32::MAX,
 };
 
 /// One level's alignment for every template of it: `entry_cost[i]` is the least cost of
@@ -414,19 +416,19 @@ fn level_pass(
                 }
                 let mut origin = match from {
                     k if k == m => Origin {
-                        entry: i,
-                        active_start: i,
-                        active_end: usize::MAX,
+                        entry: i as u32,
+                        active_start: i as u32,
+                        active_end: u32::MAX,
                     },
                     usize::MAX => NO_ORIGIN,
                     k => prev[k],
                 };
                 if j == 0 {
-                    origin.active_start = i;
+                    origin.active_start = i as u32;
                 }
                 // Reaching the template's last sample from another: where its movement ends.
                 if j == m - 1 && from != j {
-                    origin.active_end = i;
+                    origin.active_end = i as u32;
                 }
                 row_cost[j] = best + c;
                 row[j] = origin;
@@ -521,8 +523,11 @@ pub(crate) fn align(
     let mut placed = Vec::with_capacity(count);
     for l in (0..count).rev() {
         let origin = fwd[l].origin[end];
-        let entry = origin.entry;
-        if entry == usize::MAX || entry > end {
+        if origin.entry == u32::MAX {
+            return None;
+        }
+        let entry = origin.entry as usize;
+        if entry > end {
             return None;
         }
         let before = if l == 0 {
@@ -538,8 +543,8 @@ pub(crate) fn align(
         placed.push(RefinedLevel {
             first: entry,
             last: end,
-            active_start: origin.active_start.clamp(entry, end),
-            active_end: origin.active_end.clamp(entry, end),
+            active_start: (origin.active_start as usize).clamp(entry, end),
+            active_end: (origin.active_end as usize).clamp(entry, end),
             template: fwd[l].template[end],
             cost: own / (end - entry + 1) as f64,
         });
