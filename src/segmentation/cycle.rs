@@ -25,11 +25,11 @@ const PERIODIC_RATIO: f64 = 0.5;
 
 /// The template's cycle when at least two of them are in it; `values` holds `m` samples of
 /// `fdims` features at `rate_hz`, `distance` compares two samples.
-pub(crate) fn cycle_of(
-    values: &[f64],
+pub(crate) fn cycle_of<T>(
+    values: &[T],
     fdims: usize,
     rate_hz: f64,
-    distance: impl Fn(&[f64], &[f64]) -> f64,
+    distance: impl Fn(&[T], &[T]) -> f64,
 ) -> Option<Cycle> {
     let m = values.len() / fdims.max(1);
     let sample = |j: usize| &values[j * fdims..(j + 1) * fdims];

@@ -660,7 +660,7 @@ struct Sampled {
     /// Sequence frames per sample.
     step: usize,
     samples: usize,
-    seq: Vec<f64>,
+    seq: Vec<refine::Feature>,
     /// Per primitive, one template per set.
     templates: Vec<Vec<refine::TemplateSamples>>,
 }

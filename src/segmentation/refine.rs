@@ -139,9 +139,14 @@ impl RefineParams {
     }
 }
 
+/// A feature value as the alignment stores it: single precision, so that its inner loop
+/// compares twice as many coordinates an instruction as in double (costs are summed in
+/// double).
+pub(crate) type Feature = f32;
+
 /// One template as aligned: its samples' features, `fdims` values each.
 pub(crate) struct TemplateSamples {
-    pub values: Vec<f64>,
+    pub values: Vec<Feature>,
     /// Its period when it repeats a movement ([`super::cycle`]).
     pub cycle: Option<Cycle>,
 }
@@ -202,17 +207,17 @@ pub(crate) fn feature_samples(
     frames: impl Iterator<Item = usize>,
     norm: &Normalisation,
     params: &RefineParams,
-) -> Vec<f64> {
+) -> Vec<Feature> {
     let mut out = Vec::new();
     let (p_sat, v_sat) = (params.position_saturation, params.velocity_saturation);
     for f in frames {
         for c in 0..dims {
             let x = (smooth[f * dims + c] - norm.mean[c]) / norm.position_scale;
-            out.push(saturate(x, p_sat));
+            out.push(saturate(x, p_sat) as Feature);
         }
         for c in 0..dims {
             let v = velocity[f * dims + c] / norm.velocity_scale;
-            out.push(params.velocity_weight * saturate(v, v_sat));
+            out.push((params.velocity_weight * saturate(v, v_sat)) as Feature);
         }
     }
     out
@@ -266,22 +271,23 @@ pub(crate) fn rest_samples(
 /// differences rather than squares lets a point a style holds elsewhere (a bent back, a raised
 /// elbow) weigh no more than its share, and needs no square root in the alignment's inner
 /// loop.
-pub(crate) fn distance(a: &[f64], b: &[f64], points: f64) -> f64 {
-    // Four sums side by side, which the compiler keeps in vector registers.
-    let mut sums = [0.0f64; 4];
-    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
-    let rest: f64 = a4
+pub(crate) fn distance(a: &[Feature], b: &[Feature], points: f64) -> f64 {
+    // Eight sums side by side, which the compiler keeps in vector registers.
+    const LANES: usize = 8;
+    let mut sums = [0.0 as Feature; LANES];
+    let (a8, b8) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let rest: Feature = a8
         .remainder()
         .iter()
-        .zip(b4.remainder())
+        .zip(b8.remainder())
         .map(|(x, y)| (x - y).abs())
         .sum();
-    for (p, q) in a4.zip(b4) {
-        for k in 0..4 {
+    for (p, q) in a8.zip(b8) {
+        for k in 0..LANES {
             sums[k] += (p[k] - q[k]).abs();
         }
     }
-    (sums[0] + sums[1] + sums[2] + sums[3] + rest) * 0.5 / points
+    f64::from(sums.iter().sum::<Feature>() + rest) * 0.5 / points
 }
 
 /// The characteristic points of κ with `dims` coordinates.
@@ -321,7 +327,7 @@ const NO_ORIGIN: Origin = Origin {
 /// One level's alignment for every template of it: `entry_cost[i]` is the least cost of
 /// everything before a level entered at sample i.
 fn level_pass(
-    seq: &[f64],
+    seq: &[Feature],
     fdims: usize,
     templates: &[&TemplateSamples],
     band: (usize, usize),
@@ -449,7 +455,7 @@ fn level_pass(
 
 /// The levels' best ends, in order, for a sequence of `n` samples.
 fn forward(
-    seq: &[f64],
+    seq: &[Feature],
     fdims: usize,
     levels: &[Vec<&TemplateSamples>],
     bands: &[(usize, usize)],
@@ -502,7 +508,7 @@ pub(crate) struct RefinedLevel {
 /// The best placement of every level (forward pass and its trace back), and the forward
 /// pass's ends; `None` when no placement fits.
 pub(crate) fn align(
-    seq: &[f64],
+    seq: &[Feature],
     fdims: usize,
     levels: &[Vec<&TemplateSamples>],
     bands: &[(usize, usize)],
@@ -567,7 +573,7 @@ pub(crate) struct Refined {
 /// Aligns the levels' templates with the sequence (`fdims` features per sample) within
 /// `bands` (first and last sample each level may cover); `None` when no placement fits.
 pub(crate) fn refine(
-    seq: &[f64],
+    seq: &[Feature],
     fdims: usize,
     rest: &[bool],
     levels: &[Vec<&TemplateSamples>],
@@ -578,7 +584,7 @@ pub(crate) fn refine(
     let count = levels.len();
     let (fwd, placed) = align(seq, fdims, levels, bands, params)?;
     // Backwards: the same programme on the reversed sequence, templates and order.
-    let reversed_seq: Vec<f64> = seq.chunks_exact(fdims).rev().flatten().copied().collect();
+    let reversed_seq: Vec<Feature> = seq.chunks_exact(fdims).rev().flatten().copied().collect();
     let reversed_templates: Vec<Vec<TemplateSamples>> = levels
         .iter()
         .rev()
