@@ -3,12 +3,37 @@
 //! does not hold up a chunk of others), and a worker that panics makes the map report `None`
 //! instead of taking the caller down.
 
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Mutex, OnceLock};
 
-/// The cores to use (at least 1).
+/// The cores to use (at least 1), asked of the system once.
 pub fn cores() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
+    static CORES: OnceLock<usize> = OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+thread_local! {
+    /// Whether this thread is one of [`map`]'s workers, which already keep every core busy.
+    static IN_WORKER: Cell<bool> = const { Cell::new(false) };
+}
+
+/// `a` and `b` at once, `b` on another thread, when there is a core for it: not on a one-core
+/// machine, nor inside a [`map`] worker (whose siblings keep the other cores busy), where both
+/// run on the caller's thread. A panic in `b` goes on in the caller, as it would have there.
+pub fn join<A, B: Send>(a: impl FnOnce() -> A, b: impl FnOnce() -> B + Send) -> (A, B) {
+    if cores() < 2 || IN_WORKER.with(Cell::get) {
+        let first = a();
+        return (first, b());
+    }
+    std::thread::scope(|scope| {
+        let other = scope.spawn(b);
+        let first = a();
+        match other.join() {
+            Ok(second) => (first, second),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    })
 }
 
 /// `items` mapped through `f` on up to `threads` threads, in their order; `None` when a worker
@@ -27,6 +52,7 @@ pub fn map<T: Send, R: Send>(
     let outputs: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
     let work = || loop {
+        IN_WORKER.with(|w| w.set(true));
         let i = next.fetch_add(1, Ordering::Relaxed);
         let Some(slot) = inputs.get(i) else {
             break;
@@ -70,5 +96,12 @@ mod tests {
             x
         });
         assert_eq!(failed, None);
+    }
+
+    #[test]
+    fn join_gives_both_results_inside_and_outside_workers() {
+        assert_eq!(join(|| 2 + 2, || "four"), (4, "four"));
+        let nested = map((0..8u64).collect(), 2, |x| join(|| x, || x * 10)).unwrap();
+        assert_eq!(nested, (0..8u64).map(|x| (x, x * 10)).collect::<Vec<_>>());
     }
 }

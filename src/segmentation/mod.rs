@@ -574,13 +574,15 @@ pub fn segment_with_templates(
         .min(rp.rate_hz);
     let coarse = Sampled::new(&kin, dims, fps, sets, &norm, coarse_rate_hz, rp);
     let whole = vec![(0, coarse.samples - 1); count];
-    let (_, rough) = refine::align(&coarse.seq, fdims, &coarse.levels(), &whole, rp).ok_or(
-        SegmentationError::NoAlignment {
-            samples: coarse.samples,
-        },
-    )?;
+    // The full rate's features are made meanwhile on another core.
+    let (rough, fine) = crate::parallel::join(
+        || refine::align(&coarse.seq, fdims, &coarse.levels(), &whole, rp),
+        || Sampled::new(&kin, dims, fps, sets, &norm, rp.rate_hz, rp),
+    );
+    let (_, rough) = rough.ok_or(SegmentationError::NoAlignment {
+        samples: coarse.samples,
+    })?;
     // Its boundaries at the full rate, within `band` template durations of there.
-    let fine = Sampled::new(&kin, dims, fps, sets, &norm, rp.rate_hz, rp);
     let (step, samples) = (fine.step, fine.samples);
     let mut bands: Vec<(usize, usize)> = rough
         .iter()

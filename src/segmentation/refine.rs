@@ -582,43 +582,48 @@ pub(crate) fn refine(
 ) -> Option<Refined> {
     let n = seq.len() / fdims;
     let count = levels.len();
-    let (fwd, placed) = align(seq, fdims, levels, bands, params)?;
-    // Backwards: the same programme on the reversed sequence, templates and order.
-    let reversed_seq: Vec<Feature> = seq.chunks_exact(fdims).rev().flatten().copied().collect();
-    let reversed_templates: Vec<Vec<TemplateSamples>> = levels
-        .iter()
-        .rev()
-        .map(|ts| {
-            ts.iter()
-                .map(|t| TemplateSamples {
-                    values: t
-                        .values
-                        .chunks_exact(fdims)
-                        .rev()
-                        .flatten()
-                        .copied()
-                        .collect(),
-                    cycle: t.cycle.as_ref().map(|c| c.reversed(t.len(fdims))),
-                })
-                .collect()
-        })
-        .collect();
-    let reversed_levels: Vec<Vec<&TemplateSamples>> = reversed_templates
-        .iter()
-        .map(|ts| ts.iter().collect())
-        .collect();
-    let reversed_bands: Vec<(usize, usize)> = bands
-        .iter()
-        .rev()
-        .map(|&(lo, hi)| (n - 1 - hi.min(n - 1), n - 1 - lo.min(n - 1)))
-        .collect();
-    let bwd = forward(
-        &reversed_seq,
-        fdims,
-        &reversed_levels,
-        &reversed_bands,
-        params,
-    );
+    // Backwards: the same programme on the reversed sequence, templates and order (for the
+    // confidences), beside the forward alignment on another core.
+    let backward = || {
+        let reversed_seq: Vec<Feature> = seq.chunks_exact(fdims).rev().flatten().copied().collect();
+        let reversed_templates: Vec<Vec<TemplateSamples>> = levels
+            .iter()
+            .rev()
+            .map(|ts| {
+                ts.iter()
+                    .map(|t| TemplateSamples {
+                        values: t
+                            .values
+                            .chunks_exact(fdims)
+                            .rev()
+                            .flatten()
+                            .copied()
+                            .collect(),
+                        cycle: t.cycle.as_ref().map(|c| c.reversed(t.len(fdims))),
+                    })
+                    .collect()
+            })
+            .collect();
+        let reversed_levels: Vec<Vec<&TemplateSamples>> = reversed_templates
+            .iter()
+            .map(|ts| ts.iter().collect())
+            .collect();
+        let reversed_bands: Vec<(usize, usize)> = bands
+            .iter()
+            .rev()
+            .map(|&(lo, hi)| (n - 1 - hi.min(n - 1), n - 1 - lo.min(n - 1)))
+            .collect();
+        forward(
+            &reversed_seq,
+            fdims,
+            &reversed_levels,
+            &reversed_bands,
+            params,
+        )
+    };
+    let (aligned, bwd) =
+        crate::parallel::join(|| align(seq, fdims, levels, bands, params), backward);
+    let (fwd, placed) = aligned?;
     let boundary_confidence = (0..count.saturating_sub(1))
         .map(|l| {
             // Total cost with level l ending at sample i and level l + 1 starting at i + 1.
