@@ -616,13 +616,18 @@ pub fn performance_fields(
 const MIN_PRIMITIVE_FRAMES: usize = 4;
 /// Rounds over all boundaries.
 const REFINE_SWEEPS: usize = 3;
+/// A boundary's first step is its shorter neighbour's duration divided by this.
+const INITIAL_STEP_DIVISOR: usize = 32;
 
 /// Moves the boundaries of `cuts` (performance frames, e.g. from [`segment_performance`]) to
 /// where the model explains the performance best, by analysis by synthesis: coordinate descent
-/// on the boundaries (one shared by two neighbours moves for both), each tried a quarter of its
-/// shorter neighbour earlier and later, the step halved down to one frame, a move kept when the
-/// unexplained energy of the joint fit falls. Each try costs the correspondences of the two
-/// primitives it changes (the others are kept). Returns the cuts and their estimate.
+/// on the boundaries (one shared by two neighbours moves for both), each tried a step earlier
+/// and later, a move kept when the unexplained energy of the joint fit falls. The first step is
+/// a 32nd of its shorter neighbour (the cuts of [`segment_performance`] are a few frames off);
+/// a step that gains is doubled for the next try, up to a quarter of that neighbour (so cuts
+/// far off still come back), one that does not is halved, down to one frame. Each try costs
+/// the correspondences of the two primitives it changes (the others are kept). Returns the
+/// cuts and their estimate.
 pub fn refine_cuts(
     model: &HierarchicalModel,
     params: &HierarchyParams,
@@ -680,7 +685,8 @@ pub fn refine_cuts(
                 .map(|&(l, _)| cuts[l].1 - cuts[l].0)
                 .min()
                 .unwrap_or(1);
-            let mut step = (span / 4).max(1);
+            let widest = (span / 4).max(1);
+            let mut step = (span / INITIAL_STEP_DIVISOR).clamp(1, widest);
             loop {
                 let mut improved = false;
                 for direction in [-1i64, 1] {
@@ -713,7 +719,9 @@ pub fn refine_cuts(
                         break;
                     }
                 }
-                if !improved {
+                if improved {
+                    step = (step * 2).min(widest);
+                } else {
                     if step == 1 {
                         break;
                     }

@@ -428,3 +428,47 @@ fn refining_automatic_cuts_by_synthesis_finds_the_primitives_and_the_skill() {
         assert!((level - truth).abs() < 0.1, "skill {level} for {truth}");
     }
 }
+
+/// Cuts far off (every inner boundary 30 frames out of place, earlier and later in turn, as
+/// eqs. 1-4 alone left them) are brought back by the refinement, whose
+/// steps start small and grow while they gain.
+#[test]
+fn refining_cuts_far_off_brings_them_back() {
+    use hstmm::estimate::refine_cuts;
+    let (prototypes, cuts) = kata(&[BEGINNER, INTERMEDIATE, EXPERT]);
+    let params = HierarchyParams::default();
+    let model = HierarchicalModel::build(&prototypes, &cuts, &params).unwrap();
+    let labels = Labels::Numeric(vec![1.0, 2.0, 3.0]);
+    let options = EstimateParams::default();
+    let built = kata_sequence(INTERMEDIATE.towards(&EXPERT, 0.5)).unwrap();
+    let count = built.cuts.len();
+    // Boundary b (between primitives b and b + 1) moved 30 frames, earlier and later in turn.
+    let moved = |b: usize, f: usize| {
+        let shift = if b % 2 == 0 { -30 } else { 30 };
+        (f as i64 + shift) as usize
+    };
+    let far: Vec<(usize, usize)> = built
+        .cuts
+        .iter()
+        .enumerate()
+        .map(|(l, &(start, end))| {
+            (
+                if l == 0 { start } else { moved(l - 1, start) },
+                if l + 1 == count { end } else { moved(l, end) },
+            )
+        })
+        .collect();
+    let (refined, e) = refine_cuts(&model, &params, &built.motion, &far, &options).unwrap();
+    let off = refined
+        .iter()
+        .zip(&built.cuts)
+        .map(|(a, b)| a.0.abs_diff(b.0).max(a.1.abs_diff(b.1)))
+        .max()
+        .unwrap_or(0);
+    let LabelValue::Number(level) = label(&labels, &e.weights).0 else {
+        panic!("numeric labels give numbers");
+    };
+    eprintln!("from {far:?}: refined {refined:?} (off by {off} frames), skill {level:.3}");
+    assert!(off <= 6, "refined cuts {refined:?} vs {:?}", built.cuts);
+    assert!((level - 2.5).abs() < 0.1, "skill {level} for 2.5");
+}
