@@ -639,15 +639,30 @@ pub fn refine_cuts(
     let mut prepared = Prepared::new(model, params, performance, options)?;
     prepared.coarse = true;
     let mut cuts: Vec<(usize, usize)> = cuts.iter().map(|&c| prepared.to_model(c)).collect();
-    let mut cache: std::collections::HashMap<(usize, usize, usize), (PrimitiveTerms, Vec<f64>)> =
-        std::collections::HashMap::new();
-    // The unexplained energy of the joint fit for `cuts`.
-    let mut evaluate = |cuts: &[(usize, usize)]| -> Result<f64, EstimateError> {
-        for (l, &cut) in cuts.iter().enumerate() {
-            if let std::collections::hash_map::Entry::Vacant(v) = cache.entry((l, cut.0, cut.1)) {
-                v.insert(prepared.primitive(l, cut)?);
+    let mut cache: Cache = std::collections::HashMap::new();
+    // The correspondences `trials` need that are not yet known, on all cores.
+    let fill = |cache: &mut Cache, trials: &[&[(usize, usize)]]| -> Result<(), EstimateError> {
+        let mut missing: Vec<(usize, (usize, usize))> = Vec::new();
+        for trial in trials {
+            for (l, &cut) in trial.iter().enumerate() {
+                if !cache.contains_key(&(l, cut.0, cut.1)) && !missing.contains(&(l, cut)) {
+                    missing.push((l, cut));
+                }
             }
         }
+        let threads = crate::parallel::cores().min(missing.len());
+        let found = crate::parallel::map(missing.clone(), threads, |(l, cut)| {
+            prepared.primitive(l, cut)
+        })
+        .ok_or(MorphError::WorkerFailed)?;
+        for ((l, cut), terms) in missing.into_iter().zip(found) {
+            cache.insert((l, cut.0, cut.1), terms?);
+        }
+        Ok(())
+    };
+    // The unexplained energy of the joint fit for `cuts`.
+    let evaluate = |cache: &mut Cache, cuts: &[(usize, usize)]| -> Result<f64, EstimateError> {
+        fill(cache, &[cuts])?;
         let mut terms = Vec::with_capacity(cuts.len());
         let mut displacements = Vec::with_capacity(cuts.len());
         for (l, &cut) in cuts.iter().enumerate() {
@@ -663,7 +678,7 @@ pub fn refine_cuts(
         let e = fit_fields(model, &fields, options)?;
         Ok(e.primitives.iter().map(|p| p.unexplained_energy).sum())
     };
-    let mut best = evaluate(&cuts)?;
+    let mut best = evaluate(&mut cache, &cuts)?;
     let last = prepared.frames.saturating_sub(1);
     // A boundary: the positions (primitive, 0 = start / 1 = end) that share one frame.
     let handles = |cuts: &[(usize, usize)]| -> Vec<Vec<(usize, usize)>> {
@@ -688,29 +703,19 @@ pub fn refine_cuts(
             let widest = (span / 4).max(1);
             let mut step = (span / INITIAL_STEP_DIVISOR).clamp(1, widest);
             loop {
+                // Both tries, earlier then later (each when it keeps the cuts in order), their
+                // correspondences made side by side.
+                let trials: Vec<Vec<(usize, usize)>> = [-1i64, 1]
+                    .into_iter()
+                    .filter_map(|direction| {
+                        moved_boundary(&cuts, &handle, direction * step as i64, last)
+                    })
+                    .collect();
+                let wanted: Vec<&[(usize, usize)]> = trials.iter().map(Vec::as_slice).collect();
+                fill(&mut cache, &wanted)?;
                 let mut improved = false;
-                for direction in [-1i64, 1] {
-                    let mut trial = cuts.clone();
-                    let mut valid = true;
-                    for &(l, which) in &handle {
-                        let frame = if which == 0 { trial[l].0 } else { trial[l].1 } as i64;
-                        let to = frame + direction * step as i64;
-                        if to < 0 || to as usize > last {
-                            valid = false;
-                            break;
-                        }
-                        if which == 0 {
-                            trial[l].0 = to as usize;
-                        } else {
-                            trial[l].1 = to as usize;
-                        }
-                    }
-                    let ordered = trial.iter().all(|&(s, e)| s + MIN_PRIMITIVE_FRAMES <= e)
-                        && trial.windows(2).all(|w| w[0].1 <= w[1].0);
-                    if !valid || !ordered {
-                        continue;
-                    }
-                    let energy = evaluate(&trial)?;
+                for trial in trials {
+                    let energy = evaluate(&mut cache, &trial)?;
                     if energy < best {
                         best = energy;
                         cuts = trial;
@@ -737,6 +742,32 @@ pub fn refine_cuts(
     // The estimate of the cuts found, with the fine correspondences.
     let estimate = self::estimate(model, params, performance, &cuts, options)?;
     Ok((cuts, estimate))
+}
+
+/// Correspondence terms and displacements per (primitive, start, end) in model frames.
+type Cache = std::collections::HashMap<(usize, usize, usize), (PrimitiveTerms, Vec<f64>)>;
+
+/// `cuts` with one boundary (`handle`: the (primitive, 0 = start / 1 = end) positions at it)
+/// moved by `by` frames, or `None` when that leaves frames `0..=last` or puts the cuts out of
+/// order (every primitive keeps [`MIN_PRIMITIVE_FRAMES`]).
+fn moved_boundary(
+    cuts: &[(usize, usize)],
+    handle: &[(usize, usize)],
+    by: i64,
+    last: usize,
+) -> Option<Vec<(usize, usize)>> {
+    let mut trial = cuts.to_vec();
+    for &(l, which) in handle {
+        let cut = trial.get_mut(l)?;
+        let frame = if which == 0 { &mut cut.0 } else { &mut cut.1 };
+        let to = usize::try_from(*frame as i64 + by)
+            .ok()
+            .filter(|&to| to <= last)?;
+        *frame = to;
+    }
+    let ordered = trial.iter().all(|&(s, e)| s + MIN_PRIMITIVE_FRAMES <= e)
+        && trial.windows(2).all(|w| w[0].1 <= w[1].0);
+    ordered.then_some(trial)
 }
 
 /// Fits the weights to a performance's fields (the cheap part of [`estimate`]).
@@ -957,10 +988,16 @@ pub fn segment_and_estimate(
         });
     }
     let candidates = segment_performance(prototypes, cuts, points, as_recorded, segmentation)?;
+    // Every candidate's estimate, on all cores.
+    let estimates = crate::parallel::map(candidates, crate::parallel::cores(), |candidate| {
+        let e = estimate(model, params, performance, &candidate.0, options);
+        (e, candidate)
+    })
+    .ok_or_else(|| MorphError::WorkerFailed.to_string())?;
     let mut best: Option<(Estimate, Candidate)> = None;
     let mut error = String::from("no segmentation could be estimated");
-    for candidate in candidates {
-        match estimate(model, params, performance, &candidate.0, options) {
+    for (e, candidate) in estimates {
+        match e {
             Ok(e) if best.as_ref().is_none_or(|(b, _)| e.residual < b.residual) => {
                 best = Some((e, candidate))
             }

@@ -37,7 +37,8 @@ pub fn join<A, B: Send>(a: impl FnOnce() -> A, b: impl FnOnce() -> B + Send) -> 
 }
 
 /// `items` mapped through `f` on up to `threads` threads, in their order; `None` when a worker
-/// panicked. One thread (or one item) maps on the caller's thread.
+/// panicked. One thread (or one item, or a call from inside a worker) maps on the caller's
+/// thread.
 pub fn map<T: Send, R: Send>(
     items: Vec<T>,
     threads: usize,
@@ -45,14 +46,14 @@ pub fn map<T: Send, R: Send>(
 ) -> Option<Vec<R>> {
     let n = items.len();
     let threads = threads.min(n).max(1);
-    if threads == 1 {
+    // Inside another map's worker the other cores are busy already.
+    if threads == 1 || IN_WORKER.with(Cell::get) {
         return Some(items.into_iter().map(f).collect());
     }
     let inputs: Vec<Mutex<Option<T>>> = items.into_iter().map(|t| Mutex::new(Some(t))).collect();
     let outputs: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
     let work = || loop {
-        IN_WORKER.with(|w| w.set(true));
         let i = next.fetch_add(1, Ordering::Relaxed);
         let Some(slot) = inputs.get(i) else {
             break;
@@ -66,7 +67,14 @@ pub fn map<T: Send, R: Send>(
         }
     };
     let all_joined = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..threads).map(|_| scope.spawn(work)).collect();
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    IN_WORKER.with(|w| w.set(true));
+                    work()
+                })
+            })
+            .collect();
         // Joined here, so that a panic comes back as an error rather than through the scope.
         handles.into_iter().all(|h| h.join().is_ok())
     });
@@ -103,5 +111,10 @@ mod tests {
         assert_eq!(join(|| 2 + 2, || "four"), (4, "four"));
         let nested = map((0..8u64).collect(), 2, |x| join(|| x, || x * 10)).unwrap();
         assert_eq!(nested, (0..8u64).map(|x| (x, x * 10)).collect::<Vec<_>>());
+        let inner = map((0..4u64).collect(), 2, |x| {
+            map(vec![x, x + 1], 2, |y| y * y)
+        })
+        .unwrap();
+        assert_eq!(inner[3], Some(vec![9, 16]));
     }
 }
