@@ -159,6 +159,9 @@ struct Outcome {
     graded: Vec<(f64, bool)>,
     wrong: Vec<String>,
     mirror_ok: Option<bool>,
+    /// Whether each wave's found segment covers its own wave (intersection over union at
+    /// least one half), whatever its boundaries' precision: the two told apart.
+    mirror_apart: Option<bool>,
     /// Found minus true boundary frame, per boundary.
     errors: Vec<i64>,
     /// Boundaries eqs. 1-4 alone got right.
@@ -175,6 +178,7 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
         .collect();
     // Eqs. 1-4 alone with the first set, for comparison.
     let first_stage = segment_sequence(&sets[0], &kappa(&sequence.motion), dims, fps, &params);
+    let both_waves = actions.contains(&1) && actions.contains(&10);
     let result = match segment_with_templates(&sets, &kappa(&sequence.motion), dims, fps, &params) {
         Ok(r) => r,
         Err(e) => {
@@ -186,7 +190,8 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
                 wrong: vec![format!("failed: {e}")],
                 errors: Vec::new(),
                 first_right: 0,
-                mirror_ok: Some(false).filter(|_| actions.contains(&1) && actions.contains(&10)),
+                mirror_ok: Some(false).filter(|_| both_waves),
+                mirror_apart: Some(false).filter(|_| both_waves),
             };
         }
     };
@@ -198,6 +203,7 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
         graded: Vec::new(),
         wrong: Vec::new(),
         mirror_ok: None,
+        mirror_apart: None,
         errors: Vec::new(),
         first_right: 0,
     };
@@ -258,6 +264,16 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
         let both =
             |l: usize| (l == 0 || boundary_ok[l - 1]) && (l + 1 == actions.len() || boundary_ok[l]);
         outcome.mirror_ok = Some(both(i) && both(j));
+        let covers = |l: usize| {
+            let (found, truth) = (&result.segments[l], sequence.cuts[l]);
+            let shared = found
+                .end
+                .min(truth.1)
+                .saturating_sub(found.start.max(truth.0));
+            let union = found.end.max(truth.1) - found.start.min(truth.0);
+            2 * shared >= union
+        };
+        outcome.mirror_apart = Some(covers(i) && covers(j));
     }
     outcome
 }
@@ -272,6 +288,9 @@ struct Totals {
     /// others.
     doubtful_wrong_pct: f64,
     confident_wrong_pct: f64,
+    /// Sequences with both waves, and those whose waves were told apart.
+    mirror_sequences: usize,
+    mirror_apart: usize,
 }
 
 /// Every ordered pair of styles (template style, sequence style), one sequence each, segmented
@@ -281,7 +300,7 @@ struct Totals {
 fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
     let (mut right, mut total, mut first_right) = (0, 0, 0);
     let mut graded = Vec::new();
-    let (mut mirror_right, mut mirror_total) = (0, 0);
+    let (mut mirror_right, mut mirror_total, mut mirror_apart) = (0, 0, 0);
     let mut by_template = vec![(0usize, 0usize); STYLES.len()];
     let mut by_sequence = vec![(0usize, 0usize); STYLES.len()];
     let mut sequences = 0;
@@ -347,6 +366,7 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
             }
             graded.extend(o.graded);
             errors.extend(o.errors);
+            mirror_apart += o.mirror_apart.unwrap_or(false) as usize;
             if let Some(ok) = o.mirror_ok {
                 mirror_total += 1;
                 mirror_right += ok as usize;
@@ -403,7 +423,7 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
         )
     };
     eprintln!(
-        "real cross-style, templates from {} style(s): {right} of {total} boundaries right ({:.1} %) over {sequences} sequences; both waves right in {mirror_right} of {mirror_total}",
+        "real cross-style, templates from {} style(s): {right} of {total} boundaries right ({:.1} %) over {sequences} sequences; both waves right in {mirror_right} of {mirror_total}, told apart (each found wave over its own, intersection over union >= 0.5) in {mirror_apart}",
         1 + extra,
         pct((right, total)),
     );
@@ -430,6 +450,8 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
         sequences,
         doubtful_wrong_pct: wrong_rate(&doubtful),
         confident_wrong_pct: wrong_rate(&confident),
+        mirror_sequences: mirror_total,
+        mirror_apart,
     }
 }
 
@@ -458,7 +480,20 @@ fn real_sequences_across_styles() {
         t.right,
         t.total
     );
+    // Waves told apart: 92 of 103 (release), 31 of 35 (debug).
+    waves_told_apart(&t, 0.8);
     confidence_tells(&t);
+}
+
+/// Both waves' segments cover their own waves in at least `share` of the sequences with both.
+fn waves_told_apart(t: &Totals, share: f64) {
+    assert!(t.mirror_sequences > 0);
+    assert!(
+        t.mirror_apart as f64 >= share * t.mirror_sequences as f64,
+        "waves told apart in {} of {}",
+        t.mirror_apart,
+        t.mirror_sequences
+    );
 }
 
 /// Doubtful boundaries are the ones to inspect: wrong several times as often as the rest.
@@ -487,6 +522,8 @@ fn real_sequences_from_three_template_styles() {
         t.right,
         t.total
     );
+    // Waves told apart: 106 of 108 (release), 14 of 14 (debug).
+    waves_told_apart(&t, 0.9);
     confidence_tells(&t);
 }
 
