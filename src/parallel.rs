@@ -1,7 +1,9 @@
 //! Work spread over the machine's cores: one order-keeping parallel map that the synthesis's
-//! output segments and batch commands share. Items are handed out one at a time (a slow item
-//! does not hold up a chunk of others), and a worker that panics makes the map report `None`
-//! instead of taking the caller down.
+//! output segments, batch commands and the analysis by synthesis share, and a join of two jobs
+//! (the segmentation's forward and backward passes). Items are handed out one at a time (a
+//! slow item does not hold up a chunk of others), and a worker that panics makes the map report
+//! `None` instead of taking the caller down. Inside a map's worker both run on that worker:
+//! its siblings already keep the other cores busy.
 
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
