@@ -379,38 +379,76 @@ fn real_walks_are_recognised_by_style_and_other_actions_explained_worse() {
     assert!(others > 0, "no run, dash or bow take found");
 }
 
+/// A model of three kata skill levels (labelled 1, 2, 3) and what refining cuts needs.
+struct SkillModel {
+    prototypes: Vec<Motion>,
+    cuts: Vec<Vec<(usize, usize)>>,
+    params: HierarchyParams,
+    model: HierarchicalModel,
+    options: EstimateParams,
+}
+
+impl SkillModel {
+    fn new() -> Self {
+        let (prototypes, cuts) = kata(&[BEGINNER, INTERMEDIATE, EXPERT]);
+        let params = HierarchyParams::default();
+        let model = HierarchicalModel::build(&prototypes, &cuts, &params).unwrap();
+        SkillModel {
+            prototypes,
+            cuts,
+            params,
+            model,
+            options: EstimateParams::default(),
+        }
+    }
+
+    /// The skill the weights give.
+    fn skill(&self, weights: &[f64]) -> f64 {
+        let labels = Labels::Numeric(vec![1.0, 2.0, 3.0]);
+        let LabelValue::Number(level) = label(&labels, weights).0 else {
+            panic!("numeric labels give numbers");
+        };
+        level
+    }
+}
+
+/// The most frames any start or end of `found` is from `truth`'s.
+fn frames_off(found: &[(usize, usize)], truth: &[(usize, usize)]) -> usize {
+    found
+        .iter()
+        .zip(truth)
+        .map(|(a, b)| a.0.abs_diff(b.0).max(a.1.abs_diff(b.1)))
+        .max()
+        .unwrap_or(0)
+}
+
 #[test]
 fn refining_automatic_cuts_by_synthesis_finds_the_primitives_and_the_skill() {
     use hstmm::estimate::{refine_cuts, segment_performance};
-    let (prototypes, cuts) = kata(&[BEGINNER, INTERMEDIATE, EXPERT]);
-    let params = HierarchyParams::default();
-    let model = HierarchicalModel::build(&prototypes, &cuts, &params).unwrap();
-    let labels = Labels::Numeric(vec![1.0, 2.0, 3.0]);
-    let options = EstimateParams::default();
+    let skill = SkillModel::new();
+    let SkillModel {
+        prototypes,
+        cuts,
+        params,
+        model,
+        options,
+    } = &skill;
     let points = hstmm::editor::auto_segment::default_points(&prototypes[0]);
     for t in [0.3, 0.7] {
         let built = kata_sequence(INTERMEDIATE.towards(&EXPERT, t)).unwrap();
         let candidates = segment_performance(
-            &prototypes,
-            &cuts,
+            prototypes,
+            cuts,
             &points,
             &built.motion,
             &hstmm::segmentation::SegmentationParams::default(),
         )
         .unwrap();
         let (found, _) = &candidates[0];
-        let before = estimate(&model, &params, &built.motion, found, &options).unwrap();
-        let (refined, e) = refine_cuts(&model, &params, &built.motion, found, &options).unwrap();
-        let off = |c: &[(usize, usize)]| {
-            c.iter()
-                .zip(&built.cuts)
-                .map(|(a, b)| a.0.abs_diff(b.0).max(a.1.abs_diff(b.1)))
-                .max()
-                .unwrap_or(0)
-        };
-        let LabelValue::Number(level) = label(&labels, &e.weights).0 else {
-            panic!("numeric labels give numbers");
-        };
+        let before = estimate(model, params, &built.motion, found, options).unwrap();
+        let (refined, e) = refine_cuts(model, params, &built.motion, found, options).unwrap();
+        let off = |c: &[(usize, usize)]| frames_off(c, &built.cuts);
+        let level = skill.skill(&e.weights);
         eprintln!(
             "t {t}: found {found:?} (off by {} frames, residual {:.3}), refined {refined:?} (off by {} frames, residual {:.4}), skill {level:.3}",
             off(found),
@@ -430,16 +468,12 @@ fn refining_automatic_cuts_by_synthesis_finds_the_primitives_and_the_skill() {
 }
 
 /// Cuts far off (every inner boundary 30 frames out of place, earlier and later in turn, as
-/// eqs. 1-4 alone left them) are brought back by the refinement, whose
-/// steps start small and grow while they gain.
+/// eqs. 1-4 alone left them) are brought back by the refinement, whose steps start small and
+/// grow while they gain.
 #[test]
 fn refining_cuts_far_off_brings_them_back() {
     use hstmm::estimate::refine_cuts;
-    let (prototypes, cuts) = kata(&[BEGINNER, INTERMEDIATE, EXPERT]);
-    let params = HierarchyParams::default();
-    let model = HierarchicalModel::build(&prototypes, &cuts, &params).unwrap();
-    let labels = Labels::Numeric(vec![1.0, 2.0, 3.0]);
-    let options = EstimateParams::default();
+    let skill = SkillModel::new();
     let built = kata_sequence(INTERMEDIATE.towards(&EXPERT, 0.5)).unwrap();
     let count = built.cuts.len();
     // Boundary b (between primitives b and b + 1) moved 30 frames, earlier and later in turn.
@@ -458,16 +492,16 @@ fn refining_cuts_far_off_brings_them_back() {
             )
         })
         .collect();
-    let (refined, e) = refine_cuts(&model, &params, &built.motion, &far, &options).unwrap();
-    let off = refined
-        .iter()
-        .zip(&built.cuts)
-        .map(|(a, b)| a.0.abs_diff(b.0).max(a.1.abs_diff(b.1)))
-        .max()
-        .unwrap_or(0);
-    let LabelValue::Number(level) = label(&labels, &e.weights).0 else {
-        panic!("numeric labels give numbers");
-    };
+    let (refined, e) = refine_cuts(
+        &skill.model,
+        &skill.params,
+        &built.motion,
+        &far,
+        &skill.options,
+    )
+    .unwrap();
+    let off = frames_off(&refined, &built.cuts);
+    let level = skill.skill(&e.weights);
     eprintln!("from {far:?}: refined {refined:?} (off by {off} frames), skill {level:.3}");
     assert!(off <= 6, "refined cuts {refined:?} vs {:?}", built.cuts);
     assert!((level - 2.5).abs() < 0.1, "skill {level} for 2.5");
