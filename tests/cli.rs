@@ -274,13 +274,19 @@ fn segment_command_prints_the_segments() {
         }
     };
     same(segments, &expected.segments);
-    for (b, c) in j["boundaries"]
+    for ((b, c), w) in j["boundaries"]
         .as_array()
         .unwrap()
         .iter()
         .zip(&expected.boundary_confidence)
+        .zip(expected.segments.windows(2))
     {
         assert!((b["confidence"].as_f64().unwrap() - c).abs() < 1e-12);
+        // In the middle of any pause between the two primitives.
+        assert_eq!(
+            b["frame"],
+            hstmm::segmentation::boundary_frame(w[0].end, w[1].start)
+        );
     }
     // --first-stage: eqs. 1-4 alone, as the library's first stage gives them.
     let cuts = cuts_arg(&template.cuts);

@@ -8,13 +8,17 @@
 //! directions (walk, walk-left, walk-right) are one movement in the body's frame, as a dash and a
 //! run nearly are: a sequence holds at most one of each group. Takes under 1.2 s (the normal
 //! style's dash, run and walk-back are fragments of 0.7-1.0 s) are left out of their pairs.
-//! κ: head, hands and feet relative to the hips, in the body's frame. A boundary is right
+//! κ: head, hands and feet relative to the hips, in the body's frame. A found boundary (the
+//! middle of any pause between two primitives, `segmentation::boundary_frame`) is right
 //! within 5 % of the shorter neighbour's duration, or anywhere in the rest between the two
 //! actions (every point slower than 0.15 m/s relative to the hips, touching the cross-fade).
 //!
 //! The same again with templates of three styles (the pair's and the next two), each primitive
 //! matched with whichever fits. Both print the share of boundaries right, how wrong the
-//! doubtful (low-confidence) boundaries are against the others, and cascades.
+//! doubtful (low-confidence) boundaries are against the others, cascades, and the share right
+//! where the template's takes were cropped at the sequence's poses and elsewhere (in 7 of 15
+//! styles the one-hand wave's take starts and ends with the hand raised, in the others at the
+//! side).
 //!
 //! `cargo test --release --test real_data_segmentation -- --nocapture` prints the table the
 //! README quotes.
@@ -26,7 +30,8 @@ mod common;
 use common::concat::{join, mirrored, Joined};
 use hstmm::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use hstmm::segmentation::{
-    segment, segment_sequence, segment_with_templates, templates_from_cuts, SegmentationParams,
+    boundary_frame, segment, segment_sequence, segment_with_templates, templates_from_cuts,
+    SegmentationParams,
 };
 use hstmm::Motion;
 
@@ -129,6 +134,29 @@ fn actions_of(k: usize, usable: &dyn Fn(usize) -> bool) -> Vec<usize> {
     chosen
 }
 
+/// Per take, its first and last κ frames: the poses it was cropped at.
+type Ends = (Vec<f64>, Vec<f64>);
+
+fn ends(m: &Motion) -> Ends {
+    let k = kappa(m);
+    let dims = POINTS.len() * 3;
+    (k[..dims].to_vec(), k[k.len() - dims..].to_vec())
+}
+
+/// Two crops agree when no characteristic point is further apart than this (m) between them.
+const CROP_AGREES_M: f64 = 0.35;
+
+fn crops_agree(a: &[f64], b: &[f64]) -> bool {
+    a.chunks_exact(3).zip(b.chunks_exact(3)).all(|(p, q)| {
+        p.iter()
+            .zip(q)
+            .map(|(x, y)| (x - y).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            <= CROP_AGREES_M
+    })
+}
+
 fn kappa(m: &Motion) -> Vec<f64> {
     let specs = parse_point_specs(m, &POINTS).unwrap();
     reduced_trajectory_in(m, &specs, KappaFrame::Body).unwrap()
@@ -213,7 +241,8 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
         let shorter = (sequence.cuts[b].1 - sequence.cuts[b].0)
             .min(sequence.cuts[b + 1].1 - sequence.cuts[b + 1].0);
         let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
-        let found = result.segments[b + 1].start;
+        let found = boundary_frame(result.segments[b].end, result.segments[b + 1].start);
+        // Eqs. 1-4's primitives are key-feature windows: the next one's start, as the paper.
         let first_found = first_stage.as_ref().map(|r| r.segments[b + 1].start).ok();
         // The rest between the two actions: rest frames touching the cross-fade (the fade
         // itself is the transition), extended outwards.
@@ -313,6 +342,14 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
         1
     };
     let mut pair = 0usize;
+    let crop: Vec<Vec<Ends>> = takes
+        .takes
+        .iter()
+        .map(|style| style.iter().map(ends).collect())
+        .collect();
+    // (right, total) of boundaries where a template style's takes were cropped at the
+    // sequence's poses on both sides, and of the others.
+    let (mut agree, mut differ) = ((0usize, 0usize), (0usize, 0usize));
     for (ti, _) in STYLES.iter().enumerate() {
         for (si, _) in STYLES.iter().enumerate() {
             if ti == si {
@@ -363,6 +400,16 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
                     after_wrong.1 += 1;
                     after_wrong.0 += !w[1].1 as usize;
                 }
+            }
+            for (b, g) in o.graded.iter().enumerate() {
+                let (left, right) = (actions[b], actions[b + 1]);
+                let same = template_styles.iter().any(|&t| {
+                    crops_agree(&crop[t][left].1, &crop[si][left].1)
+                        && crops_agree(&crop[t][right].0, &crop[si][right].0)
+                });
+                let tally = if same { &mut agree } else { &mut differ };
+                tally.0 += g.1 as usize;
+                tally.1 += 1;
             }
             graded.extend(o.graded);
             errors.extend(o.errors);
@@ -429,6 +476,15 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
     );
     eprintln!("  {}", split(hstmm::segmentation::DOUBTFUL_CONFIDENCE));
     eprintln!(
+        "  where a template style's takes were cropped at the sequence's poses (every point within {CROP_AGREES_M} m) on both sides: {} of {} right ({:.1} %); elsewhere {} of {} ({:.1} %)",
+        agree.0,
+        agree.1,
+        pct(agree),
+        differ.0,
+        differ.1,
+        pct(differ)
+    );
+    eprintln!(
         "  after a wrong boundary the next is wrong in {} of {} ({:.1} %; {:.1} % of all are wrong)",
         after_wrong.0,
         after_wrong.1,
@@ -473,7 +529,7 @@ fn real_sequences_across_styles() {
         t.first_right,
         t.total
     );
-    // 75.0 % over every pair (release), 73.1 % over the debug build's every third.
+    // 76.2 % over every pair (release), 72.2 % over the debug build's every third.
     assert!(
         t.right as f64 >= 0.68 * t.total as f64,
         "{} of {}",
@@ -513,7 +569,7 @@ fn real_sequences_from_three_template_styles() {
     let Some(data) = common::shared_data("real_sequences_from_three_template_styles") else {
         return;
     };
-    // Every seventh pair in a debug build (30 sequences): 92.4 %; 83.7 % over every pair.
+    // Every seventh pair in a debug build (30 sequences): 93.3 %; 84.9 % over every pair.
     let t = across_styles(&load(&data), 2, 7);
     assert!(t.sequences >= 30);
     assert!(

@@ -13,7 +13,7 @@ use serde::Serialize;
 use super::parse;
 use crate::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use crate::segmentation::{
-    boundary_confidences, confidences, segment_sequence, segment_with_templates,
+    boundary_confidences, boundary_frame, confidences, segment_sequence, segment_with_templates,
     templates_from_cuts, Segment, SegmentationParams, SegmentationResult,
 };
 
@@ -273,7 +273,7 @@ fn segment_one(
         .windows(2)
         .zip(&boundary_confidence)
         .map(|(w, &confidence)| Boundary {
-            frame: w[1].start,
+            frame: boundary_frame(w[0].end, w[1].start),
             confidence,
         })
         .collect();

@@ -11,8 +11,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use crate::features::{key_features, parse_point_specs, reduced_trajectory};
 use crate::motion::Motion;
 use crate::segmentation::{
-    segment_sequence, segment_with_templates, templates_from_cuts, SegmentationParams, Template,
-    WindowMatch,
+    boundary_frame, segment_sequence, segment_with_templates, templates_from_cuts,
+    SegmentationParams, Template, WindowMatch,
 };
 
 /// A proposed segmentation of one prototype, with what the inspector shows.
@@ -49,16 +49,17 @@ pub struct DoubtfulBoundary {
 
 impl Proposal {
     /// The boundaries between neighbouring primitives whose confidence is below `threshold`,
-    /// each at the frame where the later primitive starts.
+    /// each in the middle of any pause between them ([`boundary_frame`]).
     pub fn doubtful_boundaries(&self, threshold: f64) -> Vec<DoubtfulBoundary> {
         self.boundary_confidences
             .iter()
             .enumerate()
             .filter(|(_, c)| **c < threshold)
             .filter_map(|(after, &confidence)| {
+                let (before, next) = (self.cuts.get(after)?, self.cuts.get(after + 1)?);
                 Some(DoubtfulBoundary {
                     after,
-                    frame: self.cuts.get(after + 1)?.0,
+                    frame: boundary_frame(before.1, next.0),
                     confidence,
                 })
             })
@@ -284,7 +285,8 @@ mod tests {
         };
         let d = p.doubtful_boundaries(0.3);
         assert_eq!(d.len(), 1, "{d:?}");
-        assert_eq!((d[0].after, d[0].frame, d[0].confidence), (0, 12, 0.2));
+        // In the middle of the pause 10..12 between the two.
+        assert_eq!((d[0].after, d[0].frame, d[0].confidence), (0, 11, 0.2));
         assert_eq!(p.doubtful_boundaries(0.7).len(), 2);
         assert!(p.doubtful_boundaries(0.1).is_empty());
     }

@@ -316,6 +316,17 @@ pub struct Segment {
     pub delta: f64,
 }
 
+/// The frame where a primitive ending (moving) at `previous_end` hands over to the next, which
+/// starts moving at `next_start`: the middle of any pause between them. Either end of a pause
+/// is as likely a primitive's end as the other (a style may hold a pose its template does not,
+/// or start from rest where the template's take started in mid-movement). Measured on the real
+/// cross-style evaluation: 76.2 % of boundaries right against 75.0 % at the next's start (three
+/// template styles: 84.9 % against 83.7 %).
+pub fn boundary_frame(previous_end: usize, next_start: usize) -> usize {
+    let (a, b) = (previous_end.min(next_start), previous_end.max(next_start));
+    a + (b - a) / 2
+}
+
 /// All templates' δ curves and the chosen segments.
 #[derive(Debug, Clone)]
 pub struct SegmentationResult {
