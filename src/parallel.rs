@@ -2,8 +2,8 @@
 //! output segments, batch commands and the analysis by synthesis share, and a join of two jobs
 //! (the segmentation's forward and backward passes). Items are handed out one at a time (a
 //! slow item does not hold up a chunk of others), and a worker that panics makes the map report
-//! `None` instead of taking the caller down. Inside a map's worker both run on that worker:
-//! its siblings already keep the other cores busy.
+//! `None` instead of taking the caller down. Inside a map's worker, and inside either side of a
+//! join, both run on that thread: its siblings already keep the other cores busy.
 
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -22,20 +22,37 @@ thread_local! {
 
 /// `a` and `b` at once, `b` on another thread, when there is a core for it: not on a one-core
 /// machine, nor inside a [`map`] worker (whose siblings keep the other cores busy), where both
-/// run on the caller's thread. A panic in `b` goes on in the caller, as it would have there.
+/// run on the caller's thread. Maps and joins nested in either side run on that side's thread.
+/// A panic in `b` goes on in the caller, as it would have there.
 pub fn join<A, B: Send>(a: impl FnOnce() -> A, b: impl FnOnce() -> B + Send) -> (A, B) {
     if cores() < 2 || IN_WORKER.with(Cell::get) {
         let first = a();
         return (first, b());
     }
+    // Both sides count as workers while they run: work nested in either stays on its thread.
     std::thread::scope(|scope| {
-        let other = scope.spawn(b);
-        let first = a();
+        let other = scope.spawn(|| {
+            IN_WORKER.with(|w| w.set(true));
+            b()
+        });
+        let first = as_worker(a);
         match other.join() {
             Ok(second) => (first, second),
             Err(panic) => std::panic::resume_unwind(panic),
         }
     })
+}
+
+/// `f` run on this thread marked as a worker, unmarked again afterwards (also when `f` panics).
+fn as_worker<A>(f: impl FnOnce() -> A) -> A {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            IN_WORKER.with(|w| w.set(self.0));
+        }
+    }
+    let _restore = Restore(IN_WORKER.with(|w| w.replace(true)));
+    f()
 }
 
 /// `items` mapped through `f` on up to `threads` threads, in their order; `None` when a worker
@@ -118,5 +135,16 @@ mod tests {
         })
         .unwrap();
         assert_eq!(inner[3], Some(vec![9, 16]));
+        // A map nested in either side of a join stays on that side's thread, and the caller
+        // is a caller again afterwards.
+        let on_own_thread = || {
+            let me = std::thread::current().id();
+            map(vec![0u8; 4], 4, |_| std::thread::current().id() == me)
+                .is_some_and(|v| v.iter().all(|&same| same))
+        };
+        if cores() > 1 {
+            assert_eq!(join(on_own_thread, on_own_thread), (true, true));
+            assert!(!on_own_thread());
+        }
     }
 }
