@@ -529,7 +529,7 @@ fn real_sequences_across_styles() {
         t.first_right,
         t.total
     );
-    // 76.2 % over every pair (release), 72.2 % over the debug build's every third.
+    // 76.9 % over every pair (release), 71.8 % over the debug build's every third.
     assert!(
         t.right as f64 >= 0.68 * t.total as f64,
         "{} of {}",
@@ -569,7 +569,7 @@ fn real_sequences_from_three_template_styles() {
     let Some(data) = common::shared_data("real_sequences_from_three_template_styles") else {
         return;
     };
-    // Every seventh pair in a debug build (30 sequences): 93.3 %; 84.9 % over every pair.
+    // Every seventh pair in a debug build (30 sequences): 94.3 %; 85.4 % over every pair.
     let t = across_styles(&load(&data), 2, 7);
     assert!(t.sequences >= 30);
     assert!(
@@ -578,7 +578,7 @@ fn real_sequences_from_three_template_styles() {
         t.right,
         t.total
     );
-    // Waves told apart: 106 of 108 (release), 14 of 14 (debug).
+    // Waves told apart: 105 of 108 (release), 14 of 14 (debug).
     waves_told_apart(&t, 0.9);
     confidence_tells(&t);
 }

@@ -319,9 +319,9 @@ pub struct Segment {
 /// The frame where a primitive ending (moving) at `previous_end` hands over to the next, which
 /// starts moving at `next_start`: the middle of any pause between them. Either end of a pause
 /// is as likely a primitive's end as the other (a style may hold a pose its template does not,
-/// or start from rest where the template's take started in mid-movement). Measured on the real
-/// cross-style evaluation: 76.2 % of boundaries right against 75.0 % at the next's start (three
-/// template styles: 84.9 % against 83.7 %).
+/// or start from rest where the template's take started in mid-movement). On the real
+/// cross-style evaluation, when it was introduced: 76.2 % of boundaries right against 75.0 %
+/// at the next's start (three template styles: 84.9 % against 83.7 %).
 pub fn boundary_frame(previous_end: usize, next_start: usize) -> usize {
     let (a, b) = (previous_end.min(next_start), previous_end.max(next_start));
     a + (b - a) / 2
@@ -506,7 +506,8 @@ pub struct Segmentation {
     pub template_set: Vec<usize>,
     /// Per primitive, in [0, 1]: the lesser of its boundaries' confidences.
     pub confidence: Vec<f64>,
-    /// Per boundary between primitives l and l + 1, in [0, 1].
+    /// Per boundary between primitives l and l + 1 (at [`boundary_frame`] of their segments),
+    /// in [0, 1].
     pub boundary_confidence: Vec<f64>,
 }
 

@@ -24,9 +24,10 @@
 //!   may hurry through or leave out a part of a movement (a shorter hold, a smaller wind-up)
 //!   as well as dwell on one; holding its first or last sample costs nothing extra, so a
 //!   pause before or after a primitive is absorbed;
-//! - a template that repeats a movement (a walk's steps, a wave) may loop back one period or
-//!   skip one forward at that cost ([`super::cycle`]): a style changes how many cycles are
-//!   performed, not only how fast;
+//! - a template that repeats a movement (a walk's steps, a wave) may loop back one period at
+//!   that cost, or skip one forward at the cost of the samples it skips, as running faster
+//!   would ([`super::cycle`]): a style changes how many cycles are performed, not only how
+//!   fast, but dropping cycles is no cheaper way to squeeze a template into a few samples;
 //! - several templates (other examples, other styles) may stand for one primitive: the best
 //!   matching one is used where it matches best;
 //! - sequence samples outside every primitive cost [`RefineParams::unexplained_cost`] each;
@@ -369,6 +370,10 @@ fn level_pass(
         let mut prev = vec![NO_ORIGIN; m];
         let mut row = vec![NO_ORIGIN; m];
         let cycle = template.cycle.as_ref();
+        // One cycle fewer skips the period's samples but one: they cost what skipping them by
+        // running faster costs, so that dropping cycles is no cheaper way to squeeze a
+        // template into a few samples.
+        let skip_cost = cycle.map_or(0.0, |c| eta * c.period.saturating_sub(1) as f64);
         for i in first..=hi {
             let s = &seq[i * fdims..(i + 1) * fdims];
             window.clear();
@@ -416,7 +421,7 @@ fn level_pass(
                             take(prev_cost[j + p] + eta, j + p);
                         }
                         if j >= p && cycle.ok[j - p] {
-                            take(prev_cost[j - p] + eta, j - p);
+                            take(prev_cost[j - p] + skip_cost, j - p);
                         }
                     }
                 }
