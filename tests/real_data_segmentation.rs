@@ -242,7 +242,8 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
             .min(sequence.cuts[b + 1].1 - sequence.cuts[b + 1].0);
         let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
         let found = boundary_frame(result.segments[b].end, result.segments[b + 1].start);
-        // Eqs. 1-4's primitives are key-feature windows: the next one's start, as the paper.
+        // Eqs. 1-4's primitives are key-feature windows: read at the next one's start, as in
+        // the paper.
         let first_found = first_stage.as_ref().map(|r| r.segments[b + 1].start).ok();
         // The rest between the two actions: rest frames touching the cross-fade (the fade
         // itself is the transition), extended outwards.
