@@ -1,6 +1,7 @@
 //! Work spread over the machine's cores: one order-keeping parallel map that the synthesis's
 //! output segments, batch commands and the analysis by synthesis share, and a join of two jobs
-//! (the segmentation's forward and backward passes). Items are handed out one at a time (a
+//! (in the segmentation: the coarse pass beside the fine features, the forward pass beside the
+//! backward one). Items are handed out one at a time (a
 //! slow item does not hold up a chunk of others), and a worker that panics makes the map report
 //! `None` instead of taking the caller down. Inside a map's worker, and inside either side of a
 //! join, both run on that thread: its siblings already keep the other cores busy.
@@ -16,7 +17,8 @@ pub fn cores() -> usize {
 }
 
 thread_local! {
-    /// Whether this thread is one of [`map`]'s workers, which already keep every core busy.
+    /// Whether this thread runs one of [`map`]'s workers or a side of a [`join`], whose
+    /// siblings already keep the other cores busy.
     static IN_WORKER: Cell<bool> = const { Cell::new(false) };
 }
 
@@ -31,10 +33,7 @@ pub fn join<A, B: Send>(a: impl FnOnce() -> A, b: impl FnOnce() -> B + Send) -> 
     }
     // Both sides count as workers while they run: work nested in either stays on its thread.
     std::thread::scope(|scope| {
-        let other = scope.spawn(|| {
-            IN_WORKER.with(|w| w.set(true));
-            b()
-        });
+        let other = scope.spawn(|| as_worker(b));
         let first = as_worker(a);
         match other.join() {
             Ok(second) => (first, second),
@@ -87,12 +86,7 @@ pub fn map<T: Send, R: Send>(
     };
     let all_joined = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..threads)
-            .map(|_| {
-                scope.spawn(|| {
-                    IN_WORKER.with(|w| w.set(true));
-                    work()
-                })
-            })
+            .map(|_| scope.spawn(|| as_worker(work)))
             .collect();
         // Joined here, so that a panic comes back as an error rather than through the scope.
         handles.into_iter().all(|h| h.join().is_ok())
