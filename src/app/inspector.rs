@@ -488,6 +488,7 @@ fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
                 ("unexplained cost", &mut a.unexplained_cost, 0.0..=100.0, 0.01, "Cost of a sequence sample before the first or after the last primitive"),
                 ("rest below", &mut a.rest_speed, 0.0..=10.0, 0.005, "Normalised speed under which a sample is at rest (for the confidences)"),
             ];
+            let mut adapt_toggled = false;
             egui::Grid::new("alignment settings grid").show(ui, |ui| {
                 for (label, value, range, speed, tip) in rows {
                     row(ui, label, egui::DragValue::new(value).range(range).speed(speed), tip);
@@ -498,7 +499,19 @@ fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
                     egui::DragValue::new(&mut a.max_speedup).range(1..=100),
                     "A template may run up to this many times as fast as performed",
                 );
+                let tip = "Map each template onto the pose and amplitude its primitive was \
+                    first found with, then align again";
+                let l = ui.label("adapt templates").on_hover_text(tip);
+                let r = ui
+                    .checkbox(&mut a.adapt, "")
+                    .labelled_by(l.id)
+                    .on_hover_text(tip);
+                adapt_toggled = r.changed();
+                ui.end_row();
             });
+            if adapt_toggled {
+                gesture = Some(None);
+            }
         });
     let gesture = gesture?;
     (params != view.project.segmentation).then_some(Action::Edit {

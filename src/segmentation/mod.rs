@@ -14,6 +14,7 @@
 //! steps win over one-to-one matches; [`SegmentationParams::skip_penalty`] adds a small cost per
 //! skipped feature (0 gives the paper's cost exactly).
 
+mod adapt;
 mod cycle;
 mod refine;
 
@@ -591,34 +592,34 @@ pub fn segment_with_templates(
         || refine::align(&coarse.seq, fdims, &coarse.levels(), &whole, rp),
         || Sampled::new(&kin, dims, fps, sets, &norm, rp.rate_hz, rp),
     );
-    let (_, rough) = rough.ok_or(SegmentationError::NoAlignment {
+    let (_, mut rough) = rough.ok_or(SegmentationError::NoAlignment {
         samples: coarse.samples,
     })?;
-    // Its boundaries at the full rate, within `band` template durations of there.
-    let (step, samples) = (fine.step, fine.samples);
-    let mut bands: Vec<(usize, usize)> = rough
-        .iter()
-        .enumerate()
-        .map(|(l, level)| {
-            let longest = fine.templates[l]
-                .iter()
-                .map(|t| t.values.len() / fdims)
-                .max()
-                .unwrap_or(0);
-            let reach = (rp.band * longest as f64).ceil() as usize;
-            let lo = level.first * coarse.step / step;
-            let hi = ((level.last + 1) * coarse.step).div_ceil(step);
-            (lo.saturating_sub(reach), (hi + reach).min(samples - 1))
-        })
-        .collect();
-    // A stretch left between two primitives is searched by both.
-    for l in 1..count {
-        let (hi, lo) = (bands[l - 1].1, bands[l].0);
-        if hi < lo {
-            bands[l - 1].1 = lo;
-            bands[l].0 = hi;
+    // Once more with each template mapped onto the pose and amplitude of its first placement.
+    let coarse_placed = |levels: &[refine::RefinedLevel]| -> Vec<(usize, usize)> {
+        levels
+            .iter()
+            .map(|l| (l.active_start, l.active_end))
+            .collect()
+    };
+    if rp.adapt {
+        let mapped = adapt::adapted(
+            &coarse.templates,
+            &coarse.seq,
+            fdims,
+            &coarse_placed(&rough),
+        );
+        // Searched near the first placement, as the fine pass is (over the whole sequence
+        // the segmentation took 1.5 times as long, for 0.4 % more boundaries right).
+        let near = coarse.bands_around(&rough, coarse.step, rp.band);
+        if let Some((_, again)) = refine::align(&coarse.seq, fdims, &levels_of(&mapped), &near, rp)
+        {
+            rough = again;
         }
     }
+    // Its boundaries at the full rate, within `band` template durations of there.
+    let (step, samples) = (fine.step, fine.samples);
+    let bands = fine.bands_around(&rough, coarse.step, rp.band);
     // Rest only matters for the confidences, which only the fine pass gives.
     let rest = refine::rest_samples(
         &kin.velocity,
@@ -627,7 +628,16 @@ pub fn segment_with_templates(
         &norm,
         rp,
     );
-    let refined = refine::refine(&fine.seq, fdims, &rest, &fine.levels(), &bands, rp)
+    // The full rate's templates mapped onto the coarse placement, at the full rate.
+    let mapped = rp.adapt.then(|| {
+        let placed: Vec<(usize, usize)> = coarse_placed(&rough)
+            .iter()
+            .map(|&(a, b)| (a * coarse.step / step, b * coarse.step / step))
+            .collect();
+        adapt::adapted(&fine.templates, &fine.seq, fdims, &placed)
+    });
+    let levels = mapped.as_deref().map_or_else(|| fine.levels(), levels_of);
+    let refined = refine::refine(&fine.seq, fdims, &rest, &levels, &bands, rp)
         .ok_or(SegmentationError::NoAlignment { samples })?;
     // Each primitive where it moves: a pause between two primitives belongs to neither.
     let segments: Vec<Segment> = refined
@@ -671,6 +681,8 @@ fn frames_per_sample(fps: f64, rate_hz: f64) -> usize {
 
 /// The sequence and every set's templates as features at one sample rate.
 struct Sampled {
+    /// κ's coordinates (a sample has twice as many features).
+    dims: usize,
     /// Sequence frames per sample.
     step: usize,
     samples: usize,
@@ -696,6 +708,7 @@ impl Sampled {
         let rate = fps / step as f64;
         let count = sets.first().map_or(0, |s| s.len());
         Sampled {
+            dims,
             step,
             samples,
             seq: refine::feature_samples(&kin.smooth, &kin.velocity, dims, at(), norm, rp),
@@ -709,12 +722,49 @@ impl Sampled {
         }
     }
 
-    fn levels(&self) -> Vec<Vec<&refine::TemplateSamples>> {
-        self.templates
+    /// Where each primitive is searched: within `band` of its longest template's durations
+    /// of where `placed` (in samples of `placed_step` frames) put it; a stretch left between
+    /// two primitives is searched by both.
+    fn bands_around(
+        &self,
+        placed: &[refine::RefinedLevel],
+        placed_step: usize,
+        band: f64,
+    ) -> Vec<(usize, usize)> {
+        let fdims = 2 * self.dims;
+        let mut bands: Vec<(usize, usize)> = placed
             .iter()
-            .map(|ts| ts.iter().collect())
-            .collect()
+            .zip(&self.templates)
+            .map(|(level, templates)| {
+                let longest = templates
+                    .iter()
+                    .map(|t| t.values.len() / fdims.max(1))
+                    .max()
+                    .unwrap_or(0);
+                let reach = (band * longest as f64).ceil() as usize;
+                let lo = level.first * placed_step / self.step;
+                let hi = ((level.last + 1) * placed_step).div_ceil(self.step);
+                (lo.saturating_sub(reach), (hi + reach).min(self.samples - 1))
+            })
+            .collect();
+        for l in 1..bands.len() {
+            let (hi, lo) = (bands[l - 1].1, bands[l].0);
+            if hi < lo {
+                bands[l - 1].1 = lo;
+                bands[l].0 = hi;
+            }
+        }
+        bands
     }
+
+    fn levels(&self) -> Vec<Vec<&refine::TemplateSamples>> {
+        levels_of(&self.templates)
+    }
+}
+
+/// Each level's templates, borrowed.
+fn levels_of(templates: &[Vec<refine::TemplateSamples>]) -> Vec<Vec<&refine::TemplateSamples>> {
+    templates.iter().map(|ts| ts.iter().collect()).collect()
 }
 
 /// A template's trajectory at `rate` samples per second (linear interpolation), as features.

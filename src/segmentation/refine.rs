@@ -31,10 +31,13 @@
 //! - several templates (other examples, other styles) may stand for one primitive: the best
 //!   matching one is used where it matches best;
 //! - sequence samples outside every primitive cost [`RefineParams::unexplained_cost`] each;
-//! - the programme runs twice: over the whole sequence at a coarse rate
+//! - the programme runs over the whole sequence at a coarse rate
 //!   ([`RefineParams::coarse_rate_hz`], or finer so that the shortest template keeps eight
-//!   samples), then at [`RefineParams::rate_hz`] with each primitive searched within
-//!   [`RefineParams::band`] template durations of where the coarse one put it.
+//!   samples); then each template is mapped onto the pose and amplitude of the samples placed
+//!   in its primitive ([`super::adapt`], [`RefineParams::adapt`]) and the coarse programme
+//!   runs again; then at [`RefineParams::rate_hz`], with the templates mapped onto the second
+//!   coarse placement, each primitive searched within [`RefineParams::band`] template
+//!   durations of it.
 //!
 //! The same programme run backwards gives, for every boundary and every sequence sample, the
 //! least total cost of a segmentation with that boundary there: a boundary's confidence is how
@@ -79,6 +82,10 @@ pub struct RefineParams {
     pub band: f64,
     /// A sample is at rest when its normalised speed is below this.
     pub rest_speed: f64,
+    /// Whether each primitive's templates are mapped onto the pose and amplitude its first
+    /// placement found, and the alignment run again ([`super::adapt`]).
+    #[serde(default = "default_adapt")]
+    pub adapt: bool,
 }
 
 impl Default for RefineParams {
@@ -94,6 +101,7 @@ impl Default for RefineParams {
             coarse_rate_hz: default_coarse_rate_hz(),
             band: 0.5,
             rest_speed: 0.1,
+            adapt: default_adapt(),
         }
     }
 }
@@ -108,6 +116,10 @@ fn default_velocity_saturation() -> f64 {
 
 fn default_coarse_rate_hz() -> f64 {
     7.5
+}
+
+fn default_adapt() -> bool {
+    true
 }
 
 fn default_max_speedup() -> usize {
@@ -700,13 +712,15 @@ mod tests {
         }
     }
 
-    /// Projects saved before the saturation settings existed read with today's defaults.
+    /// Projects saved before the saturation and adaptation settings existed read with
+    /// today's defaults.
     #[test]
     fn older_settings_read_with_default_saturation() {
         let mut value = serde_json::to_value(RefineParams::default()).unwrap();
         let object = value.as_object_mut().unwrap();
         object.remove("position_saturation");
         object.remove("velocity_saturation");
+        object.remove("adapt");
         let read: RefineParams = serde_json::from_value(value).unwrap();
         assert_eq!(read, RefineParams::default());
     }
