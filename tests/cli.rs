@@ -316,6 +316,26 @@ fn segment_command_prints_the_segments() {
         first(&["--first-stage"])["segments"].as_array().unwrap(),
         &eqs.segments,
     );
+    // --no-adapt: the templates as cut, as the library aligns them with `adapt` off.
+    let unadapted = hstmm::segmentation::SegmentationParams {
+        refine: hstmm::segmentation::RefineParams {
+            adapt: false,
+            ..params.refine
+        },
+        ..params
+    };
+    let as_cut = hstmm::segmentation::segment_with_templates(
+        std::slice::from_ref(&templates),
+        &kappa(&s_read),
+        3,
+        120.0,
+        &unadapted,
+    )
+    .unwrap();
+    same(
+        first(&["--no-adapt"])["segments"].as_array().unwrap(),
+        &as_cut.segments,
+    );
     // A second cut example (here the same one again): every primitive says which matched.
     let also = format!("{t}={cuts}");
     let two = first(&["--also", &also]);

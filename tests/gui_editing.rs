@@ -531,4 +531,13 @@ fn an_alignment_setting_is_edited_in_the_panel_and_undone() {
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run();
     assert_eq!(h.state().editor.project, before);
+    // Adapting the templates is switched off and back on by undo.
+    assert!(before.segmentation.refine.adapt);
+    h.get_by_role_and_label(egui::accesskit::Role::CheckBox, "adapt templates")
+        .click_accesskit();
+    h.run();
+    assert!(!h.state().editor.project.segmentation.refine.adapt);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().editor.project, before);
 }

@@ -512,7 +512,7 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
     }
 }
 
-/// Templates from one other style. The issue asks for 95 %; this is far from it (README).
+/// Templates from one other style. The issue asks for 95 %; this is short of it (README).
 /// What is held here: the refinement does better than eqs. 1-4 alone, and not worse than
 /// measured when it was written.
 #[test]
@@ -530,15 +530,15 @@ fn real_sequences_across_styles() {
         t.first_right,
         t.total
     );
-    // 76.9 % over every pair (release), 71.8 % over the debug build's every third.
+    // 86.7 % over every pair (release), 81.6 % over the debug build's every third.
     assert!(
-        t.right as f64 >= 0.68 * t.total as f64,
+        t.right as f64 >= 0.76 * t.total as f64,
         "{} of {}",
         t.right,
         t.total
     );
-    // Waves told apart: 92 of 103 (release), 31 of 35 (debug).
-    waves_told_apart(&t, 0.8);
+    // Waves told apart: 98 of 103 (release), 32 of 35 (debug).
+    waves_told_apart(&t, 0.85);
     confidence_tells(&t);
 }
 
@@ -570,16 +570,16 @@ fn real_sequences_from_three_template_styles() {
     let Some(data) = common::shared_data("real_sequences_from_three_template_styles") else {
         return;
     };
-    // Every seventh pair in a debug build (30 sequences): 94.3 %; 85.4 % over every pair.
+    // Every seventh pair in a debug build (30 sequences): 98.1 %; 91.7 % over every pair.
     let t = across_styles(&load(&data), 2, 7);
     assert!(t.sequences >= 30);
     assert!(
-        t.right as f64 >= 0.8 * t.total as f64,
+        t.right as f64 >= 0.9 * t.total as f64,
         "{} of {}",
         t.right,
         t.total
     );
-    // Waves told apart: 105 of 108 (release), 14 of 14 (debug).
+    // Waves told apart: 108 of 108 (release), 14 of 14 (debug).
     waves_told_apart(&t, 0.9);
     confidence_tells(&t);
 }

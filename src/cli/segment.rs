@@ -53,6 +53,10 @@ pub struct SegmentArgs {
     /// Eqs. 1-4 alone (the paper's method), without the refinement by whole trajectories.
     #[arg(long)]
     first_stage: bool,
+    /// Align the templates as cut, without mapping each onto the pose and amplitude its
+    /// primitive was first found with (segmentation::adapt).
+    #[arg(long)]
+    no_adapt: bool,
     #[command(flatten)]
     features: parse::FeatureOptions,
     #[command(flatten)]
@@ -127,6 +131,7 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut params = SegmentationParams::default();
     args.features.apply(&mut params.features);
+    params.refine.adapt = !args.no_adapt;
     let frame = if args.body_frame {
         KappaFrame::Body
     } else {
