@@ -332,6 +332,8 @@ fn segment_command_prints_the_segments() {
         &unadapted,
     )
     .unwrap();
+    // (The adapted templates fit differently: at least the costs differ.)
+    assert_ne!(as_cut.segments, expected.segments);
     same(
         first(&["--no-adapt"])["segments"].as_array().unwrap(),
         &as_cut.segments,

@@ -16,7 +16,7 @@
 //! mapped templates. A template that fits its primitive keeps its shape; what changes is
 //! that the style's own pose and amplitude for this primitive are no longer counted against
 //! it at its boundaries. On the real cross-style evaluation, when it was introduced: 76.9 ->
-//! 87.1 % of boundaries right from one template style, 85.4 -> 92.0 % from three.
+//! 86.7 % of boundaries right from one template style, 85.4 -> 91.7 % from three.
 
 use super::refine::{Feature, TemplateSamples};
 
@@ -72,7 +72,8 @@ fn mapped(template: &TemplateSamples, target: &[(f64, f64)], fdims: usize) -> Te
 }
 
 /// Each level's templates mapped onto the sequence samples `placed[l]` (first and last,
-/// inclusive, clamped to the sequence) that a first alignment gave level l.
+/// inclusive, clamped to the sequence) that a first alignment gave level l. An empty
+/// sequence leaves them as they are.
 pub(crate) fn adapted(
     levels: &[Vec<TemplateSamples>],
     seq: &[Feature],
@@ -84,7 +85,10 @@ pub(crate) fn adapted(
         .iter()
         .zip(placed)
         .map(|(templates, &(first, last))| {
-            let last = last.min(n.saturating_sub(1));
+            if n == 0 {
+                return templates.iter().map(TemplateSamples::clone).collect();
+            }
+            let last = last.min(n - 1);
             let first = first.min(last);
             let target = moments(&seq[first * fdims..(last + 1) * fdims], fdims);
             templates
@@ -171,5 +175,8 @@ mod tests {
         assert!((first[1].1 - expected).abs() < 1e-5, "{first:?}");
         // Velocity levels are scaled, not moved: the sign stays.
         assert!(out[0][0].values.chunks_exact(2).all(|s| s[1] > 0.0));
+        // Nothing to map onto: the templates as they were.
+        let none = adapted(&levels, &[], 2, &[(0, 9), (10, 400)]);
+        assert_eq!(none[1][0].values, levels[1][0].values);
     }
 }

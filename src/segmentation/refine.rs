@@ -158,6 +158,7 @@ impl RefineParams {
 pub(crate) type Feature = f32;
 
 /// One template as aligned: its samples' features, `fdims` values each.
+#[derive(Clone)]
 pub(crate) struct TemplateSamples {
     pub values: Vec<Feature>,
     /// Its period when it repeats a movement ([`super::cycle`]).
