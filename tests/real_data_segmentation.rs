@@ -204,10 +204,11 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
         .iter()
         .map(|t| templates_from_cuts(&kappa(&t.motion), dims, fps, &t.cuts, &params).unwrap())
         .collect();
+    let k = kappa(&sequence.motion);
     // Eqs. 1-4 alone with the first set, for comparison.
-    let first_stage = segment_sequence(&sets[0], &kappa(&sequence.motion), dims, fps, &params);
+    let first_stage = segment_sequence(&sets[0], &k, dims, fps, &params);
     let both_waves = actions.contains(&1) && actions.contains(&10);
-    let result = match segment_with_templates(&sets, &kappa(&sequence.motion), dims, fps, &params) {
+    let result = match segment_with_templates(&sets, &k, dims, fps, &params) {
         Ok(r) => r,
         Err(e) => {
             let total = sequence.cuts.len() - 1;
@@ -223,7 +224,6 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
             };
         }
     };
-    let k = kappa(&sequence.motion);
     let rest = at_rest(&k, dims, fps);
     let mut outcome = Outcome {
         right: 0,
