@@ -716,7 +716,7 @@ mod tests {
     /// Projects saved before the saturation and adaptation settings existed read with
     /// today's defaults.
     #[test]
-    fn older_settings_read_with_default_saturation() {
+    fn older_settings_read_with_today_s_defaults() {
         let mut value = serde_json::to_value(RefineParams::default()).unwrap();
         let object = value.as_object_mut().unwrap();
         object.remove("position_saturation");
