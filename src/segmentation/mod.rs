@@ -592,31 +592,25 @@ pub fn segment_with_templates(
         || refine::align(&coarse.seq, fdims, &coarse.levels(), &whole, rp),
         || Sampled::new(&kin, dims, fps, sets, &norm, rp.rate_hz, rp),
     );
-    let (_, mut rough) = rough.ok_or(SegmentationError::NoAlignment {
-        samples: coarse.samples,
-    })?;
-    // Once more with each template mapped onto the pose and amplitude of its first placement.
-    let coarse_placed = |levels: &[refine::RefinedLevel]| -> Vec<(usize, usize)> {
-        levels
-            .iter()
-            .map(|l| (l.active_start, l.active_end))
-            .collect()
-    };
-    if rp.adapt {
-        let mapped = adapt::adapted(
-            &coarse.templates,
-            &coarse.seq,
-            fdims,
-            &coarse_placed(&rough),
+    let rough = rough
+        .ok_or(SegmentationError::NoAlignment {
+            samples: coarse.samples,
+        })?
+        .levels;
+    // Once more with each template mapped onto the pose and amplitude of its placement, and
+    // the placements its doubtful boundaries suggest tried the same way.
+    let rough = if rp.adapt {
+        let rest = refine::rest_samples(
+            &kin.velocity,
+            dims,
+            (0..coarse.samples).map(|i| i * coarse.step),
+            &norm,
+            rp,
         );
-        // Searched near the first placement, as the fine pass is (over the whole sequence
-        // the segmentation took 1.5 times as long, for 0.4 % more boundaries right).
-        let near = coarse.bands_around(&rough, coarse.step, rp.band);
-        if let Some((_, again)) = refine::align(&coarse.seq, fdims, &levels_of(&mapped), &near, rp)
-        {
-            rough = again;
-        }
-    }
+        coarse.adapted_placement(&rest, rough, rp)
+    } else {
+        rough
+    };
     // Its boundaries at the full rate, within `band` template durations of there.
     let (step, samples) = (fine.step, fine.samples);
     let bands = fine.bands_around(&rough, coarse.step, rp.band);
@@ -630,7 +624,7 @@ pub fn segment_with_templates(
     );
     // The full rate's templates mapped onto the coarse placement, at the full rate.
     let mapped = rp.adapt.then(|| {
-        let placed: Vec<(usize, usize)> = coarse_placed(&rough)
+        let placed: Vec<(usize, usize)> = moving(&rough)
             .iter()
             .map(|&(a, b)| (a * coarse.step / step, b * coarse.step / step))
             .collect();
@@ -760,7 +754,72 @@ impl Sampled {
     fn levels(&self) -> Vec<Vec<&refine::TemplateSamples>> {
         levels_of(&self.templates)
     }
+
+    /// Where each primitive is once its templates are mapped onto its placement ([`adapt`]):
+    /// the templates mapped onto `placed` (a first alignment) and aligned again near it; then,
+    /// for up to [`ADAPT_ROUNDS`] rounds, the same from the best placement with each of the
+    /// [`ADAPT_ALTERNATIVES`] least confident boundaries elsewhere ([`refine::Refined`]'s
+    /// alternatives). The least total cost wins: a wrong first placement adapts the templates
+    /// to itself, and only a placement the templates were adapted to can show it is better.
+    fn adapted_placement(
+        &self,
+        rest: &[bool],
+        placed: Vec<refine::RefinedLevel>,
+        rp: &RefineParams,
+    ) -> Vec<refine::RefinedLevel> {
+        let fdims = 2 * self.dims;
+        let from = |placed: &[refine::RefinedLevel]| {
+            let mapped = adapt::adapted(&self.templates, &self.seq, fdims, &moving(placed));
+            let near = self.bands_around(placed, self.step, rp.band);
+            refine::refine(&self.seq, fdims, rest, &levels_of(&mapped), &near, rp)
+        };
+        let Some(mut best) = from(&placed) else {
+            return placed;
+        };
+        let mut tried = vec![moving(&placed)];
+        for _ in 0..ADAPT_ROUNDS {
+            let mut doubtful: Vec<usize> = (0..best.alternatives.len()).collect();
+            doubtful.sort_by(|&a, &b| {
+                best.boundary_confidence[a].total_cmp(&best.boundary_confidence[b])
+            });
+            let mut better: Option<refine::Refined> = None;
+            for &b in doubtful.iter().take(ADAPT_ALTERNATIVES) {
+                let Some(other) = best.alternatives[b].as_ref() else {
+                    continue;
+                };
+                if tried.contains(&moving(other)) {
+                    continue;
+                }
+                tried.push(moving(other));
+                let to_beat = better.as_ref().map_or(best.total_cost, |r| r.total_cost);
+                if let Some(r) = from(other).filter(|r| r.total_cost < to_beat) {
+                    better = Some(r);
+                }
+            }
+            match better {
+                Some(r) => best = r,
+                None => break,
+            }
+        }
+        best.levels
+    }
 }
+
+/// Where each placed level moves (first and last sample, its pauses left out).
+fn moving(levels: &[refine::RefinedLevel]) -> Vec<(usize, usize)> {
+    levels
+        .iter()
+        .map(|l| (l.active_start, l.active_end))
+        .collect()
+}
+
+/// Rounds of [`Sampled::adapted_placement`]'s search (on the real cross-style evaluation
+/// it had settled after three).
+const ADAPT_ROUNDS: usize = 4;
+
+/// Boundaries, the least confident first, whose alternatives each round of
+/// [`Sampled::adapted_placement`] tries.
+const ADAPT_ALTERNATIVES: usize = 2;
 
 /// Each level's templates, borrowed.
 fn levels_of(templates: &[Vec<refine::TemplateSamples>]) -> Vec<Vec<&refine::TemplateSamples>> {

@@ -35,7 +35,9 @@
 //!   ([`RefineParams::coarse_rate_hz`], or finer so that the shortest template keeps eight
 //!   samples); then each template is mapped onto the pose and amplitude of the samples placed
 //!   in its primitive ([`super::adapt`], [`RefineParams::adapt`]) and the coarse programme
-//!   runs again; then at [`RefineParams::rate_hz`], with the templates mapped onto the second
+//!   runs again, near there; so do the placements its least confident boundaries' alternatives
+//!   give (below), each with the templates mapped onto it, for a few rounds, and the least
+//!   total cost wins; then at [`RefineParams::rate_hz`], with the templates mapped onto that
 //!   coarse placement, each primitive searched within [`RefineParams::band`] template
 //!   durations of it.
 //!
@@ -43,7 +45,8 @@
 //! least total cost of a segmentation with that boundary there: a boundary's confidence is how
 //! much more the best segmentation with it elsewhere (further than 5 % of its primitives'
 //! durations and outside the rest it lies in) costs, relative to the cost of the two
-//! primitives it separates.
+//! primitives it separates; that segmentation, traced back through both passes, is the
+//! boundary's alternative.
 
 use serde::{Deserialize, Serialize};
 
@@ -523,30 +526,48 @@ pub(crate) struct RefinedLevel {
     pub cost: f64,
 }
 
-/// The best placement of every level (forward pass and its trace back), and the forward
-/// pass's ends; `None` when no placement fits.
+/// One alignment of every level: the forward pass's ends, the best placement traced back
+/// from them, and its total cost (unexplained samples included).
+pub(crate) struct Alignment {
+    pub ends: Vec<LevelEnds>,
+    pub levels: Vec<RefinedLevel>,
+    pub total_cost: f64,
+}
+
+/// The best placement of every level (forward pass and its trace back); `None` when no
+/// placement fits.
 pub(crate) fn align(
     seq: &[Feature],
     fdims: usize,
     levels: &[Vec<&TemplateSamples>],
     bands: &[(usize, usize)],
     params: &RefineParams,
-) -> Option<(Vec<LevelEnds>, Vec<RefinedLevel>)> {
+) -> Option<Alignment> {
     let n = seq.len() / fdims;
-    let count = levels.len();
-    if n == 0 || count == 0 {
+    if n == 0 || levels.is_empty() {
         return None;
     }
     let rho = params.unexplained_cost;
-    let fwd = forward(seq, fdims, levels, bands, params);
-    let last = fwd.last()?;
-    let (mut end, _) = (0..n)
+    let ends = forward(seq, fdims, levels, bands, params);
+    let last = ends.last()?;
+    let (end, total_cost) = (0..n)
         .map(|i| (i, last.cost[i] + rho * (n - 1 - i) as f64))
         .filter(|(_, c)| c.is_finite())
         .min_by(|a, b| a.1.total_cmp(&b.1))?;
-    let mut placed = Vec::with_capacity(count);
-    for l in (0..count).rev() {
-        let origin = fwd[l].origin[end];
+    let levels = trace(&ends, ends.len() - 1, end, rho)?;
+    Some(Alignment {
+        ends,
+        levels,
+        total_cost,
+    })
+}
+
+/// Levels 0 to `top` of the best path whose level `top` ends at sample `end`, traced back
+/// through `ends` (a forward pass).
+fn trace(ends: &[LevelEnds], top: usize, mut end: usize, rho: f64) -> Option<Vec<RefinedLevel>> {
+    let mut placed = Vec::with_capacity(top + 1);
+    for l in (0..=top).rev() {
+        let origin = ends.get(l)?.origin.get(end)?;
         if origin.entry == u32::MAX {
             return None;
         }
@@ -557,19 +578,19 @@ pub(crate) fn align(
         let before = if l == 0 {
             rho * entry as f64
         } else {
-            fwd[l - 1]
+            ends[l - 1]
                 .cost
                 .get(entry.wrapping_sub(1))
                 .copied()
                 .unwrap_or(0.0)
         };
-        let own = fwd[l].cost[end] - before;
+        let own = ends[l].cost[end] - before;
         placed.push(RefinedLevel {
             first: entry,
             last: end,
             active_start: (origin.active_start as usize).clamp(entry, end),
             active_end: (origin.active_end as usize).clamp(entry, end),
-            template: fwd[l].template[end],
+            template: ends[l].template[end],
             cost: own / (end - entry + 1) as f64,
         });
         if l > 0 {
@@ -577,15 +598,67 @@ pub(crate) fn align(
         }
     }
     placed.reverse();
-    Some((fwd, placed))
+    Some(placed)
+}
+
+/// The forward programme run on the reversed sequence, with the templates and the levels'
+/// order reversed: its level k is level `count - 1 - k` read backwards.
+fn backward(
+    seq: &[Feature],
+    fdims: usize,
+    levels: &[Vec<&TemplateSamples>],
+    bands: &[(usize, usize)],
+    params: &RefineParams,
+) -> Vec<LevelEnds> {
+    let n = seq.len() / fdims;
+    let reversed_seq: Vec<Feature> = seq.chunks_exact(fdims).rev().flatten().copied().collect();
+    let reversed_templates: Vec<Vec<TemplateSamples>> = levels
+        .iter()
+        .rev()
+        .map(|ts| {
+            ts.iter()
+                .map(|t| TemplateSamples {
+                    values: t
+                        .values
+                        .chunks_exact(fdims)
+                        .rev()
+                        .flatten()
+                        .copied()
+                        .collect(),
+                    cycle: t.cycle.as_ref().map(|c| c.reversed(t.len(fdims))),
+                })
+                .collect()
+        })
+        .collect();
+    let reversed_levels: Vec<Vec<&TemplateSamples>> = reversed_templates
+        .iter()
+        .map(|ts| ts.iter().collect())
+        .collect();
+    let reversed_bands: Vec<(usize, usize)> = bands
+        .iter()
+        .rev()
+        .map(|&(lo, hi)| (n - 1 - hi.min(n - 1), n - 1 - lo.min(n - 1)))
+        .collect();
+    forward(
+        &reversed_seq,
+        fdims,
+        &reversed_levels,
+        &reversed_bands,
+        params,
+    )
 }
 
 /// The refined segmentation, in samples.
 pub(crate) struct Refined {
     /// Per level, in order.
     pub levels: Vec<RefinedLevel>,
+    /// Its total cost.
+    pub total_cost: f64,
     /// Per boundary between levels l and l+1, its confidence in [0, 1].
     pub boundary_confidence: Vec<f64>,
+    /// Per boundary, the best placement of every level with that boundary elsewhere (as
+    /// the confidence defines it), when there is one.
+    pub alternatives: Vec<Option<Vec<RefinedLevel>>>,
 }
 
 /// Aligns the levels' templates with the sequence (`fdims` features per sample) within
@@ -600,86 +673,91 @@ pub(crate) fn refine(
 ) -> Option<Refined> {
     let n = seq.len() / fdims;
     let count = levels.len();
-    // Backwards: the same programme on the reversed sequence, templates and order (for the
-    // confidences), beside the forward alignment on another core.
-    let backward = || {
-        let reversed_seq: Vec<Feature> = seq.chunks_exact(fdims).rev().flatten().copied().collect();
-        let reversed_templates: Vec<Vec<TemplateSamples>> = levels
-            .iter()
-            .rev()
-            .map(|ts| {
-                ts.iter()
-                    .map(|t| TemplateSamples {
-                        values: t
-                            .values
-                            .chunks_exact(fdims)
-                            .rev()
-                            .flatten()
-                            .copied()
-                            .collect(),
-                        cycle: t.cycle.as_ref().map(|c| c.reversed(t.len(fdims))),
-                    })
-                    .collect()
-            })
-            .collect();
-        let reversed_levels: Vec<Vec<&TemplateSamples>> = reversed_templates
-            .iter()
-            .map(|ts| ts.iter().collect())
-            .collect();
-        let reversed_bands: Vec<(usize, usize)> = bands
-            .iter()
-            .rev()
-            .map(|&(lo, hi)| (n - 1 - hi.min(n - 1), n - 1 - lo.min(n - 1)))
-            .collect();
-        forward(
-            &reversed_seq,
-            fdims,
-            &reversed_levels,
-            &reversed_bands,
-            params,
-        )
-    };
-    let (aligned, bwd) =
-        crate::parallel::join(|| align(seq, fdims, levels, bands, params), backward);
-    let (fwd, placed) = aligned?;
-    let boundary_confidence = (0..count.saturating_sub(1))
-        .map(|l| {
-            // Total cost with level l ending at sample i and level l + 1 starting at i + 1.
-            let after = &bwd[count - 2 - l];
-            let total = |i: usize| -> f64 {
-                if i + 1 >= n {
-                    return f64::INFINITY;
-                }
-                fwd[l].cost[i] + after.cost[n - 1 - (i + 1)]
-            };
-            let b = placed[l].last;
-            let best = total(b);
-            let shorter =
-                (placed[l].last - placed[l].first).min(placed[l + 1].last - placed[l + 1].first);
-            let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
-            let (mut lo, mut hi) = (b.saturating_sub(tol), (b + tol).min(n - 1));
-            while lo > 0 && rest[lo - 1] && rest[lo] {
-                lo -= 1;
+    let rho = params.unexplained_cost;
+    // Backwards (for the confidences) beside the forward alignment on another core.
+    let (aligned, bwd) = crate::parallel::join(
+        || align(seq, fdims, levels, bands, params),
+        || backward(seq, fdims, levels, bands, params),
+    );
+    let Alignment {
+        ends: fwd,
+        levels: placed,
+        total_cost,
+    } = aligned?;
+    let mut boundary_confidence = Vec::with_capacity(count.saturating_sub(1));
+    let mut alternatives = Vec::with_capacity(count.saturating_sub(1));
+    for l in 0..count.saturating_sub(1) {
+        // Total cost with level l ending at sample i and level l + 1 starting at i + 1.
+        let after = &bwd[count - 2 - l];
+        let total = |i: usize| -> f64 {
+            if i + 1 >= n {
+                return f64::INFINITY;
             }
-            while hi + 1 < n && rest[hi + 1] && rest[hi] {
-                hi += 1;
+            fwd[l].cost[i] + after.cost[n - 1 - (i + 1)]
+        };
+        let b = placed[l].last;
+        let best = total(b);
+        let shorter =
+            (placed[l].last - placed[l].first).min(placed[l + 1].last - placed[l + 1].first);
+        let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
+        let (mut lo, mut hi) = (b.saturating_sub(tol), (b + tol).min(n - 1));
+        while lo > 0 && rest[lo - 1] && rest[lo] {
+            lo -= 1;
+        }
+        while hi + 1 < n && rest[hi + 1] && rest[hi] {
+            hi += 1;
+        }
+        let other = (0..n)
+            .filter(|&i| i < lo || i > hi)
+            .map(|i| (i, total(i)))
+            .filter(|(_, c)| c.is_finite())
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        let covered = |p: &RefinedLevel| p.cost * (p.last - p.first + 1) as f64;
+        let local = (covered(&placed[l]) + covered(&placed[l + 1])).max(1e-12);
+        match other {
+            None => {
+                boundary_confidence.push(1.0);
+                alternatives.push(None);
             }
-            let other = (0..n)
-                .filter(|&i| i < lo || i > hi)
-                .map(total)
-                .fold(f64::INFINITY, f64::min);
-            let covered = |p: &RefinedLevel| p.cost * (p.last - p.first + 1) as f64;
-            let local = (covered(&placed[l]) + covered(&placed[l + 1])).max(1e-12);
-            if !other.is_finite() {
-                return 1.0;
+            Some((at, cost)) => {
+                boundary_confidence
+                    .push(((cost - best) / local / CONFIDENT_MARGIN).clamp(0.0, 1.0));
+                alternatives.push(placement_through(&fwd, &bwd, l, at, n, rho));
             }
-            ((other - best) / local / CONFIDENT_MARGIN).clamp(0.0, 1.0)
-        })
-        .collect();
+        }
+    }
     Some(Refined {
         levels: placed,
+        total_cost,
         boundary_confidence,
+        alternatives,
     })
+}
+
+/// The best placement of every level with level l ending at sample `at` (and level l + 1
+/// starting after it): the forward pass traced back from there, the backward pass traced
+/// forward.
+fn placement_through(
+    fwd: &[LevelEnds],
+    bwd: &[LevelEnds],
+    l: usize,
+    at: usize,
+    n: usize,
+    rho: f64,
+) -> Option<Vec<RefinedLevel>> {
+    let count = fwd.len();
+    let mut placed = trace(fwd, l, at, rho)?;
+    let reversed = trace(bwd, count - 2 - l, n - 1 - (at + 1), rho)?;
+    let flip = |i: usize| n - 1 - i;
+    placed.extend(reversed.iter().rev().map(|r| RefinedLevel {
+        first: flip(r.last),
+        last: flip(r.first),
+        active_start: flip(r.active_end),
+        active_end: flip(r.active_start),
+        template: r.template,
+        cost: r.cost,
+    }));
+    Some(placed)
 }
 
 /// A boundary whose best alternative costs this fraction of its two primitives' cost more
@@ -710,6 +788,67 @@ mod tests {
             prop_assert!((saturate(small, limit) - small).abs() <= 1e-9 * limit);
             prop_assert_eq!(saturate(a, 0.0), a);
             prop_assert!((saturate(a, limit) - limit * (a / limit).tanh()).abs() <= 0.025 * limit);
+        }
+    }
+
+    /// `count` samples (position, velocity) of a ramp from `from` to `to`.
+    fn ramp(from: f32, to: f32, count: usize) -> Vec<Feature> {
+        let step = (to - from) / (count - 1) as f32;
+        (0..count)
+            .flat_map(|k| [from + step * k as f32, step * 4.0])
+            .collect()
+    }
+
+    /// Every boundary's alternative is a whole placement: levels in order and touching, the
+    /// boundary moved beyond its tolerance, costing at least the best placement and exactly
+    /// what its confidence was computed from.
+    #[test]
+    fn alternatives_are_whole_placements_with_the_boundary_elsewhere() {
+        let params = RefineParams::default();
+        let templates: Vec<TemplateSamples> = [(0.0, 1.0), (1.0, -1.0), (-1.0, 0.5)]
+            .iter()
+            .map(|&(a, b)| TemplateSamples {
+                values: ramp(a, b, 10),
+                cycle: None,
+            })
+            .collect();
+        let levels: Vec<Vec<&TemplateSamples>> = templates.iter().map(|t| vec![t]).collect();
+        let seq: Vec<Feature> =
+            [ramp(0.0, 1.0, 14), ramp(1.0, -1.0, 7), ramp(-1.0, 0.5, 11)].concat();
+        let n = seq.len() / 2;
+        let rest = vec![false; n];
+        let bands = vec![(0, n - 1); 3];
+        let refined = refine(&seq, 2, &rest, &levels, &bands, &params).unwrap();
+        let total = |placed: &[RefinedLevel]| -> f64 {
+            let covered: f64 = placed
+                .iter()
+                .map(|p| p.cost * (p.last - p.first + 1) as f64)
+                .sum();
+            let outside = placed[0].first + (n - 1 - placed[placed.len() - 1].last);
+            covered + params.unexplained_cost * outside as f64
+        };
+        assert!((total(&refined.levels) - refined.total_cost).abs() < 1e-9);
+        assert_eq!(refined.levels[1].first, 14);
+        assert_eq!(refined.levels[2].first, 21);
+        assert_eq!(refined.alternatives.len(), 2);
+        for (l, alternative) in refined.alternatives.iter().enumerate() {
+            let alternative = alternative.as_ref().unwrap();
+            assert_eq!(alternative.len(), 3);
+            for w in alternative.windows(2) {
+                assert_eq!(w[1].first, w[0].last + 1);
+            }
+            for p in alternative {
+                assert!(p.first <= p.active_start && p.active_start <= p.active_end);
+                assert!(p.active_end <= p.last && p.last < n);
+            }
+            assert!(alternative[l].last.abs_diff(refined.levels[l].last) > 1);
+            let cost = total(alternative);
+            assert!(cost >= refined.total_cost - 1e-9);
+            let covered = |p: &RefinedLevel| p.cost * (p.last - p.first + 1) as f64;
+            let local = covered(&refined.levels[l]) + covered(&refined.levels[l + 1]);
+            let confidence =
+                ((cost - refined.total_cost) / local / CONFIDENT_MARGIN).clamp(0.0, 1.0);
+            assert!((confidence - refined.boundary_confidence[l]).abs() < 1e-6);
         }
     }
 
