@@ -530,14 +530,14 @@ fn real_sequences_across_styles() {
         t.first_right,
         t.total
     );
-    // 88.0 % over every pair (release), 82.4 % over the debug build's every third.
+    // 88.8 % over every pair (release), 82.9 % over the debug build's every third.
     assert!(
         t.right as f64 >= 0.78 * t.total as f64,
         "{} of {}",
         t.right,
         t.total
     );
-    // Waves told apart: 98 of 103 (release), 33 of 35 (debug).
+    // Waves told apart: 99 of 103 (release), 33 of 35 (debug).
     waves_told_apart(&t, 0.85);
     confidence_tells(&t);
 }
@@ -570,7 +570,7 @@ fn real_sequences_from_three_template_styles() {
     let Some(data) = common::shared_data("real_sequences_from_three_template_styles") else {
         return;
     };
-    // Every seventh pair in a debug build (30 sequences): 98.1 %; 92.2 % over every pair.
+    // Every seventh pair in a debug build (30 sequences): 99.0 %; 92.8 % over every pair.
     let t = across_styles(&load(&data), 2, 7);
     assert!(t.sequences >= 30);
     assert!(

@@ -19,8 +19,7 @@
 //! 86.7 % of boundaries right from one template style, 85.4 -> 91.7 % from three.
 //!
 //! A wrong first placement adapts the templates to itself, so the mapping is tried from
-//! other placements too (`Sampled::adapted_placement`): 88.0 % from one style, 92.2 % from
-//! three.
+//! other placements too ([`super::placement`]): 88.8 % from one style, 92.8 % from three.
 
 use super::refine::{Feature, TemplateSamples};
 

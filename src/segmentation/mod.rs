@@ -16,7 +16,10 @@
 
 mod adapt;
 mod cycle;
+mod placement;
 mod refine;
+
+use placement::moving;
 
 use serde::{Deserialize, Serialize};
 
@@ -587,10 +590,17 @@ pub fn segment_with_templates(
         .min(rp.rate_hz);
     let coarse = Sampled::new(&kin, dims, fps, sets, &norm, coarse_rate_hz, rp);
     let whole = vec![(0, coarse.samples - 1); count];
-    // The full rate's features are made meanwhile on another core.
-    let (rough, fine) = crate::parallel::join(
+    // The full rate's features are made meanwhile on another core, and then (for the
+    // adaptation) the placement positions alone give.
+    let (rough, (fine, by_position)) = crate::parallel::join(
         || refine::align(&coarse.seq, fdims, &coarse.levels(), &whole, rp),
-        || Sampled::new(&kin, dims, fps, sets, &norm, rp.rate_hz, rp),
+        || {
+            let fine = Sampled::new(&kin, dims, fps, sets, &norm, rp.rate_hz, rp);
+            (
+                fine,
+                rp.adapt.then(|| coarse.positions_placement(rp)).flatten(),
+            )
+        },
     );
     let rough = rough
         .ok_or(SegmentationError::NoAlignment {
@@ -607,7 +617,7 @@ pub fn segment_with_templates(
             &norm,
             rp,
         );
-        coarse.adapted_placement(&rest, rough, rp)
+        coarse.adapted_placement(&rest, rough, by_position, rp)
     } else {
         rough
     };
@@ -754,72 +764,7 @@ impl Sampled {
     fn levels(&self) -> Vec<Vec<&refine::TemplateSamples>> {
         levels_of(&self.templates)
     }
-
-    /// Where each primitive is once its templates are mapped onto its placement ([`adapt`]):
-    /// the templates mapped onto `placed` (a first alignment) and aligned again near it; then,
-    /// for up to [`ADAPT_ROUNDS`] rounds, the same from the best placement with each of the
-    /// [`ADAPT_ALTERNATIVES`] least confident boundaries elsewhere ([`refine::Refined`]'s
-    /// alternatives). The least total cost wins: a wrong first placement adapts the templates
-    /// to itself, and only a placement the templates were adapted to can show it is better.
-    fn adapted_placement(
-        &self,
-        rest: &[bool],
-        placed: Vec<refine::RefinedLevel>,
-        rp: &RefineParams,
-    ) -> Vec<refine::RefinedLevel> {
-        let fdims = 2 * self.dims;
-        let from = |placed: &[refine::RefinedLevel]| {
-            let mapped = adapt::adapted(&self.templates, &self.seq, fdims, &moving(placed));
-            let near = self.bands_around(placed, self.step, rp.band);
-            refine::refine(&self.seq, fdims, rest, &levels_of(&mapped), &near, rp)
-        };
-        let Some(mut best) = from(&placed) else {
-            return placed;
-        };
-        let mut tried = vec![moving(&placed)];
-        for _ in 0..ADAPT_ROUNDS {
-            let mut doubtful: Vec<usize> = (0..best.alternatives.len()).collect();
-            doubtful.sort_by(|&a, &b| {
-                best.boundary_confidence[a].total_cmp(&best.boundary_confidence[b])
-            });
-            let mut better: Option<refine::Refined> = None;
-            for &b in doubtful.iter().take(ADAPT_ALTERNATIVES) {
-                let Some(other) = best.alternatives[b].as_ref() else {
-                    continue;
-                };
-                if tried.contains(&moving(other)) {
-                    continue;
-                }
-                tried.push(moving(other));
-                let to_beat = better.as_ref().map_or(best.total_cost, |r| r.total_cost);
-                if let Some(r) = from(other).filter(|r| r.total_cost < to_beat) {
-                    better = Some(r);
-                }
-            }
-            match better {
-                Some(r) => best = r,
-                None => break,
-            }
-        }
-        best.levels
-    }
 }
-
-/// Where each placed level moves (first and last sample, its pauses left out).
-fn moving(levels: &[refine::RefinedLevel]) -> Vec<(usize, usize)> {
-    levels
-        .iter()
-        .map(|l| (l.active_start, l.active_end))
-        .collect()
-}
-
-/// Rounds of [`Sampled::adapted_placement`]'s search (on the real cross-style evaluation
-/// it had settled after three).
-const ADAPT_ROUNDS: usize = 4;
-
-/// Boundaries, the least confident first, whose alternatives each round of
-/// [`Sampled::adapted_placement`] tries.
-const ADAPT_ALTERNATIVES: usize = 2;
 
 /// Each level's templates, borrowed.
 fn levels_of(templates: &[Vec<refine::TemplateSamples>]) -> Vec<Vec<&refine::TemplateSamples>> {

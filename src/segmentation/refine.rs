@@ -35,9 +35,10 @@
 //!   ([`RefineParams::coarse_rate_hz`], or finer so that the shortest template keeps eight
 //!   samples); then each template is mapped onto the pose and amplitude of the samples placed
 //!   in its primitive ([`super::adapt`], [`RefineParams::adapt`]) and the coarse programme
-//!   runs again, near there; so do the placements its least confident boundaries' alternatives
-//!   give (below), each with the templates mapped onto it, for a few rounds, and the least
-//!   total cost wins; then at [`RefineParams::rate_hz`], with the templates mapped onto that
+//!   runs again, near there; so it does from the placement positions alone give and, for a
+//!   few rounds, from the placements its least confident boundaries' alternatives give
+//!   (below), each with the templates mapped onto it, and the least total cost wins
+//!   ([`super::placement`]); then at [`RefineParams::rate_hz`], with the templates mapped onto that
 //!   coarse placement, each primitive searched within [`RefineParams::band`] template
 //!   durations of it.
 //!
