@@ -500,7 +500,8 @@ fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
                     "A template may run up to this many times as fast as performed",
                 );
                 let tip = "Map each template onto the pose and amplitude its primitive was \
-                    first found with, then align again";
+                    first found with, then align again; the same from other placements (by \
+                    positions alone, doubtful boundaries moved), keeping the cheapest";
                 let l = ui.label("adapt templates").on_hover_text(tip);
                 let r = ui
                     .checkbox(&mut a.adapt, "")

@@ -54,7 +54,8 @@ pub struct SegmentArgs {
     #[arg(long)]
     first_stage: bool,
     /// Align the templates as cut, without mapping each onto the pose and amplitude its
-    /// primitive was first found with (segmentation::adapt).
+    /// primitive was first found with, nor trying that from other placements
+    /// (segmentation::adapt, segmentation::placement).
     #[arg(long)]
     no_adapt: bool,
     #[command(flatten)]

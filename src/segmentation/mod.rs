@@ -608,7 +608,8 @@ pub fn segment_with_templates(
         })?
         .levels;
     // Once more with each template mapped onto the pose and amplitude of its placement, and
-    // the placements its doubtful boundaries suggest tried the same way.
+    // the same from the placement positions alone give and from the ones its doubtful
+    // boundaries suggest, the cheapest winning.
     let rough = if rp.adapt {
         let rest = refine::rest_samples(
             &kin.velocity,

@@ -87,7 +87,8 @@ pub struct RefineParams {
     /// A sample is at rest when its normalised speed is below this.
     pub rest_speed: f64,
     /// Whether each primitive's templates are mapped onto the pose and amplitude its first
-    /// placement found, and the alignment run again ([`super::adapt`]).
+    /// placement found, and the alignment run again ([`super::adapt`]), from other
+    /// placements too, the cheapest winning ([`super::placement`]).
     #[serde(default = "default_adapt")]
     pub adapt: bool,
 }
