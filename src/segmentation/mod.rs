@@ -642,7 +642,7 @@ pub fn segment_with_templates(
         adapt::adapted(&fine.templates, &fine.seq, fdims, &placed)
     });
     let levels = mapped.as_deref().map_or_else(|| fine.levels(), levels_of);
-    let refined = refine::refine(&fine.seq, fdims, &rest, &levels, &bands, rp)
+    let refined = refine::refine(&fine.seq, fdims, &rest, &levels, &bands, 0, rp)
         .ok_or(SegmentationError::NoAlignment { samples })?;
     // Each primitive where it moves: a pause between two primitives belongs to neither.
     let segments: Vec<Segment> = refined

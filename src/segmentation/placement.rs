@@ -29,7 +29,15 @@ impl Sampled {
         let from = |placed: &[refine::RefinedLevel]| {
             let mapped = adapt::adapted(&self.templates, &self.seq, fdims, &moving(placed));
             let near = self.bands_around(placed, self.step, rp.band);
-            refine::refine(&self.seq, fdims, rest, &levels_of(&mapped), &near, rp)
+            refine::refine(
+                &self.seq,
+                fdims,
+                rest,
+                &levels_of(&mapped),
+                &near,
+                ADAPT_ALTERNATIVES,
+                rp,
+            )
         };
         let Some(mut best) = from(&placed) else {
             return placed;
@@ -42,15 +50,8 @@ impl Sampled {
             }
         }
         for _ in 0..ADAPT_ROUNDS {
-            let mut doubtful: Vec<usize> = (0..best.alternatives.len()).collect();
-            doubtful.sort_by(|&a, &b| {
-                best.boundary_confidence[a].total_cmp(&best.boundary_confidence[b])
-            });
             let mut better: Option<refine::Refined> = None;
-            for &b in doubtful.iter().take(ADAPT_ALTERNATIVES) {
-                let Some(other) = best.alternatives[b].as_ref() else {
-                    continue;
-                };
+            for (_, other) in &best.alternatives {
                 if near_any(&tried, &moving(other)) {
                     continue;
                 }

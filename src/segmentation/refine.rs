@@ -658,19 +658,22 @@ pub(crate) struct Refined {
     pub total_cost: f64,
     /// Per boundary between levels l and l+1, its confidence in [0, 1].
     pub boundary_confidence: Vec<f64>,
-    /// Per boundary, the best placement of every level with that boundary elsewhere (as
-    /// the confidence defines it), when there is one.
-    pub alternatives: Vec<Option<Vec<RefinedLevel>>>,
+    /// For the `alternatives` least confident boundaries asked for, the least confident
+    /// first: the boundary (between levels b and b+1) and the best placement of every level
+    /// with it elsewhere (as the confidence defines it), where there is one.
+    pub alternatives: Vec<(usize, Vec<RefinedLevel>)>,
 }
 
 /// Aligns the levels' templates with the sequence (`fdims` features per sample) within
-/// `bands` (first and last sample each level may cover); `None` when no placement fits.
+/// `bands` (first and last sample each level may cover), with the alternatives of up to
+/// `alternatives` boundaries; `None` when no placement fits.
 pub(crate) fn refine(
     seq: &[Feature],
     fdims: usize,
     rest: &[bool],
     levels: &[Vec<&TemplateSamples>],
     bands: &[(usize, usize)],
+    alternatives: usize,
     params: &RefineParams,
 ) -> Option<Refined> {
     let n = seq.len() / fdims;
@@ -687,7 +690,8 @@ pub(crate) fn refine(
         total_cost,
     } = aligned?;
     let mut boundary_confidence = Vec::with_capacity(count.saturating_sub(1));
-    let mut alternatives = Vec::with_capacity(count.saturating_sub(1));
+    // Per boundary, where its best alternative ends level l.
+    let mut elsewhere = Vec::with_capacity(count.saturating_sub(1));
     for l in 0..count.saturating_sub(1) {
         // Total cost with level l ending at sample i and level l + 1 starting at i + 1.
         let after = &bwd[count - 2 - l];
@@ -719,15 +723,25 @@ pub(crate) fn refine(
         match other {
             None => {
                 boundary_confidence.push(1.0);
-                alternatives.push(None);
+                elsewhere.push(None);
             }
             Some((at, cost)) => {
                 boundary_confidence
                     .push(((cost - best) / local / CONFIDENT_MARGIN).clamp(0.0, 1.0));
-                alternatives.push(placement_through(&fwd, &bwd, l, at, n, rho));
+                elsewhere.push(Some(at));
             }
         }
     }
+    let mut doubtful: Vec<usize> = (0..boundary_confidence.len()).collect();
+    doubtful.sort_by(|&a, &b| boundary_confidence[a].total_cmp(&boundary_confidence[b]));
+    let alternatives = doubtful
+        .into_iter()
+        .take(alternatives)
+        .filter_map(|b| {
+            let at = elsewhere[b]?;
+            Some((b, placement_through(&fwd, &bwd, b, at, n, rho)?))
+        })
+        .collect();
     Some(Refined {
         levels: placed,
         total_cost,
@@ -820,7 +834,7 @@ mod tests {
         let n = seq.len() / 2;
         let rest = vec![false; n];
         let bands = vec![(0, n - 1); 3];
-        let refined = refine(&seq, 2, &rest, &levels, &bands, &params).unwrap();
+        let refined = refine(&seq, 2, &rest, &levels, &bands, 2, &params).unwrap();
         let total = |placed: &[RefinedLevel]| -> f64 {
             let covered: f64 = placed
                 .iter()
@@ -833,8 +847,15 @@ mod tests {
         assert_eq!(refined.levels[1].first, 14);
         assert_eq!(refined.levels[2].first, 21);
         assert_eq!(refined.alternatives.len(), 2);
-        for (l, alternative) in refined.alternatives.iter().enumerate() {
-            let alternative = alternative.as_ref().unwrap();
+        let (first, second) = (refined.alternatives[0].0, refined.alternatives[1].0);
+        assert_ne!(first, second);
+        assert!(refined.boundary_confidence[first] <= refined.boundary_confidence[second]);
+        // Only as many as asked for.
+        let one = refine(&seq, 2, &rest, &levels, &bands, 1, &params).unwrap();
+        assert_eq!(one.alternatives.len(), 1);
+        assert_eq!(one.alternatives[0].0, first);
+        for (l, alternative) in &refined.alternatives {
+            let l = *l;
             assert_eq!(alternative.len(), 3);
             for w in alternative.windows(2) {
                 assert_eq!(w[1].first, w[0].last + 1);
