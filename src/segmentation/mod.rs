@@ -611,13 +611,7 @@ pub fn segment_with_templates(
     // the same from the placement positions alone give and from the ones its doubtful
     // boundaries suggest, the cheapest winning.
     let rough = if rp.adapt {
-        let rest = refine::rest_samples(
-            &kin.velocity,
-            dims,
-            (0..coarse.samples).map(|i| i * coarse.step),
-            &norm,
-            rp,
-        );
+        let rest = coarse.rest(&kin, &norm, rp);
         coarse.adapted_placement(&rest, rough, by_position, rp)
     } else {
         rough
@@ -625,14 +619,8 @@ pub fn segment_with_templates(
     // Its boundaries at the full rate, within `band` template durations of there.
     let (step, samples) = (fine.step, fine.samples);
     let bands = fine.bands_around(&rough, coarse.step, rp.band);
-    // Rest only matters for the confidences, which only the fine pass gives.
-    let rest = refine::rest_samples(
-        &kin.velocity,
-        dims,
-        (0..samples).map(|i| i * step),
-        &norm,
-        rp,
-    );
+    // Rest only matters for the confidences (the fine pass's, and the coarse search's above).
+    let rest = fine.rest(&kin, &norm, rp);
     // The full rate's templates mapped onto the coarse placement, at the full rate.
     let mapped = rp.adapt.then(|| {
         let placed: Vec<(usize, usize)> = moving(&rough)
@@ -764,6 +752,17 @@ impl Sampled {
 
     fn levels(&self) -> Vec<Vec<&refine::TemplateSamples>> {
         levels_of(&self.templates)
+    }
+
+    /// Whether each sample is at rest ([`refine::rest_samples`]).
+    fn rest(
+        &self,
+        kin: &crate::features::Kinematics,
+        norm: &Normalisation,
+        rp: &RefineParams,
+    ) -> Vec<bool> {
+        let at = (0..self.samples).map(|i| i * self.step);
+        refine::rest_samples(&kin.velocity, self.dims, at, norm, rp)
     }
 }
 
