@@ -365,8 +365,9 @@ fn level_pass(
     let max_skip = params.max_speedup.saturating_sub(1);
     // The cheapest earlier cell of the previous sample a skip may come from, as a window
     // minimum of its cost less `eta` per sample (the skip penalty grows by `eta` a sample).
-    // (A queue kept in a vector: each row pushes every k once, `head` is its front.)
-    let mut window: Vec<usize> = Vec::new();
+    // (A queue kept in a vector: each row pushes every k once.)
+    let longest = templates.iter().map(|t| t.len(fdims)).max().unwrap_or(0);
+    let mut window: Vec<usize> = vec![0; longest];
     for (t, template) in templates.iter().enumerate() {
         let m = template.len(fdims);
         if m == 0 {
@@ -382,9 +383,12 @@ fn level_pass(
             .as_ref()
             .map_or(max_skip + 1, |c| c.period.max(max_skip + 1));
         let mut top = 0usize;
-        // Costs and where paths came from, for the previous and the current sample.
+        // Costs and where paths came from, for the previous and the current sample, and
+        // each cost less `eta` per sample (what a skip from there is measured by).
         let mut prev_cost = vec![f64::INFINITY; m];
         let mut row_cost = vec![f64::INFINITY; m];
+        let mut prev_value = vec![f64::INFINITY; m];
+        let mut row_value = vec![f64::INFINITY; m];
         let mut prev = vec![NO_ORIGIN; m];
         let mut row = vec![NO_ORIGIN; m];
         let cycle = template.cycle.as_ref();
@@ -392,83 +396,105 @@ fn level_pass(
         // running faster costs, so that dropping cycles is no cheaper way to squeeze a
         // template into a few samples.
         let skip_cost = cycle.map_or(0.0, |c| eta * c.period.saturating_sub(1) as f64);
+        let last_j = m - 1;
+        let mut dist = vec![0.0; m];
         for i in first..=hi {
             let s = &seq[i * fdims..(i + 1) * fdims];
-            window.clear();
-            let mut head = 0;
-            for j in 0..=top {
-                let c = distance(s, &template.values[j * fdims..(j + 1) * fdims], points);
-                // The cheapest way in: its cost and which previous cell (`m`: entering here).
-                let (mut best, mut from) = (f64::INFINITY, usize::MAX);
-                let mut take = |cost: f64, k: usize| {
-                    if cost < best {
-                        best = cost;
-                        from = k;
+            // This sample's distance to each template sample a path can reach.
+            for (d, values) in dist
+                .iter_mut()
+                .zip(template.values[..(top + 1) * fdims].chunks_exact(fdims))
+            {
+                *d = distance(s, values, points);
+            }
+            // The template's first sample: entering the level here, or held at its start
+            // (a pause before the primitive).
+            let (best, from) = if prev_cost[0] < entry_cost[i] {
+                (prev_cost[0], 0)
+            } else {
+                (entry_cost[i], m)
+            };
+            let mut origin = match from {
+                0 => prev[0],
+                _ if best.is_finite() => Origin {
+                    entry: i as u32,
+                    active_start: i as u32,
+                    active_end: u32::MAX,
+                },
+                _ => NO_ORIGIN,
+            };
+            origin.active_start = i as u32;
+            if last_j == 0 && from != 0 {
+                origin.active_end = i as u32;
+            }
+            row_cost[0] = best + dist[0];
+            row_value[0] = row_cost[0];
+            row[0] = origin;
+            // (The window's front is `head`, its end `tail`; the sample numbers before and at j
+            // as floating point, counted up exactly.)
+            let (mut head, mut tail) = (0, 0);
+            let (mut j_before, mut j_at) = (0.0, 1.0);
+            for j in 1..=top {
+                // The cheapest way in: its cost and which previous cell.
+                let (mut best, mut from) = (prev_cost[j - 1], j - 1);
+                // Faster than the template: from j - 1 - skip, each skipped sample penalised
+                // (the window holds k from j - 1 - max_skip to j - 2).
+                if j >= 2 && max_skip > 0 {
+                    let k = j - 2;
+                    let v = prev_value[k];
+                    while tail > head && prev_value[window[tail - 1]] >= v {
+                        tail -= 1;
                     }
-                };
-                if j == 0 {
-                    take(entry_cost[i], m);
-                    // Held at its start: a pause before the primitive.
-                    take(prev_cost[0], 0);
+                    window[tail] = k;
+                    tail += 1;
+                    while window[head] + 1 + max_skip < j {
+                        head += 1;
+                    }
+                    let k = window[head];
+                    let skip = prev_value[k] + eta * j_before;
+                    if skip < best {
+                        (best, from) = (skip, k);
+                    }
+                }
+                // Held: free at the end (a pause after the primitive), else penalised.
+                let hold = prev_cost[j] + if j == last_j { 0.0 } else { eta };
+                if hold < best {
+                    (best, from) = (hold, j);
+                }
+                // A repeated movement: one cycle more (back from j + period) or one fewer
+                // (on from j - period).
+                if let Some(cycle) = cycle {
+                    let p = cycle.period;
+                    if cycle.ok[j] && prev_cost[j + p] + eta < best {
+                        (best, from) = (prev_cost[j + p] + eta, j + p);
+                    }
+                    if j >= p && cycle.ok[j - p] && prev_cost[j - p] + skip_cost < best {
+                        (best, from) = (prev_cost[j - p] + skip_cost, j - p);
+                    }
+                }
+                let mut origin = if best.is_finite() {
+                    prev[from]
                 } else {
-                    take(prev_cost[j - 1], j - 1);
-                    // Faster than the template: from j - 1 - skip, each skipped sample
-                    // penalised (the window holds k from j - 1 - max_skip to j - 2).
-                    if j >= 2 && max_skip > 0 {
-                        let k = j - 2;
-                        let value = |k: usize| prev_cost[k] - eta * k as f64;
-                        let v = value(k);
-                        while window.len() > head && window.last().is_some_and(|&b| value(b) >= v) {
-                            window.pop();
-                        }
-                        window.push(k);
-                        while window[head] + 1 + max_skip < j {
-                            head += 1;
-                        }
-                        let k = window[head];
-                        take(value(k) + eta * (j - 1) as f64, k);
-                    }
-                    // Held: free at the end (a pause after the primitive), else penalised.
-                    let hold = if j == m - 1 { 0.0 } else { eta };
-                    take(prev_cost[j] + hold, j);
-                    // A repeated movement: one cycle more (back from j + period) or one fewer
-                    // (on from j - period).
-                    if let Some(cycle) = cycle {
-                        let p = cycle.period;
-                        if cycle.ok[j] {
-                            take(prev_cost[j + p] + eta, j + p);
-                        }
-                        if j >= p && cycle.ok[j - p] {
-                            take(prev_cost[j - p] + skip_cost, j - p);
-                        }
-                    }
-                }
-                let mut origin = match from {
-                    k if k == m => Origin {
-                        entry: i as u32,
-                        active_start: i as u32,
-                        active_end: u32::MAX,
-                    },
-                    usize::MAX => NO_ORIGIN,
-                    k => prev[k],
+                    NO_ORIGIN
                 };
-                if j == 0 {
-                    origin.active_start = i as u32;
-                }
                 // Reaching the template's last sample from another: where its movement ends.
-                if j == m - 1 && from != j {
+                if j == last_j && from != j {
                     origin.active_end = i as u32;
                 }
-                row_cost[j] = best + c;
+                row_cost[j] = best + dist[j];
+                row_value[j] = row_cost[j] - eta * j_at;
                 row[j] = origin;
+                j_before = j_at;
+                j_at += 1.0;
             }
-            let last = row_cost[m - 1];
+            let last = row_cost[last_j];
             if last < ends.cost[i] {
                 ends.cost[i] = last;
-                ends.origin[i] = row[m - 1];
+                ends.origin[i] = row[last_j];
                 ends.template[i] = t;
             }
             std::mem::swap(&mut prev_cost, &mut row_cost);
+            std::mem::swap(&mut prev_value, &mut row_value);
             std::mem::swap(&mut prev, &mut row);
             top = (top + reach).min(m - 1);
         }
