@@ -9,7 +9,7 @@
 //! run nearly are: a sequence holds at most one of each group. Takes under 1.2 s (the normal
 //! style's dash, run and walk-back are fragments of 0.7-1.0 s) are left out of their pairs.
 //! κ: head, hands and feet relative to the hips, in the body's frame. A found boundary (the
-//! middle of any pause between two primitives, `segmentation::boundary_frame`) is right
+//! middle of any pause between two primitives, `Segmentation::boundary_frames`) is right
 //! within 5 % of the shorter neighbour's duration, or anywhere in the rest between the two
 //! actions (every point slower than 0.15 m/s relative to the hips, touching the cross-fade).
 //!
@@ -30,8 +30,7 @@ mod common;
 use common::concat::{join, mirrored, Joined};
 use hstmm::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use hstmm::segmentation::{
-    boundary_frame, segment, segment_sequence, segment_with_templates, templates_from_cuts,
-    SegmentationParams,
+    segment, segment_sequence, segment_with_templates, templates_from_cuts, SegmentationParams,
 };
 use hstmm::Motion;
 
@@ -236,12 +235,13 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
         first_right: 0,
     };
     let mut boundary_ok = Vec::new();
+    let found_frames = result.boundary_frames();
     for b in 0..sequence.cuts.len() - 1 {
         let truth = sequence.cuts[b + 1].0;
         let shorter = (sequence.cuts[b].1 - sequence.cuts[b].0)
             .min(sequence.cuts[b + 1].1 - sequence.cuts[b + 1].0);
         let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
-        let found = boundary_frame(result.segments[b].end, result.segments[b + 1].start);
+        let found = found_frames[b];
         // Eqs. 1-4's primitives are key-feature windows: read at the next one's start, as in
         // the paper.
         let first_found = first_stage.as_ref().map(|r| r.segments[b + 1].start).ok();

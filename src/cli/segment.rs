@@ -13,7 +13,7 @@ use serde::Serialize;
 use super::parse;
 use crate::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use crate::segmentation::{
-    boundary_confidences, boundary_frame, confidences, segment_sequence, segment_with_templates,
+    boundary_confidences, boundary_frames, confidences, segment_sequence, segment_with_templates,
     templates_from_cuts, Segment, SegmentationParams, SegmentationResult,
 };
 
@@ -275,13 +275,10 @@ fn segment_one(
             first,
         }
     };
-    let boundaries = segments
-        .windows(2)
+    let boundaries = boundary_frames(&segments)
+        .into_iter()
         .zip(&boundary_confidence)
-        .map(|(w, &confidence)| Boundary {
-            frame: boundary_frame(w[0].end, w[1].start),
-            confidence,
-        })
+        .map(|(frame, &confidence)| Boundary { frame, confidence })
         .collect();
     let output = Output {
         file: (args.sequences.len() > 1 || args.jsonl).then(|| path.display().to_string()),

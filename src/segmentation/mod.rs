@@ -331,6 +331,15 @@ pub fn boundary_frame(previous_end: usize, next_start: usize) -> usize {
     a + (b - a) / 2
 }
 
+/// The frame of every boundary between neighbouring `segments` ([`boundary_frame`] of the
+/// one's end and the next's start), in order.
+pub fn boundary_frames(segments: &[Segment]) -> Vec<usize> {
+    segments
+        .windows(2)
+        .map(|w| boundary_frame(w[0].end, w[1].start))
+        .collect()
+}
+
 /// All templates' δ curves and the chosen segments.
 #[derive(Debug, Clone)]
 pub struct SegmentationResult {
@@ -510,9 +519,17 @@ pub struct Segmentation {
     pub template_set: Vec<usize>,
     /// Per primitive, in [0, 1]: the lesser of its boundaries' confidences.
     pub confidence: Vec<f64>,
-    /// Per boundary between primitives l and l + 1 (at [`boundary_frame`] of their segments),
+    /// Per boundary between primitives l and l + 1 (at [`Segmentation::boundary_frames`]),
     /// in [0, 1].
     pub boundary_confidence: Vec<f64>,
+}
+
+impl Segmentation {
+    /// The frame of every boundary, in the order of [`Segmentation::boundary_confidence`]
+    /// ([`boundary_frames`]).
+    pub fn boundary_frames(&self) -> Vec<usize> {
+        boundary_frames(&self.segments)
+    }
 }
 
 /// Segments a sequence κ from a template recording's κ cut by hand at `cuts`.
@@ -843,6 +860,31 @@ mod tests {
             "{:?}",
             r.boundary_confidence
         );
+        // One boundary frame per confidence, each between its neighbours' cuts' pause.
+        let frames = r.boundary_frames();
+        assert_eq!(frames.len(), r.boundary_confidence.len());
+        for (f, w) in frames.iter().zip(cuts.windows(2)) {
+            assert!(
+                (w[0].1.saturating_sub(3)..=w[1].0 + 3).contains(f),
+                "{f} vs {w:?}"
+            );
+        }
+    }
+
+    /// A boundary is in the middle of the pause between two segments, or where they touch,
+    /// in either order of end and start.
+    #[test]
+    fn boundary_frames_are_the_middles_of_the_pauses() {
+        let at = |start, end| Segment {
+            primitive: 0,
+            start,
+            end,
+            delta: 0.0,
+        };
+        let segments = [at(0, 10), at(20, 30), at(30, 40), at(38, 50)];
+        assert_eq!(boundary_frames(&segments), vec![15, 30, 39]);
+        assert!(boundary_frames(&segments[..1]).is_empty());
+        assert!(boundary_frames(&[]).is_empty());
     }
 
     #[test]
