@@ -274,18 +274,26 @@ fn segment_command_prints_the_segments() {
         }
     };
     same(segments, &expected.segments);
-    for ((b, c), w) in j["boundaries"]
+    for (((b, c), w), alternative) in j["boundaries"]
         .as_array()
         .unwrap()
         .iter()
         .zip(&expected.boundary_confidence)
         .zip(expected.segments.windows(2))
+        .zip(&expected.boundary_alternative)
     {
         assert!((b["confidence"].as_f64().unwrap() - c).abs() < 1e-12);
         // In the middle of any pause between the two primitives.
-        assert_eq!(
-            b["frame"],
-            hstmm::segmentation::boundary_frame(w[0].end, w[1].start)
+        let frame = hstmm::segmentation::boundary_frame(w[0].end, w[1].start);
+        assert_eq!(b["frame"], frame);
+        // Where the best segmentation with it elsewhere puts it: beyond 5 % of the shorter
+        // primitive's duration.
+        let other = alternative.expect("every boundary has somewhere else to go");
+        assert_eq!(b["alternative"], other);
+        let shorter = (w[0].end - w[0].start).min(w[1].end - w[1].start);
+        assert!(
+            other.abs_diff(frame) as f64 > 0.05 * shorter as f64,
+            "{other} vs {frame}"
         );
     }
     // --first-stage: eqs. 1-4 alone, as the library's first stage gives them.

@@ -301,16 +301,9 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
             .list
             .iter()
             .flat_map(|p| {
-                p.doubtful_boundaries(threshold).into_iter().map(move |b| {
-                    format!(
-                        "{}: {} | {} at frame {}, confidence {:.2}",
-                        names[p.prototype],
-                        primitives[b.after],
-                        primitives[b.after + 1],
-                        b.frame,
-                        b.confidence
-                    )
-                })
+                p.doubtful_boundaries(threshold)
+                    .into_iter()
+                    .map(move |b| b.describe(names[p.prototype], primitives))
             })
             .collect()
     };

@@ -193,6 +193,9 @@ struct Outcome {
     errors: Vec<i64>,
     /// Boundaries eqs. 1-4 alone got right.
     first_right: usize,
+    /// Per wrong boundary, whether it was doubtful and whether its alternative (where the best
+    /// segmentation with it elsewhere puts it) is right.
+    wrong_alternatives: Vec<(bool, bool)>,
 }
 
 fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outcome {
@@ -218,6 +221,7 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
                 wrong: vec![format!("failed: {e}")],
                 errors: Vec::new(),
                 first_right: 0,
+                wrong_alternatives: Vec::new(),
                 mirror_ok: Some(false).filter(|_| both_waves),
                 mirror_apart: Some(false).filter(|_| both_waves),
             };
@@ -233,6 +237,7 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
         mirror_apart: None,
         errors: Vec::new(),
         first_right: 0,
+        wrong_alternatives: Vec::new(),
     };
     let mut boundary_ok = Vec::new();
     let found_frames = result.boundary_frames();
@@ -278,6 +283,11 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
         outcome.graded.push((result.boundary_confidence[b], ok));
         boundary_ok.push(ok);
         if !ok {
+            let confidence = result.boundary_confidence[b];
+            outcome.wrong_alternatives.push((
+                confidence < hstmm::segmentation::DOUBTFUL_CONFIDENCE,
+                result.boundary_alternative[b].is_some_and(right),
+            ));
             outcome.wrong.push(format!(
                 "{}|{}: found {found}, true {truth} (tol {tol}, rest {lo}..{hi}, confidence {:.2})",
                 ACTIONS[actions[b]],
@@ -335,6 +345,7 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
     let mut by_sequence = vec![(0usize, 0usize); STYLES.len()];
     let mut sequences = 0;
     let mut errors: Vec<i64> = Vec::new();
+    let mut wrong_alternatives: Vec<(bool, bool)> = Vec::new();
     // (wrong, counted) of boundaries right after a wrong one.
     let mut after_wrong = (0usize, 0usize);
     let stride = if cfg!(debug_assertions) {
@@ -413,6 +424,7 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
                 tally.1 += 1;
             }
             graded.extend(o.graded);
+            wrong_alternatives.extend(o.wrong_alternatives);
             errors.extend(o.errors);
             mirror_apart += o.mirror_apart.unwrap_or(false) as usize;
             if let Some(ok) = o.mirror_ok {
@@ -491,6 +503,23 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
         after_wrong.1,
         pct(after_wrong),
         100.0 - pct((right, total))
+    );
+    let alternatives_right = |doubtful_only: bool| {
+        let of: Vec<_> = wrong_alternatives
+            .iter()
+            .filter(|(d, _)| *d || !doubtful_only)
+            .collect();
+        (of.iter().filter(|(_, r)| *r).count(), of.len())
+    };
+    let (all, doubtful) = (alternatives_right(false), alternatives_right(true));
+    eprintln!(
+        "  wrong boundaries whose alternative is right: {} of {} ({:.1} %); of the doubtful wrong ones {} of {} ({:.1} %)",
+        all.0,
+        all.1,
+        pct(all),
+        doubtful.0,
+        doubtful.1,
+        pct(doubtful)
     );
     for t in [0.1, 0.5, 0.7] {
         eprintln!("  {}", split(t));

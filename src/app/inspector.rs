@@ -295,12 +295,6 @@ impl SegmentationState {
                  boundary clearly elsewhere costs, relative to its two primitives' cost",
             );
         });
-        let primitive = |i: usize| {
-            view.project
-                .primitive_names
-                .get(i)
-                .map_or("?", String::as_str)
-        };
         let mut any = false;
         for proposal in &view.proposals.list {
             let name = names.get(proposal.prototype).map_or("?", String::as_str);
@@ -308,13 +302,11 @@ impl SegmentationState {
                 any = true;
                 ui.colored_label(
                     DOUBTFUL_COLOR,
-                    format!(
-                        "{name}: {} | {} at frame {}, confidence {:.2}",
-                        primitive(b.after),
-                        primitive(b.after + 1),
-                        b.frame,
-                        b.confidence
-                    ),
+                    b.describe(name, &view.project.primitive_names),
+                )
+                .on_hover_text(
+                    "Else: where the best segmentation that puts this boundary elsewhere \
+                         has it (marked thin on the timeline)",
                 );
             }
         }

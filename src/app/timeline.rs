@@ -232,6 +232,15 @@ impl TimelineState {
                         egui::FontId::proportional(11.0),
                         super::inspector::DOUBTFUL_COLOR,
                     );
+                    // Where the best segmentation that puts it elsewhere has it: thin, over
+                    // the track's lower half.
+                    if let Some(f) = b.alternative {
+                        let x = scale.x(f as f64);
+                        painter.line_segment(
+                            [egui::pos2(x, rect.center().y), egui::pos2(x, rect.bottom())],
+                            egui::Stroke::new(1.5, super::inspector::DOUBTFUL_COLOR),
+                        );
+                    }
                 }
             }
             let x_now = scale.x(frame_now as f64);

@@ -72,11 +72,14 @@ struct CurvePoint {
     delta: f64,
 }
 
-/// A boundary between neighbouring primitives and how sure it is.
+/// A boundary between neighbouring primitives, how sure it is, and where the best
+/// segmentation with it elsewhere puts it (not with --first-stage).
 #[derive(Serialize)]
 struct Boundary {
     frame: usize,
     confidence: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    alternative: Option<usize>,
 }
 
 #[derive(Serialize)]
@@ -218,6 +221,9 @@ struct Found {
     segments: Vec<Segment>,
     confidence: Vec<f64>,
     boundary_confidence: Vec<f64>,
+    /// Per boundary, where the best segmentation with it elsewhere puts it (empty for eqs.
+    /// 1-4).
+    boundary_alternative: Vec<Option<usize>>,
     template_sets: Option<Vec<usize>>,
     /// Eqs. 1-4's result, for the δ curves.
     first: Option<SegmentationResult>,
@@ -241,6 +247,7 @@ fn segment_one(
         segments,
         confidence,
         boundary_confidence,
+        boundary_alternative,
         template_sets,
         first,
     } = if args.first_stage {
@@ -253,6 +260,7 @@ fn segment_one(
             segments: r.segments.clone(),
             confidence,
             boundary_confidence: boundary,
+            boundary_alternative: Vec::new(),
             template_sets: None,
             first: Some(r),
         }
@@ -271,6 +279,7 @@ fn segment_one(
             segments: r.segments,
             confidence: r.confidence,
             boundary_confidence: r.boundary_confidence,
+            boundary_alternative: r.boundary_alternative,
             template_sets: sets,
             first,
         }
@@ -278,7 +287,12 @@ fn segment_one(
     let boundaries = boundary_frames(&segments)
         .into_iter()
         .zip(&boundary_confidence)
-        .map(|(frame, &confidence)| Boundary { frame, confidence })
+        .enumerate()
+        .map(|(b, (frame, &confidence))| Boundary {
+            frame,
+            confidence,
+            alternative: boundary_alternative.get(b).copied().flatten(),
+        })
         .collect();
     let output = Output {
         file: (args.sequences.len() > 1 || args.jsonl).then(|| path.display().to_string()),

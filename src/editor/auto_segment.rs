@@ -34,17 +34,40 @@ pub struct Proposal {
     /// How sure each boundary between primitives l and l + 1 is
     /// ([`crate::segmentation::Segmentation::boundary_confidence`]).
     pub boundary_confidences: Vec<f64>,
+    /// Per boundary, the frame where the best segmentation with it elsewhere puts it
+    /// ([`crate::segmentation::Segmentation::boundary_alternative`]).
+    pub boundary_alternatives: Vec<Option<usize>>,
 }
 
 /// Boundaries below this confidence are doubtful by default: the editor marks and lists them.
 pub use crate::segmentation::DOUBTFUL_CONFIDENCE;
 
-/// A boundary of a proposal to inspect: between primitives `after` and `after + 1`, at `frame`.
+/// A boundary of a proposal to inspect: between primitives `after` and `after + 1`, at `frame`,
+/// or else (the best segmentation that puts it elsewhere) at `alternative`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DoubtfulBoundary {
     pub after: usize,
     pub frame: usize,
     pub confidence: f64,
+    pub alternative: Option<usize>,
+}
+
+impl DoubtfulBoundary {
+    /// How the editor lists it, for prototype `prototype` with primitives named
+    /// `primitive_names`: `walk_sad: wave | turn at frame 818, confidence 0.24, else at 790`.
+    pub fn describe(&self, prototype: &str, primitive_names: &[String]) -> String {
+        let name = |i: usize| primitive_names.get(i).map_or("?", String::as_str);
+        let alternative = self
+            .alternative
+            .map_or_else(String::new, |f| format!(", else at {f}"));
+        format!(
+            "{prototype}: {} | {} at frame {}, confidence {:.2}{alternative}",
+            name(self.after),
+            name(self.after + 1),
+            self.frame,
+            self.confidence
+        )
+    }
 }
 
 impl Proposal {
@@ -61,6 +84,7 @@ impl Proposal {
                     after,
                     frame: boundary_frame(before.1, next.0),
                     confidence,
+                    alternative: self.boundary_alternatives.get(after).copied().flatten(),
                 })
             })
             .collect()
@@ -154,6 +178,7 @@ pub fn segment_prototypes(
                 sequence_features,
                 template_features: template_features.clone(),
                 boundary_confidences: r.boundary_confidence,
+                boundary_alternatives: r.boundary_alternative,
             })
         })
         .collect())
@@ -282,12 +307,18 @@ mod tests {
             sequence_features: Vec::new(),
             template_features: Vec::new(),
             boundary_confidences: vec![0.2, 0.6],
+            boundary_alternatives: vec![Some(4), None],
         };
         let d = p.doubtful_boundaries(0.3);
         assert_eq!(d.len(), 1, "{d:?}");
-        // In the middle of the pause 10..12 between the two.
-        assert_eq!((d[0].after, d[0].frame, d[0].confidence), (0, 11, 0.2));
-        assert_eq!(p.doubtful_boundaries(0.7).len(), 2);
+        // In the middle of the pause 10..12 between the two, or else at 4.
+        assert_eq!(
+            (d[0].after, d[0].frame, d[0].confidence, d[0].alternative),
+            (0, 11, 0.2, Some(4))
+        );
+        let all = p.doubtful_boundaries(0.7);
+        assert_eq!(all.len(), 2);
+        assert_eq!(all[1].alternative, None);
         assert!(p.doubtful_boundaries(0.1).is_empty());
     }
 

@@ -522,6 +522,10 @@ pub struct Segmentation {
     /// Per boundary between primitives l and l + 1 (at [`Segmentation::boundary_frames`]),
     /// in [0, 1].
     pub boundary_confidence: Vec<f64>,
+    /// Per boundary, the frame where the best segmentation with it elsewhere (beyond 5 % of
+    /// its primitives' durations and the rest it lies in, within the fine search's reach)
+    /// puts it: where to look when it is doubtful. `None` where nothing else fits.
+    pub boundary_alternative: Vec<Option<usize>>,
 }
 
 impl Segmentation {
@@ -674,6 +678,16 @@ pub fn segment_with_templates(
         template_set: refined.levels.iter().map(|l| l.template).collect(),
         confidence,
         boundary_confidence: refined.boundary_confidence,
+        boundary_alternative: refined
+            .boundary_alternative
+            .iter()
+            .map(|a| {
+                a.map(|(stops, starts)| {
+                    let frame = |sample: usize| (sample * step).min(frames - 1);
+                    boundary_frame(frame(stops), frame(starts))
+                })
+            })
+            .collect(),
     })
 }
 

@@ -43,11 +43,13 @@
 //!   durations of it.
 //!
 //! The same programme run backwards gives, for every boundary and every sequence sample, the
-//! least total cost of a segmentation with that boundary there: a boundary's confidence is how
-//! much more the best segmentation with it elsewhere (further than 5 % of its primitives'
-//! durations and outside the rest it lies in) costs, relative to the cost of the two
-//! primitives it separates; that segmentation, traced back through both passes, is the
-//! boundary's alternative.
+//! least total cost of a segmentation with the boundary's first primitive ending there, and
+//! where that segmentation has the one stop moving and the next start: a boundary (the middle
+//! of any pause between the two, [`super::boundary_frame`]) has as confidence how much more
+//! the best segmentation that puts it elsewhere (further than 5 % of its primitives'
+//! durations and outside the rest it lies in, not merely a pause split at another sample)
+//! costs, relative to the cost of the two primitives it separates; that segmentation, traced
+//! back through both passes, is the boundary's alternative.
 
 use serde::{Deserialize, Serialize};
 
@@ -684,9 +686,13 @@ pub(crate) struct Refined {
     pub total_cost: f64,
     /// Per boundary between levels l and l+1, its confidence in [0, 1].
     pub boundary_confidence: Vec<f64>,
+    /// Per boundary, where the best placement with it elsewhere (as the confidence defines
+    /// it) has level l stop moving and level l + 1 start, in samples; `None` where nothing
+    /// else fits.
+    pub boundary_alternative: Vec<Option<(usize, usize)>>,
     /// For the `alternatives` least confident boundaries asked for, the least confident
     /// first: the boundary (between levels b and b+1) and the best placement of every level
-    /// with it elsewhere (as the confidence defines it), where there is one.
+    /// with it elsewhere, where there is one.
     pub alternatives: Vec<(usize, Vec<RefinedLevel>)>,
 }
 
@@ -727,8 +733,11 @@ pub(crate) fn refine(
             }
             fwd[l].cost[i] + after.cost[n - 1 - (i + 1)]
         };
-        let b = placed[l].last;
-        let best = total(b);
+        // The boundary is where level l stops moving and level l + 1 starts, in the middle
+        // of any pause between them (`super::boundary_frame`): elsewhere is where that
+        // middle is elsewhere, not merely the pause split at another sample.
+        let b = super::boundary_frame(placed[l].active_end, placed[l + 1].active_start);
+        let best = total(placed[l].last);
         let shorter =
             (placed[l].last - placed[l].first).min(placed[l + 1].last - placed[l + 1].first);
         let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
@@ -739,8 +748,14 @@ pub(crate) fn refine(
         while hi + 1 < n && rest[hi + 1] && rest[hi] {
             hi += 1;
         }
+        let outside = |i: usize| {
+            alternative_boundary(&fwd, &bwd, l, i, n).is_some_and(|(stops, starts)| {
+                let m = super::boundary_frame(stops, starts);
+                m < lo || m > hi
+            })
+        };
         let other = (0..n)
-            .filter(|&i| i < lo || i > hi)
+            .filter(|&i| outside(i))
             .map(|i| (i, total(i)))
             .filter(|(_, c)| c.is_finite())
             .min_by(|a, b| a.1.total_cmp(&b.1));
@@ -758,6 +773,11 @@ pub(crate) fn refine(
             }
         }
     }
+    let boundary_alternative = elsewhere
+        .iter()
+        .enumerate()
+        .map(|(l, at)| alternative_boundary(&fwd, &bwd, l, (*at)?, n))
+        .collect();
     let mut doubtful: Vec<usize> = (0..boundary_confidence.len()).collect();
     doubtful.sort_by(|&a, &b| boundary_confidence[a].total_cmp(&boundary_confidence[b]));
     let alternatives = doubtful
@@ -772,8 +792,37 @@ pub(crate) fn refine(
         levels: placed,
         total_cost,
         boundary_confidence,
+        boundary_alternative,
         alternatives,
     })
+}
+
+/// Where the best placement with level l ending at sample `at` has level l stop moving and
+/// level l + 1 start moving (the two levels [`placement_through`] would trace, read off their
+/// origins alone).
+fn alternative_boundary(
+    fwd: &[LevelEnds],
+    bwd: &[LevelEnds],
+    l: usize,
+    at: usize,
+    n: usize,
+) -> Option<(usize, usize)> {
+    let before = fwd.get(l)?.origin.get(at)?;
+    let reversed_at = n.checked_sub(at + 2)?;
+    let after = bwd
+        .get(fwd.len().checked_sub(2 + l)?)?
+        .origin
+        .get(reversed_at)?;
+    let (entry, reversed_entry) = (before.entry as usize, after.entry as usize);
+    // (No origin has entry u32::MAX, past every sample.)
+    if entry > at || reversed_entry > reversed_at {
+        return None;
+    }
+    let stops = (before.active_end as usize).clamp(entry, at);
+    // The reversed level runs from its entry to `reversed_at`; it stops moving (read
+    // backwards: starts) at its active end.
+    let starts = n - 1 - (after.active_end as usize).clamp(reversed_entry, reversed_at);
+    Some((stops, starts))
 }
 
 /// The best placement of every level with level l ending at sample `at` (and level l + 1
@@ -891,6 +940,11 @@ mod tests {
                 assert!(p.active_end <= p.last && p.last < n);
             }
             assert!(alternative[l].last.abs_diff(refined.levels[l].last) > 1);
+            // The boundary's alternative is the traced placement's, read off two levels.
+            assert_eq!(
+                refined.boundary_alternative[l],
+                Some((alternative[l].active_end, alternative[l + 1].active_start))
+            );
             let cost = total(alternative);
             assert!(cost >= refined.total_cost - 1e-9);
             let covered = |p: &RefinedLevel| p.cost * (p.last - p.first + 1) as f64;
