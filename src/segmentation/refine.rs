@@ -890,6 +890,38 @@ mod tests {
             .collect()
     }
 
+    /// A pause between two primitives can be split at any of its samples at about the same
+    /// cost; that moves no boundary (the pause's middle), so the boundary stays sure, and its
+    /// alternative is a boundary elsewhere.
+    #[test]
+    fn a_pause_split_elsewhere_is_not_the_boundary_elsewhere() {
+        let params = RefineParams::default();
+        let templates: Vec<TemplateSamples> = [(0.0, 1.0), (1.0, -1.0)]
+            .iter()
+            .map(|&(a, b)| TemplateSamples {
+                values: ramp(a, b, 12),
+                cycle: None,
+            })
+            .collect();
+        let levels: Vec<Vec<&TemplateSamples>> = templates.iter().map(|t| vec![t]).collect();
+        // Held at 1 for 12 samples between the two, not still enough to count as rest.
+        let held: Vec<Feature> = (0..12).flat_map(|_| [1.0, 0.0]).collect();
+        let seq: Vec<Feature> = [ramp(0.0, 1.0, 12), held, ramp(1.0, -1.0, 12)].concat();
+        let n = seq.len() / 2;
+        let rest = vec![false; n];
+        let refined = refine(&seq, 2, &rest, &levels, &[(0, n - 1); 2], 1, &params).unwrap();
+        let (a, b) = (&refined.levels[0], &refined.levels[1]);
+        assert!(a.active_end <= 12 && b.active_start >= 23, "{a:?} {b:?}");
+        assert!(
+            refined.boundary_confidence[0] > 0.9,
+            "{:?}",
+            refined.boundary_confidence
+        );
+        let (stops, starts) = refined.boundary_alternative[0].unwrap();
+        let found = super::super::boundary_frame(a.active_end, b.active_start);
+        assert!(super::super::boundary_frame(stops, starts).abs_diff(found) > 1);
+    }
+
     /// Every boundary's alternative is a whole placement: levels in order and touching, the
     /// boundary moved beyond its tolerance, costing at least the best placement and exactly
     /// what its confidence was computed from.
@@ -925,6 +957,16 @@ mod tests {
         let (first, second) = (refined.alternatives[0].0, refined.alternatives[1].0);
         assert_ne!(first, second);
         assert!(refined.boundary_confidence[first] <= refined.boundary_confidence[second]);
+        // Every boundary's alternative puts it (the middle of the pause) beyond its tolerance.
+        for (l, alternative) in refined.boundary_alternative.iter().enumerate() {
+            let (stops, starts) = alternative.expect("somewhere else fits");
+            let (a, b) = (&refined.levels[l], &refined.levels[l + 1]);
+            let found = super::super::boundary_frame(a.active_end, b.active_start);
+            let shorter = (a.last - a.first).min(b.last - b.first);
+            let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
+            let elsewhere = super::super::boundary_frame(stops, starts);
+            assert!(elsewhere.abs_diff(found) > tol, "{elsewhere} vs {found}");
+        }
         // Only as many as asked for.
         let one = refine(&seq, 2, &rest, &levels, &bands, 1, &params).unwrap();
         assert_eq!(one.alternatives.len(), 1);
