@@ -755,9 +755,8 @@ pub(crate) fn refine(
             })
         };
         let other = (0..n)
-            .filter(|&i| outside(i))
             .map(|i| (i, total(i)))
-            .filter(|(_, c)| c.is_finite())
+            .filter(|&(i, c)| c.is_finite() && outside(i))
             .min_by(|a, b| a.1.total_cmp(&b.1));
         let covered = |p: &RefinedLevel| p.cost * (p.last - p.first + 1) as f64;
         let local = (covered(&placed[l]) + covered(&placed[l + 1])).max(1e-12);
@@ -814,7 +813,7 @@ fn alternative_boundary(
         .origin
         .get(reversed_at)?;
     let (entry, reversed_entry) = (before.entry as usize, after.entry as usize);
-    // (No origin has entry u32::MAX, past every sample.)
+    // A cell no path reaches has NO_ORIGIN, whose entry (u32::MAX) is past every sample.
     if entry > at || reversed_entry > reversed_at {
         return None;
     }
