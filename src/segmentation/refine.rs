@@ -889,19 +889,23 @@ mod tests {
             .collect()
     }
 
+    /// One template per `(from, to)` ramp, `count` samples each, repeating nothing.
+    fn ramp_templates(ends: &[(f32, f32)], count: usize) -> Vec<TemplateSamples> {
+        ends.iter()
+            .map(|&(a, b)| TemplateSamples {
+                values: ramp(a, b, count),
+                cycle: None,
+            })
+            .collect()
+    }
+
     /// A pause between two primitives can be split at any of its samples at about the same
     /// cost; that moves no boundary (the pause's middle), so the boundary stays sure, and its
     /// alternative is a boundary elsewhere.
     #[test]
     fn a_pause_split_elsewhere_is_not_the_boundary_elsewhere() {
         let params = RefineParams::default();
-        let templates: Vec<TemplateSamples> = [(0.0, 1.0), (1.0, -1.0)]
-            .iter()
-            .map(|&(a, b)| TemplateSamples {
-                values: ramp(a, b, 12),
-                cycle: None,
-            })
-            .collect();
+        let templates = ramp_templates(&[(0.0, 1.0), (1.0, -1.0)], 12);
         let levels: Vec<Vec<&TemplateSamples>> = templates.iter().map(|t| vec![t]).collect();
         // Held at 1 for 12 samples between the two, not still enough to count as rest.
         let held: Vec<Feature> = (0..12).flat_map(|_| [1.0, 0.0]).collect();
@@ -927,13 +931,7 @@ mod tests {
     #[test]
     fn alternatives_are_whole_placements_with_the_boundary_elsewhere() {
         let params = RefineParams::default();
-        let templates: Vec<TemplateSamples> = [(0.0, 1.0), (1.0, -1.0), (-1.0, 0.5)]
-            .iter()
-            .map(|&(a, b)| TemplateSamples {
-                values: ramp(a, b, 10),
-                cycle: None,
-            })
-            .collect();
+        let templates = ramp_templates(&[(0.0, 1.0), (1.0, -1.0), (-1.0, 0.5)], 10);
         let levels: Vec<Vec<&TemplateSamples>> = templates.iter().map(|t| vec![t]).collect();
         let seq: Vec<Feature> =
             [ramp(0.0, 1.0, 14), ramp(1.0, -1.0, 7), ramp(-1.0, 0.5, 11)].concat();
