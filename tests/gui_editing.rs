@@ -341,6 +341,35 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     }
     h.run();
     h.snapshot("doubtful_boundaries");
+    // Clicking a listed boundary shows it (the playback cursor at its frame in its prototype),
+    // "show" beside "else at" its alternative.
+    let (first, prototype) = {
+        let p = &h.state().session.proposals.list;
+        let q = p
+            .iter()
+            .find(|q| !q.doubtful_boundaries(1.0).is_empty())
+            .unwrap();
+        (q.doubtful_boundaries(1.0)[0], q.prototype)
+    };
+    let at_cursor = |h: &Harness<'_, hstmm::app::HstmmApp>| {
+        let m = &h.state().session.figures[prototype].motion;
+        h.state().playback.frame_of(m.frame_count(), m.fps())
+    };
+    h.get_by_label(&all[0]).click();
+    h.run();
+    assert!(
+        at_cursor(&h).abs_diff(first.frame) <= 1,
+        "{} vs {first:?}",
+        at_cursor(&h)
+    );
+    let other = first.alternative.expect("an alternative");
+    h.get_all_by_label("show").next().unwrap().click();
+    h.run();
+    assert!(
+        at_cursor(&h).abs_diff(other) <= 1,
+        "{} vs {other}",
+        at_cursor(&h)
+    );
     h.state_mut().session.segmentation.doubtful_below = default;
     h.run();
     h.get_by_label("Accept").click_accesskit();

@@ -234,8 +234,9 @@ impl SegmentationState {
                 if ui
                     .button("Segment automatically")
                     .on_hover_text(
-                        "Find the template's primitives in every other prototype (eqs. 1-4); \
-                         the result is proposed (orange on the timeline) to accept or reject",
+                        "Find the template's primitives in every other prototype (their whole \
+                         trajectories aligned, with a confidence per boundary); the result is \
+                         proposed (orange on the timeline) to accept or reject",
                     )
                     .clicked()
                 {
@@ -275,14 +276,20 @@ impl SegmentationState {
             ));
         }
         if !view.proposals.list.is_empty() {
-            self.doubtful_list(ui, view, &names);
+            action = self.doubtful_list(ui, view, &names).or(action);
         }
         action
     }
 
     /// The proposed boundaries to inspect (marked red on the timeline): those whose confidence
-    /// is below the chosen threshold.
-    fn doubtful_list(&mut self, ui: &mut egui::Ui, view: &PanelView, names: &[String]) {
+    /// is below the chosen threshold. Clicking one moves the playback cursor to it, "show" to
+    /// its alternative.
+    fn doubtful_list(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &PanelView,
+        names: &[String],
+    ) -> Option<Action> {
         ui.horizontal(|ui| {
             ui.label("doubtful below");
             ui.add(
@@ -296,23 +303,52 @@ impl SegmentationState {
             );
         });
         let mut any = false;
+        let mut action = None;
         for proposal in &view.proposals.list {
             let name = names.get(proposal.prototype).map_or("?", String::as_str);
+            let Some(figure) = view.figures.get(proposal.prototype) else {
+                continue;
+            };
+            let (frames, fps) = (figure.motion.frame_count(), figure.motion.fps());
+            let seek = |frame: usize| Action::Seek {
+                time_s: super::timeline::time_of_frame(
+                    view,
+                    frame.min(frames.saturating_sub(1)),
+                    frames,
+                    fps,
+                ),
+            };
             for b in proposal.doubtful_boundaries(self.doubtful_below) {
                 any = true;
-                ui.colored_label(
-                    DOUBTFUL_COLOR,
-                    b.describe(name, &view.project.primitive_names),
-                )
-                .on_hover_text(
-                    "Else: where the best segmentation that puts this boundary elsewhere \
-                         has it (marked thin on the timeline)",
-                );
+                ui.horizontal_wrapped(|ui| {
+                    let text = egui::RichText::new(b.describe(name, &view.project.primitive_names))
+                        .color(DOUBTFUL_COLOR);
+                    if ui
+                        .add(egui::Label::new(text).sense(egui::Sense::click()))
+                        .on_hover_text("Show this boundary (moves the playback cursor to it)")
+                        .clicked()
+                    {
+                        action = Some(seek(b.frame));
+                    }
+                    if let Some(other) = b.alternative {
+                        if ui
+                            .small_button("show")
+                            .on_hover_text(
+                                "Show where the best segmentation that puts this boundary \
+                                 elsewhere has it (marked thin on the timeline)",
+                            )
+                            .clicked()
+                        {
+                            action = Some(seek(other));
+                        }
+                    }
+                });
             }
         }
         if !any {
             ui.label("no doubtful boundaries");
         }
+        action
     }
 }
 

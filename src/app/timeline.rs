@@ -490,7 +490,7 @@ fn track_scale(view: &PanelView, rect: egui::Rect, frames: usize, fps: f64) -> S
 }
 
 /// The playback time at which a motion of `frames` frames at `fps` shows `frame`.
-fn time_of_frame(view: &PanelView, frame: usize, frames: usize, fps: f64) -> f64 {
+pub(super) fn time_of_frame(view: &PanelView, frame: usize, frames: usize, fps: f64) -> f64 {
     match view.playback.sync {
         Sync::Normalized => {
             frame as f64 / frames.saturating_sub(1).max(1) as f64 * view.playback.duration_s()
