@@ -653,6 +653,8 @@ pub fn segment_with_templates(
     let levels = mapped.as_deref().map_or_else(|| fine.levels(), levels_of);
     let refined = refine::refine(&fine.seq, fdims, &rest, &levels, &bands, 0, rp)
         .ok_or(SegmentationError::NoAlignment { samples })?;
+    // A fine sample's frame (within the recording).
+    let frame = |sample: usize| (sample * step).min(frames - 1);
     // Each primitive where it moves: a pause between two primitives belongs to neither.
     let segments: Vec<Segment> = refined
         .levels
@@ -660,8 +662,8 @@ pub fn segment_with_templates(
         .enumerate()
         .map(|(l, level)| Segment {
             primitive: l,
-            start: level.active_start * step,
-            end: (level.active_end * step).min(frames - 1),
+            start: frame(level.active_start),
+            end: frame(level.active_end),
             delta: level.cost,
         })
         .collect();
@@ -681,12 +683,7 @@ pub fn segment_with_templates(
         boundary_alternative: refined
             .boundary_alternative
             .iter()
-            .map(|a| {
-                a.map(|(stops, starts)| {
-                    let frame = |sample: usize| (sample * step).min(frames - 1);
-                    boundary_frame(frame(stops), frame(starts))
-                })
-            })
+            .map(|a| a.map(|(stops, starts)| boundary_frame(frame(stops), frame(starts))))
             .collect(),
     })
 }
