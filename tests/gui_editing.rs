@@ -370,6 +370,33 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
         "{} vs {other}",
         at_cursor(&h)
     );
+    // "use" moves the proposed boundary to its alternative before accepting; its old place
+    // becomes the alternative, so a second click would move it back.
+    let cuts_of = |h: &Harness<'_, hstmm::app::HstmmApp>| {
+        h.state()
+            .session
+            .proposals
+            .list
+            .iter()
+            .find(|q| q.prototype == prototype)
+            .unwrap()
+            .clone()
+    };
+    let before = cuts_of(&h);
+    assert!(before.alternative_fits(first.after).is_ok());
+    h.get_all_by_label("use").next().unwrap().click();
+    h.run();
+    let moved = cuts_of(&h);
+    let now = moved.doubtful_boundaries(1.0)[0];
+    assert_eq!((now.after, now.frame), (first.after, other));
+    assert_eq!(now.alternative, Some(first.frame));
+    assert_eq!(moved.cuts[first.after].1, other);
+    assert_eq!(moved.cuts[first.after + 1].0, other);
+    for (l, (a, b)) in before.cuts.iter().zip(&moved.cuts).enumerate() {
+        if l != first.after && l != first.after + 1 {
+            assert_eq!(a, b, "only the two primitives beside it change");
+        }
+    }
     h.state_mut().session.segmentation.doubtful_below = default;
     h.run();
     h.get_by_label("Accept").click_accesskit();

@@ -48,6 +48,7 @@ impl HstmmApp {
             Action::StartSegmentation => self.start_segmentation(),
             Action::AcceptProposals => self.accept_proposals(),
             Action::RejectProposals => self.session.proposals.pending = false,
+            Action::SwapAlternative { prototype, after } => self.swap_alternative(prototype, after),
             Action::Problem(message) => self.diagnostics.errors.push(message),
             Action::UseEstimatedWeights { free_sliders } => {
                 if let Some(c) = self.use_estimated_weights() {

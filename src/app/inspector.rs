@@ -341,6 +341,24 @@ impl SegmentationState {
                         {
                             action = Some(seek(other));
                         }
+                        // Before accepting: the proposal's boundary moves there (and back).
+                        if view.proposals.pending {
+                            let fits = proposal.alternative_fits(b.after);
+                            let use_it = ui
+                                .add_enabled(fits.is_ok(), egui::Button::new("use").small())
+                                .on_hover_text(
+                                    "Move the proposed boundary there; its place now becomes \
+                                     the alternative, so a second click moves it back. \
+                                     Accept makes it the project's",
+                                )
+                                .on_disabled_hover_text(fits.err().unwrap_or_default());
+                            if use_it.clicked() {
+                                action = Some(Action::SwapAlternative {
+                                    prototype: proposal.prototype,
+                                    after: b.after,
+                                });
+                            }
+                        }
                     }
                 });
             }
@@ -451,6 +469,23 @@ impl HstmmApp {
                 .diagnostics
                 .errors
                 .push("segmentation: the worker stopped".into()),
+        }
+    }
+
+    /// Moves a proposed boundary to its alternative (or back, the second time), before the
+    /// proposals are accepted.
+    pub fn swap_alternative(&mut self, prototype: usize, after: usize) {
+        let Some(proposal) = self
+            .session
+            .proposals
+            .list
+            .iter_mut()
+            .find(|q| q.prototype == prototype)
+        else {
+            return;
+        };
+        if let Err(e) = proposal.swap_alternative(after) {
+            self.diagnostics.errors.push(format!("segmentation: {e}"));
         }
     }
 

@@ -134,6 +134,12 @@ pub enum Action {
     StartSegmentation,
     AcceptProposals,
     RejectProposals,
+    /// Move a proposed boundary (after primitive `after` of `prototype`'s proposal) to its
+    /// alternative, or back.
+    SwapAlternative {
+        prototype: usize,
+        after: usize,
+    },
     /// Something the user typed that cannot be used: shown in the problems list.
     Problem(String),
     /// Every primitive's weights from the analysed performance's estimate (with free sliders

@@ -34,9 +34,11 @@ pub struct Proposal {
     /// How sure each boundary between primitives l and l + 1 is
     /// ([`crate::segmentation::Segmentation::boundary_confidence`]).
     pub boundary_confidences: Vec<f64>,
-    /// Per boundary, the frame where the best segmentation with it elsewhere puts it
-    /// ([`crate::segmentation::Segmentation::boundary_alternative`]).
-    pub boundary_alternatives: Vec<Option<usize>>,
+    /// Per boundary, where the best segmentation with it elsewhere puts it, as the end of the
+    /// primitive before and the start of the next: one frame as the core gives it
+    /// ([`crate::segmentation::Segmentation::boundary_alternative`]), the proposal's own pause
+    /// once the user swapped the two ([`Proposal::swap_alternative`]).
+    pub boundary_alternatives: Vec<Option<(usize, usize)>>,
 }
 
 /// Boundaries below this confidence are doubtful by default: the editor marks and lists them.
@@ -84,10 +86,52 @@ impl Proposal {
                     after,
                     frame: boundary_frame(before.1, next.0),
                     confidence,
-                    alternative: self.boundary_alternatives.get(after).copied().flatten(),
+                    alternative: self
+                        .boundary_alternatives
+                        .get(after)
+                        .copied()
+                        .flatten()
+                        .map(|(end, start)| boundary_frame(end, start)),
                 })
             })
             .collect()
+    }
+
+    /// Whether boundary `after` (between primitives `after` and `after + 1`) can move to its
+    /// alternative without crossing its neighbours: the alternative must leave both primitives
+    /// at least one frame. The error says why not, for the user.
+    pub fn alternative_fits(&self, after: usize) -> Result<(usize, usize), String> {
+        let (Some(&(start, _)), Some(&(_, end))) = (self.cuts.get(after), self.cuts.get(after + 1))
+        else {
+            return Err(format!("no boundary after primitive {after}"));
+        };
+        let Some((alt_end, alt_start)) = self.boundary_alternatives.get(after).copied().flatten()
+        else {
+            return Err(format!(
+                "boundary after primitive {after} has no alternative"
+            ));
+        };
+        if alt_end <= start || alt_start >= end || alt_end > alt_start {
+            return Err(format!(
+                "the alternative at frame {} leaves no room between frames {start} and {end}, \
+                 where the primitives beside it start and end (the segmentation that puts it \
+                 there also moves them): drag the boundary on the timeline instead",
+                boundary_frame(alt_end, alt_start)
+            ));
+        }
+        Ok((alt_end, alt_start))
+    }
+
+    /// Moves boundary `after` to its alternative, and makes the pause it had the alternative,
+    /// so that a second swap restores the proposal exactly. Its confidence, the margin between
+    /// the two places, stays.
+    pub fn swap_alternative(&mut self, after: usize) -> Result<(), String> {
+        let (alt_end, alt_start) = self.alternative_fits(after)?;
+        let was = (self.cuts[after].1, self.cuts[after + 1].0);
+        self.cuts[after].1 = alt_end;
+        self.cuts[after + 1].0 = alt_start;
+        self.boundary_alternatives[after] = Some(was);
+        Ok(())
     }
 }
 
@@ -178,7 +222,11 @@ pub fn segment_prototypes(
                 sequence_features,
                 template_features: template_features.clone(),
                 boundary_confidences: r.boundary_confidence,
-                boundary_alternatives: r.boundary_alternative,
+                boundary_alternatives: r
+                    .boundary_alternative
+                    .iter()
+                    .map(|a| a.map(|f| (f, f)))
+                    .collect(),
             })
         })
         .collect())
@@ -307,7 +355,7 @@ mod tests {
             sequence_features: Vec::new(),
             template_features: Vec::new(),
             boundary_confidences: vec![0.2, 0.6],
-            boundary_alternatives: vec![Some(4), None],
+            boundary_alternatives: vec![Some((4, 4)), None],
         };
         let d = p.doubtful_boundaries(0.3);
         assert_eq!(d.len(), 1, "{d:?}");
@@ -320,6 +368,36 @@ mod tests {
         assert_eq!(all.len(), 2);
         assert_eq!(all[1].alternative, None);
         assert!(p.doubtful_boundaries(0.1).is_empty());
+    }
+
+    #[test]
+    fn swapping_a_boundary_with_its_alternative_twice_restores_it() {
+        let mut p = super::Proposal {
+            prototype: 0,
+            cuts: vec![(0, 10), (12, 20), (20, 30)],
+            deltas: Vec::new(),
+            curves: Vec::new(),
+            sequence_features: Vec::new(),
+            template_features: Vec::new(),
+            boundary_confidences: vec![0.2, 0.1],
+            boundary_alternatives: vec![Some((4, 4)), Some((31, 31))],
+        };
+        let before = p.clone();
+        p.swap_alternative(0).unwrap();
+        assert_eq!(p.cuts, vec![(0, 4), (4, 20), (20, 30)]);
+        let d = p.doubtful_boundaries(0.3);
+        assert_eq!((d[0].frame, d[0].alternative), (4, Some(11)));
+        assert_eq!(d[0].confidence, 0.2);
+        p.swap_alternative(0).unwrap();
+        assert_eq!(p, before, "the pause 10..12 is back");
+        // Past the next primitive's end (30): refused with the frames, nothing changed.
+        let e = p.swap_alternative(1).unwrap_err();
+        assert!(e.contains("frame 31") && e.contains("30"), "{e}");
+        assert_eq!(p, before);
+        assert!(p.swap_alternative(2).is_err(), "no third boundary");
+        // An alternative onto the primitive's first frame would empty it.
+        p.boundary_alternatives[0] = Some((0, 0));
+        assert!(p.alternative_fits(0).is_err());
     }
 
     use super::*;
