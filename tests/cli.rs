@@ -283,6 +283,7 @@ fn segment_command_prints_the_segments() {
         .zip(&expected.boundary_alternative)
     {
         assert!((b["confidence"].as_f64().unwrap() - c).abs() < 1e-12);
+        assert_eq!(b["doubtful"], *c < hstmm::segmentation::DOUBTFUL_CONFIDENCE);
         // In the middle of any pause between the two primitives.
         let frame = hstmm::segmentation::boundary_frame(w[0].end, w[1].start);
         assert_eq!(b["frame"], frame);
@@ -366,10 +367,53 @@ fn segment_command_prints_the_segments() {
     ]);
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(j["curves"].as_array().unwrap().len(), 4);
+    // As text: a table of the primitives, then one of the boundaries with where else each
+    // could be; every boundary doubtful below a confidence of 1 (none is fully sure here).
+    let text = |extra: &[&str]| {
+        let mut a = vec![
+            "segment",
+            &t,
+            "--cuts",
+            &cuts,
+            "--points",
+            "hand-shoulder",
+            &s,
+        ];
+        a.extend_from_slice(extra);
+        let out = hstmm(&a);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let table = text(&["--doubtful-below", "1"]);
+    let rows: Vec<&str> = table
+        .lines()
+        .skip_while(|l| !l.starts_with("boundary"))
+        .skip(1)
+        .collect();
+    assert_eq!(rows.len(), 3, "{table}");
+    for (b, row) in rows.iter().enumerate() {
+        let fields: Vec<&str> = row.split_whitespace().collect();
+        assert_eq!(fields[0], format!("{b}|{}", b + 1), "{row}");
+        assert_eq!(fields[1], j["boundaries"][b]["frame"].to_string(), "{row}");
+        assert_eq!(
+            fields[3],
+            j["boundaries"][b]["alternative"].to_string(),
+            "{row}"
+        );
+        let sure = j["boundaries"][b]["confidence"].as_f64().unwrap() >= 1.0;
+        assert_eq!(fields.last() == Some(&"doubtful"), !sure, "{row}");
+    }
+    assert!(!text(&["--doubtful-below", "0"]).contains("doubtful"));
     // Bad arguments: exit 2 with one line.
     for args in [
         vec!["--cuts", "5,3"],
         vec!["--cuts", "0,10", "--points", "nose"],
+        vec!["--cuts", "0,10", "--doubtful-below", "1.5"],
+        vec!["--cuts", "0,10", "--doubtful-below", "NaN"],
     ] {
         let mut full = vec!["segment", &t];
         full.extend(args.iter().copied());
@@ -811,6 +855,31 @@ fn segment_command_batches_sequences_with_confidences() {
             .iter()
             .all(|c| (0.0..=1.0).contains(&c.as_f64().unwrap())));
         assert_eq!(line["boundaries"].as_array().unwrap().len(), 3);
+    }
+    // The summary on stderr: the failed file counted, the doubtful boundaries counted and
+    // the least sure named with their files.
+    let err = String::from_utf8_lossy(&out.stderr);
+    let doubtful: Vec<(String, f64)> = lines
+        .iter()
+        .filter_map(|l| Some((l["file"].as_str()?.to_string(), l["boundaries"].as_array()?)))
+        .flat_map(|(f, bs)| {
+            bs.iter()
+                .filter(|b| b["doubtful"] == true)
+                .map(move |b| (f.clone(), b["confidence"].as_f64().unwrap()))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert!(
+        err.contains(&format!(
+            "segmented 4 of 5 sequences (1 failed: see their \"error\" lines); {} boundaries \
+             doubtful (confidence below 0.30)",
+            doubtful.len()
+        )),
+        "{err}"
+    );
+    for (file, confidence) in &doubtful {
+        assert!(err.contains(&format!("{file}: boundary")), "{err}");
+        assert!(*confidence < 0.3);
     }
     // The template against itself: every boundary sure.
     let own = lines[0]["boundaries"].as_array().unwrap();

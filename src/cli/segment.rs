@@ -14,7 +14,7 @@ use super::parse;
 use crate::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use crate::segmentation::{
     boundary_confidences, boundary_frames, confidences, segment_sequence, segment_with_templates,
-    templates_from_cuts, Segment, SegmentationParams, SegmentationResult,
+    templates_from_cuts, Segment, SegmentationParams, SegmentationResult, DOUBTFUL_CONFIDENCE,
 };
 
 #[derive(Debug, clap::Args)]
@@ -58,6 +58,10 @@ pub struct SegmentArgs {
     /// (segmentation::adapt, segmentation::placement).
     #[arg(long)]
     no_adapt: bool,
+    /// Boundaries whose confidence is below this are doubtful: marked in the output, and a
+    /// batch ends with a summary of them on stderr (the sequences to inspect).
+    #[arg(long, value_name = "CONFIDENCE", default_value_t = DOUBTFUL_CONFIDENCE)]
+    doubtful_below: f64,
     #[command(flatten)]
     features: parse::FeatureOptions,
     #[command(flatten)]
@@ -78,6 +82,8 @@ struct CurvePoint {
 struct Boundary {
     frame: usize,
     confidence: f64,
+    /// Confidence below `--doubtful-below`: one to inspect.
+    doubtful: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     alternative: Option<usize>,
 }
@@ -131,6 +137,13 @@ fn template_set(
 }
 
 pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
+    if !(0.0..=1.0).contains(&args.doubtful_below) {
+        return Err(format!(
+            "--doubtful-below {}: a confidence, from 0 to 1",
+            args.doubtful_below
+        )
+        .into());
+    }
     let names = parse::names(&args.points);
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut params = SegmentationParams::default();
@@ -177,7 +190,12 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
     let threads = args.jobs.unwrap_or_else(crate::parallel::cores).max(1);
     let bar = progress_bar(args.sequences.len());
     let lines = crate::parallel::map(args.sequences.clone(), threads, |path| {
-        let line = match segment_one(args, &setup, &path) {
+        let done = segment_one(args, &setup, &path);
+        let outcome = match &done {
+            Ok((output, _)) => Ok(doubtful_of(output)),
+            Err(_) => Err(()),
+        };
+        let line = match done {
             Ok((output, _)) => serde_json::to_string(&output).map_err(|e| e.to_string()),
             Err(e) => serde_json::to_string(&serde_json::json!({
                 "file": path.display().to_string(),
@@ -188,17 +206,102 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
         if let Some(bar) = &bar {
             bar.inc(1);
         }
-        line
+        (line, outcome)
     })
     .ok_or_else(|| CliError::Internal("a segmentation worker stopped".into()))?;
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    for line in lines {
+    let mut outcomes = Vec::with_capacity(lines.len());
+    for (line, outcome) in lines {
         let line = line.map_err(CliError::Internal)?;
         say!("{line}");
+        outcomes.push(outcome);
     }
+    eprintln!(
+        "{}",
+        batch_summary(&args.sequences, &outcomes, args.doubtful_below)
+    );
     Ok(())
+}
+
+/// A doubtful boundary of one sequence: which (between primitives `after` and `after + 1`),
+/// its frame and confidence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Doubt {
+    after: usize,
+    frame: usize,
+    confidence: f64,
+}
+
+fn doubtful_of(output: &Output) -> Vec<Doubt> {
+    output
+        .boundaries
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.doubtful)
+        .map(|(after, b)| Doubt {
+            after,
+            frame: b.frame,
+            confidence: b.confidence,
+        })
+        .collect()
+}
+
+/// How many least sure boundaries a batch's summary names.
+const SUMMARY_LISTED: usize = 10;
+
+/// What a batch found, for stderr: how many sequences failed, how many boundaries are doubtful
+/// in how many sequences, and the least sure of them with their files, so the researcher
+/// knows which to inspect.
+fn batch_summary(files: &[PathBuf], outcomes: &[Result<Vec<Doubt>, ()>], below: f64) -> String {
+    let failed = outcomes.iter().filter(|o| o.is_err()).count();
+    let mut doubts: Vec<(&PathBuf, Doubt)> = files
+        .iter()
+        .zip(outcomes)
+        .filter_map(|(f, o)| o.as_ref().ok().map(|d| (f, d)))
+        .flat_map(|(f, d)| d.iter().map(move |&d| (f, d)))
+        .collect();
+    let sequences = files
+        .iter()
+        .zip(outcomes)
+        .filter(|(_, o)| o.as_ref().is_ok_and(|d| !d.is_empty()))
+        .count();
+    let mut text = format!(
+        "segmented {} of {} sequences{}; {} boundaries doubtful (confidence below {below:.2}) in \
+         {sequences} of them",
+        outcomes.len() - failed,
+        outcomes.len(),
+        if failed > 0 {
+            format!(" ({failed} failed: see their \"error\" lines)")
+        } else {
+            String::new()
+        },
+        doubts.len(),
+    );
+    doubts.sort_by(|a, b| a.1.confidence.total_cmp(&b.1.confidence));
+    if !doubts.is_empty() {
+        let shown = doubts.len().min(SUMMARY_LISTED);
+        text.push_str(&format!(
+            "; the least sure{}:",
+            if shown < doubts.len() {
+                format!(" {shown}")
+            } else {
+                String::new()
+            }
+        ));
+        for (file, d) in doubts.iter().take(shown) {
+            text.push_str(&format!(
+                "\n  {}: boundary {}|{} at frame {}, confidence {:.2}",
+                file.display(),
+                d.after,
+                d.after + 1,
+                d.frame,
+                d.confidence
+            ));
+        }
+    }
+    text
 }
 
 /// A bar on stderr when it is a terminal (indicatif).
@@ -291,6 +394,7 @@ fn segment_one(
         .map(|(b, (frame, &confidence))| Boundary {
             frame,
             confidence,
+            doubtful: confidence < args.doubtful_below,
             alternative: boundary_alternative.get(b).copied().flatten(),
         })
         .collect();
@@ -340,5 +444,72 @@ fn print(args: &SegmentArgs, output: &Output, fps: f64) -> Result<(), CliError> 
             c
         );
     }
+    if !output.boundaries.is_empty() {
+        say!("boundary   frame  confidence  else_at");
+        for (b, boundary) in output.boundaries.iter().enumerate() {
+            let pair = format!("{b}|{}", b + 1);
+            let else_at = boundary
+                .alternative
+                .map_or_else(|| "-".to_string(), |f| f.to_string());
+            say!(
+                "{pair:>8} {:>7} {:>11.2} {else_at:>8}{}",
+                boundary.frame,
+                boundary.confidence,
+                if boundary.doubtful { "  doubtful" } else { "" }
+            );
+        }
+    }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_batch_summary_counts_failures_and_lists_the_least_sure_boundaries() {
+        let files: Vec<PathBuf> = ["a.csv", "b.csv", "c.csv"].map(PathBuf::from).to_vec();
+        let doubt = |after, frame, confidence| Doubt {
+            after,
+            frame,
+            confidence,
+        };
+        let outcomes = vec![
+            Ok(vec![doubt(0, 40, 0.25), doubt(2, 300, 0.05)]),
+            Err(()),
+            Ok(Vec::new()),
+        ];
+        let text = batch_summary(&files, &outcomes, 0.3);
+        assert!(
+            text.starts_with(
+                "segmented 2 of 3 sequences (1 failed: see their \"error\" lines); 2 boundaries \
+                 doubtful (confidence below 0.30) in 1 of them; the least sure:"
+            ),
+            "{text}"
+        );
+        let listed: Vec<&str> = text.lines().skip(1).collect();
+        assert_eq!(
+            listed,
+            [
+                "  a.csv: boundary 2|3 at frame 300, confidence 0.05",
+                "  a.csv: boundary 0|1 at frame 40, confidence 0.25"
+            ]
+        );
+        // Many: only the least sure are named.
+        let many: Vec<Result<Vec<Doubt>, ()>> = (0..20)
+            .map(|i| Ok(vec![doubt(0, i, i as f64 / 100.0)]))
+            .collect();
+        let names: Vec<PathBuf> = (0..20).map(|i| PathBuf::from(format!("{i}.csv"))).collect();
+        let text = batch_summary(&names, &many, 0.3);
+        assert!(text.contains("20 boundaries doubtful") && text.contains("least sure 10:"));
+        assert_eq!(text.lines().count(), 1 + SUMMARY_LISTED);
+        assert!(text.lines().nth(1).unwrap().starts_with("  0.csv:"));
+        // Nothing doubtful, nothing failed.
+        let text = batch_summary(&files[2..], &outcomes[2..], 0.3);
+        assert_eq!(
+            text,
+            "segmented 1 of 1 sequences; 0 boundaries doubtful (confidence below 0.30) in 0 of \
+             them"
+        );
+    }
 }
