@@ -887,4 +887,60 @@ fn segment_command_batches_sequences_with_confidences() {
         own.iter().all(|b| b["confidence"].as_f64().unwrap() > 0.5),
         "{own:?}"
     );
+    // --learn: the sure primitives of the others help each sequence (never its own); every
+    // line still has its segments, the bad file its error, and stderr says what was learned.
+    args.push("--learn");
+    let out = hstmm(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let learned: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(learned.len(), files.len());
+    for (line, file) in learned.iter().zip(&files) {
+        if file.ends_with("bad.csv") {
+            assert!(line["error"].is_string(), "{line}");
+            continue;
+        }
+        let from: Vec<&str> = line["learned_from"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f.as_str().unwrap())
+            .collect();
+        assert!(!from.is_empty(), "{line}");
+        assert!(!from.contains(&file.as_str()), "{file} learned from itself");
+        assert!(from.iter().all(|f| files.iter().any(|g| g == f)));
+        assert_eq!(line["segments"].as_array().unwrap().len(), 4);
+    }
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("learned ") && err.contains("of 4 primitives"), "{err}");
+    // Bad learning settings, or nothing to learn from: exit 2 naming the option.
+    for (extra, name) in [
+        (vec!["--learn-sets", "0"], "--learn-sets"),
+        (vec!["--learn-confidence", "2"], "--learn-confidence"),
+    ] {
+        let mut bad = args.clone();
+        bad.extend(extra);
+        let out = hstmm(&bad);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains(name));
+    }
+    let out = hstmm(&[
+        "segment",
+        &t,
+        "--cuts",
+        &cuts,
+        "--points",
+        "hand-shoulder",
+        &files[1],
+        "--learn",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("two or more"));
 }

@@ -29,8 +29,10 @@ mod common;
 
 use common::concat::{join, mirrored, Joined};
 use hstmm::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
+use hstmm::segmentation::learn::{self, LearnParams};
 use hstmm::segmentation::{
-    segment, segment_sequence, segment_with_templates, templates_from_cuts, SegmentationParams,
+    segment, segment_sequence, segment_with_learned_templates, segment_with_templates,
+    templates_from_cuts, SegmentationParams, Template,
 };
 use hstmm::Motion;
 
@@ -58,6 +60,9 @@ const POINTS: [&str; 5] = [
     "Foot_L-Hips",
     "Foot_R-Hips",
 ];
+
+/// κ's coordinates.
+const DIMS: usize = POINTS.len() * 3;
 
 /// Rest: every characteristic point slower than this (m/s) relative to the hips.
 const REST_SPEED_M_S: f64 = 0.15;
@@ -198,19 +203,22 @@ struct Outcome {
     wrong_alternatives: Vec<(bool, bool)>,
 }
 
-fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outcome {
+/// One sequence segmented from hand-cut template `sets` (the first also by eqs. 1-4), with
+/// `learned` ones helping to find the primitives, and scored.
+fn evaluate(
+    sets: &[Vec<Template>],
+    learned: &[Vec<Template>],
+    sequence: &Joined,
+    actions: &[usize],
+) -> Outcome {
     let dims = POINTS.len() * 3;
     let fps = sequence.motion.fps();
     let params = SegmentationParams::default();
-    let sets: Vec<_> = templates
-        .iter()
-        .map(|t| templates_from_cuts(&kappa(&t.motion), dims, fps, &t.cuts, &params).unwrap())
-        .collect();
     let k = kappa(&sequence.motion);
     // Eqs. 1-4 alone with the first set, for comparison.
     let first_stage = segment_sequence(&sets[0], &k, dims, fps, &params);
     let both_waves = actions.contains(&1) && actions.contains(&10);
-    let result = match segment_with_templates(&sets, &k, dims, fps, &params) {
+    let result = match segment_with_learned_templates(sets, learned, &k, dims, fps, &params) {
         Ok(r) => r,
         Err(e) => {
             let total = sequence.cuts.len() - 1;
@@ -318,6 +326,54 @@ fn evaluate(templates: &[Joined], sequence: &Joined, actions: &[usize]) -> Outco
     outcome
 }
 
+/// One sequence of a template style's batch.
+struct Item {
+    /// The sequence's style.
+    si: usize,
+    /// The styles its hand-cut templates come from.
+    template_styles: Vec<usize>,
+    sequence: Joined,
+    actions: Vec<usize>,
+    /// Its hand-cut template sets, one per template style.
+    sets: Vec<Vec<Template>>,
+}
+
+/// For every sequence of `batch`, the template sets learned from the others
+/// ([`learn`]): each sequence segmented with its hand-cut sets, the sure primitives' examples
+/// kept per action, and each sequence given the others' best, its first hand-cut set standing
+/// in where an action has too few. Nothing here sees the truth.
+fn learned_sets(batch: &[Item], p: &LearnParams) -> Vec<Vec<Vec<Template>>> {
+    let params = SegmentationParams::default();
+    let kappas: Vec<Vec<f64>> = batch.iter().map(|i| kappa(&i.sequence.motion)).collect();
+    let fps = |i: usize| batch[i].sequence.motion.fps();
+    let examples = batch.iter().enumerate().flat_map(|(i, item)| {
+        segment_with_templates(&item.sets, &kappas[i], DIMS, fps(i), &params)
+            .map(|r| {
+                learn::examples(
+                    &r.segments,
+                    &r.confidence,
+                    &item.actions,
+                    i,
+                    p.min_confidence,
+                )
+            })
+            .unwrap_or_default()
+    });
+    let best = learn::best_examples(examples, p.sets);
+    let templates: Vec<Template> = best
+        .iter()
+        .map(|e| learn::example_template(&kappas[e.sequence], DIMS, fps(e.sequence), e, &params))
+        .collect::<Result<_, _>>()
+        .unwrap();
+    batch
+        .iter()
+        .enumerate()
+        .map(|(i, item)| {
+            learn::learned_sets(&best, &templates, i, &item.actions, &item.sets[0], p.sets).sets
+        })
+        .collect()
+}
+
 /// What one evaluation over every ordered style pair found.
 struct Totals {
     right: usize,
@@ -337,7 +393,12 @@ struct Totals {
 /// from templates of the pair's template style and of `extra` more styles (the next ones
 /// after it that are not the sequence's). Every `debug_stride`-th pair in a debug build, to
 /// keep the test suite short. Prints the table the README quotes.
-fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
+fn across_styles(
+    takes: &Takes,
+    extra: usize,
+    debug_stride: usize,
+    learning: Option<LearnParams>,
+) -> Totals {
     let (mut right, mut total, mut first_right) = (0, 0, 0);
     let mut graded = Vec::new();
     let (mut mirror_right, mut mirror_total, mut mirror_apart) = (0, 0, 0);
@@ -362,7 +423,9 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
     // (right, total) of boundaries where a template style's takes were cropped at the
     // sequence's poses on both sides, and of the others.
     let (mut agree, mut differ) = ((0usize, 0usize), (0usize, 0usize));
+    let params = SegmentationParams::default();
     for (ti, _) in STYLES.iter().enumerate() {
+        let mut batch: Vec<Item> = Vec::new();
         for (si, _) in STYLES.iter().enumerate() {
             if ti == si {
                 continue;
@@ -393,12 +456,39 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
                     .map(|&a| takes.takes[style][a].clone())
                     .collect()
             };
-            let templates: Vec<Joined> = template_styles
+            let sets = template_styles
                 .iter()
-                .map(|&t| join(&pick(t), 0.3))
+                .map(|&t| {
+                    let joined = join(&pick(t), 0.3);
+                    let fps = joined.motion.fps();
+                    templates_from_cuts(&kappa(&joined.motion), DIMS, fps, &joined.cuts, &params)
+                        .unwrap()
+                })
                 .collect();
-            let sequence = join(&pick(si), 0.3);
-            let o = evaluate(&templates, &sequence, &actions);
+            batch.push(Item {
+                si,
+                template_styles,
+                sequence: join(&pick(si), 0.3),
+                actions,
+                sets,
+            });
+        }
+        // The template style's batch: each sequence with its hand-cut sets, and those it
+        // learned from the others.
+        let learned = match learning {
+            Some(p) => learned_sets(&batch, &p),
+            None => vec![Vec::new(); batch.len()],
+        };
+        for (item, more) in batch.iter().zip(learned) {
+            let Item {
+                si,
+                template_styles,
+                sequence,
+                actions,
+                sets,
+            } = item;
+            let o = evaluate(sets, &more, sequence, actions);
+            let si = *si;
             right += o.right;
             first_right += o.first_right;
             total += o.total;
@@ -437,7 +527,12 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
         }
     }
     let pct = |(r, t): (usize, usize)| 100.0 * r as f64 / t.max(1) as f64;
-    eprintln!("templates from {} style(s)", 1 + extra);
+    let learned = if learning.is_some() {
+        ", and learned from the batch"
+    } else {
+        ""
+    };
+    eprintln!("templates from {} style(s){learned}", 1 + extra);
     eprintln!("style       as template   as sequence");
     for (i, s) in STYLES.iter().enumerate() {
         eprintln!(
@@ -483,7 +578,7 @@ fn across_styles(takes: &Takes, extra: usize, debug_stride: usize) -> Totals {
         )
     };
     eprintln!(
-        "real cross-style, templates from {} style(s): {right} of {total} boundaries right ({:.1} %) over {sequences} sequences; both waves right in {mirror_right} of {mirror_total}, told apart (each found wave over its own, intersection over union >= 0.5) in {mirror_apart}",
+        "real cross-style, templates from {} style(s){learned}: {right} of {total} boundaries right ({:.1} %) over {sequences} sequences; both waves right in {mirror_right} of {mirror_total}, told apart (each found wave over its own, intersection over union >= 0.5) in {mirror_apart}",
         1 + extra,
         pct((right, total)),
     );
@@ -550,7 +645,7 @@ fn real_sequences_across_styles() {
         return;
     };
     // Every third pair in a debug build: 70 sequences, every style as template and sequence.
-    let t = across_styles(&load(&data), 0, 3);
+    let t = across_styles(&load(&data), 0, 3, None);
     assert!(t.sequences >= 50);
     assert!(
         t.right > t.first_right,
@@ -600,7 +695,7 @@ fn real_sequences_from_three_template_styles() {
         return;
     };
     // Every seventh pair in a debug build (30 sequences): 99.0 %; 92.8 % over every pair.
-    let t = across_styles(&load(&data), 2, 7);
+    let t = across_styles(&load(&data), 2, 7, None);
     assert!(t.sequences >= 30);
     assert!(
         t.right as f64 >= 0.9 * t.total as f64,
@@ -610,6 +705,28 @@ fn real_sequences_from_three_template_styles() {
     );
     // Waves told apart: 108 of 108 (release), 14 of 14 (debug).
     waves_told_apart(&t, 0.9);
+    confidence_tells(&t);
+}
+
+/// Templates from one other style, and then also from the sure primitives of the template
+/// style's other sequences (a batch of the 14 other styles' sequences, each learning from the
+/// other 13; [`learn`]): how a researcher with one cut example and many takes works.
+#[test]
+fn real_sequences_learning_from_the_batch() {
+    let Some(data) = common::shared_data("real_sequences_learning_from_the_batch") else {
+        return;
+    };
+    // Every fifth pair in a debug build (a batch of two or three sequences per template
+    // style); 92.8 % over every pair.
+    let t = across_styles(&load(&data), 0, 5, Some(LearnParams::default()));
+    assert!(t.sequences >= 40);
+    assert!(
+        t.right as f64 >= 0.8 * t.total as f64,
+        "{} of {}",
+        t.right,
+        t.total
+    );
+    waves_told_apart(&t, 0.85);
     confidence_tells(&t);
 }
 

@@ -12,9 +12,11 @@ use serde::Serialize;
 
 use super::parse;
 use crate::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
+use crate::segmentation::learn::{self, Example, LearnParams};
 use crate::segmentation::{
-    boundary_confidences, boundary_frames, confidences, segment_sequence, segment_with_templates,
-    templates_from_cuts, Segment, SegmentationParams, SegmentationResult, DOUBTFUL_CONFIDENCE,
+    boundary_confidences, boundary_frames, confidences, segment_sequence,
+    segment_with_learned_templates, templates_from_cuts, Segment, SegmentationParams,
+    SegmentationResult, Template, DOUBTFUL_CONFIDENCE,
 };
 
 #[derive(Debug, clap::Args)]
@@ -62,6 +64,17 @@ pub struct SegmentArgs {
     /// batch ends with a summary of them on stderr (the sequences to inspect).
     #[arg(long, value_name = "CONFIDENCE", default_value_t = DOUBTFUL_CONFIDENCE)]
     doubtful_below: f64,
+    /// Learn from the batch: segment every sequence, then again with the primitives the
+    /// other sequences got surely (segmentation::learn) helping to find each primitive; the
+    /// boundaries are still placed with the cut examples.
+    #[arg(long)]
+    learn: bool,
+    /// With --learn: a found primitive at least this sure is an example for the others.
+    #[arg(long, value_name = "CONFIDENCE", default_value_t = LearnParams::default().min_confidence)]
+    learn_confidence: f64,
+    /// With --learn: how many examples of each primitive a sequence gets from the others.
+    #[arg(long, value_name = "N", default_value_t = LearnParams::default().sets)]
+    learn_sets: usize,
     #[command(flatten)]
     features: parse::FeatureOptions,
     #[command(flatten)]
@@ -103,6 +116,9 @@ struct Output {
     curves: Option<Vec<Vec<CurvePoint>>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     sequence_key_features: Option<Vec<usize>>,
+    /// With --learn: the batch's files whose sure primitives helped find this one's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    learned_from: Option<Vec<String>>,
 }
 
 /// The template's templates and its point specs, made once for every sequence.
@@ -144,6 +160,25 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
         )
         .into());
     }
+    let learning = args
+        .learn
+        .then_some(LearnParams {
+            min_confidence: args.learn_confidence,
+            sets: args.learn_sets,
+        })
+        .map(|p| match p.validate() {
+            Ok(()) => Ok(p),
+            Err(_) if !(0.0..=1.0).contains(&p.min_confidence) => Err(format!(
+                "--learn-confidence {}: a confidence, from 0 to 1",
+                p.min_confidence
+            )),
+            Err(_) => Err(format!(
+                "--learn-sets {}: from 1 to {}",
+                p.sets,
+                learn::MAX_LEARNED_SETS
+            )),
+        })
+        .transpose()?;
     let names = parse::names(&args.points);
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut params = SegmentationParams::default();
@@ -182,15 +217,34 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
         params,
     };
     if args.sequences.len() == 1 && !args.jsonl {
+        if args.learn {
+            return Err(
+                "--learn: a batch learns from its other sequences; give two or more".into(),
+            );
+        }
         let path = &args.sequences[0];
-        let (output, fps) = segment_one(args, &setup, path)?;
+        let (output, fps) = segment_one(args, &setup, path, &[])?;
         return print(args, &output, fps);
     }
     // Many: on all cores, one line per sequence in the given order.
     let threads = args.jobs.unwrap_or_else(crate::parallel::cores).max(1);
-    let bar = progress_bar(args.sequences.len());
-    let lines = crate::parallel::map(args.sequences.clone(), threads, |path| {
-        let done = segment_one(args, &setup, &path);
+    let rounds = if args.learn { 2 } else { 1 };
+    let bar = progress_bar(args.sequences.len() * rounds);
+    let learned = match learning {
+        Some(p) => Some(learn_from_batch(args, &setup, &p, threads, bar.as_ref())?),
+        None => None,
+    };
+    let indexed: Vec<(usize, PathBuf)> = args.sequences.iter().cloned().enumerate().collect();
+    let lines = crate::parallel::map(indexed, threads, |(i, path)| {
+        let (sets, from) = learned
+            .as_ref()
+            .map_or_else(Default::default, |l| l.for_sequence(i));
+        let done = segment_one(args, &setup, &path, &sets).map(|(mut output, fps)| {
+            if learned.is_some() {
+                output.learned_from = Some(from);
+            }
+            (output, fps)
+        });
         let outcome = match &done {
             Ok((output, _)) => Ok(doubtful_of(output)),
             Err(_) => Err(()),
@@ -218,11 +272,147 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
         say!("{line}");
         outcomes.push(outcome);
     }
-    eprintln!(
-        "{}",
-        batch_summary(&args.sequences, &outcomes, args.doubtful_below)
-    );
+    let mut summary = batch_summary(&args.sequences, &outcomes, args.doubtful_below);
+    if let Some(l) = &learned {
+        summary.push_str(&format!("\n{}", l.describe()));
+    }
+    eprintln!("{summary}");
     Ok(())
+}
+
+/// What a batch learned from itself ([`learn`]): the most confident examples of each
+/// primitive and their templates, cut from the sequences they were found in.
+struct Learned {
+    examples: Vec<Example>,
+    templates: Vec<Template>,
+    /// The sequences' files, to name where examples came from.
+    files: Vec<String>,
+    /// The first cut example, standing in where a primitive has too few examples.
+    fallback: Vec<Template>,
+    params: LearnParams,
+    /// Examples whose sequence could not be read again to cut them.
+    lost: usize,
+}
+
+impl Learned {
+    /// Sequence `i`'s learned template sets (never from itself), and the files they came from.
+    fn for_sequence(&self, i: usize) -> (Vec<Vec<Template>>, Vec<String>) {
+        let primitives: Vec<usize> = (0..self.fallback.len()).collect();
+        let sets = learn::learned_sets(
+            &self.examples,
+            &self.templates,
+            i,
+            &primitives,
+            &self.fallback,
+            self.params.sets,
+        );
+        let mut from: Vec<usize> = sets.from.iter().flatten().flatten().copied().collect();
+        from.sort_unstable();
+        from.dedup();
+        let files = from
+            .iter()
+            .filter_map(|&s| self.files.get(s).cloned())
+            .collect();
+        (sets.sets, files)
+    }
+
+    fn describe(&self) -> String {
+        let mut sequences: Vec<usize> = self.examples.iter().map(|e| e.sequence).collect();
+        sequences.sort_unstable();
+        sequences.dedup();
+        let mut primitives: Vec<usize> = self.examples.iter().map(|e| e.primitive).collect();
+        primitives.sort_unstable();
+        primitives.dedup();
+        let lost = if self.lost > 0 {
+            format!(
+                " ({} more could not be cut: their files could not be read again)",
+                self.lost
+            )
+        } else {
+            String::new()
+        };
+        format!(
+            "learned {} examples of {} of {} primitives (confidence at least {:.2}) from {} \
+             sequences{lost}",
+            self.examples.len(),
+            primitives.len(),
+            self.fallback.len(),
+            self.params.min_confidence,
+            sequences.len()
+        )
+    }
+}
+
+/// The first round of `--learn`: every sequence segmented with the cut examples, the sure
+/// primitives' best examples kept and cut from their sequences (each read once more).
+fn learn_from_batch(
+    args: &SegmentArgs,
+    setup: &Setup,
+    params: &LearnParams,
+    threads: usize,
+    bar: Option<&indicatif::ProgressBar>,
+) -> Result<Learned, CliError> {
+    let fallback = setup.sets.first().cloned().ok_or("no templates")?;
+    let primitives: Vec<usize> = (0..fallback.len()).collect();
+    let indexed: Vec<(usize, PathBuf)> = args.sequences.iter().cloned().enumerate().collect();
+    let found = crate::parallel::map(indexed, threads, |(i, path)| {
+        let examples = segment_one(args, setup, &path, &[]).map_or_else(
+            |_| Vec::new(),
+            |(o, _)| {
+                learn::examples(
+                    &o.segments,
+                    &o.confidence,
+                    &primitives,
+                    i,
+                    params.min_confidence,
+                )
+            },
+        );
+        if let Some(bar) = bar {
+            bar.inc(1);
+        }
+        examples
+    })
+    .ok_or_else(|| CliError::Internal("a segmentation worker stopped".into()))?;
+    let best = learn::best_examples(found.into_iter().flatten(), params.sets);
+    let mut sequences: Vec<usize> = best.iter().map(|e| e.sequence).collect();
+    sequences.sort_unstable();
+    sequences.dedup();
+    let cut = crate::parallel::map(sequences, threads, |s| {
+        let mine: Vec<Example> = best.iter().filter(|e| e.sequence == s).copied().collect();
+        let kappa = args
+            .sequences
+            .get(s)
+            .ok_or("no such sequence")
+            .map_err(CliError::from)
+            .and_then(|path| sequence_kappa(args, setup, path));
+        mine.into_iter()
+            .map(|e| {
+                let template = kappa.as_ref().ok().and_then(|(k, dims, fps)| {
+                    learn::example_template(k, *dims, *fps, &e, &setup.params).ok()
+                });
+                (e, template)
+            })
+            .collect::<Vec<_>>()
+    })
+    .ok_or_else(|| CliError::Internal("a segmentation worker stopped".into()))?;
+    let mut cut: Vec<(Example, Option<Template>)> = cut.into_iter().flatten().collect();
+    // Back in `best_examples`' order, which `learned_sets` reads.
+    cut.sort_by(|a, b| learn::preferred(&a.0, &b.0));
+    let lost = cut.iter().filter(|(_, t)| t.is_none()).count();
+    let (examples, templates) = cut.into_iter().filter_map(|(e, t)| Some((e, t?))).unzip();
+    Ok(Learned {
+        examples,
+        templates,
+        files: args
+            .sequences
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect(),
+        fallback,
+        params: *params,
+        lost,
+    })
 }
 
 /// A doubtful boundary of one sequence: which (between primitives `after` and `after + 1`),
@@ -333,18 +523,30 @@ struct Found {
 }
 
 /// One sequence segmented: the output and the sequence's rate.
-fn segment_one(
+/// A sequence's κ, its coordinate count and its rate.
+fn sequence_kappa(
     args: &SegmentArgs,
     setup: &Setup,
     path: &std::path::Path,
-) -> Result<(Output, f64), CliError> {
+) -> Result<(Vec<f64>, usize, f64), CliError> {
     let (_, sequence) = args.read.read(path)?;
     let refs: Vec<&str> = setup.names.iter().map(String::as_str).collect();
     let s_specs =
         parse_point_specs(&sequence, &refs).map_err(|e| format!("{}: {e}", path.display()))?;
     let s_kappa = reduced_trajectory_in(&sequence, &s_specs, setup.frame)
         .map_err(|e| format!("{}: {e}", path.display()))?;
-    let dims = s_specs.len() * 3;
+    Ok((s_kappa, s_specs.len() * 3, sequence.fps()))
+}
+
+/// One sequence segmented with the cut examples (and `learned` template sets helping to find
+/// the primitives).
+fn segment_one(
+    args: &SegmentArgs,
+    setup: &Setup,
+    path: &std::path::Path,
+    learned: &[Vec<Template>],
+) -> Result<(Output, f64), CliError> {
+    let (s_kappa, dims, fps) = sequence_kappa(args, setup, path)?;
     let failed = |e: crate::segmentation::SegmentationError| format!("{}: {e}", path.display());
     let Found {
         segments,
@@ -355,8 +557,7 @@ fn segment_one(
         first,
     } = if args.first_stage {
         let templates = setup.sets.first().ok_or("no templates")?;
-        let r = segment_sequence(templates, &s_kappa, dims, sequence.fps(), &setup.params)
-            .map_err(failed)?;
+        let r = segment_sequence(templates, &s_kappa, dims, fps, &setup.params).map_err(failed)?;
         let confidence = confidences(&r);
         let boundary = boundary_confidences(&confidence);
         Found {
@@ -368,13 +569,20 @@ fn segment_one(
             first: Some(r),
         }
     } else {
-        let r = segment_with_templates(&setup.sets, &s_kappa, dims, sequence.fps(), &setup.params)
-            .map_err(failed)?;
+        let r = segment_with_learned_templates(
+            &setup.sets,
+            learned,
+            &s_kappa,
+            dims,
+            fps,
+            &setup.params,
+        )
+        .map_err(failed)?;
         let sets = (setup.sets.len() > 1).then(|| r.template_set.clone());
         // Eqs. 1-4's δ curves are shown, not used: computed only when asked for.
         let first = match setup.sets.first() {
             Some(templates) if args.curves => {
-                segment_sequence(templates, &s_kappa, dims, sequence.fps(), &setup.params).ok()
+                segment_sequence(templates, &s_kappa, dims, fps, &setup.params).ok()
             }
             _ => None,
         };
@@ -424,8 +632,9 @@ fn segment_one(
             .filter(|_| args.curves)
             .map(|result| result.sequence_features.frames.clone()),
         segments,
+        learned_from: None,
     };
-    Ok((output, sequence.fps()))
+    Ok((output, fps))
 }
 
 fn print(args: &SegmentArgs, output: &Output, fps: f64) -> Result<(), CliError> {

@@ -16,6 +16,7 @@
 
 mod adapt;
 mod cycle;
+pub mod learn;
 mod placement;
 mod refine;
 
@@ -84,6 +85,8 @@ pub enum SegmentationError {
     NoTemplates,
     #[error("refinement setting {name} = {value} is out of range")]
     BadRefineParams { name: &'static str, value: f64 },
+    #[error("learning setting {name} = {value} is out of range")]
+    BadLearnParams { name: &'static str, value: f64 },
     #[error("template set {set} has {primitives} primitives, the first has {first}")]
     TemplateSetsDiffer {
         set: usize,
@@ -560,6 +563,25 @@ pub fn segment_with_templates(
     fps: f64,
     params: &SegmentationParams,
 ) -> Result<Segmentation, SegmentationError> {
+    segment_with_learned_templates(sets, &[], kappa, dims, fps, params)
+}
+
+/// As [`segment_with_templates`], with more template sets (`learned`, numbered after `sets`
+/// in [`SegmentationError::TemplateSetsDiffer`]) that only help find where each primitive is:
+/// the coarse search over the whole sequence and the templates' adaptation to it use every
+/// set, the boundaries are then placed at the full rate with `sets` alone. Templates cut
+/// automatically ([`learn`]) find a primitive that a style moves differently, but their ends
+/// are only as precise as the segmentation that cut them: on the real cross-style evaluation
+/// with one hand-cut style, learned sets in the whole alignment gave 675 of 735 boundaries
+/// right, in the search alone 682 (652 without; three hand-cut styles: 678, 687 and 682).
+pub fn segment_with_learned_templates(
+    sets: &[Vec<Template>],
+    learned: &[Vec<Template>],
+    kappa: &[f64],
+    dims: usize,
+    fps: f64,
+    params: &SegmentationParams,
+) -> Result<Segmentation, SegmentationError> {
     let Some(first_set) = sets.first() else {
         return Err(SegmentationError::NoTemplates);
     };
@@ -568,16 +590,18 @@ pub fn segment_with_templates(
         .validate()
         .map_err(|(name, value)| SegmentationError::BadRefineParams { name, value })?;
     let count = first_set.len();
-    if let Some((set, other)) = sets.iter().enumerate().find(|(_, s)| s.len() != count) {
+    let every: Vec<&Vec<Template>> = sets.iter().chain(learned).collect();
+    if let Some((set, other)) = every.iter().enumerate().find(|(_, s)| s.len() != count) {
         return Err(SegmentationError::TemplateSetsDiffer {
             set,
             primitives: other.len(),
             first: count,
         });
     }
-    for set in sets {
+    for set in &every {
         same_dims(set, dims)?;
     }
+    let cut: Vec<&Vec<Template>> = sets.iter().collect();
     let frames = kappa.len() / dims.max(1);
     let rp = &params.refine;
     // Each pass keeps a few numbers per primitive and sample: bounded before anything is made.
@@ -609,14 +633,14 @@ pub fn segment_with_templates(
         .coarse_rate_hz
         .max(COARSE_SAMPLES_PER_TEMPLATE / shortest_s)
         .min(rp.rate_hz);
-    let coarse = Sampled::new(&kin, dims, fps, sets, &norm, coarse_rate_hz, rp);
+    let coarse = Sampled::new(&kin, dims, fps, &every, &norm, coarse_rate_hz, rp);
     let whole = vec![(0, coarse.samples - 1); count];
     // The full rate's features are made meanwhile on another core, and then (for the
     // adaptation) the placement positions alone give.
     let (rough, (fine, by_position)) = crate::parallel::join(
         || refine::align(&coarse.seq, fdims, &coarse.levels(), &whole, rp),
         || {
-            let fine = Sampled::new(&kin, dims, fps, sets, &norm, rp.rate_hz, rp);
+            let fine = Sampled::new(&kin, dims, fps, &cut, &norm, rp.rate_hz, rp);
             (
                 fine,
                 rp.adapt.then(|| coarse.positions_placement(rp)).flatten(),
@@ -717,7 +741,7 @@ impl Sampled {
         kin: &crate::features::Kinematics,
         dims: usize,
         fps: f64,
-        sets: &[Vec<Template>],
+        sets: &[&Vec<Template>],
         norm: &Normalisation,
         rate_hz: f64,
         rp: &RefineParams,
