@@ -1,12 +1,16 @@
 //! Segmentation (section 2.2) of a 35 s sequence against 20 templates, key features included:
 //! eqs. 1-4 alone (`segment_35s_20_templates`) and with the refinement by whole trajectories
-//! (`segment_refined_35s_20_templates`, what `hstmm segment` does).
+//! (`segment_refined_35s_20_templates`, what `hstmm segment` does), and with four template sets
+//! learned from other sequences of a batch helping to find the primitives
+//! (`segment_learned_35s_20_templates_4_sets`, what `hstmm segment --learn` does in its second
+//! round).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hstmm::segmentation::{
-    segment_sequence, segment_with_templates, templates_from_cuts, SegmentationParams,
+    segment_sequence, segment_with_learned_templates, segment_with_templates,
+    templates_from_cuts, SegmentationParams,
 };
 
 #[path = "../tests/common/synth.rs"]
@@ -48,6 +52,24 @@ fn bench(c: &mut Criterion) {
     c.bench_function("segment_refined_35s_20_templates", |b| {
         b.iter(|| {
             segment_with_templates(&sets, &k, 3, fps, &params)
+                .map(|r| r.segments.len())
+                .unwrap_or(0)
+        })
+    });
+    // Four other sloppy performances, cut where the segmentation found them.
+    let learned: Vec<_> = (3..7)
+        .map(|seed| {
+            let other = synth::perform(&prims, &order, fps, synth::SLOPPY, seed);
+            let k = kappa(&other.motion);
+            let found = segment_with_templates(&sets, &k, 3, fps, &params).unwrap();
+            let cuts: Vec<(usize, usize)> =
+                found.segments.iter().map(|s| (s.start, s.end)).collect();
+            templates_from_cuts(&k, 3, fps, &cuts, &params).unwrap()
+        })
+        .collect();
+    c.bench_function("segment_learned_35s_20_templates_4_sets", |b| {
+        b.iter(|| {
+            segment_with_learned_templates(&sets, &learned, &k, 3, fps, &params)
                 .map(|r| r.segments.len())
                 .unwrap_or(0)
         })

@@ -3,7 +3,10 @@
 //!
 //! ```text
 //! cargo build --release && cargo run --release --example batch_segment -- /tmp/batch 1000
+//! cargo run --release --example batch_segment -- /tmp/batch 1000 --learn
 //! ```
+//!
+//! Arguments after COUNT are passed on to `hstmm segment` (`--learn`, `--jobs 1`).
 //!
 //! Writes a clean template of 16 primitives (minimum-jerk reaching moves of one hand, 120 Hz)
 //! and COUNT sloppy performances of them (±20 % durations, ±15 % warps, ±10 % amplitudes,
@@ -29,8 +32,12 @@ fn cuts_arg(cuts: &[(usize, usize)]) -> String {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let dir = PathBuf::from(args.next().ok_or("usage: batch_segment OUT_DIR [COUNT]")?);
+    let dir = PathBuf::from(
+        args.next()
+            .ok_or("usage: batch_segment OUT_DIR [COUNT [SEGMENT_ARGS...]]")?,
+    );
     let count: usize = args.next().map_or(Ok(1000), |a| a.parse())?;
+    let passed: Vec<String> = args.collect();
     let binary = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/hstmm");
     if !binary.is_file() {
         return Err(format!(
@@ -81,6 +88,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "hand-shoulder",
             "--jsonl",
         ])
+        .args(&passed)
         .args(&paths)
         .output()?;
     let wall_s = started.elapsed().as_secs_f64();

@@ -919,7 +919,10 @@ fn segment_command_batches_sequences_with_confidences() {
         assert_eq!(line["segments"].as_array().unwrap().len(), 4);
     }
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("learned ") && err.contains("of 4 primitives"), "{err}");
+    assert!(
+        err.contains("learned ") && err.contains("of 4 primitives"),
+        "{err}"
+    );
     // Bad learning settings, or nothing to learn from: exit 2 naming the option.
     for (extra, name) in [
         (vec!["--learn-sets", "0"], "--learn-sets"),
