@@ -716,8 +716,8 @@ fn real_sequences_learning_from_the_batch() {
     let Some(data) = common::shared_data("real_sequences_learning_from_the_batch") else {
         return;
     };
-    // Every fifth pair in a debug build (a batch of two or three sequences per template
-    // style); 92.8 % over every pair.
+    // Every fifth pair in a debug build (42 sequences, a batch of two to four per template
+    // style: 89.1 %); 92.8 % over every pair.
     let t = across_styles(&load(&data), 0, 5, Some(LearnParams::default()));
     assert!(t.sequences >= 40);
     assert!(
