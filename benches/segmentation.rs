@@ -9,8 +9,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hstmm::segmentation::{
-    segment_sequence, segment_with_learned_templates, segment_with_templates,
-    templates_from_cuts, SegmentationParams,
+    segment_sequence, segment_with_learned_templates, segment_with_templates, templates_from_cuts,
+    SegmentationParams,
 };
 
 #[path = "../tests/common/synth.rs"]

@@ -417,6 +417,43 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     h.snapshot("delta_inspector");
 }
 
+/// "learn from each other": the sad and happy walks, segmented from the neutral one, are
+/// segmented again with each other's sure primitives helping; the boundaries stay right.
+#[test]
+fn automatic_segmentation_can_learn_from_the_other_prototypes() {
+    let mut h = harness();
+    h.state_mut().session.segmentation.template = 1;
+    let truth: Vec<Vec<(usize, usize)>> = [hstmm::demo::walking::SAD, hstmm::demo::walking::HAPPY]
+        .iter()
+        .map(|s| hstmm::demo::walking::walking_sequence(*s).unwrap().cuts)
+        .collect();
+    h.run();
+    h.get_by_label("learn from each other").click_accesskit();
+    h.run();
+    assert!(h.state().session.segmentation.learn);
+    h.get_by_label("Segment automatically").click_accesskit();
+    h.run();
+    h.state_mut().wait_for_background();
+    h.run();
+    let app = h.state();
+    assert!(
+        app.diagnostics.errors.is_empty(),
+        "{:?}",
+        app.diagnostics.errors
+    );
+    assert_eq!(app.session.proposals.list.len(), 2);
+    for (proposal, truth) in app.session.proposals.list.iter().zip(&truth) {
+        for (found, truth) in proposal.cuts.iter().zip(truth) {
+            let tol = ((truth.1 - truth.0) / 5).max(42);
+            assert!(
+                found.0.abs_diff(truth.0) <= tol && found.1.abs_diff(truth.1) <= tol,
+                "prototype {}: {found:?} vs {truth:?}",
+                proposal.prototype
+            );
+        }
+    }
+}
+
 #[test]
 fn split_rename_and_delete_go_through_commands() {
     let mut h = harness();

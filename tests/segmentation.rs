@@ -113,3 +113,42 @@ fn harsh_performances_are_mostly_right() {
     }
     assert!(right as f64 >= 0.97 * total as f64, "{right} of {total}");
 }
+
+/// The editor's run with "learn from each other": every prototype is segmented twice (the
+/// progress counts both rounds), and the demo walks' boundaries stay within the cross-fades.
+#[test]
+fn prototypes_segmented_learning_from_each_other() {
+    use hstmm::demo::walking::{walking_sequence, HAPPY, NEUTRAL, SAD};
+    use hstmm::editor::auto_segment::segment_prototypes;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let [sad, neutral, happy] = [SAD, NEUTRAL, HAPPY].map(|s| walking_sequence(s).unwrap());
+    // The points the editor guesses for them.
+    let points = hstmm::editor::auto_segment::default_points(&neutral.motion);
+    let sequences = vec![(0, sad.motion.clone()), (2, happy.motion.clone())];
+    let params = hstmm::segmentation::SegmentationParams::default();
+    for (learn, rounds) in [(None, 1), (Some(Default::default()), 2)] {
+        let progress = AtomicUsize::new(0);
+        let proposals = segment_prototypes(
+            &neutral.motion,
+            &neutral.cuts,
+            &sequences,
+            &points,
+            &params,
+            learn,
+            &progress,
+        )
+        .unwrap();
+        assert_eq!(progress.load(Ordering::Relaxed), 2 * rounds);
+        for (p, truth) in proposals.iter().zip([&sad.cuts, &happy.cuts]) {
+            let p = p.as_ref().unwrap();
+            for (found, truth) in p.cuts.iter().zip(truth) {
+                // The demo's movements cross-fade over 0.35 s (42 frames).
+                let tol = ((truth.1 - truth.0) / 5).max(42);
+                assert!(
+                    found.0.abs_diff(truth.0) <= tol && found.1.abs_diff(truth.1) <= tol,
+                    "{learn:?}: {found:?} vs {truth:?}"
+                );
+            }
+        }
+    }
+}

@@ -231,6 +231,13 @@ impl SegmentationState {
                 );
             }
             None => {
+                ui.checkbox(&mut self.learn, "learn from each other")
+                    .on_hover_text(
+                        "Segment every prototype, then again with the primitives the others \
+                         got surely (confidence 0.5 or more) helping to find its own; the \
+                         template's cuts still place the boundaries. Needs two prototypes \
+                         besides the template",
+                    );
                 if ui
                     .button("Segment automatically")
                     .on_hover_text(
@@ -433,11 +440,16 @@ impl HstmmApp {
             .collect();
         let points = self.characteristic_points();
         let params = self.editor.project.segmentation;
-        let total = sequences.len();
+        // Learning needs two prototypes to learn from each other.
+        let learn = (self.session.segmentation.learn && sequences.len() >= 2)
+            .then(crate::segmentation::learn::LearnParams::default);
+        let total = sequences.len() * if learn.is_some() { 2 } else { 1 };
         self.session.proposals.pending = false;
         self.session.proposals.job =
             Some(Job::spawn(template.name.clone(), total, move |progress| {
-                segment_prototypes(&template, &cuts, &sequences, &points, &params, progress)
+                segment_prototypes(
+                    &template, &cuts, &sequences, &points, &params, learn, progress,
+                )
             }));
     }
 

@@ -105,13 +105,17 @@ pub struct KeyFeaturesKey {
 }
 
 /// The segmentation panel's choices: the template prototype, the prototype the inspector
-/// shows, and below which confidence a proposed boundary is doubtful.
+/// shows, below which confidence a proposed boundary is doubtful, and whether the prototypes
+/// learn from each other.
 pub struct SegmentationState {
     pub template: usize,
     pub inspected: usize,
     /// The characteristic points being typed, and whether the field has focus.
     pub(super) points_buffer: (String, bool),
     pub doubtful_below: f64,
+    /// Whether the prototypes learn from each other's surely found primitives
+    /// ([`crate::segmentation::learn`]).
+    pub learn: bool,
 }
 
 impl Default for SegmentationState {
@@ -121,6 +125,7 @@ impl Default for SegmentationState {
             inspected: 0,
             points_buffer: (String::new(), false),
             doubtful_below: crate::editor::auto_segment::DOUBTFUL_CONFIDENCE,
+            learn: false,
         }
     }
 }

@@ -10,9 +10,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::features::{key_features, parse_point_specs, reduced_trajectory};
 use crate::motion::Motion;
+use crate::segmentation::learn::{self, LearnParams};
 use crate::segmentation::{
-    boundary_frame, segment_sequence, segment_with_templates, templates_from_cuts,
-    SegmentationParams, Template, WindowMatch,
+    boundary_frame, segment_sequence, segment_with_learned_templates, templates_from_cuts,
+    Segmentation, SegmentationParams, Template, WindowMatch,
 };
 
 /// A proposed segmentation of one prototype, with what the inspector shows.
@@ -165,13 +166,17 @@ pub fn snap(frame: usize, features: &[usize], reach: usize) -> Option<usize> {
 }
 
 /// Segments every prototype in `sequences` (index, motion) from `template` cut at
-/// `template_cuts`. `progress` counts finished prototypes. Each prototype fails on its own.
+/// `template_cuts`. With `learn`, the prototypes are segmented twice, the second time with the
+/// primitives the other prototypes got surely helping to find each one's
+/// ([`crate::segmentation::learn`]). `progress` counts finished segmentations (one or two per
+/// prototype). Each prototype fails on its own.
 pub fn segment_prototypes(
     template: &Motion,
     template_cuts: &[(usize, usize)],
     sequences: &[(usize, Motion)],
     points: &[String],
     params: &SegmentationParams,
+    learn: Option<LearnParams>,
     progress: &AtomicUsize,
 ) -> Result<Vec<Result<Proposal, String>>, String> {
     let (t_kappa, dims) = kappa(template, points)?;
@@ -182,30 +187,64 @@ pub fn segment_prototypes(
         .iter()
         .map(|t| t.features.frames.clone())
         .collect();
+    let sets = std::slice::from_ref(&templates);
+    let kappas: Vec<Result<Vec<f64>, String>> = sequences
+        .iter()
+        .map(|(_, motion)| {
+            let (k, d) = kappa(motion, points)?;
+            if d != dims {
+                return Err(format!("{}: {d} coordinates, template {dims}", motion.name));
+            }
+            Ok(k)
+        })
+        .collect();
+    let segment = |i: usize, learned: &[Vec<Template>]| {
+        let motion = &sequences[i].1;
+        let r = kappas[i].as_ref().map_err(String::clone).and_then(|k| {
+            segment_with_learned_templates(sets, learned, k, dims, motion.fps(), params)
+                .map_err(|e| format!("{}: {e}", motion.name))
+        });
+        progress.fetch_add(1, Ordering::Relaxed);
+        r
+    };
+    let mut found: Vec<Result<Segmentation, String>> =
+        (0..sequences.len()).map(|i| segment(i, &[])).collect();
+    if let Some(p) = learn {
+        let primitives: Vec<usize> = (0..templates.len()).collect();
+        let examples = found.iter().enumerate().flat_map(|(i, r)| {
+            r.as_ref().map_or_else(
+                |_| Vec::new(),
+                |r| learn::examples(&r.segments, &r.confidence, &primitives, i, p.min_confidence),
+            )
+        });
+        let best = learn::best_examples(examples, p.sets);
+        let (best, cut): (Vec<_>, Vec<_>) = best
+            .into_iter()
+            .filter_map(|e| {
+                let k = kappas[e.sequence].as_ref().ok()?;
+                let fps = sequences[e.sequence].1.fps();
+                Some((e, learn::example_template(k, dims, fps, &e, params).ok()?))
+            })
+            .unzip();
+        found = (0..sequences.len())
+            .map(|i| {
+                let learned = learn::learned_sets(&best, &cut, i, &primitives, &templates, p.sets);
+                segment(i, &learned.sets)
+            })
+            .collect();
+    }
     Ok(sequences
         .iter()
-        .map(|(index, motion)| {
-            let made = kappa(motion, points).and_then(|(k, d)| {
-                if d != dims {
-                    return Err(format!("{}: {d} coordinates, template {dims}", motion.name));
-                }
-                let r = segment_with_templates(
-                    std::slice::from_ref(&templates),
-                    &k,
-                    d,
-                    motion.fps(),
-                    params,
-                )
-                .map_err(|e| format!("{}: {e}", motion.name))?;
-                // Eqs. 1-4 for the inspector's δ curves; a sequence they cannot place still
-                // has its proposal.
-                Ok((
-                    r,
-                    segment_sequence(&templates, &k, d, motion.fps(), params).ok(),
-                ))
-            });
-            progress.fetch_add(1, Ordering::Relaxed);
-            let (r, first) = made?;
+        .zip(found)
+        .enumerate()
+        .map(|(i, ((index, motion), r))| {
+            let r = r?;
+            // Eqs. 1-4 for the inspector's δ curves; a sequence they cannot place still
+            // has its proposal.
+            let first = kappas[i]
+                .as_ref()
+                .ok()
+                .and_then(|k| segment_sequence(&templates, k, dims, motion.fps(), params).ok());
             let (deltas, curves, sequence_features) = match first {
                 Some(f) => (
                     f.segments.iter().map(|s| s.delta).collect(),
