@@ -828,18 +828,20 @@ fn segment_command_batches_sequences_with_confidences() {
     let mut args = vec!["segment", &t, "--cuts", &cuts, "--points", "hand-shoulder"];
     args.extend(files.iter().map(String::as_str));
     args.extend(["--jsonl", "--jobs", "2"]);
-    let out = hstmm(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    assert_eq!(lines.len(), files.len(), "one line per sequence");
+    // A successful run's JSON lines, and its stderr.
+    let run = |args: &[&str]| {
+        let out = hstmm(args);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{err}");
+        let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(lines.len(), files.len(), "one line per sequence");
+        (lines, err)
+    };
+    let (lines, err) = run(&args);
     for (line, file) in lines.iter().zip(&files) {
         assert_eq!(line["file"], file.as_str());
         if file.ends_with("bad.csv") {
@@ -858,7 +860,6 @@ fn segment_command_batches_sequences_with_confidences() {
     }
     // The summary on stderr: the failed file counted, the doubtful boundaries counted and
     // the least sure named with their files.
-    let err = String::from_utf8_lossy(&out.stderr);
     let doubtful: Vec<(String, f64)> = lines
         .iter()
         .filter_map(|l| Some((l["file"].as_str()?.to_string(), l["boundaries"].as_array()?)))
@@ -890,18 +891,7 @@ fn segment_command_batches_sequences_with_confidences() {
     // --learn: the sure primitives of the others help each sequence (never its own); every
     // line still has its segments, the bad file its error, and stderr says what was learned.
     args.push("--learn");
-    let out = hstmm(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let learned: Vec<serde_json::Value> = String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    assert_eq!(learned.len(), files.len());
+    let (learned, err) = run(&args);
     for (line, file) in learned.iter().zip(&files) {
         if file.ends_with("bad.csv") {
             assert!(line["error"].is_string(), "{line}");
@@ -918,7 +908,6 @@ fn segment_command_batches_sequences_with_confidences() {
         assert!(from.iter().all(|f| files.iter().any(|g| g == f)));
         assert_eq!(line["segments"].as_array().unwrap().len(), 4);
     }
-    let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("learned ") && err.contains("of 4 primitives"),
         "{err}"
@@ -927,6 +916,7 @@ fn segment_command_batches_sequences_with_confidences() {
     for (extra, name) in [
         (vec!["--learn-sets", "0"], "--learn-sets"),
         (vec!["--learn-confidence", "2"], "--learn-confidence"),
+        (vec!["--first-stage"], "--first-stage"),
     ] {
         let mut bad = args.clone();
         bad.extend(extra);

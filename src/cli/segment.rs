@@ -179,6 +179,13 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
             )),
         })
         .transpose()?;
+    if learning.is_some() && args.first_stage {
+        return Err(
+            "--learn helps the alignment find the primitives; --first-stage (eqs. 1-4) does \
+             not use it"
+                .into(),
+        );
+    }
     let names = parse::names(&args.points);
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut params = SegmentationParams::default();
@@ -522,7 +529,6 @@ struct Found {
     first: Option<SegmentationResult>,
 }
 
-/// One sequence segmented: the output and the sequence's rate.
 /// A sequence's κ, its coordinate count and its rate.
 fn sequence_kappa(
     args: &SegmentArgs,
@@ -539,7 +545,7 @@ fn sequence_kappa(
 }
 
 /// One sequence segmented with the cut examples (and `learned` template sets helping to find
-/// the primitives).
+/// the primitives): the output and the sequence's rate.
 fn segment_one(
     args: &SegmentArgs,
     setup: &Setup,
