@@ -258,16 +258,8 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
             cuts: spoiled,
         });
     h.run();
-    h.get_by_label("Segment automatically").click_accesskit();
-    h.run();
-    h.state_mut().wait_for_background();
-    h.run();
+    segment_automatically(&mut h);
     let app = h.state();
-    assert!(
-        app.diagnostics.errors.is_empty(),
-        "{:?}",
-        app.diagnostics.errors
-    );
     assert!(app.session.proposals.pending);
     assert_eq!(
         app.session
@@ -279,16 +271,7 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
         vec![0, 2]
     );
     for proposal in &app.session.proposals.list {
-        let t = &truth[proposal.prototype];
-        for (found, truth) in proposal.cuts.iter().zip(t) {
-            // The demo's movements cross-fade over 0.35 s (42 frames).
-            let tol = ((truth.1 - truth.0) / 5).max(42);
-            assert!(
-                found.0.abs_diff(truth.0) <= tol && found.1.abs_diff(truth.1) <= tol,
-                "prototype {}: {found:?} vs {truth:?}",
-                proposal.prototype
-            );
-        }
+        near_truth(proposal, &truth[proposal.prototype]);
         assert_eq!(proposal.curves.len(), 4, "a δ curve per primitive");
     }
     // Doubtful boundaries are listed (and marked red on the timeline) as the core finds them:
@@ -431,26 +414,34 @@ fn automatic_segmentation_can_learn_from_the_other_prototypes() {
     h.get_by_label("learn from each other").click_accesskit();
     h.run();
     assert!(h.state().session.segmentation.learn);
+    segment_automatically(&mut h);
+    let app = h.state();
+    assert_eq!(app.session.proposals.list.len(), 2);
+    for (proposal, truth) in app.session.proposals.list.iter().zip(&truth) {
+        near_truth(proposal, truth);
+    }
+}
+
+/// Clicks "Segment automatically" and waits for its proposals, which come without errors.
+fn segment_automatically(h: &mut Harness<'_, hstmm::app::HstmmApp>) {
     h.get_by_label("Segment automatically").click_accesskit();
     h.run();
     h.state_mut().wait_for_background();
     h.run();
-    let app = h.state();
-    assert!(
-        app.diagnostics.errors.is_empty(),
-        "{:?}",
-        app.diagnostics.errors
-    );
-    assert_eq!(app.session.proposals.list.len(), 2);
-    for (proposal, truth) in app.session.proposals.list.iter().zip(&truth) {
-        for (found, truth) in proposal.cuts.iter().zip(truth) {
-            let tol = ((truth.1 - truth.0) / 5).max(42);
-            assert!(
-                found.0.abs_diff(truth.0) <= tol && found.1.abs_diff(truth.1) <= tol,
-                "prototype {}: {found:?} vs {truth:?}",
-                proposal.prototype
-            );
-        }
+    let errors = &h.state().diagnostics.errors;
+    assert!(errors.is_empty(), "{errors:?}");
+}
+
+/// Every proposed primitive within the demo's cross-fades (0.35 s, 42 frames) or a fifth of
+/// its duration of the truth.
+fn near_truth(proposal: &hstmm::editor::auto_segment::Proposal, truth: &[(usize, usize)]) {
+    for (found, truth) in proposal.cuts.iter().zip(truth) {
+        let tol = ((truth.1 - truth.0) / 5).max(42);
+        assert!(
+            found.0.abs_diff(truth.0) <= tol && found.1.abs_diff(truth.1) <= tol,
+            "prototype {}: {found:?} vs {truth:?}",
+            proposal.prototype
+        );
     }
 }
 
