@@ -299,7 +299,8 @@ fn segment_command_prints_the_segments() {
     }
     // --first-stage: eqs. 1-4 alone, as the library's first stage gives them.
     let cuts = cuts_arg(&template.cuts);
-    let first = |extra: &[&str]| {
+    // The sequence segmented from the template with `extra` arguments: its stdout.
+    let text = |extra: &[&str]| {
         let mut a = vec![
             "segment",
             &t,
@@ -308,7 +309,6 @@ fn segment_command_prints_the_segments() {
             "--points",
             "hand-shoulder",
             &s,
-            "--json",
         ];
         a.extend_from_slice(extra);
         let out = hstmm(&a);
@@ -317,7 +317,12 @@ fn segment_command_prints_the_segments() {
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let first = |extra: &[&str]| {
+        let mut a = extra.to_vec();
+        a.push("--json");
+        serde_json::from_str::<serde_json::Value>(&text(&a)).unwrap()
     };
     let eqs = hstmm::segmentation::segment_sequence(&templates, &kappa(&s_read), 3, 120.0, &params)
         .unwrap();
@@ -369,25 +374,6 @@ fn segment_command_prints_the_segments() {
     assert_eq!(j["curves"].as_array().unwrap().len(), 4);
     // As text: a table of the primitives, then one of the boundaries with where else each
     // could be; every boundary doubtful below a confidence of 1 (none is fully sure here).
-    let text = |extra: &[&str]| {
-        let mut a = vec![
-            "segment",
-            &t,
-            "--cuts",
-            &cuts,
-            "--points",
-            "hand-shoulder",
-            &s,
-        ];
-        a.extend_from_slice(extra);
-        let out = hstmm(&a);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8(out.stdout).unwrap()
-    };
     let table = text(&["--doubtful-below", "1"]);
     let rows: Vec<&str> = table
         .lines()

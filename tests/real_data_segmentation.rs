@@ -655,15 +655,20 @@ fn real_sequences_across_styles() {
         t.total
     );
     // 88.8 % over every pair (release), 82.9 % over the debug build's every third.
+    right_at_least(&t, 0.78);
+    // Waves told apart: 99 of 103 (release), 33 of 35 (debug).
+    waves_told_apart(&t, 0.85);
+    confidence_tells(&t);
+}
+
+/// At least `share` of the boundaries right.
+fn right_at_least(t: &Totals, share: f64) {
     assert!(
-        t.right as f64 >= 0.78 * t.total as f64,
+        t.right as f64 >= share * t.total as f64,
         "{} of {}",
         t.right,
         t.total
     );
-    // Waves told apart: 99 of 103 (release), 33 of 35 (debug).
-    waves_told_apart(&t, 0.85);
-    confidence_tells(&t);
 }
 
 /// Both waves' segments cover their own waves in at least `share` of the sequences with both.
@@ -697,12 +702,7 @@ fn real_sequences_from_three_template_styles() {
     // Every seventh pair in a debug build (30 sequences): 99.0 %; 92.8 % over every pair.
     let t = across_styles(&load(&data), 2, 7, None);
     assert!(t.sequences >= 30);
-    assert!(
-        t.right as f64 >= 0.9 * t.total as f64,
-        "{} of {}",
-        t.right,
-        t.total
-    );
+    right_at_least(&t, 0.9);
     // Waves told apart: 108 of 108 (release), 14 of 14 (debug).
     waves_told_apart(&t, 0.9);
     confidence_tells(&t);
@@ -720,12 +720,7 @@ fn real_sequences_learning_from_the_batch() {
     // style: 89.1 %); 92.8 % over every pair.
     let t = across_styles(&load(&data), 0, 5, Some(LearnParams::default()));
     assert!(t.sequences >= 40);
-    assert!(
-        t.right as f64 >= 0.8 * t.total as f64,
-        "{} of {}",
-        t.right,
-        t.total
-    );
+    right_at_least(&t, 0.8);
     waves_told_apart(&t, 0.85);
     confidence_tells(&t);
 }
