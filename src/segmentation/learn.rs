@@ -294,6 +294,44 @@ mod tests {
         );
     }
 
+    proptest::proptest! {
+        /// Whatever the examples: at most `sets + 1` kept per primitive, in preference order;
+        /// a sequence's learned sets never hold its own examples, are at most `sets`, and
+        /// have a template for every primitive.
+        #[test]
+        fn learned_sets_never_come_from_the_sequence_itself(
+            raw in proptest::collection::vec((0usize..3, 0usize..5, 0.0f64..=1.0), 0..40),
+            sets in 1usize..5,
+        ) {
+            let all: Vec<Example> = raw
+                .iter()
+                .map(|&(p, s, c)| Example { primitive: p, sequence: s, start: 0, end: 1, confidence: c })
+                .collect();
+            let best = best_examples(all, sets);
+            for p in 0..3 {
+                proptest::prop_assert!(best.iter().filter(|e| e.primitive == p).count() <= sets + 1);
+            }
+            proptest::prop_assert!(best.windows(2).all(|w| preferred(&w[0], &w[1]).is_le()));
+            let kappa: Vec<f64> = (0..40).map(|i| (i as f64 * 0.3).sin()).collect();
+            let params = SegmentationParams::default();
+            let one = crate::segmentation::templates_from_cuts(&kappa, 1, 30.0, &[(0, 20)], &params)
+                .unwrap()
+                .remove(0);
+            let templates = vec![one.clone(); best.len()];
+            let hand = vec![one; 3];
+            for sequence in 0..5 {
+                let learned = learned_sets(&best, &templates, sequence, &[0, 1, 2], &hand, sets);
+                proptest::prop_assert!(learned.sets.len() <= sets);
+                proptest::prop_assert_eq!(learned.sets.len(), learned.from.len());
+                for (set, from) in learned.sets.iter().zip(&learned.from) {
+                    proptest::prop_assert_eq!(set.len(), 3);
+                    proptest::prop_assert!(from.iter().flatten().all(|&s| s != sequence));
+                    proptest::prop_assert!(from.iter().any(Option::is_some));
+                }
+            }
+        }
+    }
+
     #[test]
     fn settings_out_of_range_are_named() {
         assert!(LearnParams::default().validate().is_ok());
