@@ -923,3 +923,88 @@ fn segment_command_batches_sequences_with_confidences() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("two or more"));
 }
+
+/// `segment --learn --body-frame` on real takes: four Bandai actions of one style joined with
+/// 0.3 s cross-fades (`common::concat`) are the template, the same actions of four other
+/// styles the batch. Every sequence learns from the others only, and most boundaries land
+/// within half a second of where the takes were joined.
+#[test]
+fn segment_learns_from_a_batch_of_real_takes() {
+    let Some(data) = common::shared_data("segment_learns_from_a_batch_of_real_takes") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let actions = ["walk", "bye", "bow", "dash", "byebye"];
+    let joined = |style: &str| {
+        let takes: Vec<hstmm::Motion> = actions
+            .iter()
+            .map(|a| {
+                let path = match *a {
+                    "walk" => data.join(format!("bandai-walk/data/dataset-1_walk_{style}_001.bvh")),
+                    a => data.join(format!("bandai-actions/data/dataset-1_{a}_{style}_001.bvh")),
+                };
+                hstmm::formats::read_file(&path).unwrap().1
+            })
+            .collect();
+        common::concat::join(&takes, 0.3)
+    };
+    let template = joined("angry");
+    let t = write_csv(dir.path(), "angry.csv", &template.motion);
+    let styles = ["happy", "sad", "proud", "tired"];
+    let sequences: Vec<(String, Vec<(usize, usize)>)> = styles
+        .iter()
+        .map(|s| {
+            let j = joined(s);
+            (
+                write_csv(dir.path(), &format!("{s}.csv"), &j.motion),
+                j.cuts,
+            )
+        })
+        .collect();
+    let cuts = cuts_arg(&template.cuts);
+    let mut args = vec![
+        "segment",
+        &t,
+        "--cuts",
+        &cuts,
+        "--points",
+        "Head-Hips,Hand_L-Hips,Hand_R-Hips,Foot_L-Hips,Foot_R-Hips",
+        "--body-frame",
+        "--jsonl",
+        "--learn",
+    ];
+    args.extend(sequences.iter().map(|(f, _)| f.as_str()));
+    let out = hstmm(&args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("learned "), "{err}");
+    eprintln!("{err}");
+    let (mut right, mut total) = (0, 0);
+    for (line, (file, truth)) in String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .zip(&sequences)
+    {
+        let j: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert_eq!(j["file"], file.as_str());
+        let from = j["learned_from"].as_array().unwrap();
+        assert!(
+            !from.is_empty() && from.iter().all(|f| f != file.as_str()),
+            "{line}"
+        );
+        let frames: Vec<i64> = j["boundaries"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b["frame"].as_i64().unwrap())
+            .collect();
+        for (found, t) in frames.iter().zip(&truth[1..]) {
+            total += 1;
+            // Half a second at 30 fps.
+            right += ((found - t.0 as i64).abs() <= 15) as usize;
+        }
+        eprintln!("{file}: boundaries {frames:?}, joined at {:?}", &truth[1..]);
+    }
+    assert_eq!(total, (actions.len() - 1) * styles.len());
+    assert!(4 * right >= 3 * total, "{right} of {total} within 0.5 s");
+}
