@@ -910,16 +910,10 @@ fn segment_command_batches_sequences_with_confidences() {
         assert_eq!(out.status.code(), Some(2));
         assert!(String::from_utf8_lossy(&out.stderr).contains(name));
     }
-    let out = hstmm(&[
-        "segment",
-        &t,
-        "--cuts",
-        &cuts,
-        "--points",
-        "hand-shoulder",
-        &files[1],
-        "--learn",
-    ]);
+    // The batch's arguments up to its sequences, with one sequence.
+    let mut one = args[..6].to_vec();
+    one.extend([files[1].as_str(), "--learn"]);
+    let out = hstmm(&one);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("two or more"));
 }

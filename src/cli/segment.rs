@@ -15,8 +15,8 @@ use crate::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use crate::segmentation::learn::{self, Example, LearnParams};
 use crate::segmentation::{
     boundary_confidences, boundary_frames, confidences, segment_sequence,
-    segment_with_learned_templates, templates_from_cuts, Segment, SegmentationParams,
-    SegmentationResult, Template, DOUBTFUL_CONFIDENCE,
+    segment_with_learned_templates, templates_from_cuts, Segment, SegmentationError,
+    SegmentationParams, SegmentationResult, Template, DOUBTFUL_CONFIDENCE,
 };
 
 #[derive(Debug, clap::Args)]
@@ -168,15 +168,18 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
         })
         .map(|p| match p.validate() {
             Ok(()) => Ok(p),
-            Err(_) if !(0.0..=1.0).contains(&p.min_confidence) => Err(format!(
-                "--learn-confidence {}: a confidence, from 0 to 1",
-                p.min_confidence
+            // The library names the setting; the user typed the option.
+            Err(SegmentationError::BadLearnParams {
+                name: "min_confidence",
+                value,
+            }) => Err(format!(
+                "--learn-confidence {value}: a confidence, from 0 to 1"
             )),
-            Err(_) => Err(format!(
-                "--learn-sets {}: from 1 to {}",
-                p.sets,
+            Err(SegmentationError::BadLearnParams { value, .. }) => Err(format!(
+                "--learn-sets {value}: from 1 to {}",
                 learn::MAX_LEARNED_SETS
             )),
+            Err(e) => Err(e.to_string()),
         })
         .transpose()?;
     if learning.is_some() && args.first_stage {

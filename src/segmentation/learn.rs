@@ -1,7 +1,8 @@
 //! Templates learned from a batch (section 2.2's templates, cut automatically): the primitives
 //! that one sequence's segmentation found with a high confidence become cut examples for the
 //! other sequences of the same batch, which are then segmented again with them beside the
-//! hand-cut templates ([`super::segment_with_templates`] with more template sets).
+//! hand-cut templates ([`super::segment_with_learned_templates`]): they help find where each
+//! primitive is, the hand-cut ones place the boundaries.
 //!
 //! Examples of other performers and styles are what make templates hold on a new performance
 //! (on the real cross-style evaluation, templates cut by hand from three styles place 92.8 % of
@@ -71,7 +72,7 @@ pub struct Example {
 }
 
 /// The examples a segmentation of batch sequence `sequence` offers (its `segments` with
-/// their `confidence`s, as [`Segmentation`] has them): every primitive with a confidence of at
+/// their `confidence`s, as [`super::Segmentation`] has them): every primitive with a confidence of at
 /// least `min_confidence`; `primitives[l]` labels its l-th primitive.
 pub fn examples(
     segments: &[Segment],
@@ -101,7 +102,6 @@ pub fn examples(
 pub fn best_examples(examples: impl IntoIterator<Item = Example>, sets: usize) -> Vec<Example> {
     let mut all: Vec<Example> = examples.into_iter().collect();
     all.sort_by(preferred);
-
     let mut kept: Vec<Example> = Vec::with_capacity(all.len());
     for e in all {
         let same = kept
@@ -153,7 +153,7 @@ pub struct LearnedSets {
 /// `primitives`: set k holds, per primitive, the k-th most confident example of it from another
 /// sequence (`examples[i]` made into `templates[i]`, as [`best_examples`] orders them), or the
 /// hand-cut `fallback[l]` where there are fewer. A set without any learned template is left
-/// out; at most `sets` sets.
+/// out; at most `sets` sets; none unless `fallback` has a template per primitive.
 pub fn learned_sets(
     examples: &[Example],
     templates: &[Template],
@@ -183,16 +183,16 @@ pub fn learned_sets(
         if picked.iter().all(Option::is_none) {
             break;
         }
-        let Some(set) = picked
-            .iter()
-            .zip(fallback)
-            .map(|(i, hand)| Some(i.map_or(hand, |i| &templates[i]).clone()))
-            .collect::<Option<Vec<Template>>>()
-            .filter(|s| s.len() == primitives.len())
-        else {
+        if fallback.len() < primitives.len() {
             break;
-        };
-        out.sets.push(set);
+        }
+        out.sets.push(
+            picked
+                .iter()
+                .zip(fallback)
+                .map(|(i, hand)| i.map_or(hand, |i| &templates[i]).clone())
+                .collect(),
+        );
         out.from.push(
             picked
                 .iter()
