@@ -401,7 +401,8 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
 }
 
 /// "learn from each other": the sad and happy walks, segmented from the neutral one, are
-/// segmented again with each other's sure primitives helping; the boundaries stay right.
+/// segmented again with each other's sure primitives helping; the boundaries stay right, and
+/// each says whom it learned from. The learning's settings show under the switch.
 #[test]
 fn automatic_segmentation_can_learn_from_the_other_prototypes() {
     let mut h = harness();
@@ -411,15 +412,42 @@ fn automatic_segmentation_can_learn_from_the_other_prototypes() {
         .map(|s| hstmm::demo::walking::walking_sequence(*s).unwrap().cuts)
         .collect();
     h.run();
+    let spin = egui::accesskit::Role::SpinButton;
+    assert!(h
+        .query_by_role_and_label(spin, "examples per primitive")
+        .is_none());
     h.get_by_label("learn from each other").click_accesskit();
     h.run();
     assert!(h.state().session.segmentation.learn);
+    h.get_by_role_and_label(spin, "examples per primitive")
+        .set_value_accesskit(2.0);
+    h.get_by_role_and_label(spin, "examples sure from")
+        .set_value_accesskit(0.4);
+    h.run();
+    let p = h.state().session.segmentation.learn_params;
+    assert_eq!((p.sets, p.min_confidence), (2, 0.4));
     segment_automatically(&mut h);
     let app = h.state();
     assert_eq!(app.session.proposals.list.len(), 2);
     for (proposal, truth) in app.session.proposals.list.iter().zip(&truth) {
         near_truth(proposal, truth);
+        // Sad (0) learned from happy (2) and happy from sad; never from itself or the template.
+        let other = 2 - proposal.prototype;
+        assert_eq!(proposal.learned_from, Some(vec![other]));
     }
+    let lines: Vec<String> = h
+        .query_all_by_role(egui::accesskit::Role::Label)
+        .filter_map(|n| n.value())
+        .filter(|v| v.contains("learned from"))
+        .collect();
+    assert_eq!(lines.len(), 2, "{lines:?}");
+    assert!(lines[0].starts_with("walk_sad: 4 primitives"), "{lines:?}");
+    assert!(lines[0].ends_with("learned from walk_happy"), "{lines:?}");
+    assert!(lines[1].ends_with("learned from walk_sad"), "{lines:?}");
+    h.get_by_role_and_label(spin, "examples per primitive")
+        .scroll_to_me();
+    h.run();
+    h.snapshot("learning_from_each_other");
 }
 
 /// Clicks "Segment automatically" and waits for its proposals, which come without errors.

@@ -139,8 +139,10 @@ fn prototypes_segmented_learning_from_each_other() {
         )
         .unwrap();
         assert_eq!(progress.load(Ordering::Relaxed), 2 * rounds);
-        for (p, truth) in proposals.iter().zip([&sad.cuts, &happy.cuts]) {
+        for ((p, truth), other) in proposals.iter().zip([&sad.cuts, &happy.cuts]).zip([2, 0]) {
             let p = p.as_ref().unwrap();
+            // Each learned from the other one, never from itself.
+            assert_eq!(p.learned_from, learn.map(|_| vec![other]));
             for (found, truth) in p.cuts.iter().zip(truth) {
                 // The demo's movements cross-fade over 0.35 s (42 frames).
                 let tol = ((truth.1 - truth.0) / 5).max(42);
@@ -151,4 +153,20 @@ fn prototypes_segmented_learning_from_each_other() {
             }
         }
     }
+    // Settings out of range are named before anything runs.
+    let bad = hstmm::segmentation::learn::LearnParams {
+        sets: 0,
+        ..Default::default()
+    };
+    let e = segment_prototypes(
+        &neutral.motion,
+        &neutral.cuts,
+        &sequences,
+        &points,
+        &params,
+        Some(bad),
+        &AtomicUsize::new(0),
+    )
+    .unwrap_err();
+    assert!(e.contains("sets"), "{e}");
 }

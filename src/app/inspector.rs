@@ -12,6 +12,7 @@ use super::session::{KeyFeaturesKey, SegmentationState};
 use super::HstmmApp;
 use crate::editor::auto_segment::{segment_prototypes, Proposal};
 use crate::editor::command::Command;
+use crate::segmentation::learn::{LearnParams, MAX_LEARNED_SETS};
 
 /// What a segmentation run gives: a proposal or an error per prototype, or why it could not
 /// start.
@@ -234,10 +235,12 @@ impl SegmentationState {
                 ui.checkbox(&mut self.learn, "learn from each other")
                     .on_hover_text(
                         "Segment every prototype, then again with the primitives the others \
-                         got surely (confidence 0.5 or more) helping to find its own; the \
-                         template's cuts still place the boundaries. Needs two prototypes \
-                         besides the template",
+                         got surely helping to find its own; the template's cuts still place \
+                         the boundaries. Needs two prototypes besides the template",
                     );
+                if self.learn {
+                    learning_settings(ui, &mut self.learn_params);
+                }
                 if ui
                     .button("Segment automatically")
                     .on_hover_text(
@@ -277,8 +280,21 @@ impl SegmentationState {
             } else {
                 format!("largest δ {worst:.3}")
             };
+            let learned = match &proposal.learned_from {
+                None => String::new(),
+                Some(from) if from.is_empty() => {
+                    ", nothing found surely enough to learn from".to_string()
+                }
+                Some(from) => {
+                    let from: Vec<&str> = from
+                        .iter()
+                        .map(|&i| names.get(i).map_or("?", String::as_str))
+                        .collect();
+                    format!(", learned from {}", from.join(", "))
+                }
+            };
             ui.label(format!(
-                "{name}: {} primitives, {delta}",
+                "{name}: {} primitives, {delta}{learned}",
                 proposal.cuts.len()
             ));
         }
@@ -442,7 +458,7 @@ impl HstmmApp {
         let params = self.editor.project.segmentation;
         // Learning needs two prototypes to learn from each other.
         let learn = (self.session.segmentation.learn && sequences.len() >= 2)
-            .then(crate::segmentation::learn::LearnParams::default);
+            .then_some(self.session.segmentation.learn_params);
         let total = sequences.len() * if learn.is_some() { 2 } else { 1 };
         self.session.proposals.pending = false;
         self.session.proposals.job =
@@ -520,6 +536,31 @@ impl HstmmApp {
 
 /// Smoothing and thresholds of the key features (section 2.1), the skip penalty and the
 /// alignment's settings.
+/// How the prototypes learn from each other: how many examples of each primitive, and how
+/// sure a found primitive must be to be one.
+fn learning_settings(ui: &mut egui::Ui, params: &mut LearnParams) {
+    egui::Grid::new("learning settings grid").show(ui, |ui| {
+        let tip = "Each primitive's this many most confident examples in the other prototypes \
+            help find it, beside the template";
+        let l = ui.label("examples per primitive").on_hover_text(tip);
+        ui.add(egui::DragValue::new(&mut params.sets).range(1..=MAX_LEARNED_SETS))
+            .labelled_by(l.id)
+            .on_hover_text(tip);
+        ui.end_row();
+        let tip = "A primitive found with at least this confidence (the lesser of its \
+            boundaries') is an example for the others";
+        let l = ui.label("examples sure from").on_hover_text(tip);
+        ui.add(
+            egui::DragValue::new(&mut params.min_confidence)
+                .range(0.0..=1.0)
+                .speed(0.01),
+        )
+        .labelled_by(l.id)
+        .on_hover_text(tip);
+        ui.end_row();
+    });
+}
+
 fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
     let mut params = view.project.segmentation;
     let mut gesture = None;

@@ -17,6 +17,7 @@ use crate::formats::csv_columns::ColumnMapping;
 use crate::formats::LengthUnit;
 use crate::hierarchy::{SegmentCache, SegmentGuard};
 use crate::robot::Retargeting;
+use crate::segmentation::learn::LearnParams;
 use crate::Motion;
 
 /// Everything derived from the prototypes of one session.
@@ -114,8 +115,9 @@ pub struct SegmentationState {
     pub(super) points_buffer: (String, bool),
     pub doubtful_below: f64,
     /// Whether the prototypes learn from each other's surely found primitives
-    /// ([`crate::segmentation::learn`]).
+    /// ([`crate::segmentation::learn`]), and how.
     pub learn: bool,
+    pub learn_params: LearnParams,
 }
 
 impl Default for SegmentationState {
@@ -126,6 +128,7 @@ impl Default for SegmentationState {
             points_buffer: (String::new(), false),
             doubtful_below: crate::editor::auto_segment::DOUBTFUL_CONFIDENCE,
             learn: false,
+            learn_params: LearnParams::default(),
         }
     }
 }

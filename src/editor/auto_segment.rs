@@ -40,6 +40,10 @@ pub struct Proposal {
     /// ([`crate::segmentation::Segmentation::boundary_alternative`]), the proposal's own pause
     /// once the user swapped the two ([`Proposal::swap_alternative`]).
     pub boundary_alternatives: Vec<Option<(usize, usize)>>,
+    /// With learning, the prototypes (project indices, ascending) whose surely found
+    /// primitives helped segment this one, empty when none was sure enough; `None` without
+    /// learning.
+    pub learned_from: Option<Vec<usize>>,
 }
 
 /// Boundaries below this confidence are doubtful by default: the editor marks and lists them.
@@ -179,6 +183,9 @@ pub fn segment_prototypes(
     learn: Option<LearnParams>,
     progress: &AtomicUsize,
 ) -> Result<Vec<Result<Proposal, String>>, String> {
+    if let Some(p) = &learn {
+        p.validate().map_err(|e| e.to_string())?;
+    }
     let (t_kappa, dims) = kappa(template, points)?;
     let templates: Vec<Template> =
         templates_from_cuts(&t_kappa, dims, template.fps(), template_cuts, params)
@@ -209,6 +216,7 @@ pub fn segment_prototypes(
     };
     let mut found: Vec<Result<Segmentation, String>> =
         (0..sequences.len()).map(|i| segment(i, &[])).collect();
+    let mut learned_from: Vec<Option<Vec<usize>>> = vec![None; sequences.len()];
     if let Some(p) = learn {
         let primitives: Vec<usize> = (0..templates.len()).collect();
         let examples = found.iter().enumerate().flat_map(|(i, r)| {
@@ -229,15 +237,25 @@ pub fn segment_prototypes(
         found = (0..sequences.len())
             .map(|i| {
                 let learned = learn::learned_sets(&best, &cut, i, &primitives, &templates, p.sets);
+                let mut from: Vec<usize> = learned
+                    .from
+                    .iter()
+                    .flatten()
+                    .flatten()
+                    .map(|&j| sequences[j].0)
+                    .collect();
+                from.sort_unstable();
+                from.dedup();
+                learned_from[i] = Some(from);
                 segment(i, &learned.sets)
             })
             .collect();
     }
     Ok(sequences
         .iter()
-        .zip(found)
+        .zip(found.into_iter().zip(learned_from))
         .enumerate()
-        .map(|(i, ((index, motion), r))| {
+        .map(|(i, ((index, motion), (r, learned_from)))| {
             let r = r?;
             // Eqs. 1-4 for the inspector's δ curves; a sequence they cannot place still
             // has its proposal.
@@ -266,6 +284,7 @@ pub fn segment_prototypes(
                     .iter()
                     .map(|a| a.map(|f| (f, f)))
                     .collect(),
+                learned_from,
             })
         })
         .collect())
@@ -395,6 +414,7 @@ mod tests {
             template_features: Vec::new(),
             boundary_confidences: vec![0.2, 0.6],
             boundary_alternatives: vec![Some((4, 4)), None],
+            learned_from: None,
         };
         let d = p.doubtful_boundaries(0.3);
         assert_eq!(d.len(), 1, "{d:?}");
@@ -420,6 +440,7 @@ mod tests {
             template_features: Vec::new(),
             boundary_confidences: vec![0.2, 0.1],
             boundary_alternatives: vec![Some((4, 4)), Some((31, 31))],
+            learned_from: None,
         };
         let before = p.clone();
         p.swap_alternative(0).unwrap();
