@@ -1,6 +1,6 @@
 //! Alignment of prototypes before correspondence (after Kovar and Gleicher's registration):
 //! bodies are expressed frame by frame in the frame of their root on the floor and their heading
-//! ([`track`]: what the morph sees, and how its result's root is integrated from the weighted
+//! (`track`: what the morph sees, and how its result's root is integrated from the weighted
 //! prototypes' steps and turns); bodies without a left/right pair to face by are aligned once
 //! per take, by a rotation about the vertical axis and a horizontal translation found by a 2-D
 //! rigid (Procrustes) fit of the root path to the reference's ([`fit`], [`placements`]). Unit

@@ -510,7 +510,7 @@ pub fn boundary_confidences(per_primitive: &[f64]) -> Vec<f64> {
     per_primitive.windows(2).map(|w| w[0].min(w[1])).collect()
 }
 
-/// A segmentation of one sequence by aligning whole trajectories ([`refine`]'s module doc):
+/// A segmentation of one sequence by aligning whole trajectories (the `refine` module's doc):
 /// first coarsely over the whole sequence, then at the full rate around that. Eqs. 1-4
 /// ([`segment_sequence`]) are not needed for it; their δ curves are for display.
 #[derive(Debug, Clone)]
@@ -554,7 +554,7 @@ pub fn segment(
 
 /// Segments a sequence κ from one or more template sets (each the primitives of one cut
 /// example, in the same order; other performers or styles) by aligning whole trajectories
-/// ([`refine`]'s module doc): each primitive is aligned with whichever set's template fits it
+/// (the `refine` module's doc): each primitive is aligned with whichever set's template fits it
 /// best.
 pub fn segment_with_templates(
     sets: &[Vec<Template>],

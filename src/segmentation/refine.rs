@@ -64,7 +64,7 @@ pub struct RefineParams {
     /// Weight of the normalised velocity against the normalised position.
     pub velocity_weight: f64,
     /// A normalised position coordinate (in the recording's spreads from its mean) saturates
-    /// at about this ([`saturate`]); 0 leaves it linear.
+    /// at about this (`refine::saturate`); 0 leaves it linear.
     #[serde(default = "default_position_saturation")]
     pub position_saturation: f64,
     /// A normalised velocity coordinate (in the recording's RMS speeds) saturates at about
@@ -89,8 +89,8 @@ pub struct RefineParams {
     /// A sample is at rest when its normalised speed is below this.
     pub rest_speed: f64,
     /// Whether each primitive's templates are mapped onto the pose and amplitude its first
-    /// placement found, and the alignment run again ([`super::adapt`]), from other
-    /// placements too, the cheapest winning ([`super::placement`]).
+    /// placement found, and the alignment run again (`segmentation::adapt`), from other
+    /// placements too, the cheapest winning (`segmentation::placement`).
     #[serde(default = "default_adapt")]
     pub adapt: bool,
 }
