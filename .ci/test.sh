@@ -49,3 +49,5 @@ fi
 
 cargo test --all-targets
 cargo test --doc
+# The API documentation builds without broken or private links.
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --no-default-features
