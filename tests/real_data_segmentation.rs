@@ -20,6 +20,9 @@
 //! styles the one-hand wave's take starts and ends with the hand raised, in the others at the
 //! side).
 //!
+//! The same sequences are also turned, resized, resampled, jittered and given lost markers,
+//! and must be segmented alike (`real_sequences_transformed_are_segmented_alike`).
+//!
 //! `cargo test --release --test real_data_segmentation -- --nocapture` prints the table the
 //! README quotes.
 
@@ -253,7 +256,7 @@ fn evaluate(
         let truth = sequence.cuts[b + 1].0;
         let shorter = (sequence.cuts[b].1 - sequence.cuts[b].0)
             .min(sequence.cuts[b + 1].1 - sequence.cuts[b + 1].0);
-        let tol = ((shorter as f64 * 0.05).ceil() as usize).max(1);
+        let tol_s = tolerance_s(shorter as f64 / fps);
         let found = found_frames[b];
         // Eqs. 1-4's primitives are key-feature windows: read at the next one's start, as in
         // the paper.
@@ -283,7 +286,8 @@ fn evaluate(
             hi = hi.max(fade_hi);
         }
         outcome.errors.push(found as i64 - truth as i64);
-        let right = |f: usize| f.abs_diff(truth) <= tol || (lo..=hi).contains(&f);
+        let right =
+            |f: usize| f.abs_diff(truth) as f64 / fps <= tol_s + 1e-9 || (lo..=hi).contains(&f);
         let ok = right(found);
         outcome.first_right += first_found.is_some_and(right) as usize;
         outcome.right += ok as usize;
@@ -297,9 +301,10 @@ fn evaluate(
                 result.boundary_alternative[b].is_some_and(right),
             ));
             outcome.wrong.push(format!(
-                "{}|{}: found {found}, true {truth} (tol {tol}, rest {lo}..{hi}, confidence {:.2})",
+                "{}|{}: found {found}, true {truth} (tol {:.0} frames, rest {lo}..{hi}, confidence {:.2})",
                 ACTIONS[actions[b]],
                 ACTIONS[actions[b + 1]],
+                tol_s * fps,
                 result.boundary_confidence[b]
             ));
         }
@@ -324,6 +329,16 @@ fn evaluate(
         outcome.mirror_apart = Some(covers(i) && covers(j));
     }
     outcome
+}
+
+/// The Bandai recordings' rate: a tolerance is whole frames of it.
+const RECORDED_FPS: f64 = 30.0;
+
+/// How far (s) a boundary may be from the truth: 5 % of the shorter neighbour's duration
+/// (`shorter_s`), rounded up to whole frames at the recordings' rate (at least one), so that a
+/// sequence resampled to another rate is held to the same tolerance.
+fn tolerance_s(shorter_s: f64) -> f64 {
+    (0.05 * shorter_s * RECORDED_FPS - 1e-9).ceil().max(1.0) / RECORDED_FPS
 }
 
 /// One sequence of a template style's batch.
@@ -374,57 +389,14 @@ fn learned_sets(batch: &[Item], p: &LearnParams) -> Vec<Vec<Vec<Template>>> {
         .collect()
 }
 
-/// What one evaluation over every ordered style pair found.
-struct Totals {
-    right: usize,
-    total: usize,
-    first_right: usize,
-    sequences: usize,
-    /// % wrong of the doubtful boundaries (confidence below `DOUBTFUL_CONFIDENCE`) and of the
-    /// others.
-    doubtful_wrong_pct: f64,
-    confident_wrong_pct: f64,
-    /// Sequences with both waves, and those whose waves were told apart.
-    mirror_sequences: usize,
-    mirror_apart: usize,
-}
-
-/// Every ordered pair of styles (template style, sequence style), one sequence each, segmented
-/// from templates of the pair's template style and of `extra` more styles (the next ones
-/// after it that are not the sequence's). Every `debug_stride`-th pair in a debug build, to
-/// keep the test suite short. Prints the table the README quotes.
-fn across_styles(
-    takes: &Takes,
-    extra: usize,
-    debug_stride: usize,
-    learning: Option<LearnParams>,
-) -> Totals {
-    let (mut right, mut total, mut first_right) = (0, 0, 0);
-    let mut graded = Vec::new();
-    let (mut mirror_right, mut mirror_total, mut mirror_apart) = (0, 0, 0);
-    let mut by_template = vec![(0usize, 0usize); STYLES.len()];
-    let mut by_sequence = vec![(0usize, 0usize); STYLES.len()];
-    let mut sequences = 0;
-    let mut errors: Vec<i64> = Vec::new();
-    let mut wrong_alternatives: Vec<(bool, bool)> = Vec::new();
-    // (wrong, counted) of boundaries right after a wrong one.
-    let mut after_wrong = (0usize, 0usize);
-    let stride = if cfg!(debug_assertions) {
-        debug_stride
-    } else {
-        1
-    };
-    let mut pair = 0usize;
-    let crop: Vec<Vec<Ends>> = takes
-        .takes
-        .iter()
-        .map(|style| style.iter().map(ends).collect())
-        .collect();
-    // (right, total) of boundaries where a template style's takes were cropped at the
-    // sequence's poses on both sides, and of the others.
-    let (mut agree, mut differ) = ((0usize, 0usize), (0usize, 0usize));
+/// Per template style, its batch: one sequence per other style (every `stride`-th ordered
+/// pair), with hand-cut templates from the template style and `extra` more styles (the next
+/// ones after it that are not the sequence's).
+fn batches(takes: &Takes, extra: usize, stride: usize) -> Vec<Vec<Item>> {
     let params = SegmentationParams::default();
-    for (ti, _) in STYLES.iter().enumerate() {
+    let (mut pair, mut sequences) = (0usize, 0usize);
+    let mut all = Vec::new();
+    for ti in 0..STYLES.len() {
         let mut batch: Vec<Item> = Vec::new();
         for (si, _) in STYLES.iter().enumerate() {
             if ti == si {
@@ -473,6 +445,60 @@ fn across_styles(
                 sets,
             });
         }
+        all.push(batch);
+    }
+    all
+}
+
+/// What one evaluation over every ordered style pair found.
+struct Totals {
+    right: usize,
+    total: usize,
+    first_right: usize,
+    sequences: usize,
+    /// % wrong of the doubtful boundaries (confidence below `DOUBTFUL_CONFIDENCE`) and of the
+    /// others.
+    doubtful_wrong_pct: f64,
+    confident_wrong_pct: f64,
+    /// Sequences with both waves, and those whose waves were told apart.
+    mirror_sequences: usize,
+    mirror_apart: usize,
+}
+
+/// Every ordered pair of styles (template style, sequence style), one sequence each, segmented
+/// from templates of the pair's template style and of `extra` more styles (the next ones
+/// after it that are not the sequence's). Every `debug_stride`-th pair in a debug build, to
+/// keep the test suite short. Prints the table the README quotes.
+fn across_styles(
+    takes: &Takes,
+    extra: usize,
+    debug_stride: usize,
+    learning: Option<LearnParams>,
+) -> Totals {
+    let (mut right, mut total, mut first_right) = (0, 0, 0);
+    let mut graded = Vec::new();
+    let (mut mirror_right, mut mirror_total, mut mirror_apart) = (0, 0, 0);
+    let mut by_template = vec![(0usize, 0usize); STYLES.len()];
+    let mut by_sequence = vec![(0usize, 0usize); STYLES.len()];
+    let mut sequences = 0;
+    let mut errors: Vec<i64> = Vec::new();
+    let mut wrong_alternatives: Vec<(bool, bool)> = Vec::new();
+    // (wrong, counted) of boundaries right after a wrong one.
+    let mut after_wrong = (0usize, 0usize);
+    let stride = if cfg!(debug_assertions) {
+        debug_stride
+    } else {
+        1
+    };
+    let crop: Vec<Vec<Ends>> = takes
+        .takes
+        .iter()
+        .map(|style| style.iter().map(ends).collect())
+        .collect();
+    // (right, total) of boundaries where a template style's takes were cropped at the
+    // sequence's poses on both sides, and of the others.
+    let (mut agree, mut differ) = ((0usize, 0usize), (0usize, 0usize));
+    for (ti, batch) in batches(takes, extra, stride).into_iter().enumerate() {
         // The template style's batch: each sequence with its hand-cut sets, and those it
         // learned from the others.
         let learned = match learning {
@@ -488,6 +514,7 @@ fn across_styles(
                 sets,
             } = item;
             let o = evaluate(sets, &more, sequence, actions);
+            sequences += 1;
             let si = *si;
             right += o.right;
             first_right += o.first_right;
@@ -775,4 +802,190 @@ fn handwriting_across_writers_keeps_h_and_o_apart() {
         gs2[3].abs_diff(87) <= 5 && gs2[4].abs_diff(102) <= 5,
         "{gs2:?}"
     );
+}
+
+/// One way a recording can differ from the ones the evaluation was made on.
+struct Transform {
+    name: &'static str,
+    apply: fn(&Motion) -> Motion,
+    /// Whether κ (relative points in the body's frame) and its normalisation undo it, so that
+    /// every boundary must stay.
+    undone: bool,
+}
+
+/// Every position moved by `f(frame, point, [x, y, z])`; `None` makes the point missing there.
+fn moved(m: &Motion, f: &mut dyn FnMut(usize, usize, [f64; 3]) -> Option<[f64; 3]>) -> Motion {
+    let n = m.point_count();
+    let mut pos = m.positions_m().to_vec();
+    let mut present = m.present().to_vec();
+    for fr in 0..m.frame_count() {
+        for p in 0..n {
+            let i = (fr * n + p) * 3;
+            match f(fr, p, [pos[i], pos[i + 1], pos[i + 2]]) {
+                Some(q) => pos[i..i + 3].copy_from_slice(&q),
+                None => present[fr * n + p] = false,
+            }
+        }
+    }
+    m.with_positions(pos, present).unwrap()
+}
+
+const TRANSFORMS: [Transform; 6] = [
+    Transform {
+        name: "turned 137° about the vertical and moved 3 m",
+        undone: true,
+        apply: |m| {
+            let (a, b) = common::concat::ground_axes(m);
+            let (sin, cos) = 137f64.to_radians().sin_cos();
+            moved(m, &mut |_, _, mut q| {
+                let (x, y) = (q[a], q[b]);
+                q[a] = cos * x - sin * y + 3.0;
+                q[b] = sin * x + cos * y - 1.0;
+                Some(q)
+            })
+        },
+    },
+    Transform {
+        name: "a smaller figure (0.8 times the size)",
+        undone: true,
+        apply: |m| moved(m, &mut |_, _, q| Some(q.map(|v| 0.8 * v))),
+    },
+    Transform {
+        name: "at 120 fps",
+        undone: false,
+        apply: |m| m.resample_to_rate(120.0).unwrap(),
+    },
+    Transform {
+        name: "at 24 fps",
+        undone: false,
+        apply: |m| m.resample_to_rate(24.0).unwrap(),
+    },
+    Transform {
+        name: "5 mm of noise on every coordinate",
+        undone: false,
+        apply: |m| {
+            let mut rng = common::synth::Rng(7);
+            moved(m, &mut |_, _, q| Some(q.map(|v| v + 0.005 * rng.normal())))
+        },
+    },
+    Transform {
+        name: "markers lost: 3 % of each point's frames, in runs of 1-8",
+        undone: false,
+        apply: |m| {
+            let n = m.point_count();
+            let frames = m.frame_count();
+            let mut rng = common::synth::Rng(11);
+            let mut lost = vec![false; frames * n];
+            for p in 0..n {
+                let mut f = 0;
+                while f < frames {
+                    // A run starts at a frame with probability 3 % / 4.5 (mean run length).
+                    if rng.next_f64() < 0.03 / 4.5 {
+                        let run = 1 + (rng.next_f64() * 8.0) as usize;
+                        for g in f..(f + run).min(frames) {
+                            lost[g * n + p] = true;
+                        }
+                        f += run;
+                    }
+                    f += 1;
+                }
+            }
+            moved(m, &mut |f, p, q| (!lost[f * n + p]).then_some(q))
+        },
+    },
+];
+
+/// The evaluation's sequences turned, resized, resampled, jittered or with markers lost are
+/// segmented alike: a turn or a smaller figure keeps every boundary where the recording as
+/// made had it (within its tolerance, [`tolerance_s`], or right in both), the others at least
+/// 85 % of them, and each at least 95 % as many right. Templates from one other style; every pair in a release build, every
+/// fifteenth in a debug one (14 sequences).
+#[test]
+fn real_sequences_transformed_are_segmented_alike() {
+    let Some(data) = common::shared_data("real_sequences_transformed_are_segmented_alike") else {
+        return;
+    };
+    let stride = if cfg!(debug_assertions) { 15 } else { 1 };
+    let items: Vec<Item> = batches(&load(&data), 0, stride)
+        .into_iter()
+        .flatten()
+        .collect();
+    // Per sequence and boundary as recorded: how far from the truth it was found (s), how far
+    // it may be, and whether it was right.
+    let recorded: Vec<Vec<(f64, f64, bool)>> = items
+        .iter()
+        .map(|item| {
+            let o = evaluate(&item.sets, &[], &item.sequence, &item.actions);
+            let fps = item.sequence.motion.fps();
+            let cuts = &item.sequence.cuts;
+            o.errors
+                .iter()
+                .zip(cuts.windows(2))
+                .zip(&o.graded)
+                .map(|((&e, w), g)| {
+                    let shorter = (w[0].1 - w[0].0).min(w[1].1 - w[1].0) as f64 / fps;
+                    (e as f64 / fps, tolerance_s(shorter), g.1)
+                })
+                .collect()
+        })
+        .collect();
+    let total: usize = recorded.iter().map(Vec::len).sum();
+    let right_recorded = recorded.iter().flatten().filter(|r| r.2).count();
+    eprintln!(
+        "as recorded: {right_recorded} of {total} boundaries right over {} sequences",
+        items.len()
+    );
+    for t in &TRANSFORMS {
+        let (mut right, mut alike, mut failed) = (0usize, 0usize, 0usize);
+        for (item, recorded) in items.iter().zip(&recorded) {
+            let motion = (t.apply)(&item.sequence.motion);
+            let ratio = motion.fps() / item.sequence.motion.fps();
+            let last = motion.frame_count() - 1;
+            let map = |f: usize| ((f as f64 * ratio).round() as usize).min(last);
+            let sequence = Joined {
+                cuts: item
+                    .sequence
+                    .cuts
+                    .iter()
+                    .map(|&(a, b)| (map(a), map(b)))
+                    .collect(),
+                motion,
+            };
+            let o = evaluate(&item.sets, &[], &sequence, &item.actions);
+            right += o.right;
+            if o.errors.is_empty() {
+                failed += 1;
+                continue;
+            }
+            let fps = sequence.motion.fps();
+            // Alike: within the tolerance of where it was found as recorded, or right in both
+            // (anywhere in the rest between two actions is right).
+            alike += o
+                .errors
+                .iter()
+                .zip(&o.graded)
+                .zip(recorded)
+                .filter(|((&e, g), &(e0, tol, ok0))| {
+                    (e as f64 / fps - e0).abs() <= tol || (g.1 && ok0)
+                })
+                .count();
+        }
+        eprintln!(
+            "{}: {alike} of {total} boundaries where as recorded ({:.1} %), {right} right (as recorded {right_recorded}), {failed} sequences failed",
+            t.name,
+            100.0 * alike as f64 / total as f64
+        );
+        assert_eq!(failed, 0, "{}", t.name);
+        let share = if t.undone { 1.0 } else { 0.85 };
+        assert!(
+            alike as f64 >= share * total as f64,
+            "{}: {alike} of {total}",
+            t.name
+        );
+        assert!(
+            right as f64 >= 0.95 * right_recorded as f64,
+            "{}: {right} right against {right_recorded}",
+            t.name
+        );
+    }
 }

@@ -13,7 +13,7 @@ pub struct Joined {
     pub cuts: Vec<(usize, usize)>,
 }
 
-fn ground_axes(m: &Motion) -> (usize, usize) {
+pub fn ground_axes(m: &Motion) -> (usize, usize) {
     match m.up_axis {
         hstmm::motion::UpAxis::Y => (0, 2),
         hstmm::motion::UpAxis::Z => (0, 1),
