@@ -593,7 +593,7 @@ fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
             // The alignment of whole trajectories (what "Segment automatically" proposes).
             ui.label("Alignment");
             let a = &mut params.refine;
-            let rows: [(&str, &mut f64, std::ops::RangeInclusive<f64>, f64, &str); 9] = [
+            let rows: [(&str, &mut f64, std::ops::RangeInclusive<f64>, f64, &str); 10] = [
                 ("rate (Hz)", &mut a.rate_hz, 1.0..=240.0, 0.5, "Samples per second the trajectories are aligned at"),
                 ("coarse rate (Hz)", &mut a.coarse_rate_hz, 1.0..=240.0, 0.1, "Samples per second of the first pass over the whole sequence"),
                 ("search band", &mut a.band, 0.0..=10.0, 0.01, "The fine pass searches this many template durations around the coarse placement"),
@@ -603,6 +603,7 @@ fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
                 ("warp penalty", &mut a.warp_penalty, 0.0..=10.0, 0.001, "Extra cost of a step that runs a template faster or holds it"),
                 ("unexplained cost", &mut a.unexplained_cost, 0.0..=100.0, 0.01, "Cost of a sequence sample before the first or after the last primitive"),
                 ("rest below", &mut a.rest_speed, 0.0..=10.0, 0.005, "Normalised speed under which a sample is at rest (for the confidences)"),
+                ("learned surcharge", &mut a.learned_surcharge, 0.0..=10.0, 0.005, "With \"learn from each other\": extra cost per sample of a template learned from the other prototypes, where the boundaries are placed"),
             ];
             let mut adapt_toggled = false;
             egui::Grid::new("alignment settings grid").show(ui, |ui| {

@@ -71,6 +71,7 @@ fn mapped(template: &TemplateSamples, target: &[(f64, f64)], fdims: usize) -> Te
     TemplateSamples {
         values,
         cycle: template.cycle.clone(),
+        surcharge: template.surcharge,
     }
 }
 
@@ -111,6 +112,7 @@ mod tests {
         TemplateSamples {
             values,
             cycle: None,
+            surcharge: 0.0,
         }
     }
 

@@ -567,13 +567,17 @@ pub fn segment_with_templates(
 }
 
 /// As [`segment_with_templates`], with more template sets (`learned`, numbered after `sets`
-/// in [`SegmentationError::TemplateSetsDiffer`]) that only help find where each primitive is:
-/// the coarse search over the whole sequence and the templates' adaptation to it use every
-/// set, the boundaries are then placed at the full rate with `sets` alone. Templates cut
-/// automatically ([`learn`]) find a primitive that a style moves differently, but their ends
-/// are only as precise as the segmentation that cut them: on the real cross-style evaluation
-/// with one hand-cut style, learned sets in the whole alignment gave 675 of 735 boundaries
-/// right, in the search alone 682 (652 without; three hand-cut styles: 678, 687 and 682).
+/// in [`SegmentationError::TemplateSetsDiffer`]) cut automatically ([`learn`]): the coarse
+/// search over the whole sequence and the templates' adaptation to it use every set alike;
+/// at the full rate, where the boundaries are placed, a learned template costs
+/// [`RefineParams::learned_surcharge`] more per sample than a hand-cut one, so it is used
+/// where it fits clearly better. A learned template finds a primitive that a style moves
+/// differently, but its ends are only as precise as the segmentation that cut it. On the
+/// real cross-style evaluation with one hand-cut style (652 of 735 boundaries right without
+/// learning): learned sets in the whole alignment at no surcharge 675, in the coarse search
+/// alone 682, at the full rate with the surcharge 690 (0.07 / 0.1 / 0.12 / 0.15 / 0.2 / 0.3
+/// per sample: 686 / 690 / 692 / 690 / 686 / 683; the surcharge in the coarse search too:
+/// 684); three hand-cut styles: 687 in the search alone, 688 with the surcharge.
 pub fn segment_with_learned_templates(
     sets: &[Vec<Template>],
     learned: &[Vec<Template>],
@@ -601,7 +605,6 @@ pub fn segment_with_learned_templates(
     for set in &every {
         same_dims(set, dims)?;
     }
-    let cut: Vec<&Vec<Template>> = sets.iter().collect();
     let frames = kappa.len() / dims.max(1);
     let rp = &params.refine;
     // Each pass keeps a few numbers per primitive and sample: bounded before anything is made.
@@ -640,7 +643,14 @@ pub fn segment_with_learned_templates(
     let (rough, (fine, by_position)) = crate::parallel::join(
         || refine::align(&coarse.seq, fdims, &coarse.levels(), &whole, rp),
         || {
-            let fine = Sampled::new(&kin, dims, fps, &cut, &norm, rp.rate_hz, rp);
+            // Every set at the full rate too, a learned template costing more per sample
+            // than a hand-cut one.
+            let mut fine = Sampled::new(&kin, dims, fps, &every, &norm, rp.rate_hz, rp);
+            for level in &mut fine.templates {
+                for t in level.iter_mut().skip(sets.len()) {
+                    t.surcharge = rp.learned_surcharge;
+                }
+            }
             (
                 fine,
                 rp.adapt.then(|| coarse.positions_placement(rp)).flatten(),
@@ -849,7 +859,11 @@ fn template_samples(
     let cycle = cycle::cycle_of(&values, 2 * dims, rate, |a, b| {
         refine::distance(a, b, points)
     });
-    refine::TemplateSamples { values, cycle }
+    refine::TemplateSamples {
+        values,
+        cycle,
+        surcharge: 0.0,
+    }
 }
 
 #[cfg(test)]

@@ -93,6 +93,7 @@ impl Sampled {
                     .map(|t| refine::TemplateSamples {
                         values: positions(&t.values),
                         cycle: t.cycle.clone(),
+                        surcharge: t.surcharge,
                     })
                     .collect()
             })

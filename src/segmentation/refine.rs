@@ -29,7 +29,8 @@
 //!   would ([`super::cycle`]): a style changes how many cycles are performed, not only how
 //!   fast, but dropping cycles is no cheaper way to squeeze a template into a few samples;
 //! - several templates (other examples, other styles) may stand for one primitive: the best
-//!   matching one is used where it matches best;
+//!   matching one is used where it matches best; at the full rate one learned from the batch
+//!   costs [`RefineParams::learned_surcharge`] more per sample than one cut by hand;
 //! - sequence samples outside every primitive cost [`RefineParams::unexplained_cost`] each;
 //! - the programme runs over the whole sequence at a coarse rate
 //!   ([`RefineParams::coarse_rate_hz`], or finer so that the shortest template keeps eight
@@ -93,6 +94,11 @@ pub struct RefineParams {
     /// placements too, the cheapest winning (`segmentation::placement`).
     #[serde(default = "default_adapt")]
     pub adapt: bool,
+    /// Extra cost per sample of a template learned from the batch
+    /// ([`super::segment_with_learned_templates`]) against a hand-cut one at the full rate,
+    /// where the boundaries are placed.
+    #[serde(default = "default_learned_surcharge")]
+    pub learned_surcharge: f64,
 }
 
 impl Default for RefineParams {
@@ -109,8 +115,15 @@ impl Default for RefineParams {
             band: 0.5,
             rest_speed: 0.1,
             adapt: default_adapt(),
+            learned_surcharge: default_learned_surcharge(),
         }
     }
+}
+
+/// A hand-cut template's ends are where a person put them, a learned one's where the first
+/// round found them (the evaluation's plateau: `super::segment_with_learned_templates`).
+fn default_learned_surcharge() -> f64 {
+    0.1
 }
 
 fn default_position_saturation() -> f64 {
@@ -147,6 +160,7 @@ impl RefineParams {
             ("unexplained_cost", self.unexplained_cost, 0.0..=1e3),
             ("band", self.band, 0.0..=100.0),
             ("rest_speed", self.rest_speed, 0.0..=1e3),
+            ("learned_surcharge", self.learned_surcharge, 0.0..=1e3),
         ];
         // A range contains no NaN.
         match checks
@@ -170,6 +184,9 @@ pub(crate) struct TemplateSamples {
     pub values: Vec<Feature>,
     /// Its period when it repeats a movement ([`super::cycle`]).
     pub cycle: Option<Cycle>,
+    /// Added to its distance to every sequence sample (a learned template's
+    /// [`RefineParams::learned_surcharge`]; 0 for a hand-cut one).
+    pub surcharge: f64,
 }
 
 impl TemplateSamples {
@@ -407,7 +424,7 @@ fn level_pass(
                 .iter_mut()
                 .zip(template.values[..(top + 1) * fdims].chunks_exact(fdims))
             {
-                *d = distance(s, values, points);
+                *d = distance(s, values, points) + template.surcharge;
             }
             // The template's first sample: entering the level here, or held at its start
             // (a pause before the primitive).
@@ -656,6 +673,7 @@ fn backward(
                         .copied()
                         .collect(),
                     cycle: t.cycle.as_ref().map(|c| c.reversed(t.len(fdims))),
+                    surcharge: t.surcharge,
                 })
                 .collect()
         })
@@ -895,6 +913,7 @@ mod tests {
             .map(|&(a, b)| TemplateSamples {
                 values: ramp(a, b, count),
                 cycle: None,
+                surcharge: 0.0,
             })
             .collect()
     }
