@@ -902,6 +902,7 @@ fn segment_command_batches_sequences_with_confidences() {
     for (extra, name) in [
         (vec!["--learn-sets", "0"], "--learn-sets"),
         (vec!["--learn-confidence", "2"], "--learn-confidence"),
+        (vec!["--learned-surcharge", "1e9"], "--learned-surcharge"),
         (vec!["--first-stage"], "--first-stage"),
     ] {
         let mut bad = args.clone();

@@ -744,10 +744,10 @@ fn real_sequences_learning_from_the_batch() {
         return;
     };
     // Every fifth pair in a debug build (42 sequences, a batch of two to four per template
-    // style: 89.1 %); 92.8 % over every pair.
+    // style: 90.5 %); 94.4 % over every pair.
     let t = across_styles(&load(&data), 0, 5, Some(LearnParams::default()));
     assert!(t.sequences >= 40);
-    right_at_least(&t, 0.8);
+    right_at_least(&t, 0.85);
     waves_told_apart(&t, 0.85);
     confidence_tells(&t);
 }

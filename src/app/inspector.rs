@@ -235,8 +235,9 @@ impl SegmentationState {
                 ui.checkbox(&mut self.learn, "learn from each other")
                     .on_hover_text(
                         "Segment every prototype, then again with the primitives the others \
-                         got surely helping to find its own; the template's cuts still place \
-                         the boundaries. Needs two prototypes besides the template",
+                         got surely as more templates; where the boundaries are placed, the \
+                         template's own cuts are preferred (Settings: learned surcharge). \
+                         Needs two prototypes besides the template",
                     );
                 if self.learn {
                     learning_settings(ui, &mut self.learn_params);

@@ -15,7 +15,7 @@ use crate::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
 use crate::segmentation::learn::{self, Example, LearnParams};
 use crate::segmentation::{
     boundary_confidences, boundary_frames, confidences, segment_sequence,
-    segment_with_learned_templates, templates_from_cuts, Segment, SegmentationError,
+    segment_with_learned_templates, templates_from_cuts, RefineParams, Segment, SegmentationError,
     SegmentationParams, SegmentationResult, Template, DOUBTFUL_CONFIDENCE,
 };
 
@@ -65,8 +65,8 @@ pub struct SegmentArgs {
     #[arg(long, value_name = "CONFIDENCE", default_value_t = DOUBTFUL_CONFIDENCE)]
     doubtful_below: f64,
     /// Learn from the batch: segment every sequence, then again with the primitives the
-    /// other sequences got surely (segmentation::learn) helping to find each primitive; the
-    /// boundaries are still placed with the cut examples.
+    /// other sequences got surely (segmentation::learn) as more templates; where the
+    /// boundaries are placed, the cut examples are preferred (--learned-surcharge).
     #[arg(long)]
     learn: bool,
     /// With --learn: a found primitive at least this sure is an example for the others.
@@ -75,6 +75,10 @@ pub struct SegmentArgs {
     /// With --learn: how many examples of each primitive a sequence gets from the others.
     #[arg(long, value_name = "N", default_value_t = LearnParams::default().sets)]
     learn_sets: usize,
+    /// With --learn: extra cost per sample of a learned template against a cut one where the
+    /// boundaries are placed (0: alike).
+    #[arg(long, value_name = "COST", default_value_t = RefineParams::default().learned_surcharge)]
+    learned_surcharge: f64,
     #[command(flatten)]
     features: parse::FeatureOptions,
     #[command(flatten)]
@@ -194,6 +198,12 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
     let mut params = SegmentationParams::default();
     args.features.apply(&mut params.features);
     params.refine.adapt = !args.no_adapt;
+    params.refine.learned_surcharge = args.learned_surcharge;
+    if let Err(("learned_surcharge", value)) = params.refine.validate() {
+        return Err(
+            format!("--learned-surcharge {value}: a cost per sample, from 0 to 1000").into(),
+        );
+    }
     let frame = if args.body_frame {
         KappaFrame::Body
     } else {

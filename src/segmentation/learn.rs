@@ -2,7 +2,7 @@
 //! that one sequence's segmentation found with a high confidence become cut examples for the
 //! other sequences of the same batch, which are then segmented again with them beside the
 //! hand-cut templates ([`super::segment_with_learned_templates`]): they help find where each
-//! primitive is, the hand-cut ones place the boundaries.
+//! primitive is, and where the boundaries are placed the hand-cut ones are preferred.
 //!
 //! Examples of other performers and styles are what make templates hold on a new performance
 //! (on the real cross-style evaluation, templates cut by hand from three styles place 92.8 % of
@@ -25,12 +25,14 @@ pub struct LearnParams {
 }
 
 impl Default for LearnParams {
-    /// On the real cross-style evaluation (one hand-cut style, 210 sequences, 652 of 735
-    /// boundaries right without learning): 682 with these, 685 at a confidence of 0.3, 677 at
-    /// 0.7; 673 with two sets, 681 with eight.
+    /// An example is a primitive neither of whose boundaries is doubtful
+    /// ([`super::DOUBTFUL_CONFIDENCE`]), four per primitive. On the real cross-style
+    /// evaluation (one hand-cut style, 210 sequences, 652 of 735 boundaries right without
+    /// learning): 694 with these; at a confidence of 0.1 / 0.2 / 0.4 / 0.5 / 0.7: 693 / 693 /
+    /// 697 / 690 / 678; at 0.5 with two or eight sets 679 and 690 (690 with four).
     fn default() -> Self {
         Self {
-            min_confidence: 0.5,
+            min_confidence: super::DOUBTFUL_CONFIDENCE,
             sets: 4,
         }
     }
