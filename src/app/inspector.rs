@@ -535,8 +535,6 @@ impl HstmmApp {
     }
 }
 
-/// Smoothing and thresholds of the key features (section 2.1), the skip penalty and the
-/// alignment's settings.
 /// How the prototypes learn from each other: how many examples of each primitive, and how
 /// sure a found primitive must be to be one.
 fn learning_settings(ui: &mut egui::Ui, params: &mut LearnParams) {
@@ -562,6 +560,8 @@ fn learning_settings(ui: &mut egui::Ui, params: &mut LearnParams) {
     });
 }
 
+/// Smoothing and thresholds of the key features (section 2.1), the skip penalty and the
+/// alignment's settings.
 fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
     let mut params = view.project.segmentation;
     let mut gesture = None;

@@ -574,10 +574,11 @@ pub fn segment_with_templates(
 /// where it fits clearly better. A learned template finds a primitive that a style moves
 /// differently, but its ends are only as precise as the segmentation that cut it. On the
 /// real cross-style evaluation with one hand-cut style (652 of 735 boundaries right without
-/// learning): learned sets in the whole alignment at no surcharge 675, in the coarse search
-/// alone 682, at the full rate with the surcharge 690 (0.07 / 0.1 / 0.12 / 0.15 / 0.2 / 0.3
-/// per sample: 686 / 690 / 692 / 690 / 686 / 683; the surcharge in the coarse search too:
-/// 684); three hand-cut styles: 687 in the search alone, 688 with the surcharge.
+/// learning; examples at a confidence of 0.5): learned sets in the whole alignment at no
+/// surcharge 675, in the coarse search alone 682, at the full rate with the surcharge 690
+/// (0.07 / 0.1 / 0.12 / 0.15 / 0.2 / 0.3 per sample: 686 / 690 / 692 / 690 / 686 / 683; the
+/// surcharge in the coarse search too: 684); three hand-cut styles: 687 in the search alone,
+/// 688 with the surcharge. With [`learn::LearnParams`]' default examples: 694 and 689.
 pub fn segment_with_learned_templates(
     sets: &[Vec<Template>],
     learned: &[Vec<Template>],
@@ -644,7 +645,8 @@ pub fn segment_with_learned_templates(
         || refine::align(&coarse.seq, fdims, &coarse.levels(), &whole, rp),
         || {
             // Every set at the full rate too, a learned template costing more per sample
-            // than a hand-cut one.
+            // than a hand-cut one (a learned set's stand-in for a primitive without
+            // examples, the hand-cut template surcharged, is never chosen over it).
             let mut fine = Sampled::new(&kin, dims, fps, &every, &norm, rp.rate_hz, rp);
             for level in &mut fine.templates {
                 for t in level.iter_mut().skip(sets.len()) {
