@@ -326,10 +326,8 @@ impl Learned {
             &self.fallback,
             self.params.sets,
         );
-        let mut from: Vec<usize> = sets.from.iter().flatten().flatten().copied().collect();
-        from.sort_unstable();
-        from.dedup();
-        let files = from
+        let files = sets
+            .sources()
             .iter()
             .filter_map(|&s| self.files.get(s).cloned())
             .collect();

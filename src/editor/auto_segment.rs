@@ -237,16 +237,8 @@ pub fn segment_prototypes(
         found = (0..sequences.len())
             .map(|i| {
                 let learned = learn::learned_sets(&best, &cut, i, &primitives, &templates, p.sets);
-                let mut from: Vec<usize> = learned
-                    .from
-                    .iter()
-                    .flatten()
-                    .flatten()
-                    .map(|&j| sequences[j].0)
-                    .collect();
-                from.sort_unstable();
-                from.dedup();
-                learned_from[i] = Some(from);
+                // Batch indices ascend with the project's.
+                learned_from[i] = Some(learned.sources().iter().map(|&j| sequences[j].0).collect());
                 segment(i, &learned.sets)
             })
             .collect();

@@ -151,6 +151,16 @@ pub struct LearnedSets {
     pub from: Vec<Vec<Option<usize>>>,
 }
 
+impl LearnedSets {
+    /// The batch sequences any of its templates were cut from, ascending, each once.
+    pub fn sources(&self) -> Vec<usize> {
+        let mut from: Vec<usize> = self.from.iter().flatten().flatten().copied().collect();
+        from.sort_unstable();
+        from.dedup();
+        from
+    }
+}
+
 /// The learned template sets for batch sequence `sequence`, whose primitives are labelled
 /// `primitives`: set k holds, per primitive, the k-th most confident example of it from another
 /// sequence (`examples[i]` made into `templates[i]`, as [`best_examples`] orders them), or the
@@ -168,6 +178,9 @@ pub fn learned_sets(
         sets: Vec::new(),
         from: Vec::new(),
     };
+    if fallback.len() < primitives.len() {
+        return out;
+    }
     for k in 0..sets {
         let picked: Vec<Option<usize>> = primitives
             .iter()
@@ -183,9 +196,6 @@ pub fn learned_sets(
             })
             .collect();
         if picked.iter().all(Option::is_none) {
-            break;
-        }
-        if fallback.len() < primitives.len() {
             break;
         }
         out.sets.push(
@@ -284,6 +294,7 @@ mod tests {
         );
         assert_eq!(learned.sets[0][0], templates[1]);
         assert_eq!(learned.sets[1][1], hand[1]);
+        assert_eq!(learned.sources(), vec![2, 3]);
         // Sequence 3 offered primitive 1's only example: nothing to learn for it there.
         let learned = learned_sets(&best, &templates, 3, &[1], &hand[1..], 4);
         assert!(learned.sets.is_empty());
