@@ -299,7 +299,7 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     if doubtful.is_empty() {
         h.get_by_label("no doubtful boundaries");
     }
-    h.state_mut().session.segmentation.doubtful_below = 1.0;
+    h.state_mut().state.segmentation.doubtful_below = 1.0;
     h.run();
     let all = listed(h.state(), 1.0);
     let unsure: usize = h
@@ -380,7 +380,7 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
             assert_eq!(a, b, "only the two primitives beside it change");
         }
     }
-    h.state_mut().session.segmentation.doubtful_below = default;
+    h.state_mut().state.segmentation.doubtful_below = default;
     h.run();
     h.get_by_label("Accept").click_accesskit();
     h.run();
@@ -418,13 +418,13 @@ fn automatic_segmentation_can_learn_from_the_other_prototypes() {
         .is_none());
     h.get_by_label("learn from each other").click_accesskit();
     h.run();
-    assert!(h.state().session.segmentation.learn);
+    assert!(h.state().state.segmentation.learn);
     h.get_by_role_and_label(spin, "examples per primitive")
         .set_value_accesskit(2.0);
     h.get_by_role_and_label(spin, "examples sure from")
         .set_value_accesskit(0.4);
     h.run();
-    let p = h.state().session.segmentation.learn_params;
+    let p = h.state().state.segmentation.learn_params;
     assert_eq!((p.sets, p.min_confidence), (2, 0.4));
     segment_automatically(&mut h);
     let app = h.state();
@@ -448,6 +448,47 @@ fn automatic_segmentation_can_learn_from_the_other_prototypes() {
         .scroll_to_me();
     h.run();
     h.snapshot("learning_from_each_other");
+    // How the researcher learns and judges is kept: through a new session, and through the
+    // storage to the next run.
+    let chosen = h.state().state.segmentation;
+    h.state_mut().load_demo(Demo::Walking);
+    h.state_mut().wait_for_background();
+    h.run();
+    assert_eq!(h.state().state.segmentation, chosen);
+    let mut storage = MemoryStorage::default();
+    eframe::App::save(h.state_mut(), &mut storage);
+    let stored: hstmm::app::UiState = eframe::get_value(&storage, eframe::APP_KEY).unwrap();
+    let next = HstmmApp::headless(stored);
+    assert_eq!(next.state.segmentation, chosen);
+    // Out-of-range stored choices (edited by hand) start as the defaults.
+    let mut bad = next.state.clone();
+    bad.segmentation.doubtful_below = f64::NAN;
+    bad.segmentation.learn_params.sets = 0;
+    let reset = HstmmApp::headless(bad).state.segmentation;
+    let defaults = hstmm::app::SegmentationChoices::default();
+    assert_eq!(reset.doubtful_below, defaults.doubtful_below);
+    assert_eq!(reset.learn_params, defaults.learn_params);
+    assert!(reset.learn, "the switch itself was fine");
+}
+
+/// eframe's storage, in memory.
+#[derive(Default)]
+struct MemoryStorage(std::collections::HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_string(), value);
+    }
+
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+
+    fn flush(&mut self) {}
 }
 
 /// Clicks "Segment automatically" and waits for its proposals, which come without errors.

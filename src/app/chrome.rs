@@ -304,7 +304,12 @@ impl HstmmApp {
         self.apply(action);
         let action = self.weights.ui(ui, &panel_view!(self));
         self.apply(action);
-        let action = self.session.segmentation.ui(ui, &panel_view!(self));
+        let mut choices = self.state.segmentation;
+        let action = self
+            .session
+            .segmentation
+            .ui(ui, &panel_view!(self), &mut choices);
+        self.state.segmentation = choices;
         self.apply(action);
         if let Some(recovered) = self.recovery.clone() {
             ui.separator();

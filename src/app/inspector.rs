@@ -9,6 +9,7 @@ use eframe::egui;
 use super::jobs::Job;
 use super::panel::{Action, PanelView};
 use super::session::{KeyFeaturesKey, SegmentationState};
+use super::ui_state::SegmentationChoices;
 use super::HstmmApp;
 use crate::editor::auto_segment::{segment_prototypes, Proposal};
 use crate::editor::command::Command;
@@ -172,8 +173,13 @@ impl SegmentationState {
         action
     }
 
-    /// The segmentation section of the side panel.
-    pub fn ui(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
+    /// The segmentation section of the side panel, with the `choices` kept across sessions.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &PanelView,
+        choices: &mut SegmentationChoices,
+    ) -> Option<Action> {
         if view.figures.len() < 2 || view.project.primitive_names.is_empty() {
             return None;
         }
@@ -232,15 +238,15 @@ impl SegmentationState {
                 );
             }
             None => {
-                ui.checkbox(&mut self.learn, "learn from each other")
+                ui.checkbox(&mut choices.learn, "learn from each other")
                     .on_hover_text(
                         "Segment every prototype, then again with the primitives the others \
                          got surely as more templates; where the boundaries are placed, the \
                          template's own cuts are preferred (Settings: learned surcharge). \
                          Needs two prototypes besides the template",
                     );
-                if self.learn {
-                    learning_settings(ui, &mut self.learn_params);
+                if choices.learn {
+                    learning_settings(ui, &mut choices.learn_params);
                 }
                 if ui
                     .button("Segment automatically")
@@ -300,98 +306,98 @@ impl SegmentationState {
             ));
         }
         if !view.proposals.list.is_empty() {
-            action = self.doubtful_list(ui, view, &names).or(action);
+            action = doubtful_list(ui, view, &names, &mut choices.doubtful_below).or(action);
         }
         action
     }
+}
 
-    /// The proposed boundaries to inspect (marked red on the timeline): those whose confidence
-    /// is below the chosen threshold. Clicking one moves the playback cursor to it, "show" to
-    /// its alternative.
-    fn doubtful_list(
-        &mut self,
-        ui: &mut egui::Ui,
-        view: &PanelView,
-        names: &[String],
-    ) -> Option<Action> {
-        ui.horizontal(|ui| {
-            ui.label("doubtful below");
-            ui.add(
-                egui::Slider::new(&mut self.doubtful_below, 0.0..=1.0)
-                    .fixed_decimals(2)
-                    .text("confidence"),
-            )
-            .on_hover_text(
-                "A boundary's confidence: how much more the best segmentation with this \
+/// The proposed boundaries to inspect (marked red on the timeline): those whose confidence is
+/// below `doubtful_below`, which the slider above them sets. Clicking one moves the playback
+/// cursor to it, "show" to its alternative.
+fn doubtful_list(
+    ui: &mut egui::Ui,
+    view: &PanelView,
+    names: &[String],
+    doubtful_below: &mut f64,
+) -> Option<Action> {
+    ui.horizontal(|ui| {
+        ui.label("doubtful below");
+        ui.add(
+            egui::Slider::new(doubtful_below, 0.0..=1.0)
+                .fixed_decimals(2)
+                .text("confidence"),
+        )
+        .on_hover_text(
+            "A boundary's confidence: how much more the best segmentation with this \
                  boundary clearly elsewhere costs, relative to its two primitives' cost",
-            );
-        });
-        let mut any = false;
-        let mut action = None;
-        for proposal in &view.proposals.list {
-            let name = names.get(proposal.prototype).map_or("?", String::as_str);
-            let Some(figure) = view.figures.get(proposal.prototype) else {
-                continue;
-            };
-            let (frames, fps) = (figure.motion.frame_count(), figure.motion.fps());
-            let seek = |frame: usize| Action::Seek {
-                time_s: super::timeline::time_of_frame(
-                    view,
-                    frame.min(frames.saturating_sub(1)),
-                    frames,
-                    fps,
-                ),
-            };
-            for b in proposal.doubtful_boundaries(self.doubtful_below) {
-                any = true;
-                ui.horizontal_wrapped(|ui| {
-                    let text = egui::RichText::new(b.describe(name, &view.project.primitive_names))
-                        .color(DOUBTFUL_COLOR);
+        );
+    });
+    let mut any = false;
+    let mut action = None;
+    for proposal in &view.proposals.list {
+        let name = names.get(proposal.prototype).map_or("?", String::as_str);
+        let Some(figure) = view.figures.get(proposal.prototype) else {
+            continue;
+        };
+        let (frames, fps) = (figure.motion.frame_count(), figure.motion.fps());
+        let seek = |frame: usize| Action::Seek {
+            time_s: super::timeline::time_of_frame(
+                view,
+                frame.min(frames.saturating_sub(1)),
+                frames,
+                fps,
+            ),
+        };
+        for b in proposal.doubtful_boundaries(*doubtful_below) {
+            any = true;
+            ui.horizontal_wrapped(|ui| {
+                let text = egui::RichText::new(b.describe(name, &view.project.primitive_names))
+                    .color(DOUBTFUL_COLOR);
+                if ui
+                    .add(egui::Label::new(text).sense(egui::Sense::click()))
+                    .on_hover_text("Show this boundary (moves the playback cursor to it)")
+                    .clicked()
+                {
+                    action = Some(seek(b.frame));
+                }
+                if let Some(other) = b.alternative {
                     if ui
-                        .add(egui::Label::new(text).sense(egui::Sense::click()))
-                        .on_hover_text("Show this boundary (moves the playback cursor to it)")
+                        .small_button("show")
+                        .on_hover_text(
+                            "Show where the best segmentation that puts this boundary \
+                                 elsewhere has it (marked thin on the timeline)",
+                        )
                         .clicked()
                     {
-                        action = Some(seek(b.frame));
+                        action = Some(seek(other));
                     }
-                    if let Some(other) = b.alternative {
-                        if ui
-                            .small_button("show")
+                    // Before accepting: the proposal's boundary moves there (and back).
+                    if view.proposals.pending {
+                        let fits = proposal.alternative_fits(b.after);
+                        let use_it = ui
+                            .add_enabled(fits.is_ok(), egui::Button::new("use").small())
                             .on_hover_text(
-                                "Show where the best segmentation that puts this boundary \
-                                 elsewhere has it (marked thin on the timeline)",
-                            )
-                            .clicked()
-                        {
-                            action = Some(seek(other));
-                        }
-                        // Before accepting: the proposal's boundary moves there (and back).
-                        if view.proposals.pending {
-                            let fits = proposal.alternative_fits(b.after);
-                            let use_it = ui
-                                .add_enabled(fits.is_ok(), egui::Button::new("use").small())
-                                .on_hover_text(
-                                    "Move the proposed boundary there; its place now becomes \
+                                "Move the proposed boundary there; its place now becomes \
                                      the alternative, so a second click moves it back. \
                                      Accept makes it the project's",
-                                )
-                                .on_disabled_hover_text(fits.err().unwrap_or_default());
-                            if use_it.clicked() {
-                                action = Some(Action::SwapAlternative {
-                                    prototype: proposal.prototype,
-                                    after: b.after,
-                                });
-                            }
+                            )
+                            .on_disabled_hover_text(fits.err().unwrap_or_default());
+                        if use_it.clicked() {
+                            action = Some(Action::SwapAlternative {
+                                prototype: proposal.prototype,
+                                after: b.after,
+                            });
                         }
                     }
-                });
-            }
+                }
+            });
         }
-        if !any {
-            ui.label("no doubtful boundaries");
-        }
-        action
     }
+    if !any {
+        ui.label("no doubtful boundaries");
+    }
+    action
 }
 
 impl HstmmApp {
@@ -458,8 +464,8 @@ impl HstmmApp {
         let points = self.characteristic_points();
         let params = self.editor.project.segmentation;
         // Learning needs two prototypes to learn from each other.
-        let learn = (self.session.segmentation.learn && sequences.len() >= 2)
-            .then_some(self.session.segmentation.learn_params);
+        let choices = self.state.segmentation;
+        let learn = (choices.learn && sequences.len() >= 2).then_some(choices.learn_params);
         let total = sequences.len() * if learn.is_some() { 2 } else { 1 };
         self.session.proposals.pending = false;
         self.session.proposals.job =

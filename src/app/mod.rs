@@ -55,7 +55,7 @@ pub use plots::PlotTab;
 use renderer::ViewportResources;
 use session::{MotionStore, PlotState, Session, WeightsState};
 use switches::Switches;
-pub use ui_state::UiState;
+pub use ui_state::{SegmentationChoices, UiState};
 
 /// What the GPU gives the app: whether there is one, and the cheaper painting of a software
 /// adapter.
@@ -169,6 +169,10 @@ impl HstmmApp {
 
     /// The app without a window (tests): the walking demo loaded.
     pub fn headless(state: UiState) -> Self {
+        let state = UiState {
+            segmentation: state.segmentation.validated(),
+            ..state
+        };
         let mut app = Self {
             state,
             session: Session::default(),

@@ -177,7 +177,7 @@ macro_rules! panel_view {
             $app.session.analysis.as_ref().map(|a| &a.figure),
             (
                 $app.session.segmentation.template,
-                $app.session.segmentation.doubtful_below,
+                $app.state.segmentation.doubtful_below,
             ),
             &$app.playback,
             $app.session.timeline.selected,

@@ -17,7 +17,6 @@ use crate::formats::csv_columns::ColumnMapping;
 use crate::formats::LengthUnit;
 use crate::hierarchy::{SegmentCache, SegmentGuard};
 use crate::robot::Retargeting;
-use crate::segmentation::learn::LearnParams;
 use crate::Motion;
 
 /// Everything derived from the prototypes of one session.
@@ -105,32 +104,15 @@ pub struct KeyFeaturesKey {
     pub params: crate::segmentation::SegmentationParams,
 }
 
-/// The segmentation panel's choices: the template prototype, the prototype the inspector
-/// shows, below which confidence a proposed boundary is doubtful, and whether the prototypes
-/// learn from each other.
+/// The segmentation panel's choices for this session's prototypes: the template prototype and
+/// the prototype the inspector shows (how boundaries are judged and whether the prototypes
+/// learn from each other are kept across sessions: [`super::ui_state::SegmentationChoices`]).
+#[derive(Default)]
 pub struct SegmentationState {
     pub template: usize,
     pub inspected: usize,
     /// The characteristic points being typed, and whether the field has focus.
     pub(super) points_buffer: (String, bool),
-    pub doubtful_below: f64,
-    /// Whether the prototypes learn from each other's surely found primitives
-    /// ([`crate::segmentation::learn`]), and how.
-    pub learn: bool,
-    pub learn_params: LearnParams,
-}
-
-impl Default for SegmentationState {
-    fn default() -> Self {
-        Self {
-            template: 0,
-            inspected: 0,
-            points_buffer: (String::new(), false),
-            doubtful_below: crate::editor::auto_segment::DOUBTFUL_CONFIDENCE,
-            learn: false,
-            learn_params: LearnParams::default(),
-        }
-    }
 }
 
 /// Automatic segmentation's run: the job, its proposals, and whether they await accept/reject.

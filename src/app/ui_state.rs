@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use super::PlotTab;
+use crate::segmentation::learn::LearnParams;
 
 /// UI state that persists between runs (eframe storage).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -35,6 +36,52 @@ pub struct UiState {
     /// The camera follows the figures as they move.
     #[serde(default = "yes")]
     pub follow: bool,
+    /// The segmentation panel's choices that are the researcher's way of working, not one
+    /// session's.
+    #[serde(default)]
+    pub segmentation: SegmentationChoices,
+}
+
+/// How automatic segmentation judges and learns: below which confidence a proposed boundary
+/// is doubtful, and whether (and how) the prototypes learn from each other's surely found
+/// primitives ([`crate::segmentation::learn`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SegmentationChoices {
+    pub doubtful_below: f64,
+    pub learn: bool,
+    pub learn_params: LearnParams,
+}
+
+impl Default for SegmentationChoices {
+    fn default() -> Self {
+        Self {
+            doubtful_below: crate::editor::auto_segment::DOUBTFUL_CONFIDENCE,
+            learn: false,
+            learn_params: LearnParams::default(),
+        }
+    }
+}
+
+impl SegmentationChoices {
+    /// These choices with any out of range (a storage file edited by hand, or written by a
+    /// version with other ranges) put back to their defaults.
+    pub fn validated(self) -> Self {
+        let defaults = Self::default();
+        Self {
+            doubtful_below: if (0.0..=1.0).contains(&self.doubtful_below) {
+                self.doubtful_below
+            } else {
+                defaults.doubtful_below
+            },
+            learn: self.learn,
+            learn_params: if self.learn_params.validate().is_ok() {
+                self.learn_params
+            } else {
+                defaults.learn_params
+            },
+        }
+    }
 }
 
 fn yes() -> bool {
@@ -59,6 +106,7 @@ impl Default for UiState {
             figure_style: super::scene::FigureStyle::Shaded,
             trail: false,
             follow: true,
+            segmentation: SegmentationChoices::default(),
         }
     }
 }

@@ -11,10 +11,13 @@
 //! right or wrong. Only the most confident examples of each primitive are kept, so memory stays
 //! bounded by the primitives times the sets, whatever the batch's size.
 
+use serde::{Deserialize, Serialize};
+
 use super::{Segment, SegmentationError, SegmentationParams, Template};
 
 /// How a batch learns from itself.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct LearnParams {
     /// A found primitive (the lesser of its boundaries' confidences) at least this sure is an
     /// example for the others.
