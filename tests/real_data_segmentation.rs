@@ -374,17 +374,19 @@ fn learned_sets(batch: &[Item], p: &LearnParams) -> Vec<Vec<Vec<Template>>> {
             })
             .unwrap_or_default()
     });
-    let best = learn::best_examples(examples, p.sets);
-    let templates: Vec<Template> = best
-        .iter()
-        .map(|e| learn::example_template(&kappas[e.sequence], DIMS, fps(e.sequence), e, &params))
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let learned = learn::Learned::cut(learn::best_examples(examples, p.sets), |e| {
+        Some(
+            learn::example_template(&kappas[e.sequence], DIMS, fps(e.sequence), e, &params)
+                .unwrap(),
+        )
+    });
     batch
         .iter()
         .enumerate()
         .map(|(i, item)| {
-            learn::learned_sets(&best, &templates, i, &item.actions, &item.sets[0], p.sets).sets
+            learned
+                .for_sequence(i, &item.actions, &item.sets[0], p.sets)
+                .sets
         })
         .collect()
 }

@@ -303,29 +303,21 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
 /// What a batch learned from itself ([`learn`]): the most confident examples of each
 /// primitive and their templates, cut from the sequences they were found in.
 struct Learned {
-    examples: Vec<Example>,
-    templates: Vec<Template>,
+    learned: learn::Learned,
     /// The sequences' files, to name where examples came from.
     files: Vec<String>,
     /// The first cut example, standing in where a primitive has too few examples.
     fallback: Vec<Template>,
     params: LearnParams,
-    /// Examples whose sequence could not be read again to cut them.
-    lost: usize,
 }
 
 impl Learned {
     /// Sequence `i`'s learned template sets (never from itself), and the files they came from.
     fn for_sequence(&self, i: usize) -> (Vec<Vec<Template>>, Vec<String>) {
         let primitives: Vec<usize> = (0..self.fallback.len()).collect();
-        let sets = learn::learned_sets(
-            &self.examples,
-            &self.templates,
-            i,
-            &primitives,
-            &self.fallback,
-            self.params.sets,
-        );
+        let sets = self
+            .learned
+            .for_sequence(i, &primitives, &self.fallback, self.params.sets);
         let files = sets
             .sources()
             .iter()
@@ -335,16 +327,11 @@ impl Learned {
     }
 
     fn describe(&self) -> String {
-        let mut sequences: Vec<usize> = self.examples.iter().map(|e| e.sequence).collect();
-        sequences.sort_unstable();
-        sequences.dedup();
-        let mut primitives: Vec<usize> = self.examples.iter().map(|e| e.primitive).collect();
-        primitives.sort_unstable();
-        primitives.dedup();
-        let lost = if self.lost > 0 {
+        let l = &self.learned;
+        let lost = if l.lost > 0 {
             format!(
                 " ({} more could not be cut: their files could not be read again)",
-                self.lost
+                l.lost
             )
         } else {
             String::new()
@@ -352,11 +339,11 @@ impl Learned {
         format!(
             "learned {} examples of {} of {} primitives (confidence at least {:.2}) from {} \
              sequences{lost}",
-            self.examples.len(),
-            primitives.len(),
+            l.examples.len(),
+            l.primitives().len(),
             self.fallback.len(),
             self.params.min_confidence,
-            sequences.len()
+            l.sources().len()
         )
     }
 }
@@ -414,14 +401,8 @@ fn learn_from_batch(
             .collect::<Vec<_>>()
     })
     .ok_or_else(|| CliError::Internal("a segmentation worker stopped".into()))?;
-    let mut cut: Vec<(Example, Option<Template>)> = cut.into_iter().flatten().collect();
-    // Back in `best_examples`' order, which `learned_sets` reads.
-    cut.sort_by(|a, b| learn::preferred(&a.0, &b.0));
-    let lost = cut.iter().filter(|(_, t)| t.is_none()).count();
-    let (examples, templates) = cut.into_iter().filter_map(|(e, t)| Some((e, t?))).unzip();
     Ok(Learned {
-        examples,
-        templates,
+        learned: learn::Learned::from_cut(cut.into_iter().flatten().collect()),
         files: args
             .sequences
             .iter()
@@ -429,7 +410,6 @@ fn learn_from_batch(
             .collect(),
         fallback,
         params: *params,
-        lost,
     })
 }
 

@@ -225,18 +225,14 @@ pub fn segment_prototypes(
                 |r| learn::examples(&r.segments, &r.confidence, &primitives, i, p.min_confidence),
             )
         });
-        let best = learn::best_examples(examples, p.sets);
-        let (best, cut): (Vec<_>, Vec<_>) = best
-            .into_iter()
-            .filter_map(|e| {
-                let k = kappas[e.sequence].as_ref().ok()?;
-                let fps = sequences[e.sequence].1.fps();
-                Some((e, learn::example_template(k, dims, fps, &e, params).ok()?))
-            })
-            .unzip();
+        let learned = learn::Learned::cut(learn::best_examples(examples, p.sets), |e| {
+            let k = kappas[e.sequence].as_ref().ok()?;
+            let fps = sequences[e.sequence].1.fps();
+            learn::example_template(k, dims, fps, e, params).ok()
+        });
         found = (0..sequences.len())
             .map(|i| {
-                let learned = learn::learned_sets(&best, &cut, i, &primitives, &templates, p.sets);
+                let learned = learned.for_sequence(i, &primitives, &templates, p.sets);
                 // Batch indices ascend with the project's.
                 learned_from[i] = Some(learned.sources().iter().map(|&j| sequences[j].0).collect());
                 segment(i, &learned.sets)

@@ -144,6 +144,81 @@ pub fn example_template(
         .ok_or(SegmentationError::NoTemplates)
 }
 
+/// What a batch learned: its best examples ([`best_examples`]) that could be cut into
+/// templates, each with its template, in [`preferred`] order (which [`learned_sets`] reads).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Learned {
+    pub examples: Vec<Example>,
+    pub templates: Vec<Template>,
+    /// Examples that could not be cut (their sequence could not be read again, or the cut
+    /// failed), left out.
+    pub lost: usize,
+}
+
+impl Learned {
+    /// From examples paired with their templates (`None`: it could not be cut), in any order.
+    pub fn from_cut(mut cut: Vec<(Example, Option<Template>)>) -> Self {
+        cut.sort_by(|a, b| preferred(&a.0, &b.0));
+        let lost = cut.iter().filter(|(_, t)| t.is_none()).count();
+        let (examples, templates) = cut.into_iter().filter_map(|(e, t)| Some((e, t?))).unzip();
+        Self {
+            examples,
+            templates,
+            lost,
+        }
+    }
+
+    /// Each of `examples` cut by `template_of`.
+    pub fn cut(
+        examples: Vec<Example>,
+        mut template_of: impl FnMut(&Example) -> Option<Template>,
+    ) -> Self {
+        Self::from_cut(
+            examples
+                .into_iter()
+                .map(|e| {
+                    let t = template_of(&e);
+                    (e, t)
+                })
+                .collect(),
+        )
+    }
+
+    /// The learned template sets of batch sequence `sequence` ([`learned_sets`]).
+    pub fn for_sequence(
+        &self,
+        sequence: usize,
+        primitives: &[usize],
+        fallback: &[Template],
+        sets: usize,
+    ) -> LearnedSets {
+        learned_sets(
+            &self.examples,
+            &self.templates,
+            sequence,
+            primitives,
+            fallback,
+            sets,
+        )
+    }
+
+    /// The batch sequences examples came from, ascending, each once.
+    pub fn sources(&self) -> Vec<usize> {
+        let mut from: Vec<usize> = self.examples.iter().map(|e| e.sequence).collect();
+        from.sort_unstable();
+        from.dedup();
+        from
+    }
+
+    /// The primitives examples were found of, ascending, each once.
+    pub fn primitives(&self) -> Vec<usize> {
+        let mut of: Vec<usize> = self.examples.iter().map(|e| e.primitive).collect();
+        of.sort_unstable();
+        of.dedup();
+        of
+    }
+}
+
 /// Template sets learned for one sequence, and where each template came from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnedSets {
@@ -308,6 +383,57 @@ mod tests {
                 .len(),
             1
         );
+    }
+
+    /// Examples cut in any order come back in preference order; those that could not be cut
+    /// are counted and left out, and the sets read only the others.
+    #[test]
+    fn what_was_learned_is_kept_in_preference_order_without_what_could_not_be_cut() {
+        let kappa: Vec<f64> = (0..60).map(|i| ((i as f64) * 0.3).sin()).collect();
+        let template = |start: usize| {
+            crate::segmentation::templates_from_cuts(
+                &kappa,
+                1,
+                30.0,
+                &[(start, start + 20)],
+                &SegmentationParams::default(),
+            )
+            .unwrap()
+            .remove(0)
+        };
+        let best = best_examples(
+            vec![
+                example(0, 1, 0.9),
+                example(0, 2, 0.8),
+                example(1, 3, 0.7),
+                example(1, 0, 0.95),
+            ],
+            2,
+        );
+        // Sequence 2 cannot be read again.
+        let learned = Learned::cut(best.clone(), |e| {
+            (e.sequence != 2).then(|| template(e.sequence * 5))
+        });
+        assert_eq!(learned.lost, 1);
+        let kept: Vec<(usize, usize)> = learned
+            .examples
+            .iter()
+            .map(|e| (e.primitive, e.sequence))
+            .collect();
+        assert_eq!(kept, vec![(0, 1), (1, 0), (1, 3)]);
+        assert_eq!(learned.templates[2], template(15));
+        assert_eq!(learned.sources(), vec![0, 1, 3]);
+        assert_eq!(learned.primitives(), vec![0, 1]);
+        let mut shuffled: Vec<(Example, Option<Template>)> = best
+            .iter()
+            .rev()
+            .map(|e| (*e, (e.sequence != 2).then(|| template(e.sequence * 5))))
+            .collect();
+        shuffled.swap(0, 2);
+        assert_eq!(Learned::from_cut(shuffled), learned);
+        let hand = vec![template(30), template(35)];
+        let sets = learned.for_sequence(1, &[0, 1], &hand, 2);
+        assert_eq!(sets.from, vec![vec![None, Some(0)], vec![None, Some(3)]]);
     }
 
     proptest::proptest! {
