@@ -8,7 +8,8 @@
 //! moves, round by round, to the best of the least confident boundaries' alternatives
 //! ([`refine::Refined`]) while that lowers the total cost.
 
-use super::{adapt, levels_of, refine, RefineParams, Sampled};
+use super::aligned::{levels_of, Sampled};
+use super::{adapt, refine, RefineParams};
 
 impl Sampled {
     /// Where each primitive is once its templates are mapped onto its placement ([`adapt`]):
