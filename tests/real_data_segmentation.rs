@@ -22,6 +22,8 @@
 //!
 //! The same sequences are also turned, resized, resampled, jittered and given lost markers,
 //! and must be segmented alike (`real_sequences_transformed_are_segmented_alike`).
+//! With a movement no template holds put between two of their actions, the ends beside it
+//! and the other boundaries are measured (`real_sequences_with_an_unknown_movement_between_two_actions`).
 //!
 //! `cargo test --release --test real_data_segmentation -- --nocapture` prints the table the
 //! README quotes.
@@ -261,30 +263,7 @@ fn evaluate(
         // Eqs. 1-4's primitives are key-feature windows: read at the next one's start, as in
         // the paper.
         let first_found = first_stage.as_ref().map(|r| r.segments[b + 1].start).ok();
-        // The rest between the two actions: rest frames touching the cross-fade (the fade
-        // itself is the transition), extended outwards.
-        let fade = (0.3 * fps).round() as usize;
-        let (fade_lo, fade_hi) = (
-            truth.saturating_sub(fade / 2 + 1),
-            (truth + fade / 2 + 1).min(rest.len() - 1),
-        );
-        let (mut lo, mut hi) = (truth, truth);
-        if let Some(first) = (fade_lo..=fade_hi).find(|&f| rest[f]) {
-            lo = first.min(truth);
-            while lo > 0 && rest[lo - 1] {
-                lo -= 1;
-            }
-        }
-        if let Some(last) = (fade_lo..=fade_hi).rev().find(|&f| rest[f]) {
-            hi = last.max(truth);
-            while hi + 1 < rest.len() && rest[hi + 1] {
-                hi += 1;
-            }
-        }
-        if (fade_lo..=fade_hi).any(|f| rest[f]) {
-            lo = lo.min(fade_lo);
-            hi = hi.max(fade_hi);
-        }
+        let (lo, hi) = rest_around(&rest, truth, fps);
         outcome.errors.push(found as i64 - truth as i64);
         let right =
             |f: usize| f.abs_diff(truth) as f64 / fps <= tol_s + 1e-9 || (lo..=hi).contains(&f);
@@ -329,6 +308,35 @@ fn evaluate(
         outcome.mirror_apart = Some(covers(i) && covers(j));
     }
     outcome
+}
+
+/// The rest between two actions joined at `truth` (frames at `fps`): rest frames touching the
+/// cross-fade (the fade itself is the transition), extended outwards; `(truth, truth)` when
+/// there is none.
+fn rest_around(rest: &[bool], truth: usize, fps: f64) -> (usize, usize) {
+    let fade = (0.3 * fps).round() as usize;
+    let (fade_lo, fade_hi) = (
+        truth.saturating_sub(fade / 2 + 1),
+        (truth + fade / 2 + 1).min(rest.len() - 1),
+    );
+    let (mut lo, mut hi) = (truth, truth);
+    if let Some(first) = (fade_lo..=fade_hi).find(|&f| rest[f]) {
+        lo = first.min(truth);
+        while lo > 0 && rest[lo - 1] {
+            lo -= 1;
+        }
+    }
+    if let Some(last) = (fade_lo..=fade_hi).rev().find(|&f| rest[f]) {
+        hi = last.max(truth);
+        while hi + 1 < rest.len() && rest[hi + 1] {
+            hi += 1;
+        }
+    }
+    if (fade_lo..=fade_hi).any(|f| rest[f]) {
+        lo = lo.min(fade_lo);
+        hi = hi.max(fade_hi);
+    }
+    (lo, hi)
 }
 
 /// The Bandai recordings' rate: a tolerance is whole frames of it.
@@ -990,4 +998,99 @@ fn real_sequences_transformed_are_segmented_alike() {
             t.name
         );
     }
+}
+
+/// Movements no template holds, put between two actions: normal-style takes of actions no
+/// sequence has.
+const UNKNOWN: [&str; 3] = [
+    "dataset-1_call_normal_001.bvh",
+    "dataset-1_respond_normal_001.bvh",
+    "dataset-1_call_normal_002.bvh",
+];
+
+/// A movement no template holds (a call or a response, [`UNKNOWN`]) joined in between two
+/// actions of each evaluation sequence. Every sample between the first primitive and the last
+/// belongs to one, so one of the two neighbours takes the movement on (or both share it):
+/// usually only one of the two ends beside it is right, and a cascade may move others.
+/// This measures how much (README); it holds that the ends beside the movement stay near
+/// that one in two and the other boundaries mostly right. Templates from one other style;
+/// every pair in a release build, every fifteenth in a debug one.
+#[test]
+fn real_sequences_with_an_unknown_movement_between_two_actions() {
+    let Some(data) =
+        common::shared_data("real_sequences_with_an_unknown_movement_between_two_actions")
+    else {
+        return;
+    };
+    let stride = if cfg!(debug_assertions) { 15 } else { 1 };
+    let takes = load(&data);
+    let unknown: Vec<Motion> = UNKNOWN
+        .iter()
+        .map(|f| {
+            hstmm::formats::read_file(&data.join("bandai-actions/data").join(f))
+                .unwrap()
+                .1
+        })
+        .collect();
+    let items: Vec<Item> = batches(&takes, 0, stride).into_iter().flatten().collect();
+    // (right, total) of the two ends beside the unknown movement, and of the other boundaries.
+    let (mut beside, mut others) = ((0usize, 0usize), (0usize, 0usize));
+    for (k, item) in items.iter().enumerate() {
+        // After action d.
+        let d = k % (item.actions.len() - 1);
+        let mut parts: Vec<Motion> = item
+            .actions
+            .iter()
+            .map(|&a| takes.takes[item.si][a].clone())
+            .collect();
+        parts.insert(d + 1, unknown[k % unknown.len()].clone());
+        let sequence = join(&parts, 0.3);
+        let fps = sequence.motion.fps();
+        let kappa = kappa(&sequence.motion);
+        let rest = at_rest(&kappa, DIMS, fps);
+        let cuts = &sequence.cuts;
+        let duration_s = |c: usize| (cuts[c].1 - cuts[c].0) as f64 / fps;
+        // Whether `found` is right for the boundary at `truth` between takes c and c + 1.
+        let right = |found: usize, truth: usize, tol_s: f64| {
+            let (lo, hi) = rest_around(&rest, truth, fps);
+            found.abs_diff(truth) as f64 / fps <= tol_s + 1e-9 || (lo..=hi).contains(&found)
+        };
+        let params = SegmentationParams::default();
+        let r = segment_with_templates(&item.sets, &kappa, DIMS, fps, &params).unwrap();
+        let s = &r.segments;
+        // The primitive before the movement ends where its take does, the one after starts
+        // where its take does.
+        let ends = [
+            right(s[d].end, cuts[d + 1].0, tolerance_s(duration_s(d))),
+            right(
+                s[d + 1].start,
+                cuts[d + 2].0,
+                tolerance_s(duration_s(d + 2)),
+            ),
+        ];
+        beside.0 += ends.iter().filter(|&&ok| ok).count();
+        beside.1 += 2;
+        let found = r.boundary_frames();
+        for b in (0..item.actions.len() - 1).filter(|&b| b != d) {
+            // Takes b and b + 1 of the sequence are takes c and c + 1 of the joined one.
+            let c = if b < d { b } else { b + 1 };
+            let tol_s = tolerance_s(duration_s(c).min(duration_s(c + 1)));
+            others.0 += right(found[b], cuts[c + 1].0, tol_s) as usize;
+            others.1 += 1;
+        }
+    }
+    let pct = |(r, t): (usize, usize)| 100.0 * r as f64 / t.max(1) as f64;
+    eprintln!(
+        "unknown movement between two actions: ends beside it {} of {} right ({:.1} %), other boundaries {} of {} ({:.1} %) over {} sequences",
+        beside.0,
+        beside.1,
+        pct(beside),
+        others.0,
+        others.1,
+        pct(others),
+        items.len()
+    );
+    // 42.9 % and 85.1 % over every pair (release).
+    assert!(pct(beside) >= 30.0, "{beside:?}");
+    assert!(pct(others) >= 75.0, "{others:?}");
 }
