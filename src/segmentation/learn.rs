@@ -204,19 +204,21 @@ impl Learned {
 
     /// The batch sequences examples came from, ascending, each once.
     pub fn sources(&self) -> Vec<usize> {
-        let mut from: Vec<usize> = self.examples.iter().map(|e| e.sequence).collect();
-        from.sort_unstable();
-        from.dedup();
-        from
+        distinct(self.examples.iter().map(|e| e.sequence))
     }
 
     /// The primitives examples were found of, ascending, each once.
     pub fn primitives(&self) -> Vec<usize> {
-        let mut of: Vec<usize> = self.examples.iter().map(|e| e.primitive).collect();
-        of.sort_unstable();
-        of.dedup();
-        of
+        distinct(self.examples.iter().map(|e| e.primitive))
     }
+}
+
+/// `values` ascending, each once.
+fn distinct(values: impl Iterator<Item = usize>) -> Vec<usize> {
+    let mut out: Vec<usize> = values.collect();
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// Template sets learned for one sequence, and where each template came from.
@@ -232,10 +234,7 @@ pub struct LearnedSets {
 impl LearnedSets {
     /// The batch sequences any of its templates were cut from, ascending, each once.
     pub fn sources(&self) -> Vec<usize> {
-        let mut from: Vec<usize> = self.from.iter().flatten().flatten().copied().collect();
-        from.sort_unstable();
-        from.dedup();
-        from
+        distinct(self.from.iter().flatten().flatten().copied())
     }
 }
 
