@@ -265,8 +265,7 @@ fn evaluate(
         let first_found = first_stage.as_ref().map(|r| r.segments[b + 1].start).ok();
         let (lo, hi) = rest_around(&rest, truth, fps);
         outcome.errors.push(found as i64 - truth as i64);
-        let right =
-            |f: usize| f.abs_diff(truth) as f64 / fps <= tol_s + 1e-9 || (lo..=hi).contains(&f);
+        let right = |f: usize| right_at(f, truth, tol_s, fps, (lo, hi));
         let ok = right(found);
         outcome.first_right += first_found.is_some_and(right) as usize;
         outcome.right += ok as usize;
@@ -337,6 +336,12 @@ fn rest_around(rest: &[bool], truth: usize, fps: f64) -> (usize, usize) {
         hi = hi.max(fade_hi);
     }
     (lo, hi)
+}
+
+/// Whether a boundary found at frame `found` is right for the one at `truth` (frames at
+/// `fps`): within `tol_s` of it, or anywhere in the rest `lo..=hi` around it.
+fn right_at(found: usize, truth: usize, tol_s: f64, fps: f64, (lo, hi): (usize, usize)) -> bool {
+    found.abs_diff(truth) as f64 / fps <= tol_s + 1e-9 || (lo..=hi).contains(&found)
 }
 
 /// The Bandai recordings' rate: a tolerance is whole frames of it.
@@ -1050,10 +1055,8 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
         let rest = at_rest(&kappa, DIMS, fps);
         let cuts = &sequence.cuts;
         let duration_s = |c: usize| (cuts[c].1 - cuts[c].0) as f64 / fps;
-        // Whether `found` is right for the boundary at `truth` between takes c and c + 1.
         let right = |found: usize, truth: usize, tol_s: f64| {
-            let (lo, hi) = rest_around(&rest, truth, fps);
-            found.abs_diff(truth) as f64 / fps <= tol_s + 1e-9 || (lo..=hi).contains(&found)
+            right_at(found, truth, tol_s, fps, rest_around(&rest, truth, fps))
         };
         let params = SegmentationParams::default();
         let r = segment_with_templates(&item.sets, &kappa, DIMS, fps, &params).unwrap();
