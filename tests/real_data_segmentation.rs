@@ -1038,8 +1038,11 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
         })
         .collect();
     let items: Vec<Item> = batches(&takes, 0, stride).into_iter().flatten().collect();
-    // (right, total) of the two ends beside the unknown movement, and of the other boundaries.
+    // (right, total) of the two ends beside the unknown movement, and of the other boundaries;
+    // (doubtful, total) of the boundary there, and of the others.
     let (mut beside, mut others) = ((0usize, 0usize), (0usize, 0usize));
+    let (mut doubtful_beside, mut doubtful_others) = ((0usize, 0usize), (0usize, 0usize));
+    let doubtful = |c: f64| (c < hstmm::segmentation::DOUBTFUL_CONFIDENCE) as usize;
     for (k, item) in items.iter().enumerate() {
         // After action d.
         let d = k % (item.actions.len() - 1);
@@ -1073,6 +1076,8 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
         ];
         beside.0 += ends.iter().filter(|&&ok| ok).count();
         beside.1 += 2;
+        doubtful_beside.0 += doubtful(r.boundary_confidence[d]);
+        doubtful_beside.1 += 1;
         let found = r.boundary_frames();
         for b in (0..item.actions.len() - 1).filter(|&b| b != d) {
             // Takes b and b + 1 of the sequence are takes c and c + 1 of the joined one.
@@ -1080,6 +1085,8 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
             let tol_s = tolerance_s(duration_s(c).min(duration_s(c + 1)));
             others.0 += right(found[b], cuts[c + 1].0, tol_s) as usize;
             others.1 += 1;
+            doubtful_others.0 += doubtful(r.boundary_confidence[b]);
+            doubtful_others.1 += 1;
         }
     }
     let pct = |(r, t): (usize, usize)| 100.0 * r as f64 / t.max(1) as f64;
@@ -1093,7 +1100,21 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
         pct(others),
         items.len()
     );
+    eprintln!(
+        "  doubtful: the boundary beside it {} of {} ({:.1} %), the others {} of {} ({:.1} %)",
+        doubtful_beside.0,
+        doubtful_beside.1,
+        pct(doubtful_beside),
+        doubtful_others.0,
+        doubtful_others.1,
+        pct(doubtful_others)
+    );
     // 42.9 % and 85.1 % over every pair (release).
     assert!(pct(beside) >= 30.0, "{beside:?}");
     assert!(pct(others) >= 75.0, "{others:?}");
+    // The confidence notices: 43.3 % doubtful beside the movement against 24.4 % elsewhere.
+    assert!(
+        pct(doubtful_beside) > pct(doubtful_others),
+        "{doubtful_beside:?} {doubtful_others:?}"
+    );
 }
