@@ -110,3 +110,46 @@ impl Default for UiState {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    proptest::proptest! {
+        /// Whatever a storage file holds, the choices the editor starts with are in range, the
+        /// ones that were in range are kept, and validating again changes nothing.
+        #[test]
+        fn stored_segmentation_choices_start_in_range(
+            doubtful_below in proptest::num::f64::ANY,
+            min_confidence in proptest::num::f64::ANY,
+            sets in 0usize..40,
+            learn: bool,
+        ) {
+            let stored = SegmentationChoices {
+                doubtful_below,
+                learn,
+                learn_params: LearnParams { min_confidence, sets },
+            };
+            let v = stored.validated();
+            proptest::prop_assert!((0.0..=1.0).contains(&v.doubtful_below));
+            proptest::prop_assert!(v.learn_params.validate().is_ok());
+            proptest::prop_assert_eq!(v.learn, learn);
+            if (0.0..=1.0).contains(&doubtful_below) {
+                proptest::prop_assert_eq!(v.doubtful_below, doubtful_below);
+            }
+            if stored.learn_params.validate().is_ok() {
+                proptest::prop_assert_eq!(v.learn_params, stored.learn_params);
+            }
+            proptest::prop_assert_eq!(v.validated(), v);
+        }
+    }
+
+    /// Storage written before the choices existed reads with the defaults.
+    #[test]
+    fn older_storage_reads_with_default_choices() {
+        let mut value = serde_json::to_value(UiState::default()).unwrap();
+        value.as_object_mut().unwrap().remove("segmentation");
+        let read: UiState = serde_json::from_value(value).unwrap();
+        assert_eq!(read.segmentation, SegmentationChoices::default());
+    }
+}
