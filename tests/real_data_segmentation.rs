@@ -256,9 +256,7 @@ fn evaluate(
     let found_frames = result.boundary_frames();
     for b in 0..sequence.cuts.len() - 1 {
         let truth = sequence.cuts[b + 1].0;
-        let shorter = (sequence.cuts[b].1 - sequence.cuts[b].0)
-            .min(sequence.cuts[b + 1].1 - sequence.cuts[b + 1].0);
-        let tol_s = tolerance_s(shorter as f64 / fps);
+        let tol_s = boundary_tolerance_s(&sequence.cuts, b, fps);
         let found = found_frames[b];
         // Eqs. 1-4's primitives are key-feature windows: read at the next one's start, as in
         // the paper.
@@ -352,6 +350,13 @@ const RECORDED_FPS: f64 = 30.0;
 /// sequence resampled to another rate is held to the same tolerance.
 fn tolerance_s(shorter_s: f64) -> f64 {
     (0.05 * shorter_s * RECORDED_FPS - 1e-9).ceil().max(1.0) / RECORDED_FPS
+}
+
+/// The tolerance ([`tolerance_s`]) of the boundary between takes `c` and `c + 1` of `cuts`
+/// (frames at `fps`).
+fn boundary_tolerance_s(cuts: &[(usize, usize)], c: usize, fps: f64) -> f64 {
+    let duration = |(a, b): (usize, usize)| b - a;
+    tolerance_s(duration(cuts[c]).min(duration(cuts[c + 1])) as f64 / fps)
 }
 
 /// One sequence of a template style's batch.
@@ -935,12 +940,9 @@ fn real_sequences_transformed_are_segmented_alike() {
             let cuts = &item.sequence.cuts;
             o.errors
                 .iter()
-                .zip(cuts.windows(2))
                 .zip(&o.graded)
-                .map(|((&e, w), g)| {
-                    let shorter = (w[0].1 - w[0].0).min(w[1].1 - w[1].0) as f64 / fps;
-                    (e as f64 / fps, tolerance_s(shorter), g.1)
-                })
+                .enumerate()
+                .map(|(b, (&e, g))| (e as f64 / fps, boundary_tolerance_s(cuts, b, fps), g.1))
                 .collect()
         })
         .collect();
@@ -1082,7 +1084,7 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
         for b in (0..item.actions.len() - 1).filter(|&b| b != d) {
             // Takes b and b + 1 of the sequence are takes c and c + 1 of the joined one.
             let c = if b < d { b } else { b + 1 };
-            let tol_s = tolerance_s(duration_s(c).min(duration_s(c + 1)));
+            let tol_s = boundary_tolerance_s(cuts, c, fps);
             others.0 += right(found[b], cuts[c + 1].0, tol_s) as usize;
             others.1 += 1;
             doubtful_others.0 += doubtful(r.boundary_confidence[b]);
