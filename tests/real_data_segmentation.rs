@@ -379,20 +379,16 @@ fn learned_sets(batch: &[Item], p: &LearnParams) -> Vec<Vec<Vec<Template>>> {
     let params = SegmentationParams::default();
     let kappas: Vec<Vec<f64>> = batch.iter().map(|i| kappa(&i.sequence.motion)).collect();
     let fps = |i: usize| batch[i].sequence.motion.fps();
-    let examples = batch.iter().enumerate().flat_map(|(i, item)| {
-        segment_with_templates(&item.sets, &kappas[i], DIMS, fps(i), &params)
-            .map(|r| {
-                learn::examples(
-                    &r.segments,
-                    &r.confidence,
-                    &item.actions,
-                    i,
-                    p.min_confidence,
-                )
-            })
-            .unwrap_or_default()
-    });
-    let learned = learn::Learned::cut(learn::best_examples(examples, p.sets), |e| {
+    let found: Vec<_> = batch
+        .iter()
+        .enumerate()
+        .map(|(i, item)| segment_with_templates(&item.sets, &kappas[i], DIMS, fps(i), &params).ok())
+        .collect();
+    let first_round = found
+        .iter()
+        .zip(batch)
+        .map(|(r, item)| r.as_ref().map(|r| (r, item.actions.as_slice())));
+    let learned = learn::Learned::from_first_round(first_round, p, |e| {
         Some(
             learn::example_template(&kappas[e.sequence], DIMS, fps(e.sequence), e, &params)
                 .unwrap(),

@@ -219,13 +219,10 @@ pub fn segment_prototypes(
     let mut learned_from: Vec<Option<Vec<usize>>> = vec![None; sequences.len()];
     if let Some(p) = learn {
         let primitives: Vec<usize> = (0..templates.len()).collect();
-        let examples = found.iter().enumerate().flat_map(|(i, r)| {
-            r.as_ref().map_or_else(
-                |_| Vec::new(),
-                |r| learn::examples(&r.segments, &r.confidence, &primitives, i, p.min_confidence),
-            )
-        });
-        let learned = learn::Learned::cut(learn::best_examples(examples, p.sets), |e| {
+        let first_round = found
+            .iter()
+            .map(|r| r.as_ref().ok().map(|r| (r, primitives.as_slice())));
+        let learned = learn::Learned::from_first_round(first_round, &p, |e| {
             let k = kappas[e.sequence].as_ref().ok()?;
             let fps = sequences[e.sequence].1.fps();
             learn::example_template(k, dims, fps, e, params).ok()

@@ -13,7 +13,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Segment, SegmentationError, SegmentationParams, Template};
+use super::{Segment, Segmentation, SegmentationError, SegmentationParams, Template};
 
 /// How a batch learns from itself.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -166,6 +166,29 @@ impl Learned {
             templates,
             lost,
         }
+    }
+
+    /// What the first round of a batch held in memory teaches: `found[i]` is sequence i's
+    /// segmentation with its hand-cut templates and its primitives' labels (`None` where it
+    /// failed); their [`examples`] at `params.min_confidence`, the [`best_examples`] kept, each
+    /// cut by `template_of`.
+    pub fn from_first_round<'a>(
+        found: impl IntoIterator<Item = Option<(&'a Segmentation, &'a [usize])>>,
+        params: &LearnParams,
+        template_of: impl FnMut(&Example) -> Option<Template>,
+    ) -> Self {
+        let examples = found.into_iter().enumerate().flat_map(|(i, found)| {
+            found.map_or_else(Vec::new, |(r, primitives)| {
+                examples(
+                    &r.segments,
+                    &r.confidence,
+                    primitives,
+                    i,
+                    params.min_confidence,
+                )
+            })
+        });
+        Self::cut(best_examples(examples, params.sets), template_of)
     }
 
     /// Each of `examples` cut by `template_of`.
