@@ -1,7 +1,8 @@
 //! Real takes joined into one performance with known boundaries (for the segmentation
 //! evaluation): each take turned about the up axis so that it starts facing where the previous
 //! one ends, moved so that its root continues the previous root path, and cross-faded with it;
-//! and mirror images of takes (left and right swapped).
+//! handwritten words written one after another on a line; and mirror images of takes (left and
+//! right swapped).
 
 use hstmm::Motion;
 
@@ -116,4 +117,100 @@ pub fn mirrored(m: &Motion) -> Motion {
         }
     }
     m.with_positions(pos, present).unwrap()
+}
+
+/// Handwritten words (one point, the pen; same rate) written one after another on a line: each
+/// word moved so that it starts `gap_m` to the right of the previous one's rightmost point, at
+/// the previous one's mean height, and joined to it by a pen-up travel of `travel_s` (straight,
+/// minimum-jerk timing). A cut `(start, end)` per word; consecutive words meet in the middle of
+/// the travel between them. Returns the travel's frames too (first, last; inclusive).
+pub fn write_on_a_line(
+    words: &[Motion],
+    gap_m: f64,
+    travel_s: f64,
+) -> (Joined, Vec<(usize, usize)>) {
+    let first = &words[0];
+    let fps = first.fps();
+    // The writing plane: x to the right, and whichever other axis the pen moves along.
+    let extent = |m: &Motion, c: usize| {
+        let v = m.positions_m().chunks_exact(3).map(|p| p[c]);
+        v.clone().fold(f64::MIN, f64::max) - v.fold(f64::MAX, f64::min)
+    };
+    let up = if extent(first, 1) >= extent(first, 2) {
+        1
+    } else {
+        2
+    };
+    let mean = |pos: &[f64], c: usize| {
+        pos.chunks_exact(3).map(|p| p[c]).sum::<f64>() / (pos.len() / 3) as f64
+    };
+    let travel = ((travel_s * fps).round() as usize).max(1);
+    let mut out: Vec<f64> = Vec::new();
+    let mut pen: Vec<bool> = Vec::new();
+    let mut cuts: Vec<(usize, usize)> = Vec::new();
+    let mut travels = Vec::new();
+    let mut word_start = 0;
+    for (k, word) in words.iter().enumerate() {
+        assert_eq!(word.point_count(), 1);
+        assert!((word.fps() - fps).abs() < 1e-9, "words at other rates");
+        let mut pos = word.positions_m().to_vec();
+        let down: Vec<bool> = word
+            .pen_down()
+            .map(<[bool]>::to_vec)
+            .unwrap_or_else(|| vec![true; word.frame_count()]);
+        if k > 0 {
+            let right = out.chunks_exact(3).map(|p| p[0]).fold(f64::MIN, f64::max);
+            let left = pos.chunks_exact(3).map(|p| p[0]).fold(f64::MAX, f64::min);
+            let last_word = &out[word_start * 3..];
+            let shift = [
+                right + gap_m - left,
+                if up == 1 {
+                    mean(last_word, 1) - mean(&pos, 1)
+                } else {
+                    0.0
+                },
+                if up == 2 {
+                    mean(last_word, 2) - mean(&pos, 2)
+                } else {
+                    0.0
+                },
+            ];
+            for p in pos.chunks_exact_mut(3) {
+                for c in 0..3 {
+                    p[c] += shift[c];
+                }
+            }
+            let from: Vec<f64> = out[out.len() - 3..].to_vec();
+            let start = out.len() / 3;
+            for j in 1..=travel {
+                let s = j as f64 / (travel + 1) as f64;
+                let s = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+                for c in 0..3 {
+                    out.push(from[c] + s * (pos[c] - from[c]));
+                }
+                pen.push(false);
+            }
+            travels.push((start, start + travel - 1));
+            let boundary = start + travel / 2;
+            if let Some(last) = cuts.last_mut() {
+                last.1 = boundary - 1;
+            }
+            cuts.push((boundary, 0));
+        } else {
+            cuts.push((0, 0));
+        }
+        word_start = out.len() / 3;
+        out.extend_from_slice(&pos);
+        pen.extend(down);
+        if let Some(last) = cuts.last_mut() {
+            last.1 = out.len() / 3 - 1;
+        }
+    }
+    let motion = Motion::new("written", fps, first.point_names().to_vec(), out, None)
+        .unwrap()
+        .with_pen_down(pen)
+        .unwrap();
+    let mut motion = motion;
+    motion.up_axis = first.up_axis;
+    (Joined { motion, cuts }, travels)
 }

@@ -1,0 +1,397 @@
+//! Segmentation of real handwriting across writers, word by word: issue 13's second data set
+//! with known boundaries, a check that the segmentation's settings (set on the Bandai actions,
+//! `real_data_segmentation`) hold on other movements, other people and another sensor.
+//!
+//! UNIPEN's Siemens words by the writers gs and ht: five (or four) different words by one
+//! writer are written one after another on a line (`common::concat::write_on_a_line`: each
+//! word 5 mm right of the previous one, at its mean height, joined by a 0.2 s pen-up travel), so
+//! the boundaries are known, and segmented from templates cut from the same words, written
+//! the same way, by the other writer (across writers) or by the same writer in other takes
+//! (within a writer, for comparison). Words that differ in one letter (Hotel and Motel, wen
+//! and wem, das, der, die, du) may share a sequence. κ: the pen's position. A found boundary is
+//! right within 5 % of the shorter neighbour's duration (rounded up to whole frames, at least
+//! one), or anywhere in the pen-up travel between the two words. Each (template writer,
+//! sequence writer) is 40 sequences, segmented from the hand-cut templates alone and then
+//! learning from the batch (`segmentation::learn`: the 40 are one batch).
+//!
+//! `cargo test --release --test real_data_words -- --nocapture` prints the table the README
+//! quotes.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use common::concat::{write_on_a_line, Joined};
+use common::synth::Rng;
+use hstmm::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
+use hstmm::segmentation::learn::{self, LearnParams};
+use hstmm::segmentation::{
+    segment_with_learned_templates, templates_from_cuts, SegmentationParams, Template,
+};
+use hstmm::Motion;
+
+const WRITERS: [&str; 2] = ["gsaa", "htca"];
+/// Sequences per (template writer, sequence writer).
+const SEQUENCES: usize = 40;
+const GAP_M: f64 = 0.005;
+const TRAVEL_S: f64 = 0.2;
+
+/// Per writer, each word's takes (in file order).
+type Takes = Vec<BTreeMap<String, Vec<Motion>>>;
+
+fn load(data: &std::path::Path) -> Takes {
+    WRITERS
+        .iter()
+        .map(|w| {
+            let dir = data.join("unipen/data/6/sie/word").join(w);
+            let mut by_word: BTreeMap<String, Vec<Motion>> = BTreeMap::new();
+            for f in common::files_with_ext(&dir, "dat") {
+                let (_, m) = hstmm::formats::read_file(&f).unwrap();
+                let Some(word) = m.labels.first().map(|l| l.text.clone()) else {
+                    continue;
+                };
+                by_word.entry(word).or_default().push(m);
+            }
+            by_word
+        })
+        .collect()
+}
+
+fn pen(m: &Motion) -> Vec<f64> {
+    let s = parse_point_specs(m, &["pen"]).unwrap();
+    reduced_trajectory_in(m, &s, KappaFrame::World).unwrap()
+}
+
+/// The settings handwriting is segmented with (as the "Hotel" letters are,
+/// `real_data_segmentation`): a shorter smoothing window for a pen's quick strokes and a pen's
+/// slowest movement.
+fn params() -> SegmentationParams {
+    let mut params = SegmentationParams::default();
+    params.features.savgol.window_s = 0.1;
+    params.features.min_speed = 0.001;
+    params
+}
+
+/// What one (template writer, sequence writer) run found.
+#[derive(Default)]
+struct Tally {
+    right: usize,
+    total: usize,
+    /// (confidence, right) per boundary.
+    graded: Vec<(f64, bool)>,
+    errors: Vec<i64>,
+    failed: usize,
+}
+
+impl Tally {
+    fn add(&mut self, other: Tally) {
+        self.right += other.right;
+        self.total += other.total;
+        self.failed += other.failed;
+        self.graded.extend(other.graded);
+        self.errors.extend(other.errors);
+    }
+}
+
+/// One sequence of a batch: its words (indices into the words both wrote), its template set,
+/// and where its pen-up travels are.
+struct Item {
+    words: Vec<usize>,
+    templates: Vec<Template>,
+    sequence: Joined,
+    travels: Vec<(usize, usize)>,
+    kappa: Vec<f64>,
+}
+
+/// Words both writers wrote at least twice.
+fn shared_words(takes: &Takes) -> Vec<String> {
+    let words: Vec<String> = takes[0]
+        .keys()
+        .filter(|w| {
+            takes
+                .iter()
+                .all(|by| by.get(*w).is_some_and(|v| v.len() >= 2))
+        })
+        .cloned()
+        .collect();
+    assert!(words.len() >= 10, "{} words", words.len());
+    words
+}
+
+/// `SEQUENCES` sequences of writer `s`'s words, each with its template set of writer `t`'s;
+/// within one writer a word's template take is never its sequence take.
+fn batch(
+    takes: &Takes,
+    words: &[String],
+    t: usize,
+    s: usize,
+    params: &SegmentationParams,
+) -> Vec<Item> {
+    let mut rng = Rng(0x5EED ^ ((t * 2 + s) as u64) << 32);
+    (0..SEQUENCES)
+        .map(|k| {
+            let count = if k % 2 == 0 { 5 } else { 4 };
+            let mut chosen: Vec<usize> = Vec::new();
+            while chosen.len() < count {
+                let w = (rng.next_f64() * words.len() as f64) as usize % words.len();
+                if !chosen.contains(&w) {
+                    chosen.push(w);
+                }
+            }
+            let pick = |writer: usize, r: &mut Rng, not: &[usize]| -> Vec<usize> {
+                chosen
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &w)| {
+                        let n = takes[writer][&words[w]].len();
+                        loop {
+                            let i = (r.next_f64() * n as f64) as usize % n;
+                            if not.get(j) != Some(&i) {
+                                break i;
+                            }
+                        }
+                    })
+                    .collect()
+            };
+            let template_takes = pick(t, &mut rng, &[]);
+            let avoid = if t == s {
+                template_takes.clone()
+            } else {
+                Vec::new()
+            };
+            let sequence_takes = pick(s, &mut rng, &avoid);
+            let written = |writer: usize, which: &[usize]| {
+                let takes: Vec<Motion> = chosen
+                    .iter()
+                    .zip(which)
+                    .map(|(&w, &i)| takes[writer][&words[w]][i].clone())
+                    .collect();
+                write_on_a_line(&takes, GAP_M, TRAVEL_S)
+            };
+            let (template, _) = written(t, &template_takes);
+            let (sequence, travels) = written(s, &sequence_takes);
+            let templates = templates_from_cuts(
+                &pen(&template.motion),
+                3,
+                template.motion.fps(),
+                &template.cuts,
+                params,
+            )
+            .unwrap();
+            let kappa = pen(&sequence.motion);
+            Item {
+                words: chosen,
+                templates,
+                sequence,
+                travels,
+                kappa,
+            }
+        })
+        .collect()
+}
+
+/// Each of `batch` segmented (with the template sets the others taught it when `learn`), and
+/// scored; wrong boundaries printed as `label`.
+fn run(
+    batch: &[Item],
+    words: &[String],
+    params: &SegmentationParams,
+    learn: Option<&LearnParams>,
+    label: &str,
+) -> Tally {
+    let segment = |item: &Item, learned: &[Vec<Template>]| {
+        segment_with_learned_templates(
+            std::slice::from_ref(&item.templates),
+            learned,
+            &item.kappa,
+            3,
+            item.sequence.motion.fps(),
+            params,
+        )
+    };
+    let mut found: Vec<_> = batch.iter().map(|item| segment(item, &[])).collect();
+    if let Some(p) = learn {
+        let first_round = found
+            .iter()
+            .zip(batch)
+            .map(|(r, item)| r.as_ref().ok().map(|r| (r, item.words.as_slice())));
+        let learned = learn::Learned::from_first_round(first_round, p, |e| {
+            let item = &batch[e.sequence];
+            learn::example_template(&item.kappa, 3, item.sequence.motion.fps(), e, params).ok()
+        });
+        found = batch
+            .iter()
+            .enumerate()
+            .map(|(i, item)| {
+                let sets = learned.for_sequence(i, &item.words, &item.templates, p.sets);
+                segment(item, &sets.sets)
+            })
+            .collect();
+    }
+    let mut tally = Tally::default();
+    for (item, found) in batch.iter().zip(found) {
+        let count = item.words.len();
+        let found = match found {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("  {label}: {:?} failed: {e}", item.words);
+                tally.failed += 1;
+                tally.total += count - 1;
+                continue;
+            }
+        };
+        let cuts = &item.sequence.cuts;
+        let frames = found.boundary_frames();
+        for b in 0..count - 1 {
+            let truth = cuts[b + 1].0;
+            let duration = |(a, e): (usize, usize)| e - a;
+            let shorter = duration(cuts[b]).min(duration(cuts[b + 1]));
+            let tol = ((0.05 * shorter as f64 - 1e-9).ceil() as usize).max(1);
+            let (lo, hi) = item.travels[b];
+            let right = frames[b].abs_diff(truth) <= tol || (lo..=hi).contains(&frames[b]);
+            tally.right += right as usize;
+            tally.total += 1;
+            tally.graded.push((found.boundary_confidence[b], right));
+            tally.errors.push(frames[b] as i64 - truth as i64);
+            if !right {
+                eprintln!(
+                    "  {label}: {}|{}: found {}, true {truth} (tol {tol}, travel {lo}..{hi}, confidence {:.2})",
+                    words[item.words[b]],
+                    words[item.words[b + 1]],
+                    frames[b],
+                    found.boundary_confidence[b]
+                );
+            }
+        }
+    }
+    tally
+}
+
+fn pct(right: usize, total: usize) -> f64 {
+    100.0 * right as f64 / total.max(1) as f64
+}
+
+/// The share wrong of the boundaries below `threshold` and of the others.
+fn split(graded: &[(f64, bool)], threshold: f64) -> ((usize, f64), (usize, f64)) {
+    let side = |low: bool| {
+        let of: Vec<bool> = graded
+            .iter()
+            .filter(|g| (g.0 < threshold) == low)
+            .map(|g| g.1)
+            .collect();
+        let wrong = of.iter().filter(|ok| !**ok).count();
+        (of.len(), pct(wrong, of.len()))
+    };
+    (side(true), side(false))
+}
+
+/// Both writers' words segmented from the other's (across) and from their own other takes
+/// (within), first from the hand-cut templates alone, then learning from the batch (the
+/// sequences of one template writer and sequence writer: [`learn`]).
+fn evaluate(data: &std::path::Path, learn: Option<&LearnParams>) -> (Tally, Tally) {
+    let takes = load(data);
+    let words = shared_words(&takes);
+    let params = params();
+    let mut across = Tally::default();
+    let mut within = Tally::default();
+    for t in 0..WRITERS.len() {
+        for s in 0..WRITERS.len() {
+            let label = format!("{} -> {}", WRITERS[t], WRITERS[s]);
+            let r = run(
+                &batch(&takes, &words, t, s, &params),
+                &words,
+                &params,
+                learn,
+                &label,
+            );
+            eprintln!(
+                "templates by {}, sequences by {}: {} of {} boundaries right ({:.1} %), {} failed",
+                WRITERS[t],
+                WRITERS[s],
+                r.right,
+                r.total,
+                pct(r.right, r.total),
+                r.failed
+            );
+            if t == s { &mut within } else { &mut across }.add(r);
+        }
+    }
+    let learned = if learn.is_some() {
+        ", learning from the batch"
+    } else {
+        ""
+    };
+    for (name, r) in [("across writers", &across), ("within a writer", &within)] {
+        let mut abs: Vec<i64> = r.errors.iter().map(|e| e.abs()).collect();
+        abs.sort_unstable();
+        let q = |p: f64| {
+            abs.get(((abs.len() as f64 - 1.0) * p) as usize)
+                .copied()
+                .unwrap_or(0)
+        };
+        let ((low, low_wrong), (high, high_wrong)) =
+            split(&r.graded, hstmm::segmentation::DOUBTFUL_CONFIDENCE);
+        eprintln!(
+            "handwritten words {name}{learned}: {} of {} boundaries right ({:.1} %); error in frames median {}, 90 % {}, worst {}; doubtful {low} ({low_wrong:.1} % wrong), the others {high} ({high_wrong:.1} % wrong)",
+            r.right,
+            r.total,
+            pct(r.right, r.total),
+            q(0.5),
+            q(0.9),
+            q(1.0)
+        );
+    }
+    assert_eq!(across.failed + within.failed, 0);
+    (across, within)
+}
+
+/// At least `share` of `t`'s boundaries right.
+fn right_at_least(t: &Tally, share: f64) {
+    assert!(
+        t.right as f64 >= share * t.total as f64,
+        "{} of {}",
+        t.right,
+        t.total
+    );
+}
+
+/// Doubtful boundaries are wrong at least `factor` times as often as the others.
+fn confidence_tells(t: &Tally, factor: f64) {
+    let ((_, low_wrong), (_, high_wrong)) =
+        split(&t.graded, hstmm::segmentation::DOUBTFUL_CONFIDENCE);
+    assert!(
+        low_wrong >= factor * high_wrong,
+        "{low_wrong:.1} % vs {high_wrong:.1} %"
+    );
+}
+
+/// From the hand-cut templates alone: 78.9 % across writers, 99.3 % within one (release and
+/// debug alike: all 160 sequences run in both).
+#[test]
+fn handwritten_words_segmented_across_writers() {
+    let Some(data) = common::shared_data("handwritten_words_segmented_across_writers") else {
+        return;
+    };
+    let (across, within) = evaluate(&data, None);
+    assert_eq!(across.total, 2 * SEQUENCES * 7 / 2);
+    right_at_least(&across, 0.75);
+    right_at_least(&within, 0.97);
+    // Doubtful 55.8 % wrong, the others 14.8 %.
+    confidence_tells(&across, 3.0);
+}
+
+/// Learning from the batch (each sequence from the sure words of the other 39 by the same
+/// writer): 90.7 % across writers, within a writer unchanged (99.3 %).
+#[test]
+fn handwritten_words_learning_from_the_batch() {
+    let Some(data) = common::shared_data("handwritten_words_learning_from_the_batch") else {
+        return;
+    };
+    let (across, within) = evaluate(&data, Some(&LearnParams::default()));
+    right_at_least(&across, 0.87);
+    right_at_least(&within, 0.97);
+    // Doubtful 25.0 % wrong, the others 8.1 %.
+    confidence_tells(&across, 2.0);
+}
