@@ -903,6 +903,10 @@ fn segment_command_batches_sequences_with_confidences() {
         (vec!["--learn-sets", "0"], "--learn-sets"),
         (vec!["--learn-confidence", "2"], "--learn-confidence"),
         (vec!["--learned-surcharge", "1e9"], "--learned-surcharge"),
+        (vec!["--learned-surcharge", "-0.5"], "--learned-surcharge"),
+        (vec!["--warp-penalty", "NaN"], "--warp-penalty"),
+        (vec!["--warp-penalty", "-1"], "--warp-penalty"),
+        (vec!["--max-speedup", "0"], "--max-speedup"),
         (vec!["--first-stage"], "--first-stage"),
     ] {
         let mut bad = args.clone();
@@ -910,6 +914,15 @@ fn segment_command_batches_sequences_with_confidences() {
         let out = hstmm(&bad);
         assert_eq!(out.status.code(), Some(2));
         assert!(String::from_utf8_lossy(&out.stderr).contains(name));
+    }
+    // Stiffer warps (as handwriting across writers wants): every sequence still segmented.
+    let mut stiff = args.clone();
+    stiff.extend(["--warp-penalty", "0.1", "--max-speedup", "4"]);
+    let (lines, _) = run(&stiff);
+    for (line, file) in lines.iter().zip(&files) {
+        if !file.ends_with("bad.csv") {
+            assert_eq!(line["segments"].as_array().unwrap().len(), 4, "{line}");
+        }
     }
     // The batch's arguments up to its sequences, with one sequence.
     let mut one = args[..6].to_vec();

@@ -77,8 +77,27 @@ pub struct SegmentArgs {
     learn_sets: usize,
     /// With --learn: extra cost per sample of a learned template against a cut one where the
     /// boundaries are placed (0: alike).
-    #[arg(long, value_name = "COST", default_value_t = RefineParams::default().learned_surcharge)]
+    #[arg(
+        long,
+        value_name = "COST",
+        allow_negative_numbers = true,
+        default_value_t = RefineParams::default().learned_surcharge
+    )]
     learned_surcharge: f64,
+    /// Extra cost of each step that runs a template faster than performed or holds it
+    /// inside (segmentation::refine): higher is stiffer. The default suits body movements
+    /// that styles hurry through or dwell on; handwriting across writers does better stiffer
+    /// (0.1: README).
+    #[arg(
+        long,
+        value_name = "COST",
+        allow_negative_numbers = true,
+        default_value_t = RefineParams::default().warp_penalty
+    )]
+    warp_penalty: f64,
+    /// A template may run up to this many times as fast as performed.
+    #[arg(long, value_name = "N", default_value_t = RefineParams::default().max_speedup)]
+    max_speedup: usize,
     #[command(flatten)]
     features: parse::FeatureOptions,
     #[command(flatten)]
@@ -199,10 +218,18 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
     args.features.apply(&mut params.features);
     params.refine.adapt = !args.no_adapt;
     params.refine.learned_surcharge = args.learned_surcharge;
-    if let Err(("learned_surcharge", value)) = params.refine.validate() {
-        return Err(
-            format!("--learned-surcharge {value}: a cost per sample, from 0 to 1000").into(),
-        );
+    params.refine.warp_penalty = args.warp_penalty;
+    params.refine.max_speedup = args.max_speedup;
+    if let Err((name, value)) = params.refine.validate() {
+        // The library names the setting; the user typed the option (the others keep their
+        // defaults, which are in range).
+        let (option, range) = match name {
+            "learned_surcharge" => ("--learned-surcharge", "a cost per sample, from 0 to 1000"),
+            "warp_penalty" => ("--warp-penalty", "a cost per step, from 0 to 1000"),
+            "max_speedup" => ("--max-speedup", "from 1 to 100"),
+            _ => (name, "out of range"),
+        };
+        return Err(format!("{option} {value}: {range}").into());
     }
     let frame = if args.body_frame {
         KappaFrame::Body
