@@ -698,20 +698,10 @@ fn real_sequences_across_styles() {
         t.total
     );
     // 88.8 % over every pair (release), 82.9 % over the debug build's every third.
-    right_at_least(&t, 0.78);
+    common::right_at_least(t.right, t.total, 0.78);
     // Waves told apart: 99 of 103 (release), 33 of 35 (debug).
     waves_told_apart(&t, 0.85);
     confidence_tells(&t);
-}
-
-/// At least `share` of the boundaries right.
-fn right_at_least(t: &Totals, share: f64) {
-    assert!(
-        t.right as f64 >= share * t.total as f64,
-        "{} of {}",
-        t.right,
-        t.total
-    );
 }
 
 /// Both waves' segments cover their own waves in at least `share` of the sequences with both.
@@ -745,7 +735,7 @@ fn real_sequences_from_three_template_styles() {
     // Every seventh pair in a debug build (30 sequences): 99.0 %; 92.8 % over every pair.
     let t = across_styles(&load(&data), 2, 7, None);
     assert!(t.sequences >= 30);
-    right_at_least(&t, 0.9);
+    common::right_at_least(t.right, t.total, 0.9);
     // Waves told apart: 108 of 108 (release), 14 of 14 (debug).
     waves_told_apart(&t, 0.9);
     confidence_tells(&t);
@@ -763,7 +753,7 @@ fn real_sequences_learning_from_the_batch() {
     // style: 90.5 %); 94.4 % over every pair.
     let t = across_styles(&load(&data), 0, 5, Some(LearnParams::default()));
     assert!(t.sequences >= 40);
-    right_at_least(&t, 0.85);
+    common::right_at_least(t.right, t.total, 0.85);
     waves_told_apart(&t, 0.85);
     confidence_tells(&t);
 }

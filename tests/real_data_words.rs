@@ -347,16 +347,6 @@ fn evaluate(data: &std::path::Path, learn: Option<&LearnParams>) -> (Tally, Tall
     (across, within)
 }
 
-/// At least `share` of `t`'s boundaries right.
-fn right_at_least(t: &Tally, share: f64) {
-    assert!(
-        t.right as f64 >= share * t.total as f64,
-        "{} of {}",
-        t.right,
-        t.total
-    );
-}
-
 /// Doubtful boundaries are wrong at least `factor` times as often as the others.
 fn confidence_tells(t: &Tally, factor: f64) {
     let ((_, low_wrong), (_, high_wrong)) =
@@ -376,8 +366,8 @@ fn handwritten_words_segmented_across_writers() {
     };
     let (across, within) = evaluate(&data, None);
     assert_eq!(across.total, 2 * SEQUENCES * 7 / 2);
-    right_at_least(&across, 0.75);
-    right_at_least(&within, 0.97);
+    common::right_at_least(across.right, across.total, 0.75);
+    common::right_at_least(within.right, within.total, 0.97);
     // Doubtful 55.8 % wrong, the others 14.8 %.
     confidence_tells(&across, 3.0);
 }
@@ -390,8 +380,8 @@ fn handwritten_words_learning_from_the_batch() {
         return;
     };
     let (across, within) = evaluate(&data, Some(&LearnParams::default()));
-    right_at_least(&across, 0.87);
-    right_at_least(&within, 0.97);
+    common::right_at_least(across.right, across.total, 0.87);
+    common::right_at_least(within.right, within.total, 0.97);
     // Doubtful 25.0 % wrong, the others 8.1 %.
     confidence_tells(&across, 2.0);
 }

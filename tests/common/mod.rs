@@ -66,6 +66,15 @@ pub fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
     out
 }
 
+/// Asserts that at least `share` of `total` evaluated boundaries are right.
+pub fn right_at_least(right: usize, total: usize, share: f64) {
+    assert!(
+        right as f64 >= share * total as f64,
+        "{right} of {total} right, under {:.1} %",
+        100.0 * share
+    );
+}
+
 /// Largest absolute difference between the present samples of two motions of the same shape.
 pub fn max_position_difference(a: &hstmm::Motion, b: &hstmm::Motion) -> f64 {
     assert_eq!(a.frame_count(), b.frame_count(), "frame counts");
