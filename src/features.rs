@@ -86,13 +86,17 @@ pub fn reduced_trajectory(motion: &Motion, specs: &[PointSpec]) -> Result<Vec<f6
     reduced_trajectory_in(motion, specs, KappaFrame::World)
 }
 
-/// κ(t) with its coordinates in `frame`'s axes.
+/// κ(t) with its coordinates in `frame`'s axes. Of writing (a motion with a pen state) each
+/// point is lifted off the page while the pen is up ([`lift_pen_ups`]).
 pub fn reduced_trajectory_in(
     motion: &Motion,
     specs: &[PointSpec],
     frame: KappaFrame,
 ) -> Result<Vec<f64>, FeatureError> {
     let mut kappa = world_trajectory(motion, specs)?;
+    if let Some(pen_down) = motion.pen_down() {
+        lift_pen_ups(&mut kappa, specs.len() * 3, pen_down);
+    }
     if frame == KappaFrame::Body {
         let heading =
             crate::align::heading_track(motion).ok_or_else(|| FeatureError::NoHeading {
@@ -145,6 +149,49 @@ fn world_trajectory(motion: &Motion, specs: &[PointSpec]) -> Result<Vec<f64>, Fe
         }
     }
     Ok(kappa)
+}
+
+/// How far the pen is lifted off the page while it is up, as a fraction of the writing's
+/// spread (the RMS distance of the pen-down positions from their mean). On the UNIPEN words
+/// of two writers segmented across writers (`tests/real_data_words.rs`, README) 0 / 0.1 /
+/// 0.2 / **0.3** / 0.5 / 1 / 2 give 78.9 / 83.9 / 87.5 / **88.6** / 90.4 / 87.9 / 83.2 % of the
+/// boundaries right, learning from the batch 90.7 / 94.6 / 96.8 / **95.0** / 96.1 / 88.6 /
+/// 88.6 %: a plateau from 0.2 to 0.5, of which this is the middle, not the best.
+pub const PEN_LIFT_OF_SPREAD: f64 = 0.3;
+
+/// Lifts each point of κ (`dims` coordinates a frame, three a point) off the page where
+/// `pen_down` is false: by [`PEN_LIFT_OF_SPREAD`] of the point's pen-down spread, along the
+/// axis its pen-down positions vary least along (the page's normal, whichever way the page
+/// lies). A pen position alone cannot tell a stroke from the pen's travel above the page to
+/// the next one, nor the end of a word from a pen lift inside it; the lifted coordinate
+/// does, in the key features and the alignment alike, and keeps κ a position in metres.
+/// Nothing is lifted when the pen is never down or never up.
+pub fn lift_pen_ups(kappa: &mut [f64], dims: usize, pen_down: &[bool]) {
+    let frames = pen_down.len().min(kappa.len() / dims.max(1));
+    let down = pen_down[..frames].iter().filter(|d| **d).count();
+    if down == 0 || down == frames {
+        return;
+    }
+    for point in 0..dims / 3 {
+        let at = |f: usize, axis: usize| kappa[f * dims + point * 3 + axis];
+        let pen_down_frames = || (0..frames).filter(|&f| pen_down[f]);
+        let mean: [f64; 3] = std::array::from_fn(|axis| {
+            pen_down_frames().map(|f| at(f, axis)).sum::<f64>() / down as f64
+        });
+        let variance: [f64; 3] = std::array::from_fn(|axis| {
+            pen_down_frames()
+                .map(|f| (at(f, axis) - mean[axis]).powi(2))
+                .sum::<f64>()
+                / down as f64
+        });
+        let normal = (0..3)
+            .min_by(|&a, &b| variance[a].total_cmp(&variance[b]))
+            .unwrap_or(2);
+        let lift = PEN_LIFT_OF_SPREAD * variance.iter().sum::<f64>().sqrt();
+        for f in (0..frames).filter(|&f| !pen_down[f]) {
+            kappa[f * dims + point * 3 + normal] += lift;
+        }
+    }
 }
 
 /// Thresholds of the zero-velocity detection.
@@ -706,5 +753,82 @@ mod tests {
             mirrored[0],
             a[0]
         );
+    }
+
+    /// A word written on a page lying either way: a circle of 1 cm radius, the pen up for its
+    /// second quarter.
+    fn written_on(page: [usize; 3]) -> Motion {
+        let frames = 80;
+        let mut positions = Vec::new();
+        for f in 0..frames {
+            let a = std::f64::consts::TAU * f as f64 / frames as f64;
+            let mut p = [0.0; 3];
+            p[page[0]] = 0.01 * a.cos() + 0.3;
+            p[page[1]] = 0.01 * a.sin() - 0.2;
+            p[page[2]] = 0.7;
+            positions.extend(p);
+        }
+        let down = (0..frames).map(|f| !(20..40).contains(&f)).collect();
+        Motion::new("word", 100.0, vec!["pen".into()], positions, None)
+            .unwrap()
+            .with_pen_down(down)
+            .unwrap()
+    }
+
+    #[test]
+    fn the_pen_is_lifted_off_whichever_page_while_it_is_up() {
+        for page in [[0, 1, 2], [0, 2, 1], [2, 1, 0]] {
+            let m = written_on(page);
+            let specs = parse_point_specs(&m, &["pen"]).unwrap();
+            let kappa = reduced_trajectory(&m, &specs).unwrap();
+            let down = m.pen_down().unwrap();
+            // The pen-down spread of 60 of the circle's 80 points, about their mean.
+            let frames: Vec<usize> = (0..80).filter(|&f| down[f]).collect();
+            let mean: Vec<f64> = (0..3)
+                .map(|c| {
+                    frames
+                        .iter()
+                        .map(|&f| m.positions_m()[f * 3 + c])
+                        .sum::<f64>()
+                        / 60.0
+                })
+                .collect();
+            let spread = (frames
+                .iter()
+                .map(|&f| {
+                    (0..3)
+                        .map(|c| (m.positions_m()[f * 3 + c] - mean[c]).powi(2))
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+                / 60.0)
+                .sqrt();
+            for f in 0..80 {
+                for c in 0..3 {
+                    let lifted = kappa[f * 3 + c] - m.positions_m()[f * 3 + c];
+                    let expected = if !down[f] && c == page[2] {
+                        PEN_LIFT_OF_SPREAD * spread
+                    } else {
+                        0.0
+                    };
+                    assert!(
+                        (lifted - expected).abs() < 1e-12,
+                        "page {page:?}, frame {f}, axis {c}: {lifted} against {expected}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn nothing_is_lifted_when_the_pen_never_changes() {
+        for down in [true, false] {
+            let m = written_on([0, 1, 2]).with_pen_down(vec![down; 80]).unwrap();
+            let specs = parse_point_specs(&m, &["pen"]).unwrap();
+            assert_eq!(
+                reduced_trajectory(&m, &specs).unwrap(),
+                m.positions_m().to_vec()
+            );
+        }
     }
 }

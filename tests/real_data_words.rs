@@ -8,11 +8,13 @@
 //! the boundaries are known, and segmented from templates cut from the same words, written
 //! the same way, by the other writer (across writers) or by the same writer in other takes
 //! (within a writer, for comparison). Words that differ in one letter (Hotel and Motel, wen
-//! and wem, das, der, die, du) may share a sequence. κ: the pen's position. A found boundary is
-//! right within 5 % of the shorter neighbour's duration (rounded up to whole frames, at least
-//! one), or anywhere in the pen-up travel between the two words. Each (template writer,
-//! sequence writer) is 40 sequences, segmented from the hand-cut templates alone and then
-//! learning from the batch (`segmentation::learn`: the 40 are one batch).
+//! and wem, das, der, die, du) may share a sequence. κ: the pen's position, lifted off the
+//! page while the pen is up (`features::lift_pen_ups`; the reader fills a word's pen-up
+//! intervals with straight travel, as this harness fills the gaps between words). A found
+//! boundary is right within 5 % of the shorter neighbour's duration (rounded up to whole
+//! frames, at least one), or anywhere in the pen-up travel between the two words. Each
+//! (template writer, sequence writer) is 40 sequences, segmented from the hand-cut templates
+//! alone and then learning from the batch (`segmentation::learn`: the 40 are one batch).
 //!
 //! `cargo test --release --test real_data_words -- --nocapture` prints the table the README
 //! quotes.
@@ -357,8 +359,9 @@ fn confidence_tells(t: &Tally, factor: f64) {
     );
 }
 
-/// From the hand-cut templates alone: 78.9 % across writers, 99.3 % within one (release and
-/// debug alike: all 160 sequences run in both).
+/// From the hand-cut templates alone: 88.6 % across writers, 100 % within one (release and
+/// debug alike: all 160 sequences run in both; 78.9 % and 99.3 % before κ lifted the pen off
+/// the page while it is up, `features::lift_pen_ups`).
 #[test]
 fn handwritten_words_segmented_across_writers() {
     let Some(data) = common::shared_data("handwritten_words_segmented_across_writers") else {
@@ -366,22 +369,23 @@ fn handwritten_words_segmented_across_writers() {
     };
     let (across, within) = evaluate(&data, None);
     assert_eq!(across.total, 2 * SEQUENCES * 7 / 2);
-    common::right_at_least(across.right, across.total, 0.75);
-    common::right_at_least(within.right, within.total, 0.97);
-    // Doubtful 55.8 % wrong, the others 14.8 %.
+    common::right_at_least(across.right, across.total, 0.85);
+    common::right_at_least(within.right, within.total, 0.99);
+    // Doubtful 48.3 % wrong, the others 7.2 %.
     confidence_tells(&across, 3.0);
 }
 
 /// Learning from the batch (each sequence from the sure words of the other 39 by the same
-/// writer): 90.7 % across writers, within a writer unchanged (99.3 %).
+/// writer): 95.0 % across writers (90.7 % before the pen was lifted), within a writer
+/// unchanged (100 %).
 #[test]
 fn handwritten_words_learning_from_the_batch() {
     let Some(data) = common::shared_data("handwritten_words_learning_from_the_batch") else {
         return;
     };
     let (across, within) = evaluate(&data, Some(&LearnParams::default()));
-    common::right_at_least(across.right, across.total, 0.87);
-    common::right_at_least(within.right, within.total, 0.97);
-    // Doubtful 25.0 % wrong, the others 8.1 %.
+    common::right_at_least(across.right, across.total, 0.92);
+    common::right_at_least(within.right, within.total, 0.99);
+    // Doubtful 77.8 % wrong, the others 2.6 %.
     confidence_tells(&across, 2.0);
 }

@@ -607,7 +607,7 @@ fn settings(ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
                 ("velocity weight", &mut a.velocity_weight, 0.0..=10.0, 0.01, "Weight of the normalised velocity against the position"),
                 ("position saturation", &mut a.position_saturation, 0.0..=10.0, 0.01, "A position further than about this many spreads from the mean counts as this far (0: linear)"),
                 ("velocity saturation", &mut a.velocity_saturation, 0.0..=10.0, 0.01, "A velocity above about this many RMS speeds counts as this fast (0: linear)"),
-                ("warp penalty", &mut a.warp_penalty, 0.0..=10.0, 0.001, "Extra cost of a step that runs a template faster or holds it: higher is stiffer (handwriting across writers does better at 0.1 than at the default 0.02, README)"),
+                ("warp penalty", &mut a.warp_penalty, 0.0..=10.0, 0.001, "Extra cost of a step that runs a template faster or holds it: higher is stiffer"),
                 ("unexplained cost", &mut a.unexplained_cost, 0.0..=100.0, 0.01, "Cost of a sequence sample before the first or after the last primitive"),
                 ("rest below", &mut a.rest_speed, 0.0..=10.0, 0.005, "Normalised speed under which a sample is at rest (for the confidences)"),
                 ("learned surcharge", &mut a.learned_surcharge, 0.0..=10.0, 0.005, "With \"learn from each other\": extra cost per sample of a template learned from the other prototypes, where the boundaries are placed"),

@@ -86,8 +86,7 @@ pub struct SegmentArgs {
     learned_surcharge: f64,
     /// Extra cost of each step that runs a template faster than performed or holds it
     /// inside (segmentation::refine): higher is stiffer. The default suits body movements
-    /// that styles hurry through or dwell on; handwriting across writers does better stiffer
-    /// (0.1: README).
+    /// that styles hurry through or dwell on, and handwriting across writers (README).
     #[arg(
         long,
         value_name = "COST",
