@@ -161,11 +161,13 @@ pub const PEN_LIFT_OF_SPREAD: f64 = 0.3;
 
 /// Lifts each point of κ (`dims` coordinates a frame, three a point) off the page where
 /// `pen_down` is false: by [`PEN_LIFT_OF_SPREAD`] of the point's pen-down spread, along the
-/// axis its pen-down positions vary least along (the page's normal, whichever way the page
-/// lies). A pen position alone cannot tell a stroke from the pen's travel above the page to
-/// the next one, nor the end of a word from a pen lift inside it; the lifted coordinate
-/// does, in the key features and the alignment alike, and keeps κ a position in metres.
-/// Nothing is lifted when the pen is never down or never up.
+/// normal of the plane its pen-down positions lie in (their least principal direction, as
+/// the robot's mapping finds the page, section 5.2, eq. 11: a tablet, a board or a tilted
+/// page alike), turned to the side of its largest coordinate's positive axis (a page the
+/// same way up in two recordings is lifted the same way). A pen position alone cannot tell a stroke from
+/// the pen's travel above the page to the next one, nor the end of a word from a pen lift
+/// inside it; the lifted coordinate does, in the key features and the alignment alike, and
+/// keeps κ a position in metres. Nothing is lifted when the pen is never down or never up.
 pub fn lift_pen_ups(kappa: &mut [f64], dims: usize, pen_down: &[bool]) {
     let frames = pen_down.len().min(kappa.len() / dims.max(1));
     let down = pen_down[..frames].iter().filter(|d| **d).count();
@@ -173,23 +175,34 @@ pub fn lift_pen_ups(kappa: &mut [f64], dims: usize, pen_down: &[bool]) {
         return;
     }
     for point in 0..dims / 3 {
-        let at = |f: usize, axis: usize| kappa[f * dims + point * 3 + axis];
+        let at = |f: usize| {
+            let i = f * dims + point * 3;
+            [kappa[i], kappa[i + 1], kappa[i + 2]]
+        };
         let pen_down_frames = || (0..frames).filter(|&f| pen_down[f]);
         let mean: [f64; 3] = std::array::from_fn(|axis| {
-            pen_down_frames().map(|f| at(f, axis)).sum::<f64>() / down as f64
+            pen_down_frames().map(|f| at(f)[axis]).sum::<f64>() / down as f64
         });
-        let variance: [f64; 3] = std::array::from_fn(|axis| {
-            pen_down_frames()
-                .map(|f| (at(f, axis) - mean[axis]).powi(2))
-                .sum::<f64>()
-                / down as f64
-        });
-        let normal = (0..3)
-            .min_by(|&a, &b| variance[a].total_cmp(&variance[b]))
+        let mut covariance = [[0.0; 3]; 3];
+        for f in pen_down_frames() {
+            let p = at(f);
+            for r in 0..3 {
+                for c in 0..3 {
+                    covariance[r][c] += (p[r] - mean[r]) * (p[c] - mean[c]) / down as f64;
+                }
+            }
+        }
+        let spread = (0..3).map(|a| covariance[a][a]).sum::<f64>().sqrt();
+        let (_, directions) = crate::robot::mapping::symmetric_eigen(covariance);
+        let normal = directions[2].to_array();
+        let largest = (0..3)
+            .max_by(|&a, &b| normal[a].abs().total_cmp(&normal[b].abs()))
             .unwrap_or(2);
-        let lift = PEN_LIFT_OF_SPREAD * variance.iter().sum::<f64>().sqrt();
+        let lift = PEN_LIFT_OF_SPREAD * spread * normal[largest].signum();
         for f in (0..frames).filter(|&f| !pen_down[f]) {
-            kappa[f * dims + point * 3 + normal] += lift;
+            for (axis, n) in normal.iter().enumerate() {
+                kappa[f * dims + point * 3 + axis] += lift * n;
+            }
         }
     }
 }
@@ -812,11 +825,33 @@ mod tests {
                         0.0
                     };
                     assert!(
-                        (lifted - expected).abs() < 1e-12,
+                        (lifted - expected).abs() < 1e-9,
                         "page {page:?}, frame {f}, axis {c}: {lifted} against {expected}"
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_tilted_page_is_lifted_along_its_normal() {
+        // The circle of `written_on` on a page turned 35° about x: its normal is (0, -sin,
+        // cos) turned the same way.
+        let flat = written_on([0, 1, 2]);
+        let (sin, cos) = 35f64.to_radians().sin_cos();
+        let turn = |p: &[f64]| [p[0], cos * p[1] - sin * p[2], sin * p[1] + cos * p[2]];
+        let positions: Vec<f64> = flat.positions_m().chunks_exact(3).flat_map(turn).collect();
+        let tilted = Motion::new("tilted", 100.0, vec!["pen".into()], positions, None)
+            .unwrap()
+            .with_pen_down(flat.pen_down().unwrap().to_vec())
+            .unwrap();
+        let lifted = |m: &Motion| {
+            let specs = parse_point_specs(m, &["pen"]).unwrap();
+            reduced_trajectory(m, &specs).unwrap()
+        };
+        let expected: Vec<f64> = lifted(&flat).chunks_exact(3).flat_map(turn).collect();
+        for (a, b) in lifted(&tilted).iter().zip(&expected) {
+            assert!((a - b).abs() < 1e-9, "{a} against {b}");
         }
     }
 
