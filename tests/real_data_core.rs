@@ -12,7 +12,7 @@ use hstmm::features::{parse_point_specs, reduced_trajectory};
 use hstmm::formats::read_file;
 use hstmm::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
 use hstmm::rotation_blend::RotationModel;
-use hstmm::segmentation::{segment_sequence, templates_from_cuts, SegmentationParams};
+use hstmm::segmentation::{segment, SegmentationParams};
 use hstmm::Motion;
 
 fn walk(data: &Path, style: &str) -> Motion {
@@ -220,11 +220,13 @@ fn handwriting_is_segmented_into_letters_and_morphed_letter_by_letter() {
     let mut params = SegmentationParams::default();
     params.features.savgol.window_s = 0.1;
     params.features.min_speed = 0.001;
-    let templates =
-        templates_from_cuts(&pen_kappa(&gs), 3, gs.fps(), &cuts(GS_HOTEL_CUTS), &params).unwrap();
+    let template = pen_kappa(&gs);
     let mut found = Vec::new();
     for (name, seq) in [("gs", &gs2), ("ht", &ht)] {
-        let result = segment_sequence(&templates, &pen_kappa(seq), 3, seq.fps(), &params).unwrap();
+        // By alignment, as the CLI's `segment` and the editor do (eqs. 1-4 alone put ht's H
+        // at its third stroke now that the pen lifts are key features; the README).
+        let cut = cuts(GS_HOTEL_CUTS);
+        let result = segment(&template, &cut, &pen_kappa(seq), 3, seq.fps(), &params).unwrap();
         let s = &result.segments;
         eprintln!(
             "{name}: letters at {:?}",
