@@ -164,10 +164,11 @@ pub const PEN_LIFT_OF_SPREAD: f64 = 0.3;
 /// normal of the plane its pen-down positions lie in (their least principal direction, as
 /// the robot's mapping finds the page, section 5.2, eq. 11: a tablet, a board or a tilted
 /// page alike), turned to the side of its largest coordinate's positive axis (a page the
-/// same way up in two recordings is lifted the same way). A pen position alone cannot tell a stroke from
-/// the pen's travel above the page to the next one, nor the end of a word from a pen lift
-/// inside it; the lifted coordinate does, in the key features and the alignment alike, and
-/// keeps κ a position in metres. Nothing is lifted when the pen is never down or never up.
+/// same way up in two recordings is lifted the same way). A pen position alone cannot tell
+/// a stroke from the pen's travel above the page to the next one, nor the end of a word
+/// from a pen lift inside it; the lifted coordinate does, in the key features and the
+/// alignment alike, and keeps κ a position in metres. Nothing is lifted when the pen is
+/// never down or never up.
 pub fn lift_pen_ups(kappa: &mut [f64], dims: usize, pen_down: &[bool]) {
     let frames = pen_down.len().min(kappa.len() / dims.max(1));
     let down = pen_down[..frames].iter().filter(|d| **d).count();
