@@ -83,15 +83,14 @@ mod tests {
         assert_eq!(job.wait(), Some(42));
         assert_eq!(job.fraction(), 1.0);
         let dead: Job<i32> = Job::spawn("d".to_string(), 1, |_| panic!("worker failed"));
-        std::thread::sleep(std::time::Duration::from_millis(50));
-        let mut seen = None;
-        for _ in 0..100 {
-            if let Some(r) = dead.poll() {
-                seen = Some(r);
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(10));
-        }
-        assert_eq!(seen, Some(None), "a thread that died reports no result");
+        // Waiting ends when the thread has unwound (however long printing its backtrace takes
+        // on a loaded machine: a polling loop with a time budget failed in CI); then polling
+        // reports it died without a result.
+        assert_eq!(dead.wait(), None);
+        assert_eq!(
+            dead.poll(),
+            Some(None),
+            "a thread that died reports no result"
+        );
     }
 }
