@@ -176,25 +176,15 @@ pub fn lift_pen_ups(kappa: &mut [f64], dims: usize, pen_down: &[bool]) {
         return;
     }
     for point in 0..dims / 3 {
-        let at = |f: usize| {
-            let i = f * dims + point * 3;
-            [kappa[i], kappa[i + 1], kappa[i + 2]]
-        };
-        let pen_down_frames = || (0..frames).filter(|&f| pen_down[f]);
-        let mean: [f64; 3] = std::array::from_fn(|axis| {
-            pen_down_frames().map(|f| at(f)[axis]).sum::<f64>() / down as f64
-        });
-        let mut covariance = [[0.0; 3]; 3];
-        for f in pen_down_frames() {
-            let p = at(f);
-            for r in 0..3 {
-                for c in 0..3 {
-                    covariance[r][c] += (p[r] - mean[r]) * (p[c] - mean[c]) / down as f64;
-                }
-            }
-        }
-        let spread = (0..3).map(|a| covariance[a][a]).sum::<f64>().sqrt();
-        let (_, directions) = crate::robot::mapping::symmetric_eigen(covariance);
+        let on_page: Vec<glam::DVec3> = (0..frames)
+            .filter(|&f| pen_down[f])
+            .map(|f| {
+                let i = f * dims + point * 3;
+                glam::DVec3::new(kappa[i], kappa[i + 1], kappa[i + 2])
+            })
+            .collect();
+        let (_, variances, directions) = crate::robot::mapping::principal_components(&on_page);
+        let spread = variances.iter().sum::<f64>().max(0.0).sqrt();
         let normal = directions[2].to_array();
         let largest = (0..3)
             .max_by(|&a, &b| normal[a].abs().total_cmp(&normal[b].abs()))

@@ -87,19 +87,9 @@ pub fn map_path(
     if n < 2 {
         return Err(MappingError::DegeneratePath { samples: n });
     }
-    let mean = path.iter().copied().sum::<DVec3>() / n as f64;
+    // Eq. 11: principal components.
+    let (mean, values, vectors) = principal_components(path);
     let centred: Vec<DVec3> = path.iter().map(|p| *p - mean).collect();
-    // Eq. 11: principal components (eigenvectors of the covariance, by Jacobi rotations).
-    let mut cov = [[0.0f64; 3]; 3];
-    for p in &centred {
-        let a = p.to_array();
-        for r in 0..3 {
-            for c in 0..3 {
-                cov[r][c] += a[r] * a[c] / n as f64;
-            }
-        }
-    }
-    let (values, vectors) = symmetric_eigen(cov);
     if values[0] <= 1e-18 {
         return Err(MappingError::DegeneratePath { samples: n });
     }
@@ -141,6 +131,26 @@ pub fn map_path(
     };
     let target = path.iter().map(|p| mapping.apply(*p)).collect();
     Ok((mapping, target))
+}
+
+/// The mean of `points` and the principal components of their spread about it (eq. 11): the
+/// eigenvalues of their covariance in decreasing order, with its unit eigenvectors. The
+/// eigenvalues sum to the mean squared distance from the mean; the last eigenvector is the
+/// normal of the plane the points lie closest to. All zero for no points.
+pub fn principal_components(points: &[DVec3]) -> (DVec3, [f64; 3], [DVec3; 3]) {
+    let n = points.len().max(1) as f64;
+    let mean = points.iter().copied().sum::<DVec3>() / n;
+    let mut cov = [[0.0f64; 3]; 3];
+    for p in points {
+        let a = (*p - mean).to_array();
+        for r in 0..3 {
+            for c in 0..3 {
+                cov[r][c] += a[r] * a[c] / n;
+            }
+        }
+    }
+    let (values, vectors) = symmetric_eigen(cov);
+    (mean, values, vectors)
 }
 
 /// Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations; eigenvalues in
