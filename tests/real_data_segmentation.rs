@@ -33,7 +33,7 @@
 mod common;
 
 use common::concat::{join, mirrored, Joined};
-use hstmm::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
+use hstmm::features::{parse_point_specs, reduced_trajectory, reduced_trajectory_in, KappaFrame};
 use hstmm::segmentation::learn::{self, LearnParams};
 use hstmm::segmentation::{
     segment, segment_sequence, segment_with_learned_templates, segment_with_templates,
@@ -776,7 +776,7 @@ fn handwriting_across_writers_keeps_h_and_o_apart() {
     };
     let pen = |m: &Motion| {
         let s = parse_point_specs(m, &["pen"]).unwrap();
-        reduced_trajectory_in(m, &s, KappaFrame::World).unwrap()
+        reduced_trajectory(m, &s).unwrap()
     };
     let gs = word("gsaa/gsaa1007.dat");
     let mut params = SegmentationParams::default();

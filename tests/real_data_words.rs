@@ -8,9 +8,10 @@
 //! the boundaries are known, and segmented from templates cut from the same words, written
 //! the same way, by the other writer (across writers) or by the same writer in other takes
 //! (within a writer, for comparison). Words that differ in one letter (Hotel and Motel, wen
-//! and wem, das, der, die, du) may share a sequence. κ: the pen's position, lifted off the
-//! page while the pen is up (`features::lift_pen_ups`; the reader fills a word's pen-up
-//! intervals with straight travel, as this harness fills the gaps between words). A found
+//! and wem, das, der, die, du) may share a sequence. κ: the pen's position in the page's
+//! axes, lifted off the page while the pen is up (`features::in_page_axes`; the reader fills
+//! a word's pen-up intervals with straight travel, as this harness fills the gaps between
+//! words); the sequences are also moved onto other pages (a turned one, a board). A found
 //! boundary is right within 5 % of the shorter neighbour's duration (rounded up to whole
 //! frames, at least one), or anywhere in the pen-up travel between the two words. Each
 //! (template writer, sequence writer) is 40 sequences, segmented from the hand-cut templates
@@ -27,7 +28,8 @@ use std::collections::BTreeMap;
 
 use common::concat::{write_on_a_line, Joined};
 use common::synth::Rng;
-use hstmm::features::{parse_point_specs, reduced_trajectory_in, KappaFrame};
+use hstmm::features::{parse_point_specs, reduced_trajectory};
+use hstmm::motion::UpAxis;
 use hstmm::segmentation::learn::{self, LearnParams};
 use hstmm::segmentation::{
     segment_with_learned_templates, templates_from_cuts, SegmentationParams, Template,
@@ -61,9 +63,37 @@ fn load(data: &std::path::Path) -> Takes {
         .collect()
 }
 
+/// κ in the page's axes (`KappaFrame::natural` of writing).
 fn pen(m: &Motion) -> Vec<f64> {
     let s = parse_point_specs(m, &["pen"]).unwrap();
-    reduced_trajectory_in(m, &s, KappaFrame::World).unwrap()
+    reduced_trajectory(m, &s).unwrap()
+}
+
+/// Where the sequences are written: as the tablet recorded them, or moved onto another page.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Page {
+    Tablet,
+    /// The tablet turned 25° on the desk.
+    Turned,
+    /// A board in front of the writer, in a z-up capture: the tablet's y is z, its z −y.
+    Board,
+}
+
+impl Page {
+    fn apply(self, m: &Motion) -> Motion {
+        let (sin, cos) = 25f64.to_radians().sin_cos();
+        let place = |p: &[f64]| match self {
+            Page::Tablet => [p[0], p[1], p[2]],
+            Page::Turned => [cos * p[0] - sin * p[1], sin * p[0] + cos * p[1], p[2]],
+            Page::Board => [p[0], -p[2], p[1]],
+        };
+        let positions = m.positions_m().chunks_exact(3).flat_map(place).collect();
+        let mut out = m.with_positions(positions, m.present().to_vec()).unwrap();
+        if self == Page::Board {
+            out.up_axis = UpAxis::Z;
+        }
+        out
+    }
 }
 
 /// The settings handwriting is segmented with (as the "Hotel" letters are,
@@ -130,6 +160,7 @@ fn batch(
     t: usize,
     s: usize,
     params: &SegmentationParams,
+    page: Page,
 ) -> Vec<Item> {
     let mut rng = Rng(0x5EED ^ ((t * 2 + s) as u64) << 32);
     (0..SEQUENCES)
@@ -173,7 +204,8 @@ fn batch(
                 write_on_a_line(&takes, GAP_M, TRAVEL_S)
             };
             let (template, _) = written(t, &template_takes);
-            let (sequence, travels) = written(s, &sequence_takes);
+            let (mut sequence, travels) = written(s, &sequence_takes);
+            sequence.motion = page.apply(&sequence.motion);
             let templates = templates_from_cuts(
                 &pen(&template.motion),
                 3,
@@ -292,7 +324,7 @@ fn split(graded: &[(f64, bool)], threshold: f64) -> ((usize, f64), (usize, f64))
 /// Both writers' words segmented from the other's (across) and from their own other takes
 /// (within), first from the hand-cut templates alone, then learning from the batch (the
 /// sequences of one template writer and sequence writer: [`learn`]).
-fn evaluate(data: &std::path::Path, learn: Option<&LearnParams>) -> (Tally, Tally) {
+fn evaluate(data: &std::path::Path, learn: Option<&LearnParams>, page: Page) -> (Tally, Tally) {
     let takes = load(data);
     let words = shared_words(&takes);
     let params = params();
@@ -302,14 +334,14 @@ fn evaluate(data: &std::path::Path, learn: Option<&LearnParams>) -> (Tally, Tall
         for s in 0..WRITERS.len() {
             let label = format!("{} -> {}", WRITERS[t], WRITERS[s]);
             let r = run(
-                &batch(&takes, &words, t, s, &params),
+                &batch(&takes, &words, t, s, &params, page),
                 &words,
                 &params,
                 learn,
                 &label,
             );
             eprintln!(
-                "templates by {}, sequences by {}: {} of {} boundaries right ({:.1} %), {} failed",
+                "templates by {}, sequences by {} ({page:?}): {} of {} boundaries right ({:.1} %), {} failed",
                 WRITERS[t],
                 WRITERS[s],
                 r.right,
@@ -336,7 +368,7 @@ fn evaluate(data: &std::path::Path, learn: Option<&LearnParams>) -> (Tally, Tall
         let ((low, low_wrong), (high, high_wrong)) =
             split(&r.graded, hstmm::segmentation::DOUBTFUL_CONFIDENCE);
         eprintln!(
-            "handwritten words {name}{learned}: {} of {} boundaries right ({:.1} %); error in frames median {}, 90 % {}, worst {}; doubtful {low} ({low_wrong:.1} % wrong), the others {high} ({high_wrong:.1} % wrong)",
+            "handwritten words {name}{learned} ({page:?}): {} of {} boundaries right ({:.1} %); error in frames median {}, 90 % {}, worst {}; doubtful {low} ({low_wrong:.1} % wrong), the others {high} ({high_wrong:.1} % wrong)",
             r.right,
             r.total,
             pct(r.right, r.total),
@@ -359,33 +391,63 @@ fn confidence_tells(t: &Tally, factor: f64) {
     );
 }
 
-/// From the hand-cut templates alone: 88.6 % across writers, 100 % within one (release and
-/// debug alike: all 160 sequences run in both; 78.9 % and 99.3 % before κ lifted the pen off
-/// the page while it is up, `features::lift_pen_ups`).
+/// From the hand-cut templates alone: 88.2 % across writers, 100 % within one (release and
+/// debug alike: all 160 sequences run in both; 88.6 % across in the recording's axes, 78.9 %
+/// and 99.3 % before κ lifted the pen off the page while it is up, `features::lift_pen_ups`).
 #[test]
 fn handwritten_words_segmented_across_writers() {
     let Some(data) = common::shared_data("handwritten_words_segmented_across_writers") else {
         return;
     };
-    let (across, within) = evaluate(&data, None);
+    let (across, within) = evaluate(&data, None, Page::Tablet);
     assert_eq!(across.total, 2 * SEQUENCES * 7 / 2);
     common::right_at_least(across.right, across.total, 0.85);
     common::right_at_least(within.right, within.total, 0.99);
-    // Doubtful 48.3 % wrong, the others 7.2 %.
+    // Doubtful 48.3 % wrong, the others 7.6 %.
     confidence_tells(&across, 3.0);
 }
 
 /// Learning from the batch (each sequence from the sure words of the other 39 by the same
-/// writer): 95.0 % across writers (90.7 % before the pen was lifted), within a writer
-/// unchanged (100 %).
+/// writer): 95.0 % across writers (as in the recording's axes; 90.7 % before the pen was
+/// lifted), within a writer unchanged (100 %).
 #[test]
 fn handwritten_words_learning_from_the_batch() {
     let Some(data) = common::shared_data("handwritten_words_learning_from_the_batch") else {
         return;
     };
-    let (across, within) = evaluate(&data, Some(&LearnParams::default()));
+    let (across, within) = evaluate(&data, Some(&LearnParams::default()), Page::Tablet);
     common::right_at_least(across.right, across.total, 0.92);
     common::right_at_least(within.right, within.total, 0.99);
-    // Doubtful 77.8 % wrong, the others 2.6 %.
+    // Doubtful 71.4 % wrong, the others 3.3 %.
     confidence_tells(&across, 2.0);
+}
+
+/// The sequences written on a page turned 25° on the desk and on a board (a z-up capture)
+/// against the tablet's templates: κ in the page's axes makes every boundary the same as on
+/// the tablet (in the recording's axes, measured once: 85.4 % and 27.1 % across writers
+/// instead of 88.6 %, 100 % and 52.9 % within a writer).
+#[test]
+fn handwritten_words_on_other_pages_are_segmented_alike() {
+    let Some(data) = common::shared_data("handwritten_words_on_other_pages_are_segmented_alike")
+    else {
+        return;
+    };
+    let (across, within) = evaluate(&data, None, Page::Tablet);
+    for page in [Page::Turned, Page::Board] {
+        let (a, w) = evaluate(&data, None, page);
+        for (on_tablet, there) in [(&across, &a), (&within, &w)] {
+            assert_eq!(on_tablet.errors.len(), there.errors.len());
+            let alike = on_tablet
+                .errors
+                .iter()
+                .zip(&there.errors)
+                .filter(|(x, y)| x == y)
+                .count();
+            eprintln!(
+                "{page:?}: {alike} of {} boundaries where they were on the tablet",
+                there.errors.len()
+            );
+            assert_eq!(alike, there.errors.len(), "{page:?}");
+        }
+    }
 }

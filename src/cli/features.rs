@@ -29,7 +29,9 @@ pub struct FeaturesArgs {
 struct Output {
     frames: Vec<usize>,
     times_s: Vec<f64>,
-    /// κ at each key feature.
+    /// κ at each key feature, in metres: as recorded, or of writing (a file with a pen state)
+    /// in its page's axes (across, up and off the page from the pen-down mean,
+    /// `features::KappaFrame::Page`).
     values: Vec<Vec<f64>>,
 }
 

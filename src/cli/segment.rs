@@ -49,7 +49,9 @@ pub struct SegmentArgs {
     #[arg(long = "also", value_name = "FILE=CUTS")]
     also: Vec<String>,
     /// κ in the body's frame (turned with its heading): movements match whichever way the
-    /// performers face. Use points relative to another ("Hand_R-Hips").
+    /// performers face. Use points relative to another ("Hand_R-Hips"). Without it, writing
+    /// (a file with a pen state) is compared in its page's axes, so a word matches on a tablet,
+    /// a board or a turned page; anything else as recorded.
     #[arg(long)]
     body_frame: bool,
     /// Eqs. 1-4 alone (the paper's method), without the refinement by whole trajectories.
@@ -148,7 +150,8 @@ struct Setup {
     /// One set of templates per cut example.
     sets: Vec<Vec<crate::segmentation::Template>>,
     names: Vec<String>,
-    frame: KappaFrame,
+    /// `None`: each file's [`KappaFrame::natural`].
+    frame: Option<KappaFrame>,
     params: SegmentationParams,
 }
 
@@ -158,13 +161,14 @@ fn template_set(
     path: &std::path::Path,
     cuts: &str,
     names: &[&str],
-    frame: KappaFrame,
+    frame: Option<KappaFrame>,
     params: &SegmentationParams,
 ) -> Result<Vec<crate::segmentation::Template>, CliError> {
     let (_, template) = args.read.read(path)?;
     let cuts = parse::cuts(cuts).map_err(|e| format!("{}: {e}", path.display()))?;
     let specs =
         parse_point_specs(&template, names).map_err(|e| format!("{}: {e}", path.display()))?;
+    let frame = frame.unwrap_or_else(|| KappaFrame::natural(&template));
     let kappa = reduced_trajectory_in(&template, &specs, frame)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     let dims = specs.len() * 3;
@@ -230,11 +234,8 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
         };
         return Err(format!("{option} {value}: {range}").into());
     }
-    let frame = if args.body_frame {
-        KappaFrame::Body
-    } else {
-        KappaFrame::World
-    };
+    // Unless the body's frame is asked for, each file's own (writing in its page's axes).
+    let frame = args.body_frame.then_some(KappaFrame::Body);
     let mut sets = vec![template_set(
         args,
         &args.template,
@@ -556,7 +557,10 @@ fn sequence_kappa(
     let refs: Vec<&str> = setup.names.iter().map(String::as_str).collect();
     let s_specs =
         parse_point_specs(&sequence, &refs).map_err(|e| format!("{}: {e}", path.display()))?;
-    let s_kappa = reduced_trajectory_in(&sequence, &s_specs, setup.frame)
+    let frame = setup
+        .frame
+        .unwrap_or_else(|| KappaFrame::natural(&sequence));
+    let s_kappa = reduced_trajectory_in(&sequence, &s_specs, frame)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok((s_kappa, s_specs.len() * 3, sequence.fps()))
 }

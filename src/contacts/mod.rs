@@ -54,13 +54,6 @@ fn height(up: UpAxis, p: DVec3) -> f64 {
     crate::align::height(up, p.to_array())
 }
 
-fn up_vector(up: UpAxis) -> DVec3 {
-    match up {
-        UpAxis::Y => DVec3::Y,
-        UpAxis::Z => DVec3::Z,
-    }
-}
-
 /// The 2nd percentile of `values` (the floor under a set of foot heights).
 fn low_percentile(values: &mut [f64]) -> Option<f64> {
     if values.is_empty() {
@@ -343,7 +336,7 @@ impl ContactModel {
         .0;
         let blend = (BLEND_S * self.fps).round().max(1.0) as usize;
         let min_frames = min_contact_frames(self.fps);
-        let up = up_vector(self.up);
+        let up = UpAxis::vector(self.up);
         // Per leg, per frame, the shift of its foot (metres).
         let mut shifts: Vec<Vec<DVec3>> = Vec::with_capacity(self.legs.len());
         for leg in &self.legs {

@@ -24,6 +24,16 @@ pub enum UpAxis {
     Z,
 }
 
+impl UpAxis {
+    /// The unit vector up.
+    pub fn vector(self) -> glam::DVec3 {
+        match self {
+            UpAxis::Y => glam::DVec3::Y,
+            UpAxis::Z => glam::DVec3::Z,
+        }
+    }
+}
+
 /// A labelled frame range, e.g. a word of a UNIPEN file (`.SEGMENT WORD ... "Hotel"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Label {

@@ -9,6 +9,10 @@
 //! two, where the movement stops and where it starts again. Coordinates that never move faster
 //! than `min_speed` give none. Features of all coordinates closer than `merge_s` are merged.
 
+mod page;
+
+pub use page::{in_page_axes, lift_pen_ups, page_axes, PageAxes, PEN_LIFT_OF_SPREAD};
+
 use serde::{Deserialize, Serialize};
 
 use crate::motion::Motion;
@@ -32,7 +36,8 @@ pub enum FeatureError {
 /// The axes κ's coordinates are given in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum KappaFrame {
-    /// As recorded.
+    /// As recorded (of writing, with the pen lifted off the page while it is up,
+    /// [`lift_pen_ups`]).
     #[default]
     World,
     /// Turned about the up axis by the body's heading in each frame (its left→right hip line,
@@ -40,6 +45,23 @@ pub enum KappaFrame {
     /// coordinates whichever way the performer faces or travels, and a left-hand move still
     /// differs from its mirror image. Meant for points relative to another (`Hand-Hips`).
     Body,
+    /// Of writing, each point's page ([`page_axes`]): across the line the way the writing
+    /// goes, up the page and off it, lifted off it while the pen is up ([`in_page_axes`]). A
+    /// word has the same coordinates on a tablet, a board or a page turned on the desk. A
+    /// motion without a pen state is taken as always down: the plane its points move in.
+    Page,
+}
+
+impl KappaFrame {
+    /// The frame a motion's κ is compared in unless asked otherwise: the page for writing
+    /// (a motion with a pen state), the recording's axes for anything else.
+    pub fn natural(motion: &Motion) -> Self {
+        if motion.pen_down().is_some() {
+            KappaFrame::Page
+        } else {
+            KappaFrame::World
+        }
+    }
 }
 
 /// One characteristic point, optionally relative to another (hands relative to shoulders).
@@ -81,9 +103,10 @@ pub fn parse_point_specs(motion: &Motion, names: &[&str]) -> Result<Vec<PointSpe
         .collect()
 }
 
-/// κ(t): frame-major, `3 * specs.len()` coordinates per frame, gaps bridged.
+/// κ(t): frame-major, `3 * specs.len()` coordinates per frame, gaps bridged, in the motion's
+/// [`KappaFrame::natural`] frame.
 pub fn reduced_trajectory(motion: &Motion, specs: &[PointSpec]) -> Result<Vec<f64>, FeatureError> {
-    reduced_trajectory_in(motion, specs, KappaFrame::World)
+    reduced_trajectory_in(motion, specs, KappaFrame::natural(motion))
 }
 
 /// κ(t) with its coordinates in `frame`'s axes. Of writing (a motion with a pen state) each
@@ -94,8 +117,19 @@ pub fn reduced_trajectory_in(
     frame: KappaFrame,
 ) -> Result<Vec<f64>, FeatureError> {
     let mut kappa = world_trajectory(motion, specs)?;
+    let dims = specs.len() * 3;
+    if frame == KappaFrame::Page {
+        let always = vec![true; motion.frame_count()];
+        in_page_axes(
+            &mut kappa,
+            dims,
+            motion.pen_down().unwrap_or(&always),
+            motion.up_axis.vector(),
+        );
+        return Ok(kappa);
+    }
     if let Some(pen_down) = motion.pen_down() {
-        lift_pen_ups(&mut kappa, specs.len() * 3, pen_down);
+        lift_pen_ups(&mut kappa, dims, pen_down, motion.up_axis.vector());
     }
     if frame == KappaFrame::Body {
         let heading =
@@ -103,7 +137,6 @@ pub fn reduced_trajectory_in(
                 motion: motion.name.clone(),
                 available: motion.point_names().join(", "),
             })?;
-        let dims = specs.len() * 3;
         let up = motion.up_axis;
         for (values, &h) in kappa.chunks_exact_mut(dims.max(1)).zip(&heading) {
             // The ground coordinates the heading was measured in, turned by −heading: the
@@ -149,53 +182,6 @@ fn world_trajectory(motion: &Motion, specs: &[PointSpec]) -> Result<Vec<f64>, Fe
         }
     }
     Ok(kappa)
-}
-
-/// How far the pen is lifted off the page while it is up, as a fraction of the writing's
-/// spread (the RMS distance of the pen-down positions from their mean). On the UNIPEN words
-/// of two writers segmented across writers (`tests/real_data_words.rs`, README) 0 / 0.1 /
-/// 0.2 / **0.3** / 0.5 / 1 / 2 give 78.9 / 83.9 / 87.5 / **88.6** / 90.4 / 87.9 / 83.2 % of the
-/// boundaries right, learning from the batch 90.7 / 94.6 / 96.8 / **95.0** / 96.1 / 88.6 /
-/// 88.6 %: a plateau from 0.2 to 0.5, of which this is the middle, not the best.
-pub const PEN_LIFT_OF_SPREAD: f64 = 0.3;
-
-/// Lifts each point of κ (`dims` coordinates a frame, three a point) off the page where
-/// `pen_down` is false: by [`PEN_LIFT_OF_SPREAD`] of the point's pen-down spread, along the
-/// normal of the plane its pen-down positions lie in (their least principal direction, as
-/// the robot's mapping finds the page, section 5.2, eq. 11: a tablet, a board or a tilted
-/// page alike), turned to the side of its largest coordinate's positive axis (a page the
-/// same way up in two recordings is lifted the same way). A pen position alone cannot tell
-/// a stroke from the pen's travel above the page to the next one, nor the end of a word
-/// from a pen lift inside it; the lifted coordinate does, in the key features and the
-/// alignment alike, and keeps κ a position in metres. Nothing is lifted when the pen is
-/// never down or never up.
-pub fn lift_pen_ups(kappa: &mut [f64], dims: usize, pen_down: &[bool]) {
-    let frames = pen_down.len().min(kappa.len() / dims.max(1));
-    let down = pen_down[..frames].iter().filter(|d| **d).count();
-    if down == 0 || down == frames {
-        return;
-    }
-    for point in 0..dims / 3 {
-        let on_page: Vec<glam::DVec3> = (0..frames)
-            .filter(|&f| pen_down[f])
-            .map(|f| {
-                let i = f * dims + point * 3;
-                glam::DVec3::new(kappa[i], kappa[i + 1], kappa[i + 2])
-            })
-            .collect();
-        let (_, variances, directions) = crate::robot::mapping::principal_components(&on_page);
-        let spread = variances.iter().sum::<f64>().max(0.0).sqrt();
-        let normal = directions[2].to_array();
-        let largest = (0..3)
-            .max_by(|&a, &b| normal[a].abs().total_cmp(&normal[b].abs()))
-            .unwrap_or(2);
-        let lift = PEN_LIFT_OF_SPREAD * spread * normal[largest].signum();
-        for f in (0..frames).filter(|&f| !pen_down[f]) {
-            for (axis, n) in normal.iter().enumerate() {
-                kappa[f * dims + point * 3 + axis] += lift * n;
-            }
-        }
-    }
 }
 
 /// Thresholds of the zero-velocity detection.
@@ -757,104 +743,5 @@ mod tests {
             mirrored[0],
             a[0]
         );
-    }
-
-    /// A word written on a page lying either way: a circle of 1 cm radius, the pen up for its
-    /// second quarter.
-    fn written_on(page: [usize; 3]) -> Motion {
-        let frames = 80;
-        let mut positions = Vec::new();
-        for f in 0..frames {
-            let a = std::f64::consts::TAU * f as f64 / frames as f64;
-            let mut p = [0.0; 3];
-            p[page[0]] = 0.01 * a.cos() + 0.3;
-            p[page[1]] = 0.01 * a.sin() - 0.2;
-            p[page[2]] = 0.7;
-            positions.extend(p);
-        }
-        let down = (0..frames).map(|f| !(20..40).contains(&f)).collect();
-        Motion::new("word", 100.0, vec!["pen".into()], positions, None)
-            .unwrap()
-            .with_pen_down(down)
-            .unwrap()
-    }
-
-    #[test]
-    fn the_pen_is_lifted_off_whichever_page_while_it_is_up() {
-        for page in [[0, 1, 2], [0, 2, 1], [2, 1, 0]] {
-            let m = written_on(page);
-            let specs = parse_point_specs(&m, &["pen"]).unwrap();
-            let kappa = reduced_trajectory(&m, &specs).unwrap();
-            let down = m.pen_down().unwrap();
-            // The pen-down spread of 60 of the circle's 80 points, about their mean.
-            let frames: Vec<usize> = (0..80).filter(|&f| down[f]).collect();
-            let mean: Vec<f64> = (0..3)
-                .map(|c| {
-                    frames
-                        .iter()
-                        .map(|&f| m.positions_m()[f * 3 + c])
-                        .sum::<f64>()
-                        / 60.0
-                })
-                .collect();
-            let spread = (frames
-                .iter()
-                .map(|&f| {
-                    (0..3)
-                        .map(|c| (m.positions_m()[f * 3 + c] - mean[c]).powi(2))
-                        .sum::<f64>()
-                })
-                .sum::<f64>()
-                / 60.0)
-                .sqrt();
-            for f in 0..80 {
-                for c in 0..3 {
-                    let lifted = kappa[f * 3 + c] - m.positions_m()[f * 3 + c];
-                    let expected = if !down[f] && c == page[2] {
-                        PEN_LIFT_OF_SPREAD * spread
-                    } else {
-                        0.0
-                    };
-                    assert!(
-                        (lifted - expected).abs() < 1e-9,
-                        "page {page:?}, frame {f}, axis {c}: {lifted} against {expected}"
-                    );
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn a_tilted_page_is_lifted_along_its_normal() {
-        // The circle of `written_on` on a page turned 35° about x: its normal is (0, -sin,
-        // cos) turned the same way.
-        let flat = written_on([0, 1, 2]);
-        let (sin, cos) = 35f64.to_radians().sin_cos();
-        let turn = |p: &[f64]| [p[0], cos * p[1] - sin * p[2], sin * p[1] + cos * p[2]];
-        let positions: Vec<f64> = flat.positions_m().chunks_exact(3).flat_map(turn).collect();
-        let tilted = Motion::new("tilted", 100.0, vec!["pen".into()], positions, None)
-            .unwrap()
-            .with_pen_down(flat.pen_down().unwrap().to_vec())
-            .unwrap();
-        let lifted = |m: &Motion| {
-            let specs = parse_point_specs(m, &["pen"]).unwrap();
-            reduced_trajectory(m, &specs).unwrap()
-        };
-        let expected: Vec<f64> = lifted(&flat).chunks_exact(3).flat_map(turn).collect();
-        for (a, b) in lifted(&tilted).iter().zip(&expected) {
-            assert!((a - b).abs() < 1e-9, "{a} against {b}");
-        }
-    }
-
-    #[test]
-    fn nothing_is_lifted_when_the_pen_never_changes() {
-        for down in [true, false] {
-            let m = written_on([0, 1, 2]).with_pen_down(vec![down; 80]).unwrap();
-            let specs = parse_point_specs(&m, &["pen"]).unwrap();
-            assert_eq!(
-                reduced_trajectory(&m, &specs).unwrap(),
-                m.positions_m().to_vec()
-            );
-        }
     }
 }
