@@ -75,7 +75,8 @@ enum Page {
     Tablet,
     /// The tablet turned 25° on the desk.
     Turned,
-    /// A board in front of the writer, in a z-up capture: the tablet's y is z, its z −y.
+    /// A board in front of the writer, in a z-up capture (the tablet's y is z, its z −y),
+    /// written three times as large.
     Board,
 }
 
@@ -85,7 +86,7 @@ impl Page {
         let place = |p: &[f64]| match self {
             Page::Tablet => [p[0], p[1], p[2]],
             Page::Turned => [cos * p[0] - sin * p[1], sin * p[0] + cos * p[1], p[2]],
-            Page::Board => [p[0], -p[2], p[1]],
+            Page::Board => [3.0 * p[0], -3.0 * p[2], 3.0 * p[1]],
         };
         let positions = m.positions_m().chunks_exact(3).flat_map(place).collect();
         let mut out = m.with_positions(positions, m.present().to_vec()).unwrap();
@@ -422,10 +423,11 @@ fn handwritten_words_learning_from_the_batch() {
     confidence_tells(&across, 2.0);
 }
 
-/// The sequences written on a page turned 25° on the desk and on a board (a z-up capture)
-/// against the tablet's templates: κ in the page's axes makes every boundary the same as on
-/// the tablet (in the recording's axes, measured once: 85.4 % and 27.1 % across writers
-/// instead of 88.6 %, 100 % and 52.9 % within a writer).
+/// The sequences written on a page turned 25° on the desk and on a board (a z-up capture,
+/// three times as large) against the tablet's templates: κ in the page's axes makes every
+/// boundary the same as on the tablet (in the recording's axes, measured once: 85.4 % and
+/// 36.4 % across writers instead of 88.6 %, 100 % and 55.7 % within a writer; 131 and 7 of
+/// the 280 boundaries across writers where they were on the tablet).
 #[test]
 fn handwritten_words_on_other_pages_are_segmented_alike() {
     let Some(data) = common::shared_data("handwritten_words_on_other_pages_are_segmented_alike")
