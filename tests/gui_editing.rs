@@ -273,9 +273,33 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     for proposal in &app.session.proposals.list {
         near_truth(proposal, &truth[proposal.prototype]);
         assert_eq!(proposal.curves.len(), 4, "a δ curve per primitive");
+        // With the guessed points (head, hands and feet relative to the pelvis, in the body's
+        // frame) every boundary (the middle of any pause between two primitives) is within 5
+        // frames (2-4 when measured) and sure.
+        for (b, pair) in proposal.cuts.windows(2).enumerate() {
+            let found = hstmm::segmentation::boundary_frame(pair[0].1, pair[1].0);
+            let truth = truth[proposal.prototype][b + 1].0;
+            assert!(found.abs_diff(truth) <= 5, "{found} vs {truth}");
+        }
+        assert!(
+            proposal.boundary_confidences.iter().all(|&c| c >= 0.99),
+            "{:?}",
+            proposal.boundary_confidences
+        );
     }
-    // Doubtful boundaries are listed (and marked red on the timeline) as the core finds them:
-    // at the default threshold, then all of them at 1.
+    // With the points guessed before (hands relative to the shoulders, feet to the pelvis and
+    // the pelvis itself, as recorded) some boundaries are less sure: doubtful boundaries are
+    // listed (and marked red on the timeline) as the core finds them, at the default
+    // threshold, then all of them at 1.
+    let former: Vec<String> = ["RFIN-RSHO", "LFIN-LSHO", "RTOE-LASI", "LTOE-LASI", "LASI"]
+        .map(String::from)
+        .to_vec();
+    h.state_mut()
+        .edit(hstmm::editor::command::Command::SetCharacteristicPoints(
+            former,
+        ));
+    h.run();
+    segment_automatically(&mut h);
     let names = ["walk_sad", "walk_neutral", "walk_happy"];
     let listed = |app: &hstmm::app::HstmmApp, threshold: f64| -> Vec<String> {
         let primitives = &app.editor.project.primitive_names;

@@ -1,9 +1,10 @@
 //! `hstmm segment TEMPLATE --cuts ... --points ... SEQUENCE... [--also FILE=CUTS]...
-//! [--body-frame] [--first-stage] [--json | --jsonl] [--curves] [--jobs N]`: automatic
-//! segmentation of sequences from hand-cut templates by aligning whole trajectories (section
-//! 2.2's task; `--first-stage`: eqs. 1-4 alone), with a confidence for every primitive and
-//! boundary; many sequences are segmented on all cores, one JSON line each (a file that fails
-//! is `{file, error}` and the rest go on), with a progress bar on stderr when it is a terminal.
+//! [--body-frame | --world-frame] [--first-stage] [--json | --jsonl] [--curves] [--jobs N]`:
+//! automatic segmentation of sequences from hand-cut templates by aligning whole trajectories
+//! (section 2.2's task; `--first-stage`: eqs. 1-4 alone), with a confidence for every
+//! primitive and boundary; many sequences are segmented on all cores, one JSON line each (a
+//! file that fails is `{file, error}` and the rest go on), with a progress bar on stderr when
+//! it is a terminal.
 
 use super::error::CliError;
 use std::path::PathBuf;
@@ -49,11 +50,16 @@ pub struct SegmentArgs {
     #[arg(long = "also", value_name = "FILE=CUTS")]
     also: Vec<String>,
     /// κ in the body's frame (turned with its heading): movements match whichever way the
-    /// performers face. Use points relative to another ("Hand_R-Hips"). Without it, writing
-    /// (a file with a pen state) is compared in its page's axes, so a word matches on a tablet,
-    /// a board or a turned page; anything else as recorded.
-    #[arg(long)]
+    /// performers face. Without it or --world-frame, each file's natural frame: writing (a
+    /// file with a pen state) in its page's axes, so a word matches on a tablet, a board or a
+    /// turned page; a body whose points are all relative to another ("Hand_R-Hips") in its
+    /// own frame; anything else as recorded.
+    #[arg(long, conflicts_with = "world_frame")]
     body_frame: bool,
+    /// κ as recorded, in the files' own axes (where the takes all face one way and which way
+    /// tells movements apart).
+    #[arg(long)]
+    world_frame: bool,
     /// Eqs. 1-4 alone (the paper's method), without the refinement by whole trajectories.
     #[arg(long)]
     first_stage: bool,
@@ -168,7 +174,7 @@ fn template_set(
     let cuts = parse::cuts(cuts).map_err(|e| format!("{}: {e}", path.display()))?;
     let specs =
         parse_point_specs(&template, names).map_err(|e| format!("{}: {e}", path.display()))?;
-    let frame = frame.unwrap_or_else(|| KappaFrame::natural(&template));
+    let frame = frame.unwrap_or_else(|| KappaFrame::natural(&template, &specs));
     let kappa = reduced_trajectory_in(&template, &specs, frame)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     let dims = specs.len() * 3;
@@ -234,8 +240,12 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
         };
         return Err(format!("{option} {value}: {range}").into());
     }
-    // Unless the body's frame is asked for, each file's own (writing in its page's axes).
-    let frame = args.body_frame.then_some(KappaFrame::Body);
+    // Unless a frame is asked for, each file's natural one (KappaFrame::natural).
+    let frame = if args.body_frame {
+        Some(KappaFrame::Body)
+    } else {
+        args.world_frame.then_some(KappaFrame::World)
+    };
     let mut sets = vec![template_set(
         args,
         &args.template,
@@ -559,7 +569,7 @@ fn sequence_kappa(
         parse_point_specs(&sequence, &refs).map_err(|e| format!("{}: {e}", path.display()))?;
     let frame = setup
         .frame
-        .unwrap_or_else(|| KappaFrame::natural(&sequence));
+        .unwrap_or_else(|| KappaFrame::natural(&sequence, &s_specs));
     let s_kappa = reduced_trajectory_in(&sequence, &s_specs, frame)
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok((s_kappa, s_specs.len() * 3, sequence.fps()))

@@ -285,6 +285,7 @@ const HAND: &[&str] = &["fin", "hand", "han", "wrist", "wr"];
 const SHOULDER: &[&str] = &["shoulder", "sho", "clavicle", "clav"];
 const FOOT: &[&str] = &["toe", "foot", "ank", "ankle", "heel", "hee"];
 const ROOT: &[&str] = &["hips", "pelvis", "lasi", "sacr", "root", "hip"];
+const HEAD: &[&str] = &["head", "fhd", "forehead"];
 
 /// Side and the rest of a point name, lower case without separators: `RFIN` → (Right, "fin"),
 /// `Hand_L` → (Left, "hand"), `LeftFoot` → (Left, "foot").
@@ -341,7 +342,13 @@ fn find(motion: &Motion, side: Option<Side>, part: &[&str]) -> Option<String> {
 }
 
 /// Characteristic points guessed from point names: for writing the pen or finger; for a body
-/// both hands relative to their shoulders, both feet and the pelvis; else the first point.
+/// with a root (hips, pelvis) its head and both hands and feet relative to it, compared in the
+/// body's frame ([`crate::features::KappaFrame::natural`]), as the real cross-style evaluation
+/// cuts them (`tests/real_data_segmentation.rs`, with the toes: 655 of 735 boundaries right
+/// from one style, the same with the sequences turned 137°, 699 learning from the batch; the
+/// previous guess, hands relative to the shoulders, feet to the pelvis and the pelvis itself,
+/// as recorded: 659 as recorded, **139** turned); for a body without one both hands relative
+/// to their shoulders and both feet; else the first point.
 pub fn default_points(motion: &Motion) -> Vec<String> {
     let hand = |side| find(motion, Some(side), HAND);
     if motion.pen_down().is_some() {
@@ -357,30 +364,31 @@ pub fn default_points(motion: &Motion) -> Vec<String> {
             return vec![h];
         }
     }
-    let mut out = Vec::new();
-    for side in [Side::Right, Side::Left] {
-        if let Some(h) = hand(side) {
-            match find(motion, Some(side), SHOULDER) {
-                Some(s) => out.push(format!("{h}-{s}")),
-                None => out.push(h),
-            }
-        }
-    }
     let root = find(motion, None, ROOT);
-    for side in [Side::Right, Side::Left] {
-        if let Some(f) = find(motion, Some(side), FOOT) {
-            match &root {
-                Some(r) => out.push(format!("{f}-{r}")),
-                None => out.push(f),
+    let feet = [Side::Right, Side::Left].map(|side| find(motion, Some(side), FOOT));
+    let mut out = Vec::new();
+    if let Some(r) = &root {
+        let head = find(motion, None, HEAD).or_else(|| find(motion, Some(Side::Right), HEAD));
+        let hands = [Side::Right, Side::Left].map(hand);
+        for point in std::iter::once(head).chain(hands).chain(feet).flatten() {
+            if point != *r {
+                out.push(format!("{point}-{r}"));
             }
         }
-    }
-    if let Some(r) = root {
-        out.push(r);
+    } else {
+        for side in [Side::Right, Side::Left] {
+            if let Some(h) = hand(side) {
+                match find(motion, Some(side), SHOULDER) {
+                    Some(s) => out.push(format!("{h}-{s}")),
+                    None => out.push(h),
+                }
+            }
+        }
+        out.extend(feet.into_iter().flatten());
     }
     if out.is_empty() {
-        if let Some(first) = motion.point_names().first() {
-            out.push(first.clone());
+        if let Some(first) = root.or_else(|| motion.point_names().first().cloned()) {
+            out.push(first);
         }
     }
     out
@@ -466,14 +474,29 @@ mod tests {
         assert_eq!(side_and_part("LeftFoot"), (Some(Side::Left), "foot".into()));
         assert_eq!(side_and_part("RHand"), (Some(Side::Right), "hand".into()));
         assert_eq!(side_and_part("Hips").0, None);
-        let vicon = motion(&["LSHO", "RSHO", "LFIN", "RFIN", "LASI", "RTOE", "LTOE"]);
+        let vicon = motion(&[
+            "LFHD", "RFHD", "LSHO", "RSHO", "LFIN", "RFIN", "LASI", "RTOE", "LTOE",
+        ]);
         assert_eq!(
             default_points(&vicon),
-            ["RFIN-RSHO", "LFIN-LSHO", "RTOE-LASI", "LTOE-LASI", "LASI"]
+            [
+                "RFHD-LASI",
+                "RFIN-LASI",
+                "LFIN-LASI",
+                "RTOE-LASI",
+                "LTOE-LASI"
+            ]
+        );
+        // Without a root: hands relative to their shoulders, and the feet.
+        let rootless = motion(&["LSHO", "RSHO", "LFIN", "RFIN", "RTOE", "LTOE"]);
+        assert_eq!(
+            default_points(&rootless),
+            ["RFIN-RSHO", "LFIN-LSHO", "RTOE", "LTOE"]
         );
         let bandai = motion(&[
             "joint_Root",
             "Hips",
+            "Head",
             "Shoulder_R",
             "Hand_R",
             "Shoulder_L",
@@ -481,14 +504,15 @@ mod tests {
             "Foot_R",
             "Foot_L",
         ]);
+        // The evaluation's points (`tests/real_data_segmentation.rs`).
         assert_eq!(
             default_points(&bandai),
             [
-                "Hand_R-Shoulder_R",
-                "Hand_L-Shoulder_L",
+                "Head-Hips",
+                "Hand_R-Hips",
+                "Hand_L-Hips",
                 "Foot_R-Hips",
-                "Foot_L-Hips",
-                "Hips"
+                "Foot_L-Hips"
             ]
         );
         assert_eq!(default_points(&motion(&["a", "b"])), ["a"]);

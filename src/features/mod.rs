@@ -53,11 +53,20 @@ pub enum KappaFrame {
 }
 
 impl KappaFrame {
-    /// The frame a motion's κ is compared in unless asked otherwise: the page for writing
-    /// (a motion with a pen state), the recording's axes for anything else.
-    pub fn natural(motion: &Motion) -> Self {
+    /// The frame κ of `specs` is compared in unless asked otherwise: of writing (a motion with
+    /// a pen state) its page; of a body (a left/right pair of hips or shoulders,
+    /// [`crate::align::side_pair`]) whose points are all relative to another (`Hand_R-Hips`:
+    /// the body's own movement, not where it goes) the body's frame, so that takes facing or
+    /// travelling other ways match; else the recording's axes (an absolute point is where the
+    /// body goes, in the room).
+    pub fn natural(motion: &Motion, specs: &[PointSpec]) -> Self {
         if motion.pen_down().is_some() {
             KappaFrame::Page
+        } else if !specs.is_empty()
+            && specs.iter().all(|s| s.relative_to.is_some())
+            && crate::align::side_pair(motion).is_some()
+        {
+            KappaFrame::Body
         } else {
             KappaFrame::World
         }
@@ -106,7 +115,7 @@ pub fn parse_point_specs(motion: &Motion, names: &[&str]) -> Result<Vec<PointSpe
 /// κ(t): frame-major, `3 * specs.len()` coordinates per frame, gaps bridged, in the motion's
 /// [`KappaFrame::natural`] frame.
 pub fn reduced_trajectory(motion: &Motion, specs: &[PointSpec]) -> Result<Vec<f64>, FeatureError> {
-    reduced_trajectory_in(motion, specs, KappaFrame::natural(motion))
+    reduced_trajectory_in(motion, specs, KappaFrame::natural(motion, specs))
 }
 
 /// κ(t) with its coordinates in `frame`'s axes. Of writing (a motion with a pen state) each
