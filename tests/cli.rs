@@ -1016,3 +1016,101 @@ fn segment_learns_from_a_batch_of_real_takes() {
     assert_eq!(total, (actions.len() - 1) * styles.len());
     assert!(4 * right >= 3 * total, "{right} of {total} within 0.5 s");
 }
+
+/// Points all relative to another are compared in the body's frame unless `--world-frame` is
+/// given: a real sequence turned 137° about the vertical is segmented from an unturned
+/// template as `--body-frame` segments it, and as recorded it is not.
+#[test]
+fn segment_compares_a_body_in_its_own_frame_by_default() {
+    let Some(data) = common::shared_data("segment_compares_a_body_in_its_own_frame_by_default")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let joined = |style: &str| {
+        let takes: Vec<hstmm::Motion> = ["bye", "bow", "byebye"]
+            .iter()
+            .map(|a| {
+                let path = data.join(format!("bandai-actions/data/dataset-1_{a}_{style}_001.bvh"));
+                hstmm::formats::read_file(&path).unwrap().1
+            })
+            .collect();
+        common::concat::join(&takes, 0.3)
+    };
+    let template = joined("angry");
+    let sequence = joined("proud");
+    let (a, b) = common::concat::ground_axes(&sequence.motion);
+    let (sin, cos) = 137f64.to_radians().sin_cos();
+    let positions: Vec<f64> = sequence
+        .motion
+        .positions_m()
+        .chunks_exact(3)
+        .flat_map(|p| {
+            let mut q = [p[0], p[1], p[2]];
+            q[a] = cos * p[a] - sin * p[b];
+            q[b] = sin * p[a] + cos * p[b];
+            q
+        })
+        .collect();
+    let turned = sequence
+        .motion
+        .with_positions(positions, sequence.motion.present().to_vec())
+        .unwrap();
+    let t = write_csv(dir.path(), "angry.csv", &template.motion);
+    let s = write_csv(dir.path(), "proud_turned.csv", &turned);
+    let cuts = cuts_arg(&template.cuts);
+    let run = |frame: &[&str]| {
+        let mut args = vec![
+            "segment",
+            &t,
+            "--cuts",
+            &cuts,
+            "--points",
+            "Head-Hips,Hand_L-Hips,Hand_R-Hips,Foot_L-Hips,Foot_R-Hips",
+            &s,
+            "--json",
+        ];
+        args.extend(frame);
+        let out = hstmm(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        j["boundaries"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b["frame"].as_i64().unwrap())
+            .collect::<Vec<i64>>()
+    };
+    let natural = run(&[]);
+    assert_eq!(natural, run(&["--body-frame"]));
+    let within = |frames: &[i64]| {
+        frames
+            .iter()
+            .zip(&sequence.cuts[1..])
+            .filter(|(f, t)| (**f - t.0 as i64).abs() <= 15)
+            .count()
+    };
+    eprintln!(
+        "natural {natural:?}, as recorded {:?}, joined at {:?}",
+        run(&["--world-frame"]),
+        &sequence.cuts[1..]
+    );
+    assert_eq!(within(&natural), 2, "{natural:?} vs {:?}", sequence.cuts);
+    assert_ne!(natural, run(&["--world-frame"]));
+    let both = hstmm(&[
+        "segment",
+        &t,
+        "--cuts",
+        &cuts,
+        "--points",
+        "Head-Hips",
+        &s,
+        "--body-frame",
+        "--world-frame",
+    ]);
+    assert_eq!(both.status.code(), Some(2));
+}
