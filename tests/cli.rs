@@ -1039,23 +1039,7 @@ fn segment_compares_a_body_in_its_own_frame_by_default() {
     };
     let template = joined("angry");
     let sequence = joined("proud");
-    let (a, b) = common::concat::ground_axes(&sequence.motion);
-    let (sin, cos) = 137f64.to_radians().sin_cos();
-    let positions: Vec<f64> = sequence
-        .motion
-        .positions_m()
-        .chunks_exact(3)
-        .flat_map(|p| {
-            let mut q = [p[0], p[1], p[2]];
-            q[a] = cos * p[a] - sin * p[b];
-            q[b] = sin * p[a] + cos * p[b];
-            q
-        })
-        .collect();
-    let turned = sequence
-        .motion
-        .with_positions(positions, sequence.motion.present().to_vec())
-        .unwrap();
+    let turned = common::concat::turned(&sequence.motion, 137.0, [0.0, 0.0]);
     let t = write_csv(dir.path(), "angry.csv", &template.motion);
     let s = write_csv(dir.path(), "proud_turned.csv", &turned);
     let cuts = cuts_arg(&template.cuts);

@@ -840,16 +840,7 @@ const TRANSFORMS: [Transform; 6] = [
     Transform {
         name: "turned 137° about the vertical and moved 3 m",
         undone: true,
-        apply: |m| {
-            let (a, b) = common::concat::ground_axes(m);
-            let (sin, cos) = 137f64.to_radians().sin_cos();
-            moved(m, &mut |_, _, mut q| {
-                let (x, y) = (q[a], q[b]);
-                q[a] = cos * x - sin * y + 3.0;
-                q[b] = sin * x + cos * y - 1.0;
-                Some(q)
-            })
-        },
+        apply: |m| common::concat::turned(m, 137.0, [3.0, -1.0]),
     },
     Transform {
         name: "a smaller figure (0.8 times the size)",

@@ -21,6 +21,24 @@ pub fn ground_axes(m: &Motion) -> (usize, usize) {
     }
 }
 
+/// `m` turned by `degrees` about the up axis through the origin, then moved by `moved_m` along
+/// the two ground axes ([`ground_axes`]).
+pub fn turned(m: &Motion, degrees: f64, moved_m: [f64; 2]) -> Motion {
+    let (a, b) = ground_axes(m);
+    let (sin, cos) = degrees.to_radians().sin_cos();
+    let positions = m
+        .positions_m()
+        .chunks_exact(3)
+        .flat_map(|p| {
+            let mut q = [p[0], p[1], p[2]];
+            q[a] = cos * p[a] - sin * p[b] + moved_m[0];
+            q[b] = sin * p[a] + cos * p[b] + moved_m[1];
+            q
+        })
+        .collect();
+    m.with_positions(positions, m.present().to_vec()).unwrap()
+}
+
 fn root_index(m: &Motion) -> usize {
     m.point_index("Hips").unwrap_or(0)
 }
