@@ -294,11 +294,13 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
     let former: Vec<String> = ["RFIN-RSHO", "LFIN-LSHO", "RTOE-LASI", "LTOE-LASI", "LASI"]
         .map(String::from)
         .to_vec();
+    h.get_by_label("compared in the body's frame");
     h.state_mut()
         .edit(hstmm::editor::command::Command::SetCharacteristicPoints(
             former,
         ));
     h.run();
+    h.get_by_label("compared as recorded");
     segment_automatically(&mut h);
     let names = ["walk_sad", "walk_neutral", "walk_happy"];
     let listed = |app: &hstmm::app::HstmmApp, threshold: f64| -> Vec<String> {

@@ -144,6 +144,7 @@ fn a_unipen_word_is_segmented_from_a_hand_cut_template_and_delta_is_inspected() 
         h.state().diagnostics.errors
     );
     assert_eq!(h.state().characteristic_points(), ["pen"]);
+    h.get_by_label("compared in the page's axes");
     h.get_by_label("Segment automatically").click_accesskit();
     h.run();
     h.state_mut().wait_for_background();
