@@ -295,6 +295,13 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
         .map(String::from)
         .to_vec();
     h.get_by_label("compared in the body's frame");
+    // A point the figures do not have: the panel says so.
+    h.state_mut()
+        .edit(hstmm::editor::command::Command::SetCharacteristicPoints(
+            vec!["RFIN-Nose".into()],
+        ));
+    h.run();
+    h.get_by_label_contains("no point named \"RFIN-Nose\"");
     h.state_mut()
         .edit(hstmm::editor::command::Command::SetCharacteristicPoints(
             former,
