@@ -29,9 +29,10 @@ pub struct FeaturesArgs {
 struct Output {
     frames: Vec<usize>,
     times_s: Vec<f64>,
-    /// κ at each key feature, in metres: as recorded, or of writing (a file with a pen state)
-    /// in its page's axes (across, up and off the page from the pen-down mean,
-    /// `features::KappaFrame::Page`).
+    /// κ at each key feature, in metres, in the file's natural frame
+    /// (`features::KappaFrame::natural`): of writing its page's axes (across, up and off the
+    /// page from the pen-down mean), of a body whose points are all relative to another its
+    /// own frame (turned with its heading), else as recorded.
     values: Vec<Vec<f64>>,
 }
 
