@@ -166,9 +166,37 @@ fn crops_agree(a: &[f64], b: &[f64]) -> bool {
     })
 }
 
+/// κ of the evaluation's points in the body's frame: what is segmented, unless
+/// [`Points::Guessed`], and always what the rest and the crops are read from.
 fn kappa(m: &Motion) -> Vec<f64> {
     let specs = parse_point_specs(m, &POINTS).unwrap();
     reduced_trajectory_in(m, &specs, KappaFrame::Body).unwrap()
+}
+
+/// The characteristic points the sequences are segmented with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Points {
+    /// [`POINTS`] in the body's frame.
+    Evaluation,
+    /// What the editor guesses from the point names
+    /// (`editor::auto_segment::default_points`: the head, hands and toes relative to the
+    /// hips), in their natural frame (the body's) as the editor and `segment` compare them.
+    Guessed,
+}
+
+impl Points {
+    /// κ of `m` and its coordinates a frame.
+    fn kappa(self, m: &Motion) -> (Vec<f64>, usize) {
+        match self {
+            Points::Evaluation => (kappa(m), DIMS),
+            Points::Guessed => {
+                let names = hstmm::editor::auto_segment::default_points(m);
+                let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+                let specs = parse_point_specs(m, &refs).unwrap();
+                (reduced_trajectory(m, &specs).unwrap(), specs.len() * 3)
+            }
+        }
+    }
 }
 
 /// Per frame, whether every characteristic point moves slower than the rest speed.
@@ -215,11 +243,11 @@ fn evaluate(
     learned: &[Vec<Template>],
     sequence: &Joined,
     actions: &[usize],
+    points: Points,
 ) -> Outcome {
-    let dims = POINTS.len() * 3;
     let fps = sequence.motion.fps();
     let params = SegmentationParams::default();
-    let k = kappa(&sequence.motion);
+    let (k, dims) = points.kappa(&sequence.motion);
     // Eqs. 1-4 alone with the first set, for comparison.
     let first_stage = segment_sequence(&sets[0], &k, dims, fps, &params);
     let both_waves = actions.contains(&1) && actions.contains(&10);
@@ -240,7 +268,7 @@ fn evaluate(
             };
         }
     };
-    let rest = at_rest(&k, dims, fps);
+    let rest = at_rest(&kappa(&sequence.motion), DIMS, fps);
     let mut outcome = Outcome {
         right: 0,
         total: 0,
@@ -375,14 +403,19 @@ struct Item {
 /// ([`learn`]): each sequence segmented with its hand-cut sets, the sure primitives' examples
 /// kept per action, and each sequence given the others' best, its first hand-cut set standing
 /// in where an action has too few. Nothing here sees the truth.
-fn learned_sets(batch: &[Item], p: &LearnParams) -> Vec<Vec<Vec<Template>>> {
+fn learned_sets(batch: &[Item], p: &LearnParams, points: Points) -> Vec<Vec<Vec<Template>>> {
     let params = SegmentationParams::default();
-    let kappas: Vec<Vec<f64>> = batch.iter().map(|i| kappa(&i.sequence.motion)).collect();
+    let (kappas, dims): (Vec<Vec<f64>>, Vec<usize>) = batch
+        .iter()
+        .map(|i| points.kappa(&i.sequence.motion))
+        .unzip();
     let fps = |i: usize| batch[i].sequence.motion.fps();
     let found: Vec<_> = batch
         .iter()
         .enumerate()
-        .map(|(i, item)| segment_with_templates(&item.sets, &kappas[i], DIMS, fps(i), &params).ok())
+        .map(|(i, item)| {
+            segment_with_templates(&item.sets, &kappas[i], dims[i], fps(i), &params).ok()
+        })
         .collect();
     let first_round = found
         .iter()
@@ -390,8 +423,14 @@ fn learned_sets(batch: &[Item], p: &LearnParams) -> Vec<Vec<Vec<Template>>> {
         .map(|(r, item)| r.as_ref().map(|r| (r, item.actions.as_slice())));
     let learned = learn::Learned::from_first_round(first_round, p, |e| {
         Some(
-            learn::example_template(&kappas[e.sequence], DIMS, fps(e.sequence), e, &params)
-                .unwrap(),
+            learn::example_template(
+                &kappas[e.sequence],
+                dims[e.sequence],
+                fps(e.sequence),
+                e,
+                &params,
+            )
+            .unwrap(),
         )
     });
     batch
@@ -408,7 +447,7 @@ fn learned_sets(batch: &[Item], p: &LearnParams) -> Vec<Vec<Vec<Template>>> {
 /// Per template style, its batch: one sequence per other style (every `stride`-th ordered
 /// pair), with hand-cut templates from the template style and `extra` more styles (the next
 /// ones after it that are not the sequence's).
-fn batches(takes: &Takes, extra: usize, stride: usize) -> Vec<Vec<Item>> {
+fn batches(takes: &Takes, extra: usize, stride: usize, points: Points) -> Vec<Vec<Item>> {
     let params = SegmentationParams::default();
     let (mut pair, mut sequences) = (0usize, 0usize);
     let mut all = Vec::new();
@@ -449,8 +488,8 @@ fn batches(takes: &Takes, extra: usize, stride: usize) -> Vec<Vec<Item>> {
                 .map(|&t| {
                     let joined = join(&pick(t), 0.3);
                     let fps = joined.motion.fps();
-                    templates_from_cuts(&kappa(&joined.motion), DIMS, fps, &joined.cuts, &params)
-                        .unwrap()
+                    let (k, dims) = points.kappa(&joined.motion);
+                    templates_from_cuts(&k, dims, fps, &joined.cuts, &params).unwrap()
                 })
                 .collect();
             batch.push(Item {
@@ -490,6 +529,7 @@ fn across_styles(
     extra: usize,
     debug_stride: usize,
     learning: Option<LearnParams>,
+    points: Points,
 ) -> Totals {
     let (mut right, mut total, mut first_right) = (0, 0, 0);
     let mut graded = Vec::new();
@@ -514,11 +554,14 @@ fn across_styles(
     // (right, total) of boundaries where a template style's takes were cropped at the
     // sequence's poses on both sides, and of the others.
     let (mut agree, mut differ) = ((0usize, 0usize), (0usize, 0usize));
-    for (ti, batch) in batches(takes, extra, stride).into_iter().enumerate() {
+    for (ti, batch) in batches(takes, extra, stride, points)
+        .into_iter()
+        .enumerate()
+    {
         // The template style's batch: each sequence with its hand-cut sets, and those it
         // learned from the others.
         let learned = match learning {
-            Some(p) => learned_sets(&batch, &p),
+            Some(p) => learned_sets(&batch, &p, points),
             None => vec![Vec::new(); batch.len()],
         };
         for (item, more) in batch.iter().zip(learned) {
@@ -529,7 +572,7 @@ fn across_styles(
                 actions,
                 sets,
             } = item;
-            let o = evaluate(sets, &more, sequence, actions);
+            let o = evaluate(sets, &more, sequence, actions, points);
             sequences += 1;
             let si = *si;
             right += o.right;
@@ -688,7 +731,7 @@ fn real_sequences_across_styles() {
         return;
     };
     // Every third pair in a debug build: 70 sequences, every style as template and sequence.
-    let t = across_styles(&load(&data), 0, 3, None);
+    let t = across_styles(&load(&data), 0, 3, None, Points::Evaluation);
     assert!(t.sequences >= 50);
     assert!(
         t.right > t.first_right,
@@ -733,7 +776,7 @@ fn real_sequences_from_three_template_styles() {
         return;
     };
     // Every seventh pair in a debug build (30 sequences): 99.0 %; 92.8 % over every pair.
-    let t = across_styles(&load(&data), 2, 7, None);
+    let t = across_styles(&load(&data), 2, 7, None, Points::Evaluation);
     assert!(t.sequences >= 30);
     common::right_at_least(t.right, t.total, 0.9);
     // Waves told apart: 108 of 108 (release), 14 of 14 (debug).
@@ -751,7 +794,38 @@ fn real_sequences_learning_from_the_batch() {
     };
     // Every fifth pair in a debug build (42 sequences, a batch of two to four per template
     // style: 90.5 %); 94.4 % over every pair.
-    let t = across_styles(&load(&data), 0, 5, Some(LearnParams::default()));
+    let t = across_styles(
+        &load(&data),
+        0,
+        5,
+        Some(LearnParams::default()),
+        Points::Evaluation,
+    );
+    assert!(t.sequences >= 40);
+    common::right_at_least(t.right, t.total, 0.85);
+    waves_told_apart(&t, 0.85);
+    confidence_tells(&t);
+}
+
+/// As [`real_sequences_learning_from_the_batch`], with the characteristic points the editor
+/// guesses from the point names and compares in their natural frame (the head, hands and toes
+/// relative to the hips, in the body's frame): what a researcher gets without choosing any.
+/// 699 of 735 (95.1 %) over every pair, 655 without learning (README: within the spread that
+/// neutral changes give, so the 95 % is reached here but not shown to hold).
+#[test]
+fn real_sequences_learning_from_the_batch_with_the_guessed_points() {
+    let Some(data) =
+        common::shared_data("real_sequences_learning_from_the_batch_with_the_guessed_points")
+    else {
+        return;
+    };
+    let t = across_styles(
+        &load(&data),
+        0,
+        5,
+        Some(LearnParams::default()),
+        Points::Guessed,
+    );
     assert!(t.sequences >= 40);
     common::right_at_least(t.right, t.total, 0.85);
     waves_told_apart(&t, 0.85);
@@ -903,7 +977,7 @@ fn real_sequences_transformed_are_segmented_alike() {
         return;
     };
     let stride = if cfg!(debug_assertions) { 15 } else { 1 };
-    let items: Vec<Item> = batches(&load(&data), 0, stride)
+    let items: Vec<Item> = batches(&load(&data), 0, stride, Points::Evaluation)
         .into_iter()
         .flatten()
         .collect();
@@ -912,7 +986,13 @@ fn real_sequences_transformed_are_segmented_alike() {
     let recorded: Vec<Vec<(f64, f64, bool)>> = items
         .iter()
         .map(|item| {
-            let o = evaluate(&item.sets, &[], &item.sequence, &item.actions);
+            let o = evaluate(
+                &item.sets,
+                &[],
+                &item.sequence,
+                &item.actions,
+                Points::Evaluation,
+            );
             let fps = item.sequence.motion.fps();
             let cuts = &item.sequence.cuts;
             o.errors
@@ -945,7 +1025,13 @@ fn real_sequences_transformed_are_segmented_alike() {
                     .collect(),
                 motion,
             };
-            let o = evaluate(&item.sets, &[], &sequence, &item.actions);
+            let o = evaluate(
+                &item.sets,
+                &[],
+                &sequence,
+                &item.actions,
+                Points::Evaluation,
+            );
             right += o.right;
             if o.errors.is_empty() {
                 failed += 1;
@@ -1016,7 +1102,10 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
                 .1
         })
         .collect();
-    let items: Vec<Item> = batches(&takes, 0, stride).into_iter().flatten().collect();
+    let items: Vec<Item> = batches(&takes, 0, stride, Points::Evaluation)
+        .into_iter()
+        .flatten()
+        .collect();
     // (right, total) of the two ends beside the unknown movement, and of the other boundaries;
     // (doubtful, total) of the boundary there, and of the others.
     let (mut beside, mut others) = ((0usize, 0usize), (0usize, 0usize));
