@@ -447,7 +447,15 @@ fn learned_sets(batch: &[Item], p: &LearnParams, points: Points) -> Vec<Vec<Vec<
 /// Per template style, its batch: one sequence per other style (every `stride`-th ordered
 /// pair), with hand-cut templates from the template style and `extra` more styles (the next
 /// ones after it that are not the sequence's).
-fn batches(takes: &Takes, extra: usize, stride: usize, points: Points) -> Vec<Vec<Item>> {
+/// Sequence k's actions are the `draw + k`-th of [`actions_of`] (0: the draw the settings were
+/// chosen on).
+fn batches(
+    takes: &Takes,
+    extra: usize,
+    stride: usize,
+    points: Points,
+    draw: usize,
+) -> Vec<Vec<Item>> {
     let params = SegmentationParams::default();
     let (mut pair, mut sequences) = (0usize, 0usize);
     let mut all = Vec::new();
@@ -475,7 +483,7 @@ fn batches(takes: &Takes, extra: usize, stride: usize, points: Points) -> Vec<Ve
                         .iter()
                         .all(|&t| takes.takes[t][a].duration_s() >= 1.2)
             };
-            let actions = actions_of(sequences, &usable);
+            let actions = actions_of(draw + sequences, &usable);
             sequences += 1;
             let pick = |style: usize| -> Vec<Motion> {
                 actions
@@ -530,6 +538,7 @@ fn across_styles(
     debug_stride: usize,
     learning: Option<LearnParams>,
     points: Points,
+    draw: usize,
 ) -> Totals {
     let (mut right, mut total, mut first_right) = (0, 0, 0);
     let mut graded = Vec::new();
@@ -554,7 +563,7 @@ fn across_styles(
     // (right, total) of boundaries where a template style's takes were cropped at the
     // sequence's poses on both sides, and of the others.
     let (mut agree, mut differ) = ((0usize, 0usize), (0usize, 0usize));
-    for (ti, batch) in batches(takes, extra, stride, points)
+    for (ti, batch) in batches(takes, extra, stride, points, draw)
         .into_iter()
         .enumerate()
     {
@@ -731,7 +740,7 @@ fn real_sequences_across_styles() {
         return;
     };
     // Every third pair in a debug build: 70 sequences, every style as template and sequence.
-    let t = across_styles(&load(&data), 0, 3, None, Points::Evaluation);
+    let t = across_styles(&load(&data), 0, 3, None, Points::Evaluation, 0);
     assert!(t.sequences >= 50);
     assert!(
         t.right > t.first_right,
@@ -776,7 +785,7 @@ fn real_sequences_from_three_template_styles() {
         return;
     };
     // Every seventh pair in a debug build (30 sequences): 99.0 %; 92.8 % over every pair.
-    let t = across_styles(&load(&data), 2, 7, None, Points::Evaluation);
+    let t = across_styles(&load(&data), 2, 7, None, Points::Evaluation, 0);
     assert!(t.sequences >= 30);
     common::right_at_least(t.right, t.total, 0.9);
     // Waves told apart: 108 of 108 (release), 14 of 14 (debug).
@@ -800,6 +809,7 @@ fn real_sequences_learning_from_the_batch() {
         5,
         Some(LearnParams::default()),
         Points::Evaluation,
+        0,
     );
     assert!(t.sequences >= 40);
     common::right_at_least(t.right, t.total, 0.85);
@@ -825,11 +835,37 @@ fn real_sequences_learning_from_the_batch_with_the_guessed_points() {
         5,
         Some(LearnParams::default()),
         Points::Guessed,
+        0,
     );
     assert!(t.sequences >= 40);
     common::right_at_least(t.right, t.total, 0.85);
     waves_told_apart(&t, 0.85);
     confidence_tells(&t);
+}
+
+/// Held out: the same pairs of styles with other actions in their sequences (the 1000th and
+/// 2000th draws on, where every setting above was chosen on the first), learning from the
+/// batch with the evaluation's points and with the guessed ones. Over every pair: 670 and
+/// 672 of 735 (91.2 and 91.4 %; 632 and 653 without learning, against 652), guessed 669 and
+/// 683 (91.0, 92.9 %): 2-4 points below the first draw's 94.4 % (95.1 % guessed), which is
+/// how far the settings fit the draw they were chosen on.
+#[test]
+fn real_sequences_learning_from_the_batch_on_held_out_draws() {
+    let Some(data) =
+        common::shared_data("real_sequences_learning_from_the_batch_on_held_out_draws")
+    else {
+        return;
+    };
+    let takes = load(&data);
+    for points in [Points::Evaluation, Points::Guessed] {
+        for draw in [1000, 2000] {
+            // Every seventh pair in a debug build (30 sequences).
+            let t = across_styles(&takes, 0, 7, Some(LearnParams::default()), points, draw);
+            eprintln!("{points:?}, draw {draw}: {} of {}", t.right, t.total);
+            assert!(t.sequences >= 30);
+            common::right_at_least(t.right, t.total, 0.85);
+        }
+    }
 }
 
 /// UNIPEN "Hotel" across writers: gs's word (gsaa1007) cut into letters by hand segments
@@ -977,7 +1013,7 @@ fn real_sequences_transformed_are_segmented_alike() {
         return;
     };
     let stride = if cfg!(debug_assertions) { 15 } else { 1 };
-    let items: Vec<Item> = batches(&load(&data), 0, stride, Points::Evaluation)
+    let items: Vec<Item> = batches(&load(&data), 0, stride, Points::Evaluation, 0)
         .into_iter()
         .flatten()
         .collect();
@@ -1102,7 +1138,7 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
                 .1
         })
         .collect();
-    let items: Vec<Item> = batches(&takes, 0, stride, Points::Evaluation)
+    let items: Vec<Item> = batches(&takes, 0, stride, Points::Evaluation, 0)
         .into_iter()
         .flatten()
         .collect();
