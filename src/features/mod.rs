@@ -54,17 +54,17 @@ pub enum KappaFrame {
 
 impl KappaFrame {
     /// The frame κ of `specs` is compared in unless asked otherwise: of writing (a motion with
-    /// a pen state) its page; of a body (a left/right pair of hips or shoulders,
-    /// [`crate::align::side_pair`]) whose points are all relative to another (`Hand_R-Hips`:
-    /// the body's own movement, not where it goes) the body's frame, so that takes facing or
-    /// travelling other ways match; else the recording's axes (an absolute point is where the
-    /// body goes, in the room).
+    /// a pen state) its page; of a body with a heading (a left/right pair of hips or
+    /// shoulders, [`crate::align::heading_track`]) whose points are all relative to another
+    /// (`Hand_R-Hips`: the body's own movement, not where it goes) the body's frame, so that
+    /// takes facing or travelling other ways match; else the recording's axes (an absolute
+    /// point is where the body goes, in the room).
     pub fn natural(motion: &Motion, specs: &[PointSpec]) -> Self {
         if motion.pen_down().is_some() {
             KappaFrame::Page
         } else if !specs.is_empty()
             && specs.iter().all(|s| s.relative_to.is_some())
-            && crate::align::side_pair(motion).is_some()
+            && crate::align::heading_track(motion).is_some()
         {
             KappaFrame::Body
         } else {
@@ -752,5 +752,46 @@ mod tests {
             mirrored[0],
             a[0]
         );
+    }
+
+    #[test]
+    fn each_motion_is_compared_in_its_natural_frame() {
+        let names: Vec<String> = ["LeftUpLeg", "RightUpLeg", "Hips", "Hand"]
+            .map(String::from)
+            .to_vec();
+        let positions: Vec<f64> = (0..20)
+            .flat_map(|f| {
+                let t = f as f64 * 0.01;
+                [-0.1, 0.9, t, 0.1, 0.9, t, 0.0, 0.9, t, 0.3, 1.2, t]
+            })
+            .collect();
+        let body = Motion::new("body", 50.0, names.clone(), positions.clone(), None).unwrap();
+        let natural = |m: &Motion, points: &[&str]| {
+            KappaFrame::natural(m, &parse_point_specs(m, points).unwrap())
+        };
+        assert_eq!(natural(&body, &["Hand-Hips"]), KappaFrame::Body);
+        // An absolute point is where the body goes: as recorded.
+        assert_eq!(natural(&body, &["Hand-Hips", "Hips"]), KappaFrame::World);
+        // No left/right pair to take a heading from.
+        let renamed: Vec<String> = ["A", "B", "Hips", "Hand"].map(String::from).to_vec();
+        let blob = Motion::new("blob", 50.0, renamed, positions.clone(), None).unwrap();
+        assert_eq!(natural(&blob, &["Hand-Hips"]), KappaFrame::World);
+        // Left and right hips in one place: no heading either.
+        let still: Vec<f64> = positions
+            .chunks_exact(3)
+            .enumerate()
+            .flat_map(|(i, p)| {
+                if i % 4 < 2 {
+                    [0.0, 0.9, 0.0]
+                } else {
+                    [p[0], p[1], p[2]]
+                }
+            })
+            .collect();
+        let merged = Motion::new("merged", 50.0, names, still, None).unwrap();
+        assert_eq!(natural(&merged, &["Hand-Hips"]), KappaFrame::World);
+        // Writing: its page, whatever the points.
+        let pen = body.with_pen_down(vec![true; 20]).unwrap();
+        assert_eq!(natural(&pen, &["Hand"]), KappaFrame::Page);
     }
 }
