@@ -357,6 +357,7 @@ fn robot_writing(result: &crate::Motion, alpha: f64) -> Option<(crate::Motion, R
     };
     let params = RetargetParams {
         alpha,
+        source_up: result.up_axis.vector().to_array(),
         ..RetargetParams::default()
     };
     let r = retarget(&pen, markers.as_ref(), &params).ok()?;

@@ -137,6 +137,7 @@ pub fn run(args: &RetargetArgs) -> Result<(), CliError> {
     };
     let mut params = RetargetParams {
         alpha: args.alpha,
+        source_up: motion.up_axis.vector().to_array(),
         ..RetargetParams::default()
     };
     if let Some(plane) = &args.plane {

@@ -59,11 +59,15 @@ impl TaskMapping {
     }
 }
 
-/// Eqs. 10-13 for a path (`samples`, metres). The first principal component runs from the path's
-/// start towards its end (writing direction), the second is chosen so that the frame is
-/// right-handed with the third along the plane normal the path is drawn from.
+/// Eqs. 10-13 for a path (`samples`, metres) recorded with `source_up` up. The first principal
+/// component runs from the path's start towards its end (writing direction), the second is
+/// chosen so that the frame is right-handed with the third along the normal of the side the
+/// page is seen from ([`crate::features::page_axes`]: a standing page upright, one lying
+/// flat from above), so the robot writes the letters neither mirrored nor upside down
+/// whichever way the page lay.
 pub fn map_path(
     path: &[DVec3],
+    source_up: DVec3,
     plane: &DrawingPlane,
 ) -> Result<(TaskMapping, Vec<DVec3>), MappingError> {
     let n = path.len();
@@ -99,14 +103,10 @@ pub fn map_path(
     if e1.dot(progress) < 0.0 {
         e1 = -e1;
     }
-    // e2 "up" in the input: take the input's own up (+y for pen data on a tablet, else +z) as
-    // the reference for the sign.
-    let up = if e1.cross(DVec3::Y).length() > 0.3 {
-        DVec3::Y
-    } else {
-        DVec3::Z
-    };
-    if e2.dot(up) < 0.0 {
+    // e2 up the page: e1 × e2 off the page, towards the side it is seen from.
+    let seen_from = crate::features::page_axes(path, &vec![true; n], source_up)
+        .map_or(e1.cross(e2), |page| page.off);
+    if e1.cross(e2).dot(seen_from) < 0.0 {
         e2 = -e2;
     }
     let t_d = DMat3::from_cols(e1, e2, e1.cross(e2));
@@ -221,7 +221,7 @@ mod tests {
             })
             .collect();
         let plane = DrawingPlane::default();
-        let (m, target) = map_path(&path, &plane).unwrap();
+        let (m, target) = map_path(&path, DVec3::Y, &plane).unwrap();
         assert!((target[0] - DVec3::from_array(plane.start)).length() < 1e-12);
         // Similarity: all pairwise distances scale by the same factor.
         for (a, b) in [(0, 10), (5, 40), (17, 49)] {
@@ -237,5 +237,63 @@ mod tests {
         assert!(span(|p| p.y) <= plane.size_m[0] + 1e-9 && span(|p| p.z) <= plane.size_m[1] + 1e-9);
         // Writing direction along u, the tablet's up along v.
         assert!(target[49].y > target[0].y);
+    }
+
+    #[test]
+    fn letters_are_written_upright_from_any_page() {
+        use glam::DQuat;
+        // A line along x with an ascender a third of the way, up the page along y, on a
+        // tablet (y up) turned onto other pages.
+        let board = DMat3::from_cols(DVec3::X, DVec3::Z, -DVec3::Y);
+        let pages = [
+            ("tablet", DMat3::IDENTITY, DVec3::Y),
+            (
+                "tablet turned 20°",
+                DMat3::from_rotation_z(20f64.to_radians()),
+                DVec3::Y,
+            ),
+            ("board, z up", board, DVec3::Z),
+            (
+                "easel leaning back 35°",
+                DMat3::from_quat(DQuat::from_rotation_x(-35f64.to_radians())) * board,
+                DVec3::Z,
+            ),
+            (
+                "wall facing +x",
+                DMat3::from_rotation_z(90f64.to_radians()) * board,
+                DVec3::Z,
+            ),
+            (
+                "wall turned 200°",
+                DMat3::from_rotation_z(200f64.to_radians()) * board,
+                DVec3::Z,
+            ),
+            (
+                "desk, z up",
+                DMat3::from_rotation_z(40f64.to_radians()),
+                DVec3::Z,
+            ),
+            (
+                "desk, y up",
+                DMat3::from_cols(DVec3::X, -DVec3::Z, DVec3::Y),
+                DVec3::Y,
+            ),
+        ];
+        for (name, turn, up) in pages {
+            let path: Vec<DVec3> = (0..80)
+                .map(|k| {
+                    let t = k as f64 / 79.0;
+                    let ascender = if (0.3..0.36).contains(&t) { 0.012 } else { 0.0 };
+                    turn * DVec3::new(0.06 * t, 0.004 * (20.0 * t).sin() + ascender, 0.0)
+                })
+                .collect();
+            let (_, target) = map_path(&path, up, &DrawingPlane::default()).unwrap();
+            // The board's up is +z, its writing direction +y.
+            let highest = (0..80)
+                .max_by(|&a, &b| target[a].z.total_cmp(&target[b].z))
+                .unwrap();
+            assert!((23..=29).contains(&highest), "{name}: highest at {highest}");
+            assert!(target[79].y > target[0].y, "{name}");
+        }
     }
 }

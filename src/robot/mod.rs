@@ -28,6 +28,14 @@ pub struct RetargetParams {
     pub arm: Arm,
     /// The robot's virtual left shoulder (Fig. 14), base frame.
     pub virtual_left_shoulder: [f64; 3],
+    /// The recording's up axis (`UpAxis::vector`), which tells the page's up and the side it
+    /// is seen from ([`crate::features::page_axes`]): +y for pen data, whose y is the page's.
+    #[serde(default = "default_source_up")]
+    pub source_up: [f64; 3],
+}
+
+fn default_source_up() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
 }
 
 impl Default for RetargetParams {
@@ -37,6 +45,7 @@ impl Default for RetargetParams {
             plane: DrawingPlane::default(),
             arm: Arm::default(),
             virtual_left_shoulder: [0.0, 0.35, 0.315],
+            source_up: default_source_up(),
         }
     }
 }
@@ -142,7 +151,7 @@ pub fn retarget(
         }
     }
     let arm = &params.arm;
-    let (mapping, targets) = map_path(pen, &params.plane)?;
+    let (mapping, targets) = map_path(pen, DVec3::from_array(params.source_up), &params.plane)?;
     let p = targets[0];
     let left = DVec3::from_array(params.virtual_left_shoulder);
     // Posture specifiers e_d(t_i) in the task space (eq. 14, reference point ζ*(t1)).
