@@ -29,7 +29,7 @@ pub enum FeatureError {
     NoPoints,
     #[error(transparent)]
     Signal(#[from] SignalError),
-    #[error("κ in the body's frame needs the body's heading, and {motion:?} has no left/right pair of hips or shoulders (points: {available})")]
+    #[error("κ in the body's frame needs the body's heading, from a left/right pair of hips or shoulders, and {motion:?} has no such pair apart in any frame (points: {available})")]
     NoHeading { motion: String, available: String },
 }
 
