@@ -275,7 +275,7 @@ fn automatic_segmentation_of_the_demo_finds_its_boundaries() {
         assert_eq!(proposal.curves.len(), 4, "a δ curve per primitive");
         // With the guessed points (head, hands and feet relative to the pelvis, in the body's
         // frame) every boundary (the middle of any pause between two primitives) is within 5
-        // frames (2-4 when measured) and sure.
+        // frames (0-4 when measured) and sure.
         for (b, pair) in proposal.cuts.windows(2).enumerate() {
             let found = hstmm::segmentation::boundary_frame(pair[0].1, pair[1].0);
             let truth = truth[proposal.prototype][b + 1].0;

@@ -803,14 +803,13 @@ fn real_sequences_learning_from_the_batch() {
     };
     // Every fifth pair in a debug build (42 sequences, a batch of two to four per template
     // style: 90.5 %); 94.4 % over every pair.
-    let t = across_styles(
-        &load(&data),
-        0,
-        5,
-        Some(LearnParams::default()),
-        Points::Evaluation,
-        0,
-    );
+    learning_holds(&data, Points::Evaluation);
+}
+
+/// Every fifth pair in a debug build, each template style's batch learning from itself with
+/// `points`: at least 85 % right, the waves told apart, doubtful boundaries wrong more often.
+fn learning_holds(data: &std::path::Path, points: Points) {
+    let t = across_styles(&load(data), 0, 5, Some(LearnParams::default()), points, 0);
     assert!(t.sequences >= 40);
     common::right_at_least(t.right, t.total, 0.85);
     waves_told_apart(&t, 0.85);
@@ -829,18 +828,7 @@ fn real_sequences_learning_from_the_batch_with_the_guessed_points() {
     else {
         return;
     };
-    let t = across_styles(
-        &load(&data),
-        0,
-        5,
-        Some(LearnParams::default()),
-        Points::Guessed,
-        0,
-    );
-    assert!(t.sequences >= 40);
-    common::right_at_least(t.right, t.total, 0.85);
-    waves_told_apart(&t, 0.85);
-    confidence_tells(&t);
+    learning_holds(&data, Points::Guessed);
 }
 
 /// Held out: the same pairs of styles with other actions in their sequences (the 1000th and
