@@ -54,14 +54,8 @@ pub fn side_pair(m: &Motion) -> Option<(usize, usize)> {
 /// line that never has a length.
 pub fn heading_track(m: &Motion) -> Option<Vec<f64>> {
     let (l, r) = side_pair(m)?;
-    let up = m.up_axis;
     let raw: Vec<Option<f64>> = (0..m.frame_count())
-        .map(|f| {
-            let (a, b) = (m.position(f, l)?, m.position(f, r)?);
-            let (a, b) = (super::ground(up, a), super::ground(up, b));
-            let d = [b[0] - a[0], b[1] - a[1]];
-            (d[0].hypot(d[1]) > 1e-6).then(|| d[1].atan2(d[0]))
-        })
+        .map(|f| side_line_heading(m, (l, r), f))
         .collect();
     let first = raw.iter().flatten().next().copied()?;
     // Gaps take the last heading; angles are unwrapped so that the average does not jump.
@@ -86,6 +80,22 @@ pub fn heading_track(m: &Motion) -> Option<Vec<f64>> {
             })
             .collect(),
     )
+}
+
+/// Whether [`heading_track`] has a heading to give: a side pair apart on the floor in some
+/// frame (found at the first such frame, without making the track).
+pub fn has_heading(m: &Motion) -> bool {
+    side_pair(m)
+        .is_some_and(|pair| (0..m.frame_count()).any(|f| side_line_heading(m, pair, f).is_some()))
+}
+
+/// The heading of the (left, right) side line in frame `f`, on the floor; `None` where a
+/// point is missing or the two are not apart.
+fn side_line_heading(m: &Motion, (l, r): (usize, usize), f: usize) -> Option<f64> {
+    let (a, b) = (m.position(f, l)?, m.position(f, r)?);
+    let (a, b) = (super::ground(m.up_axis, a), super::ground(m.up_axis, b));
+    let d = [b[0] - a[0], b[1] - a[1]];
+    (d[0].hypot(d[1]) > 1e-6).then(|| d[1].atan2(d[0]))
 }
 
 /// An angle in (−π, π].

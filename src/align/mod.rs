@@ -20,7 +20,7 @@ use crate::motion::{Motion, UpAxis};
 mod heading;
 mod track;
 
-pub use heading::{heading_track, side_pair, wrap};
+pub use heading::{has_heading, heading_track, side_pair, wrap};
 pub use track::{prepare, Alignment, Prepared};
 
 /// Samples of a root path the fit compares (by normalised time).

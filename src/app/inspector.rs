@@ -214,7 +214,7 @@ impl SegmentationState {
                  to use them.",
             );
         self.points_buffer.1 = edit.has_focus();
-        self.frame_note(ui, &view.figures[self.template].motion, &points);
+        frame_note(ui, &view.figures[self.template].motion, &points);
         if edit.lost_focus() {
             let chosen: Vec<String> = self
                 .points_buffer
@@ -401,49 +401,40 @@ fn doubtful_list(
     action
 }
 
-impl SegmentationState {
-    /// Under the points' field: which axes the template's κ of `points` is compared in
-    /// ([`KappaFrame::natural`]), or why it cannot be made.
-    fn frame_note(&mut self, ui: &mut egui::Ui, template: &crate::Motion, points: &[String]) {
-        use crate::features::{parse_point_specs, KappaFrame};
-        let key = super::session::FrameNoteKey {
-            template: template.name.clone(),
-            frames: template.frame_count(),
-            points: points.to_vec(),
-        };
-        if self.frame_note.as_ref().map(|(k, _)| k) != Some(&key) {
-            let refs: Vec<&str> = points.iter().map(String::as_str).collect();
-            let frame = parse_point_specs(template, &refs)
-                .map(|specs| KappaFrame::natural(template, &specs))
-                .map_err(|e| format!("{}: {e}", template.name));
-            self.frame_note = Some((key, frame));
-        }
-        let Some((_, frame)) = &self.frame_note else {
+/// Under the points' field: which axes the template's κ of `points` is compared in
+/// ([`KappaFrame::natural`]: a look at the names and the first frames, cheap enough for every
+/// UI frame), or why it cannot be made.
+fn frame_note(ui: &mut egui::Ui, template: &crate::Motion, points: &[String]) {
+    use crate::features::{parse_point_specs, KappaFrame};
+    let refs: Vec<&str> = points.iter().map(String::as_str).collect();
+    let specs = match parse_point_specs(template, &refs) {
+        Ok(specs) => specs,
+        Err(e) => {
+            ui.colored_label(
+                ui.visuals().error_fg_color,
+                format!("{}: {e}", template.name),
+            );
             return;
-        };
-        let (text, why) = match frame {
-            Ok(KappaFrame::Body) => (
-                "in the body's frame",
-                "Every point is relative to another: κ is turned with the body's heading, so \
-                 takes facing or travelling other ways match",
-            ),
-            Ok(KappaFrame::Page) => (
-                "in the page's axes",
-                "Writing: κ is across the line, up the page and off it, so words match on a \
-                 tablet, a board or a turned page",
-            ),
-            Ok(KappaFrame::World) => (
-                "as recorded",
-                "A point is absolute (or the figure has no left/right hips or shoulders): κ is \
-                 in the recording's axes, where the body goes in the room counts",
-            ),
-            Err(e) => {
-                ui.colored_label(ui.visuals().error_fg_color, e);
-                return;
-            }
-        };
-        ui.weak(format!("compared {text}")).on_hover_text(why);
-    }
+        }
+    };
+    let (text, why) = match KappaFrame::natural(template, &specs) {
+        KappaFrame::Body => (
+            "in the body's frame",
+            "Every point is relative to another: κ is turned with the body's heading, so \
+             takes facing or travelling other ways match",
+        ),
+        KappaFrame::Page => (
+            "in the page's axes",
+            "Writing: κ is across the line, up the page and off it, so words match on a \
+             tablet, a board or a turned page",
+        ),
+        KappaFrame::World => (
+            "as recorded",
+            "A point is absolute (or the figure has no left/right hips or shoulders): κ is \
+             in the recording's axes, where the body goes in the room counts",
+        ),
+    };
+    ui.weak(format!("compared {text}")).on_hover_text(why);
 }
 
 impl HstmmApp {

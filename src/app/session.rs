@@ -113,18 +113,6 @@ pub struct SegmentationState {
     pub inspected: usize,
     /// The characteristic points being typed, and whether the field has focus.
     pub(super) points_buffer: (String, bool),
-    /// Which axes the template's κ is compared in, for the template (its name and frame
-    /// count) and points it was found for: taking a heading is a pass over the recording,
-    /// not for every frame of the UI.
-    pub(super) frame_note: Option<(FrameNoteKey, Result<crate::features::KappaFrame, String>)>,
-}
-
-/// What [`SegmentationState::frame_note`] was found for.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FrameNoteKey {
-    pub template: String,
-    pub frames: usize,
-    pub points: Vec<String>,
 }
 
 /// Automatic segmentation's run: the job, its proposals, and whether they await accept/reject.

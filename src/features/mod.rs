@@ -55,7 +55,7 @@ pub enum KappaFrame {
 impl KappaFrame {
     /// The frame κ of `specs` is compared in unless asked otherwise: of writing (a motion with
     /// a pen state) its page; of a body with a heading (a left/right pair of hips or
-    /// shoulders, [`crate::align::heading_track`]) whose points are all relative to another
+    /// shoulders, [`crate::align::has_heading`]) whose points are all relative to another
     /// (`Hand_R-Hips`: the body's own movement, not where it goes) the body's frame, so that
     /// takes facing or travelling other ways match; else the recording's axes (an absolute
     /// point is where the body goes, in the room).
@@ -64,7 +64,7 @@ impl KappaFrame {
             KappaFrame::Page
         } else if !specs.is_empty()
             && specs.iter().all(|s| s.relative_to.is_some())
-            && crate::align::heading_track(motion).is_some()
+            && crate::align::has_heading(motion)
         {
             KappaFrame::Body
         } else {
