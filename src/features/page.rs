@@ -141,6 +141,40 @@ fn pen_changes(pen_down: &[bool], frames: usize) -> bool {
     down > 0 && down < known.len()
 }
 
+/// Each κ point (`dims` coordinates a frame, three a point) that has a page ([`page_axes`]),
+/// with it.
+fn point_pages(
+    kappa: &[f64],
+    dims: usize,
+    pen_down: &[bool],
+    world_up: DVec3,
+) -> Vec<(usize, PageAxes)> {
+    (0..dims / 3)
+        .filter_map(|point| {
+            let page = page_axes(&point_positions(kappa, dims, point), pen_down, world_up)?;
+            Some((point, page))
+        })
+        .collect()
+}
+
+/// Moves κ point `point` by [`PEN_LIFT_OF_SPREAD`] of its page's spread along `off` in the
+/// frames where `pen_down` is false.
+fn lift_point(kappa: &mut [f64], dims: usize, point: usize, page: &PageAxes, pen_down: &[bool]) {
+    let lift = page.off * (PEN_LIFT_OF_SPREAD * page.spread);
+    for (values, _) in kappa
+        .chunks_exact_mut(dims)
+        .zip(pen_down)
+        .filter(|(_, down)| !**down)
+    {
+        for (v, l) in values[point * 3..point * 3 + 3]
+            .iter_mut()
+            .zip(lift.to_array())
+        {
+            *v += l;
+        }
+    }
+}
+
 /// Lifts each point of κ (`dims` coordinates a frame, three a point) off its page
 /// ([`page_axes`], in a recording whose up axis is `world_up`) where `pen_down` is false, by
 /// [`PEN_LIFT_OF_SPREAD`] of its spread along `off`, in the recording's axes. A pen position
@@ -153,23 +187,8 @@ pub fn lift_pen_ups(kappa: &mut [f64], dims: usize, pen_down: &[bool], world_up:
     if !pen_changes(pen_down, frames) {
         return;
     }
-    for point in 0..dims / 3 {
-        let Some(page) = page_axes(&point_positions(kappa, dims, point), pen_down, world_up) else {
-            continue;
-        };
-        let lift = page.off * (PEN_LIFT_OF_SPREAD * page.spread);
-        for (values, _) in kappa
-            .chunks_exact_mut(dims)
-            .zip(pen_down)
-            .filter(|(_, down)| !**down)
-        {
-            for (v, l) in values[point * 3..point * 3 + 3]
-                .iter_mut()
-                .zip(lift.to_array())
-            {
-                *v += l;
-            }
-        }
+    for (point, page) in point_pages(kappa, dims, pen_down, world_up) {
+        lift_point(kappa, dims, point, &page, pen_down);
     }
 }
 
@@ -180,22 +199,14 @@ pub fn lift_pen_ups(kappa: &mut [f64], dims: usize, pen_down: &[bool], world_up:
 pub fn in_page_axes(kappa: &mut [f64], dims: usize, pen_down: &[bool], world_up: DVec3) {
     let frames = kappa.len() / dims.max(1);
     let lifts = pen_changes(pen_down, frames);
-    for point in 0..dims / 3 {
-        let Some(page) = page_axes(&point_positions(kappa, dims, point), pen_down, world_up) else {
-            continue;
-        };
-        let lift = if lifts {
-            PEN_LIFT_OF_SPREAD * page.spread
-        } else {
-            0.0
-        };
-        for (f, values) in kappa.chunks_exact_mut(dims).enumerate() {
-            let down = pen_down.get(f).copied().unwrap_or(true);
+    for (point, page) in point_pages(kappa, dims, pen_down, world_up) {
+        if lifts {
+            lift_point(kappa, dims, point, &page, pen_down);
+        }
+        for values in kappa.chunks_exact_mut(dims) {
             let p = &mut values[point * 3..point * 3 + 3];
             let at = DVec3::new(p[0], p[1], p[2]) - page.origin;
-            p[0] = at.dot(page.across);
-            p[1] = at.dot(page.up);
-            p[2] = at.dot(page.off) + if down { 0.0 } else { lift };
+            [p[0], p[1], p[2]] = [at.dot(page.across), at.dot(page.up), at.dot(page.off)];
         }
     }
 }
