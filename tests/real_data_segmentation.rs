@@ -18,7 +18,8 @@
 //! doubtful (low-confidence) boundaries are against the others, cascades, and the share right
 //! where the template's takes were cropped at the sequence's poses and elsewhere (in 7 of 15
 //! styles the one-hand wave's take starts and ends with the hand raised, in the others at the
-//! side).
+//! side), and where a rest touches the cross-fade and where both takes were cropped while
+//! moving.
 //!
 //! The same sequences are also turned, resized, resampled, jittered and given lost markers,
 //! and must be segmented alike (`real_sequences_transformed_are_segmented_alike`).
@@ -222,6 +223,9 @@ struct Outcome {
     total: usize,
     /// (confidence, right) per boundary.
     graded: Vec<(f64, bool)>,
+    /// Per boundary, whether no rest touches its cross-fade: both takes were cropped while
+    /// moving, so the truth is where the sequence's take happened to be cropped.
+    moving: Vec<bool>,
     wrong: Vec<String>,
     mirror_ok: Option<bool>,
     /// Whether each wave's found segment covers its own wave (intersection over union at
@@ -259,6 +263,7 @@ fn evaluate(
                 right: 0,
                 total,
                 graded: Vec::new(),
+                moving: Vec::new(),
                 wrong: vec![format!("failed: {e}")],
                 errors: Vec::new(),
                 first_right: 0,
@@ -273,6 +278,7 @@ fn evaluate(
         right: 0,
         total: 0,
         graded: Vec::new(),
+        moving: Vec::new(),
         wrong: Vec::new(),
         mirror_ok: None,
         mirror_apart: None,
@@ -297,6 +303,7 @@ fn evaluate(
         outcome.right += ok as usize;
         outcome.total += 1;
         outcome.graded.push((result.boundary_confidence[b], ok));
+        outcome.moving.push(lo == hi);
         boundary_ok.push(ok);
         if !ok {
             let confidence = result.boundary_confidence[b];
@@ -542,6 +549,8 @@ fn across_styles(
 ) -> Totals {
     let (mut right, mut total, mut first_right) = (0, 0, 0);
     let mut graded = Vec::new();
+    // (right, total) of boundaries in cross-fades between moving takes, and of those at a rest.
+    let (mut moving, mut resting) = ((0usize, 0usize), (0usize, 0usize));
     let (mut mirror_right, mut mirror_total, mut mirror_apart) = (0, 0, 0);
     let mut by_template = vec![(0usize, 0usize); STYLES.len()];
     let mut by_sequence = vec![(0usize, 0usize); STYLES.len()];
@@ -605,6 +614,11 @@ fn across_styles(
                         && crops_agree(&crop[t][right].0, &crop[si][right].0)
                 });
                 let tally = if same { &mut agree } else { &mut differ };
+                tally.0 += g.1 as usize;
+                tally.1 += 1;
+            }
+            for (g, &m) in o.graded.iter().zip(&o.moving) {
+                let tally = if m { &mut moving } else { &mut resting };
                 tally.0 += g.1 as usize;
                 tally.1 += 1;
             }
@@ -686,6 +700,15 @@ fn across_styles(
         differ.0,
         differ.1,
         pct(differ)
+    );
+    eprintln!(
+        "  in a cross-fade between takes cropped while moving (no rest touching it): {} of {} right ({:.1} %); touching a rest {} of {} ({:.1} %)",
+        moving.0,
+        moving.1,
+        pct(moving),
+        resting.0,
+        resting.1,
+        pct(resting)
     );
     eprintln!(
         "  after a wrong boundary the next is wrong in {} of {} ({:.1} %; {:.1} % of all are wrong)",
