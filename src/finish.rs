@@ -1,14 +1,17 @@
 //! The result of a morph as an animator gets it, the same in the editor and the CLI: the
 //! synthesis of section 2.4 made rigid (a shared skeleton's forward kinematics of the blended
 //! rotations, [`crate::rotation_blend`]), placed where the weighted prototypes go
-//! ([`crate::align`]), and its feet planted ([`crate::contacts`]).
+//! ([`crate::align`]), and its feet planted ([`crate::contacts`]); the result of cyclic
+//! prototypes is cut back to the weighted prototypes' own share of its lead-in and lead-out
+//! ([`crate::cycles`]).
 
 use crate::align::{self, Alignment, Placement, Prepared};
-use crate::contacts::{ContactModel, ContactReport, ContactsOff};
+use crate::contacts::{ContactModel, ContactReport, ContactsOff, Leg};
+use crate::cycles::LeadCrop;
 use crate::hierarchy::{HierarchicalModel, MorphError, SegmentGuard, Synthesis};
 use crate::motion::Motion;
 use crate::rigid_edges::{RigidEdges, RigidEdgesReport};
-use crate::rotation_blend::{RotationError, RotationModel};
+use crate::rotation_blend::{Follow, RotationError, RotationModel};
 
 /// What a model's results are finished with, built once per model from the prepared
 /// prototypes the model was built from (at one rate).
@@ -22,6 +25,12 @@ pub struct Finishing {
     pub alignment: Alignment,
     /// The marker figure's rigid edges, kept rigid when asked ([`Self::with_rigid_edges`]).
     pub rigid_edges: Option<RigidEdges>,
+    /// For prototypes completed to whole lead-in and lead-out cycles: how the result is cut
+    /// back ([`Self::with_lead_crop`]).
+    pub lead_crop: Option<LeadCrop>,
+    /// The legs of a rigid result, whose feet are put where the position morph puts them
+    /// ([`crate::contacts::follow_positions`]).
+    pub legs: Vec<Leg>,
 }
 
 /// A finished result and what was done to it.
@@ -44,17 +53,30 @@ pub struct Finished {
 impl Finishing {
     /// `contacts`: whether feet are planted (`ContactsOff::Asked` otherwise).
     pub fn build(prepared: &Prepared, model: &HierarchicalModel, contacts: bool) -> Self {
-        let headings = prepared.alignment.headings(&prepared.world);
+        let rotations = RotationModel::build(&prepared.motions, model);
+        let legs = match (&rotations, prepared.motions.first()) {
+            (Ok(_), Some(first)) => crate::contacts::legs(first),
+            _ => Vec::new(),
+        };
         Self {
-            rotations: RotationModel::build(&prepared.motions, model),
+            rotations,
+            legs,
             contacts: if contacts {
-                ContactModel::build(&prepared.world, &headings)
+                ContactModel::build(&prepared.world)
             } else {
                 Err(ContactsOff::Asked)
             },
             alignment: prepared.alignment.clone(),
             rigid_edges: None,
+            lead_crop: None,
         }
+    }
+
+    /// Cuts results that run from the first primitive to the last back to `crop`'s share of
+    /// them (the model's prototypes are cyclic takes completed to whole cycles).
+    pub fn with_lead_crop(mut self, crop: LeadCrop) -> Self {
+        self.lead_crop = Some(crop);
+        self
     }
 
     /// Keeps the rigid edges of a marker figure rigid (prototypes without a shared skeleton,
@@ -79,6 +101,17 @@ impl Finishing {
         start: Option<&dyn Fn(&Motion) -> Placement>,
     ) -> Result<Finished, MorphError> {
         let expanded = model.expand_weights(weights)?;
+        // The frames kept: all, or the weighted own share of a completed lead-in and lead-out
+        // (cut before anything else is done to the frames).
+        let last_primitive = model.primitives.len().saturating_sub(1);
+        if let (Some(crop), Some(&0), Some(&l)) = (&self.lead_crop, order.first(), order.last()) {
+            if l == last_primitive && order.len() >= 3 {
+                let (first, last) = crop.range(&synthesis.boundaries, &expanded[0], &expanded[l]);
+                if (first, last) != (0, synthesis.frames.saturating_sub(1)) {
+                    synthesis.crop(first, last, model.dims);
+                }
+            }
+        }
         // Where each frame is read in the prototypes, once, when something needs it.
         let needs_sources = self.rotations.is_ok()
             || self.contacts.is_ok()
@@ -89,8 +122,16 @@ impl Finishing {
         } else {
             Vec::new()
         };
+        // Rigid: the forward kinematics of the blended rotations, the feet where the position
+        // morph puts them.
         let skeleton = match &self.rotations {
-            Ok(r) => Some(r.make_rigid(model, &mut synthesis, &sources, weights, order)?),
+            Ok(r) => {
+                let follow = (!self.legs.is_empty()).then_some(Follow {
+                    legs: &self.legs,
+                    up: like.up_axis,
+                });
+                Some(r.make_rigid(model, &mut synthesis, &sources, weights, order, follow)?)
+            }
             Err(_) => None,
         };
         let frames = synthesis.frames;
@@ -120,29 +161,16 @@ impl Finishing {
             .as_ref()
             .and_then(|t| t.first().copied())
             .unwrap_or(Placement::IDENTITY);
-        let mut turned_rad = 0.0;
         if let Some(at) = start {
             let moved = at(&motion);
             motion = align::placed(&motion, &moved);
             placement = compose(&moved, &placement);
-            turned_rad = moved.heading_rad;
         }
         let contacts = match &self.contacts {
             Ok(c) => {
-                // The result's heading in every frame, which its planted feet's steps turn with.
-                let headings: Vec<f64> = match &track {
-                    Some(t) => t.iter().map(|p| p.heading_rad + turned_rad).collect(),
-                    None => vec![turned_rad; motion.frame_count()],
-                };
                 let mut positions = motion.positions_m().to_vec();
                 let mut skeleton = motion.skeleton().cloned();
-                let report = c.enforce(
-                    &sources,
-                    &expanded,
-                    &headings,
-                    &mut positions,
-                    skeleton.as_mut(),
-                );
+                let report = c.enforce(&sources, &expanded, &mut positions, skeleton.as_mut());
                 let present = motion.present().to_vec();
                 let mut planted = motion.with_positions(positions, present)?;
                 if let Some(sk) = skeleton {

@@ -160,6 +160,36 @@ pub struct Synthesis {
     pub blended_segments: usize,
 }
 
+impl Synthesis {
+    /// Keeps frames `first..=last` only, where `first` lies in the first output segment and
+    /// `last` in the last (a lead-in and a lead-out cut back): the same segments, shorter at the
+    /// ends. False (and nothing changed) when the range does not fit so.
+    pub fn crop(&mut self, first: usize, last: usize, dims: usize) -> bool {
+        let b = &self.boundaries;
+        let Some(segments) = b.len().checked_sub(1) else {
+            return false;
+        };
+        if segments < 2 || first >= b[1] || last <= b[segments - 1] || last >= self.frames {
+            return false;
+        }
+        self.positions = self.positions[first * dims..(last + 1) * dims].to_vec();
+        let mut boundaries = vec![0];
+        boundaries.extend(b[1..segments].iter().map(|&x| x - first));
+        boundaries.push(last - first);
+        let lead_out = b[segments - 1];
+        let reference = &mut self.reference_position;
+        reference[0].drain(..first);
+        reference[segments - 1].truncate(last - lead_out + 1);
+        for g in &mut self.guards {
+            g.start_frame = g.start_frame.clamp(first, last) - first;
+            g.end_frame = g.end_frame.clamp(first, last) - first;
+        }
+        self.frames = last - first + 1;
+        self.boundaries = boundaries;
+        true
+    }
+}
+
 /// Where one output frame is read in the prototypes ([`HierarchicalModel::frame_sources`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameSource {

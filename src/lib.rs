@@ -17,6 +17,8 @@
 //! - [`morph`]: linear combination of the shifts (section 2.3, eq. 7).
 //! - [`hierarchy`]: the hierarchical model, normalisation, blend and concatenation (section 2.4,
 //!   eqs. 8-9).
+//! - [`cycles`]: cyclic prototypes (walks, runs) cut into their cycles, slots by phase, lead-in
+//!   and lead-out completed by periodicity: the hierarchy of section 2.4 for gaits.
 //! - [`rotation_blend`]: BVH joint rotations combined on the same correspondence.
 //! - [`align`]: prototypes in the frame of their root and heading, frame by frame (after Kovar
 //!   and Gleicher's registration), and the result placed by integrating their steps and turns.
@@ -24,7 +26,8 @@
 //!   Kovar, Schreiner and Gleicher's footskate cleanup).
 //! - [`rigid_edges`]: a marker figure's rigid edges kept rigid.
 //! - [`finish`]: the result as the editor and the CLI give it (rigid, placed, feet planted).
-//! - [`quality`]: what makes a result usable, measured (skate, floor, bones, path).
+//! - [`quality`]: what makes a result usable, measured (skate, floor, bones, path; the feet where
+//!   low without a contact detector).
 //! - [`robot`]: imitation on the PA-10 robot arm (section 5.2, eqs. 10-19).
 //! - [`demo`]: the built-in demos (walking styles, kata skill levels, two writers' "ICAR").
 //! - [`editor`]: the editor's UI-free state: playback, projects, commands with undo.
@@ -38,6 +41,7 @@ pub mod atomic_write;
 pub mod cli;
 pub mod contacts;
 pub mod correspondence;
+pub mod cycles;
 pub mod demo;
 mod dense_solve;
 pub mod editor;

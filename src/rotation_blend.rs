@@ -16,6 +16,13 @@ use crate::motion::{Motion, Skeleton};
 
 type Pose = Vec<(DVec3, DQuat)>;
 
+/// The legs whose feet a rigid result puts where the position morph has them, and the up axis.
+#[derive(Debug, Clone, Copy)]
+pub struct Follow<'a> {
+    pub legs: &'a [crate::contacts::Leg],
+    pub up: crate::motion::UpAxis,
+}
+
 /// Local poses of every prototype's segments, read at corresponding times through each
 /// primitive's time maps.
 #[derive(Debug, Clone)]
@@ -247,7 +254,7 @@ impl RotationModel {
         order: &[usize],
     ) -> Result<Skeleton, MorphError> {
         let sources = model.frame_sources(synthesis, order);
-        self.synthesize_from(model, synthesis, &sources, weights, order)
+        self.synthesize_from(model, synthesis, &sources, weights, order, None)
     }
 
     /// [`Self::synthesize`] with the synthesis's frame sources
@@ -259,6 +266,7 @@ impl RotationModel {
         sources: &[FrameSource],
         weights: &[Vec<f64>],
         order: &[usize],
+        follow: Option<Follow>,
     ) -> Result<Skeleton, MorphError> {
         let weights = model.expand_weights(weights)?;
         let dims = model.dims;
@@ -320,13 +328,18 @@ impl RotationModel {
                 });
             }
         }
+        // The feet where the position morph puts them (`contacts::follow`).
+        if let Some(Follow { legs, up }) = follow {
+            crate::contacts::follow_poses(&skeleton, &mut poses, legs, up, &synthesis.positions);
+        }
         Ok(skeleton.with_poses(&poses, 1.0 / model.fps))
     }
 
     /// Makes `synthesis` rigid: its positions become the forward kinematics of the blended
     /// rotations with the morphed root, so that every bone has the skeleton's length (in the
     /// model's point order, which is the skeleton's). `sources` are the synthesis's
-    /// ([`HierarchicalModel::frame_sources`]). Returns the skeleton.
+    /// ([`HierarchicalModel::frame_sources`]); with `follow` the legs are turned so that the feet
+    /// go where the position morph puts them. Returns the skeleton.
     pub fn make_rigid(
         &self,
         model: &HierarchicalModel,
@@ -334,8 +347,9 @@ impl RotationModel {
         sources: &[FrameSource],
         weights: &[Vec<f64>],
         order: &[usize],
+        follow: Option<Follow>,
     ) -> Result<Skeleton, MorphError> {
-        let skeleton = self.synthesize_from(model, synthesis, sources, weights, order)?;
+        let skeleton = self.synthesize_from(model, synthesis, sources, weights, order, follow)?;
         let positions = skeleton.all_positions_m();
         if positions.len() == synthesis.positions.len() {
             synthesis.positions = positions;

@@ -1098,3 +1098,177 @@ fn segment_compares_a_body_in_its_own_frame_by_default() {
     ]);
     assert_eq!(both.status.code(), Some(2));
 }
+
+/// `morph` of whole walks cuts them into cycles by default (`--cycles auto`), a number of cycles
+/// on request, and says what it did in the JSON: each prototype's cycles and touchdowns, the
+/// result's, the feet's speed where low against the prototypes' (no contact detector) and the
+/// largest frame-to-frame correction of planting. `--cycles off` morphs whole takes; a number
+/// of cycles with `--cuts`, or of prototypes that are not cyclic, is refused with exit code 2.
+#[test]
+fn morph_cuts_walks_into_cycles_and_reports_the_feet() {
+    let Some(data) = common::shared_data("morph_cuts_walks_into_cycles_and_reports_the_feet")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("walk.bvh");
+    let out = out.to_str().unwrap();
+    let walk = |s: &str| {
+        data.join(format!("bandai-walk/data/dataset-1_walk_{s}_001.bvh"))
+            .to_str()
+            .unwrap()
+            .to_string()
+    };
+    let (giant, shy) = (walk("giant"), walk("not-confident"));
+    let json = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "morph",
+            &giant,
+            &shy,
+            "--weights",
+            "0.5,0.5",
+            "--out",
+            out,
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let o = hstmm(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let j = json(&[]);
+    assert_eq!(j["cycles"]["prototype_cycles"], serde_json::json!([4, 10]));
+    assert_eq!(
+        j["cycles"]["result_cycles"], 7,
+        "the weighted mean of 4 and 10"
+    );
+    assert_eq!(j["primitives"], 12);
+    assert_eq!(j["primitive_names"][0], "lead-in");
+    let a = j["low_feet"]["lowest_fifth_ratio"].as_f64().unwrap();
+    let b = j["low_feet"]["near_floor_ratio"].as_f64().unwrap();
+    assert!(a <= 1.2 && b <= 1.2, "{a} {b}");
+    assert!(
+        j["contacts"]["largest_correction_step_cm"]
+            .as_f64()
+            .unwrap()
+            < 2.0
+    );
+    let three = json(&["--cycles", "3"]);
+    assert_eq!(three["cycles"]["result_cycles"], 3);
+    assert!(three["duration_s"].as_f64().unwrap() < j["duration_s"].as_f64().unwrap());
+    let whole = json(&["--cycles", "off"]);
+    assert!(whole["cycles"].is_null());
+    assert_eq!(whole["primitives"], 1);
+    // Refused: cycles with cuts, a count of prototypes that are not cyclic, a bad value.
+    let kick = data
+        .join("bandai-walk/data/dataset-1_kick_normal_001.bvh")
+        .to_str()
+        .unwrap()
+        .to_string();
+    for args in [
+        vec![
+            "morph",
+            &giant,
+            &shy,
+            "--weights",
+            "0.5,0.5",
+            "--out",
+            out,
+            "--cycles",
+            "3",
+            "--cuts",
+            "0,50",
+            "--cuts",
+            "0,50",
+        ],
+        vec![
+            "morph",
+            &giant,
+            &kick,
+            "--weights",
+            "0.5,0.5",
+            "--out",
+            out,
+            "--cycles",
+            "3",
+        ],
+        vec![
+            "morph",
+            &giant,
+            &shy,
+            "--weights",
+            "0.5,0.5",
+            "--out",
+            out,
+            "--cycles",
+            "lots",
+        ],
+    ] {
+        let o = hstmm(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        // The first line names what is wrong (clap adds a hint below its own usage errors).
+        let first = err.lines().next().unwrap_or_default();
+        assert!(
+            first.starts_with("error:") && first.contains("cycle"),
+            "{err}"
+        );
+    }
+    // Not cyclic under auto: whole takes, and why.
+    let o = hstmm(&[
+        "morph",
+        &giant,
+        &kick,
+        "--weights",
+        "0.5,0.5",
+        "--out",
+        out,
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(j["cycles_note"].as_str().unwrap().contains("kick"), "{j}");
+}
+
+/// `estimate` of whole walks analyses them cycle by cycle: each cycle's weights and the
+/// prototype it is nearest to, the label by the nearest prototype (eq. 6's energy) with the
+/// most-weighted label beside it; `--label-by weights` uses the weights.
+#[test]
+fn estimate_analyses_walks_cycle_by_cycle() {
+    let Some(data) = common::shared_data("estimate_analyses_walks_cycle_by_cycle") else {
+        return;
+    };
+    let walk = |s: &str, take: u32| {
+        data.join(format!("bandai-walk/data/dataset-1_walk_{s}_00{take}.bvh"))
+            .to_str()
+            .unwrap()
+            .to_string()
+    };
+    let files = [
+        walk("happy", 1),
+        walk("sad", 1),
+        walk("giant", 1),
+        walk("sad", 2),
+    ];
+    let mut args: Vec<&str> = vec!["estimate"];
+    args.extend(files.iter().map(String::as_str));
+    args.extend(["--labels", "happy,sad,giant", "--convex", "--json"]);
+    let o = hstmm(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let p = &j["performances"][0];
+    assert_eq!(p["segmentation"], "cycles");
+    assert_eq!(p["label"], "sad");
+    assert_eq!(p["cycles"]["label_by"], "nearest");
+    assert_eq!(p["cycles"]["nearest"], 1);
+    let cycles = p["cycles"]["cycles"].as_array().unwrap();
+    assert!(cycles.len() >= 4, "{cycles:?}");
+    for c in cycles {
+        assert_eq!(c["weights"].as_array().unwrap().len(), 3);
+        assert!(c["end"].as_u64() > c["start"].as_u64());
+    }
+    args.extend(["--label-by", "weights"]);
+    let o = hstmm(&args);
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["performances"][0]["cycles"]["label_by"], "weights");
+}

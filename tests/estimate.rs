@@ -263,120 +263,191 @@ fn a_performance_missing_points_or_primitives_gets_a_clear_error() {
 
 use common::BANDAI_STYLES as STYLES;
 
-/// Two gait cycles from the middle of a Bandai walk: from one forward-most point of the left
-/// foot (relative to the hips, about heel strike) to the one two cycles later, so that every
-/// take starts at the same phase.
-fn middle(m: Motion) -> Option<Motion> {
-    let (hips, foot) = (m.point_index("Hips")?, m.point_index("Foot_L")?);
-    let reach = |f: usize| {
-        let (h, p) = (m.position(f, hips)?, m.position(f, foot)?);
-        Some(p[2] - h[2])
-    };
-    let values: Vec<f64> = (0..m.frame_count())
-        .map(|f| reach(f).unwrap_or(f64::NAN))
-        .collect();
-    let half = (0.3 * m.fps()).round() as usize;
-    let strikes: Vec<usize> = (half..values.len().saturating_sub(half))
-        .filter(|&f| (f - half..=f + half).all(|g| values[g] <= values[f]))
-        .collect();
-    if strikes.len() < 3 {
-        return None;
-    }
-    let first = (strikes.len() - 3) / 2;
-    m.slice(strikes[first], strikes[first + 2] + 1).ok()
+/// The nearest-neighbour baseline of the issue "Walks in step": per take, the mean and spread of
+/// head, hands and feet relative to the hips in the heading frame, and the mean speed; features
+/// scaled by their spread over the prototypes; the nearest prototype by Euclidean distance.
+struct Neighbours {
+    prototypes: Vec<Vec<f64>>,
+    scale: Vec<f64>,
 }
 
-#[test]
-fn real_walks_are_recognised_by_style_and_other_actions_explained_worse() {
-    let Some(data) =
-        common::shared_data("real_walks_are_recognised_by_style_and_other_actions_explained_worse")
-    else {
-        return;
-    };
-    let walk = |style: &str, take: u32| {
-        let path = data.join(format!(
-            "bandai-walk/data/dataset-1_walk_{style}_00{take}.bvh"
-        ));
-        read_file(&path).ok().and_then(|(_, m)| middle(m))
-    };
-    let mut styles = Vec::new();
-    let mut prototypes = Vec::new();
-    let mut performances = Vec::new();
-    for style in STYLES {
-        if let (Some(a), Some(b)) = (walk(style, 1), walk(style, 2)) {
-            styles.push(style);
-            prototypes.push(a);
-            performances.push(b);
+impl Neighbours {
+    fn features(m: &Motion) -> Vec<f64> {
+        let track = hstmm::align::frame_track(m).unwrap();
+        let local = hstmm::align::placed_frames(m, &|f| track[f].inverse());
+        let mut out = Vec::new();
+        for name in ["Head", "Hand_L", "Hand_R", "Foot_L", "Foot_R"] {
+            let p = local.point_index(name).unwrap();
+            for c in 0..3 {
+                let v: Vec<f64> = (0..local.frame_count())
+                    .map(|f| local.position(f, p).unwrap()[c])
+                    .collect();
+                let mean = v.iter().sum::<f64>() / v.len() as f64;
+                let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
+                out.extend([mean, var.sqrt()]);
+            }
         }
+        let path: f64 = track
+            .windows(2)
+            .map(|w| {
+                (w[1].offset_m[0] - w[0].offset_m[0]).hypot(w[1].offset_m[1] - w[0].offset_m[1])
+            })
+            .sum();
+        out.push(path / m.duration_s());
+        out
     }
-    assert!(
-        styles.len() >= 10,
-        "only {} styles with two usable takes",
-        styles.len()
-    );
-    let cuts: Vec<Vec<(usize, usize)>> = prototypes
-        .iter()
-        .map(|m| vec![(0, m.frame_count() - 1)])
-        .collect();
-    let params = HierarchyParams::default();
-    let model = HierarchicalModel::build(&prototypes, &cuts, &params).unwrap();
-    let options = EstimateParams {
-        convex: true,
-        ..EstimateParams::default()
-    };
-    let n = styles.len();
-    let mut confusion = vec![vec![0usize; n]; n];
-    let mut correct = 0;
-    let mut worst_walk: f64 = 0.0;
-    for (i, m) in performances.iter().enumerate() {
-        let e = estimate(&model, &params, m, &[(0, m.frame_count() - 1)], &options).unwrap();
-        let best = most_weighted(&e.weights).unwrap();
-        confusion[i][best] += 1;
-        correct += usize::from(best == i);
-        worst_walk = worst_walk.max(e.residual);
+
+    fn new(prototypes: &[Motion]) -> Self {
+        let prototypes: Vec<Vec<f64>> = prototypes.iter().map(Self::features).collect();
+        let k = prototypes[0].len();
+        let n = prototypes.len() as f64;
+        let scale = (0..k)
+            .map(|i| {
+                let mean = prototypes.iter().map(|f| f[i]).sum::<f64>() / n;
+                let var = prototypes
+                    .iter()
+                    .map(|f| (f[i] - mean).powi(2))
+                    .sum::<f64>()
+                    / n;
+                var.sqrt().max(1e-9)
+            })
+            .collect();
+        Self { prototypes, scale }
     }
-    eprintln!("second takes (rows) against the most-weighted first take (columns):");
+
+    fn nearest(&self, m: &Motion) -> usize {
+        let f = Self::features(m);
+        let distance = |p: &Vec<f64>| -> f64 {
+            p.iter()
+                .zip(&f)
+                .zip(&self.scale)
+                .map(|((a, b), s)| ((a - b) / s).powi(2))
+                .sum()
+        };
+        (0..self.prototypes.len())
+            .min_by(|&a, &b| {
+                distance(&self.prototypes[a]).total_cmp(&distance(&self.prototypes[b]))
+            })
+            .unwrap()
+    }
+}
+
+/// Prints the confusion matrix of `found[i]` (the prototype chosen for query i) against the
+/// truth (query i is style i).
+fn print_confusion(title: &str, found: &[usize]) {
+    let n = STYLES.len();
+    eprintln!("{title}: queries (rows) against the prototype chosen (columns)");
     eprintln!(
         "{:>14} {}",
         "",
-        styles
+        STYLES
             .iter()
             .map(|s| format!("{:>4}", &s[..3]))
             .collect::<String>()
     );
-    for (i, row) in confusion.iter().enumerate() {
-        eprintln!(
-            "{:>14} {}",
-            styles[i],
-            row.iter().map(|c| format!("{c:>4}")).collect::<String>()
-        );
+    for (i, &f) in found.iter().enumerate() {
+        let row: String = (0..n)
+            .map(|j| format!("{:>4}", if j == f { "1" } else { "." }))
+            .collect();
+        eprintln!("{:>14} {row}", STYLES[i]);
     }
-    eprintln!(
-        "own style most weighted: {correct} of {n} ({:.0} %; chance {:.0} %); largest walk residual {worst_walk:.4}",
-        100.0 * correct as f64 / n as f64,
-        100.0 / n as f64
-    );
-    // Far from perfect (see the README), but well above chance.
-    assert!(correct >= 3, "only {correct} of {n} recognised");
-    // Other actions of the same actor are explained worse than any walk.
-    let mut others = 0;
-    for action in ["run", "dash", "bow"] {
-        let path = data.join(format!(
+}
+
+/// Walks analysed cycle by cycle (`estimate::analyse_cycles`): Bandai dataset-1 walks of 15
+/// styles, first takes the prototypes (whole, cut into cycles as the CLI and the editor cut
+/// them), then second takes of the same walk, and walks to the left and to the right (other
+/// takes, which travel other ways), as queries. The prototype nearest in eq. 6's energy is the
+/// own style for 13 of 15 second takes (the most-weighted prototype for 11, the nearest
+/// neighbour on summary statistics for 11), and for 11 and 12 of 15 walks to the left and right
+/// (nearest neighbour 5 and 6). Dashes, bows and slashes are explained worse than every walk
+/// (residuals); a run of 0.8 s is not (it is no whole cycle, and runs are gaits too).
+#[test]
+fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
+    use hstmm::cycles::{CycleChoice, Cycled};
+    let Some(data) =
+        common::shared_data("real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour")
+    else {
+        return;
+    };
+    let read = |path: String| read_file(&data.join(path)).unwrap().1;
+    let walk = |style: &str, take: u32| {
+        read(format!(
+            "bandai-walk/data/dataset-1_walk_{style}_00{take}.bvh"
+        ))
+    };
+    let prototypes: Vec<Motion> = STYLES.iter().map(|s| walk(s, 1)).collect();
+    let cycled = Cycled::prepare(prototypes.clone(), None, CycleChoice::Auto).unwrap();
+    let plan = cycled.plan.clone().expect("the first takes are cyclic");
+    let prepared = hstmm::align::prepare(cycled.motions.clone(), true);
+    let params = HierarchyParams::default();
+    let model = HierarchicalModel::build(&prepared.motions, &cycled.cuts, &params).unwrap();
+    let options = EstimateParams {
+        convex: true,
+        ..EstimateParams::default()
+    };
+    let analyse = |m: &Motion| {
+        let local = prepared.alignment.performance(&prepared.world[0], m);
+        hstmm::estimate::analyse_cycles(&model, &params, &plan, m, &local, &options).unwrap()
+    };
+    let neighbours = Neighbours::new(&prototypes);
+    let mut walk_residuals = Vec::new();
+    for (queries, name, (nearest_goal, weights_goal)) in [
+        ("walk", "second takes", (12, 10)),
+        ("walk-left", "walks to the left", (10, 9)),
+        ("walk-right", "walks to the right", (11, 10)),
+    ] {
+        let (mut by_energy, mut by_weights, mut by_neighbour) =
+            (Vec::new(), Vec::new(), Vec::new());
+        for style in STYLES {
+            let m = match queries {
+                "walk" => walk(style, 2),
+                kind => read(format!(
+                    "bandai-actions/data/dataset-1_{kind}_{style}_001.bvh"
+                )),
+            };
+            let a = analyse(&m);
+            by_energy.push(a.nearest().unwrap());
+            by_weights.push(most_weighted(&a.weights).unwrap());
+            by_neighbour.push(neighbours.nearest(&m));
+            if queries == "walk" {
+                walk_residuals.push(a.residual);
+            } else if a.residual > 5.0 {
+                eprintln!(
+                    "{queries} {style}: residual {:.2} ({} cycles, {:?})",
+                    a.residual,
+                    a.cycles.len(),
+                    a.whole
+                );
+            }
+        }
+        let right = |found: &[usize]| found.iter().enumerate().filter(|(i, f)| i == *f).count();
+        let (e, w, n) = (right(&by_energy), right(&by_weights), right(&by_neighbour));
+        print_confusion(&format!("{name}, nearest in eq. 6 energy"), &by_energy);
+        eprintln!(
+            "{name}: own style first {e} of 15 by eq. 6 energy, {w} by the most weight, {n} by the nearest neighbour"
+        );
+        assert!(
+            e >= n,
+            "{name}: analysis {e} below the nearest neighbour's {n}"
+        );
+        assert!(e >= nearest_goal, "{name}: {e} of 15 by energy");
+        assert!(w >= weights_goal, "{name}: {w} of 15 by weights");
+    }
+    let worst_walk = walk_residuals.iter().copied().fold(0.0, f64::max);
+    eprintln!("largest residual of a second take {worst_walk:.3}");
+    for action in ["run", "dash", "bow", "slash"] {
+        let m = read(format!(
             "bandai-actions/data/dataset-1_{action}_normal_001.bvh"
         ));
-        let Ok((_, m)) = read_file(&path) else {
-            continue;
-        };
-        let e = estimate(&model, &params, &m, &[(0, m.frame_count() - 1)], &options).unwrap();
-        eprintln!("{action}: residual {:.4}", e.residual);
-        assert!(
-            e.residual > worst_walk,
-            "{action}: {} vs walks' {worst_walk}",
-            e.residual
-        );
-        others += 1;
+        let r = analyse(&m).residual;
+        eprintln!("{action} (normal): residual {r:.3}");
+        if action != "run" {
+            assert!(
+                r > worst_walk,
+                "{action}: {r} against the walks' {worst_walk}"
+            );
+        }
     }
-    assert!(others > 0, "no run, dash or bow take found");
 }
 
 /// A model of three kata skill levels (labelled 1, 2, 3) and what refining cuts needs.

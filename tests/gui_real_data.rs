@@ -74,6 +74,12 @@ fn happy_and_sad_bandai_walks_opened_as_files_blend() {
         .motion
         .duration_s();
     assert!((all_happy - happy).abs() < 0.05, "{all_happy} vs {happy}");
+    // Opened as whole takes, the walks were cut into their cycles; to cut by hand, cycles off.
+    assert_eq!(h.state().editor.project.primitive_names[0], "lead-in");
+    h.state_mut().set_cycles(hstmm::cycles::CycleChoice::Off);
+    h.state_mut().wait_for_background();
+    h.run();
+    assert_eq!(h.state().editor.project.primitive_names, ["whole"]);
     // Split in two at the cursor: two primitives, each with its weights, the morph rebuilt.
     h.state_mut().playback.seek(happy / 2.0);
     h.run();
@@ -83,6 +89,110 @@ fn happy_and_sad_bandai_walks_opened_as_files_blend() {
     h.run();
     assert_eq!(h.state().editor.project.primitive_names.len(), 2);
     assert_eq!(h.state().session.morph.boundaries.len(), 3);
+    assert!(
+        h.state().diagnostics.errors.is_empty(),
+        "{:?}",
+        h.state().diagnostics.errors
+    );
+}
+
+/// Two walks of other step counts (giant: 4 cycles, not-confident: 10) opened as files are cut
+/// into their cycles and shown on the stage for walks (side by side, in place, all framed); the
+/// result's number of cycles follows the weights or the number chosen; boundaries are not cut by
+/// hand while cycles are on; off gives whole takes back and undo the cycles; a second take
+/// analysed cycle by cycle is nearest to its own style.
+#[test]
+fn walks_of_other_step_counts_are_cut_into_cycles_on_a_stage() {
+    use hstmm::cycles::CycleChoice;
+    use hstmm::editor::cycle_layout::result_cycles;
+    let Some(data) =
+        common::shared_data("walks_of_other_step_counts_are_cut_into_cycles_on_a_stage")
+    else {
+        return;
+    };
+    let dir = data.join("bandai-walk/data");
+    let mut h = harness();
+    open(
+        &mut h,
+        &[
+            dir.join("dataset-1_walk_giant_001.bvh"),
+            dir.join("dataset-1_walk_not-confident_001.bvh"),
+        ],
+    );
+    let wait = |h: &mut Harness<'static, HstmmApp>| {
+        h.state_mut().wait_for_background();
+        h.run();
+    };
+    wait(&mut h);
+    let p = &h.state().editor.project;
+    assert_eq!(p.primitive_names.len(), 12, "{:?}", p.primitive_names);
+    assert_eq!(result_cycles(p), Some(7));
+    assert!(p.view.in_place && p.view.side_by_side);
+    assert_eq!(h.state().session.morph.boundaries.len(), 7 + 2 + 1);
+    // The stage: every figure walks on the spot, so its box now and at the end are close.
+    for f in h.state().all_figures() {
+        let (a, _) = f.pose_bounds(0).unwrap();
+        let (b, _) = f.pose_bounds(f.motion.frame_count() - 1).unwrap();
+        let moved = ((a.x - b.x).powi(2) + (a.z - b.z).powi(2)).sqrt();
+        assert!(
+            moved < 1.5,
+            "{} moved {moved} m on the stage",
+            f.motion.name
+        );
+    }
+    // All giant: its four cycles, its duration.
+    h.state_mut().edit(Command::SetWeights {
+        primitive: None,
+        weights: vec![1.0, 0.0],
+    });
+    wait(&mut h);
+    assert_eq!(result_cycles(&h.state().editor.project), Some(4));
+    let giant = h.state().session.figures[0].motion.duration_s();
+    let result = h
+        .state()
+        .session
+        .morph
+        .result
+        .as_ref()
+        .unwrap()
+        .motion
+        .duration_s();
+    assert!((result - giant).abs() < 0.05, "{result} against {giant}");
+    // A chosen number of cycles.
+    h.state_mut().set_cycles(CycleChoice::Count(3));
+    wait(&mut h);
+    assert_eq!(h.state().session.morph.boundaries.len(), 3 + 2 + 1);
+    // No boundary is moved by hand while cycles are on.
+    let cut = h.state().editor.project.prototypes[0].cuts[1];
+    h.state_mut().edit(Command::MoveBoundary {
+        prototype: 0,
+        primitive: 1,
+        edge: hstmm::editor::command::Edge::End,
+        frame: cut.1 - 2,
+    });
+    assert!(h
+        .state()
+        .diagnostics
+        .errors
+        .last()
+        .is_some_and(|e| e.contains("cycles")));
+    h.state_mut().diagnostics.errors.clear();
+    // Off: whole takes; undo: the cycles again.
+    h.state_mut().set_cycles(CycleChoice::Off);
+    wait(&mut h);
+    assert_eq!(h.state().editor.project.primitive_names, ["whole"]);
+    h.state_mut().undo_redo(true);
+    wait(&mut h);
+    assert_eq!(h.state().editor.project.primitive_names.len(), 12);
+    assert_eq!(h.state().editor.project.cycles, CycleChoice::Count(3));
+    // A second take of the giant walk, analysed cycle by cycle, is nearest to the giant one.
+    h.state_mut()
+        .analyse_performance(&dir.join("dataset-1_walk_giant_002.bvh"));
+    h.state_mut().wait_for_analysis();
+    h.run();
+    let analysis = h.state().session.analysis.as_ref().unwrap();
+    assert_eq!(analysis.nearest, Some(0), "{}", analysis.how);
+    assert!(analysis.outcome.as_ref().unwrap().primitives.len() >= 3);
     assert!(
         h.state().diagnostics.errors.is_empty(),
         "{:?}",

@@ -206,3 +206,136 @@ fn unit_weights_reproduce_with_contacts_on() {
         }
     }
 }
+
+/// The morph as a user gets it from two whole takes and every default (issue "Walks in step"):
+/// cut into cycles, aligned, rigid, feet planted unless `contacts` is false.
+fn default_morph(protos: &[Motion], weights: &[f64], contacts: bool) -> Finished {
+    use hstmm::cycles::{CycleChoice, Cycled};
+    let cycled = Cycled::prepare(protos.to_vec(), None, CycleChoice::Auto).unwrap();
+    assert!(cycled.plan.is_some(), "{:?}", cycled.note);
+    let prepared = prepare(cycled.motions.clone(), true);
+    let model =
+        HierarchicalModel::build(&prepared.motions, &cycled.cuts, &HierarchyParams::default())
+            .unwrap();
+    let weights = vec![weights.to_vec()];
+    let order = cycled.order(&weights);
+    let s = model.synthesize(&weights, &order).unwrap();
+    let mut finishing = Finishing::build(&prepared, &model, contacts);
+    finishing = finishing.with_lead_crop(cycled.lead_crop().unwrap());
+    finishing
+        .finish(&model, s, &weights, &order, &prepared.motions[0], None)
+        .unwrap()
+}
+
+/// The measures of the issue, with no contact detector: (a) each foot joint's speed over its
+/// lowest fifth of frames, (b) over its frames within 2 cm of its lowest height in the
+/// prototypes, the result's over the prototypes' mean (`quality::low_feet`). On the seven
+/// dataset-1 style pairs and walk-left/right, whole takes with every default, at 30 fps and
+/// resampled to 120: both at most 1.2 (the worst measured 1.08 and 1.10); planting lowers both
+/// or leaves them (within 0.02: a 0.2 mm change of a stance's height moves frames in and out of
+/// the lowest fifth); planting never moves a foot further in a frame than the prototypes' own
+/// feet move in a frame where they are low; unit weights give each prototype back within 1 mm;
+/// bones rigid; the root travels 98-114 % of the prototypes' mean path. The 120 fps ratios are
+/// printed beside the 30 fps ones: within 10 % for 3 (a) and 6 (b) of the 8 pairs, up to 36 %
+/// apart for the others (README).
+#[test]
+fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
+    use hstmm::quality::low_feet::{against_prototypes, largest_low_step_cm};
+    let Some(data) = common::shared_data(
+        "walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector",
+    ) else {
+        return;
+    };
+    let mut ratios = Vec::new();
+    for fps in [30.0, 120.0] {
+        for (a, b) in pairs(&data) {
+            let mut protos = vec![read_file(&a).unwrap().1, read_file(&b).unwrap().1];
+            if fps != 30.0 {
+                protos = protos
+                    .iter()
+                    .map(|m| m.resample_to_rate(fps).unwrap())
+                    .collect();
+            }
+            let refs: Vec<&Motion> = protos.iter().collect();
+            let name = format!(
+                "{} + {} at {fps} fps",
+                a.file_stem().unwrap().to_string_lossy(),
+                b.file_stem().unwrap().to_string_lossy()
+            );
+            let on = default_morph(&protos, &[0.5, 0.5], true);
+            let off = default_morph(&protos, &[0.5, 0.5], false);
+            let (r_on, r_off) = (
+                against_prototypes(&on.motion, &refs),
+                against_prototypes(&off.motion, &refs),
+            );
+            let (a_on, b_on) = (
+                r_on.lowest_fifth_ratio.unwrap(),
+                r_on.near_floor_ratio.unwrap(),
+            );
+            let (a_off, b_off) = (
+                r_off.lowest_fifth_ratio.unwrap(),
+                r_off.near_floor_ratio.unwrap(),
+            );
+            let q = measure(&on.motion, None);
+            let mean_path = protos
+                .iter()
+                .map(|m| measure(m, None).root_path_m)
+                .sum::<f64>()
+                / 2.0;
+            let step = on.contacts.as_ref().unwrap().largest_correction_step_cm;
+            let own_step = refs
+                .iter()
+                .filter_map(|m| largest_low_step_cm(m))
+                .fold(0.0, f64::max);
+            eprintln!(
+                "{name}: (a) {a_on:.2} (off {a_off:.2}), (b) {b_on:.2} (off {b_off:.2}), root path {:.1} %, largest correction step {step:.2} cm (prototypes' low feet {own_step:.2} cm)",
+                100.0 * q.root_path_m / mean_path
+            );
+            assert!(a_on <= 1.2 && b_on <= 1.2, "{name}: {a_on} {b_on}");
+            assert!(
+                a_on <= a_off + 0.02 && b_on <= b_off + 0.02,
+                "{name}: planting made feet move more: (a) {a_on} against {a_off}, (b) {b_on} against {b_off}"
+            );
+            assert!(
+                step <= own_step,
+                "{name}: a pop of {step} cm, the feet's own {own_step}"
+            );
+            assert!(q.bone_length_change_pct.unwrap() < 1e-6, "{name}: {q:?}");
+            let path = q.root_path_m / mean_path;
+            assert!((0.95..=1.18).contains(&path), "{name}: root path {path}");
+            if fps == 30.0 {
+                for k in 0..2 {
+                    let mut unit = vec![0.0, 0.0];
+                    unit[k] = 1.0;
+                    let back = default_morph(&protos, &unit, true);
+                    let worst = common::max_position_difference(&back.motion, &protos[k]);
+                    assert!(worst < 1e-3, "{name}: prototype {k} back within {worst} m");
+                }
+            }
+            ratios.push((fps, name, a_on, b_on));
+        }
+    }
+    let n = ratios.len() / 2;
+    let mut agree = (0, 0);
+    for k in 0..n {
+        let (at30, at120) = (&ratios[k], &ratios[k + n]);
+        let (da, db) = (
+            (at120.2 / at30.2 - 1.0).abs(),
+            (at120.3 / at30.3 - 1.0).abs(),
+        );
+        eprintln!(
+            "{}: 120 fps against 30: (a) {:+.0} %, (b) {:+.0} %",
+            at30.1,
+            100.0 * (at120.2 / at30.2 - 1.0),
+            100.0 * (at120.3 / at30.3 - 1.0)
+        );
+        agree.0 += usize::from(da <= 0.1);
+        agree.1 += usize::from(db <= 0.1);
+        assert!(da <= 0.4 && db <= 0.4, "{}: rates disagree", at30.1);
+    }
+    eprintln!(
+        "within 10 %: (a) {} of {n}, (b) {} of {n}",
+        agree.0, agree.1
+    );
+    assert!(agree.0 >= 3 && agree.1 >= 6, "{agree:?}");
+}

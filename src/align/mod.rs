@@ -21,7 +21,7 @@ mod heading;
 mod track;
 
 pub use heading::{has_heading, heading_track, side_pair, wrap};
-pub use track::{prepare, Alignment, Prepared};
+pub use track::{frame_track, prepare, Alignment, Prepared};
 
 /// Samples of a root path the fit compares (by normalised time).
 const FIT_SAMPLES: usize = 64;

@@ -23,9 +23,10 @@ use crate::hierarchy::HierarchyParams;
 /// Width of a weight bar at weight 1 (points).
 const BAR_PX: f32 = 120.0;
 
-/// What the background analysis gives: the estimate (or why there is none) and how the
-/// performance was cut.
-type Outcome = (Result<Estimate, String>, String);
+/// What the background analysis gives: the estimate (or why there is none), how the
+/// performance was cut, and for walks analysed cycle by cycle the prototype nearest in eq. 6's
+/// energy (the label shown).
+type Outcome = (Result<Estimate, String>, String, Option<usize>);
 
 /// A performance under analysis.
 pub struct Analysis {
@@ -37,6 +38,8 @@ pub struct Analysis {
     pub outcome: Result<Estimate, String>,
     /// How the performance was cut.
     pub how: String,
+    /// Cycle by cycle: the prototype nearest in eq. 6's energy, the label shown.
+    pub nearest: Option<usize>,
     /// The model key and weight kind the estimate belongs to (estimated again when either
     /// changes).
     estimated_for: Option<AnalysisKey>,
@@ -86,7 +89,7 @@ impl Analysis {
                 ui.colored_label(egui::Color32::from_rgb(255, 200, 0), message);
             }
             Ok(e) => {
-                if let Some(best) = most_weighted(&e.weights) {
+                if let Some(best) = analysis.nearest.or_else(|| most_weighted(&e.weights)) {
                     ui.label(format!(
                         "most like {}; explained {:.0} % (residual {:.3}); {}",
                         names.get(best).map_or("?", |n| n.0.as_str()),
@@ -118,7 +121,11 @@ impl Analysis {
                         command = Some(Action::CloseAnalysis);
                     }
                 });
-                ui.label("per primitive (bar: the weights stacked in the prototypes' colours)");
+                ui.label(if analysis.nearest.is_some() {
+                    "per cycle (bar: the weights stacked in the prototypes' colours)"
+                } else {
+                    "per primitive (bar: the weights stacked in the prototypes' colours)"
+                });
                 for p in &e.primitives {
                     let title = primitive_names
                         .get(p.primitive)
@@ -133,10 +140,11 @@ impl Analysis {
 
     /// Takes the background job's outcome for `key` (`None`: the job died).
     fn take(&mut self, key: AnalysisKey, outcome: Option<Outcome>) {
-        let (estimate, how) =
-            outcome.unwrap_or_else(|| (Err("the analysis stopped".into()), String::new()));
+        let (estimate, how, nearest) =
+            outcome.unwrap_or_else(|| (Err("the analysis stopped".into()), String::new(), None));
         self.outcome = estimate;
         self.how = how;
+        self.nearest = nearest;
         self.estimated_for = Some(key);
     }
 }
@@ -164,6 +172,7 @@ impl HstmmApp {
             source: path.display().to_string(),
             outcome: Err("waiting for the model".into()),
             how: String::new(),
+            nearest: None,
             estimated_for: None,
             job: None,
         });
@@ -180,12 +189,12 @@ impl HstmmApp {
         if let Some((key, outcome)) = Job::take_finished(&mut analysis.job) {
             analysis.take(key, outcome);
         }
-        let Some((model_key, model, alignment)) = self
+        let Some((model_key, model, alignment, plan)) = self
             .session
             .morph
             .model
             .as_ref()
-            .map(|(k, b)| (k, &b.model, &b.finishing.alignment))
+            .map(|(k, b)| (k, &b.model, &b.finishing.alignment, b.plan.clone()))
         else {
             return;
         };
@@ -222,24 +231,38 @@ impl HstmmApp {
         };
         analysis.outcome = Err("analysing…".into());
         analysis.job = Some(Job::spawn(key, 1, move |progress| {
-            let outcome = match segment_and_estimate(
-                &model,
-                &params,
-                &motions,
-                &cuts,
-                &points,
-                crate::estimate::Performance {
-                    as_recorded: &recorded,
-                    in_model_frame: &performance,
+            let outcome = match &plan {
+                // Walks laid out in cycles: the performance cycle by cycle.
+                Some(plan) => cycle_outcome(
+                    crate::estimate::analyse_cycles(
+                        &model,
+                        &params,
+                        plan,
+                        &recorded,
+                        &performance,
+                        &options,
+                    ),
+                    &names,
+                ),
+                None => match segment_and_estimate(
+                    &model,
+                    &params,
+                    &motions,
+                    &cuts,
+                    &points,
+                    crate::estimate::Performance {
+                        as_recorded: &recorded,
+                        in_model_frame: &performance,
+                    },
+                    &segmentation,
+                    &options,
+                ) {
+                    Ok(a) => {
+                        let how = a.how(&names);
+                        (Ok(a.estimate), how, None)
+                    }
+                    Err(e) => (Err(e), String::new(), None),
                 },
-                &segmentation,
-                &options,
-            ) {
-                Ok(a) => {
-                    let how = a.how(&names);
-                    (Ok(a.estimate), how)
-                }
-                Err(e) => (Err(e), String::new()),
             };
             progress.store(1, std::sync::atomic::Ordering::Relaxed);
             outcome
@@ -261,6 +284,13 @@ impl HstmmApp {
     /// The command that gives every primitive the performance's estimated weights.
     pub fn use_estimated_weights(&self) -> Option<Command> {
         let e = self.session.analysis.as_ref()?.outcome.as_ref().ok()?;
+        // Cycles: every cycle of the result gets the weights summed over the performance's.
+        if crate::editor::cycle_layout::is_cycle_layout(&self.editor.project) {
+            return Some(Command::SetWeights {
+                primitive: None,
+                weights: e.weights.clone(),
+            });
+        }
         Some(Command::Batch(
             e.primitives
                 .iter()
@@ -271,6 +301,51 @@ impl HstmmApp {
                 .collect(),
         ))
     }
+}
+
+/// A cycle-by-cycle analysis as the panel shows estimates: one row per cycle (its slot's
+/// primitive, its frames, weights and residual), the weights summed over the cycles, and how it
+/// was labelled: by the prototype nearest in eq. 6's energy, beside the most weighted.
+fn cycle_outcome(
+    analysed: Result<crate::estimate::CycleAnalysis, crate::estimate::EstimateError>,
+    names: &[String],
+) -> Outcome {
+    let a = match analysed {
+        Ok(a) => a,
+        Err(e) => return (Err(e.to_string()), String::new(), None),
+    };
+    let name = |k: Option<usize>| k.and_then(|k| names.get(k)).map_or("?", String::as_str);
+    let primitives = a
+        .cycles
+        .iter()
+        .map(|c| crate::estimate::PrimitiveEstimate {
+            primitive: c.primitive.unwrap_or(0),
+            start: c.start,
+            end: c.end,
+            weights: c.weights.clone(),
+            residual: c.residual,
+            explained: (1.0 - c.residual).max(0.0),
+            unexplained_energy: c.residual,
+            variation: 1.0,
+        })
+        .collect();
+    let how = format!(
+        "{} cycles; nearest in eq. 6 energy: {} (the label), most weighted: {}{}",
+        a.cycles.len(),
+        name(a.nearest()),
+        name(most_weighted(&a.weights)),
+        a.whole
+            .as_ref()
+            .map(|w| format!("; fitted as one clip ({w})"))
+            .unwrap_or_default()
+    );
+    let estimate = Estimate {
+        primitives,
+        weights: a.weights.clone(),
+        residual: a.residual,
+        explained: (1.0 - a.residual).max(0.0),
+    };
+    (Ok(estimate), how, a.nearest())
 }
 
 /// A bar per prototype in its colour, with the weight and the name.

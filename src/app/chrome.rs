@@ -121,6 +121,19 @@ impl HstmmApp {
                     self.editor.project.view.side_by_side = side;
                     self.layout();
                 }
+                let mut in_place = self.editor.project.view.in_place;
+                if ui
+                    .checkbox(&mut in_place, "Walk in place")
+                    .on_hover_text(
+                        "Figures that travel walk on the spot (their root's travel over a \
+                         second taken out), so every prototype and the result stay in view; the \
+                         camera frames them all",
+                    )
+                    .changed()
+                {
+                    self.editor.project.view.in_place = in_place;
+                    self.layout();
+                }
                 ui.horizontal(|ui| {
                     ui.label("Sync:");
                     ui.radio_value(&mut self.playback.sync, Sync::Normalized, "normalised time");

@@ -59,6 +59,7 @@ impl HstmmApp {
                     self.edit(c);
                 }
             }
+            Action::SetCycles(choice) => self.set_cycles(choice),
             Action::CloseAnalysis => {
                 self.session.analysis = None;
                 self.layout();
@@ -69,6 +70,8 @@ impl HstmmApp {
     /// After the project changed: figures for its prototypes, then the result.
     fn after_edit(&mut self) {
         if self.sync_figures() {
+            // Walks opened as whole takes are laid out in their cycles.
+            self.lay_out_cycles();
             self.session.morph.result = None;
             self.session.morph.robot = None;
             self.recompute_result();

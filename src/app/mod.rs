@@ -12,6 +12,7 @@
 pub mod analysis;
 pub mod camera;
 mod chrome;
+mod cycles;
 mod diagnostics;
 mod edits;
 mod files;

@@ -149,6 +149,8 @@ pub enum Action {
     },
     /// Close the analysis of a performance.
     CloseAnalysis,
+    /// Cut walks into cycles (with the result's number of cycles), or back into whole takes.
+    SetCycles(crate::cycles::CycleChoice),
 }
 
 impl Action {

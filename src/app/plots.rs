@@ -237,7 +237,7 @@ impl PlotState {
             return;
         };
         let dim = point * 3 + axis;
-        let order = &view.project.order;
+        let order = &crate::editor::cycle_layout::effective_order(view.project);
         let mut tau: Vec<Vec<[f64; 2]>> = vec![Vec::new(); model.prototype_count];
         let mut xi: Vec<Vec<[f64; 2]>> = vec![Vec::new(); model.prototype_count];
         for (i, &q) in order.iter().enumerate() {

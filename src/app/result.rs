@@ -22,6 +22,8 @@ pub struct Built {
     pub model: HierarchicalModel,
     /// Rigid skeleton, planted feet and placement of the results.
     pub finishing: Finishing,
+    /// The prototypes' cycles, when the model is built from them (lead-in, slots, lead-out).
+    pub plan: Option<crate::cycles::CyclePlan>,
 }
 
 /// The model, or why it could not be built.
@@ -37,6 +39,8 @@ pub struct ModelKey {
     align: bool,
     contacts: bool,
     rigid_edges: bool,
+    /// Laid out in cycles: the prototypes' lead-in and lead-out are completed (`crate::cycles`).
+    cycles: bool,
 }
 
 impl HstmmApp {
@@ -61,6 +65,7 @@ impl HstmmApp {
             align: p.align,
             contacts: p.contacts,
             rigid_edges: p.rigid_edges,
+            cycles: crate::editor::cycle_layout::is_cycle_layout(p),
         }
     }
 
@@ -111,11 +116,18 @@ impl HstmmApp {
         params.correspondence.lambda = p.lambda;
         let total = cuts.first().map_or(1, Vec::len);
         let (align, contacts, rigid_edges) = (p.align, p.contacts, p.rigid_edges);
+        let cycles = key.cycles.then_some(p.cycles);
         self.session.morph.job = Some(Job::spawn(key, total, move |progress| {
             // Prototypes at other rates (UNIPEN writers, mixed captures) are resampled to the
             // first one's, their cuts with them.
             let made = to_common_rate(&motions, &cuts)
                 .and_then(|(motions, cuts)| {
+                    // Walks laid out in cycles: lead-in and lead-out completed to whole cycles.
+                    let Completed {
+                        motions,
+                        cuts,
+                        plan,
+                    } = completed_cycles(motions, cuts, cycles);
                     // Bodies aligned (pen data is placed where it was written).
                     let prepared = crate::align::prepare(motions, align);
                     let model = HierarchicalModel::build(&prepared.motions, &cuts, &params)?;
@@ -123,7 +135,16 @@ impl HstmmApp {
                     if rigid_edges {
                         finishing = finishing.with_rigid_edges(&prepared);
                     }
-                    Ok(Built { model, finishing })
+                    if let Some(plan) = &plan {
+                        finishing = finishing.with_lead_crop(crate::cycles::LeadCrop {
+                            fractions: plan.own_fractions(),
+                        });
+                    }
+                    Ok(Built {
+                        model,
+                        finishing,
+                        plan,
+                    })
                 })
                 .map_err(|e| e.to_string());
             progress.store(total, std::sync::atomic::Ordering::Relaxed);
@@ -193,16 +214,22 @@ impl HstmmApp {
             slot => &mut slot.insert((key.clone(), SegmentCache::default())).1,
         };
         let p = &self.editor.project;
+        let order = crate::editor::cycle_layout::effective_order(p);
         let made = model
-            .synthesize_with(&p.weights, &p.order, cache)
+            .synthesize_with(&p.weights, &order, cache)
             .and_then(|s| {
                 let like = &self.session.figures[0].motion;
                 let finished = built
                     .finishing
-                    .finish(model, s, &p.weights, &p.order, like, None)?;
+                    .finish(model, s, &p.weights, &order, like, None)?;
                 self.session.morph.contacts = finished.contacts;
                 self.session.morph.boundaries = finished.boundaries;
                 self.session.morph.guards = finished.guards;
+                let prototypes: Vec<&crate::Motion> =
+                    self.session.figures.iter().map(|f| &f.motion).collect();
+                let feet =
+                    crate::quality::low_feet::against_prototypes(&finished.motion, &prototypes);
+                self.session.morph.low_feet = feet.lowest_fifth_ratio.is_some().then_some(feet);
                 Ok(finished.motion)
             });
         let made = made.and_then(|m| match self.result_pen(m.frame_count()) {
@@ -231,6 +258,7 @@ impl HstmmApp {
                     self.session.morph.retargeting = Some(retargeting);
                 }
                 let mut f = Figure::new(m, 0);
+                f.set_in_place(self.editor.project.view.in_place);
                 f.color = if self.state.dark {
                     [0.95, 0.95, 0.95, 1.0]
                 } else {
@@ -259,7 +287,10 @@ impl HstmmApp {
             .collect::<Option<_>>()?;
         let b = &self.session.morph.boundaries;
         let mut out = vec![true; frames];
-        for (i, &q) in p.order.iter().enumerate() {
+        for (i, &q) in crate::editor::cycle_layout::effective_order(p)
+            .iter()
+            .enumerate()
+        {
             let (Some(&start), Some(&end), Some(row)) = (b.get(i), b.get(i + 1), p.weights.get(q))
             else {
                 continue;
@@ -314,6 +345,47 @@ impl HstmmApp {
                 self.fit_clock();
             }
         }
+    }
+}
+
+/// What a model is built from: the prototypes (their lead-in and lead-out completed when laid
+/// out in cycles), their cuts and their cycles.
+struct Completed {
+    motions: Vec<crate::Motion>,
+    cuts: Vec<Vec<(usize, usize)>>,
+    plan: Option<crate::cycles::CyclePlan>,
+}
+
+/// The prototypes and cuts of a project laid out in cycles (`cycles`: its choice) with their
+/// lead-in and lead-out completed to whole cycles, and their cycles; as they are when not, or
+/// when the prototypes' cycles no longer give the project's primitives.
+fn completed_cycles(
+    motions: Vec<crate::Motion>,
+    cuts: Vec<Vec<(usize, usize)>>,
+    cycles: Option<crate::cycles::CycleChoice>,
+) -> Completed {
+    let primitives = cuts.first().map_or(0, Vec::len);
+    let as_they_are = |motions, cuts| Completed {
+        motions,
+        cuts,
+        plan: None,
+    };
+    let Some(choice) = cycles else {
+        return as_they_are(motions, cuts);
+    };
+    match crate::cycles::Cycled::prepare(motions.clone(), None, choice) {
+        Ok(c)
+            if c.plan
+                .as_ref()
+                .is_some_and(|p| p.primitive_count() == primitives) =>
+        {
+            Completed {
+                motions: c.motions,
+                cuts: c.cuts,
+                plan: c.plan,
+            }
+        }
+        _ => as_they_are(motions, cuts),
     }
 }
 

@@ -22,6 +22,11 @@ pub struct Figure {
     /// Bounding box of the motion in the display frame without the offset (the motion does not
     /// change after the figure is made; the box is asked for every frame).
     extent: Option<(DVec3, DVec3)>,
+    /// Walking on the spot: per frame, the shift that takes out the root's travel.
+    travel: Option<Vec<DVec3>>,
+    /// Points joined to nothing far from the figure (a BVH root left at the world origin while
+    /// the body walks away): not drawn, and not in the figure's box.
+    detached: Vec<bool>,
 }
 
 /// Colours for figures in turn (the result is drawn in white or black).
@@ -73,7 +78,8 @@ impl Figure {
             motion.edges = crate::motion::marker_edges(motion.point_names());
         }
         motion.edges = drop_long_edges(&motion);
-        let extent = extent(&motion);
+        let detached = detached_points(&motion);
+        let extent = extent_shifted(&motion, None, &detached);
         Self {
             motion,
             color: PALETTE[index % PALETTE.len()],
@@ -81,7 +87,35 @@ impl Figure {
             offset: DVec3::ZERO,
             highlighted: false,
             extent,
+            travel: None,
+            detached,
         }
+    }
+
+    /// Whether the figure walks on the spot: its root's travel, smoothed over a second so that
+    /// the body still sways over its feet, is taken out of every frame (figures that hardly
+    /// travel, and writing, are left as they are).
+    pub fn set_in_place(&mut self, on: bool) {
+        let travel = if on {
+            in_place_travel(&self.motion)
+        } else {
+            None
+        };
+        if travel.is_some() != self.travel.is_some() {
+            self.extent = extent_shifted(&self.motion, travel.as_deref(), &self.detached);
+        }
+        self.travel = travel;
+    }
+
+    /// Where frame `f`'s points are moved to: the offset, and the travel taken out in place.
+    fn shift(&self, f: usize) -> DVec3 {
+        self.offset
+            + self
+                .travel
+                .as_ref()
+                .and_then(|t| t.get(f))
+                .copied()
+                .unwrap_or(DVec3::ZERO)
     }
 
     /// The figure's colour for egui (legends, swatches, plot lines).
@@ -103,9 +137,10 @@ impl Figure {
         let f = frame_idx.min(m.frame_count() - 1);
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for p in 0..m.point_count() {
+        let shift = self.shift(f);
+        for p in (0..m.point_count()).filter(|&p| !self.detached[p]) {
             if let Some(x) = m.position(f, p) {
-                let d = display(m, x) + self.offset;
+                let d = display(m, x) + shift;
                 lo = lo.min(d);
                 hi = hi.max(d);
             }
@@ -149,7 +184,8 @@ impl Figure {
     fn capsules(&self, frame_idx: usize, out: &mut Vec<Capsule>) {
         let m = &self.motion;
         let f = frame_idx.min(m.frame_count() - 1);
-        let at = |p: usize| m.position(f, p).map(|x| display(m, x) + self.offset);
+        let shift = self.shift(f);
+        let at = |p: usize| m.position(f, p).map(|x| display(m, x) + shift);
         let scale = if self.highlighted { 1.25 } else { 1.0 };
         let radius = (BONE_RADIUS * self.size_m() * scale) as f32;
         // Bodies cast shadows on their floor; writing (a pen state) stands at a board.
@@ -190,7 +226,7 @@ impl Figure {
         } else {
             radius * JOINT_SCALE
         };
-        for p in 0..m.point_count() {
+        for p in (0..m.point_count()).filter(|&p| !self.detached[p]) {
             if let Some(pa) = at(p) {
                 let pa = pa.as_vec3().to_array();
                 out.push(Capsule {
@@ -212,9 +248,10 @@ impl Figure {
             return;
         }
         let f = frame_idx.min(m.frame_count() - 1);
+        let shift = self.shift(f);
         let at = |p: usize| {
             m.position(f, p)
-                .map(|x| (display(m, x) + self.offset).as_vec3().to_array())
+                .map(|x| (display(m, x) + shift).as_vec3().to_array())
         };
         let width = if self.highlighted { 4.0 } else { 2.5 };
         for &[a, b] in &m.edges {
@@ -234,7 +271,7 @@ impl Figure {
             self.color[2] * 0.7 + 0.3,
             1.0,
         ];
-        for p in 0..m.point_count() {
+        for p in (0..m.point_count()).filter(|&p| !self.detached[p]) {
             if let Some(pa) = at(p) {
                 out.push(Segment {
                     a: pa,
@@ -300,7 +337,7 @@ impl Figure {
                     n += 1.0;
                 }
             }
-            (n > 0.0).then(|| sum / n + self.offset)
+            (n > 0.0).then(|| sum / n + self.shift(k))
         };
         let frame_at = |i: usize| f - span + span * i / steps;
         let mut previous = centre(frame_at(0));
@@ -326,15 +363,89 @@ impl Figure {
     }
 }
 
-/// Bounding box of (up to 200 sampled) frames of `m`, display frame.
-fn extent(m: &Motion) -> Option<(DVec3, DVec3)> {
+/// Points of `m` that do not go with the body (a BVH root left at the world origin while the
+/// body walks away): in some frame further from the root (hips or pelvis, else the points'
+/// centroid) than twice the figure's height.
+fn detached_points(m: &Motion) -> Vec<bool> {
+    let n = m.point_count();
+    if m.pen_down().is_some() || m.frame_count() == 0 {
+        return vec![false; n];
+    }
+    let height = crate::align::figure_height(m);
+    let pelvis = crate::align::pelvis(m);
+    let step = (m.frame_count() / 100).max(1);
+    let mut far = vec![false; n];
+    for f in (0..m.frame_count()).step_by(step) {
+        let Some(root) = crate::align::root_at(m, pelvis, f) else {
+            continue;
+        };
+        for (p, far) in far.iter_mut().enumerate() {
+            if let Some(x) = m.position(f, p) {
+                let g = crate::align::ground(m.up_axis, x);
+                *far |= (g[0] - root[0]).hypot(g[1] - root[1]) > 2.0 * height;
+            }
+        }
+    }
+    far
+}
+
+/// How long the root's travel is smoothed over to take it out (seconds).
+const IN_PLACE_SMOOTH_S: f64 = 1.0;
+
+/// Per frame, the shift (display frame, along the floor) that keeps the root of `m`, smoothed
+/// over [`IN_PLACE_SMOOTH_S`], over the origin; `None` for writing and for figures whose root
+/// travels less than a third of their height.
+fn in_place_travel(m: &Motion) -> Option<Vec<DVec3>> {
+    if m.pen_down().is_some() || m.frame_count() < 2 {
+        return None;
+    }
+    let pelvis = crate::align::pelvis(m);
+    let mut last = None;
+    let root: Vec<DVec3> = (0..m.frame_count())
+        .map(|f| {
+            let r = crate::align::root_at(m, pelvis, f).or(last);
+            last = r;
+            r.map_or(DVec3::ZERO, |g| {
+                let d = display(m, crate::align::with_ground(m.up_axis, [0.0; 3], g));
+                DVec3::new(d.x, 0.0, d.z)
+            })
+        })
+        .collect();
+    let half = ((0.5 * IN_PLACE_SMOOTH_S * m.fps()).round() as usize).max(1);
+    let n = root.len();
+    let mut prefix = vec![DVec3::ZERO; n + 1];
+    for (i, r) in root.iter().enumerate() {
+        prefix[i + 1] = prefix[i] + *r;
+    }
+    let smooth: Vec<DVec3> = (0..n)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(half), (i + half + 1).min(n));
+            (prefix[b] - prefix[a]) / (b - a) as f64
+        })
+        .collect();
+    let path: f64 = smooth.windows(2).map(|w| w[1].distance(w[0])).sum();
+    let height = crate::align::figure_height(m);
+    (path > height / 3.0).then(|| smooth.iter().map(|s| -*s).collect())
+}
+
+/// Bounding box of (up to 200 sampled) frames of `m`, display frame, frame `f` moved by
+/// `travel[f]`, the `detached` points left out.
+fn extent_shifted(
+    m: &Motion,
+    travel: Option<&[DVec3]>,
+    detached: &[bool],
+) -> Option<(DVec3, DVec3)> {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     let step = (m.frame_count() / 200).max(1);
     for f in (0..m.frame_count()).step_by(step) {
-        for p in 0..m.point_count() {
+        let shift = travel
+            .and_then(|t| t.get(f))
+            .copied()
+            .unwrap_or(DVec3::ZERO);
+        for p in (0..m.point_count()).filter(|&p| !detached.get(p).copied().unwrap_or(false)) {
             if let Some(x) = m.position(f, p) {
-                let d = display(m, x);
+                let d = display(m, x) + shift;
                 lo = lo.min(d);
                 hi = hi.max(d);
             }

@@ -66,6 +66,9 @@ pub struct MorphState {
     pub boundaries: Vec<usize>,
     /// The result's foot contacts as planted (`None`: contacts off).
     pub contacts: Option<crate::contacts::ContactReport>,
+    /// The result's feet where they are low against the prototypes', measured without the
+    /// contact detector (`crate::quality::low_feet`; `None`: no feet).
+    pub low_feet: Option<crate::quality::low_feet::LowFeetVsPrototypes>,
 }
 
 /// The timeline of primitives: selection, drags and text fields being edited.

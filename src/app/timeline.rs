@@ -47,6 +47,7 @@ impl TimelineState {
         let l = self.selected;
         let mut command = None;
         let mut problem = None;
+        let mut cycles = None;
         ui.horizontal(|ui| {
             let label = ui
                 .label("Primitive")
@@ -69,16 +70,20 @@ impl TimelineState {
                     command = Some(Command::RenamePrimitive { index: l, name });
                 }
             }
+            let by_hand = !crate::editor::cycle_layout::is_cycle_layout(view.project);
+            let cycles_note = "Walks are cut into cycles: choose Cycles: off to cut by hand";
             if ui
-                .button("Split at cursor")
+                .add_enabled(by_hand, egui::Button::new("Split at cursor"))
                 .on_hover_text("Cut the primitive under the playback cursor in two (S)")
+                .on_disabled_hover_text(cycles_note)
                 .clicked()
             {
                 command = view.split_command();
             }
             if ui
-                .add_enabled(names.len() > 1, egui::Button::new("Delete"))
+                .add_enabled(by_hand && names.len() > 1, egui::Button::new("Delete"))
                 .on_hover_text("Join the chosen primitive with its neighbour (Delete)")
+                .on_disabled_hover_text(cycles_note)
                 .clicked()
             {
                 command = Some(Command::DeletePrimitive { index: l });
@@ -88,9 +93,8 @@ impl TimelineState {
                 "The result's primitives in order: drag blocks on the result track, or type \
                  names (ICAR, IACR, walk wave walk) and press Enter",
             );
-            let current: Vec<&str> = view
-                .project
-                .order
+            let effective = crate::editor::cycle_layout::effective_order(view.project);
+            let current: Vec<&str> = effective
                 .iter()
                 .filter_map(|&o| names.get(o).map(String::as_str))
                 .collect();
@@ -99,8 +103,13 @@ impl TimelineState {
             if !self.order_buffer.1 || self.order_buffer.0.is_empty() {
                 self.order_buffer.0 = shown.clone();
             }
+            if !by_hand {
+                // Cycles play in their order: the field shows it.
+                self.order_buffer = (shown.clone(), false);
+            }
             let order_edit = ui
-                .add(
+                .add_enabled(
+                    by_hand,
                     egui::TextEdit::singleline(&mut self.order_buffer.0)
                         .desired_width(160.0)
                         .id_salt("order"),
@@ -121,12 +130,78 @@ impl TimelineState {
                 self.order_buffer = (shown, false);
             }
             ui.separator();
-            ui.label("Drag a boundary to move it; it snaps to key features (hold Shift for free).")
+            cycles = self.cycles_control(ui, view);
+            ui.separator();
+            if crate::editor::cycle_layout::is_cycle_layout(view.project) {
+                ui.label("Cut at the left foot's touchdowns; choose Cycles: off to cut by hand.");
+            } else {
+                ui.label(
+                    "Drag a boundary to move it; it snaps to key features (hold Shift for free).",
+                )
                 .on_hover_text("Ticks under a track mark its key features");
+            }
         });
-        command
-            .map(Action::edit)
-            .or_else(|| problem.map(Action::Problem))
+        cycles.or_else(|| {
+            command
+                .map(Action::edit)
+                .or_else(|| problem.map(Action::Problem))
+        })
+    }
+
+    /// The Cycles choice: walks cut into cycles (the result's count the weights' or a number),
+    /// or whole takes cut by hand.
+    fn cycles_control(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
+        use crate::cycles::CycleChoice;
+        let current = view.project.cycles;
+        let result = crate::editor::cycle_layout::result_cycles(view.project);
+        let label = ui.label("Cycles").on_hover_text(
+            "Walks and runs opened as whole takes are cut into cycles at the left foot's \
+             touchdowns, so that every prototype's cycle k is the same step: auto gives the \
+             result the weighted mean number of cycles, a number fixes it, off morphs whole \
+             takes",
+        );
+        let shown = match (current, result) {
+            (CycleChoice::Off, _) => "off".to_string(),
+            (CycleChoice::Auto, Some(n)) => format!("auto ({n})"),
+            (CycleChoice::Auto, None) => "auto".to_string(),
+            (CycleChoice::Count(n), _) => n.to_string(),
+        };
+        let mut chosen = None;
+        egui::ComboBox::from_id_salt("cycles")
+            .selected_text(shown)
+            .width(70.0)
+            .show_ui(ui, |ui| {
+                if ui
+                    .selectable_label(current == CycleChoice::Auto, "auto")
+                    .clicked()
+                {
+                    chosen = Some(CycleChoice::Auto);
+                }
+                if ui
+                    .selectable_label(current == CycleChoice::Off, "off")
+                    .clicked()
+                {
+                    chosen = Some(CycleChoice::Off);
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        if let Some(n) = result {
+            let mut count = match current {
+                CycleChoice::Count(c) => c,
+                _ => n,
+            };
+            let drag = ui
+                .add(egui::DragValue::new(&mut count).range(1..=99).speed(0.05))
+                .on_hover_text("The result's number of cycles");
+            if drag.changed() {
+                chosen = Some(CycleChoice::Count(count));
+            }
+        }
+        self.selected = self
+            .selected
+            .min(view.project.primitive_names.len().saturating_sub(1));
+        chosen.filter(|c| *c != current).map(Action::SetCycles)
     }
 
     /// Splits the chosen primitive at the cursor: at the same fraction of the primitive in every
@@ -189,19 +264,33 @@ impl TimelineState {
                 }
             }
             let painter = track_painter(ui, rect);
-            for (l, &(s, e)) in cuts.iter().enumerate() {
+            // A cycle that fills several slots (a prototype of fewer cycles) is one block.
+            let mut l = 0;
+            while l < cuts.len() {
+                let (s, e) = cuts[l];
+                let mut last = l;
+                while last + 1 < cuts.len() && cuts[last + 1] == (s, e) {
+                    last += 1;
+                }
                 let block = egui::Rect::from_x_y_ranges(
                     scale.x(s as f64)..=scale.x(e as f64),
                     rect.y_range(),
                 );
+                let names = &view.project.primitive_names;
+                let label = if last > l {
+                    format!("{}-{}", names[l], names[last].trim_start_matches("cycle "))
+                } else {
+                    names[l].clone()
+                };
                 paint_block(
                     ui,
                     &painter,
                     block,
-                    &view.project.primitive_names[l],
+                    &label,
                     primitive_color(l, dark),
-                    l == self.selected,
+                    (l..=last).contains(&self.selected),
                 );
+                l = last + 1;
             }
             painter.add(ticks(
                 features.iter().map(|&f| scale.x(f as f64)),
@@ -272,7 +361,9 @@ impl TimelineState {
         let pointer = response.interact_pointer_pos();
         // A drag starts once the pointer has moved a little: grab where it was pressed.
         let pressed_at = response.ctx.input(|i| i.pointer.press_origin());
-        if response.drag_started() {
+        // Cycles are cut at the left foot's touchdowns: their boundaries are not dragged.
+        let locked = crate::editor::cycle_layout::is_cycle_layout(view.project);
+        if response.drag_started() && !locked {
             if let Some(pos) = pressed_at {
                 let grabbed = handles(cuts)
                     .into_iter()
@@ -336,7 +427,8 @@ impl TimelineState {
             let r = view.morph.result.as_ref()?;
             (r.motion.frame_count(), r.motion.fps(), view.frame_of(r))
         };
-        let order = view.project.order.clone();
+        let order = crate::editor::cycle_layout::effective_order(view.project);
+        let cyclic = crate::editor::cycle_layout::is_cycle_layout(view.project);
         let boundaries = view.morph.boundaries.clone();
         if boundaries.len() != order.len() + 1 {
             return None;
@@ -370,9 +462,14 @@ impl TimelineState {
                         legs.join(", ")
                     )
                 });
-            let response = response.on_hover_text(format!(
-                "The morph in synthesis order: drag a block to reorder (reassembly){feet}"
-            ));
+            let response = response.on_hover_text(if cyclic {
+                format!(
+                    "The morph's cycles: lead-in, as many cycles as the weights give (or the \
+                     number chosen under Cycles), lead-out{feet}"
+                )
+            } else {
+                format!("The morph in synthesis order: drag a block to reorder (reassembly){feet}")
+            });
             let scale = track_scale(view, rect, frames, fps);
             let painter = track_painter(ui, rect);
             let block_of = |i: usize| {
@@ -430,7 +527,8 @@ impl TimelineState {
             );
             let pointer = response.interact_pointer_pos();
             let block_at = |x: f32| (0..order.len()).find(|&i| block_of(i).x_range().contains(x));
-            if response.drag_started() {
+            // Cycles play in their order: no reassembly.
+            if response.drag_started() && !cyclic {
                 let pressed_at = response.ctx.input(|i| i.pointer.press_origin());
                 self.order_drag = pressed_at.and_then(|p| Some((block_at(p.x)?, p.x)));
             }

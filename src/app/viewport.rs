@@ -35,6 +35,7 @@ impl HstmmApp {
     /// Places the figures side by side (or overlaid) and resets the clock and the camera.
     pub fn layout(&mut self) {
         let side = self.editor.project.view.side_by_side;
+        let in_place = self.editor.project.view.in_place;
         let mut z = 0.0;
         for f in self
             .session
@@ -45,6 +46,7 @@ impl HstmmApp {
             .chain(self.session.analysis.iter_mut().map(|a| &mut a.figure))
         {
             f.offset = DVec3::ZERO;
+            f.set_in_place(in_place);
             if side {
                 if let Some((lo, hi)) = f.bounds() {
                     f.offset = DVec3::new(0.0, 0.0, z - lo.z);
@@ -60,7 +62,12 @@ impl HstmmApp {
         if std::mem::take(&mut self.session.keep_camera_once) {
             return;
         }
-        self.frame_focus();
+        // On the stage for walks every figure stays in view: the camera frames them all.
+        if in_place {
+            self.frame_all();
+        } else {
+            self.frame_focus();
+        }
     }
 
     /// The prototypes, then the result and the robot where there are.

@@ -68,6 +68,36 @@ impl WeightsState {
         {
             command = Some((Command::SetContacts(contacts), None));
         }
+        // The feet where they are low, against the prototypes', by measures that do not use
+        // the contact detector that decides what is planted.
+        if let Some(feet) = &view.morph.low_feet {
+            let ratio = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{r:.2}"));
+            let step = view
+                .morph
+                .contacts
+                .as_ref()
+                .map(|c| {
+                    format!(
+                        "; planting moves a foot at most {:.2} cm a frame",
+                        c.largest_correction_step_cm
+                    )
+                })
+                .unwrap_or_default();
+            ui.label(
+                egui::RichText::new(format!(
+                    "feet where low: {} × the prototypes' speed (lowest fifth), {} × (within 2 cm of the floor){step}",
+                    ratio(feet.lowest_fifth_ratio),
+                    ratio(feet.near_floor_ratio),
+                ))
+                .small(),
+            )
+            .on_hover_text(
+                "Each foot joint's horizontal speed over the frames where it is lowest (its \
+                 lowest 20 %), and over those within 2 cm of its lowest height in the \
+                 prototypes, as a ratio to the same for the prototypes: 1 skates as much as \
+                 they do, below 1 less",
+            );
+        }
         // Why the feet are left alone, when the prototypes have none to plant.
         let finishing = view.morph.model.as_ref().map(|(_, built)| &built.finishing);
         // Marker figures only: a skeleton's result is rigid by forward kinematics, pen data

@@ -9,7 +9,8 @@ use serde::Serialize;
 
 use super::parse;
 use crate::estimate::{
-    estimate, label, segment_and_estimate, EstimateParams, LabelValue, Labels, PrimitiveEstimate,
+    analyse_cycles, estimate, label, segment_and_estimate, EstimateParams, LabelValue, Labels,
+    PrimitiveEstimate,
 };
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
 use crate::motion::Motion;
@@ -51,10 +52,59 @@ pub struct EstimateArgs {
     /// Print one JSON line per performance as it is done.
     #[arg(long)]
     jsonl: bool,
+    /// Cyclic prototypes (walks, runs) given as whole takes: "auto" (default) cuts prototypes
+    /// and performances into cycles and fits each cycle to the cycle of the same phase; "off"
+    /// fits whole takes.
+    #[arg(long, default_value = "auto", value_parser = crate::cycles::CycleChoice::parse)]
+    cycles: crate::cycles::CycleChoice,
+    /// With cycles and named labels: "nearest" (default) labels a performance with the
+    /// prototype its cycles are nearest to in eq. 6's energy, "weights" with the most-weighted
+    /// label. Numbers are always the weighted value.
+    #[arg(long, value_enum, default_value_t = LabelBy::Nearest)]
+    label_by: LabelBy,
     #[command(flatten)]
     features: parse::FeatureOptions,
     #[command(flatten)]
     read: super::parse::ReadArgs,
+}
+
+/// `--label-by`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LabelBy {
+    Nearest,
+    Weights,
+}
+
+/// One cycle of a performance analysed cycle by cycle.
+#[derive(Serialize)]
+struct CycleOutput {
+    #[serde(flatten)]
+    fit: crate::estimate::CycleFit,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    label: Option<LabelValue>,
+    /// The prototype nearest in eq. 6's energy.
+    nearest: usize,
+}
+
+/// What cycle-by-cycle analysis adds to a performance's output.
+#[derive(Serialize)]
+struct CyclesOutput {
+    /// How the label was chosen: "nearest" (eq. 6 energy over the cycles) or "weights".
+    label_by: LabelBy,
+    /// The prototype nearest over the cycles, and its label.
+    nearest: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    nearest_label: Option<LabelValue>,
+    /// The most-weighted prototype's label (weights summed over the cycles).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    weights_label: Option<LabelValue>,
+    /// Per prototype, the cycles' mean energy.
+    energies: Vec<f64>,
+    /// Why the performance was fitted as one clip (no two whole cycles).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    whole: Option<String>,
+    cycles: Vec<CycleOutput>,
 }
 
 #[derive(Serialize)]
@@ -75,9 +125,12 @@ struct PerformanceOutput {
     label_margin: Option<f64>,
     residual: f64,
     explained: f64,
-    /// "whole", "hand" or "cut with prototype K's templates, refined by synthesis".
+    /// "whole", "hand", "cycles" or "cut with prototype K's templates, refined by synthesis".
     segmentation: String,
     primitives: Vec<PrimitiveOutput>,
+    /// Cycle by cycle: each cycle's fit, the nearest prototype, which label is given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cycles: Option<CyclesOutput>,
 }
 
 #[derive(Serialize)]
@@ -126,6 +179,8 @@ struct Setup<'a> {
     params: HierarchyParams,
     labels: Option<Labels>,
     segmentation: SegmentationParams,
+    /// With cycles: the plan and the prototypes as the model saw them.
+    cycled: Option<(crate::cycles::CyclePlan, crate::align::Prepared)>,
 }
 
 fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput, String> {
@@ -135,6 +190,9 @@ fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput
         convex: args.convex,
         ..EstimateParams::default()
     };
+    if let Some((plan, prepared)) = &setup.cycled {
+        return analyse_by_cycles(setup, plan, prepared, path, &performance, &options);
+    }
     let (e, how) = if let Some(text) = args.performance_cuts.get(index) {
         let cuts = parse::cuts(text)?;
         let e = estimate(&setup.model, &setup.params, &performance, &cuts, &options)
@@ -188,6 +246,88 @@ fn analyse(setup: &Setup, index: usize, path: &Path) -> Result<PerformanceOutput
                 estimate: p,
             })
             .collect(),
+        cycles: None,
+    })
+}
+
+/// A performance analysed cycle by cycle against prototypes cut into cycles.
+fn analyse_by_cycles(
+    setup: &Setup,
+    plan: &crate::cycles::CyclePlan,
+    prepared: &crate::align::Prepared,
+    path: &Path,
+    performance: &Motion,
+    options: &EstimateParams,
+) -> Result<PerformanceOutput, String> {
+    let local = prepared
+        .alignment
+        .performance(&prepared.world[0], performance);
+    let a = analyse_cycles(
+        &setup.model,
+        &setup.params,
+        plan,
+        performance,
+        &local,
+        options,
+    )
+    .map_err(|e| e.to_string())?;
+    let nearest = a.nearest().ok_or("no prototypes")?;
+    let labels = setup.labels.as_ref();
+    let weights_label = labels.map(|l| label(l, &a.weights));
+    let nearest_label = labels.map(|l| match l {
+        Labels::Categorical(names) => LabelValue::Category(names[nearest].clone()),
+        Labels::Numeric(values) => LabelValue::Number(values[nearest]),
+    });
+    let label_by = match labels {
+        Some(Labels::Categorical(_)) => setup.args.label_by,
+        _ => LabelBy::Weights,
+    };
+    let (overall, margin) = match (label_by, &weights_label, &nearest_label) {
+        (LabelBy::Nearest, _, Some(n)) => {
+            // The margin of the nearest: how much more energy the next nearest label needs.
+            let mut others: Vec<f64> = (0..a.energies.len())
+                .filter(|&q| match labels {
+                    Some(Labels::Categorical(names)) => names[q] != names[nearest],
+                    _ => q != nearest,
+                })
+                .map(|q| a.energies[q])
+                .collect();
+            others.sort_by(f64::total_cmp);
+            let margin = others.first().map(|e| e - a.energies[nearest]);
+            (Some(n.clone()), margin)
+        }
+        (_, Some((v, m)), _) => (Some(v.clone()), *m),
+        _ => (None, None),
+    };
+    let cycles = a
+        .cycles
+        .iter()
+        .map(|c| CycleOutput {
+            label: labels.map(|l| label(l, &c.weights).0),
+            nearest: (0..c.energies.len())
+                .min_by(|&x, &y| c.energies[x].total_cmp(&c.energies[y]))
+                .unwrap_or(0),
+            fit: c.clone(),
+        })
+        .collect();
+    Ok(PerformanceOutput {
+        file: path.display().to_string(),
+        weights: a.weights.clone(),
+        label: overall,
+        label_margin: margin,
+        residual: a.residual,
+        explained: (1.0 - a.residual).max(0.0),
+        segmentation: "cycles".into(),
+        primitives: Vec::new(),
+        cycles: Some(CyclesOutput {
+            label_by,
+            nearest,
+            nearest_label,
+            weights_label: weights_label.map(|(v, _)| v),
+            energies: a.energies.clone(),
+            whole: a.whole.clone(),
+            cycles,
+        }),
     })
 }
 
@@ -231,8 +371,28 @@ pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
         params.correspondence.lambda = lambda;
     }
     let (common, common_cuts) = to_common_rate(&prototypes, &cuts).map_err(|e| e.to_string())?;
-    let model =
-        HierarchicalModel::build(&common, &common_cuts, &params).map_err(|e| e.to_string())?;
+    // Whole takes of walks and runs are analysed cycle by cycle (in the frame of their root and
+    // heading); anything else as the files are.
+    let cycled = if args.cuts.is_empty() && args.cycles.is_on() {
+        let c = crate::cycles::Cycled::prepare(common.clone(), None, args.cycles)
+            .map_err(|e| e.to_string())?;
+        c.plan.clone().map(|plan| (plan, c))
+    } else {
+        None
+    };
+    let (model, cycled) = match cycled {
+        Some((plan, c)) => {
+            let prepared = crate::align::prepare(c.motions, true);
+            let model = HierarchicalModel::build(&prepared.motions, &c.cuts, &params)
+                .map_err(|e| e.to_string())?;
+            (model, Some((plan, prepared)))
+        }
+        None => {
+            let model = HierarchicalModel::build(&common, &common_cuts, &params)
+                .map_err(|e| e.to_string())?;
+            (model, None)
+        }
+    };
     let mut segmentation = SegmentationParams::default();
     args.features.apply(&mut segmentation.features);
     let setup = Setup {
@@ -243,6 +403,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
         params,
         labels,
         segmentation,
+        cycled,
     };
     let mut outcomes = Vec::with_capacity(performance_files.len());
     for (index, path) in performance_files.iter().enumerate() {
@@ -295,6 +456,34 @@ fn print_text(outcome: &Outcome) {
                 o.residual,
                 o.segmentation
             );
+            if let Some(c) = &o.cycles {
+                say!(
+                    "  label by {}: nearest prototype {}{}, most weighted{}{}",
+                    match c.label_by {
+                        LabelBy::Nearest => "eq. 6 energy (nearest prototype)",
+                        LabelBy::Weights => "weights (most weighted)",
+                    },
+                    c.nearest,
+                    text(&c.nearest_label),
+                    text(&c.weights_label),
+                    c.whole
+                        .as_ref()
+                        .map(|w| format!(" (one clip: {w})"))
+                        .unwrap_or_default()
+                );
+                for (k, cycle) in c.cycles.iter().enumerate() {
+                    say!(
+                        "  cycle {:>2} frames {:>5}-{:<5} weights {}{} nearest {} residual {:.4}",
+                        k,
+                        cycle.fit.start,
+                        cycle.fit.end,
+                        fmt(&cycle.fit.weights),
+                        text(&cycle.label),
+                        cycle.nearest,
+                        cycle.fit.residual
+                    );
+                }
+            }
             for p in &o.primitives {
                 say!(
                     "  primitive {:>2} frames {:>5}-{:<5} weights {}{} residual {:.4}",

@@ -9,6 +9,7 @@ use serde::Serialize;
 use super::parse;
 use crate::align;
 use crate::contacts::ContactsOff;
+use crate::cycles::{CycleChoice, Cycled};
 use crate::finish::Finishing;
 use crate::formats::{write_file, Format};
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentGuard};
@@ -54,6 +55,11 @@ pub struct MorphArgs {
     /// feet are planted; "off" leaves them as the morph makes them.
     #[arg(long, value_enum, default_value_t = ContactsChoice::Auto)]
     contacts: ContactsChoice,
+    /// Cyclic prototypes (walks, runs) given as whole takes: "auto" (default) cuts them into
+    /// cycles from the left foot's touchdowns and gives the result the weighted mean number of
+    /// cycles, rounded; N gives it N cycles; "off" morphs whole takes.
+    #[arg(long, default_value = "auto", value_parser = crate::cycles::CycleChoice::parse)]
+    cycles: crate::cycles::CycleChoice,
     /// Marker figures: keep the stick figure's rigid edges (those whose length stays within 5 %
     /// in every prototype) at the weighted prototypes' lengths. Skeletons are rigid anyway.
     #[arg(long)]
@@ -142,6 +148,15 @@ struct Summary {
     /// With --rigid-edges: how many edges were kept rigid and their worst change before and
     /// after (%).
     rigid_edges: Option<crate::rigid_edges::RigidEdgesReport>,
+    /// The primitives' names (with cycles: lead-in, cycle 1..M, lead-out).
+    primitive_names: Vec<String>,
+    /// Cyclic prototypes cut into cycles: each one's cycles and touchdowns, the result's.
+    cycles: Option<crate::cycles::CyclesReport>,
+    /// Why whole takes were not cut into cycles.
+    cycles_note: Option<String>,
+    /// Foot skate judged without the contact detector: the feet's speed where they are low,
+    /// the result's over the prototypes' (`quality::low_feet`).
+    low_feet: crate::quality::low_feet::LowFeetVsPrototypes,
 }
 
 pub fn run(args: &MorphArgs) -> Result<(), CliError> {
@@ -153,17 +168,31 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     let (prototypes, cuts) = to_common_rate(&prototypes, &cuts).map_err(|e| e.to_string())?;
     let weights = parse::weights(&args.weights)?;
     let start = args.start.as_deref().map(parse_start).transpose()?;
-    // Bodies are morphed aligned, pen data where it was written (unless told otherwise).
-    let prepared = align::prepare(prototypes, !args.no_align);
-    let prototypes = &prepared.motions;
+    if args.order.is_some() && matches!(args.cycles, CycleChoice::Count(_)) {
+        return Err(
+            "--order reassembles primitives given by --cuts; it cannot be given with --cycles N"
+                .into(),
+        );
+    }
+    // Whole takes of walks and runs are cut into cycles (unless --cycles off, --cuts or
+    // --order); bodies are morphed aligned, pen data where it was written.
+    let choice = if args.order.is_some() && args.cuts.is_empty() {
+        CycleChoice::Off
+    } else {
+        args.cycles
+    };
+    let given = (!args.cuts.is_empty()).then_some(cuts);
+    let cycled = Cycled::prepare(prototypes.clone(), given, choice).map_err(|e| e.to_string())?;
+    let prepared = align::prepare(cycled.motions.clone(), !args.no_align);
     let mut params = HierarchyParams::default();
     if let Some(lambda) = args.lambda {
         params.correspondence.lambda = lambda;
     }
-    let model = HierarchicalModel::build(prototypes, &cuts, &params).map_err(|e| e.to_string())?;
+    let model = HierarchicalModel::build(&prepared.motions, &cycled.cuts, &params)
+        .map_err(|e| e.to_string())?;
     let order = match &args.order {
         Some(o) => parse::order(o)?,
-        None => (0..model.primitives.len()).collect(),
+        None => cycled.order(&weights),
     };
     let synthesis = model
         .synthesize(&weights, &order)
@@ -176,6 +205,9 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     if args.rigid_edges {
         finishing = finishing.with_rigid_edges(&prepared);
     }
+    if let Some(crop) = cycled.lead_crop() {
+        finishing = finishing.with_lead_crop(crop);
+    }
     let at_start = start.map(|s| move |m: &Motion| start_placement(m, s));
     let finished = finishing
         .finish(
@@ -183,7 +215,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             synthesis,
             &weights,
             &order,
-            &prototypes[0],
+            &prepared.motions[0],
             at_start
                 .as_ref()
                 .map(|f| f as &dyn Fn(&Motion) -> align::Placement),
@@ -250,6 +282,18 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         contacts: finished.contacts,
         contacts_note,
         rigid_edges: finished.rigid_edges,
+        primitive_names: match &cycled.plan {
+            Some(plan) => plan.primitive_names(),
+            None => (0..model.primitives.len())
+                .map(|k| format!("primitive {k}"))
+                .collect(),
+        },
+        cycles: cycled.report(&weights),
+        cycles_note: cycled.note.clone(),
+        low_feet: crate::quality::low_feet::against_prototypes(
+            &result,
+            &prototypes.iter().collect::<Vec<_>>(),
+        ),
     };
     if args.json {
         super::print_json(&summary)?;

@@ -1,6 +1,7 @@
 //! `hstmm quality FILE... [--json]`: what makes a motion usable (`crate::quality`): foot skate
-//! during contact (mean and 95th percentile, cm/s), floor penetration (cm), the largest change of
-//! a bone's length (%), the root's path length and heading change.
+//! during contact (mean and 95th percentile, cm/s), the feet's speed where they are low by two
+//! measures without a contact detector (cm/s), floor penetration (cm), the largest change of a
+//! bone's length (%), the root's path length and heading change.
 
 use std::path::PathBuf;
 
@@ -66,6 +67,11 @@ pub fn run(args: &QualityArgs) -> Result<(), CliError> {
             opt(q.skate_mean_cm_s, "cm/s"),
             opt(q.skate_p95_cm_s, "cm/s"),
             q.contact_frames
+        );
+        say!(
+            "feet where low:    {} over each foot joint's lowest fifth of frames, {} within 2 cm of its lowest height (no contact detector)",
+            opt(q.low_feet.lowest_fifth_cm_s, "cm/s"),
+            opt(q.low_feet.near_floor_cm_s, "cm/s")
         );
         say!("floor penetration: {}", opt(q.floor_penetration_cm, "cm"));
         say!(

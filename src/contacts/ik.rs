@@ -66,6 +66,28 @@ pub fn solve(
     })
 }
 
+/// The part of the move `by` of the ankle that the leg reaches: all of it, or, where the
+/// ankle would leave the leg's reach (a straight leg at mid-stance), the longest part along it
+/// that stays within (so that the ankle goes where asked and no higher or lower).
+pub fn reachable(hip: DVec3, knee: DVec3, ankle: DVec3, by: DVec3) -> DVec3 {
+    let reach = ((knee - hip).length() + (ankle - knee).length()) * (1.0 - 1e-9);
+    let from = ankle - hip;
+    if (from + by).length() <= reach {
+        return by;
+    }
+    // |from + a·by| = reach for the largest a in [0, 1]: a quadratic in a.
+    let (qa, qb, qc) = (
+        by.dot(by),
+        2.0 * from.dot(by),
+        from.dot(from) - reach * reach,
+    );
+    if qa < 1e-24 || qc > 0.0 {
+        return DVec3::ZERO;
+    }
+    let a = (-qb + (qb * qb - 4.0 * qa * qc).max(0.0).sqrt()) / (2.0 * qa);
+    by * a.clamp(0.0, 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -100,6 +122,22 @@ mod tests {
             let shank = s.shank_rotation * (s.thigh_rotation * (ankle - knee));
             prop_assert!((s.knee + shank - s.ankle).length() < 1e-9);
         }
+    }
+
+    #[test]
+    fn a_move_out_of_reach_is_cut_where_the_leg_is_straight() {
+        let (hip, knee, ankle) = (
+            DVec3::Y,
+            DVec3::new(0.0, 0.5, 0.01),
+            DVec3::new(0.0, 0.0, 0.0),
+        );
+        let reach = (knee - hip).length() + (ankle - knee).length();
+        let by = DVec3::new(0.3, 0.0, 0.0);
+        let part = reachable(hip, knee, ankle, by);
+        assert!(part.x > 0.0 && part.x < 0.3 && part.y == 0.0, "{part:?}");
+        assert!(((ankle + part - hip).length() - reach).abs() < 1e-6);
+        let small = DVec3::new(0.0, 0.1, 0.0);
+        assert_eq!(reachable(hip, knee, ankle, small), small);
     }
 
     #[test]

@@ -13,140 +13,57 @@
 //!   contact speed (where the result's timing differs, a foot already in the air is not pulled
 //!   down).
 //! - **Enforcement.** During a contact the planted point (the ankle, or the toe once the heel is
-//!   up) moves exactly as the prototypes' planted points move at the frames blended (the
-//!   weights renormalised over the prototypes in contact, each step turned from the way its
-//!   prototype faced to the way the result faces), anchored where the result's foot is on
-//!   average over the contact: the result skates no more than the prototypes do, and unit
-//!   weights change nothing. No foot point goes below the prototypes' floor, unless the
-//!   weighted prototypes do at that frame. The foot keeps its orientation; knee and hip follow
-//!   by two-bone IK that keeps the knee's direction; the correction fades in and out over 0.1 s
-//!   beside each contact, so nothing pops.
+//!   up) keeps the result's own steps along the floor, each no longer than the weighted
+//!   prototypes' planted points step at the frames blended (the weights renormalised over the
+//!   prototypes in contact), anchored where the result's foot is on average over the contact:
+//!   the result skates no more than the prototypes do, a result already in step is left as
+//!   still as it is, and unit weights change nothing. The correction is along the floor only
+//!   (heights are the weighted prototypes'); no foot point goes lower than any prototype's ever
+//!   goes, unless the weighted prototypes do at that frame; a move the leg cannot reach is cut
+//!   at its reach. The foot keeps its orientation; knee and hip follow by two-bone IK that keeps
+//!   the knee's direction ([`apply`](self)). The correction goes from one contact's to the
+//!   next's across a swing and fades out beside long gaps ([`fade`](self)), and a contact whose
+//!   correction would not lower its foot's travel is left alone: planting never makes a foot
+//!   move more, and nothing pops.
+//! - **Feet that follow the position morph** ([`follow_poses`]): a rigid result's feet are
+//!   put where the blend of the prototypes' feet is before anything is planted.
 //!
 //! [`HierarchicalModel::frame_sources`]: crate::hierarchy::HierarchicalModel::frame_sources
 
+mod apply;
+mod detect;
+mod fade;
+mod follow;
 mod ik;
 mod legs;
 
+pub use detect::{detect, runs};
+use detect::{detect_with, drop_short_runs, min_contact_frames, Samples};
+use fade::fade_between_contacts;
+
+pub use follow::follow_poses;
 pub use legs::{foot_points, is_foot_name, legs, Leg};
 
-use glam::{DQuat, DVec3};
+use glam::DVec3;
 use serde::Serialize;
 
 use crate::hierarchy::FrameSource;
 use crate::motion::{Motion, Skeleton, UpAxis};
 
-/// A foot's height above the floor that may still be a contact, as a fraction of the figure's
-/// height.
-const CONTACT_HEIGHT: f64 = 0.04;
-/// A foot's speed that may still be a contact: fraction of the figure's height per second
-/// (25 cm/s for a person 1.7 m tall).
-const CONTACT_SPEED: f64 = 0.15;
-/// The shortest contact (seconds).
-const CONTACT_MIN_S: f64 = 0.1;
 /// A result's foot that moves up to this many times the contact speed may still be planted
 /// (it skates where the prototypes' feet stand).
 const RESULT_SPEED_FACTOR: f64 = 2.0;
-/// How long the correction takes to fade in before a contact and out after it (seconds).
-const BLEND_S: f64 = 0.1;
+/// How long the correction takes to fade in before a contact and out after it where no other
+/// contact of the leg is near (seconds).
+const BLEND_S: f64 = 0.25;
+/// Between two contacts of one leg at most this far apart (seconds: a swing, even a slow
+/// walk's), the correction goes from one contact's to the next's over the whole gap, so the foot
+/// in the air takes up the difference gradually instead of popping beside the floor.
+const BRIDGE_S: f64 = 1.5;
 
 /// The height of `p` along `up`.
 fn height(up: UpAxis, p: DVec3) -> f64 {
     crate::align::height(up, p.to_array())
-}
-
-/// The 2nd percentile of `values` (the floor under a set of foot heights).
-fn low_percentile(values: &mut [f64]) -> Option<f64> {
-    if values.is_empty() {
-        return None;
-    }
-    let k = ((values.len() - 1) as f64 * 0.02).round() as usize;
-    Some(*values.select_nth_unstable_by(k, f64::total_cmp).1)
-}
-
-/// Frames in which each foot point of `feet` touches the floor (see the module's rule), and the
-/// floor's height.
-pub fn detect(m: &Motion, feet: &[usize]) -> (Vec<Vec<bool>>, f64) {
-    let samples = Samples {
-        frames: m.frame_count(),
-        fps: m.fps(),
-        up: m.up_axis,
-        size_m: crate::align::figure_height(m),
-        position: &|f, p| m.position(f, p),
-    };
-    detect_with(&samples, feet, 1.0)
-}
-
-/// The samples contacts are found in: a motion's, or a result's positions as they are made.
-struct Samples<'a> {
-    frames: usize,
-    fps: f64,
-    up: UpAxis,
-    /// The figure's height, metres.
-    size_m: f64,
-    position: &'a dyn Fn(usize, usize) -> Option<[f64; 3]>,
-}
-
-/// [`detect`] with the speed threshold times `speed_factor`.
-fn detect_with(m: &Samples, feet: &[usize], speed_factor: f64) -> (Vec<Vec<bool>>, f64) {
-    let (n, size, fps) = (m.frames, m.size_m, m.fps);
-    let height = |x: [f64; 3]| crate::align::height(m.up, x);
-    let mut heights: Vec<f64> = feet
-        .iter()
-        .flat_map(|&p| (0..n).filter_map(move |f| (m.position)(f, p).map(height)))
-        .collect();
-    let floor = low_percentile(&mut heights).unwrap_or(0.0);
-    let min_frames = min_contact_frames(fps);
-    let per_foot = feet
-        .iter()
-        .map(|&p| {
-            let mut on: Vec<bool> = (0..n)
-                .map(|f| {
-                    let before = if f == 0 { 1.min(n - 1) } else { f - 1 };
-                    let (Some(x), Some(prev)) = ((m.position)(f, p), (m.position)(before, p))
-                    else {
-                        return false;
-                    };
-                    let speed = DVec3::from_array(x).distance(DVec3::from_array(prev)) * fps;
-                    height(x) - floor <= CONTACT_HEIGHT * size
-                        && speed <= speed_factor * CONTACT_SPEED * size
-                })
-                .collect();
-            drop_short_runs(&mut on, min_frames);
-            on
-        })
-        .collect();
-    (per_foot, floor)
-}
-
-fn min_contact_frames(fps: f64) -> usize {
-    ((CONTACT_MIN_S * fps).round() as usize).max(2)
-}
-
-/// Runs of `true` shorter than `min_frames` become `false`.
-fn drop_short_runs(on: &mut [bool], min_frames: usize) {
-    for (start, end) in runs(on) {
-        if end + 1 - start < min_frames {
-            on[start..=end].iter_mut().for_each(|c| *c = false);
-        }
-    }
-}
-
-/// The runs of `true` in `on` as inclusive frame ranges.
-pub fn runs(on: &[bool]) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    let mut f = 0;
-    while f < on.len() {
-        if on[f] {
-            let start = f;
-            while f < on.len() && on[f] {
-                f += 1;
-            }
-            out.push((start, f - 1));
-        } else {
-            f += 1;
-        }
-    }
-    out
 }
 
 /// Why contacts are not enforced.
@@ -173,12 +90,6 @@ struct Track {
     on: Vec<bool>,
 }
 
-/// A prototype's heading at the frame nearest `x`.
-fn heading_at(headings: &[f64], x: f64) -> f64 {
-    let i = (x.round().max(0.0) as usize).min(headings.len().saturating_sub(1));
-    headings.get(i).copied().unwrap_or(0.0)
-}
-
 impl Track {
     /// The position at fractional frame `x`.
     fn at(&self, x: f64) -> DVec3 {
@@ -198,12 +109,11 @@ pub struct ContactModel {
     legs: Vec<Leg>,
     /// `[prototype][foot point of the legs]`; the foot points are `feet`.
     tracks: Vec<Vec<Track>>,
-    /// `[prototype][frame]`: which way each prototype faces (radians about the up axis, as
-    /// `crate::align` measures headings).
-    headings: Vec<Vec<f64>>,
     feet: Vec<usize>,
     /// The lowest of the prototypes' floors (heights, metres).
     pub floor_m: f64,
+    /// Per foot point of `feet`, the lowest height any prototype's reaches (metres).
+    lowest_m: Vec<f64>,
     up: UpAxis,
     fps: f64,
     names: Vec<String>,
@@ -232,12 +142,28 @@ pub struct ContactReport {
     pub unreachable_frames: usize,
     /// The largest correction of an ankle, cm.
     pub largest_correction_cm: f64,
+    /// Contact frames left as the morph made them: correcting them would not have lowered the
+    /// foot's travel along the floor.
+    pub kept_frames: usize,
+    /// The largest change of an ankle's correction from one frame to the next, cm: how far
+    /// planting moves a foot in a frame beyond what the morph moves it (no pop: small).
+    pub largest_correction_step_cm: f64,
+}
+
+impl ContactReport {
+    /// Takes one frame's ankle correction (cm) and the one of the frame before.
+    fn note_correction(&mut self, correction_cm: DVec3, before_cm: DVec3) {
+        self.largest_correction_cm = self.largest_correction_cm.max(correction_cm.length());
+        self.largest_correction_step_cm = self
+            .largest_correction_step_cm
+            .max((correction_cm - before_cm).length());
+    }
 }
 
 impl ContactModel {
     /// Legs, foot tracks and contacts of `prototypes` (those the model was built from, as
     /// recorded: same points, one rate), with each one's heading in every frame.
-    pub fn build(prototypes: &[Motion], headings: &[Vec<f64>]) -> Result<Self, ContactsOff> {
+    pub fn build(prototypes: &[Motion]) -> Result<Self, ContactsOff> {
         let first = prototypes.first().ok_or(ContactsOff::Asked)?;
         if prototypes.iter().any(|m| m.pen_down().is_some()) {
             return Err(ContactsOff::Writing);
@@ -260,7 +186,7 @@ impl ContactModel {
         feet.sort_unstable();
         feet.dedup();
         let mut floor_m = f64::INFINITY;
-        let tracks = prototypes
+        let tracks: Vec<Vec<Track>> = prototypes
             .iter()
             .map(|m| {
                 let (on, floor) = detect(m, &feet);
@@ -274,15 +200,20 @@ impl ContactModel {
                     .collect()
             })
             .collect();
-        let headings = (0..prototypes.len())
-            .map(|k| headings.get(k).cloned().unwrap_or_default())
+        let lowest_m = (0..feet.len())
+            .map(|k| {
+                tracks
+                    .iter()
+                    .flat_map(|t| t[k].positions.iter().map(|x| height(first.up_axis, *x)))
+                    .fold(f64::INFINITY, f64::min)
+            })
             .collect();
         Ok(Self {
             legs,
             tracks,
-            headings,
             feet,
             floor_m,
+            lowest_m,
             up: first.up_axis,
             fps: first.fps(),
             names: first.point_names().to_vec(),
@@ -295,14 +226,13 @@ impl ContactModel {
     }
 
     /// Plants the feet of a result: `positions` (`frames × points × 3`, metres) of the output
-    /// frames `sources` with the model's expanded `weights`, facing `headings` (one per frame);
+    /// frames `sources` with the model's expanded `weights`;
     /// a `skeleton` result gets its hip, knee and ankle rotations changed and `positions` become
     /// its forward kinematics again.
     pub fn enforce(
         &self,
         sources: &[FrameSource],
         weights: &[Vec<f64>],
-        headings: &[f64],
         positions: &mut [f64],
         skeleton: Option<&mut Skeleton>,
     ) -> ContactReport {
@@ -335,6 +265,7 @@ impl ContactModel {
         )
         .0;
         let blend = (BLEND_S * self.fps).round().max(1.0) as usize;
+        let bridge = (BRIDGE_S * self.fps).round().max(1.0) as usize;
         let min_frames = min_contact_frames(self.fps);
         let up = UpAxis::vector(self.up);
         // Per leg, per frame, the shift of its foot (metres).
@@ -387,36 +318,77 @@ impl ContactModel {
                 }
                 let end = f - 1;
                 let slot_k = slot(leg.foot[k]).unwrap_or(0);
+                // The planted point keeps the morph's own steps along the floor, each no longer
+                // than the weighted prototypes' planted points step there.
                 let mut travelled = DVec3::ZERO;
                 let mut offsets = Vec::with_capacity(end + 1 - start);
                 for g in start..=end {
                     if g > start {
-                        let facing = headings.get(g - 1).copied().unwrap_or(0.0);
-                        travelled += self.blended_step(slot_k, &sources[g], weights, facing);
+                        let own = point(g, leg.foot[k]) - point(g - 1, leg.foot[k]);
+                        let own = own - own.dot(up) * up;
+                        let bound = self.blended_step_length(slot_k, &sources[g], weights);
+                        let length = own.length();
+                        travelled += if length > bound {
+                            own * (bound / length)
+                        } else {
+                            own
+                        };
                     }
                     offsets.push(travelled);
                 }
-                let anchor = (start..=end)
-                    .zip(&offsets)
-                    .map(|(g, o)| point(g, leg.foot[k]) - *o)
-                    .sum::<DVec3>()
-                    / offsets.len() as f64;
-                for (g, o) in (start..=end).zip(&offsets) {
-                    shift[g] = anchor + *o - point(g, leg.foot[k]);
-                }
-                // A run that starts where another ends (the toe taking over from the heel)
-                // eases from the other's shift.
-                if let Some((e, last)) = previous_end.filter(|(e, _)| e + 1 == start) {
-                    let jump = last - shift[start];
-                    for g in start..=(start + blend).min(end) {
-                        let t = (g - e) as f64 / (blend + 1) as f64;
-                        shift[g] += jump * (1.0 - smoothstep(t));
+                // A contact's first run is anchored where the morph's point is on average over
+                // it; a run that starts where another ends (the toe taking over from the heel)
+                // goes on from the other's shift, so the foot does not jump.
+                let anchor = match previous_end.filter(|(e, _)| e + 1 == start) {
+                    Some((_, last)) => point(start, leg.foot[k]) + last,
+                    None => {
+                        (start..=end)
+                            .zip(&offsets)
+                            .map(|(g, o)| point(g, leg.foot[k]) - *o)
+                            .sum::<DVec3>()
+                            / offsets.len() as f64
                     }
+                };
+                for (g, o) in (start..=end).zip(&offsets) {
+                    // Along the floor only: the morph's heights are the weighted prototypes'
+                    // (lifted out of the floor below); lowering a foot would drag it.
+                    let s = anchor + *o - point(g, leg.foot[k]);
+                    shift[g] = s - s.dot(up) * up;
                 }
                 previous_end = Some((end, shift[end]));
             }
-            fade_between_contacts(&mut shift, &leg_on, blend);
-            // No foot point below the floor, unless the weighted prototypes go there too.
+            // Planting never makes a foot move more: a contact whose correction does not
+            // lower its foot points' travel along the floor over the contact and its fades is
+            // dropped (the morph's foot already stands).
+            for (a, b) in runs(&leg_on) {
+                let (from, to) = (a.saturating_sub(blend), (b + blend).min(frames - 1));
+                // Over the contact and its fades (frames `from..=to`), with the correction faded
+                // as it would be alone, and without it.
+                let travel = |with: bool| -> f64 {
+                    let mut faded = vec![DVec3::ZERO; to + 1 - from];
+                    if with {
+                        faded[a - from..=b - from].copy_from_slice(&shift[a..=b]);
+                        let on: Vec<bool> = (from..=to).map(|g| (a..=b).contains(&g)).collect();
+                        fade_between_contacts(&mut faded, &on, blend, 0);
+                    }
+                    (from + 1..=to)
+                        .flat_map(|g| leg.foot.iter().map(move |&p| (g, p)))
+                        .map(|(g, p)| {
+                            let d = point(g, p) + faded[g - from]
+                                - point(g - 1, p)
+                                - faded[g - 1 - from];
+                            (d - d.dot(up) * up).length()
+                        })
+                        .sum()
+                };
+                if travel(true) >= travel(false) {
+                    shift[a..=b].iter_mut().for_each(|s| *s = DVec3::ZERO);
+                    report.kept_frames += b + 1 - a;
+                }
+            }
+            fade_between_contacts(&mut shift, &leg_on, blend, bridge);
+            // No foot point lower than the prototypes' ever goes, unless the weighted
+            // prototypes go there at that frame.
             for (g, s) in shift.iter_mut().enumerate() {
                 let lift = leg
                     .foot
@@ -424,7 +396,7 @@ impl ContactModel {
                     .map(|&p| {
                         let k = slot(p).unwrap_or(0);
                         let blended = self.blended_height(k, &sources[g], weights);
-                        self.floor_m.min(blended) - height(self.up, point(g, p) + *s)
+                        self.lowest_m[k].min(blended) - height(self.up, point(g, p) + *s)
                     })
                     .fold(0.0, f64::max);
                 if lift > 0.0 {
@@ -459,36 +431,28 @@ impl ContactModel {
             .collect()
     }
 
-    /// The step of foot point `k` into the frame of `source`: the weighted steps of the
-    /// prototypes whose point is down there, their weights renormalised (none down: no step),
-    /// each turned from the way its prototype faced to `facing_rad`, the result's.
-    fn blended_step(
-        &self,
-        k: usize,
-        source: &FrameSource,
-        weights: &[Vec<f64>],
-        facing_rad: f64,
-    ) -> DVec3 {
-        let (mut step, mut total) = (DVec3::ZERO, 0.0);
-        for (((wp, (&now, &before)), tracks), headings) in weights[source.primitive]
+    /// How far foot point `k` steps along the floor into the frame of `source` in the prototypes
+    /// whose point is down there: their step lengths' weighted mean, the weights renormalised
+    /// over them (none down: no step).
+    fn blended_step_length(&self, k: usize, source: &FrameSource, weights: &[Vec<f64>]) -> f64 {
+        let up = UpAxis::vector(self.up);
+        let (mut length, mut total) = (0.0, 0.0);
+        for ((wp, (&now, &before)), tracks) in weights[source.primitive]
             .iter()
             .zip(source.frames.iter().zip(&source.previous))
             .zip(&self.tracks)
-            .zip(&self.headings)
         {
             let track = &tracks[k];
             if track.on_at(now) {
                 let own = track.at(now) - track.at(before);
-                let facing = heading_at(headings, before);
-                let turn = crate::align::turn_about_up(self.up, facing_rad - facing);
-                step += *wp * (turn * own);
+                length += *wp * (own - own.dot(up) * up).length();
                 total += *wp;
             }
         }
         if total.abs() > 1e-9 {
-            step / total
+            (length / total).max(0.0)
         } else {
-            DVec3::ZERO
+            0.0
         }
     }
 
@@ -500,117 +464,6 @@ impl ContactModel {
             .zip(&self.tracks)
             .map(|((wp, &x), tracks)| *wp * height(self.up, tracks[k].at(x)))
             .sum()
-    }
-
-    /// Solves each leg towards its shifted ankle and moves the points that ride on it.
-    fn apply_to_points(
-        &self,
-        shifts: &[Vec<DVec3>],
-        positions: &mut [f64],
-        report: &mut ContactReport,
-    ) {
-        let points = self.names.len();
-        for (leg, shift) in self.legs.iter().zip(shifts) {
-            let mut bend = None;
-            for (f, s) in shift.iter().enumerate() {
-                let frame = &mut positions[f * points * 3..(f + 1) * points * 3];
-                let get = |frame: &[f64], p: usize| {
-                    DVec3::new(frame[3 * p], frame[3 * p + 1], frame[3 * p + 2])
-                };
-                let (hip, knee, ankle) = (
-                    get(frame, leg.hip),
-                    get(frame, leg.knee),
-                    get(frame, leg.ankle),
-                );
-                bend = ik::bend_direction(hip, knee, ankle).or(bend);
-                if s.length_squared() < 1e-18 {
-                    continue;
-                }
-                let Some(solved) = bend.and_then(|b| ik::solve(hip, knee, ankle, ankle + *s, b))
-                else {
-                    continue;
-                };
-                report.unreachable_frames += usize::from(!solved.reached);
-                report.largest_correction_cm = report
-                    .largest_correction_cm
-                    .max(100.0 * (solved.ankle - ankle).length());
-                let shank = solved.shank_rotation * solved.thigh_rotation;
-                let mut moved: Vec<(usize, DVec3)> = Vec::new();
-                moved.extend(
-                    leg.thigh
-                        .iter()
-                        .map(|&p| (p, hip + solved.thigh_rotation * (get(frame, p) - hip))),
-                );
-                moved.extend(
-                    leg.shank
-                        .iter()
-                        .map(|&p| (p, solved.knee + shank * (get(frame, p) - knee))),
-                );
-                moved.extend(
-                    leg.foot
-                        .iter()
-                        .map(|&p| (p, get(frame, p) + (solved.ankle - ankle))),
-                );
-                moved.push((leg.knee, solved.knee));
-                for (p, x) in moved {
-                    frame[3 * p..3 * p + 3].copy_from_slice(&x.to_array());
-                }
-            }
-        }
-    }
-
-    /// The skeleton's version of [`Self::apply_to_points`]: the hip's, knee's and ankle's local
-    /// rotations change so that the thigh and shank turn as the IK says and the foot keeps its
-    /// world orientation; the positions are the new forward kinematics.
-    fn apply_to_skeleton(
-        &self,
-        sk: &mut Skeleton,
-        shifts: &[Vec<DVec3>],
-        positions: &mut [f64],
-        report: &mut ContactReport,
-    ) {
-        let unit = sk.metres_per_unit;
-        if unit <= 0.0 || sk.frame_count() != shifts.first().map_or(0, Vec::len) {
-            return;
-        }
-        let mut bends: Vec<Option<DVec3>> = vec![None; self.legs.len()];
-        let poses: Vec<Vec<(DVec3, DQuat)>> = (0..sk.frame_count())
-            .map(|f| {
-                let mut pose = sk.local_pose(f);
-                let world = sk.world_from_local(&pose);
-                for ((leg, shift), bend) in self.legs.iter().zip(shifts).zip(&mut bends) {
-                    let Some([h, k, a]) = leg.joints else {
-                        continue;
-                    };
-                    let (hip, knee, ankle) = (world[h].0, world[k].0, world[a].0);
-                    *bend = ik::bend_direction(hip, knee, ankle).or(*bend);
-                    let s = shift[f] / unit;
-                    if shift[f].length_squared() < 1e-18 {
-                        continue;
-                    }
-                    let Some(solved) = bend.and_then(|b| ik::solve(hip, knee, ankle, ankle + s, b))
-                    else {
-                        continue;
-                    };
-                    report.unreachable_frames += usize::from(!solved.reached);
-                    report.largest_correction_cm = report
-                        .largest_correction_cm
-                        .max(100.0 * unit * (solved.ankle - ankle).length());
-                    let hip_rot = solved.thigh_rotation * world[h].1;
-                    let knee_rot = solved.shank_rotation * solved.thigh_rotation * world[k].1;
-                    let parent_rot = sk.joints[h].parent.map_or(DQuat::IDENTITY, |p| world[p].1);
-                    pose[h].1 = (parent_rot.inverse() * hip_rot).normalize();
-                    pose[k].1 = (hip_rot.inverse() * knee_rot).normalize();
-                    pose[a].1 = (knee_rot.inverse() * world[a].1).normalize();
-                }
-                pose
-            })
-            .collect();
-        *sk = sk.with_poses(&poses, sk.frame_time_s);
-        let fk = sk.all_positions_m();
-        if fk.len() == positions.len() {
-            positions.copy_from_slice(&fk);
-        }
     }
 }
 
@@ -629,73 +482,4 @@ fn filled_positions(m: &Motion, p: usize) -> Vec<DVec3> {
             last
         })
         .collect()
-}
-
-fn smoothstep(t: f64) -> f64 {
-    let t = t.clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
-}
-
-/// Outside the contacts, the shift fades to nothing over `blend` frames on each side (and goes
-/// smoothly from one contact's to the next's across a shorter gap).
-fn fade_between_contacts(shift: &mut [DVec3], on: &[bool], blend: usize) {
-    let n = shift.len();
-    let mut f = 0;
-    while f < n {
-        if on[f] {
-            f += 1;
-            continue;
-        }
-        let start = f;
-        while f < n && !on[f] {
-            f += 1;
-        }
-        // Frames start..f are free; the contacts around them end at start-1 and begin at f.
-        let before = start.checked_sub(1).map(|e| (e, shift[e]));
-        let after = (f < n).then(|| (f, shift[f]));
-        for g in start..f {
-            shift[g] = match (before, after) {
-                (Some((e, a)), Some((s, b))) if s - e <= 2 * blend => {
-                    a.lerp(b, smoothstep((g - e) as f64 / (s - e) as f64))
-                }
-                _ => {
-                    let fade = |(edge, value): (usize, DVec3)| {
-                        let d = edge.abs_diff(g) as f64 / (blend + 1) as f64;
-                        value * (1.0 - smoothstep(d))
-                    };
-                    before.map_or(DVec3::ZERO, fade) + after.map_or(DVec3::ZERO, fade)
-                }
-            };
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_shift_fades_out_and_bridges_short_gaps() {
-        let on = [true, false, false, false, false, false, false, false, true];
-        let mut shift = vec![DVec3::ZERO; 9];
-        shift[0] = DVec3::X;
-        shift[8] = DVec3::Y;
-        fade_between_contacts(&mut shift, &on, 2);
-        assert!((shift[1].x - (1.0 - smoothstep(1.0 / 3.0))).abs() < 1e-12);
-        assert_eq!(shift[4], DVec3::ZERO, "far from both contacts");
-        assert!(shift[3].x == 0.0 && shift[7].y > 0.5);
-        // A gap of two frames goes from one shift to the other.
-        let on = [true, false, false, true];
-        let mut shift = vec![DVec3::X, DVec3::ZERO, DVec3::ZERO, DVec3::Y];
-        fade_between_contacts(&mut shift, &on, 2);
-        assert!(shift[1].x > shift[2].x && shift[1].y < shift[2].y);
-    }
-
-    #[test]
-    fn runs_and_short_runs() {
-        let mut on = vec![true, true, false, true, false, true, true, true];
-        assert_eq!(runs(&on), [(0, 1), (3, 3), (5, 7)]);
-        drop_short_runs(&mut on, 2);
-        assert_eq!(runs(&on), [(0, 1), (5, 7)]);
-    }
 }

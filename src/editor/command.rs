@@ -89,6 +89,11 @@ pub enum Command {
     },
     /// Replaces the whole project (a first file opened over a demo, a recovered autosave).
     ReplaceProject(Box<Project>),
+    /// Whether cyclic prototypes are cut into cycles, and how many the result has.
+    SetCycles(crate::cycles::CycleChoice),
+    /// Replaces every prototype's cuts, the primitives' names, the weights and the order at
+    /// once (cutting whole takes into cycles, or back).
+    SetLayout(Box<super::cycle_layout::Layout>),
 }
 
 /// Why an edit was refused (the project is unchanged).
@@ -250,6 +255,20 @@ fn set_convex(row: &mut [f64], k: usize, value: f64) {
 
 fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
     let invalid = |what: String| EditError::Invalid { what };
+    // Cycles are cut at the left foot's touchdowns and play in their order.
+    let by_hand = matches!(
+        command,
+        Command::MoveBoundary { .. }
+            | Command::SplitPrimitive { .. }
+            | Command::DeletePrimitive { .. }
+            | Command::SetOrder(_)
+    );
+    if by_hand && super::cycle_layout::is_cycle_layout(p) {
+        return Err(invalid(
+            "the walks are cut into their cycles: choose Cycles: off to cut and order by hand"
+                .into(),
+        ));
+    }
     match command {
         Command::SetWeight {
             primitive,
@@ -410,6 +429,22 @@ fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
             })? = name;
         }
         Command::SetOrder(order) => p.order = order,
+        Command::SetCycles(choice) => p.cycles = choice,
+        Command::SetLayout(layout) => {
+            if layout.cuts.len() != p.prototypes.len() {
+                return Err(invalid(format!(
+                    "a layout of {} prototypes for {}",
+                    layout.cuts.len(),
+                    p.prototypes.len()
+                )));
+            }
+            for (entry, cuts) in p.prototypes.iter_mut().zip(layout.cuts) {
+                entry.cuts = cuts;
+            }
+            p.primitive_names = layout.names;
+            p.weights = layout.weights;
+            p.order = layout.order;
+        }
         Command::SetLambda(lambda) => p.lambda = lambda,
         Command::SetAlpha(alpha) => p.alpha = alpha,
         Command::SetAlign(align) => p.align = align,

@@ -60,6 +60,10 @@ pub struct View {
     pub target: [f64; 3],
     pub sync: Sync,
     pub side_by_side: bool,
+    /// Figures that travel walk on the spot (their root's travel over a second taken out), so
+    /// that every prototype and the result stay in view side by side.
+    #[serde(default)]
+    pub in_place: bool,
 }
 
 impl Default for View {
@@ -71,6 +75,7 @@ impl Default for View {
             target: [0.0, 0.9, 0.0],
             sync: Sync::Normalized,
             side_by_side: true,
+            in_place: false,
         }
     }
 }
@@ -101,6 +106,10 @@ pub struct Project {
     /// A marker figure's rigid edges are kept rigid (`crate::rigid_edges`).
     #[serde(default)]
     pub rigid_edges: bool,
+    /// Cyclic prototypes (walks, runs) opened as whole takes are cut into cycles
+    /// (`crate::cycles`); the result has the weighted mean number of cycles or the one chosen.
+    #[serde(default)]
+    pub cycles: crate::cycles::CycleChoice,
     pub view: View,
 }
 
@@ -215,6 +224,7 @@ impl Project {
             align: true,
             contacts: true,
             rigid_edges: false,
+            cycles: crate::cycles::CycleChoice::Auto,
             view: View::default(),
         }
     }

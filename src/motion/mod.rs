@@ -345,6 +345,41 @@ impl Motion {
         Ok(out)
     }
 
+    /// `self`'s frames, then `after`'s (same points and rate; skeletons and pen states kept
+    /// when both have them with one hierarchy, else dropped; labels of `self` only).
+    pub fn concat(&self, after: &Motion) -> Result<Self, MotionError> {
+        if after.point_names != self.point_names {
+            return Err(MotionError::Skeleton {
+                what: format!("{} and {} have different points", self.name, after.name),
+            });
+        }
+        if (after.fps - self.fps).abs() > 1e-9 * self.fps {
+            return Err(MotionError::BadRate { fps: after.fps });
+        }
+        let mut positions = self.positions_m.clone();
+        positions.extend_from_slice(&after.positions_m);
+        let mut present = self.present.clone();
+        present.extend_from_slice(&after.present);
+        let mut out = Self::new(
+            self.name.clone(),
+            self.fps,
+            self.point_names.clone(),
+            positions,
+            Some(present),
+        )?;
+        self.copy_metadata_into(&mut out, 0.0);
+        out.labels = self.labels.clone();
+        out.skeleton = match (&self.skeleton, &after.skeleton) {
+            (Some(a), Some(b)) => a.concat(b),
+            _ => None,
+        };
+        out.pen_down = match (&self.pen_down, &after.pen_down) {
+            (Some(a), Some(b)) => Some(a.iter().chain(b).copied().collect()),
+            _ => None,
+        };
+        Ok(out)
+    }
+
     fn copy_metadata_into(&self, out: &mut Self, time_offset_s: f64) {
         out.source_units = self.source_units.clone();
         out.unit_guess = self.unit_guess.clone();

@@ -278,6 +278,19 @@ impl Skeleton {
         }
     }
 
+    /// `self`'s frames then `after`'s, when both have the same hierarchy (joints, offsets,
+    /// channels and unit).
+    pub(crate) fn concat(&self, after: &Skeleton) -> Option<Self> {
+        (self.joints == after.joints && self.metres_per_unit == after.metres_per_unit).then(|| {
+            let mut values = self.values.clone();
+            values.extend_from_slice(&after.values);
+            Self {
+                values,
+                ..self.clone()
+            }
+        })
+    }
+
     /// A skeleton with the same hierarchy and new channel values (one frame per entry of
     /// `poses`: each joint's local translation in file units and rotation).
     pub fn with_poses(&self, poses: &[Vec<(DVec3, DQuat)>], frame_time_s: f64) -> Self {

@@ -31,11 +31,17 @@ pub const BANDAI_STYLES: [&str; 15] = [
 ];
 
 /// `../shared/data` beside the checkout, or `None` (and a note on stderr) when it is absent.
+/// Under CI (`CI=true`, where the folder is always there) a missing folder fails the test.
 pub fn shared_data(test: &str) -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
     if dir.is_dir() {
         Some(dir)
     } else {
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "{test}: ../shared/data is missing beside the checkout ({}), and CI=true",
+            dir.display()
+        );
         eprintln!("SKIPPED {test}: ../shared/data is not beside the checkout");
         None
     }

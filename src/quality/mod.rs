@@ -2,7 +2,10 @@
 //! stay planted while they touch the floor and never sink under it, and the path the root
 //! travels (`hstmm quality`, and `morph --json` for its result).
 //!
-//! Foot contacts are found as [`crate::contacts`] finds them (low and slow feet, by name).
+//! Foot contacts are found as [`crate::contacts`] finds them (low and slow feet, by name); the
+//! measures of [`low_feet`] judge the feet without that detector.
+
+pub mod low_feet;
 
 use serde::Serialize;
 
@@ -24,6 +27,9 @@ pub struct Quality {
     pub skate_p95_cm_s: Option<f64>,
     /// Frames in contact, summed over the feet.
     pub contact_frames: usize,
+    /// The feet's horizontal speed where they are low, by measures that use no contact
+    /// detector ([`low_feet`]; near the floor: of each joint's own lowest height).
+    pub low_feet: low_feet::LowFootSpeeds,
     /// How far the lowest foot goes below the floor (the feet's 2nd percentile height), cm.
     pub floor_penetration_cm: Option<f64>,
     /// The root's (hips, pelvis, else the points' centroid) horizontal path length, m, and its
@@ -110,6 +116,7 @@ pub fn measure(m: &Motion, floor: Option<f64>) -> Quality {
         skate_mean_cm_s: None,
         skate_p95_cm_s: None,
         contact_frames: 0,
+        low_feet: low_feet::low_foot_speeds(m, None),
         floor_penetration_cm: None,
         root_path_m: 0.0,
         heading_change_deg: 0.0,

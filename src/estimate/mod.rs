@@ -27,7 +27,12 @@
 //! A performance can be cut by hand, or automatically ([`segment_and_estimate`]): every
 //! prototype's templates propose a segmentation (section 2.2), the one the model explains best
 //! is kept and its boundaries are moved to where the fit's unexplained energy is least
-//! ([`refine_cuts`]), analysis by synthesis once more.
+//! ([`refine_cuts`]), analysis by synthesis once more. Walks and runs given as whole takes are
+//! analysed cycle by cycle instead ([`analyse_cycles`]).
+
+mod cycles;
+
+pub use cycles::{analyse_cycles, CycleAnalysis, CycleFit};
 
 use serde::Serialize;
 

@@ -1,0 +1,126 @@
+//! Foot contacts found without a click: a foot point (heel, toe, ankle, foot, by name) touches
+//! the floor in a frame when it is low (within 4 % of the figure's height above the floor, the
+//! 2nd percentile of the feet's heights) and slow (below 15 % of the figure's height per second:
+//! 25 cm/s for a person), for at least 0.1 s. The thresholds are relative to the figure's size
+//! and the rate, so they hold in any unit and at any frame rate.
+
+use glam::DVec3;
+
+use crate::motion::{Motion, UpAxis};
+
+/// A foot's height above the floor that may still be a contact, as a fraction of the figure's
+/// height.
+pub(super) const CONTACT_HEIGHT: f64 = 0.04;
+/// A foot's speed that may still be a contact: fraction of the figure's height per second
+/// (25 cm/s for a person 1.7 m tall).
+pub(super) const CONTACT_SPEED: f64 = 0.15;
+/// The shortest contact (seconds).
+pub(super) const CONTACT_MIN_S: f64 = 0.1;
+
+/// The 2nd percentile of `values` (the floor under a set of foot heights).
+fn low_percentile(values: &mut [f64]) -> Option<f64> {
+    if values.is_empty() {
+        return None;
+    }
+    let k = ((values.len() - 1) as f64 * 0.02).round() as usize;
+    Some(*values.select_nth_unstable_by(k, f64::total_cmp).1)
+}
+
+/// Frames in which each foot point of `feet` touches the floor (see the module's rule), and the
+/// floor's height.
+pub fn detect(m: &Motion, feet: &[usize]) -> (Vec<Vec<bool>>, f64) {
+    let samples = Samples {
+        frames: m.frame_count(),
+        fps: m.fps(),
+        up: m.up_axis,
+        size_m: crate::align::figure_height(m),
+        position: &|f, p| m.position(f, p),
+    };
+    detect_with(&samples, feet, 1.0)
+}
+
+/// The samples contacts are found in: a motion's, or a result's positions as they are made.
+pub(super) struct Samples<'a> {
+    pub frames: usize,
+    pub fps: f64,
+    pub up: UpAxis,
+    /// The figure's height, metres.
+    pub size_m: f64,
+    pub position: &'a dyn Fn(usize, usize) -> Option<[f64; 3]>,
+}
+
+/// [`detect`] with the speed threshold times `speed_factor`.
+pub(super) fn detect_with(m: &Samples, feet: &[usize], speed_factor: f64) -> (Vec<Vec<bool>>, f64) {
+    let (n, size, fps) = (m.frames, m.size_m, m.fps);
+    let height = |x: [f64; 3]| crate::align::height(m.up, x);
+    let mut heights: Vec<f64> = feet
+        .iter()
+        .flat_map(|&p| (0..n).filter_map(move |f| (m.position)(f, p).map(height)))
+        .collect();
+    let floor = low_percentile(&mut heights).unwrap_or(0.0);
+    let min_frames = min_contact_frames(fps);
+    let per_foot = feet
+        .iter()
+        .map(|&p| {
+            let mut on: Vec<bool> = (0..n)
+                .map(|f| {
+                    let before = if f == 0 { 1.min(n - 1) } else { f - 1 };
+                    let (Some(x), Some(prev)) = ((m.position)(f, p), (m.position)(before, p))
+                    else {
+                        return false;
+                    };
+                    let speed = DVec3::from_array(x).distance(DVec3::from_array(prev)) * fps;
+                    height(x) - floor <= CONTACT_HEIGHT * size
+                        && speed <= speed_factor * CONTACT_SPEED * size
+                })
+                .collect();
+            drop_short_runs(&mut on, min_frames);
+            on
+        })
+        .collect();
+    (per_foot, floor)
+}
+
+pub(super) fn min_contact_frames(fps: f64) -> usize {
+    ((CONTACT_MIN_S * fps).round() as usize).max(2)
+}
+
+/// Runs of `true` shorter than `min_frames` become `false`.
+pub(super) fn drop_short_runs(on: &mut [bool], min_frames: usize) {
+    for (start, end) in runs(on) {
+        if end + 1 - start < min_frames {
+            on[start..=end].iter_mut().for_each(|c| *c = false);
+        }
+    }
+}
+
+/// The runs of `true` in `on` as inclusive frame ranges.
+pub fn runs(on: &[bool]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut f = 0;
+    while f < on.len() {
+        if on[f] {
+            let start = f;
+            while f < on.len() && on[f] {
+                f += 1;
+            }
+            out.push((start, f - 1));
+        } else {
+            f += 1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_and_short_runs() {
+        let mut on = vec![true, true, false, true, false, true, true, true];
+        assert_eq!(runs(&on), [(0, 1), (3, 3), (5, 7)]);
+        drop_short_runs(&mut on, 2);
+        assert_eq!(runs(&on), [(0, 1), (5, 7)]);
+    }
+}

@@ -1,0 +1,88 @@
+//! A cyclic take's lead-in and lead-out completed to whole cycles by periodicity: the phases
+//! before its first touchdown that the take does not hold are copied from its first cycle (the
+//! same phases one cycle later) and placed one cycle back, by the turn and shift on the floor
+//! that carries the body from where it stands one cycle into the take to where it stands at its
+//! first frame; the lead-out likewise from its last cycle, one cycle on. Skeletons move with
+//! their root joints, so the copies are the same poses and bones stay rigid.
+
+use serde::Serialize;
+
+use super::events::GaitCycles;
+use crate::align::{frame_track, placed, Placement};
+use crate::motion::{Motion, MotionError};
+
+/// Frames added before and after a take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Extension {
+    /// Frames copied before frame 0 (the first cycle's length minus the lead-in's).
+    pub head_frames: usize,
+    /// Frames copied after the last frame.
+    pub tail_frames: usize,
+}
+
+impl Extension {
+    /// What completes the lead-in and lead-out of a take of `frames` frames with cycles `g`.
+    pub fn of(g: &GaitCycles, frames: usize) -> Self {
+        let td = &g.touchdowns;
+        let first = td[1] - td[0];
+        let last = td[td.len() - 1] - td[td.len() - 2];
+        let lead_out = (frames - 1).saturating_sub(td[td.len() - 1]);
+        Self {
+            head_frames: first.saturating_sub(td[0]),
+            tail_frames: last.saturating_sub(lead_out),
+        }
+    }
+
+    /// The fractions of the completed lead-in and lead-out that are the take's own frames.
+    pub fn own_fractions(&self, g: &GaitCycles) -> (f64, f64) {
+        let td = &g.touchdowns;
+        let lead_in = td[0] as f64;
+        let lead_out =
+            (td[td.len() - 1] - td[td.len() - 2]).saturating_sub(self.tail_frames) as f64;
+        let fraction = |own: f64, added: usize| {
+            if added == 0 {
+                1.0
+            } else {
+                own / (own + added as f64)
+            }
+        };
+        (
+            fraction(lead_in, self.head_frames),
+            fraction(lead_out, self.tail_frames),
+        )
+    }
+}
+
+/// `b` after `a`: world_from_local of `a` then `b`.
+fn then(a: &Placement, b: &Placement) -> Placement {
+    Placement {
+        heading_rad: a.heading_rad + b.heading_rad,
+        offset_m: a.apply(b.offset_m),
+    }
+}
+
+/// `m` with its lead-in and lead-out completed as `e` says (see the module).
+pub fn extended(m: &Motion, g: &GaitCycles, e: &Extension) -> Result<Motion, MotionError> {
+    let n = m.frame_count();
+    let td = &g.touchdowns;
+    let Some(track) = frame_track(m) else {
+        return Ok(m.clone());
+    };
+    let mut out = m.clone();
+    if e.head_frames > 0 {
+        // Frames td[0]..first copy the phases before frame 0 one cycle later.
+        let first = td[1] - td[0];
+        let copy = m.slice(td[0], first)?;
+        let back = then(&track[0], &track[first].inverse());
+        out = placed(&copy, &back).concat(&out)?;
+    }
+    if e.tail_frames > 0 {
+        let last = td[td.len() - 1] - td[td.len() - 2];
+        let from = n - last;
+        let copy = m.slice(from, from + e.tail_frames)?;
+        let on = then(&track[n - 1], &track[n - 1 - last].inverse());
+        out = out.concat(&placed(&copy, &on))?;
+    }
+    out.name = m.name.clone();
+    Ok(out)
+}

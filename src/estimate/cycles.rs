@@ -1,0 +1,573 @@
+//! Analysis of cyclic performances cycle by cycle. A walk's style is in every one of its steps,
+//! and two takes of one style start in other phases and take other numbers of steps, so a
+//! performance is cut into its cycles as the prototypes are ([`crate::cycles`]) and every cycle
+//! is fitted to the model's cycle slot of the same phase.
+//!
+//! The fit is the one of [`super::estimate`] (eqs. 5-7: the performance's fields against the
+//! combined fields of the prototypes, its duration against their combined durations, eq. 9),
+//! with two differences that matter for recognising a style from a few steps:
+//!
+//! - **Posture is kept.** Eq. 8 subtracts each segment's start-to-end line before
+//!   correspondence, and the fields then hold the movement about it; eq. 9 combines the start
+//!   and end points themselves. A cycle starts and ends in one posture, so here the segments are
+//!   compared with their line put back: a sad walk's lowered head and hands are in the fit.
+//! - **Every coordinate counts in its own spread.** Eq. 6 divides the spatial shift by the
+//!   prototypes' variance σ² over all coordinates, so the feet's swing outweighs the head's
+//!   height; here each coordinate is divided by its own spread over the prototypes' cycles
+//!   (σ_c in place of σ), so that a few centimetres of head height count as much as they tell.
+//!
+//! The performance's weights are the cycles' weights summed (their mean); its residual is the
+//! energy the weights leave unexplained over the prototypes' own cycles' variation (one scale
+//! for every performance, so slow, small walks are not judged worse). Each cycle's energy of
+//! eq. 6 (in the same coordinates) to every one of a prototype's cycles says which prototype it
+//! is nearest in the model's own terms; the prototype nearest over all cycles is the other label
+//! offered ([`CycleAnalysis::nearest`]).
+//!
+//! A performance that holds no two whole cycles (a clip of a second) is matched against every
+//! stretch of as many frames of each prototype's walk, from every eighth of a cycle on (a clip
+//! starts in any phase); each prototype's nearest stretch gives its energy, and the weights are
+//! fitted on those stretches as on a cycle slot.
+
+use serde::Serialize;
+
+use super::{fit, EstimateError, EstimateParams, Normal};
+use crate::correspondence::{correspond_with_lambda, resample_curve, CorrespondenceParams};
+use crate::cycles::{gait_cycles, CyclePlan};
+use crate::hierarchy::{normalise_segment, positions_in_order, HierarchicalModel, HierarchyParams};
+use crate::motion::Motion;
+
+/// One cycle of a performance, fitted.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleFit {
+    /// The cycle's first and last frame (the performance's own frames).
+    pub start: usize,
+    pub end: usize,
+    /// The model's primitive it was fitted to (a cycle slot, by phase; none for a clip fitted
+    /// to the prototypes' nearest stretches).
+    pub primitive: Option<usize>,
+    /// One weight per prototype, summing to 1.
+    pub weights: Vec<f64>,
+    /// Unexplained energy over the prototypes' own cycles' variation.
+    pub residual: f64,
+    /// Per prototype, the least eq. 6 energy of the cycle's correspondence to any of that
+    /// prototype's cycles, per sample (each coordinate in its own spread).
+    pub energies: Vec<f64>,
+}
+
+/// A performance analysed cycle by cycle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleAnalysis {
+    pub cycles: Vec<CycleFit>,
+    /// The cycles' weights summed, over the number of cycles (sums to 1).
+    pub weights: Vec<f64>,
+    /// The cycles' residuals, each counting with its frames.
+    pub residual: f64,
+    /// Per prototype, the cycles' mean energy.
+    pub energies: Vec<f64>,
+    /// Why the performance was taken as one clip (no two whole cycles).
+    pub whole: Option<String>,
+}
+
+impl CycleAnalysis {
+    /// The prototype with the least energy over the cycles: nearest in the model's terms.
+    pub fn nearest(&self) -> Option<usize> {
+        (0..self.energies.len()).min_by(|&a, &b| self.energies[a].total_cmp(&self.energies[b]))
+    }
+}
+
+/// A curve `own` (`frames × dims`, its start-to-end line subtracted as eq. 8 does) with the line
+/// from `start` to `end` put back, read at normalised time `s` into `out`.
+fn with_line(own: &[f32], start: &[f64], end: &[f64], s: f64, out: &mut [f64]) {
+    let dims = out.len();
+    let n = own.len() / dims;
+    let x = s.clamp(0.0, 1.0) * (n - 1) as f64;
+    let i = (x as usize).min(n.saturating_sub(2));
+    let j = (i + 1).min(n - 1);
+    let a = x - i as f64;
+    for c in 0..dims {
+        let v = f64::from(own[i * dims + c]) * (1.0 - a) + f64::from(own[j * dims + c]) * a;
+        out[c] = v + start[c] + s * (end[c] - start[c]);
+    }
+}
+
+/// Prototype `q`'s curve in primitive `l` of `model`, posture included, at normalised times.
+fn prototype_curve(model: &HierarchicalModel, l: usize, q: usize, times: &[f64]) -> Vec<f64> {
+    let prim = &model.primitives[l];
+    let dims = model.dims;
+    let (start, end) = (
+        &prim.starts[q * dims..(q + 1) * dims],
+        &prim.ends[q * dims..(q + 1) * dims],
+    );
+    let mut out = vec![0.0; times.len() * dims];
+    for (row, &s) in out.chunks_exact_mut(dims).zip(times) {
+        with_line(&prim.aligned.frames[q], start, end, s, row);
+    }
+    out
+}
+
+/// `k` even normalised times.
+fn even(k: usize) -> Vec<f64> {
+    (0..k).map(|j| j as f64 / (k - 1).max(1) as f64).collect()
+}
+
+/// `curve` with every coordinate divided by its spread.
+fn standardised(mut curve: Vec<f64>, spread: &[f64]) -> Vec<f64> {
+    for row in curve.chunks_exact_mut(spread.len()) {
+        row.iter_mut().zip(spread).for_each(|(v, s)| *v /= s);
+    }
+    curve
+}
+
+/// Each coordinate's spread about its mean over `curves` (at least a thousandth of the largest
+/// spread, so that a coordinate that hardly moves anywhere is not blown up).
+fn spread_of(curves: &[Vec<f64>], dims: usize) -> Vec<f64> {
+    let count = curves.iter().map(|c| c.len() / dims).sum::<usize>().max(1) as f64;
+    let mut mean = vec![0.0; dims];
+    for row in curves.iter().flat_map(|c| c.chunks_exact(dims)) {
+        mean.iter_mut().zip(row).for_each(|(m, v)| *m += v / count);
+    }
+    let mut spread = vec![0.0; dims];
+    for row in curves.iter().flat_map(|c| c.chunks_exact(dims)) {
+        for ((s, v), m) in spread.iter_mut().zip(row).zip(&mean) {
+            *s += (v - m).powi(2) / count;
+        }
+    }
+    let largest = spread.iter().copied().fold(0.0, f64::max).sqrt();
+    spread
+        .iter()
+        .map(|v| v.sqrt().max(1e-3 * largest).max(1e-12))
+        .collect()
+}
+
+/// The variation of `curve` (`samples × dims`) about its mean.
+fn variation(curve: &[f64], dims: usize) -> f64 {
+    let k = (curve.len() / dims).max(1) as f64;
+    let mut mean = vec![0.0; dims];
+    for row in curve.chunks_exact(dims) {
+        mean.iter_mut().zip(row).for_each(|(m, v)| *m += v / k);
+    }
+    curve
+        .chunks_exact(dims)
+        .flat_map(|row| row.iter().zip(&mean).map(|(v, m)| (v - m).powi(2)))
+        .sum()
+}
+
+/// What a cycle (or a clip) is fitted to: the prototypes' curves on a reference's time axis.
+struct Fitting {
+    dims: usize,
+    /// The reference the performance is put in correspondence with (eq. 8-normalised, the
+    /// model's units), `samples × dims`.
+    reference: Vec<f64>,
+    effective_lambda: f64,
+    /// Per prototype, its curve at the reference's times, posture kept, standardised.
+    warped: Vec<Vec<f64>>,
+    /// Per prototype, its time map from the reference's normalised time.
+    time_maps: Vec<Vec<f64>>,
+    durations_s: Vec<f64>,
+    /// The prototypes' mean variation (standardised): the residual's scale.
+    variation: f64,
+}
+
+impl Fitting {
+    /// Primitive `l` of `model`.
+    fn slot(model: &HierarchicalModel, l: usize, spread: &[f64]) -> Self {
+        let prim = &model.primitives[l];
+        let a = &prim.aligned;
+        let (k, p) = (a.samples, a.prototype_count());
+        let time_maps: Vec<Vec<f64>> = (0..p)
+            .map(|q| a.time_maps[q * k..(q + 1) * k].to_vec())
+            .collect();
+        let warped: Vec<Vec<f64>> = time_maps
+            .iter()
+            .enumerate()
+            .map(|(q, map)| standardised(prototype_curve(model, l, q, map), spread))
+            .collect();
+        Self::new(
+            model.dims,
+            a.reference.clone(),
+            prim.effective_lambda,
+            warped,
+            time_maps,
+            prim.durations_s.clone(),
+        )
+    }
+
+    /// Stretches of the prototypes (one each, `frames × dims` with posture, the model's units)
+    /// lasting `duration_s`, already in phase: their mean is the reference, their time maps the
+    /// identity.
+    fn stretches(
+        stretches: &[Vec<f64>],
+        dims: usize,
+        duration_s: f64,
+        spread: &[f64],
+        params: &CorrespondenceParams,
+    ) -> Self {
+        let k = stretches
+            .iter()
+            .map(|s| s.len() / dims)
+            .max()
+            .unwrap_or(2)
+            .clamp(8, 64);
+        let normalised: Vec<Vec<f64>> = stretches
+            .iter()
+            .map(|s| normalise_segment(s, dims, k))
+            .collect();
+        let p = stretches.len().max(1) as f64;
+        let mut reference = vec![0.0; k * dims];
+        for c in &normalised {
+            reference.iter_mut().zip(c).for_each(|(r, v)| *r += v / p);
+        }
+        let refs: Vec<&[f64]> = normalised.iter().map(Vec::as_slice).collect();
+        let variance = crate::correspondence::spatial_variance(&refs, dims);
+        let warped = stretches
+            .iter()
+            .map(|s| standardised(resample_curve(s, dims, k), spread))
+            .collect();
+        Self::new(
+            dims,
+            reference,
+            crate::correspondence::effective_lambda(params, variance),
+            warped,
+            vec![even(k); stretches.len()],
+            vec![duration_s; stretches.len()],
+        )
+    }
+
+    fn new(
+        dims: usize,
+        reference: Vec<f64>,
+        effective_lambda: f64,
+        warped: Vec<Vec<f64>>,
+        time_maps: Vec<Vec<f64>>,
+        durations_s: Vec<f64>,
+    ) -> Self {
+        let variation =
+            warped.iter().map(|w| variation(w, dims)).sum::<f64>() / warped.len().max(1) as f64;
+        Self {
+            dims,
+            reference,
+            effective_lambda,
+            warped,
+            time_maps,
+            durations_s,
+            variation,
+        }
+    }
+
+    /// Fits `segment` (`frames × dims` of the performance: the model's points, rate and frame)
+    /// lasting `duration_s`: its weights and residual.
+    fn fit(
+        &self,
+        segment: &[f64],
+        duration_s: f64,
+        spread: &[f64],
+        correspondence: &CorrespondenceParams,
+        options: &EstimateParams,
+    ) -> Result<(Vec<f64>, f64), EstimateError> {
+        let dims = self.dims;
+        let k = self.reference.len() / dims;
+        let p = self.warped.len();
+        let frames = segment.len() / dims;
+        let last = (k - 1).max(1) as f64;
+        // The performance's correspondence to the reference (eq. 6, as the model's).
+        let curve = normalise_segment(segment, dims, k);
+        let own = correspond_with_lambda(
+            &self.reference,
+            &curve,
+            dims,
+            correspondence,
+            self.effective_lambda,
+        )?;
+        let (start, end) = (&segment[..dims], &segment[(frames - 1) * dims..]);
+        let trend_free: Vec<f32> = segment
+            .chunks_exact(dims)
+            .enumerate()
+            .flat_map(|(f, row)| {
+                let t = f as f64 / (frames - 1).max(1) as f64;
+                row.iter()
+                    .enumerate()
+                    .map(move |(c, v)| (v - start[c] - t * (end[c] - start[c])) as f32)
+            })
+            .collect();
+        let mut warped = vec![0.0; k * dims];
+        for (row, &s) in warped.chunks_exact_mut(dims).zip(&own.time_map) {
+            with_line(&trend_free, start, end, s, row);
+        }
+        let warped = standardised(warped, spread);
+        // Features: the warped posture and movement, the time shifts, the duration.
+        let time = options.time_weight.sqrt();
+        let mean_duration =
+            (self.durations_s.iter().sum::<f64>() / p.max(1) as f64).max(f64::MIN_POSITIVE);
+        let scale = (k as f64 / 3.0).sqrt() * time;
+        let features = |w: &[f64], map: &[f64], d: f64| -> Vec<f64> {
+            let mut f = w.to_vec();
+            f.extend(
+                map.iter()
+                    .enumerate()
+                    .map(|(j, s)| (s - j as f64 / last) * time),
+            );
+            f.push(d / mean_duration * scale);
+            f
+        };
+        let columns: Vec<(usize, Vec<f64>)> = (0..p)
+            .map(|q| {
+                let column = features(&self.warped[q], &self.time_maps[q], self.durations_s[q]);
+                (q, column)
+            })
+            .collect();
+        let target = features(&warped, &own.time_map, duration_s);
+        let mut normal = Normal::zero(p, std::iter::once(0..p).collect());
+        normal.add_term(&columns, &target);
+        let weights = fit(&normal, options.convex).ok_or(EstimateError::Degenerate)?;
+        let residual = normal.energy(&weights) / self.variation.max(f64::MIN_POSITIVE);
+        Ok((weights, residual))
+    }
+}
+
+/// The model's cycles as the analysis compares them: per slot and prototype, the cycle
+/// (posture kept, standardised) on even time, and each prototype's walk (its distinct cycles one
+/// after another at their own frames, the model's units).
+struct Cycles {
+    spread: Vec<f64>,
+    /// `[slot][prototype]`.
+    own: Vec<Vec<Vec<f64>>>,
+    /// Per prototype, frames × dims.
+    walks: Vec<Vec<f64>>,
+}
+
+impl Cycles {
+    fn of(model: &HierarchicalModel, slots: usize) -> Self {
+        let dims = model.dims;
+        let p = model.prototype_count;
+        let raw: Vec<Vec<Vec<f64>>> = (1..=slots)
+            .map(|l| {
+                let k = model.primitives[l].aligned.samples;
+                (0..p)
+                    .map(|q| prototype_curve(model, l, q, &even(k)))
+                    .collect()
+            })
+            .collect();
+        let spread = spread_of(&raw.iter().flatten().cloned().collect::<Vec<_>>(), dims);
+        let own = raw
+            .into_iter()
+            .map(|slot| slot.into_iter().map(|c| standardised(c, &spread)).collect())
+            .collect();
+        let walks = (0..p)
+            .map(|q| {
+                let mut walk: Vec<f64> = Vec::new();
+                let mut last_cut = None;
+                for l in 1..=slots {
+                    let prim = &model.primitives[l];
+                    if last_cut == Some(prim.cuts[q]) {
+                        continue;
+                    }
+                    last_cut = Some(prim.cuts[q]);
+                    let n = prim.aligned.frames[q].len() / dims;
+                    let c = prototype_curve(model, l, q, &even(n));
+                    let skip = usize::from(!walk.is_empty());
+                    walk.extend_from_slice(&c[skip * dims..]);
+                }
+                walk
+            })
+            .collect();
+        Self { spread, own, walks }
+    }
+
+    /// Per prototype, the least energy of eq. 6 (per sample, standardised) of `cycle`
+    /// (standardised, even time) to any of its cycles.
+    fn energies(
+        &self,
+        cycle: &[f64],
+        dims: usize,
+        params: &CorrespondenceParams,
+    ) -> Result<Vec<f64>, EstimateError> {
+        let lambda = params.lambda * dims as f64;
+        let k = (cycle.len() / dims).max(1) as f64;
+        let mut least = vec![f64::INFINITY; self.walks.len()];
+        for slot in &self.own {
+            for (q, proto) in slot.iter().enumerate() {
+                let c = correspond_with_lambda(proto, cycle, dims, params, lambda)?;
+                least[q] = least[q].min(c.cost / k);
+            }
+        }
+        Ok(least)
+    }
+
+    /// For a clip (`frames × dims`, the model's units), per prototype the least energy (as
+    /// [`Self::energies`]) to a stretch of its walk as long as the clip (all of it when the clip
+    /// is longer), and that stretch.
+    fn nearest_stretches(
+        &self,
+        clip: &[f64],
+        dims: usize,
+        cycle_frames: usize,
+        params: &CorrespondenceParams,
+    ) -> Result<(Vec<f64>, Vec<Vec<f64>>), EstimateError> {
+        let frames = clip.len() / dims;
+        let k = frames.clamp(8, 64);
+        let target = standardised(resample_curve(clip, dims, k), &self.spread);
+        let lambda = params.lambda * dims as f64;
+        let step = (cycle_frames / 8).max(1);
+        let mut energies = Vec::with_capacity(self.walks.len());
+        let mut stretches = Vec::with_capacity(self.walks.len());
+        for walk in &self.walks {
+            let total = walk.len() / dims;
+            // A clip longer than the walk is compared with all of it.
+            let length = frames.min(total);
+            let mut best = (f64::INFINITY, 0);
+            let mut offset = 0;
+            while offset + length <= total {
+                let window = &walk[offset * dims..(offset + length) * dims];
+                let window = standardised(resample_curve(window, dims, k), &self.spread);
+                let c = correspond_with_lambda(&window, &target, dims, params, lambda)?;
+                if c.cost / (k as f64) < best.0 {
+                    best = (c.cost / k as f64, offset);
+                }
+                offset += step;
+            }
+            stretches.push(walk[best.1 * dims..(best.1 + length) * dims].to_vec());
+            energies.push(best.0);
+        }
+        Ok((energies, stretches))
+    }
+}
+
+/// Analyses `performance` cycle by cycle against `model`, built from the prototypes `plan`
+/// cut into cycles (lead-in, M slots, lead-out) with `params`. `as_recorded` finds the
+/// performance's cycles; `in_model_frame` (the same frames, in the frame the model's
+/// prototypes were brought to) is fitted.
+pub fn analyse_cycles(
+    model: &HierarchicalModel,
+    params: &HierarchyParams,
+    plan: &CyclePlan,
+    as_recorded: &Motion,
+    in_model_frame: &Motion,
+    options: &EstimateParams,
+) -> Result<CycleAnalysis, EstimateError> {
+    for value in [options.time_weight, options.displacement_weight] {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(EstimateError::BadFitWeight { value });
+        }
+    }
+    let slots = plan.slots;
+    if model.primitives.len() != plan.primitive_count() || slots == 0 {
+        return Err(EstimateError::PrimitiveCount {
+            expected: plan.primitive_count(),
+            found: model.primitives.len(),
+        });
+    }
+    // At the model's rate, so that cycles, cuts and energies share frames.
+    let ratio = model.fps / in_model_frame.fps();
+    let at_rate = |m: &Motion| -> Result<Motion, EstimateError> {
+        if (ratio - 1.0).abs() <= 1e-9 {
+            Ok(m.clone())
+        } else {
+            Ok(m.resample_to_rate(model.fps)?)
+        }
+    };
+    let (recorded, local) = (at_rate(as_recorded)?, at_rate(in_model_frame)?);
+    let positions = positions_in_order(&local, &model.point_names, 0).map_err(|e| match e {
+        crate::hierarchy::MorphError::MissingPoint { point, .. } => {
+            EstimateError::MissingPoint { point }
+        }
+        crate::hierarchy::MorphError::NoSamples { point, .. } => EstimateError::NoSamples { point },
+        other => EstimateError::Morph(other),
+    })?;
+    let dims = model.dims;
+    let n = local.frame_count();
+    let back = |f: usize| ((f as f64 / ratio).round() as usize).min(as_recorded.frame_count() - 1);
+    let cycles = Cycles::of(model, slots);
+    let p = model.prototype_count;
+    let mut fits = Vec::new();
+    let whole = match gait_cycles(&recorded) {
+        Ok(g) => {
+            for k in 0..g.count() {
+                let (s, e) = g.cycle(k);
+                let l = 1
+                    + (((k as f64 + 0.5) * slots as f64 / g.count() as f64) as usize)
+                        .min(slots - 1);
+                let fitting = Fitting::slot(model, l, &cycles.spread);
+                let segment = &positions[s * dims..(e + 1) * dims];
+                let duration_s = (e - s) as f64 / model.fps;
+                let (weights, residual) = fitting.fit(
+                    segment,
+                    duration_s,
+                    &cycles.spread,
+                    &params.correspondence,
+                    options,
+                )?;
+                let kk = model.primitives[l].aligned.samples;
+                let cycle = standardised(resample_curve(segment, dims, kk), &cycles.spread);
+                fits.push(CycleFit {
+                    start: back(s),
+                    end: back(e),
+                    primitive: Some(l),
+                    weights,
+                    residual,
+                    energies: cycles.energies(&cycle, dims, &params.correspondence)?,
+                });
+            }
+            None
+        }
+        Err(reason) => {
+            if n < 3 {
+                return Err(EstimateError::BadCut {
+                    primitive: 0,
+                    start: 0,
+                    end: n.saturating_sub(1),
+                    frames: n,
+                });
+            }
+            let mean_cycle = (1..=slots)
+                .map(|l| model.primitives[l].aligned.frames[0].len() / dims)
+                .sum::<usize>()
+                / slots;
+            let (energies, stretches) =
+                cycles.nearest_stretches(&positions, dims, mean_cycle, &params.correspondence)?;
+            let duration_s = (n - 1) as f64 / model.fps;
+            let fitting = Fitting::stretches(
+                &stretches,
+                dims,
+                duration_s,
+                &cycles.spread,
+                &params.correspondence,
+            );
+            let (weights, residual) = fitting.fit(
+                &positions,
+                duration_s,
+                &cycles.spread,
+                &params.correspondence,
+                options,
+            )?;
+            fits.push(CycleFit {
+                start: 0,
+                end: back(n - 1),
+                primitive: None,
+                weights,
+                residual,
+                energies,
+            });
+            Some(reason.to_string())
+        }
+    };
+    let count = fits.len().max(1) as f64;
+    let weights = (0..p)
+        .map(|q| fits.iter().map(|c| c.weights[q]).sum::<f64>() / count)
+        .collect();
+    let energies = (0..p)
+        .map(|q| fits.iter().map(|c| c.energies[q]).sum::<f64>() / count)
+        .collect();
+    let frames: f64 = fits.iter().map(|c| (c.end - c.start + 1) as f64).sum();
+    let residual = fits
+        .iter()
+        .map(|c| c.residual * (c.end - c.start + 1) as f64)
+        .sum::<f64>()
+        / frames.max(1.0);
+    Ok(CycleAnalysis {
+        cycles: fits,
+        weights,
+        residual,
+        energies,
+        whole,
+    })
+}

@@ -1,0 +1,239 @@
+//! Foot skate measured without a contact detector: where a foot joint is low it should stand
+//! still, so the measures are the horizontal speed of every foot joint (ankles, heels, toes, by
+//! name) over the frames where it is low, by two definitions that use nothing of
+//! [`crate::contacts`] (the detector that also decides what gets planted must not grade the
+//! planting):
+//!
+//! - **(a) lowest fifth**: per foot joint, the frames where it is in its lowest 20 % of heights
+//!   over the clip;
+//! - **(b) near the floor**: per foot joint, the frames within 2 cm of a given lowest height
+//!   (for a morph: that joint's lowest height over all prototypes, so that prototypes and result
+//!   are measured against one floor; for a file alone, its own).
+//!
+//! The speed of a frame is the central difference of the joint's horizontal position over
+//! 1/30 s on either side (the nearest whole frames, at least one; shorter at the ends), so that
+//! it means the same at any rate: a 30 Hz capture and the same capture at 120 Hz measure alike;
+//! a clip's figure is the mean over its
+//! foot joints of each one's mean speed over its low frames. A morph is judged by the ratio of
+//! its figure to the prototypes' mean figure.
+
+use serde::Serialize;
+
+use crate::motion::Motion;
+
+/// The fraction of a clip's frames, per foot joint, that measure (a) takes: its lowest.
+pub const LOWEST_FRACTION: f64 = 0.2;
+/// How far above its lowest height a foot joint counts as near the floor for measure (b), m.
+pub const NEAR_FLOOR_M: f64 = 0.02;
+/// Speeds are differences over this time on either side of a frame, seconds.
+pub const SPEED_HALF_WINDOW_S: f64 = 1.0 / 30.0;
+
+/// The two measures of one clip, cm/s (`None`: no foot joints, or no frame to measure).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct LowFootSpeeds {
+    /// (a): mean horizontal speed over each foot joint's lowest 20 % of frames.
+    pub lowest_fifth_cm_s: Option<f64>,
+    /// (b): mean horizontal speed over the frames within 2 cm of each foot joint's floor.
+    pub near_floor_cm_s: Option<f64>,
+}
+
+/// Each foot joint's lowest height (metres) over `motions`, by name: the floor of measure (b)
+/// shared by prototypes and their results. Joints missing from a motion are left out of it.
+pub fn foot_floors(motions: &[&Motion]) -> Vec<(String, f64)> {
+    let mut floors: Vec<(String, f64)> = Vec::new();
+    for m in motions {
+        for p in crate::contacts::foot_points(m) {
+            let name = &m.point_names()[p];
+            let lowest = (0..m.frame_count())
+                .filter_map(|f| m.position(f, p))
+                .map(|x| crate::align::height(m.up_axis, x))
+                .fold(f64::INFINITY, f64::min);
+            if !lowest.is_finite() {
+                continue;
+            }
+            match floors.iter_mut().find(|(n, _)| n == name) {
+                Some((_, h)) => *h = h.min(lowest),
+                None => floors.push((name.clone(), lowest)),
+            }
+        }
+    }
+    floors
+}
+
+/// Per frame, the horizontal speed of point `p` (m/s; `None` where it or a neighbour is missing)
+/// and its height.
+fn speeds_and_heights(m: &Motion, p: usize) -> Vec<Option<(f64, f64)>> {
+    let n = m.frame_count();
+    let half = ((SPEED_HALF_WINDOW_S * m.fps()).round() as usize).max(1);
+    let ground = |f: usize| m.position(f, p).map(|x| crate::align::ground(m.up_axis, x));
+    (0..n)
+        .map(|f| {
+            let x = m.position(f, p)?;
+            let (a, b) = (f.saturating_sub(half), (f + half).min(n.saturating_sub(1)));
+            if a == b {
+                return None;
+            }
+            let (ga, gb) = (ground(a)?, ground(b)?);
+            let speed = (gb[0] - ga[0]).hypot(gb[1] - ga[1]) * m.fps() / (b - a) as f64;
+            Some((speed, crate::align::height(m.up_axis, x)))
+        })
+        .collect()
+}
+
+/// The mean of the per-joint means (each a `Some` over frames `low` picks), cm/s.
+fn mean_of_means(per_joint: &[Option<f64>]) -> Option<f64> {
+    let known: Vec<f64> = per_joint.iter().flatten().copied().collect();
+    (!known.is_empty()).then(|| 100.0 * known.iter().sum::<f64>() / known.len() as f64)
+}
+
+/// Both measures of `m`. `floors` gives measure (b)'s lowest height per foot joint by name (see
+/// [`foot_floors`]); a joint it does not name, or every joint without it, uses its own.
+pub fn low_foot_speeds(m: &Motion, floors: Option<&[(String, f64)]>) -> LowFootSpeeds {
+    let mut lowest_fifth = Vec::new();
+    let mut near_floor = Vec::new();
+    for p in crate::contacts::foot_points(m) {
+        let samples: Vec<(f64, f64)> = speeds_and_heights(m, p).into_iter().flatten().collect();
+        if samples.is_empty() {
+            continue;
+        }
+        let mut heights: Vec<f64> = samples.iter().map(|s| s.1).collect();
+        heights.sort_by(f64::total_cmp);
+        let keep = ((heights.len() as f64 * LOWEST_FRACTION).round() as usize).max(1);
+        let threshold = heights[keep - 1];
+        let own_floor = heights[0];
+        let floor = floors
+            .and_then(|fs| fs.iter().find(|(n, _)| *n == m.point_names()[p]))
+            .map_or(own_floor, |(_, h)| *h);
+        let mean_where = |low: &dyn Fn(f64) -> bool| -> Option<f64> {
+            let picked: Vec<f64> = samples.iter().filter(|s| low(s.1)).map(|s| s.0).collect();
+            (!picked.is_empty()).then(|| picked.iter().sum::<f64>() / picked.len() as f64)
+        };
+        lowest_fifth.push(mean_where(&|h| h <= threshold));
+        near_floor.push(mean_where(&|h| h <= floor + NEAR_FLOOR_M));
+    }
+    LowFootSpeeds {
+        lowest_fifth_cm_s: mean_of_means(&lowest_fifth),
+        near_floor_cm_s: mean_of_means(&near_floor),
+    }
+}
+
+/// The largest step from one frame to the next (cm, along the floor) of a foot joint of `m` in
+/// a frame of its lowest fifth: how far a prototype's own foot moves in a frame where it is low,
+/// at the rate it was captured (the bound of planting's corrections).
+pub fn largest_low_step_cm(m: &Motion) -> Option<f64> {
+    let mut largest: Option<f64> = None;
+    for p in crate::contacts::foot_points(m) {
+        let heights: Vec<Option<f64>> = (0..m.frame_count())
+            .map(|f| m.position(f, p).map(|x| crate::align::height(m.up_axis, x)))
+            .collect();
+        let mut sorted: Vec<f64> = heights.iter().flatten().copied().collect();
+        if sorted.len() < 2 {
+            continue;
+        }
+        sorted.sort_by(f64::total_cmp);
+        let keep = ((sorted.len() as f64 * LOWEST_FRACTION).round() as usize).max(1);
+        let threshold = sorted[keep - 1];
+        for f in 1..m.frame_count() {
+            let (Some(a), Some(b), Some(h)) = (m.position(f - 1, p), m.position(f, p), heights[f])
+            else {
+                continue;
+            };
+            if h > threshold {
+                continue;
+            }
+            let (ga, gb) = (
+                crate::align::ground(m.up_axis, a),
+                crate::align::ground(m.up_axis, b),
+            );
+            let step = 100.0 * (gb[0] - ga[0]).hypot(gb[1] - ga[1]);
+            largest = Some(largest.map_or(step, |l: f64| l.max(step)));
+        }
+    }
+    largest
+}
+
+/// A result's measures against its prototypes': each a ratio to the prototypes' mean.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LowFeetVsPrototypes {
+    pub result: LowFootSpeeds,
+    pub prototypes: Vec<LowFootSpeeds>,
+    /// (a) of the result over the prototypes' mean (a).
+    pub lowest_fifth_ratio: Option<f64>,
+    /// (b) of the result over the prototypes' mean (b), all against the prototypes' floors.
+    pub near_floor_ratio: Option<f64>,
+}
+
+/// Measures (a) and (b) of `result` and of `prototypes` (as recorded: heights are kept by the
+/// alignment), (b) against the prototypes' floor of every foot joint.
+pub fn against_prototypes(result: &Motion, prototypes: &[&Motion]) -> LowFeetVsPrototypes {
+    let floors = foot_floors(prototypes);
+    let own: Vec<LowFootSpeeds> = prototypes
+        .iter()
+        .map(|p| low_foot_speeds(p, Some(&floors)))
+        .collect();
+    let r = low_foot_speeds(result, Some(&floors));
+    let ratio = |get: fn(&LowFootSpeeds) -> Option<f64>| -> Option<f64> {
+        let values: Option<Vec<f64>> = own.iter().map(get).collect();
+        let values = values.filter(|v| !v.is_empty())?;
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        (mean > 0.0).then(|| get(&r).map(|x| x / mean)).flatten()
+    };
+    LowFeetVsPrototypes {
+        lowest_fifth_ratio: ratio(|s| s.lowest_fifth_cm_s),
+        near_floor_ratio: ratio(|s| s.near_floor_cm_s),
+        result: r,
+        prototypes: own,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One foot `Toe` that stands for `stand` frames at height 0 and swings `swing` frames at
+    /// height 0.1 m and `swing_speed` m/s, sliding `slide` m/s while it stands, at 30 fps.
+    fn stepping(stand: usize, swing: usize, swing_speed: f64, slide: f64) -> Motion {
+        let names = vec!["Hips".to_string(), "Toe".to_string()];
+        let (mut x, mut positions) = (0.0, Vec::new());
+        for cycle in 0..6 {
+            for f in 0..stand + swing {
+                let standing = f < stand;
+                x += if standing { slide } else { swing_speed } / 30.0;
+                let h = if standing { 0.0 } else { 0.1 };
+                positions.extend([x, 0.9, 0.0, x, h, 0.0]);
+                let _ = cycle;
+            }
+        }
+        Motion::new("steps", 30.0, names, positions, None).unwrap()
+    }
+
+    #[test]
+    fn a_foot_that_stands_still_when_low_measures_nothing_and_a_sliding_one_its_slide() {
+        let still = low_foot_speeds(&stepping(12, 18, 2.0, 0.0), None);
+        // The lowest fifth is inside the stance; central differences at its ends see a little
+        // of the swing (one frame in 12).
+        assert!(still.lowest_fifth_cm_s.unwrap() < 20.0, "{still:?}");
+        let sliding = low_foot_speeds(&stepping(12, 18, 2.0, 0.3), None);
+        assert!(
+            sliding.lowest_fifth_cm_s.unwrap() > still.lowest_fifth_cm_s.unwrap() + 25.0,
+            "{sliding:?}"
+        );
+        // Near the floor: every stance frame (12 of 30), the same picture.
+        let (a, b) = (
+            still.near_floor_cm_s.unwrap(),
+            sliding.near_floor_cm_s.unwrap(),
+        );
+        assert!(b - a > 25.0 && b - a < 35.0, "{a} {b}");
+    }
+
+    #[test]
+    fn the_ratio_of_a_prototype_to_itself_is_one_and_feetless_clips_have_none() {
+        let m = stepping(12, 18, 2.0, 0.1);
+        let r = against_prototypes(&m, &[&m, &m]);
+        assert!((r.lowest_fifth_ratio.unwrap() - 1.0).abs() < 1e-12);
+        assert!((r.near_floor_ratio.unwrap() - 1.0).abs() < 1e-12);
+        let names = vec!["a".to_string()];
+        let none = Motion::new("x", 30.0, names, vec![0.0; 30], None).unwrap();
+        assert_eq!(low_foot_speeds(&none, None), LowFootSpeeds::default());
+    }
+}
