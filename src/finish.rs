@@ -29,7 +29,7 @@ pub struct Finishing {
     /// back ([`Self::with_lead_crop`]).
     pub lead_crop: Option<LeadCrop>,
     /// The legs of a rigid result, whose feet are put where the position morph puts them
-    /// ([`crate::contacts::follow_positions`]).
+    /// ([`crate::contacts::follow_poses`]).
     pub legs: Vec<Leg>,
 }
 
