@@ -1,5 +1,7 @@
 //! Writing a file so that it is either the old or the new content, never half of one: write a
-//! temporary file beside it, flush it to disk, then rename it over the target.
+//! temporary file beside it, flush it to disk, rename it over the target, then flush the folder
+//! so that the rename itself survives a power cut. A failure at any step (a full disk, a
+//! read-only folder) leaves the old file as it was and no temporary behind.
 
 use std::io::Write;
 use std::path::Path;
@@ -22,12 +24,32 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let mut file = std::fs::File::create(&tmp)?;
         file.write_all(bytes)?;
         file.sync_all()?;
+        drop(file);
         std::fs::rename(&tmp, path)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
+        return result;
     }
-    result
+    sync_folder(dir)
+}
+
+/// Flushes a folder's entries (the rename) to disk. Systems that cannot open a folder for that
+/// (Windows) keep their own order of metadata writes; there it is a no-op.
+fn sync_folder(dir: &Path) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        match std::fs::File::open(dir).and_then(|d| d.sync_all()) {
+            // Some file systems cannot flush a folder; the rename is done all the same.
+            Err(e) if e.kind() == std::io::ErrorKind::InvalidInput => Ok(()),
+            other => other,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -40,6 +40,21 @@ impl Default for HierarchyParams {
     }
 }
 
+/// The smallest |Σ w_p| of one primitive's weights a morph accepts. Eq. 7 adds (1 − Σ w) of the
+/// reference: weights that cancel out (1e308, −1e308) leave nothing of the prototypes to blend.
+pub const MIN_WEIGHT_SUM: f64 = 1e-6;
+
+/// Checks that primitive `primitive`'s weights have a usable sum: finite, at least
+/// [`MIN_WEIGHT_SUM`] away from 0, and every weight finite once divided by it.
+pub fn check_weight_sum(primitive: usize, weights: &[f64]) -> Result<(), MorphError> {
+    let sum: f64 = weights.iter().sum();
+    let normalised_finite = weights.iter().all(|v| (v / sum).is_finite());
+    if !sum.is_finite() || sum.abs() < MIN_WEIGHT_SUM || !normalised_finite {
+        return Err(MorphError::UnusableWeightSum { primitive, sum });
+    }
+    Ok(())
+}
+
 /// Ways a hierarchical morph can fail.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MorphError {
@@ -77,6 +92,8 @@ pub enum MorphError {
         prototype: usize,
         value: f64,
     },
+    #[error("primitive {primitive}: the weights sum to {sum:?}; a blend needs a finite sum at least {MIN_WEIGHT_SUM} away from 0 (weights that sum to 1 interpolate)")]
+    UnusableWeightSum { primitive: usize, sum: f64 },
     #[error(
         "{found} weight lists for {expected} primitives (give one per primitive, or one for all)"
     )]
@@ -497,6 +514,7 @@ impl HierarchicalModel {
                     value,
                 });
             }
+            check_weight_sum(primitive, w)?;
         }
         Ok(lists)
     }

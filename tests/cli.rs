@@ -1272,3 +1272,63 @@ fn estimate_analyses_walks_cycle_by_cycle() {
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["performances"][0]["cycles"]["label_by"], "weights");
 }
+
+/// Weights that cancel out, weights far outside the prototypes without saying so, an estimate
+/// with one prototype, and a one-frame motion to write: each is an error that says why (exit
+/// 2), and nothing is written.
+#[test]
+fn unusable_weights_one_prototype_and_one_frame_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut files = Vec::new();
+    for b in hstmm::demo::Demo::Walking.prototypes().unwrap() {
+        let path = dir.path().join(format!("{}.trc", b.motion.name));
+        hstmm::formats::write_file(&b.motion, &path).unwrap();
+        files.push(path.to_string_lossy().into_owned());
+    }
+    let out = dir.path().join("out.trc");
+    let out_s = out.to_str().unwrap();
+    let morph = |weights: &str, extra: &[&str]| {
+        let mut args = vec!["morph", &files[0], &files[1], "--cycles", "off"];
+        args.extend_from_slice(&["--weights", weights, "--out", out_s]);
+        args.extend_from_slice(extra);
+        hstmm(&args)
+    };
+    let cases = [
+        ("1e308,-1e308", "sum to 0"),
+        ("0.3,-0.3", "sum to 0"),
+        ("1e308,1e308", "sum to inf"),
+        ("20,-19", "--allow-extrapolation"),
+    ];
+    for (weights, says) in cases {
+        let o = morph(weights, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{weights}: {err}");
+        assert!(
+            err.contains(says) && !err.contains("panicked"),
+            "{weights}: {err}"
+        );
+        assert!(!out.exists(), "{weights}: nothing is written");
+    }
+    let o = morph("20,-19", &["--allow-extrapolation"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.exists());
+
+    let o = hstmm(&["estimate", &files[0], &files[1], "--prototypes", "1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("at least two"), "{err}");
+
+    let m = hstmm::demo::Demo::Walking
+        .prototypes()
+        .unwrap()
+        .remove(0)
+        .motion;
+    let one = m.slice(0, 1).unwrap();
+    for format in [Format::Trc, Format::Csv, Format::Bvh] {
+        let e = write_string(&one, format).unwrap_err().to_string();
+        assert!(
+            e.contains("1 frame") && e.contains("at least 2"),
+            "{format:?}: {e}"
+        );
+    }
+}

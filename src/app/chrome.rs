@@ -8,7 +8,6 @@ use super::panel::panel_view;
 use super::{Demo, HstmmApp, SHORTCUTS};
 use crate::editor::command::Command;
 use crate::editor::playback::Sync;
-use crate::editor::project;
 
 impl HstmmApp {
     pub(super) fn menu(&mut self, ui: &mut egui::Ui) {
@@ -86,6 +85,17 @@ impl HstmmApp {
                     {
                         self.save_project(&path);
                     }
+                }
+                let offers = self.recovery.offers.len();
+                if ui
+                    .add_enabled(
+                        offers > 0,
+                        egui::Button::new(format!("Recover unsaved work ({offers})…")),
+                    )
+                    .on_hover_text("Earlier sessions' work that was never saved")
+                    .clicked()
+                {
+                    self.recovery.dialog_open = true;
                 }
                 if ui.button("Save viewport screenshot (PNG)…").clicked() {
                     if let Some(path) = rfd::FileDialog::new()
@@ -183,7 +193,30 @@ impl HstmmApp {
                     }
                 });
             });
+            self.newest_problem(ui);
         });
+    }
+
+    /// The newest problem in the menu bar, where it is seen whatever the panels show (a failed
+    /// save or autosave must not hide at the bottom of the side panel); all of them on hover.
+    fn newest_problem(&self, ui: &mut egui::Ui) {
+        let errors = &self.diagnostics.errors;
+        let Some(last) = errors.last() else {
+            return;
+        };
+        let mut text: String = last.chars().take(150).collect();
+        if text.len() < last.len() {
+            text.push('…');
+        }
+        if errors.len() > 1 {
+            text = format!("{text}  (+{} more, in the side panel)", errors.len() - 1);
+        }
+        ui.separator();
+        ui.colored_label(
+            egui::Color32::from_rgb(255, 110, 100),
+            format!("Problem: {text}"),
+        )
+        .on_hover_text(errors.join("\n"));
     }
 
     pub(super) fn transport(&mut self, ui: &mut egui::Ui) {
@@ -324,25 +357,6 @@ impl HstmmApp {
             .ui(ui, &panel_view!(self), &mut choices);
         self.state.segmentation = choices;
         self.apply(action);
-        if let Some(recovered) = self.recovery.clone() {
-            ui.separator();
-            ui.colored_label(
-                egui::Color32::YELLOW,
-                "Unsaved changes from a previous session were found.",
-            );
-            ui.horizontal(|ui| {
-                if ui.button("Restore").clicked() {
-                    self.recovery = None;
-                    self.edit(Command::ReplaceProject(Box::new(recovered)));
-                }
-                if ui.button("Discard").clicked() {
-                    if let Some(p) = &self.project_path {
-                        project::discard_autosave(p);
-                    }
-                    self.recovery = None;
-                }
-            });
-        }
         if !self.diagnostics.errors.is_empty() {
             ui.separator();
             ui.heading("Problems");

@@ -1,5 +1,5 @@
 //! What the editor reports: the error list, screenshots of the viewport (`HSTMM_SCREENSHOT`),
-//! frame-time measurements of scripted runs, and the autosave.
+//! and frame-time measurements of scripted runs.
 
 use std::path::PathBuf;
 use std::sync::mpsc::{channel, Receiver, Sender};
@@ -10,9 +10,8 @@ use super::measure::{LoadPhase, Measure};
 use super::png;
 use super::switches::Switches;
 use super::HstmmApp;
-use crate::editor::project;
 
-/// Errors, screenshots, measurements and the autosave clock.
+/// Errors, screenshots and measurements.
 pub struct Diagnostics {
     pub errors: Vec<String>,
     /// With `HSTMM_MEASURE_FRAMES=N`: play and report the frame times of N frames on stderr.
@@ -20,7 +19,6 @@ pub struct Diagnostics {
     pub(super) screenshot_taken: bool,
     /// Results of screenshots written from eframe's callback.
     screenshots: (Sender<String>, Receiver<String>),
-    last_autosave_s: f64,
     /// With `HSTMM_MEASURE_OPEN`: the file to load halfway through the measurement.
     measure_open: Option<PathBuf>,
 }
@@ -32,7 +30,6 @@ impl Default for Diagnostics {
             measure: Measure::from_switches(Switches::get()),
             screenshot_taken: false,
             screenshots: channel(),
-            last_autosave_s: 0.0,
             measure_open: Switches::get().measure_open.clone(),
         }
     }
@@ -60,18 +57,6 @@ impl HstmmApp {
             let _ = sender.send(message);
         });
         ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(callback));
-    }
-
-    pub(super) fn autosave(&mut self, now_s: f64) {
-        if !self.editor.dirty || now_s - self.diagnostics.last_autosave_s < 10.0 {
-            return;
-        }
-        self.diagnostics.last_autosave_s = now_s;
-        if let Some(path) = &self.project_path {
-            if let Err(e) = project::write_autosave(&self.editor.project, path) {
-                self.diagnostics.errors.push(format!("autosave: {e}"));
-            }
-        }
     }
 
     /// Once a frame: the scripted screenshot, two seconds in, and the messages of finished

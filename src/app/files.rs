@@ -13,7 +13,7 @@ use super::session::{PrototypeKey, Session};
 use super::HstmmApp;
 use crate::demo::Demo;
 use crate::editor::command::Editor;
-use crate::editor::project::{self, Project};
+use crate::editor::project::Project;
 use crate::formats::write_file;
 use crate::Motion;
 
@@ -105,7 +105,8 @@ impl HstmmApp {
         self.state.recent_files.truncate(10);
     }
 
-    /// Saves the project (temporary file + rename) and drops its autosave.
+    /// Saves the project (temporary file + rename) and drops the session's autosave; on error
+    /// the old file stays as it was and the window says why.
     pub fn save_project(&mut self, path: &Path) {
         let mut p = self.editor.project.clone();
         self.camera.store(&mut p.view);
@@ -113,8 +114,8 @@ impl HstmmApp {
         match p.save(path) {
             Ok(()) => {
                 self.editor.project = p;
-                self.editor.dirty = false;
-                project::discard_autosave(path);
+                self.editor.mark_saved();
+                self.drop_own_autosave();
                 self.project_path = Some(path.to_path_buf());
                 self.state.last_project = Some(path.to_path_buf());
                 self.remember(path);
@@ -142,7 +143,7 @@ impl HstmmApp {
         }
         let camera = OrbitCamera::from_view(&project.view);
         self.start_session(project, Some(path.to_path_buf()));
-        self.recovery = project::recoverable(path);
+        self.offer_recovery_of(path);
         self.state.last_project = Some(path.to_path_buf());
         self.remember(path);
         self.camera = camera;
@@ -150,16 +151,15 @@ impl HstmmApp {
         self.session.keep_camera_once = self.session.morph.result.is_none();
     }
 
-    /// Writes the result (or the first figure) as TRC, CSV or BVH by the extension.
+    /// Writes the result as TRC, CSV or BVH by the extension; without a result nothing is
+    /// written, and the window says why.
     pub fn export(&mut self, path: &Path) {
-        let Some(figure) = self
-            .session
-            .morph
-            .result
-            .as_ref()
-            .or(self.session.figures.first())
-        else {
-            self.diagnostics.errors.push("nothing to export".into());
+        let Some(figure) = self.session.morph.result.as_ref() else {
+            self.diagnostics.errors.push(format!(
+                "{}: nothing written, there is no result yet (it is still being built, or the \
+                 morph failed: see the problems above)",
+                path.display()
+            ));
             return;
         };
         if let Err(e) = write_file(&figure.motion, path) {

@@ -12,6 +12,7 @@ use super::session::PrototypeKey;
 use super::HstmmApp;
 use crate::editor::command::{applied, Command};
 use crate::editor::project::{Project, PrototypeEntry};
+use crate::editor::recovery::Offer;
 use crate::editor::timeline::scaled_cuts;
 use crate::formats::csv_columns::{header_columns, ColumnMapping};
 use crate::formats::{read_file_counting, Format, FormatErrorKind, LengthUnit, ReadError};
@@ -28,6 +29,8 @@ pub enum Purpose {
     Project,
     /// A performance to analyse.
     Performance,
+    /// An earlier session's autosave being restored.
+    Recovered,
 }
 
 /// One file to read, and how.
@@ -53,6 +56,11 @@ pub enum Loaded {
     Project {
         path: PathBuf,
         outcome: Box<Result<(Project, Vec<Motion>), String>>,
+    },
+    /// An autosave's prototypes, each read or why not.
+    Recovered {
+        offer: Box<Offer>,
+        motions: Vec<Result<Motion, String>>,
     },
 }
 
@@ -92,6 +100,32 @@ impl Loading {
             Loaded::Project {
                 path,
                 outcome: Box::new(outcome),
+            }
+        })
+    }
+
+    /// Starts reading the prototypes of an autosave (files that are gone are named, not fatal).
+    pub fn recovered(offer: Offer) -> Self {
+        let project = &offer.autosave.project;
+        let label = format!(
+            "{} (restoring)",
+            label_of(project.prototypes.iter().map(|e| Path::new(&e.path)),)
+        );
+        let bytes_total = project
+            .prototypes
+            .iter()
+            .map(|e| file_size(Path::new(&e.path)))
+            .sum();
+        Self::spawn(Purpose::Recovered, label, bytes_total, move |counter| {
+            let mut done = 0;
+            let mut motions = Vec::with_capacity(offer.autosave.project.prototypes.len());
+            for entry in &offer.autosave.project.prototypes {
+                motions.push(read_entry(entry, Path::new(&entry.path), done, counter));
+                done += file_size(Path::new(&entry.path));
+            }
+            Loaded::Recovered {
+                offer: Box::new(offer),
+                motions,
             }
         })
     }
@@ -193,24 +227,33 @@ fn read_project(path: &Path, counter: &AtomicUsize) -> Result<(Project, Vec<Moti
     let project = Project::load(path).map_err(|e| e.to_string())?;
     let mut motions = Vec::with_capacity(project.prototypes.len());
     for (i, entry) in project.prototypes.iter().enumerate() {
-        let motion = match project.resolve(i, path) {
-            Some(file) => {
-                let request = Request {
-                    path: file,
-                    units: entry.units,
-                    columns: entry.columns.clone(),
-                };
-                read_counting(&request, 0, counter).map_err(|f| match f {
-                    Failure::Error(e) | Failure::NeedsMapping { error: e, .. } => e,
-                })
-            }
-            None => crate::demo::prototype(&entry.path)
-                .map(|b| b.motion)
-                .map_err(|e| e.to_string()),
-        };
+        let file = project.resolve(i, path).unwrap_or_default();
+        let motion = read_entry(entry, &file, 0, counter);
         motions.push(motion.map_err(|e| format!("{}: {e}", path.display()))?);
     }
     Ok((project, motions))
+}
+
+/// Reads a project entry's motion from `file` (a demo entry is generated).
+fn read_entry(
+    entry: &PrototypeEntry,
+    file: &Path,
+    before: usize,
+    counter: &AtomicUsize,
+) -> Result<Motion, String> {
+    if entry.path.starts_with("demo:") {
+        return crate::demo::prototype(&entry.path)
+            .map(|b| b.motion)
+            .map_err(|e| e.to_string());
+    }
+    let request = Request {
+        path: file.to_path_buf(),
+        units: entry.units,
+        columns: entry.columns.clone(),
+    };
+    read_counting(&request, before, counter).map_err(|f| match f {
+        Failure::Error(e) | Failure::NeedsMapping { error: e, .. } => e,
+    })
 }
 
 impl HstmmApp {
@@ -289,6 +332,7 @@ impl HstmmApp {
                 Ok((project, motions)) => self.open_loaded_project(&path, project, motions),
                 Err(e) => self.diagnostics.errors.push(e),
             },
+            Loaded::Recovered { offer, motions } => self.apply_recovered(*offer, motions),
             Loaded::Motions(list) => {
                 let mut motions = Vec::with_capacity(list.len());
                 for (request, outcome) in list {
@@ -312,7 +356,7 @@ impl HstmmApp {
                             self.start_analysis(&request.path, m);
                         }
                     }
-                    Purpose::Project => {}
+                    Purpose::Project | Purpose::Recovered => {}
                 }
             }
         }

@@ -28,6 +28,7 @@ mod pipeline;
 mod plots;
 pub mod png;
 pub mod present;
+pub mod recovery;
 pub mod renderer;
 mod result;
 pub mod robot_view;
@@ -81,8 +82,8 @@ pub struct HstmmApp {
     pub plot: PlotState,
     pub diagnostics: Diagnostics,
     pub project_path: Option<PathBuf>,
-    /// Offered back after a crash: the autosave of `project_path`.
-    pub recovery: Option<Project>,
+    /// This session's autosave and earlier sessions' unsaved work offered back.
+    pub recovery: recovery::Recovery,
     /// The length unit BVH files are opened in (File > BVH units); `None` guesses it.
     pub bvh_units: Option<crate::formats::LengthUnit>,
     /// Motions read in this run, for undo and redo of prototype changes.
@@ -184,7 +185,7 @@ impl HstmmApp {
             plot: PlotState::default(),
             diagnostics: Diagnostics::default(),
             project_path: None,
-            recovery: None,
+            recovery: recovery::Recovery::default(),
             bvh_units: None,
             motions: MotionStore::default(),
             loading: Vec::new(),
@@ -233,7 +234,8 @@ impl eframe::App for HstmmApp {
         if building || segmenting || loading {
             ctx.request_repaint_after(std::time::Duration::from_millis(30));
         }
-        self.autosave(now);
+        self.autosave(&ctx, now);
+        self.recovery_dialog(&ctx);
         self.screenshots(&ctx, now);
         if self.presentation.is_some() {
             self.presentation_ui(ui, presenting);
@@ -316,6 +318,10 @@ impl eframe::App for HstmmApp {
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, eframe::APP_KEY, &self.state);
     }
+
+    fn on_exit(&mut self) {
+        self.exit_cleanly();
+    }
 }
 
 /// Runs the editor; `files` are opened at start (motion files, a project, or `demo:NAME`), in
@@ -361,6 +367,17 @@ pub fn run(files: Vec<PathBuf>, present: bool) -> Result<(), eframe::Error> {
             }
             if !files.is_empty() {
                 app.open_paths(&files);
+            }
+            // Earlier sessions' unsaved work is offered before anything else (scripted runs,
+            // which measure or take screenshots, only keep their own).
+            if let Some(dir) = recovery::default_dir() {
+                let dir = crate::editor::recovery::RecoveryDir::new(dir);
+                let switches = Switches::get();
+                if switches.measure.is_some() || switches.screenshot.is_some() {
+                    app.recovery.dir = Some(dir);
+                } else {
+                    app.use_recovery_dir(dir);
+                }
             }
             if present {
                 app.wait_for_background();

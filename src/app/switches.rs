@@ -11,6 +11,7 @@
 //! - `HSTMM_START_AT_S=T`: the playback cursor starts at T seconds (for screenshots).
 //! - `HSTMM_SOFT_PAINT=0`: leave all painting to egui on a software renderer (to compare).
 //! - `HSTMM_VSYNC=0`: do not wait for the display (for measuring).
+//! - `HSTMM_RECOVERY_DIR=DIR`: keep autosaves in DIR instead of the data folder's `recovery`.
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -30,6 +31,8 @@ pub struct Switches {
     pub start_at_s: Option<f64>,
     pub soft_paint: bool,
     pub vsync: bool,
+    /// Where autosaves are kept (instead of the platform's data folder).
+    pub recovery_dir: Option<PathBuf>,
 }
 
 impl Switches {
@@ -59,6 +62,9 @@ impl Switches {
                 .filter(|t: &f64| t.is_finite() && *t >= 0.0),
             soft_paint: !off("HSTMM_SOFT_PAINT"),
             vsync: !off("HSTMM_VSYNC"),
+            recovery_dir: var("HSTMM_RECOVERY_DIR")
+                .filter(|v| !v.is_empty())
+                .map(PathBuf::from),
         }
     }
 }

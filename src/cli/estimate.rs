@@ -340,7 +340,14 @@ pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
             .as_deref()
             .map(|l| l.split(',').count()))
         .ok_or("say how many of the files are prototypes: --prototypes N (or one --cuts, or --labels, per prototype)")?;
-    if count == 0 || count >= args.files.len() {
+    if count < 2 {
+        return Err(format!(
+            "{count} prototype(s): estimate weighs a performance between prototypes and needs at \
+             least two (with one, its weight is 1 whatever the performance)"
+        )
+        .into());
+    }
+    if count >= args.files.len() {
         return Err(format!(
             "{count} prototypes among {} files: give at least one prototype and one performance",
             args.files.len()

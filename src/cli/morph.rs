@@ -21,8 +21,12 @@ pub struct MorphArgs {
     #[arg(required = true, num_args = 2..)]
     prototypes: Vec<PathBuf>,
     /// Weights: one list "w_A,w_B,..." for all primitives, or one per primitive separated by ';'.
+    /// Each list must sum away from 0; weights beyond ±10 need --allow-extrapolation.
     #[arg(long, allow_hyphen_values = true)]
     weights: String,
+    /// Accept weights beyond ±10 (caricatures far outside the prototypes).
+    #[arg(long)]
+    allow_extrapolation: bool,
     /// One per prototype, in order: its primitives as inclusive frames "s,e;s,e;...".
     /// Without --cuts every file is one primitive.
     #[arg(long)]
@@ -167,6 +171,12 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     let cuts = parse::prototype_cuts(&args.cuts, &prototypes)?;
     let (prototypes, cuts) = to_common_rate(&prototypes, &cuts).map_err(|e| e.to_string())?;
     let weights = parse::weights(&args.weights)?;
+    for (i, w) in weights.iter().enumerate() {
+        crate::hierarchy::check_weight_sum(i, w).map_err(|e| e.to_string())?;
+    }
+    if !args.allow_extrapolation {
+        parse::within_extrapolation_limit(&weights)?;
+    }
     let start = args.start.as_deref().map(parse_start).transpose()?;
     if args.order.is_some() && matches!(args.cycles, CycleChoice::Count(_)) {
         return Err(

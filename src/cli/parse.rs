@@ -64,6 +64,27 @@ pub fn weights(text: &str) -> Result<Vec<Vec<f64>>, String> {
         .collect()
 }
 
+/// Weights beyond this (in absolute value) are refused without `--allow-extrapolation`: far
+/// outside [0, 1] a morph is a caricature nobody asked for, more often a typo (`05` for `0.5`).
+pub const EXTRAPOLATION_LIMIT: f64 = 10.0;
+
+/// Checks that no weight lies beyond ±[`EXTRAPOLATION_LIMIT`].
+pub fn within_extrapolation_limit(weights: &[Vec<f64>]) -> Result<(), String> {
+    for (i, list) in weights.iter().enumerate() {
+        if let Some((p, w)) = list
+            .iter()
+            .enumerate()
+            .find(|(_, w)| w.abs() > EXTRAPOLATION_LIMIT)
+        {
+            return Err(format!(
+                "weight list {i}, prototype {p}: weight {w:?} is beyond ±{EXTRAPOLATION_LIMIT}; \
+                 give --allow-extrapolation to morph that far outside the prototypes"
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// `"0,2,1"` → primitive indices.
 pub fn order(text: &str) -> Result<Vec<usize>, String> {
     text.split(',')

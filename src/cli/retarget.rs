@@ -160,6 +160,13 @@ pub fn run(args: &RetargetArgs) -> Result<(), CliError> {
         params.plane.size_m = [*w, *h];
     }
     let r = retarget(&pen, markers.as_ref(), &params).map_err(|e| e.to_string())?;
+    if r.joints.len() < 2 {
+        return Err(crate::formats::WriteError::TooFewFrames {
+            name: motion.name.clone(),
+            frames: r.joints.len(),
+        }
+        .into());
+    }
     let mut csv = String::from(
         "time,q1,q2,q3,q4,q5,q6,q7,target.x,target.y,target.z,joint_velocity,elbow_error\n",
     );

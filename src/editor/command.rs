@@ -115,6 +115,8 @@ pub struct Editor {
     redo: Vec<Project>,
     /// Whether there are changes since the last save.
     pub dirty: bool,
+    /// Edits since the last save: new undo steps, undos and redos (a gesture counts once).
+    pub edits: usize,
     /// The continuous gesture (a slider or pad drag) the last edit belonged to: its edits
     /// are one undo step.
     gesture: Option<u64>,
@@ -130,8 +132,15 @@ impl Editor {
             undo: VecDeque::new(),
             redo: Vec::new(),
             dirty: false,
+            edits: 0,
             gesture: None,
         }
+    }
+
+    /// The project was saved: nothing is unsaved any more.
+    pub fn mark_saved(&mut self) {
+        self.dirty = false;
+        self.edits = 0;
     }
 
     pub fn can_undo(&self) -> bool {
@@ -174,6 +183,7 @@ impl Editor {
         }
         self.redo.clear();
         self.dirty = true;
+        self.edits += 1;
         Ok(())
     }
 
@@ -189,6 +199,7 @@ impl Editor {
                 self.redo
                     .push(std::mem::replace(&mut self.project, previous));
                 self.dirty = true;
+                self.edits += 1;
                 true
             }
             None => false,
@@ -202,6 +213,7 @@ impl Editor {
                 self.undo
                     .push_back(std::mem::replace(&mut self.project, next));
                 self.dirty = true;
+                self.edits += 1;
                 true
             }
             None => false,

@@ -1,7 +1,6 @@
 //! Projects: the prototypes (file paths relative to the project), their cuts, the segmentation
 //! settings, the weights, λ and the view, as versioned JSON. Saving writes a temporary file and
-//! renames it; an autosave beside the project keeps unsaved changes and is offered back when it
-//! is newer than the project.
+//! renames it; unsaved changes are autosaved into the recovery folder ([`super::recovery`]).
 
 use std::path::{Path, PathBuf};
 
@@ -404,37 +403,6 @@ impl Project {
     }
 }
 
-/// The autosave file of a project at `path` (`.name.autosave.json` beside it).
-pub fn autosave_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "project.json".into());
-    path.with_file_name(format!(".{name}.autosave.json"))
-}
-
-/// Writes the autosave of unsaved changes to a project that lives (or will live) at `path`.
-pub fn write_autosave(project: &Project, path: &Path) -> Result<(), ProjectError> {
-    project.save(&autosave_path(path))
-}
-
-/// An autosave newer than the project at `path` (after a crash), to offer back.
-pub fn recoverable(path: &Path) -> Option<Project> {
-    let auto = autosave_path(path);
-    let auto_time = std::fs::metadata(&auto).and_then(|m| m.modified()).ok()?;
-    if let Ok(saved) = std::fs::metadata(path).and_then(|m| m.modified()) {
-        if saved >= auto_time {
-            return None;
-        }
-    }
-    Project::load(&auto).ok()
-}
-
-/// Removes the autosave (after a save, or when the user declines it).
-pub fn discard_autosave(path: &Path) {
-    let _ = std::fs::remove_file(autosave_path(path));
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -543,21 +511,5 @@ mod tests {
         let mut p = sample(dir.path());
         p.prototypes[0].cuts[1] = (10, 45);
         assert!(p.validate().unwrap_err().to_string().contains("40 frames"));
-    }
-
-    #[test]
-    fn autosave_is_offered_when_newer() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("p.json");
-        let p = sample(dir.path());
-        p.save(&path).unwrap();
-        assert!(recoverable(&path).is_none());
-        std::thread::sleep(std::time::Duration::from_millis(20));
-        let mut changed = p.clone();
-        changed.lambda = 0.5;
-        write_autosave(&changed, &path).unwrap();
-        assert_eq!(recoverable(&path).unwrap().lambda, 0.5);
-        discard_autosave(&path);
-        assert!(recoverable(&path).is_none());
     }
 }

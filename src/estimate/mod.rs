@@ -93,6 +93,8 @@ pub enum EstimateError {
     BadFitWeight { value: f64 },
     #[error("the prototypes' fields are degenerate: no weights fit")]
     Degenerate,
+    #[error("{found} prototype(s): weights are estimated between at least two (with one, its weight is 1 whatever the performance)")]
+    TooFewPrototypes { found: usize },
     #[error(transparent)]
     Correspondence(#[from] CorrespondenceError),
     #[error(transparent)]
@@ -601,6 +603,11 @@ pub fn performance_fields(
     cuts: &[(usize, usize)],
     options: &EstimateParams,
 ) -> Result<PerformanceFields, EstimateError> {
+    if model.prototype_count < 2 {
+        return Err(EstimateError::TooFewPrototypes {
+            found: model.prototype_count,
+        });
+    }
     check_cuts(model, cuts, performance.frame_count())?;
     let prepared = Prepared::new(model, params, performance, options)?;
     let mut terms = Vec::with_capacity(cuts.len());
@@ -782,6 +789,9 @@ pub fn fit_fields(
     options: &EstimateParams,
 ) -> Result<Estimate, EstimateError> {
     let p = model.prototype_count;
+    if p < 2 {
+        return Err(EstimateError::TooFewPrototypes { found: p });
+    }
     let count = fields.terms.len();
     // One fit of all weights: the displacements couple neighbouring primitives through their
     // shared end points (eq. 9).

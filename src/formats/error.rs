@@ -150,4 +150,6 @@ pub enum WriteError {
     },
     #[error("unknown output format for {} (use .trc, .csv or .bvh)", path.display())]
     UnknownExtension { path: PathBuf },
+    #[error("refusing to write {name:?}: it has {frames} frame(s), a motion needs at least 2")]
+    TooFewFrames { name: String, frames: usize },
 }

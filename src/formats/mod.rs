@@ -314,6 +314,13 @@ pub fn read_file_counting(
 
 /// Serialises a motion in `format` (TRC and CSV: any motion; BVH: motions with a hierarchy).
 pub fn write_string(motion: &Motion, format: Format) -> Result<String, WriteError> {
+    // A single pose has no rate or duration a reader could trust: no writer writes one.
+    if motion.frame_count() < 2 {
+        return Err(WriteError::TooFewFrames {
+            name: motion.name.clone(),
+            frames: motion.frame_count(),
+        });
+    }
     match format {
         Format::Trc => Ok(trc::write(motion)),
         Format::Csv => Ok(csv::write(motion)),
