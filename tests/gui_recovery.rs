@@ -13,6 +13,7 @@ use std::process::{Command as Process, Stdio};
 
 use common::gui::harness;
 use egui_kittest::kittest::Queryable;
+use hstmm::app::closing::Closing;
 use hstmm::app::{HstmmApp, UiState};
 use hstmm::editor::command::Command;
 use hstmm::editor::project::Project;
@@ -292,7 +293,36 @@ fn a_broken_autosave_is_reported_and_start_up_goes_on() {
 }
 
 #[test]
-fn a_clean_exit_keeps_only_unsaved_work() {
+fn closing_with_unsaved_changes_asks_and_only_a_choice_discards_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let store = RecoveryDir::new(dir.path());
+    let mut h = harness();
+    h.state_mut().use_recovery_dir(store.clone());
+    edit(h.state_mut());
+    assert!(h.state_mut().autosave_now());
+    let own = store.file_of(&h.state().recovery.session);
+    // A close with unsaved changes waits for an answer.
+    assert!(!h.state_mut().close_requested());
+    h.run();
+    assert!(h.query_by_label("Save changes before closing?").is_some());
+    h.get_by_label("Cancel").click();
+    h.run();
+    assert_eq!(h.state().closing, Closing::Open);
+    // The system closing the window without an answer: the work is kept for the next start.
+    h.state_mut().exit_cleanly();
+    assert!(own.exists());
+    assert!(!h.state_mut().close_requested());
+    h.run();
+    h.get_by_label("Close without saving").click();
+    h.run();
+    assert_eq!(h.state().closing, Closing::Discarding);
+    assert!(h.state_mut().close_requested(), "the choice was made");
+    h.state_mut().exit_cleanly();
+    assert!(!own.exists(), "closing without saving removes the autosave");
+}
+
+#[test]
+fn a_clean_save_or_a_clean_exit_leaves_nothing_behind() {
     let dir = tempfile::tempdir().unwrap();
     let store = RecoveryDir::new(dir.path());
     let mut app = HstmmApp::headless(UiState::default());
@@ -301,12 +331,9 @@ fn a_clean_exit_keeps_only_unsaved_work() {
     assert!(app.autosave_now());
     let own = store.file_of(&app.recovery.session);
     assert!(own.exists());
-    // Closing the window with unsaved changes: they are kept for the next start.
-    app.exit_cleanly();
-    assert!(own.exists());
-    // Saved, then closed: nothing is left behind.
     app.save_project(&dir.path().join("p.json"));
     assert!(!own.exists(), "a clean save removes the autosave");
+    assert!(app.close_requested(), "nothing unsaved: no question");
     assert!(app.autosave_now());
     app.editor.mark_saved();
     app.exit_cleanly();

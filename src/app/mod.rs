@@ -12,6 +12,7 @@
 pub mod analysis;
 pub mod camera;
 mod chrome;
+pub mod closing;
 mod cycles;
 mod diagnostics;
 mod edits;
@@ -84,6 +85,8 @@ pub struct HstmmApp {
     pub project_path: Option<PathBuf>,
     /// This session's autosave and earlier sessions' unsaved work offered back.
     pub recovery: recovery::Recovery,
+    /// Whether the window is being closed with unsaved changes.
+    pub closing: closing::Closing,
     /// The length unit BVH files are opened in (File > BVH units); `None` guesses it.
     pub bvh_units: Option<crate::formats::LengthUnit>,
     /// Motions read in this run, for undo and redo of prototype changes.
@@ -186,6 +189,7 @@ impl HstmmApp {
             diagnostics: Diagnostics::default(),
             project_path: None,
             recovery: recovery::Recovery::default(),
+            closing: closing::Closing::default(),
             bvh_units: None,
             motions: MotionStore::default(),
             loading: Vec::new(),
@@ -236,6 +240,7 @@ impl eframe::App for HstmmApp {
         }
         self.autosave(&ctx, now);
         self.recovery_dialog(&ctx);
+        self.handle_close(&ctx);
         self.screenshots(&ctx, now);
         if self.presentation.is_some() {
             self.presentation_ui(ui, presenting);

@@ -140,10 +140,11 @@ impl HstmmApp {
         }
     }
 
-    /// A clean exit: with nothing unsaved the autosave goes; unsaved changes are autosaved and
-    /// offered at the next start (closing the window never loses work).
+    /// A clean exit: with nothing unsaved, or when the user chose to close without saving
+    /// ([`super::closing`]), the autosave goes; unsaved changes nobody decided on (the system
+    /// closing the window) are autosaved and offered at the next start.
     pub fn exit_cleanly(&mut self) {
-        if self.editor.dirty {
+        if self.editor.dirty && self.closing != super::closing::Closing::Discarding {
             self.autosave_now();
         } else {
             self.drop_own_autosave();
