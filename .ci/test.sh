@@ -47,6 +47,20 @@ else
   echo "real recordings: ../shared/data not found; the tests that need it will say SKIPPED"
 fi
 
+# Tests that need what this machine lacks (../shared/data, a mount namespace) skip outside CI
+# and name themselves here; after the run, pass or fail, one line counts them.
+HSTMM_SKIPPED_LOG="$(mktemp)"
+export HSTMM_SKIPPED_LOG
+skipped_summary() {
+  local n
+  n=$(sort -u "$HSTMM_SKIPPED_LOG" | grep -c . || true)
+  echo "skipped tests (missing data or tools): $n"
+  if [ "$n" -gt 0 ]; then
+    sort -u "$HSTMM_SKIPPED_LOG" | sed 's/^/  SKIPPED /'
+  fi
+}
+trap skipped_summary EXIT
+
 cargo test --all-targets
 cargo test --doc
 # The API documentation builds without broken or private links.

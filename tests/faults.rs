@@ -274,7 +274,10 @@ fn a_full_disk_or_a_read_only_folder_keeps_the_old_files() {
             std::env::var("CI").as_deref() != Ok("true"),
             "{why}: the fault tests need a private mount namespace"
         );
-        eprintln!("SKIPPED: {why}");
+        common::note_skipped(
+            "a_full_disk_or_a_read_only_folder_keeps_the_old_files",
+            &why,
+        );
         return;
     }
     let root = tempfile::tempdir().unwrap();

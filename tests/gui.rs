@@ -58,8 +58,10 @@ fn opening_files_goes_through_one_path_and_errors_are_shown() {
     h.state_mut().wait_for_background();
     h.run();
     assert_eq!(h.state().diagnostics.errors.len(), 1);
-    assert!(
-        h.query_by_label_contains("broken.bvh").is_some(),
+    // In the menu bar (the newest problem) and in the side panel's list.
+    assert_eq!(
+        h.query_all_by_label_contains("broken.bvh").count(),
+        2,
         "the error is in the window"
     );
     assert_eq!(h.state().session.figures.len(), 3, "the session goes on");

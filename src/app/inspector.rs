@@ -6,21 +6,32 @@
 
 use eframe::egui;
 
-use super::jobs::Job;
 use super::panel::{Action, PanelView};
-use super::session::{KeyFeaturesKey, SegmentationState};
+use super::sources::PrototypeKey;
 use super::ui_state::SegmentationChoices;
-use super::HstmmApp;
-use crate::editor::auto_segment::{segment_prototypes, Proposal};
 use crate::editor::command::Command;
 use crate::segmentation::learn::{LearnParams, MAX_LEARNED_SETS};
 
-/// What a segmentation run gives: a proposal or an error per prototype, or why it could not
-/// start.
-pub type SegmentOutcome = Result<Vec<Result<Proposal, String>>, String>;
+/// What the key features of the timeline's snapping depend on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KeyFeaturesKey {
+    pub sources: Vec<PrototypeKey>,
+    pub points: Vec<String>,
+    pub params: crate::segmentation::SegmentationParams,
+}
 
-/// The colour of doubtful proposed boundaries (timeline, list).
-pub const DOUBTFUL_COLOR: egui::Color32 = egui::Color32::from_rgb(235, 60, 60);
+/// The segmentation panel's choices for this session's prototypes: the template prototype and
+/// the prototype the inspector shows (how boundaries are judged and whether the prototypes
+/// learn from each other are kept across sessions: [`super::ui_state::SegmentationChoices`]).
+#[derive(Default)]
+pub struct SegmentationState {
+    pub template: usize,
+    pub inspected: usize,
+    /// The characteristic points being typed, and whether the field has focus.
+    pub(super) points_buffer: (String, bool),
+}
+
+pub use super::track_paint::DOUBTFUL_COLOR;
 
 impl SegmentationState {
     /// δ over window positions for the chosen primitive in the inspected prototype, the best
@@ -343,12 +354,7 @@ fn doubtful_list(
         };
         let (frames, fps) = (figure.motion.frame_count(), figure.motion.fps());
         let seek = |frame: usize| Action::Seek {
-            time_s: super::timeline::time_of_frame(
-                view,
-                frame.min(frames.saturating_sub(1)),
-                frames,
-                fps,
-            ),
+            time_s: view.time_of_frame(frame.min(frames.saturating_sub(1)), frames, fps),
         };
         for b in proposal.doubtful_boundaries(*doubtful_below) {
             any = true;
@@ -435,147 +441,6 @@ fn frame_note(ui: &mut egui::Ui, template: &crate::Motion, points: &[String]) {
         ),
     };
     ui.weak(format!("compared {text}")).on_hover_text(why);
-}
-
-impl HstmmApp {
-    /// The project's characteristic points, or those guessed from the template's names.
-    pub fn characteristic_points(&self) -> Vec<String> {
-        super::panel::panel_view!(self).characteristic_points()
-    }
-
-    /// Brings the frames that boundaries snap to (key features of each prototype's
-    /// characteristic points) up to date; they are recomputed only when the points, the
-    /// settings or the prototypes change. Called once a frame, before the panels read them.
-    pub(super) fn update_key_features(&mut self) {
-        let points = self.characteristic_points();
-        let key = KeyFeaturesKey {
-            sources: self.session.sources.clone(),
-            points,
-            params: self.editor.project.segmentation,
-        };
-        if self.session.key_features.as_ref().map(|(k, _)| k) != Some(&key) {
-            let all = self
-                .session
-                .figures
-                .iter()
-                .map(|f| {
-                    crate::editor::auto_segment::key_feature_frames(
-                        &f.motion,
-                        &key.points,
-                        &key.params,
-                    )
-                    .unwrap_or_default()
-                })
-                .collect();
-            self.session.key_features = Some((key, all));
-        }
-    }
-
-    /// Starts segmenting every prototype but the template, in the background.
-    pub fn start_segmentation(&mut self) {
-        let t = self
-            .session
-            .segmentation
-            .template
-            .min(self.session.figures.len().saturating_sub(1));
-        let Some(template) = self.session.figures.get(t).map(|f| f.motion.clone()) else {
-            return;
-        };
-        let Some(cuts) = self
-            .editor
-            .project
-            .prototypes
-            .get(t)
-            .map(|e| e.cuts.clone())
-        else {
-            return;
-        };
-        let sequences: Vec<(usize, crate::Motion)> = self
-            .session
-            .figures
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i != t)
-            .map(|(i, f)| (i, f.motion.clone()))
-            .collect();
-        let points = self.characteristic_points();
-        let params = self.editor.project.segmentation;
-        // Learning needs two prototypes to learn from each other.
-        let choices = self.state.segmentation;
-        let learn = (choices.learn && sequences.len() >= 2).then_some(choices.learn_params);
-        let total = sequences.len() * if learn.is_some() { 2 } else { 1 };
-        self.session.proposals.pending = false;
-        self.session.proposals.job =
-            Some(Job::spawn(template.name.clone(), total, move |progress| {
-                segment_prototypes(
-                    &template, &cuts, &sequences, &points, &params, learn, progress,
-                )
-            }));
-    }
-
-    /// Takes a finished segmentation; true while one is running.
-    pub(super) fn poll_segmentation(&mut self) -> bool {
-        match Job::take_finished(&mut self.session.proposals.job) {
-            Some((_, outcome)) => {
-                self.take_segmentation(outcome);
-                false
-            }
-            None => self.session.proposals.job.is_some(),
-        }
-    }
-
-    pub(super) fn take_segmentation(&mut self, outcome: Option<SegmentOutcome>) {
-        match outcome {
-            Some(Ok(list)) => {
-                self.session.proposals.list.clear();
-                for item in list {
-                    match item {
-                        Ok(p) => self.session.proposals.list.push(p),
-                        Err(e) => self.diagnostics.errors.push(format!("segmentation: {e}")),
-                    }
-                }
-                self.session.proposals.pending = !self.session.proposals.list.is_empty();
-            }
-            Some(Err(e)) => self.diagnostics.errors.push(format!("segmentation: {e}")),
-            None => self
-                .diagnostics
-                .errors
-                .push("segmentation: the worker stopped".into()),
-        }
-    }
-
-    /// Moves a proposed boundary to its alternative (or back, the second time), before the
-    /// proposals are accepted.
-    pub fn swap_alternative(&mut self, prototype: usize, after: usize) {
-        let Some(proposal) = self
-            .session
-            .proposals
-            .list
-            .iter_mut()
-            .find(|q| q.prototype == prototype)
-        else {
-            return;
-        };
-        if let Err(e) = proposal.swap_alternative(after) {
-            self.diagnostics.errors.push(format!("segmentation: {e}"));
-        }
-    }
-
-    /// Makes the proposed cuts the project's (one edit).
-    pub fn accept_proposals(&mut self) {
-        let commands = self
-            .session
-            .proposals
-            .list
-            .iter()
-            .map(|p| Command::SetCuts {
-                prototype: p.prototype,
-                cuts: p.cuts.clone(),
-            })
-            .collect();
-        self.session.proposals.pending = false;
-        self.edit(Command::Batch(commands));
-    }
 }
 
 /// How the prototypes learn from each other: how many examples of each primitive, and how

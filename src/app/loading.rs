@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 use super::jobs::Job;
-use super::session::PrototypeKey;
+use super::sources::PrototypeKey;
 use super::HstmmApp;
 use crate::editor::command::{applied, Command};
 use crate::editor::project::{Project, PrototypeEntry};

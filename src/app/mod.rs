@@ -10,6 +10,7 @@
 //! through [`HstmmApp::edit`], which keeps the figures in step with the project's prototypes.
 
 pub mod analysis;
+mod auto_segmentation;
 pub mod camera;
 mod chrome;
 pub mod closing;
@@ -29,6 +30,7 @@ mod pipeline;
 mod plots;
 pub mod png;
 pub mod present;
+mod proposals;
 pub mod recovery;
 pub mod renderer;
 mod result;
@@ -36,8 +38,10 @@ pub mod robot_view;
 pub mod scene;
 pub mod session;
 pub mod soft_paint;
+mod sources;
 pub mod switches;
 pub mod timeline;
+mod timeline_cycles;
 mod track_paint;
 mod ui_state;
 mod viewport;

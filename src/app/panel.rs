@@ -4,10 +4,12 @@
 //! the app applies at the end of the frame through one path ([`super::HstmmApp::apply`]), edits
 //! through the editor's undo history.
 
+use super::proposals::Proposals;
+use super::result::MorphState;
 use super::scene::Figure;
-use super::session::{MorphState, Proposals, PrototypeKey};
+use super::sources::PrototypeKey;
 use crate::editor::command::{Command, Editor};
-use crate::editor::playback::Playback;
+use crate::editor::playback::{Playback, Sync};
 use crate::editor::project::Project;
 
 /// The session as the panels see it this frame.
@@ -71,6 +73,16 @@ impl<'a> PanelView<'a> {
             has_gpu,
             can_undo: editor.can_undo(),
             can_redo: editor.can_redo(),
+        }
+    }
+
+    /// The playback time at which a motion of `frames` frames at `fps` shows `frame`.
+    pub fn time_of_frame(&self, frame: usize, frames: usize, fps: f64) -> f64 {
+        match self.playback.sync {
+            Sync::Normalized => {
+                frame as f64 / frames.saturating_sub(1).max(1) as f64 * self.playback.duration_s()
+            }
+            Sync::Absolute => frame as f64 / fps.max(1e-9),
         }
     }
 

@@ -6,14 +6,23 @@ use eframe::egui;
 
 use super::panel::{Action, PanelView};
 use super::scene::display;
-use super::session::PlotState;
+use super::track_paint::CONTACT_COLORS;
 use crate::editor::playback::Sync;
 
-/// Colours of the contacts of a result's legs (timeline strips, trajectory plot).
-pub const CONTACT_COLORS: [egui::Color32; 2] = [
-    egui::Color32::from_rgb(40, 170, 230),
-    egui::Color32::from_rgb(230, 120, 40),
-];
+/// The plot panel's choices: which point and axis the trajectory plot shows.
+pub struct PlotState {
+    pub point: String,
+    pub axis: usize,
+}
+
+impl Default for PlotState {
+    fn default() -> Self {
+        Self {
+            point: String::new(),
+            axis: 1,
+        }
+    }
+}
 
 /// Which plot the plot panel shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

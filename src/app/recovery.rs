@@ -9,7 +9,7 @@ use std::sync::Arc;
 use eframe::egui;
 
 use super::loading::Loading;
-use super::session::PrototypeKey;
+use super::sources::PrototypeKey;
 use super::HstmmApp;
 use crate::editor::command::Command;
 use crate::editor::recovery::{

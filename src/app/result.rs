@@ -4,13 +4,47 @@
 
 use glam::DVec3;
 
+use std::collections::VecDeque;
+
 use super::jobs::Job;
 use super::scene::Figure;
-use super::session::PrototypeKey;
+use super::sources::PrototypeKey;
 use super::HstmmApp;
 use crate::finish::Finishing;
-use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentCache};
+use crate::hierarchy::{
+    to_common_rate, HierarchicalModel, HierarchyParams, SegmentCache, SegmentGuard,
+};
 use crate::robot::Retargeting;
+
+/// The morph result and the model behind it (the result panel, the PA-10 panel).
+#[derive(Default)]
+pub struct MorphState {
+    pub result: Option<Figure>,
+    /// The PA-10 writing the result (handwriting).
+    pub robot: Option<Figure>,
+    /// The hierarchical model of the prototypes and cuts with its key (rebuilt in the
+    /// background only when they change; a weight change only synthesises).
+    pub(super) model: Option<(ModelKey, Built)>,
+    /// Recently used models (undo of a cut edit is instant).
+    pub(super) cache: VecDeque<(ModelKey, Built)>,
+    /// The last synthesis's output segments and the key of the model that made them (a weight
+    /// change recomputes only the segments it touches).
+    pub(super) segment_cache: Option<(ModelKey, SegmentCache)>,
+    pub(super) job: Option<Job<ModelOutcome, ModelKey>>,
+    /// The key whose model failed (not retried until the cuts change).
+    pub(super) failed: Option<ModelKey>,
+    /// Where the last synthesis held time back.
+    pub guards: Vec<SegmentGuard>,
+    /// The PA-10's retargeting of the result (Fig. 16 series).
+    pub retargeting: Option<Retargeting>,
+    /// First frame of each of the result's primitives, then its last frame.
+    pub boundaries: Vec<usize>,
+    /// The result's foot contacts as planted (`None`: contacts off).
+    pub contacts: Option<crate::contacts::ContactReport>,
+    /// The result's feet where they are low against the prototypes', measured without the
+    /// contact detector (`crate::quality::low_feet`; `None`: no feet).
+    pub low_feet: Option<crate::quality::low_feet::LowFeetVsPrototypes>,
+}
 
 /// Models kept for undo besides the current one.
 const MODEL_CACHE: usize = 3;

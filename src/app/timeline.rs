@@ -6,7 +6,6 @@
 use eframe::egui;
 
 use super::panel::{Action, PanelView};
-use super::session::TimelineState;
 use crate::editor::auto_segment::snap;
 use crate::editor::command::{applied, Command};
 use crate::editor::playback::Sync;
@@ -16,6 +15,35 @@ pub use super::track_paint::primitive_color;
 use super::track_paint::{
     paint_block, ticks, track_painter, Scale, GRAB_PX, LABEL_W, SNAP_PX, TRACK_H,
 };
+use super::track_paint::{CONTACT_COLORS, DOUBTFUL_COLOR};
+
+/// The timeline of primitives: selection, drags and text fields being edited.
+pub struct TimelineState {
+    /// The primitive chosen on the timeline (weights pad, inspector, rename, delete).
+    pub selected: usize,
+    pub boundary_drag: Option<BoundaryDrag>,
+    /// A result block being dragged to a new place in the order: its position and the
+    /// pointer's last x.
+    pub(super) order_drag: Option<(usize, f32)>,
+    /// The name being edited: (primitive, text), and whether its field has focus.
+    pub(super) rename_buffer: (usize, String),
+    pub(super) rename_focus: bool,
+    /// The order being typed, and whether its field has focus.
+    pub(super) order_buffer: (String, bool),
+}
+
+impl Default for TimelineState {
+    fn default() -> Self {
+        Self {
+            selected: 0,
+            boundary_drag: None,
+            order_drag: None,
+            rename_buffer: (usize::MAX, String::new()),
+            rename_focus: false,
+            order_buffer: (String::new(), false),
+        }
+    }
+}
 
 impl TimelineState {
     /// The key-feature frames of prototype `p` that its boundaries snap to.
@@ -148,64 +176,7 @@ impl TimelineState {
         })
     }
 
-    /// The Cycles choice: walks cut into cycles (the result's count the weights' or a number),
-    /// or whole takes cut by hand.
-    fn cycles_control(&mut self, ui: &mut egui::Ui, view: &PanelView) -> Option<Action> {
-        use crate::cycles::CycleChoice;
-        let current = view.project.cycles;
-        let result = crate::editor::cycle_layout::result_cycles(view.project);
-        let label = ui.label("Cycles").on_hover_text(
-            "Walks and runs opened as whole takes are cut into cycles at the left foot's \
-             touchdowns, so that every prototype's cycle k is the same step: auto gives the \
-             result the weighted mean number of cycles, a number fixes it, off morphs whole \
-             takes",
-        );
-        let shown = match (current, result) {
-            (CycleChoice::Off, _) => "off".to_string(),
-            (CycleChoice::Auto, Some(n)) => format!("auto ({n})"),
-            (CycleChoice::Auto, None) => "auto".to_string(),
-            (CycleChoice::Count(n), _) => n.to_string(),
-        };
-        let mut chosen = None;
-        egui::ComboBox::from_id_salt("cycles")
-            .selected_text(shown)
-            .width(70.0)
-            .show_ui(ui, |ui| {
-                if ui
-                    .selectable_label(current == CycleChoice::Auto, "auto")
-                    .clicked()
-                {
-                    chosen = Some(CycleChoice::Auto);
-                }
-                if ui
-                    .selectable_label(current == CycleChoice::Off, "off")
-                    .clicked()
-                {
-                    chosen = Some(CycleChoice::Off);
-                }
-            })
-            .response
-            .labelled_by(label.id);
-        if let Some(n) = result {
-            let mut count = match current {
-                CycleChoice::Count(c) => c,
-                _ => n,
-            };
-            let drag = ui
-                .add(egui::DragValue::new(&mut count).range(1..=99).speed(0.05))
-                .on_hover_text("The result's number of cycles");
-            if drag.changed() {
-                chosen = Some(CycleChoice::Count(count));
-            }
-        }
-        self.selected = self
-            .selected
-            .min(view.project.primitive_names.len().saturating_sub(1));
-        chosen.filter(|c| *c != current).map(Action::SetCycles)
-    }
-
-    /// Splits the chosen primitive at the cursor: at the same fraction of the primitive in every
-    /// prototype as the cursor is in the first.
+    /// A track's name at the left of its row, in its colour; the label's rect.
     fn track_label(ui: &mut egui::Ui, text: &str, color: egui::Color32) -> egui::Rect {
         let (rect, _) = ui.allocate_exact_size(egui::vec2(LABEL_W, TRACK_H), egui::Sense::hover());
         ui.painter().text(
@@ -312,14 +283,14 @@ impl TimelineState {
                     let x = scale.x(b.frame as f64);
                     painter.line_segment(
                         [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
-                        egui::Stroke::new(3.5, super::inspector::DOUBTFUL_COLOR),
+                        egui::Stroke::new(3.5, DOUBTFUL_COLOR),
                     );
                     painter.text(
                         egui::pos2(x + 3.0, rect.top()),
                         egui::Align2::LEFT_TOP,
                         "?",
                         egui::FontId::proportional(11.0),
-                        super::inspector::DOUBTFUL_COLOR,
+                        DOUBTFUL_COLOR,
                     );
                     // Where the best segmentation that puts it elsewhere has it: thin, over
                     // the track's lower half.
@@ -327,7 +298,7 @@ impl TimelineState {
                         let x = scale.x(f as f64);
                         painter.line_segment(
                             [egui::pos2(x, rect.center().y), egui::pos2(x, rect.bottom())],
-                            egui::Stroke::new(1.5, super::inspector::DOUBTFUL_COLOR),
+                            egui::Stroke::new(1.5, DOUBTFUL_COLOR),
                         );
                     }
                 }
@@ -413,7 +384,7 @@ impl TimelineState {
                 }
                 let frame = frame.min(frames.saturating_sub(1));
                 return Some(Action::Seek {
-                    time_s: time_of_frame(view, frame, frames, fps),
+                    time_s: view.time_of_frame(frame, frames, fps),
                 });
             }
         }
@@ -513,7 +484,7 @@ impl TimelineState {
                             scale.x(a as f64)..=scale.x(b as f64).max(scale.x(a as f64) + 2.0),
                             top..=top + 3.0,
                         );
-                        painter.rect_filled(span, 0.0, super::plots::CONTACT_COLORS[l % 2]);
+                        painter.rect_filled(span, 0.0, CONTACT_COLORS[l % 2]);
                     }
                 }
             }
@@ -584,15 +555,5 @@ fn track_scale(view: &PanelView, rect: egui::Rect, frames: usize, fps: f64) -> S
         left: rect.left(),
         width: rect.width(),
         span_frames,
-    }
-}
-
-/// The playback time at which a motion of `frames` frames at `fps` shows `frame`.
-pub(super) fn time_of_frame(view: &PanelView, frame: usize, frames: usize, fps: f64) -> f64 {
-    match view.playback.sync {
-        Sync::Normalized => {
-            frame as f64 / frames.saturating_sub(1).max(1) as f64 * view.playback.duration_s()
-        }
-        Sync::Absolute => frame as f64 / fps.max(1e-9),
     }
 }

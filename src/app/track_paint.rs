@@ -1,5 +1,5 @@
 //! How the timeline's tracks are drawn: frame ↔ x scales, clipped painters, primitive blocks
-//! with their weight bars, and time ticks.
+//! with their weight bars, time ticks, and the colours tracks and plots share.
 
 use eframe::egui;
 
@@ -10,6 +10,15 @@ pub(super) const LABEL_W: f32 = 120.0;
 /// How near (points) a press must be to grab a boundary; snapping reach.
 pub(super) const GRAB_PX: f32 = 6.0;
 pub(super) const SNAP_PX: f32 = 10.0;
+
+/// The colour of doubtful proposed boundaries (timeline, inspector list).
+pub const DOUBTFUL_COLOR: egui::Color32 = egui::Color32::from_rgb(235, 60, 60);
+
+/// Colours of the contacts of a result's legs (timeline strips, trajectory plot).
+pub const CONTACT_COLORS: [egui::Color32; 2] = [
+    egui::Color32::from_rgb(40, 170, 230),
+    egui::Color32::from_rgb(230, 120, 40),
+];
 
 /// The colour of primitive `l` (hues around the circle).
 pub fn primitive_color(l: usize, dark: bool) -> egui::Color32 {

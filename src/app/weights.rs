@@ -6,9 +6,28 @@
 use eframe::egui;
 
 use super::panel::{Action, PanelView};
-use super::session::WeightsState;
 use crate::editor::command::Command;
 use crate::editor::presets;
+
+/// The weights panel's choices (kept across sessions).
+pub struct WeightsState {
+    /// Weight gradient preset: from and to prototype.
+    pub gradient: (usize, usize),
+    /// Weight sliders: convex rows (sum 1) or free (exaggeration).
+    pub convex: bool,
+    /// Weight sliders move every primitive's weights together.
+    pub same_for_all: bool,
+}
+
+impl Default for WeightsState {
+    fn default() -> Self {
+        Self {
+            gradient: (0, 1),
+            convex: true,
+            same_for_all: false,
+        }
+    }
+}
 
 /// Side of the barycentric pad (points).
 const PAD_PX: f32 = 150.0;

@@ -477,7 +477,8 @@ fn apply_to(p: &mut Project, command: Command) -> Result<(), EditError> {
             let n = p.prototypes.len();
             for row in p.weights.iter_mut() {
                 if equal_weights {
-                    *row = super::presets::equal(n);
+                    // Equal weights (presets build commands; commands do not use presets).
+                    *row = vec![1.0 / n as f64; n];
                 } else {
                     row.push(0.0);
                 }

@@ -4,7 +4,6 @@
 //! around that) and the segmentation they give, with a confidence and an alternative for
 //! every boundary. Eqs. 1-4 ([`super::segment_sequence`]) are not needed for it.
 
-use super::placement::moving;
 use super::refine::{self, Normalisation, RefineParams};
 use super::{
     adapt, boundary_frame, boundary_frames, cycle, same_dims, templates_from_cuts, Segment,
@@ -369,6 +368,14 @@ fn template_samples(
         cycle,
         surcharge: 0.0,
     }
+}
+
+/// Where each placed level moves (first and last sample, its pauses left out).
+pub(super) fn moving(levels: &[refine::RefinedLevel]) -> Vec<(usize, usize)> {
+    levels
+        .iter()
+        .map(|l| (l.active_start, l.active_end))
+        .collect()
 }
 
 #[cfg(test)]

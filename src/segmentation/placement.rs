@@ -8,7 +8,7 @@
 //! moves, round by round, to the best of the least confident boundaries' alternatives
 //! ([`refine::Refined`]) while that lowers the total cost.
 
-use super::aligned::{levels_of, Sampled};
+use super::aligned::{levels_of, moving, Sampled};
 use super::{adapt, refine, RefineParams};
 
 impl Sampled {
@@ -114,14 +114,6 @@ fn near_any(tried: &[Vec<(usize, usize)>], placement: &[(usize, usize)]) -> bool
                 .zip(placement)
                 .all(|(a, b)| a.0.abs_diff(b.0) <= 1 && a.1.abs_diff(b.1) <= 1)
     })
-}
-
-/// Where each placed level moves (first and last sample, its pauses left out).
-pub(super) fn moving(levels: &[refine::RefinedLevel]) -> Vec<(usize, usize)> {
-    levels
-        .iter()
-        .map(|l| (l.active_start, l.active_end))
-        .collect()
 }
 
 /// Rounds of [`Sampled::adapted_placement`]'s search (on the real cross-style evaluation

@@ -42,8 +42,27 @@ pub fn shared_data(test: &str) -> Option<PathBuf> {
             "{test}: ../shared/data is missing beside the checkout ({}), and CI=true",
             dir.display()
         );
-        eprintln!("SKIPPED {test}: ../shared/data is not beside the checkout");
+        note_skipped(test, "../shared/data is not beside the checkout");
         None
+    }
+}
+
+/// Says that `test` was skipped and why: on stderr (which libtest shows only on failure) and,
+/// when `HSTMM_SKIPPED_LOG` names a file, as a line appended to it, so that `.ci/test.sh` prints
+/// the count of skipped tests after the run, where it is seen.
+pub fn note_skipped(test: &str, why: &str) {
+    eprintln!("SKIPPED {test}: {why}");
+    if let Some(log) = std::env::var_os("HSTMM_SKIPPED_LOG") {
+        use std::io::Write as _;
+        let line = format!("{test}: {why}\n");
+        let appended = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&log)
+            .and_then(|mut f| f.write_all(line.as_bytes()));
+        if let Err(e) = appended {
+            eprintln!("{}: {e}", std::path::Path::new(&log).display());
+        }
     }
 }
 
