@@ -12,6 +12,7 @@ use super::loading::Loading;
 use super::sources::PrototypeKey;
 use super::HstmmApp;
 use crate::editor::command::Command;
+use crate::editor::project::Project;
 use crate::editor::recovery::{
     self, now_unix_ms, without_prototypes, Autosave, Offer, RecoveryDir, AUTOSAVE_INTERVAL_S,
 };
@@ -31,6 +32,9 @@ pub struct Recovery {
     last_attempt_s: f64,
     /// The last autosave error, reported once until an autosave succeeds.
     last_error: Option<String>,
+    /// What the last autosave held (project, project file, edits): an unchanged session is not
+    /// written again.
+    last_written: Option<(Project, Option<PathBuf>, usize)>,
 }
 
 impl Default for Recovery {
@@ -42,6 +46,7 @@ impl Default for Recovery {
             dialog_open: false,
             last_attempt_s: 0.0,
             last_error: None,
+            last_written: None,
         }
     }
 }
@@ -99,7 +104,18 @@ impl HstmmApp {
             return;
         }
         self.recovery.last_attempt_s = now_s;
-        self.autosave_now();
+        if self.recovery.last_written.as_ref() != Some(&self.autosave_contents()) {
+            self.autosave_now();
+        }
+    }
+
+    /// What an autosave of this session holds now: the project with the camera, its file, the
+    /// edits since the save.
+    fn autosave_contents(&self) -> (Project, Option<PathBuf>, usize) {
+        let mut project = self.editor.project.clone();
+        self.camera.store(&mut project.view);
+        project.view.sync = self.playback.sync;
+        (project, self.project_path.clone(), self.editor.edits)
     }
 
     /// Writes this session's autosave now; an error is reported once (until one succeeds).
@@ -108,18 +124,17 @@ impl HstmmApp {
         let Some(dir) = &self.recovery.dir else {
             return false;
         };
-        let mut project = self.editor.project.clone();
-        self.camera.store(&mut project.view);
-        project.view.sync = self.playback.sync;
+        let contents = self.autosave_contents();
         let autosave = Autosave::of(
             &self.recovery.session,
-            &project,
-            self.project_path.as_deref(),
-            self.editor.edits,
+            &contents.0,
+            contents.1.as_deref(),
+            contents.2,
         );
         match dir.write(&autosave) {
             Ok(_) => {
                 self.recovery.last_error = None;
+                self.recovery.last_written = Some(contents);
                 true
             }
             Err(e) => {
@@ -138,6 +153,7 @@ impl HstmmApp {
         if let Some(dir) = &self.recovery.dir {
             dir.remove(&self.recovery.session);
         }
+        self.recovery.last_written = None;
     }
 
     /// A clean exit: with nothing unsaved, or when the user chose to close without saving

@@ -216,6 +216,9 @@ impl RecoveryDir {
                 continue;
             }
             match read(&file) {
+                Ok(autosave) if is_running(&autosave.session) => {
+                    // Another editor is running that session: its work is not lost.
+                }
                 Ok(autosave) => {
                     if is_stale(&autosave) {
                         let _ = std::fs::remove_file(&file);
@@ -318,6 +321,21 @@ pub fn read(file: &Path) -> Result<Autosave, RecoveryError> {
             reason,
         })?;
     Ok(autosave)
+}
+
+/// Whether `session` belongs to another process that is still running (Linux: its `/proc`
+/// entry is there). Elsewhere nothing counts as running, and every autosave is offered.
+fn is_running(session: &str) -> bool {
+    let Some(pid) = session
+        .rsplit('-')
+        .next()
+        .and_then(|p| p.parse::<u32>().ok())
+    else {
+        return false;
+    };
+    pid != std::process::id()
+        && cfg!(target_os = "linux")
+        && Path::new("/proc").join(pid.to_string()).is_dir()
 }
 
 /// Whether the autosave's project file was saved after it (the work is in the project).
@@ -517,6 +535,26 @@ mod tests {
             store.scan(None).problems.as_slice(),
             [RecoveryError::TooNew { version: 99, .. }]
         ));
+    }
+
+    /// Another editor still running its session: not offered (its work is not lost), and
+    /// offered once that process has ended.
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn a_session_still_running_elsewhere_is_not_offered() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = RecoveryDir::new(dir.path());
+        let p = project(dir.path());
+        let mut other = std::process::Command::new("sleep")
+            .arg("30")
+            .spawn()
+            .unwrap();
+        let session = format!("1a2b-{}", other.id());
+        store.write(&Autosave::of(&session, &p, None, 1)).unwrap();
+        assert!(store.scan(None).offers.is_empty());
+        other.kill().unwrap();
+        other.wait().unwrap();
+        assert_eq!(store.scan(None).offers.len(), 1);
     }
 
     #[test]
