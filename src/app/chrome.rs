@@ -69,14 +69,7 @@ impl HstmmApp {
                 });
                 ui.separator();
                 if ui.button("Save project").clicked() {
-                    let path = self.project_path.clone().or_else(|| {
-                        rfd::FileDialog::new()
-                            .add_filter("project", &["json"])
-                            .save_file()
-                    });
-                    if let Some(path) = path {
-                        self.save_project(&path);
-                    }
+                    self.save_project_asking();
                 }
                 if ui.button("Save project as…").clicked() {
                     if let Some(path) = rfd::FileDialog::new()

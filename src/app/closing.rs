@@ -70,14 +70,7 @@ impl HstmmApp {
         });
         match choice {
             Some(Answer::Save) => {
-                let path = self.project_path.clone().or_else(|| {
-                    rfd::FileDialog::new()
-                        .add_filter("project", &["json"])
-                        .save_file()
-                });
-                if let Some(path) = path {
-                    self.save_project(&path);
-                }
+                self.save_project_asking();
                 if self.editor.dirty {
                     // Not saved (cancelled, or the save failed and says why): stay open.
                     self.closing = Closing::Open;

@@ -125,6 +125,18 @@ impl HstmmApp {
         }
     }
 
+    /// Saves the project to its file, or (never saved) to one the user chooses in a dialog.
+    pub(super) fn save_project_asking(&mut self) {
+        let path = self.project_path.clone().or_else(|| {
+            rfd::FileDialog::new()
+                .add_filter("project", &["json"])
+                .save_file()
+        });
+        if let Some(path) = path {
+            self.save_project(&path);
+        }
+    }
+
     /// Opens a project in the background: its prototype files are read (demo entries
     /// generated); an autosave newer than the project is offered back.
     pub fn open_project(&mut self, path: &Path) {
