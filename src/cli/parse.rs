@@ -65,7 +65,7 @@ pub fn weights(text: &str) -> Result<Vec<Vec<f64>>, String> {
 }
 
 /// Weights beyond this (in absolute value) are refused without `--allow-extrapolation`: far
-/// outside [0, 1] a morph is a caricature nobody asked for, more often a typo (`05` for `0.5`).
+/// outside [0, 1] a morph is a caricature nobody asked for, more often a typo (`55` for `0.55`).
 pub const EXTRAPOLATION_LIMIT: f64 = 10.0;
 
 /// Checks that no weight lies beyond ±[`EXTRAPOLATION_LIMIT`].
