@@ -8,6 +8,21 @@ use glam::{DQuat, DVec3};
 use super::{ik, ContactModel, ContactReport};
 use crate::motion::Skeleton;
 
+/// A leg solved by two-bone IK towards its ankle moved by `step` (cut to what the leg reaches),
+/// bent towards `bend`; `None` when the move is nothing (`shift_m2`, its squared length in
+/// metres, not at least 1e-18) or there is no bend direction yet.
+fn moved_leg(
+    [hip, knee, ankle]: [DVec3; 3],
+    step: DVec3,
+    shift_m2: f64,
+    bend: Option<DVec3>,
+) -> Option<ik::LegSolution> {
+    // Written so that a NaN shift is no move either.
+    (shift_m2 >= 1e-18).then_some(())?;
+    let target = ankle + ik::reachable(hip, knee, ankle, step);
+    ik::solve(hip, knee, ankle, target, bend?)
+}
+
 impl ContactModel {
     /// Solves each leg towards its shifted ankle and moves the points that ride on it.
     pub(super) fn apply_to_points(
@@ -31,19 +46,7 @@ impl ContactModel {
                     get(frame, leg.ankle),
                 );
                 bend = ik::bend_direction(hip, knee, ankle).or(bend);
-                let solved = (s.length_squared() >= 1e-18)
-                    .then(|| {
-                        bend.and_then(|b| {
-                            ik::solve(
-                                hip,
-                                knee,
-                                ankle,
-                                ankle + ik::reachable(hip, knee, ankle, *s),
-                                b,
-                            )
-                        })
-                    })
-                    .flatten();
+                let solved = moved_leg([hip, knee, ankle], *s, s.length_squared(), bend);
                 let correction = solved.map_or(DVec3::ZERO, |x| x.ankle - ankle);
                 report.note_correction(100.0 * correction, 100.0 * last);
                 last = correction;
@@ -105,19 +108,7 @@ impl ContactModel {
                     let (hip, knee, ankle) = (world[h].0, world[k].0, world[a].0);
                     *bend = ik::bend_direction(hip, knee, ankle).or(*bend);
                     let s = shift[f] / unit;
-                    let solved = (shift[f].length_squared() >= 1e-18)
-                        .then(|| {
-                            bend.and_then(|b| {
-                                ik::solve(
-                                    hip,
-                                    knee,
-                                    ankle,
-                                    ankle + ik::reachable(hip, knee, ankle, s),
-                                    b,
-                                )
-                            })
-                        })
-                        .flatten();
+                    let solved = moved_leg([hip, knee, ankle], s, shift[f].length_squared(), *bend);
                     let correction = solved.map_or(DVec3::ZERO, |x| unit * (x.ankle - ankle));
                     report.note_correction(100.0 * correction, 100.0 * *last);
                     *last = correction;
