@@ -42,6 +42,7 @@ use hstmm::segmentation::{
 };
 use hstmm::Motion;
 
+use common::scoring::{at_rest, boundary_tolerance_s, rest_around, right_at, tolerance_s};
 use common::BANDAI_STYLES as STYLES;
 
 /// The actions every style has; "bye-mirrored" is the one-hand wave mirrored.
@@ -69,9 +70,6 @@ const POINTS: [&str; 5] = [
 
 /// κ's coordinates.
 const DIMS: usize = POINTS.len() * 3;
-
-/// Rest: every characteristic point slower than this (m/s) relative to the hips.
-const REST_SPEED_M_S: f64 = 0.15;
 
 struct Takes {
     /// [style][action]
@@ -200,24 +198,6 @@ impl Points {
     }
 }
 
-/// Per frame, whether every characteristic point moves slower than the rest speed.
-fn at_rest(kappa: &[f64], dims: usize, fps: f64) -> Vec<bool> {
-    let frames = kappa.len() / dims;
-    (0..frames)
-        .map(|f| {
-            let (a, b) = (f.saturating_sub(1), (f + 1).min(frames - 1));
-            let dt = (b - a) as f64 / fps;
-            (0..dims / 3).all(|p| {
-                let d: f64 = (0..3)
-                    .map(|c| (kappa[b * dims + p * 3 + c] - kappa[a * dims + p * 3 + c]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                d / dt < REST_SPEED_M_S
-            })
-        })
-        .collect()
-}
-
 struct Outcome {
     right: usize,
     total: usize,
@@ -340,58 +320,6 @@ fn evaluate(
         outcome.mirror_apart = Some(covers(i) && covers(j));
     }
     outcome
-}
-
-/// The rest between two actions joined at `truth` (frames at `fps`): rest frames touching the
-/// cross-fade (the fade itself is the transition), extended outwards; `(truth, truth)` when
-/// there is none.
-fn rest_around(rest: &[bool], truth: usize, fps: f64) -> (usize, usize) {
-    let fade = (0.3 * fps).round() as usize;
-    let (fade_lo, fade_hi) = (
-        truth.saturating_sub(fade / 2 + 1),
-        (truth + fade / 2 + 1).min(rest.len() - 1),
-    );
-    let (mut lo, mut hi) = (truth, truth);
-    if let Some(first) = (fade_lo..=fade_hi).find(|&f| rest[f]) {
-        lo = first.min(truth);
-        while lo > 0 && rest[lo - 1] {
-            lo -= 1;
-        }
-    }
-    if let Some(last) = (fade_lo..=fade_hi).rev().find(|&f| rest[f]) {
-        hi = last.max(truth);
-        while hi + 1 < rest.len() && rest[hi + 1] {
-            hi += 1;
-        }
-    }
-    if (fade_lo..=fade_hi).any(|f| rest[f]) {
-        lo = lo.min(fade_lo);
-        hi = hi.max(fade_hi);
-    }
-    (lo, hi)
-}
-
-/// Whether a boundary found at frame `found` is right for the one at `truth` (frames at
-/// `fps`): within `tol_s` of it, or anywhere in the rest `lo..=hi` around it.
-fn right_at(found: usize, truth: usize, tol_s: f64, fps: f64, (lo, hi): (usize, usize)) -> bool {
-    found.abs_diff(truth) as f64 / fps <= tol_s + 1e-9 || (lo..=hi).contains(&found)
-}
-
-/// The Bandai recordings' rate: a tolerance is whole frames of it.
-const RECORDED_FPS: f64 = 30.0;
-
-/// How far (s) a boundary may be from the truth: 5 % of the shorter neighbour's duration
-/// (`shorter_s`), rounded up to whole frames at the recordings' rate (at least one), so that a
-/// sequence resampled to another rate is held to the same tolerance.
-fn tolerance_s(shorter_s: f64) -> f64 {
-    (0.05 * shorter_s * RECORDED_FPS - 1e-9).ceil().max(1.0) / RECORDED_FPS
-}
-
-/// The tolerance ([`tolerance_s`]) of the boundary between takes `c` and `c + 1` of `cuts`
-/// (frames at `fps`).
-fn boundary_tolerance_s(cuts: &[(usize, usize)], c: usize, fps: f64) -> f64 {
-    let duration = |(a, b): (usize, usize)| b - a;
-    tolerance_s(duration(cuts[c]).min(duration(cuts[c + 1])) as f64 / fps)
 }
 
 /// One sequence of a template style's batch.

@@ -12,6 +12,7 @@ use eframe::egui;
 
 use super::jobs::Job;
 use super::loading::{Purpose, Request};
+use super::occurrences::Occurrences;
 use super::panel::{Action, PanelView};
 use super::result::ModelKey;
 use super::scene::Figure;
@@ -45,6 +46,9 @@ pub struct Analysis {
     estimated_for: Option<AnalysisKey>,
     /// The estimate being made, keyed by its model.
     job: Option<Job<Outcome, AnalysisKey>>,
+    /// The occurrences of the model's primitives in the recording as opened (a long session
+    /// holds several), one of which may be the performance analysed.
+    pub occurrences: Occurrences,
 }
 
 /// What an estimate depends on: the model and whether the weights are convex.
@@ -63,13 +67,15 @@ impl Analysis {
         ui.heading("Analysis");
         ui.label(format!("performance: {}", analysis.figure.motion.name))
             .on_hover_text(analysis.source.clone());
+        let mut command = analysis
+            .occurrences
+            .ui(ui, view.project.primitive_names.len());
         let names: Vec<(String, egui::Color32)> = view
             .figures
             .iter()
             .map(|f| (f.motion.name.clone(), f.color32()))
             .collect();
         let primitive_names = view.project.primitive_names.clone();
-        let mut command = None;
         let extrapolated = analysis.outcome.as_ref().is_ok_and(|e| {
             e.primitives
                 .iter()
@@ -138,6 +144,18 @@ impl Analysis {
         command
     }
 
+    /// Analyses `performance` instead (an occurrence of the recording), from the start.
+    pub fn restart(&mut self, performance: crate::Motion) {
+        let color = self.figure.color;
+        self.figure = Figure::new(performance, 5);
+        self.figure.color = color;
+        self.outcome = Err("waiting for the model".into());
+        self.how.clear();
+        self.nearest = None;
+        self.estimated_for = None;
+        self.job = None;
+    }
+
     /// Takes the background job's outcome for `key` (`None`: the job died).
     fn take(&mut self, key: AnalysisKey, outcome: Option<Outcome>) {
         let (estimate, how, nearest) =
@@ -165,6 +183,11 @@ impl HstmmApp {
 
     /// The performance read from `path` joins the scene and its analysis starts.
     pub(super) fn start_analysis(&mut self, path: &Path, motion: crate::Motion) {
+        let occurrences = Occurrences::start(
+            self,
+            path.to_path_buf(),
+            std::sync::Arc::new(motion.clone()),
+        );
         let mut figure = Figure::new(motion, 5);
         figure.color = [0.85, 0.85, 0.85, 1.0];
         self.session.analysis = Some(Analysis {
@@ -175,6 +198,7 @@ impl HstmmApp {
             nearest: None,
             estimated_for: None,
             job: None,
+            occurrences,
         });
         self.update_analysis();
         self.layout();
@@ -186,6 +210,7 @@ impl HstmmApp {
         let Some(analysis) = self.session.analysis.as_mut() else {
             return;
         };
+        analysis.occurrences.update(false);
         if let Some((key, outcome)) = Job::take_finished(&mut analysis.job) {
             analysis.take(key, outcome);
         }
@@ -274,6 +299,7 @@ impl HstmmApp {
         self.wait_for_loading();
         self.update_analysis();
         if let Some(analysis) = self.session.analysis.as_mut() {
+            analysis.occurrences.update(true);
             if let Some(job) = analysis.job.take() {
                 let outcome = job.wait();
                 analysis.take(job.key, outcome);

@@ -64,6 +64,8 @@ impl HstmmApp {
                 self.session.analysis = None;
                 self.layout();
             }
+            Action::AnalyseOccurrence(k) => self.analyse_occurrence(k),
+            Action::AddOccurrence(k) => self.add_occurrence(k),
         }
     }
 

@@ -25,6 +25,7 @@ pub mod jobs;
 pub mod loading;
 mod mapping_dialog;
 mod measure;
+pub mod occurrences;
 mod panel;
 mod pipeline;
 mod plots;

@@ -161,6 +161,10 @@ pub enum Action {
     },
     /// Close the analysis of a performance.
     CloseAnalysis,
+    /// Analyse this occurrence of the recording under analysis as the performance.
+    AnalyseOccurrence(usize),
+    /// Add this occurrence of the recording under analysis as a prototype.
+    AddOccurrence(usize),
     /// Cut walks into cycles (with the result's number of cycles), or back into whole takes.
     SetCycles(crate::cycles::CycleChoice),
 }

@@ -28,6 +28,7 @@ mod parse;
 mod quality;
 mod retarget;
 mod segment;
+mod spot;
 
 use std::ffi::OsString;
 use std::process::ExitCode;
@@ -127,6 +128,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Some(Command::Convert(args)) => convert::run(&args),
         Some(Command::Demo(args)) => demo::run(&args),
         Some(Command::Features(args)) => features::run(&args),
+        Some(Command::Segment(args)) if args.all => spot::run(&args),
         Some(Command::Segment(args)) => segment::run(&args),
         Some(Command::Morph(args)) => morph::run(&args),
         Some(Command::Retarget(args)) => retarget::run(&args),

@@ -32,13 +32,13 @@ pub struct SegmentArgs {
     points: String,
     /// The recordings to segment.
     #[arg(required = true)]
-    sequences: Vec<PathBuf>,
+    pub(super) sequences: Vec<PathBuf>,
     /// Print JSON (one object; with several sequences, one per line as --jsonl).
     #[arg(long)]
-    json: bool,
+    pub(super) json: bool,
     /// One JSON object per sequence, one per line, as each is done (in the given order).
     #[arg(long)]
-    jsonl: bool,
+    pub(super) jsonl: bool,
     /// Threads for many sequences (default: every core).
     #[arg(long)]
     jobs: Option<usize>,
@@ -71,7 +71,7 @@ pub struct SegmentArgs {
     /// Boundaries whose confidence is below this are doubtful: marked in the output, and a
     /// batch ends with a summary of them on stderr (the sequences to inspect).
     #[arg(long, value_name = "CONFIDENCE", default_value_t = DOUBTFUL_CONFIDENCE)]
-    doubtful_below: f64,
+    pub(super) doubtful_below: f64,
     /// Learn from the batch: segment every sequence, then again with the primitives the
     /// other sequences got surely (segmentation::learn) as more templates; where the
     /// boundaries are placed, the cut examples are preferred (--learned-surcharge).
@@ -105,10 +105,34 @@ pub struct SegmentArgs {
     /// A template may run up to this many times as fast as performed.
     #[arg(long, value_name = "N", default_value_t = RefineParams::default().max_speedup)]
     max_speedup: usize,
+    /// Every occurrence of the template's primitives in each recording (long sessions with
+    /// rests and other movements), each segmented with its confidences
+    /// (segmentation::spotting); the time between them is listed as unmatched.
+    #[arg(long, conflicts_with_all = ["first_stage", "learn", "curves"])]
+    pub(super) all: bool,
+    /// With --all: leave out occurrences less sure than this (from 0 to 1).
+    #[arg(
+        long,
+        value_name = "CONFIDENCE",
+        default_value_t = 0.0,
+        requires = "all"
+    )]
+    pub(super) min_confidence: f64,
+    /// With --all: only occurrences of the whole sequence, none that starts or stops part-way.
+    #[arg(long, requires = "all")]
+    pub(super) whole_only: bool,
+    /// With --all: a primitive may be performed at most this many times as slowly as its
+    /// template (pauses left out); lower finds more occurrences among long rests and other
+    /// movements, and more false ones (docs/evaluation.md).
+    #[arg(long, value_name = "FACTOR", default_value_t = crate::segmentation::spotting::SpotParams::default().max_slowdown, requires = "all")]
+    pub(super) max_slowdown: f64,
+    /// With --all: every occurrence of this one primitive (numbered from 0) instead.
+    #[arg(long, value_name = "N", requires = "all")]
+    pub(super) primitive: Option<usize>,
     #[command(flatten)]
     features: parse::FeatureOptions,
     #[command(flatten)]
-    read: super::parse::ReadArgs,
+    pub(super) read: super::parse::ReadArgs,
 }
 
 #[derive(Serialize)]
@@ -122,13 +146,13 @@ struct CurvePoint {
 /// A boundary between neighbouring primitives, how sure it is, and where the best
 /// segmentation with it elsewhere puts it (not with --first-stage).
 #[derive(Serialize)]
-struct Boundary {
-    frame: usize,
-    confidence: f64,
+pub(super) struct Boundary {
+    pub(super) frame: usize,
+    pub(super) confidence: f64,
     /// Confidence below `--doubtful-below`: one to inspect.
-    doubtful: bool,
+    pub(super) doubtful: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
-    alternative: Option<usize>,
+    pub(super) alternative: Option<usize>,
 }
 
 #[derive(Serialize)]
@@ -152,13 +176,13 @@ struct Output {
 }
 
 /// The template's templates and its point specs, made once for every sequence.
-struct Setup {
+pub(super) struct Setup {
     /// One set of templates per cut example.
-    sets: Vec<Vec<crate::segmentation::Template>>,
+    pub(super) sets: Vec<Vec<crate::segmentation::Template>>,
     names: Vec<String>,
     /// `None`: each file's [`KappaFrame::natural`].
     frame: Option<KappaFrame>,
-    params: SegmentationParams,
+    pub(super) params: SegmentationParams,
 }
 
 /// The templates of one cut example.
@@ -184,42 +208,14 @@ fn template_set(
     )
 }
 
-pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
+/// The templates of TEMPLATE and every `--also`, and the settings, from the arguments.
+pub(super) fn setup(args: &SegmentArgs) -> Result<Setup, CliError> {
     if !(0.0..=1.0).contains(&args.doubtful_below) {
         return Err(format!(
             "--doubtful-below {}: a confidence, from 0 to 1",
             args.doubtful_below
         )
         .into());
-    }
-    let learning = args
-        .learn
-        .then_some(LearnParams {
-            min_confidence: args.learn_confidence,
-            sets: args.learn_sets,
-        })
-        .map(|p| match p.validate() {
-            Ok(()) => Ok(p),
-            // The library names the setting; the user typed the option.
-            Err(SegmentationError::BadLearnParams {
-                name: "min_confidence",
-                value,
-            }) => Err(format!(
-                "--learn-confidence {value}: a confidence, from 0 to 1"
-            )),
-            Err(SegmentationError::BadLearnParams { value, .. }) => Err(format!(
-                "--learn-sets {value}: from 1 to {}",
-                learn::MAX_LEARNED_SETS
-            )),
-            Err(e) => Err(e.to_string()),
-        })
-        .transpose()?;
-    if learning.is_some() && args.first_stage {
-        return Err(
-            "--learn helps the alignment find the primitives; --first-stage (eqs. 1-4) does \
-             not use it"
-                .into(),
-        );
     }
     let names = parse::names(&args.points);
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
@@ -267,12 +263,45 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
             &params,
         )?);
     }
-    let setup = Setup {
+    Ok(Setup {
         sets,
         names,
         frame,
         params,
-    };
+    })
+}
+
+pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
+    let learning = args
+        .learn
+        .then_some(LearnParams {
+            min_confidence: args.learn_confidence,
+            sets: args.learn_sets,
+        })
+        .map(|p| match p.validate() {
+            Ok(()) => Ok(p),
+            // The library names the setting; the user typed the option.
+            Err(SegmentationError::BadLearnParams {
+                name: "min_confidence",
+                value,
+            }) => Err(format!(
+                "--learn-confidence {value}: a confidence, from 0 to 1"
+            )),
+            Err(SegmentationError::BadLearnParams { value, .. }) => Err(format!(
+                "--learn-sets {value}: from 1 to {}",
+                learn::MAX_LEARNED_SETS
+            )),
+            Err(e) => Err(e.to_string()),
+        })
+        .transpose()?;
+    if learning.is_some() && args.first_stage {
+        return Err(
+            "--learn helps the alignment find the primitives; --first-stage (eqs. 1-4) does \
+             not use it"
+                .into(),
+        );
+    }
+    let setup = setup(args)?;
     if args.sequences.len() == 1 && !args.jsonl {
         if args.learn {
             return Err(
@@ -544,6 +573,22 @@ fn progress_bar(total: usize) -> Option<indicatif::ProgressBar> {
     Some(bar)
 }
 
+/// A bar on stderr counting frames gone through, when it is a terminal (`--all`); each
+/// recording adds its frames to its length.
+pub(super) fn progress_bar_frames() -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal as _;
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
+    {
+        bar.set_style(style);
+    }
+    Some(bar)
+}
+
 /// What either method found in one sequence.
 struct Found {
     segments: Vec<Segment>,
@@ -558,7 +603,7 @@ struct Found {
 }
 
 /// A sequence's κ, its coordinate count and its rate.
-fn sequence_kappa(
+pub(super) fn sequence_kappa(
     args: &SegmentArgs,
     setup: &Setup,
     path: &std::path::Path,

@@ -128,15 +128,7 @@ pub fn segment_with_learned_templates(
     let fdims = 2 * dims;
     // Where each primitive is: the whole sequence searched at a coarse rate, fine enough that
     // the shortest template keeps a few samples.
-    let shortest_s = sets
-        .iter()
-        .flatten()
-        .map(|t| (t.smooth.len() / dims.max(1)).saturating_sub(1) as f64 / t.fps)
-        .fold(f64::INFINITY, f64::min);
-    let coarse_rate_hz = rp
-        .coarse_rate_hz
-        .max(COARSE_SAMPLES_PER_TEMPLATE / shortest_s)
-        .min(rp.rate_hz);
+    let coarse_rate_hz = coarse_rate_hz(sets, dims, rp);
     let coarse = Sampled::new(&kin, dims, fps, &every, &norm, coarse_rate_hz, rp);
     let whole = vec![(0, coarse.samples - 1); count];
     // The full rate's features are made meanwhile on another core, and then (for the
@@ -231,6 +223,19 @@ const MAX_PRIMITIVE_SAMPLES: usize = 4_000_000;
 /// The coarse alignment samples the shortest template at least this many times.
 const COARSE_SAMPLES_PER_TEMPLATE: f64 = 8.0;
 
+/// The coarse search's rate: [`RefineParams::coarse_rate_hz`], or finer so that the shortest
+/// of `sets`' templates keeps [`COARSE_SAMPLES_PER_TEMPLATE`] samples, never above `rate_hz`.
+pub(super) fn coarse_rate_hz(sets: &[Vec<Template>], dims: usize, rp: &RefineParams) -> f64 {
+    let shortest_s = sets
+        .iter()
+        .flatten()
+        .map(|t| (t.smooth.len() / dims.max(1)).saturating_sub(1) as f64 / t.fps)
+        .fold(f64::INFINITY, f64::min);
+    rp.coarse_rate_hz
+        .max(COARSE_SAMPLES_PER_TEMPLATE / shortest_s)
+        .min(rp.rate_hz)
+}
+
 /// Recording frames per alignment sample at `rate_hz` (decimation, never interpolation).
 fn frames_per_sample(fps: f64, rate_hz: f64) -> usize {
     ((fps / rate_hz.max(1e-9)).round() as usize).max(1)
@@ -249,7 +254,7 @@ pub(super) struct Sampled {
 }
 
 impl Sampled {
-    fn new(
+    pub(super) fn new(
         kin: &crate::features::Kinematics,
         dims: usize,
         fps: f64,

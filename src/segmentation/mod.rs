@@ -24,6 +24,7 @@ mod cycle;
 pub mod learn;
 mod placement;
 mod refine;
+pub mod spotting;
 
 pub use aligned::{segment, segment_with_learned_templates, segment_with_templates, Segmentation};
 
@@ -100,6 +101,12 @@ pub enum SegmentationError {
     },
     #[error("the templates' trajectories cannot be aligned with the sequence's {samples} samples in order")]
     NoAlignment { samples: usize },
+    #[error("spotting setting {name} = {value} is out of range")]
+    BadSpotParams { name: &'static str, value: f64 },
+    #[error("the recording has {frames} frames, fewer than the shortest primitive's {shortest}")]
+    ShorterThanAPrimitive { frames: usize, shortest: usize },
+    #[error("primitive {primitive} asked for; the template has {primitives} (numbered from 0)")]
+    NoSuchPrimitive { primitive: usize, primitives: usize },
     #[error("{primitives} primitives over {samples} samples is more than the alignment's limit of {limit} (cut the sequence or lower rate_hz)")]
     TooLarge {
         primitives: usize,

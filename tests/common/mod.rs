@@ -6,6 +6,7 @@ pub mod concat;
 pub mod fixtures;
 #[cfg(feature = "gui")]
 pub mod gui;
+pub mod scoring;
 pub mod synth;
 pub mod warped_pairs;
 

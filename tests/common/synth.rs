@@ -178,3 +178,81 @@ pub fn perform(
         pauses_before: pauses,
     }
 }
+
+/// A long recording of several performances (and other movements) with known primitives.
+pub struct Session {
+    pub motion: Motion,
+    /// Per performance, its primitives' true (start, end) frames in the session.
+    pub cuts: Vec<Vec<(usize, usize)>>,
+    /// Per performance, the pause before each primitive (as [`Performed::pauses_before`]).
+    pub pauses_before: Vec<Vec<usize>>,
+}
+
+/// `performances` one after another, with `others` (movements that are not the template's)
+/// between them in turn, one before every `other_every`-th performance (0: none): before each
+/// piece a rest of `rest_s` seconds (drawn in that range) and a 0.8 s return of the hand to
+/// where the piece starts. The hand is point 0 and the shoulder point 1, as [`perform`] makes
+/// them.
+pub fn session(
+    performances: &[Performed],
+    others: &[Performed],
+    other_every: usize,
+    rest_s: (f64, f64),
+    seed: u64,
+) -> Session {
+    let mut rng = Rng(seed);
+    let fps = performances[0].motion.fps();
+    let mut positions: Vec<f64> = Vec::new();
+    let mut cuts = Vec::new();
+    let mut pauses_before = Vec::new();
+    let mut hand = [0.0, 1.2, 0.3];
+    let mut other = others.iter().cycle();
+    let mut piece = |p: &Performed, positions: &mut Vec<f64>, hand: &mut [f64; 3]| -> usize {
+        let m = &p.motion;
+        let start = [0, 1, 2].map(|c| m.frame(0)[c]);
+        let rest = (rng.range(rest_s.0, rest_s.1) * fps) as usize;
+        let back = (0.8 * fps) as usize;
+        for i in 0..rest + back {
+            let s = min_jerk((i.saturating_sub(rest) as f64 / back as f64).min(1.0));
+            positions.extend([0, 1, 2].map(|c| hand[c] + s * (start[c] - hand[c])));
+            positions.extend([0.0, 1.4, 0.0]);
+        }
+        let offset = positions.len() / 6;
+        positions.extend_from_slice(m.positions_m());
+        let last = m.frame(m.frame_count() - 1);
+        *hand = [last[0], last[1], last[2]];
+        offset
+    };
+    for (k, p) in performances.iter().enumerate() {
+        if other_every > 0 && k % other_every == 0 {
+            if let Some(o) = other.next() {
+                piece(o, &mut positions, &mut hand);
+            }
+        }
+        let offset = piece(p, &mut positions, &mut hand);
+        cuts.push(
+            p.cuts
+                .iter()
+                .map(|&(s, e)| (s + offset, e + offset))
+                .collect(),
+        );
+        pauses_before.push(p.pauses_before.clone());
+    }
+    for _ in 0..(rest_s.1 * fps) as usize {
+        positions.extend(hand);
+        positions.extend([0.0, 1.4, 0.0]);
+    }
+    let motion = Motion::new(
+        "session",
+        fps,
+        vec!["hand".into(), "shoulder".into()],
+        positions,
+        None,
+    )
+    .unwrap();
+    Session {
+        motion,
+        cuts,
+        pauses_before,
+    }
+}

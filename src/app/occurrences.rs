@@ -1,0 +1,255 @@
+//! The occurrences of the project's primitives in a recording under analysis
+//! (`editor::occurrences`): found in the background when the recording is opened, drawn as a
+//! strip of the recording with each occurrence numbered at its place and its confidence, and
+//! chosen as the performance that is analysed, or added as a prototype cut at its primitives
+//! (one command, with undo).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use eframe::egui;
+
+use super::jobs::Job;
+use super::panel::Action;
+use super::HstmmApp;
+use crate::editor::occurrences::{find, Found};
+use crate::Motion;
+
+/// Height of the strip (points).
+const STRIP_PX: f32 = 22.0;
+
+/// What the background search gives.
+type Outcome = Result<Vec<Found>, String>;
+
+/// The occurrences in one recording.
+pub struct Occurrences {
+    /// The recording as opened, whole.
+    pub recording: Arc<Motion>,
+    pub path: PathBuf,
+    /// In time order, or why there are none.
+    pub found: Outcome,
+    /// The one that is the performance analysed (`None`: the whole recording).
+    pub chosen: Option<usize>,
+    job: Option<Job<Outcome, ()>>,
+}
+
+impl Occurrences {
+    /// Starts the search for `recording`'s occurrences of the prototypes' primitives.
+    pub fn start(app: &HstmmApp, path: PathBuf, recording: Arc<Motion>) -> Self {
+        let p = &app.editor.project;
+        let (motions, cuts) = super::result::prototypes_and_cuts(&app.session.figures, p);
+        let points = match (p.characteristic_points.is_empty(), motions.first()) {
+            (true, Some(first)) => crate::editor::auto_segment::default_points(first),
+            _ => p.characteristic_points.clone(),
+        };
+        let params = p.segmentation;
+        let whole = recording.clone();
+        let (found, job) = if motions.is_empty() || p.primitive_names.len() < 2 {
+            (
+                Err("a model of two or more primitives is needed".into()),
+                None,
+            )
+        } else {
+            let job = Job::spawn((), 1, move |progress| {
+                let found = find(&motions, &cuts, &points, &whole, &params);
+                progress.store(1, std::sync::atomic::Ordering::Relaxed);
+                found
+            });
+            (Err("finding the occurrences…".into()), Some(job))
+        };
+        Self {
+            recording,
+            path,
+            found,
+            chosen: None,
+            job,
+        }
+    }
+
+    /// Takes the finished search; `wait`: blocks until it is (tests, scripted runs).
+    pub fn update(&mut self, wait: bool) {
+        if wait {
+            if let Some(job) = self.job.take() {
+                self.found = job
+                    .wait()
+                    .unwrap_or_else(|| Err("the search stopped".into()));
+            }
+        }
+        if let Some(((), outcome)) = Job::take_finished(&mut self.job) {
+            self.found = outcome.unwrap_or_else(|| Err("the search stopped".into()));
+        }
+    }
+
+    /// The strip and the list, with the actions on each occurrence.
+    pub fn ui(&self, ui: &mut egui::Ui, primitives: usize) -> Option<Action> {
+        let found = match &self.found {
+            Ok(found) => found,
+            Err(message) => {
+                ui.horizontal(|ui| {
+                    if self.job.is_some() {
+                        ui.spinner();
+                        ui.ctx()
+                            .request_repaint_after(std::time::Duration::from_millis(100));
+                    }
+                    ui.label(format!("Occurrences: {message}"));
+                });
+                return None;
+            }
+        };
+        let fps = self.recording.fps();
+        ui.label(format!(
+            "Occurrences in the recording ({:.1} s): {}",
+            self.recording.duration_s(),
+            found.len()
+        ))
+        .on_hover_text(
+            "Every performance of the prototypes' primitives in order (segmentation::spotting), \
+             numbered in time; confidence: how much cheaper it is than time nothing explains",
+        );
+        let mut action = self.strip(ui, found);
+        for (k, o) in found.iter().enumerate() {
+            ui.horizontal(|ui| {
+                let chosen = self.chosen == Some(k);
+                let text = row_text(k, o, fps, primitives);
+                if ui
+                    .selectable_label(chosen, text)
+                    .on_hover_text("Analyse this occurrence as the performance")
+                    .clicked()
+                {
+                    action = Some(Action::AnalyseOccurrence(k));
+                }
+                if !o.partial
+                    && ui
+                        .small_button("Add as prototype")
+                        .on_hover_text("A prototype cut at this occurrence's primitives (undo)")
+                        .clicked()
+                {
+                    action = Some(Action::AddOccurrence(k));
+                }
+            });
+        }
+        action
+    }
+
+    /// The recording as a bar, each occurrence a box at its frames with its number; a click
+    /// on one chooses it.
+    fn strip(&self, ui: &mut egui::Ui, found: &[Found]) -> Option<Action> {
+        let width = ui.available_width().max(50.0);
+        let (rect, response) =
+            ui.allocate_exact_size(egui::vec2(width, STRIP_PX), egui::Sense::click());
+        let painter = ui.painter_at(rect);
+        let visuals = ui.visuals();
+        painter.rect_filled(rect, 2.0, visuals.extreme_bg_color);
+        let frames = self.recording.frame_count().max(1) as f32;
+        let x_of = |frame: usize| rect.left() + rect.width() * frame as f32 / frames;
+        let mut boxes = Vec::new();
+        for (k, o) in found.iter().enumerate() {
+            let r = egui::Rect::from_min_max(
+                egui::pos2(x_of(o.start), rect.top() + 2.0),
+                egui::pos2(
+                    x_of(o.end + 1).max(x_of(o.start) + 2.0),
+                    rect.bottom() - 2.0,
+                ),
+            );
+            // Surer occurrences are drawn more opaque.
+            let alpha = (80.0 + 175.0 * o.confidence.clamp(0.0, 1.0)) as u8;
+            let fill = if self.chosen == Some(k) {
+                egui::Color32::from_rgba_unmultiplied(255, 190, 60, alpha)
+            } else {
+                egui::Color32::from_rgba_unmultiplied(90, 160, 255, alpha)
+            };
+            painter.rect_filled(r, 2.0, fill);
+            painter.text(
+                r.center(),
+                egui::Align2::CENTER_CENTER,
+                format!("{}", k + 1),
+                egui::FontId::proportional(12.0),
+                visuals.strong_text_color(),
+            );
+            boxes.push(r);
+        }
+        let clicked = response
+            .interact_pointer_pos()
+            .filter(|_| response.clicked())?;
+        boxes
+            .iter()
+            .position(|r| r.x_range().contains(clicked.x))
+            .map(Action::AnalyseOccurrence)
+    }
+}
+
+/// Occurrence `k`'s row in the list: its number, its time, its confidence and whether it is
+/// partial.
+pub fn row_text(k: usize, o: &Found, fps: f64, primitives: usize) -> String {
+    format!(
+        "{}  {:.1}-{:.1} s  confidence {:.2}{}",
+        k + 1,
+        o.start as f64 / fps,
+        o.end as f64 / fps,
+        o.confidence,
+        if o.partial {
+            format!("  partial ({} of {primitives})", o.cuts.len())
+        } else {
+            String::new()
+        }
+    )
+}
+
+impl HstmmApp {
+    /// Makes occurrence `k` of the recording under analysis the performance analysed (its
+    /// frames and half a second either side).
+    pub fn analyse_occurrence(&mut self, k: usize) {
+        let Some(analysis) = self.session.analysis.as_mut() else {
+            return;
+        };
+        let occurrences = &mut analysis.occurrences;
+        let Some(o) = occurrences.found.as_ref().ok().and_then(|f| f.get(k)) else {
+            return;
+        };
+        let r = &occurrences.recording;
+        let (start, end) = crate::editor::occurrences::stretch(o, r.frame_count(), r.fps());
+        match r.slice(start, end) {
+            Ok(mut part) => {
+                part.name = format!("{} #{} ({start}-{end})", r.name, k + 1);
+                occurrences.chosen = Some(k);
+                analysis.restart(part);
+                self.update_analysis();
+                self.layout();
+            }
+            Err(e) => self
+                .diagnostics
+                .errors
+                .push(format!("occurrence {}: {e}", k + 1)),
+        }
+    }
+
+    /// Adds complete occurrence `k` as a prototype cut at its primitives (one edit, undo).
+    pub fn add_occurrence(&mut self, k: usize) {
+        let Some(occurrences) = self.session.analysis.as_ref().map(|a| &a.occurrences) else {
+            return;
+        };
+        let Some(o) = occurrences.found.as_ref().ok().and_then(|f| f.get(k)) else {
+            return;
+        };
+        let recording = occurrences.recording.clone();
+        let path = occurrences.path.to_string_lossy().into_owned();
+        let Some(entry) = crate::editor::occurrences::prototype_entry(
+            o,
+            &path,
+            recording.frame_count(),
+            self.bvh_units,
+        ) else {
+            self.diagnostics.errors.push(format!(
+                "occurrence {} is partial: a prototype needs every primitive",
+                k + 1
+            ));
+            return;
+        };
+        self.motions
+            .insert(super::sources::PrototypeKey::of(&entry), recording);
+        self.edit(crate::editor::command::Command::AddPrototype {
+            entry,
+            equal_weights: false,
+        });
+    }
+}
