@@ -379,19 +379,20 @@ fn real_long_recordings_every_occurrence_found() {
         println!("  {n}");
     }
     assert!(t.recordings >= 30, "{} recordings", t.recordings);
-    // Measured at the default settings (docs/evaluation.md): 80 of 90 found (88.9 %), 1
-    // false (1.2 %), 207 of 312 boundaries right (66.3 %) against 260 of 312 (83.3 %) for the
-    // same performances alone. The goals (95 % found, boundaries within 2 points of
-    // the single sequences) are not met; asserted here within 2 points of what is measured.
+    // Measured at the default settings (docs/evaluation.md): 87 of 90 found (96.7 %), 7
+    // false (7.4 % of occurrences), 216 of 312 boundaries right (69.2 %) against 260 of 312
+    // (83.3 %) for the same performances alone. The goals for false occurrences
+    // (at most 5 %) and boundaries (within 2 points of the single sequences) are not met;
+    // asserted here within 2 points of what is measured.
     assert!(
-        share(t.found, t.performances) >= 86.9,
+        share(t.found, t.performances) >= 94.7,
         "{} of {} found",
         t.found,
         t.performances
     );
-    assert!(share(t.false_ones, t.found + t.false_ones) <= 3.2);
+    assert!(share(t.false_ones, t.found + t.false_ones) <= 9.4);
     assert!(
-        share(t.right, t.total) >= 64.3,
+        share(t.right, t.total) >= 67.2,
         "boundaries {} of {} against {} of {} alone",
         t.right,
         t.total,

@@ -192,15 +192,15 @@ fn other_takes_among_other_movements_are_found_and_the_others_are_not() {
         all_notes.extend(notes.into_iter().map(|n| format!("seed {seed}: {n}")));
     }
     eprintln!("found {hits} of {takes}, {falses} false, boundaries {right} of {total}");
-    // Measured at the default settings: 24 of 24 found, 7 false (the other movements are
-    // moves of the template's own kind, and 7 of their 12 are taken for occurrences: the
-    // issue's goal is none), 225 of 240 boundaries right (93.8 %; single sloppy
+    // Measured at the default settings: 24 of 24 found, 8 false (the other movements are
+    // moves of the template's own kind, and 8 of their 12 are taken for occurrences: the
+    // issue's goal is none), 228 of 240 boundaries right (95.0 %; single sloppy
     // performances: at least 99 %, tests/segmentation.rs). Asserted within 2 points and one
     // false occurrence.
     assert_eq!(hits, takes, "{all_notes:#?}");
-    assert!(falses <= 8, "{all_notes:#?}");
+    assert!(falses <= 9, "{all_notes:#?}");
     assert!(
-        right as f64 >= 0.918 * total as f64,
+        right as f64 >= 0.93 * total as f64,
         "{right} of {total}: {all_notes:#?}"
     );
 }
@@ -309,6 +309,11 @@ fn bad_settings_and_recordings_are_named() {
             .contains("10 frames, fewer than the shortest primitive"),
         "{e}"
     );
+    // A recording without the template's movement: nothing found, all of it unmatched.
+    let still = vec![0.1; 3 * 2000];
+    let found = run(&still, &SpotParams::default()).unwrap();
+    assert!(found.occurrences.is_empty(), "{:?}", found.occurrences);
+    assert_eq!(found.unmatched, [(0, 1999)]);
     let e = spot_primitive(
         std::slice::from_ref(&t),
         3,

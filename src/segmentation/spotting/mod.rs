@@ -9,9 +9,10 @@
 //!
 //! - a sample inside an occurrence costs its distance to the template sample it is aligned
 //!   with, with the steps, holds and skips of `segmentation::refine`, except that
-//!   - a pause before or after a primitive (a hold of its template's first or last sample)
-//!     costs at least what unmatched time does there, so that an occurrence does not reach
-//!     over the rests and other movements beside it;
+//!   - a hold of a template sample (a pause before or after a primitive, at its first or
+//!     last sample, or a slower passage inside it) costs at least what unmatched time does
+//!     there, so that an occurrence does not reach over the rests and other movements beside
+//!     it, nor sit out a rest on a template sample that resembles it;
 //!   - a skip also costs half the skipped template samples' distances to the sample (a
 //!     symmetric step), so that squeezing a primitive into a few samples of a rest costs
 //!     about what aligning it there would;

@@ -218,10 +218,12 @@ pub(super) fn stream(
                 // A pause before or after the primitive costs at least what unmatched time
                 // does: an occurrence does not reach over rests and other movements that
                 // are cheaper left unmatched.
+                // A hold costs at least unmatched time (the module's doc), inside the template
+                // at least the warp penalty too.
                 let hold = if j == 0 || j + 1 == n {
                     (u - d).max(0.0)
                 } else {
-                    wp
+                    (u - d).max(wp)
                 };
                 let (mut best, mut from) = (f64::INFINITY, None);
                 if within(off + j, 0) {
