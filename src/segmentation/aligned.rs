@@ -196,13 +196,7 @@ pub fn segment_with_learned_templates(
         })
         .collect();
     let b = &refined.boundary_confidence;
-    let confidence = (0..count)
-        .map(|l| {
-            let before = l.checked_sub(1).and_then(|k| b.get(k)).copied();
-            let after = b.get(l).copied();
-            before.unwrap_or(1.0).min(after.unwrap_or(1.0))
-        })
-        .collect();
+    let confidence = primitive_confidences(b, count);
     Ok(Segmentation {
         segments,
         template_set: refined.levels.iter().map(|l| l.template).collect(),
@@ -214,6 +208,18 @@ pub fn segment_with_learned_templates(
             .map(|a| a.map(|(stops, starts)| boundary_frame(frame(stops), frame(starts))))
             .collect(),
     })
+}
+
+/// Per primitive of `count`, the lesser of its boundaries' confidences (`boundary`: one per
+/// boundary between neighbours; 1 where a primitive has none on a side).
+pub(super) fn primitive_confidences(boundary: &[f64], count: usize) -> Vec<f64> {
+    (0..count)
+        .map(|l| {
+            let before = l.checked_sub(1).and_then(|k| boundary.get(k)).copied();
+            let after = boundary.get(l).copied();
+            before.unwrap_or(1.0).min(after.unwrap_or(1.0))
+        })
+        .collect()
 }
 
 /// Primitives times sequence samples the alignment takes on (each of its two passes keeps 40

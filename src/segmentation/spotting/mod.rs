@@ -46,7 +46,7 @@ use serde::{Deserialize, Serialize};
 
 mod stream;
 
-use super::aligned::{coarse_rate_hz, Sampled};
+use super::aligned::{coarse_rate_hz, primitive_confidences, Sampled};
 use super::refine;
 use super::{
     same_dims, segment_with_learned_templates, Segmentation, SegmentationError, SegmentationParams,
@@ -384,20 +384,12 @@ fn without_ends(mut s: Segmentation, front: usize, back: usize) -> Segmentation 
     }
     let keep = front..n - back;
     s.segments = s.segments[keep.clone()].to_vec();
-    s.template_set = s.template_set[keep.clone()].to_vec();
-    s.confidence = s.confidence[keep].to_vec();
+    s.template_set = s.template_set[keep].to_vec();
     let boundaries = front..n - 1 - back;
     s.boundary_confidence = s.boundary_confidence[boundaries.clone()].to_vec();
     s.boundary_alternative = s.boundary_alternative[boundaries].to_vec();
     // The primitives' own confidences now end at the kept boundaries.
-    for (l, c) in s.confidence.iter_mut().enumerate() {
-        let before = l.checked_sub(1).and_then(|k| s.boundary_confidence.get(k));
-        let after = s.boundary_confidence.get(l);
-        *c = before
-            .copied()
-            .unwrap_or(1.0)
-            .min(after.copied().unwrap_or(1.0));
-    }
+    s.confidence = primitive_confidences(&s.boundary_confidence, s.segments.len());
     s
 }
 
