@@ -3,8 +3,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# The editor's tests render on a software Vulkan device (lavapipe): install it when missing.
-packages=(mesa-vulkan-drivers libvulkan1)
+# The editor's tests render on a software Vulkan device (lavapipe), and the glTF export is
+# imported by Blender (tests/export_clients.rs; its glTF add-on needs numpy): install them when
+# missing.
+packages=(mesa-vulkan-drivers libvulkan1 blender python3-numpy)
 missing=()
 for p in "${packages[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
@@ -15,10 +17,19 @@ if [ ${#missing[@]} -gt 0 ]; then
     apt-get update -qq
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
   else
-    echo "error: the GUI tests need ${missing[*]}; run this script as root to install them" >&2
+    echo "error: the tests need ${missing[*]}; run this script as root to install them" >&2
     exit 1
   fi
 fi
+# The Khronos glTF validator, from the npm registry, beside the build (tests/export_clients.rs).
+validator_version=2.0.0-dev.3.10
+if ! grep -qs "\"version\": \"$validator_version\"" \
+    target/client-tools/node_modules/gltf-validator/package.json; then
+  echo "installing gltf-validator $validator_version"
+  npm install --silent --no-audit --no-fund --prefix target/client-tools \
+    "gltf-validator@$validator_version"
+fi
+
 # Snapshot references were made on Vulkan; a private runtime folder keeps lavapipe quiet.
 export WGPU_BACKEND=vulkan
 XDG_RUNTIME_DIR="$(mktemp -d)"

@@ -548,6 +548,49 @@ fn morph_command_writes_bvh_from_real_walks() {
 }
 
 #[test]
+fn morph_and_convert_write_gltf_by_the_extension() {
+    let dir = tempfile::tempdir().unwrap();
+    let built = [
+        hstmm::demo::walking::walking_sequence(hstmm::demo::walking::SAD).unwrap(),
+        hstmm::demo::walking::walking_sequence(hstmm::demo::walking::HAPPY).unwrap(),
+    ];
+    let files: Vec<String> = built
+        .iter()
+        .map(|b| {
+            let path = dir.path().join(format!("{}.trc", b.motion.name));
+            hstmm::formats::write_file(&b.motion, &path).unwrap();
+            path.to_str().unwrap().to_string()
+        })
+        .collect();
+    let glb = dir.path().join("walk.glb");
+    let o = hstmm(&[
+        "morph",
+        &files[0],
+        &files[1],
+        "--weights",
+        "0.5,0.5",
+        "--out",
+        glb.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["format"], "glb");
+    assert_eq!(&std::fs::read(&glb).unwrap()[..4], b"glTF");
+    let gltf = dir.path().join("sad walk.gltf");
+    let o = hstmm(&["convert", &files[0], "--out", gltf.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("(glTF, "),
+        "{o:?}"
+    );
+    let root = gltf_json::Root::from_slice(&std::fs::read(&gltf).unwrap()).unwrap();
+    assert_eq!(root.buffers[0].uri.as_deref(), Some("sad%20walk.bin"));
+    assert!(dir.path().join("sad walk.bin").is_file());
+    assert_eq!(root.nodes.len(), 1 + built[0].motion.point_count());
+}
+
+#[test]
 fn estimate_command_places_a_morph_between_its_prototypes_and_survives_a_bad_file() {
     use hstmm::demo::kata::{kata_sequence, BEGINNER, EXPERT, INTERMEDIATE};
     let dir = tempfile::tempdir().unwrap();

@@ -406,4 +406,25 @@ fn the_preview_of_real_bvh_walks_keeps_its_bones() {
         eprintln!("{ext}: largest bone change {change:.2e} % ({bone})");
         assert!(change < 0.1, "{ext}: {bone} changes {change} %");
     }
+    // glTF: an armature over the result's joints (tests/gltf_export.rs checks the content).
+    for ext in ["glb", "gltf"] {
+        let path = dir.path().join(format!("result.{ext}"));
+        h.state_mut().export(&path);
+        let bytes = std::fs::read(&path).unwrap();
+        let json = if ext == "glb" {
+            assert_eq!(&bytes[..4], b"glTF");
+            let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+            bytes[20..20 + json_len].to_vec()
+        } else {
+            assert!(dir.path().join("result.bin").is_file());
+            bytes
+        };
+        let root = gltf_json::Root::from_slice(&json).unwrap();
+        assert_eq!(root.skins[0].joints.len(), result.point_count(), "{ext}");
+    }
+    assert!(
+        h.state().diagnostics.errors.is_empty(),
+        "{:?}",
+        h.state().diagnostics.errors
+    );
 }

@@ -100,7 +100,8 @@ impl HstmmApp {
                 }
                 if ui.button("Export result…").clicked() {
                     if let Some(path) = rfd::FileDialog::new()
-                        .add_filter("motion", &["trc", "csv", "bvh"])
+                        .add_filter("motion", &crate::formats::OutputFormat::EXTENSIONS)
+                        .add_filter("glTF 2.0 (Blender, Godot, Unity, three.js)", &["glb", "gltf"])
                         .save_file()
                     {
                         self.export(&path);

@@ -164,7 +164,7 @@ impl HstmmApp {
         self.session.keep_camera_once = self.session.morph.result.is_none();
     }
 
-    /// Writes the result as TRC, CSV or BVH by the extension; without a result nothing is
+    /// Writes the result as TRC, CSV, BVH, glTF or GLB by the extension; without a result nothing is
     /// written, and the window says why.
     pub fn export(&mut self, path: &Path) {
         let Some(figure) = self.session.morph.result.as_ref() else {

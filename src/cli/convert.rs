@@ -1,4 +1,5 @@
-//! `hstmm convert INPUT --out FILE`: read any supported format, write TRC, CSV or BVH.
+//! `hstmm convert INPUT --out FILE`: read any supported format, write TRC, CSV, BVH or glTF
+//! (`.gltf` with a `.bin`, or `.glb`).
 
 use super::error::CliError;
 use std::path::PathBuf;
@@ -9,7 +10,8 @@ use crate::formats::write_file;
 pub struct ConvertArgs {
     /// A BVH, C3D, TRC, CSV or UNIPEN file.
     input: PathBuf,
-    /// Output file: .trc, .csv or .bvh (BVH only for motions read from BVH).
+    /// Output file: .trc, .csv, .bvh (only for motions read from BVH), .gltf (with a .bin
+    /// beside it) or .glb.
     #[arg(long)]
     out: PathBuf,
     #[command(flatten)]

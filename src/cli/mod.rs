@@ -56,7 +56,7 @@ enum Command {
     Info(info::InfoArgs),
     /// Write the built-in demos (walking styles, kata skill levels, two writers) as files.
     Demo(demo::DemoArgs),
-    /// Convert a motion file to TRC, CSV or BVH.
+    /// Convert a motion file to TRC, CSV, BVH or glTF.
     Convert(convert::ConvertArgs),
     /// List the key features (zero-velocity points) of a recording's κ (section 2.1).
     Features(features::FeaturesArgs),

@@ -11,7 +11,7 @@ use crate::align;
 use crate::contacts::ContactsOff;
 use crate::cycles::{CycleChoice, Cycled};
 use crate::finish::Finishing;
-use crate::formats::{write_file, Format};
+use crate::formats::{write_file, OutputFormat};
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentGuard};
 use crate::motion::Motion;
 
@@ -39,7 +39,7 @@ pub struct MorphArgs {
     /// means the same in any unit and at any size. Default 1.
     #[arg(long)]
     lambda: Option<f64>,
-    /// Output file: .trc, .csv or .bvh.
+    /// Output file: .trc, .csv, .bvh, .gltf (with a .bin beside it) or .glb.
     #[arg(long)]
     out: PathBuf,
     /// Print a JSON summary.
@@ -116,7 +116,7 @@ fn start_placement(result: &Motion, (x, z, heading_rad): (f64, f64, f64)) -> ali
 #[derive(Serialize)]
 struct Summary {
     out: String,
-    format: Format,
+    format: OutputFormat,
     frames: usize,
     fps: f64,
     duration_s: f64,
@@ -233,8 +233,8 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         .map_err(|e| e.to_string())?;
     let mut result = finished.motion;
     result.name = "morph".into();
-    let format = Format::from_extension(&args.out);
-    if result.skeleton().is_none() && format == Some(Format::Bvh) {
+    let format = OutputFormat::from_extension(&args.out);
+    if result.skeleton().is_none() && format == Some(OutputFormat::Bvh) {
         let why = finishing
             .rotations
             .err()

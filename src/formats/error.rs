@@ -148,8 +148,13 @@ pub enum WriteError {
         format: super::Format,
         reason: String,
     },
-    #[error("unknown output format for {} (use .trc, .csv or .bvh)", path.display())]
+    #[error(
+        "unknown output format for {} (use .trc, .csv, .bvh, .gltf or .glb)",
+        path.display()
+    )]
     UnknownExtension { path: PathBuf },
+    #[error("cannot write {name:?} as glTF: {reason}")]
+    Gltf { name: String, reason: String },
     #[error("refusing to write {name:?}: it has {frames} frame(s), a motion needs at least 2")]
     TooFewFrames { name: String, frames: usize },
 }

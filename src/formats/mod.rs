@@ -1,4 +1,5 @@
-//! Motion file formats: BVH, C3D, TRC, CSV and UNIPEN readers; TRC, CSV and BVH writers.
+//! Motion file formats: BVH, C3D, TRC, CSV and UNIPEN readers; TRC, CSV, BVH and glTF 2.0
+//! (`.gltf` + `.bin`, `.glb`) writers.
 //!
 //! Every reader takes bytes and never panics: a malformed input gives a [`FormatError`] that says
 //! where (line or byte) and what. Counts in headers are checked against what the file holds
@@ -11,6 +12,7 @@ pub mod c3d;
 pub mod csv;
 pub mod csv_columns;
 mod error;
+pub mod gltf;
 mod text;
 pub mod trc;
 pub mod unipen;
@@ -314,13 +316,7 @@ pub fn read_file_counting(
 
 /// Serialises a motion in `format` (TRC and CSV: any motion; BVH: motions with a hierarchy).
 pub fn write_string(motion: &Motion, format: Format) -> Result<String, WriteError> {
-    // A single pose has no rate or duration a reader could trust: no writer writes one.
-    if motion.frame_count() < 2 {
-        return Err(WriteError::TooFewFrames {
-            name: motion.name.clone(),
-            frames: motion.frame_count(),
-        });
-    }
+    check_frames(motion)?;
     match format {
         Format::Trc => Ok(trc::write(motion)),
         Format::Csv => Ok(csv::write(motion)),
@@ -334,23 +330,109 @@ pub fn write_string(motion: &Motion, format: Format) -> Result<String, WriteErro
     }
 }
 
-/// Writes a motion to `path` in the format its extension names, through a temporary file in the
-/// same folder and a rename, so that a crash never leaves a half-written file.
-pub fn write_file(motion: &Motion, path: &Path) -> Result<Format, WriteError> {
-    let format = match Format::from_extension(path) {
-        Some(f @ (Format::Trc | Format::Csv | Format::Bvh)) => f,
-        _ => {
-            return Err(WriteError::UnknownExtension {
-                path: path.to_path_buf(),
-            })
+/// A format results can be written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OutputFormat {
+    Trc,
+    Csv,
+    Bvh,
+    /// glTF 2.0 JSON with its buffer in a `.bin` file beside it.
+    Gltf,
+    /// glTF 2.0 binary: JSON and buffer in one file.
+    Glb,
+}
+
+impl OutputFormat {
+    /// The extensions [`write_file`] knows, one per format.
+    pub const EXTENSIONS: [&'static str; 5] = ["trc", "csv", "bvh", "gltf", "glb"];
+
+    /// The format an output file's extension names.
+    pub fn from_extension(path: &Path) -> Option<Self> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match ext.as_str() {
+            "trc" => Self::Trc,
+            "csv" => Self::Csv,
+            "bvh" => Self::Bvh,
+            "gltf" => Self::Gltf,
+            "glb" => Self::Glb,
+            _ => return None,
+        })
+    }
+}
+
+impl fmt::Display for OutputFormat {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Trc => "TRC",
+            Self::Csv => "CSV",
+            Self::Bvh => "BVH",
+            Self::Gltf => "glTF",
+            Self::Glb => "GLB",
+        })
+    }
+}
+
+/// Writes a motion to `path` in the format its extension names (`.trc`, `.csv`, `.bvh`,
+/// `.gltf`, `.glb`), through a temporary file in the same folder and a rename, so that a crash
+/// never leaves a half-written file. A `.gltf` file's buffer goes to the `.bin` file of the same
+/// stem beside it (written first, replacing one that is there).
+pub fn write_file(motion: &Motion, path: &Path) -> Result<OutputFormat, WriteError> {
+    let Some(format) = OutputFormat::from_extension(path) else {
+        return Err(WriteError::UnknownExtension {
+            path: path.to_path_buf(),
+        });
+    };
+    let write = |to: &Path, bytes: &[u8]| {
+        crate::atomic_write::write_atomically(to, bytes).map_err(|source| WriteError::Io {
+            path: to.to_path_buf(),
+            source,
+        })
+    };
+    let text_format = match format {
+        OutputFormat::Trc => Format::Trc,
+        OutputFormat::Csv => Format::Csv,
+        OutputFormat::Bvh => Format::Bvh,
+        OutputFormat::Gltf | OutputFormat::Glb => {
+            check_frames(motion)?;
+            let gltf_error = |reason| WriteError::Gltf {
+                name: motion.name.clone(),
+                reason,
+            };
+            let mut document = gltf::document(motion).map_err(gltf_error)?;
+            if format == OutputFormat::Glb {
+                write(path, &gltf::glb(&document).map_err(gltf_error)?)?;
+            } else {
+                let bin_path = path.with_extension("bin");
+                let bin_name = bin_path
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "buffer.bin".into());
+                if let Some(buffer) = document.root.buffers.first_mut() {
+                    buffer.uri = Some(gltf::percent_encode(&bin_name));
+                }
+                let json = document
+                    .root
+                    .to_vec_pretty()
+                    .map_err(|e| gltf_error(e.to_string()))?;
+                write(&bin_path, &document.bin)?;
+                write(path, &json)?;
+            }
+            return Ok(format);
         }
     };
-    let text = write_string(motion, format)?;
-    crate::atomic_write::write_atomically(path, text.as_bytes()).map_err(|source| {
-        WriteError::Io {
-            path: path.to_path_buf(),
-            source,
-        }
-    })?;
+    let text = write_string(motion, text_format)?;
+    write(path, text.as_bytes())?;
     Ok(format)
+}
+
+/// A single pose has no rate or duration a reader could trust: no writer writes one.
+fn check_frames(motion: &Motion) -> Result<(), WriteError> {
+    if motion.frame_count() < 2 {
+        return Err(WriteError::TooFewFrames {
+            name: motion.name.clone(),
+            frames: motion.frame_count(),
+        });
+    }
+    Ok(())
 }
