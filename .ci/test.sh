@@ -74,5 +74,18 @@ trap skipped_summary EXIT
 
 cargo test --all-targets
 cargo test --doc
+
+# The Python package (python/, pyo3 + maturin): formatted, linted, built and installed by pip in a
+# fresh venv, imported from outside the tree, then its pytest tests, which compare it with the
+# command line just built.
+cargo fmt --check --manifest-path python/Cargo.toml
+cargo clippy --manifest-path python/Cargo.toml -- -D warnings
+python_venv="$PWD/target/python-venv"
+rm -rf "$python_venv"
+python3 -m venv "$python_venv"
+"$python_venv/bin/pip" install --quiet --disable-pip-version-check pytest numpy
+"$python_venv/bin/pip" install --quiet --disable-pip-version-check ./python
+(cd /tmp && "$python_venv/bin/python" -c "import hstmm; print('python: hstmm', hstmm.__file__)")
+HSTMM_BIN="$PWD/target/debug/hstmm" "$python_venv/bin/python" -m pytest -q python/tests
 # The API documentation builds without broken or private links.
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --no-default-features

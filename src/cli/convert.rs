@@ -4,8 +4,6 @@
 use super::error::CliError;
 use std::path::PathBuf;
 
-use crate::formats::write_file;
-
 #[derive(Debug, clap::Args)]
 pub struct ConvertArgs {
     /// A BVH, C3D, TRC, CSV or UNIPEN file.
@@ -20,7 +18,8 @@ pub struct ConvertArgs {
 
 pub fn run(args: &ConvertArgs) -> Result<(), CliError> {
     let (_, motion) = args.read.read(&args.input)?;
-    let format = write_file(&motion, &args.out)?;
+    let format = super::embedded::write_output(&motion, &args.out)?;
+    let format = format.map_or_else(|| "in memory".to_string(), |f| f.to_string());
     say!(
         "wrote {} ({format}, {} frames)",
         args.out.display(),

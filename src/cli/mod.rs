@@ -1,11 +1,18 @@
 //! The `hstmm` command line (clap). Exit codes: 0 success, 2 bad input (arguments, files,
 //! values; see [`error::CliError`]), 1 a failure that does not depend on the input.
 
-/// `println!` that does not panic when stdout is closed (`hstmm info x | head`).
+/// `println!` that does not panic when stdout is closed (`hstmm info x | head`); a command run
+/// in-process ([`embedded`]) keeps the line instead.
 macro_rules! say {
+    () => {
+        say!("")
+    };
     ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+        let line = format!($($arg)*);
+        if !$crate::cli::embedded::captured_line(&line) {
+            use std::io::Write as _;
+            let _ = writeln!(std::io::stdout().lock(), "{line}");
+        }
     }};
 }
 
@@ -19,6 +26,7 @@ fn print_json(value: &impl serde::Serialize) -> Result<(), error::CliError> {
 
 mod convert;
 mod demo;
+pub mod embedded;
 pub mod error;
 mod estimate;
 mod features;
@@ -123,7 +131,26 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
             };
         }
     };
-    let result = match cli.command {
+    if cli.command.is_none() {
+        return editor(Vec::new(), false);
+    }
+    match dispatch(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+/// Parses a command line for [`embedded::run`]: usage errors and `--help` are errors there.
+fn parse_command(args: Vec<OsString>) -> Result<Cli, error::CliError> {
+    Cli::try_parse_from(args).map_err(|e| error::CliError::BadInput(e.render().to_string()))
+}
+
+/// Runs the parsed command (the editor is not one).
+fn dispatch(cli: Cli) -> Result<(), error::CliError> {
+    match cli.command {
         Some(Command::Info(args)) => info::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
         Some(Command::Demo(args)) => demo::run(&args),
@@ -134,14 +161,7 @@ pub fn run(args: impl IntoIterator<Item = OsString>) -> ExitCode {
         Some(Command::Retarget(args)) => retarget::run(&args),
         Some(Command::Estimate(args)) => estimate::run(&args),
         Some(Command::Quality(args)) => quality::run(&args),
-        None => return editor(Vec::new(), false),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(e.exit_code())
-        }
+        None => Err("no command: the editor does not run in-process".into()),
     }
 }
 

@@ -11,7 +11,7 @@ use crate::align;
 use crate::contacts::ContactsOff;
 use crate::cycles::{CycleChoice, Cycled};
 use crate::finish::Finishing;
-use crate::formats::{write_file, OutputFormat};
+use crate::formats::OutputFormat;
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams, SegmentGuard};
 use crate::motion::Motion;
 
@@ -116,7 +116,8 @@ fn start_placement(result: &Motion, (x, z, heading_rad): (f64, f64, f64)) -> ali
 #[derive(Serialize)]
 struct Summary {
     out: String,
-    format: OutputFormat,
+    /// `None` for a result kept in memory (a host's `memory:` output).
+    format: Option<OutputFormat>,
     frames: usize,
     fps: f64,
     duration_s: f64,
@@ -254,7 +255,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     let quality = crate::quality::measure(&result, floor);
     let placement = finished.placement;
     let contacts_note = finishing.contacts.as_ref().err().map(|e| e.to_string());
-    let written = write_file(&result, &args.out)?;
+    let written = super::embedded::write_output(&result, &args.out)?;
     let extrapolated = model
         .expand_weights(&weights)
         .map(|lists| lists.iter().flatten().any(|w| !(0.0..=1.0).contains(w)))

@@ -167,6 +167,9 @@ impl ReadArgs {
         &self,
         path: &std::path::Path,
     ) -> Result<(crate::formats::Format, crate::motion::Motion), super::error::CliError> {
+        if let Some(in_memory) = super::embedded::input(path) {
+            return in_memory;
+        }
         let bvh_units = match &self.units {
             None => None,
             Some(text) => Some(

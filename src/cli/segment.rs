@@ -362,7 +362,7 @@ pub fn run(args: &SegmentArgs) -> Result<(), CliError> {
     if let Some(l) = &learned {
         summary.push_str(&format!("\n{}", l.describe()));
     }
-    eprintln!("{summary}");
+    super::embedded::note(&summary);
     Ok(())
 }
 
@@ -561,7 +561,7 @@ fn batch_summary(files: &[PathBuf], outcomes: &[Result<Vec<Doubt>, ()>], below: 
 /// A bar on stderr when it is a terminal (indicatif).
 fn progress_bar(total: usize) -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal as _;
-    if !std::io::stderr().is_terminal() {
+    if !std::io::stderr().is_terminal() || super::embedded::is_active() {
         return None;
     }
     let bar = indicatif::ProgressBar::new(total as u64);
@@ -577,7 +577,7 @@ fn progress_bar(total: usize) -> Option<indicatif::ProgressBar> {
 /// recording adds its frames to its length.
 pub(super) fn progress_bar_frames() -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal as _;
-    if !std::io::stderr().is_terminal() {
+    if !std::io::stderr().is_terminal() || super::embedded::is_active() {
         return None;
     }
     let bar = indicatif::ProgressBar::new(0);
