@@ -30,6 +30,8 @@ pub enum SignalError {
     BadWindow { window_s: f64 },
     #[error("sample rate {fps} is not a positive finite number")]
     BadRate { fps: f64 },
+    #[error("a Savitzky-Golay fit of order {order} over {len} samples is numerically singular")]
+    IllConditioned { order: usize, len: usize },
 }
 
 /// A Savitzky-Golay filter for one sample rate: per output position within a window, the
@@ -71,20 +73,18 @@ impl SavGol {
         let xs: Vec<f64> = (0..len)
             .map(|k| (k as f64 - half as f64) / half.max(1) as f64)
             .collect();
-        let mut ata = vec![vec![0.0; terms]; terms];
-        for &x in &xs {
-            for r in 0..terms {
-                for c in 0..terms {
-                    ata[r][c] += x.powi((r + c) as i32);
-                }
-            }
-        }
-        let inv = invert(&ata);
+        let a = nalgebra::DMatrix::from_fn(len, terms, |k, c| xs[k].powi(c as i32));
+        // AᵀA is positive definite (the window holds more samples than terms, at distinct x).
+        let ata = a.transpose() * &a;
+        let inv = ata
+            .cholesky()
+            .map(|c| c.inverse())
+            .ok_or(SignalError::IllConditioned { order: params.order, len })?;
         // pinv[r][k]: coefficient r's weight on sample k.
         let pinv: Vec<Vec<f64>> = (0..terms)
             .map(|r| {
                 xs.iter()
-                    .map(|&x| (0..terms).map(|c| inv[r][c] * x.powi(c as i32)).sum())
+                    .map(|&x| (0..terms).map(|c| inv[(r, c)] * x.powi(c as i32)).sum())
                     .collect()
             })
             .collect();
@@ -167,43 +167,6 @@ fn short_signal(signal: &[f64], _half: usize) -> (Vec<f64>, Vec<f64>) {
     (smooth, vec![slope_per_sample; n])
 }
 
-/// Gauss-Jordan inverse of a small symmetric positive definite matrix.
-fn invert(m: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    let n = m.len();
-    let mut a: Vec<Vec<f64>> = m
-        .iter()
-        .enumerate()
-        .map(|(i, row)| {
-            let mut r = row.clone();
-            r.extend((0..n).map(|j| if i == j { 1.0 } else { 0.0 }));
-            r
-        })
-        .collect();
-    for col in 0..n {
-        let pivot = (col..n)
-            .max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))
-            .unwrap_or(col);
-        a.swap(col, pivot);
-        let p = a[col][col];
-        if p.abs() < 1e-300 {
-            continue;
-        }
-        for v in a[col].iter_mut() {
-            *v /= p;
-        }
-        for r in 0..n {
-            if r != col {
-                let f = a[r][col];
-                if f != 0.0 {
-                    for c in 0..2 * n {
-                        a[r][c] -= f * a[col][c];
-                    }
-                }
-            }
-        }
-    }
-    a.into_iter().map(|r| r[n..].to_vec()).collect()
-}
 
 /// Fills gaps of one channel by linear interpolation between the nearest present samples (held
 /// constant before the first and after the last). `None` when no sample is present.

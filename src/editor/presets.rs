@@ -51,13 +51,16 @@ pub fn barycentric(point: [f64; 2], corners: [[f64; 2]; 3]) -> [f64; 3] {
     let [a, b, c] = corners;
     let v0 = [b[0] - a[0], b[1] - a[1]];
     let v1 = [c[0] - a[0], c[1] - a[1]];
-    let v2 = [point[0] - a[0], point[1] - a[1]];
-    let det = v0[0] * v1[1] - v1[0] * v0[1];
-    if det.abs() < 1e-12 || !point.iter().all(|x| x.is_finite()) {
+    let v2 = nalgebra::Vector2::new(point[0] - a[0], point[1] - a[1]);
+    // point − a = wb (b − a) + wc (c − a).
+    let edges = nalgebra::Matrix2::new(v0[0], v1[0], v0[1], v1[1]);
+    if edges.determinant().abs() < 1e-12 || !point.iter().all(|x| x.is_finite()) {
         return [1.0 / 3.0; 3];
     }
-    let wb = (v2[0] * v1[1] - v1[0] * v2[1]) / det;
-    let wc = (v0[0] * v2[1] - v2[0] * v0[1]) / det;
+    let Some(wbc) = edges.lu().solve(&v2) else {
+        return [1.0 / 3.0; 3];
+    };
+    let (wb, wc) = (wbc[0], wbc[1]);
     let w = [1.0 - wb - wc, wb, wc];
     if w.iter().all(|&x| x >= 0.0) {
         return w;

@@ -362,9 +362,8 @@ fn solve_on(normal: &Normal, free: &[usize]) -> Option<Vec<f64>> {
     for k in 0..g {
         rhs[f + k] = 1.0;
     }
-    let mut solution = rhs;
-    let solved = crate::dense_solve::solve_in_place(&mut m, &mut solution, 1e-300);
-    if !solved || solution.iter().any(|v| !v.is_finite()) {
+    let solution = crate::linalg::solve(&m, &rhs, 1e-300)?;
+    if solution.iter().any(|v| !v.is_finite()) {
         return None;
     }
     let mut x = vec![0.0; n];

@@ -9,7 +9,7 @@
 
 use glam::DVec3;
 
-use crate::robot::mapping::principal_components;
+use crate::linalg::principal_components;
 
 /// How far the pen is lifted off the page while it is up, as a fraction of the writing's
 /// spread (the RMS distance of the pen-down positions from their mean). On the UNIPEN words

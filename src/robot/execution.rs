@@ -46,8 +46,8 @@ fn elbow_normal_and_jacobian(arm: &Arm, q: &Joints, problem: &StepProblem) -> (D
 }
 
 /// Solves `m x = rhs` for a small dense system (pivots below 1e-14: singular).
-fn solve<const N: usize>(mut m: [[f64; N]; N], mut rhs: [f64; N]) -> Option<[f64; N]> {
-    crate::dense_solve::solve_in_place(m.as_flattened_mut(), &mut rhs, 1e-14).then_some(rhs)
+fn solve<const N: usize>(m: [[f64; N]; N], rhs: [f64; N]) -> Option<[f64; N]> {
+    crate::linalg::solve_fixed(&m, &rhs, 1e-14)
 }
 
 /// One constrained Gauss-Newton step from `q` (joints in `frozen` held).

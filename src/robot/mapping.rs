@@ -133,83 +133,12 @@ pub fn map_path(
     Ok((mapping, target))
 }
 
-/// The mean of `points` and the principal components of their spread about it (eq. 11): the
-/// eigenvalues of their covariance in decreasing order, with its unit eigenvectors. The
-/// eigenvalues sum to the mean squared distance from the mean; the last eigenvector is the
-/// normal of the plane the points lie closest to. All zero for no points.
-pub fn principal_components(points: &[DVec3]) -> (DVec3, [f64; 3], [DVec3; 3]) {
-    let n = points.len().max(1) as f64;
-    let mean = points.iter().copied().sum::<DVec3>() / n;
-    let mut cov = [[0.0f64; 3]; 3];
-    for p in points {
-        let a = (*p - mean).to_array();
-        for r in 0..3 {
-            for c in 0..3 {
-                cov[r][c] += a[r] * a[c] / n;
-            }
-        }
-    }
-    let (values, vectors) = symmetric_eigen(cov);
-    (mean, values, vectors)
-}
-
-/// Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations; eigenvalues in
-/// decreasing order with their unit eigenvectors.
-pub fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [DVec3; 3]) {
-    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    for _ in 0..50 {
-        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
-        if off < 1e-30 {
-            break;
-        }
-        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
-            if a[p][q].abs() < 1e-300 {
-                continue;
-            }
-            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-            let t = if theta == 0.0 { 1.0 } else { t };
-            let c = 1.0 / (t * t + 1.0).sqrt();
-            let s = t * c;
-            for k in 0..3 {
-                let (akp, akq) = (a[k][p], a[k][q]);
-                a[k][p] = c * akp - s * akq;
-                a[k][q] = s * akp + c * akq;
-            }
-            for k in 0..3 {
-                let (apk, aqk) = (a[p][k], a[q][k]);
-                a[p][k] = c * apk - s * aqk;
-                a[q][k] = s * apk + c * aqk;
-            }
-            for row in v.iter_mut() {
-                let (vp, vq) = (row[p], row[q]);
-                row[p] = c * vp - s * vq;
-                row[q] = s * vp + c * vq;
-            }
-        }
-    }
-    let mut order = [0usize, 1, 2];
-    order.sort_by(|&x, &y| a[y][y].total_cmp(&a[x][x]));
-    let values = order.map(|k| a[k][k]);
-    let vectors = order.map(|k| DVec3::new(v[0][k], v[1][k], v[2][k]).normalize());
-    (values, vectors)
-}
+/// Principal components and the eigen-decomposition behind them live in [`crate::linalg`].
+pub use crate::linalg::{principal_components, symmetric_eigen};
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn eigen_of_a_known_matrix() {
-        let (values, vectors) =
-            symmetric_eigen([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 5.0]]);
-        assert!(
-            (values[0] - 5.0).abs() < 1e-12
-                && (values[1] - 3.0).abs() < 1e-12
-                && (values[2] - 1.0).abs() < 1e-12
-        );
-        assert!((vectors[1].dot(DVec3::new(1.0, 1.0, 0.0).normalize()).abs() - 1.0).abs() < 1e-12);
-    }
 
     #[test]
     fn a_path_keeps_its_shape_fits_the_area_and_starts_at_p() {
