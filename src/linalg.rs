@@ -3,28 +3,45 @@
 //! point cloud (the page of eq. 11 and of handwriting's κ frame).
 
 use glam::DVec3;
-use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Matrix3, OMatrix, OVector, SymmetricEigen};
 
-/// Solves `m x = rhs` for an `n × n` row-major `m` (`n = rhs.len()`) by LU decomposition with
-/// partial pivoting; `None` when the matrix is not `n × n` or a pivot is smaller than `tiny` in
-/// magnitude (singular for the caller's scale).
-pub(crate) fn solve(m: &[f64], rhs: &[f64], tiny: f64) -> Option<Vec<f64>> {
-    let n = rhs.len();
-    if m.len() != n * n {
+/// Solves the equality-constrained least-squares step `min ½ xᵀ H x − cᵀ x` subject to
+/// `A x = b`, i.e. the KKT system `[H Aᵀ; A 0] [x; ν] = [c; b]`, for a symmetric positive
+/// definite `H`: by the Cholesky factors of `H` and of the Schur complement `S = A H⁻¹ Aᵀ`
+/// (`S ν = A H⁻¹ c − b`, `x = H⁻¹ (c − Aᵀ ν)`). `None` when `H` is not positive definite, or `S`
+/// is singular for its scale: a Cholesky pivot of `S` squared below `tiny` times the largest.
+pub(crate) fn solve_kkt<N, M>(
+    h: OMatrix<f64, N, N>,
+    a: &OMatrix<f64, M, N>,
+    c: &OVector<f64, N>,
+    b: &OVector<f64, M>,
+    tiny: f64,
+) -> Option<OVector<f64, N>>
+where
+    N: Dim,
+    M: Dim,
+    DefaultAllocator: Allocator<N, N>
+        + Allocator<M, N>
+        + Allocator<N, M>
+        + Allocator<M, M>
+        + Allocator<N>
+        + Allocator<M>,
+{
+    // H = L Lᵀ; W = L⁻¹ Aᵀ gives S = Wᵀ W, and y = L⁻¹ c gives A H⁻¹ c = Wᵀ y.
+    let h = h.cholesky()?;
+    let l = h.l_dirty();
+    let w = l.solve_lower_triangular(&a.transpose())?;
+    let y = l.solve_lower_triangular(c)?;
+    let s = (w.transpose() * &w).cholesky()?;
+    let pivots = s.l_dirty().diagonal();
+    let largest = pivots.iter().fold(0.0f64, |m, p| m.max(p * p));
+    if pivots.iter().any(|p| p.is_nan() || p * p < tiny * largest) {
         return None;
     }
-    let lu = DMatrix::from_row_slice(n, n, m).lu();
-    if lu.u().diagonal().iter().any(|p| p.is_nan() || p.abs() < tiny) {
-        return None;
-    }
-    lu.solve(&DVector::from_column_slice(rhs))
-        .map(|x| x.as_slice().to_vec())
-}
-
-/// [`solve`] for a fixed-size system.
-pub(crate) fn solve_fixed<const N: usize>(m: &[[f64; N]; N], rhs: &[f64; N], tiny: f64) -> Option<[f64; N]> {
-    let x = solve(m.as_flattened(), rhs, tiny)?;
-    x.try_into().ok()
+    let nu = s.solve(&(w.transpose() * &y - b));
+    // x = H⁻¹ (c − Aᵀ ν) = L⁻ᵀ (y − W ν).
+    l.tr_solve_lower_triangular(&(y - w * nu))
 }
 
 /// Eigen-decomposition of a symmetric 3x3 matrix (nalgebra's symmetric QR iteration):
@@ -70,18 +87,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn solves_a_system_that_needs_pivoting_and_refuses_a_singular_one() {
-        let m = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
-        let x = solve(&m, &[4.0, 2.0, 5.0], 1e-14).unwrap();
-        // x = (1, 1, 2)
-        for (x, e) in x.iter().zip([1.0, 1.0, 2.0]) {
-            assert!((x - e).abs() < 1e-12, "{x}");
-        }
-        assert!(solve(&[1.0, 2.0, 2.0, 4.0], &[1.0, 2.0], 1e-14).is_none());
-        assert!(solve(&[1.0, 2.0, 2.0], &[1.0, 2.0], 1e-14).is_none());
-        let fixed = solve_fixed(&[[2.0, 0.0], [0.0, 4.0]], &[2.0, 2.0], 1e-14).unwrap();
-        assert_eq!(fixed, [1.0, 0.5]);
-        assert!(solve(&[f64::NAN, 0.0, 0.0, 1.0], &[1.0, 1.0], 1e-14).is_none());
+    fn kkt_solutions_satisfy_the_constraints_and_stationarity() {
+        use nalgebra::{DMatrix, DVector, Matrix2x3, Matrix3, Vector2, Vector3};
+        // min ½ xᵀ H x − cᵀ x  s.t.  x0 + x1 + x2 = 1, x0 − x2 = 0.2.
+        let h = Matrix3::new(4.0, 1.0, 0.0, 1.0, 3.0, 0.5, 0.0, 0.5, 2.0);
+        let a = Matrix2x3::new(1.0, 1.0, 1.0, 1.0, 0.0, -1.0);
+        let (c, b) = (Vector3::new(1.0, -2.0, 0.5), Vector2::new(1.0, 0.2));
+        let x = solve_kkt(h, &a, &c, &b, 1e-14).unwrap();
+        assert!((a * x - b).norm() < 1e-12);
+        // H x − c lies in the row space of A: it is Aᵀ ν for the ν least squares gives.
+        let g = h * x - c;
+        let nu = (a * a.transpose()).cholesky().unwrap().solve(&(a * g));
+        assert!((g - a.transpose() * nu).norm() < 1e-12);
+        // The same through dynamic sizes.
+        let xd = solve_kkt(
+            DMatrix::from_fn(3, 3, |r, k| h[(r, k)]),
+            &DMatrix::from_fn(2, 3, |r, k| a[(r, k)]),
+            &DVector::from_column_slice(c.as_slice()),
+            &DVector::from_column_slice(b.as_slice()),
+            1e-14,
+        )
+        .unwrap();
+        assert!((xd[0] - x[0]).abs() + (xd[1] - x[1]).abs() + (xd[2] - x[2]).abs() < 1e-12);
+        // Dependent constraints, and an H that is not positive definite.
+        let twice = Matrix2x3::new(1.0, 1.0, 1.0, 2.0, 2.0, 2.0);
+        assert!(solve_kkt(h, &twice, &c, &b, 1e-14).is_none());
+        assert!(solve_kkt(-h, &a, &c, &b, 1e-14).is_none());
     }
 
     #[test]

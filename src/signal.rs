@@ -79,7 +79,10 @@ impl SavGol {
         let inv = ata
             .cholesky()
             .map(|c| c.inverse())
-            .ok_or(SignalError::IllConditioned { order: params.order, len })?;
+            .ok_or(SignalError::IllConditioned {
+                order: params.order,
+                len,
+            })?;
         // pinv[r][k]: coefficient r's weight on sample k.
         let pinv: Vec<Vec<f64>> = (0..terms)
             .map(|r| {
@@ -166,7 +169,6 @@ fn short_signal(signal: &[f64], _half: usize) -> (Vec<f64>, Vec<f64>) {
     // Per sample here; callers scale by fps.
     (smooth, vec![slope_per_sample; n])
 }
-
 
 /// Fills gaps of one channel by linear interpolation between the nearest present samples (held
 /// constant before the first and after the last). `None` when no sample is present.

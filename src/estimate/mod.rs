@@ -340,29 +340,22 @@ fn displacement_columns(model: &HierarchicalModel, l: usize, scale: f64) -> Vec<
 /// against prototypes whose fields coincide. Every group needs a free variable.
 fn solve_on(normal: &Normal, free: &[usize]) -> Option<Vec<f64>> {
     let n = normal.len();
-    let f = free.len();
-    let g = normal.groups.len();
     let scale = (0..n).map(|i| normal.gram[i * n + i]).sum::<f64>() / n.max(1) as f64;
     let ridge = 1e-10 * scale.max(f64::MIN_POSITIVE);
-    let size = f + g;
-    let mut m = vec![0.0; size * size];
-    let mut rhs = vec![0.0; size];
-    for (a, &i) in free.iter().enumerate() {
-        for (b, &j) in free.iter().enumerate() {
-            m[a * size + b] = normal.gram[i * n + j] + if a == b { ridge } else { 0.0 };
+    let (f, g) = (free.len(), normal.groups.len());
+    let gram = nalgebra::DMatrix::from_fn(f, f, |a, b| {
+        normal.gram[free[a] * n + free[b]] + if a == b { ridge } else { 0.0 }
+    });
+    let groups = nalgebra::DMatrix::from_fn(g, f, |k, a| {
+        if normal.groups[k].contains(&free[a]) {
+            1.0
+        } else {
+            0.0
         }
-        rhs[a] = normal.h[i];
-        for (k, group) in normal.groups.iter().enumerate() {
-            if group.contains(&i) {
-                m[a * size + f + k] = 1.0;
-                m[(f + k) * size + a] = 1.0;
-            }
-        }
-    }
-    for k in 0..g {
-        rhs[f + k] = 1.0;
-    }
-    let solution = crate::linalg::solve(&m, &rhs, 1e-300)?;
+    });
+    let h = nalgebra::DVector::from_fn(f, |a, _| normal.h[free[a]]);
+    let ones = nalgebra::DVector::from_element(g, 1.0);
+    let solution = crate::linalg::solve_kkt(gram, &groups, &h, &ones, 1e-300)?;
     if solution.iter().any(|v| !v.is_finite()) {
         return None;
     }

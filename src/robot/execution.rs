@@ -45,11 +45,6 @@ fn elbow_normal_and_jacobian(arm: &Arm, q: &Joints, problem: &StepProblem) -> (D
     (e, cols)
 }
 
-/// Solves `m x = rhs` for a small dense system (pivots below 1e-14: singular).
-fn solve<const N: usize>(m: [[f64; N]; N], rhs: [f64; N]) -> Option<[f64; N]> {
-    crate::linalg::solve_fixed(&m, &rhs, 1e-14)
-}
-
 /// One constrained Gauss-Newton step from `q` (joints in `frozen` held).
 fn kkt_step(
     arm: &Arm,
@@ -61,35 +56,35 @@ fn kkt_step(
     let (cols, pe) = arm.position_jacobian(q);
     let (e_r, je) = elbow_normal_and_jacobian(arm, q, problem);
     let residual = e_r - problem.e_d;
-    // H = J_eᵀ J_e + α I, g = J_eᵀ (e_r − e_d) + α (q − q_prev), with J_e nonzero in columns 0, 1.
-    let mut kkt = [[0.0; JOINTS + 3]; JOINTS + 3];
-    let mut rhs = [0.0; JOINTS + 3];
+    // H = J_eᵀ J_e + α I, g = J_eᵀ (e_r − e_d) + α (q − q_prev), with J_e nonzero in columns 0, 1;
+    // the step minimises ½ Δqᵀ H Δq + gᵀ Δq with J Δq = target − p_e. A frozen joint's row of H
+    // is the identity's and its column of J zero: its step is 0.
+    let mut h = nalgebra::SMatrix::<f64, JOINTS, JOINTS>::zeros();
+    let mut minus_g = nalgebra::SVector::<f64, JOINTS>::zeros();
+    let mut jacobian = nalgebra::SMatrix::<f64, 3, JOINTS>::zeros();
     for i in 0..JOINTS {
         if frozen[i] {
-            kkt[i][i] = 1.0;
+            h[(i, i)] = 1.0;
             continue;
         }
-        kkt[i][i] = problem.alpha.max(1e-12);
+        h[(i, i)] = problem.alpha.max(1e-12);
         let mut g = problem.alpha * (q[i] - previous[i]);
         if i < 2 {
             for j in 0..2 {
                 if !frozen[j] {
-                    kkt[i][j] += je[i].dot(je[j]);
+                    h[(i, j)] += je[i].dot(je[j]);
                 }
             }
             g += je[i].dot(residual);
         }
-        rhs[i] = -g;
+        minus_g[i] = -g;
         for r in 0..3 {
-            kkt[i][JOINTS + r] = cols[i][r];
-            kkt[JOINTS + r][i] = cols[i][r];
+            jacobian[(r, i)] = cols[i][r];
         }
     }
     let error = problem.target - pe;
-    for r in 0..3 {
-        rhs[JOINTS + r] = error[r];
-    }
-    let x = solve(kkt, rhs)?;
+    let error = nalgebra::Vector3::new(error.x, error.y, error.z);
+    let x = crate::linalg::solve_kkt(h, &jacobian, &minus_g, &error, 1e-14)?;
     let mut out = *q;
     for i in 0..JOINTS {
         out[i] += x[i];
@@ -118,13 +113,15 @@ pub fn project(arm: &Arm, q: &mut Joints, target: DVec3, frozen: &[bool; JOINTS]
                 }
             }
         }
-        for (r, row) in jjt.iter_mut().enumerate() {
-            row[r] += 1e-12;
-        }
-        let Some(y) = solve(jjt, e.to_array()) else {
+        let jjt =
+            nalgebra::Matrix3::from_fn(|r, k| jjt[r][k]) + nalgebra::Matrix3::identity() * 1e-12;
+        let Some(y) = jjt
+            .cholesky()
+            .map(|c| c.solve(&nalgebra::Vector3::new(e.x, e.y, e.z)))
+        else {
             break;
         };
-        let y = DVec3::from_array(y);
+        let y = DVec3::new(y[0], y[1], y[2]);
         for (i, c) in cols.iter().enumerate() {
             if !frozen[i] {
                 q[i] = (q[i] + c.dot(y)).clamp(-limits[i], limits[i]);
