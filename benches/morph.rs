@@ -80,7 +80,7 @@ fn finish(c: &mut Criterion) {
     let built = Demo::Walking.prototypes().unwrap();
     let prototypes: Vec<Motion> = built.iter().map(|b| b.motion.clone()).collect();
     let cuts: Vec<Vec<(usize, usize)>> = built.iter().map(|b| b.cuts.clone()).collect();
-    let prepared = hstmm::align::prepare(prototypes, true);
+    let prepared = hstmm::align::prepare(prototypes, hstmm::align::AlignMode::Auto);
     let model =
         HierarchicalModel::build(&prepared.motions, &cuts, &HierarchyParams::default()).unwrap();
     let finishing = hstmm::finish::Finishing::build(&prepared, &model, true);

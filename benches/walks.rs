@@ -50,7 +50,7 @@ fn walks(c: &mut Criterion) {
     c.bench_function("two_10s_walks_opened_and_cycle_cut_morph", |b| {
         b.iter(|| {
             let cycled = Cycled::prepare(parse(&files), None, CycleChoice::Auto).unwrap();
-            let prepared = hstmm::align::prepare(cycled.motions, true);
+            let prepared = hstmm::align::prepare(cycled.motions, hstmm::align::AlignMode::Auto);
             let model = HierarchicalModel::build(&prepared.motions, &cycled.cuts, &params).unwrap();
             let order = cycled
                 .plan
@@ -74,7 +74,7 @@ fn walks(c: &mut Criterion) {
     // The live drag: the model stays, a weight changes.
     let cycled = Cycled::prepare(parse(&files), None, CycleChoice::Auto).unwrap();
     let plan = cycled.plan.clone().unwrap();
-    let prepared = hstmm::align::prepare(cycled.motions, true);
+    let prepared = hstmm::align::prepare(cycled.motions, hstmm::align::AlignMode::Auto);
     let model = HierarchicalModel::build(&prepared.motions, &cycled.cuts, &params).unwrap();
     let finishing =
         Finishing::build(&prepared, &model, true).with_lead_crop(hstmm::cycles::LeadCrop {
@@ -108,7 +108,7 @@ fn whole(c: &mut Criterion) {
         .iter()
         .map(|m| vec![(0, m.frame_count() - 1)])
         .collect();
-    let prepared = hstmm::align::prepare(protos, true);
+    let prepared = hstmm::align::prepare(protos, hstmm::align::AlignMode::Auto);
     let model =
         HierarchicalModel::build(&prepared.motions, &cuts, &HierarchyParams::default()).unwrap();
     let finishing = Finishing::build(&prepared, &model, true);

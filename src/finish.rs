@@ -23,6 +23,8 @@ pub struct Finishing {
     pub contacts: Result<ContactModel, ContactsOff>,
     /// How the prototypes were aligned.
     pub alignment: Alignment,
+    /// Why they were aligned or not.
+    pub alignment_reason: crate::align::AlignReason,
     /// The marker figure's rigid edges, kept rigid when asked ([`Self::with_rigid_edges`]).
     pub rigid_edges: Option<RigidEdges>,
     /// For prototypes completed to whole lead-in and lead-out cycles: how the result is cut
@@ -67,6 +69,7 @@ impl Finishing {
                 Err(ContactsOff::Asked)
             },
             alignment: prepared.alignment.clone(),
+            alignment_reason: prepared.decision.reason.clone(),
             rigid_edges: None,
             lead_crop: None,
         }

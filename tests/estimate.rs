@@ -378,7 +378,7 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     let prototypes: Vec<Motion> = STYLES.iter().map(|s| walk(s, 1)).collect();
     let cycled = Cycled::prepare(prototypes.clone(), None, CycleChoice::Auto).unwrap();
     let plan = cycled.plan.clone().expect("the first takes are cyclic");
-    let prepared = hstmm::align::prepare(cycled.motions.clone(), true);
+    let prepared = hstmm::align::prepare(cycled.motions.clone(), hstmm::align::AlignMode::Auto);
     let params = HierarchyParams::default();
     let model = HierarchicalModel::build(&prepared.motions, &cycled.cuts, &params).unwrap();
     let options = EstimateParams {

@@ -398,7 +398,7 @@ fn rigid_edges_of_a_marker_figure_stay_rigid() {
     let built = hstmm::demo::Demo::Walking.prototypes().unwrap();
     let prototypes: Vec<Motion> = built.iter().map(|b| b.motion.clone()).collect();
     let cuts: Vec<Vec<(usize, usize)>> = built.iter().map(|b| b.cuts.clone()).collect();
-    let prepared = hstmm::align::prepare(prototypes.clone(), true);
+    let prepared = hstmm::align::prepare(prototypes.clone(), hstmm::align::AlignMode::Auto);
     let model =
         HierarchicalModel::build(&prepared.motions, &cuts, &HierarchyParams::default()).unwrap();
     let finishing = Finishing::build(&prepared, &model, true).with_rigid_edges(&prepared);

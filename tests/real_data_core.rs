@@ -354,7 +354,21 @@ fn walks_in_other_directions_morph_aligned() {
         let mean_path = (paths[0] + paths[1]) / 2.0;
         let mean_width = (width(&protos[0]) + width(&protos[1])) / 2.0;
         let morph = |align: bool, w: &[f64]| {
-            let prepared = prepare(protos.clone(), align);
+            use hstmm::align::AlignMode;
+            let prepared = prepare(
+                protos.clone(),
+                if align {
+                    AlignMode::Auto
+                } else {
+                    AlignMode::Off
+                },
+            );
+            assert_eq!(
+                prepared.alignment.is_aligned(),
+                align,
+                "{:?}",
+                prepared.decision
+            );
             let model =
                 HierarchicalModel::build(&prepared.motions, &cuts, &HierarchyParams::default())
                     .unwrap();

@@ -59,7 +59,7 @@ fn morph(
     contacts: bool,
 ) -> Finished {
     let (protos, cuts) = to_common_rate(protos, cuts).unwrap();
-    let prepared = prepare(protos, true);
+    let prepared = prepare(protos, hstmm::align::AlignMode::Auto);
     let model =
         HierarchicalModel::build(&prepared.motions, &cuts, &HierarchyParams::default()).unwrap();
     let order: Vec<usize> = (0..model.primitives.len()).collect();
@@ -213,7 +213,13 @@ fn default_morph(protos: &[Motion], weights: &[f64], contacts: bool) -> Finished
     use hstmm::cycles::{CycleChoice, Cycled};
     let cycled = Cycled::prepare(protos.to_vec(), None, CycleChoice::Auto).unwrap();
     assert!(cycled.plan.is_some(), "{:?}", cycled.note);
-    let prepared = prepare(cycled.motions.clone(), true);
+    let prepared = prepare(cycled.motions.clone(), hstmm::align::AlignMode::Auto);
+    // Walks are bodies that travel: aligned frame by frame.
+    assert!(
+        matches!(prepared.alignment, hstmm::align::Alignment::Frames(_)),
+        "{:?}",
+        prepared.decision
+    );
     let model =
         HierarchicalModel::build(&prepared.motions, &cycled.cuts, &HierarchyParams::default())
             .unwrap();

@@ -92,7 +92,7 @@ fn a_walk_turn_and_walk_on_morphs_primitive_by_primitive() {
             vec![(0, mid), (mid, n)]
         })
         .collect();
-    let prepared = prepare(protos.clone(), true);
+    let prepared = prepare(protos.clone(), hstmm::align::AlignMode::Auto);
     assert!(matches!(
         prepared.alignment,
         hstmm::align::Alignment::Frames(_)

@@ -135,7 +135,8 @@ def morph(
 
     Returns the command's JSON summary (frames, boundaries, quality, ...) with `"motion"`: the
     result as a `Motion`. `out` also writes it (.trc, .csv, .bvh, .gltf, .glb). Other options as
-    on the command line: `no_align=True`, `contacts="off"`, `cycles="off"`, `rigid_edges=True`,
+    on the command line: `align=True` or `no_align=True` (by default only bodies that travel are
+    aligned; the summary's `alignment_reason` says why), `contacts="off"`, `cycles="off"`, `rigid_edges=True`,
     `start="0,0,90"`, ...
     """
     inputs = _Inputs()

@@ -32,21 +32,29 @@ fn mirrored(name: &str) -> Option<String> {
 /// The (left, right) point pair a heading is taken from: hips (by the names of hip joints,
 /// thighs and pelvis markers), else shoulders.
 pub fn side_pair(m: &Motion) -> Option<(usize, usize)> {
-    const HIPS: [&str; 6] = ["upleg", "upperleg", "hip", "asi", "thigh", "femur"];
     const SHOULDERS: [&str; 4] = ["shoulder", "sho", "upperarm", "clavicle"];
+    hip_pair(m).or_else(|| pair_with(m, &SHOULDERS))
+}
+
+/// The (left, right) pair of hip joints, thighs or pelvis markers (`LeftUpLeg`, `LASI`), by
+/// name: with it a marker set has a pelvis even when no point is called one.
+pub fn hip_pair(m: &Motion) -> Option<(usize, usize)> {
+    const HIPS: [&str; 6] = ["upleg", "upperleg", "hip", "asi", "thigh", "femur"];
+    pair_with(m, &HIPS)
+}
+
+/// The first left point whose name holds one of `words` and whose mirrored name is present.
+fn pair_with(m: &Motion, words: &[&str]) -> Option<(usize, usize)> {
     let names = m.point_names();
-    let pair_with = |words: &[&str]| {
-        names.iter().enumerate().find_map(|(l, name)| {
-            let lower = name.to_ascii_lowercase();
-            if !words.iter().any(|w| lower.contains(w)) {
-                return None;
-            }
-            let right = mirrored(name)?;
-            let r = names.iter().position(|n| *n == right)?;
-            (r != l).then_some((l, r))
-        })
-    };
-    pair_with(&HIPS).or_else(|| pair_with(&SHOULDERS))
+    names.iter().enumerate().find_map(|(l, name)| {
+        let lower = name.to_ascii_lowercase();
+        if !words.iter().any(|w| lower.contains(w)) {
+            return None;
+        }
+        let right = mirrored(name)?;
+        let r = names.iter().position(|n| *n == right)?;
+        (r != l).then_some((l, r))
+    })
 }
 
 /// The body's heading in every frame (radians, counter-clockwise seen from above, of the

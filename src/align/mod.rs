@@ -8,6 +8,9 @@
 //! opposite or perpendicular directions then blend like walks in one direction, instead of
 //! averaging into a figure that stays in place with its shoulders squeezed together.
 //!
+//! Only bodies that travel are aligned by default ([`decide`]): arms, hands, pens and marker
+//! sets without a body are morphed where they were recorded.
+//!
 //! The root is the hips or pelvis by name, else the points' centroid. A root that hardly
 //! travels (less than a fifth of the figure's height) gives no direction: only the translation
 //! is fitted. Skeletons are moved with their root joints, so bones stay rigid.
@@ -17,10 +20,14 @@ use serde::Serialize;
 
 use crate::motion::{Motion, UpAxis};
 
+mod decision;
 mod heading;
 mod track;
 
-pub use heading::{has_heading, heading_track, side_pair, wrap};
+pub use decision::{
+    decide, root_extent_m, AlignDecision, AlignMode, AlignReason, MIN_TRAVEL_HEIGHTS,
+};
+pub use heading::{has_heading, heading_track, hip_pair, side_pair, wrap};
 pub use track::{frame_track, prepare, Alignment, Prepared};
 
 /// Samples of a root path the fit compares (by normalised time).

@@ -9,16 +9,19 @@
 //! the boundaries.
 //!
 //! Bodies without a left/right pair to take a heading from are aligned once per take
-//! ([`super::placements`]); pen data is never aligned.
+//! ([`super::placements`]); whether anything is aligned at all is [`super::decide`]'s choice.
 
-use super::{blended, pelvis, placed, placed_frames, placements, root_at, Placement};
+use super::{
+    blended, decide, pelvis, placed, placed_frames, placements, root_at, AlignDecision, AlignMode,
+    Placement,
+};
 use crate::hierarchy::FrameSource;
 use crate::motion::Motion;
 
 /// How the prototypes were aligned.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Alignment {
-    /// Morphed where they were recorded (pen data, `--no-align`).
+    /// Morphed where they were recorded (no body that travels, pen data, `--no-align`).
     None,
     /// One placement per prototype (world from aligned).
     Whole(Vec<Placement>),
@@ -32,6 +35,8 @@ pub struct Prepared {
     pub world: Vec<Motion>,
     pub motions: Vec<Motion>,
     pub alignment: Alignment,
+    /// Why it was aligned or not.
+    pub decision: AlignDecision,
 }
 
 /// Each frame's world_from_local of `m`: its root on the floor and the way it faces; `None`
@@ -103,16 +108,17 @@ fn turned_by(track: Vec<Placement>, offset_rad: f64) -> Vec<Placement> {
         .collect()
 }
 
-/// The prototypes as the morph sees them: with `align`, bodies in their frame-by-frame local
-/// frames (or, without a heading, aligned once to the first prototype); pen data (every
-/// prototype has a pen state) is never aligned.
-pub fn prepare(prototypes: Vec<Motion>, align: bool) -> Prepared {
-    let writing = prototypes.iter().all(|m| m.pen_down().is_some());
-    if !align || writing || prototypes.len() < 2 {
+/// The prototypes as the morph sees them: when [`decide`] says so for `mode` (bodies that
+/// travel, by default), bodies in their frame-by-frame local frames (or, without a heading,
+/// aligned once to the first prototype); else as recorded.
+pub fn prepare(prototypes: Vec<Motion>, mode: AlignMode) -> Prepared {
+    let decision = decide(&prototypes, mode);
+    if !decision.align {
         return Prepared {
             motions: prototypes.clone(),
             world: prototypes,
             alignment: Alignment::None,
+            decision,
         };
     }
     let tracks: Option<Vec<Vec<Placement>>> = prototypes.iter().map(frame_track).collect();
@@ -143,6 +149,7 @@ pub fn prepare(prototypes: Vec<Motion>, align: bool) -> Prepared {
         world: prototypes,
         motions,
         alignment,
+        decision,
     }
 }
 

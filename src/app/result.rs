@@ -46,6 +46,15 @@ pub struct MorphState {
     pub low_feet: Option<crate::quality::low_feet::LowFeetVsPrototypes>,
 }
 
+impl MorphState {
+    /// Whether the current model's prototypes were aligned, and why, naming prototypes by
+    /// `names` (`None` before a model is built).
+    pub fn alignment_reason(&self, names: &[String]) -> Option<String> {
+        let (_, built) = self.model.as_ref()?;
+        Some(built.finishing.alignment_reason.describe(names))
+    }
+}
+
 /// Models kept for undo besides the current one.
 const MODEL_CACHE: usize = 3;
 
@@ -70,7 +79,7 @@ pub struct ModelKey {
     prototypes: Vec<(PrototypeKey, Vec<(usize, usize)>)>,
     frames: Vec<usize>,
     lambda_bits: u64,
-    align: bool,
+    align: crate::align::AlignMode,
     contacts: bool,
     rigid_edges: bool,
     /// Laid out in cycles: the prototypes' lead-in and lead-out are completed (`crate::cycles`).

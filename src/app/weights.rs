@@ -62,18 +62,8 @@ impl WeightsState {
         if let Some(c) = lambda_row(ui, view) {
             command = Some(c);
         }
-        let mut align = view.project.align;
-        if ui
-            .checkbox(&mut align, "align prototypes")
-            .on_hover_text(
-                "Morph bodies in one frame: each prototype turned about the vertical and shifted \
-                 so that its root path fits the first one's, the result placed where the \
-                 weighted prototypes start. Off: morph them where they were recorded. Pen data \
-                 is never aligned",
-            )
-            .changed()
-        {
-            command = Some((Command::SetAlign(align), None));
+        if let Some(c) = align_row(ui, view) {
+            command = Some(c);
         }
         let mut contacts = view.project.contacts;
         if ui
@@ -400,5 +390,51 @@ fn guard_warnings(ui: &mut egui::Ui, view: &PanelView) {
             ),
         )
         .on_hover_text("The time-monotonicity guard fired (yellow on the result track)");
+    }
+}
+
+/// Whether prototypes are aligned (auto, always, never), and what was done and why.
+fn align_row(ui: &mut egui::Ui, view: &PanelView) -> Option<(Command, Option<u64>)> {
+    use crate::align::AlignMode;
+    let mut mode = view.project.align;
+    ui.horizontal(|ui| {
+        ui.label("align prototypes");
+        egui::ComboBox::from_id_salt("align mode")
+            .selected_text(align_mode_label(mode))
+            .show_ui(ui, |ui| {
+                for m in AlignMode::ALL {
+                    ui.selectable_value(&mut mode, m, align_mode_label(m));
+                }
+            })
+            .response
+            .on_hover_text(
+                "Aligned, each prototype is morphed in the frame of its root on the floor and \
+                 its heading, frame by frame, and the result walks on from where the weighted \
+                 prototypes start. Auto aligns bodies that travel (hips or pelvis, a left/right \
+                 pair, a root crossing at least the figure's height of floor); arms, hands, pens \
+                 and marker sets without a body stay where they were recorded",
+            );
+    });
+    let names: Vec<String> = view
+        .project
+        .prototypes
+        .iter()
+        .map(|e| {
+            std::path::Path::new(&e.path)
+                .file_name()
+                .map_or_else(|| e.path.clone(), |n| n.to_string_lossy().into_owned())
+        })
+        .collect();
+    if let Some(reason) = view.morph.alignment_reason(&names) {
+        ui.weak(reason);
+    }
+    (mode != view.project.align).then_some((Command::SetAlign(mode), None))
+}
+
+fn align_mode_label(mode: crate::align::AlignMode) -> &'static str {
+    match mode {
+        crate::align::AlignMode::Auto => "auto: bodies that travel",
+        crate::align::AlignMode::On => "always",
+        crate::align::AlignMode::Off => "never",
     }
 }

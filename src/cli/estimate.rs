@@ -389,7 +389,7 @@ pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
     };
     let (model, cycled) = match cycled {
         Some((plan, c)) => {
-            let prepared = crate::align::prepare(c.motions, true);
+            let prepared = crate::align::prepare(c.motions, crate::align::AlignMode::Auto);
             let model = HierarchicalModel::build(&prepared.motions, &c.cuts, &params)
                 .map_err(|e| e.to_string())?;
             (model, Some((plan, prepared)))

@@ -45,11 +45,16 @@ pub struct MorphArgs {
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
-    /// Morph the prototypes where they were recorded (for motions whose absolute placement
-    /// matters). By default bodies are aligned first (their root paths fitted to the first
-    /// prototype's by a turn about the vertical and a shift) and pen data is not.
-    #[arg(long)]
+    /// Morph the prototypes where they were recorded. By default only bodies that travel (a
+    /// root or pelvis, a left/right pair, a root crossing at least the figure's height of
+    /// floor) are aligned: turned about the vertical and shifted, frame by frame, into the
+    /// frame of their root and heading; arms, hands, pens and marker sets without a body are
+    /// not.
+    #[arg(long, conflicts_with = "align")]
     no_align: bool,
+    /// Align the prototypes whatever they are (see --no-align).
+    #[arg(long)]
+    align: bool,
     /// Where the result starts: "x,z,heading_deg" (its root at x, z metres, travelling at
     /// heading_deg counter-clockwise from +x seen from above). Default: the weighted
     /// prototypes' own start.
@@ -141,6 +146,11 @@ struct Summary {
     /// How: "per frame" (each frame in the frame of its root and heading), "per take" (one
     /// placement per prototype: bodies without a left/right pair to face by) or "none".
     alignment: &'static str,
+    /// Why: "aligned: bodies that travel (...)", "morphed where recorded: ... has no hips or
+    /// pelvis (not a body)", ...
+    alignment_reason: String,
+    /// What was asked: "auto" (bodies that travel), "on" (--align) or "off" (--no-align).
+    align_mode: &'static str,
     /// Per take: each prototype's placement relative to the first (world from aligned).
     placements: Option<Vec<align::Placement>>,
     /// Where the result starts (world from its first local frame).
@@ -186,7 +196,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         );
     }
     // Whole takes of walks and runs are cut into cycles (unless --cycles off, --cuts or
-    // --order); bodies are morphed aligned, pen data where it was written.
+    // --order); bodies that travel are morphed aligned, everything else where it was recorded.
     let choice = if args.order.is_some() && args.cuts.is_empty() {
         CycleChoice::Off
     } else {
@@ -194,7 +204,12 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     };
     let given = (!args.cuts.is_empty()).then_some(cuts);
     let cycled = Cycled::prepare(prototypes.clone(), given, choice).map_err(|e| e.to_string())?;
-    let prepared = align::prepare(cycled.motions.clone(), !args.no_align);
+    let align_mode = match (args.align, args.no_align) {
+        (true, _) => align::AlignMode::On,
+        (_, true) => align::AlignMode::Off,
+        _ => align::AlignMode::Auto,
+    };
+    let prepared = align::prepare(cycled.motions.clone(), align_mode);
     let mut params = HierarchyParams::default();
     if let Some(lambda) = args.lambda {
         params.correspondence.lambda = lambda;
@@ -285,6 +300,11 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             align::Alignment::Whole(_) => "per take",
             align::Alignment::Frames(_) => "per frame",
         },
+        alignment_reason: prepared
+            .decision
+            .reason
+            .describe(&prototype_names(&args.prototypes)),
+        align_mode: align_mode.name(),
         placements: match &prepared.alignment {
             align::Alignment::Whole(ps) => Some(ps.clone()),
             _ => None,
@@ -316,6 +336,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             summary.duration_s,
             summary.fps
         );
+        say!("{}", summary.alignment_reason);
         if let Some(note) = summary.contacts_note.as_ref().filter(|_| {
             matches!(
                 finishing.contacts,
@@ -329,4 +350,17 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// Each prototype's file name, for the messages that name one.
+fn prototype_names(paths: &[PathBuf]) -> Vec<String> {
+    paths
+        .iter()
+        .map(|p| {
+            p.file_name().map_or_else(
+                || p.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            )
+        })
+        .collect()
 }

@@ -62,7 +62,7 @@ pub enum Command {
     SetLambda(f64),
     SetAlpha(f64),
     /// Whether bodies are aligned before the morph.
-    SetAlign(bool),
+    SetAlign(crate::align::AlignMode),
     /// Whether the feet of bodies are planted during their contacts.
     SetContacts(bool),
     /// Whether a marker figure's rigid edges are kept rigid.

@@ -96,9 +96,10 @@ pub struct Project {
     pub lambda: f64,
     /// α of eq. 18.
     pub alpha: f64,
-    /// Bodies are aligned before the morph (`crate::align`); pen data never is.
-    #[serde(default = "yes")]
-    pub align: bool,
+    /// Whether prototypes are aligned before the morph (`crate::align::decide`: by default
+    /// bodies that travel are); projects that stored a flag read `true` as auto.
+    #[serde(default)]
+    pub align: crate::align::AlignMode,
     /// Feet of bodies are planted during their contacts (`crate::contacts`).
     #[serde(default = "yes")]
     pub contacts: bool,
@@ -220,7 +221,7 @@ impl Project {
             order,
             lambda: crate::correspondence::DEFAULT_LAMBDA,
             alpha: 0.1,
-            align: true,
+            align: crate::align::AlignMode::Auto,
             contacts: true,
             rigid_edges: false,
             cycles: crate::cycles::CycleChoice::Auto,
