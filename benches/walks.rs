@@ -47,30 +47,43 @@ fn walks(c: &mut Criterion) {
     };
     let params = HierarchyParams::default();
     let weights = vec![vec![0.5, 0.5]];
-    c.bench_function("two_10s_walks_opened_and_cycle_cut_morph", |b| {
-        b.iter(|| {
-            let cycled = Cycled::prepare(parse(&files), None, CycleChoice::Auto).unwrap();
-            let prepared = hstmm::align::prepare(cycled.motions, hstmm::align::AlignMode::Auto);
-            let model = HierarchicalModel::build(&prepared.motions, &cycled.cuts, &params).unwrap();
-            let order = cycled
-                .plan
-                .as_ref()
-                .map_or(vec![0], |p| p.order(p.default_count(&weights)));
-            let finishing = Finishing::build(&prepared, &model, true).with_lead_crop(
-                cycled
+    // Beside the default, the same with eq. 6 solved in one pass, without the smooth
+    // displacement field (the correspondence before issue 38), for the ratio in one run.
+    let mut one_pass = params;
+    one_pass.correspondence.displacement_passes = 0;
+    for (name, params) in [
+        ("two_10s_walks_opened_and_cycle_cut_morph", params),
+        (
+            "two_10s_walks_opened_and_cycle_cut_morph_without_displacement_field",
+            one_pass,
+        ),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                let cycled = Cycled::prepare(parse(&files), None, CycleChoice::Auto).unwrap();
+                let prepared = hstmm::align::prepare(cycled.motions, hstmm::align::AlignMode::Auto);
+                let model =
+                    HierarchicalModel::build(&prepared.motions, &cycled.cuts, &params).unwrap();
+                let order = cycled
                     .plan
-                    .map(|p| hstmm::cycles::LeadCrop {
-                        fractions: p.own_fractions(),
-                    })
-                    .unwrap(),
-            );
-            let s = model.synthesize(&weights, &order).unwrap();
-            finishing
-                .finish(&model, s, &weights, &order, &prepared.motions[0], None)
-                .map(|f| f.motion.frame_count())
-                .unwrap_or(0)
-        })
-    });
+                    .as_ref()
+                    .map_or(vec![0], |p| p.order(p.default_count(&weights)));
+                let finishing = Finishing::build(&prepared, &model, true).with_lead_crop(
+                    cycled
+                        .plan
+                        .map(|p| hstmm::cycles::LeadCrop {
+                            fractions: p.own_fractions(),
+                        })
+                        .unwrap(),
+                );
+                let s = model.synthesize(&weights, &order).unwrap();
+                finishing
+                    .finish(&model, s, &weights, &order, &prepared.motions[0], None)
+                    .map(|f| f.motion.frame_count())
+                    .unwrap_or(0)
+            })
+        });
+    }
     // The live drag: the model stays, a weight changes.
     let cycled = Cycled::prepare(parse(&files), None, CycleChoice::Auto).unwrap();
     let plan = cycled.plan.clone().unwrap();

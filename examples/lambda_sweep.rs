@@ -24,32 +24,43 @@ const LAMBDAS: [f64; 11] = [
     0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 100.0,
 ];
 
-fn params(lambda: f64) -> HierarchyParams {
+/// The settings of one column: λ and the displacement passes of eq. 6.
+#[derive(Clone, Copy)]
+struct Setting {
+    lambda: f64,
+    passes: usize,
+}
+
+fn params(setting: Setting) -> HierarchyParams {
     let mut p = HierarchyParams::default();
-    p.correspondence.lambda = lambda;
+    p.correspondence.lambda = setting.lambda;
+    p.correspondence.displacement_passes = setting.passes;
     p
 }
 
-fn morph(prototypes: &[Motion], lambda: f64, w: f64) -> Option<(Vec<f64>, usize)> {
+fn morph(prototypes: &[Motion], setting: Setting, w: f64) -> Option<(Vec<f64>, usize)> {
     let cuts: Vec<Vec<(usize, usize)>> = prototypes
         .iter()
         .map(|m| vec![(0, m.frame_count() - 1)])
         .collect();
     let (prototypes, cuts) = to_common_rate(prototypes, &cuts).ok()?;
-    let model = HierarchicalModel::build(&prototypes, &cuts, &params(lambda)).ok()?;
+    let model = HierarchicalModel::build(&prototypes, &cuts, &params(setting)).ok()?;
     let s = model.synthesize(&[vec![w, 1.0 - w]], &[0]).ok()?;
     Some((s.positions, s.frames))
 }
 
 /// Mean over seeds and w of the RMS error against the true in-between (% of range), and the
-/// largest.
-fn generated(lambda: f64) -> (f64, f64) {
+/// largest: the original generated pairs (`kind` None), or pairs of one kind of issue 38.
+fn generated(kind: Option<warped_pairs::Kind>, setting: Setting) -> (f64, f64) {
     let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0);
     for seed in 0..10 {
-        let pair = warped_pairs::pair(seed);
+        let pair = match kind {
+            None => warped_pairs::pair(seed),
+            Some(kind) => warped_pairs::pair_of(kind, seed),
+        };
         let motions = [pair[0].motion(100.0, 1.0), pair[1].motion(100.0, 1.0)];
         for w in [0.25, 0.5] {
-            let Some((positions, frames)) = morph(&motions, lambda, w) else {
+            let Some((positions, frames)) = morph(&motions, setting, w) else {
                 continue;
             };
             let truth = warped_pairs::truth(&pair, w, frames);
@@ -141,21 +152,21 @@ fn main() {
     if walks.is_empty() || words.is_empty() {
         eprintln!("note: ../shared/data not found or incomplete: real pairs left out");
     }
-    println!("| λ | generated: mean error (% of range) | generated: worst | walks: bone-length change (%) | writers: pen-path length change (%) |");
-    println!("|---|---|---|---|---|");
-    for lambda in LAMBDAS {
-        let (mean, worst) = generated(lambda);
+    let row = |setting: Setting, label: String| {
+        let (mean, worst) = generated(None, setting);
+        let (_, tempo) = generated(Some(warped_pairs::Kind::Tempo), setting);
+        let (_, style) = generated(Some(warped_pairs::Kind::Style), setting);
         let walk_change: Vec<f64> = walks
             .iter()
             .filter_map(|pair| {
-                let (pos, frames) = morph(pair, lambda, 0.5)?;
+                let (pos, frames) = morph(pair, setting, 0.5)?;
                 Some(bone_change(pair, &pos, frames))
             })
             .collect();
         let word_change: Vec<f64> = words
             .iter()
             .filter_map(|pair| {
-                let (pos, frames) = morph(pair, lambda, 0.5)?;
+                let (pos, frames) = morph(pair, setting, 0.5)?;
                 let mean = 0.5
                     * pair
                         .iter()
@@ -172,9 +183,29 @@ fn main() {
             }
         };
         println!(
-            "| {lambda} | {mean:.3} | {worst:.3} | {} | {} |",
+            "| {label} | {mean:.3} | {worst:.3} | {tempo:.2} | {style:.2} | {} | {} |",
             avg(&walk_change),
             avg(&word_change)
+        );
+    };
+    let header = |first: &str| {
+        println!("| {first} | generated: mean error (% of range) | generated: worst | tempo pairs up to 3:1: worst | style pairs of half the amplitude: worst | walks: bone-length change (%) | writers: pen-path length change (%) |");
+        println!("|---|---|---|---|---|---|---|");
+    };
+    let passes = hstmm::correspondence::CorrespondenceParams::default().displacement_passes;
+    header(&format!("λ ({passes} displacement passes)"));
+    for lambda in LAMBDAS {
+        row(Setting { lambda, passes }, format!("{lambda}"));
+    }
+    println!();
+    header("displacement passes (λ 1)");
+    for passes in 0..=4 {
+        row(
+            Setting {
+                lambda: 1.0,
+                passes,
+            },
+            format!("{passes}"),
         );
     }
 }

@@ -78,8 +78,8 @@ fn arm_movements_are_morphed_where_they_were_recorded() {
         100.0 * worst(&errors),
         100.0 * worst(&forced)
     );
-    // docs/evaluation.md states 0.64 %; 10 % margin.
-    assert!(worst(&errors) < 0.0070, "{errors:?}");
+    // docs/evaluation.md states 0.43 %; 10 % margin.
+    assert!(worst(&errors) < 0.0048, "{errors:?}");
 }
 
 #[test]

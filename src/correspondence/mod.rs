@@ -16,7 +16,16 @@
 //!    weighted by its length so that long steps are not cheaper than short ones;
 //! 2. a continuous refinement of the time map, piecewise linear between the sub-sampled knots,
 //!    with the prototype linearly interpolated between its samples, by coordinate descent on the
-//!    knots within their neighbours (keeping the map strictly increasing).
+//!    knots within their neighbours (keeping the map strictly increasing);
+//! 3. space and time together: eq. 6 charges every difference of style as |ξ|², so a style of
+//!    half the movement's amplitude pulls the warp towards wherever the shapes look alike, and
+//!    only a large λ held it back, which in turn forbids true changes of tempo. So the spatial
+//!    shift of the current correspondence, smoothed into a slow displacement field (a Gaussian
+//!    of [`CorrespondenceParams::displacement_width`] of the normalised duration), is added to
+//!    the reference and the warp is found again against it
+//!    ([`CorrespondenceParams::displacement_passes`] times). The result's ξ is still the whole
+//!    ζ_p(u + τ(u)) − ζ_0(u), so unit weights stay exact; the field is linear in the positions
+//!    and the smoothing is in normalised time, so units and size still do not matter.
 
 use serde::{Deserialize, Serialize};
 
@@ -40,7 +49,28 @@ pub struct CorrespondenceParams {
     pub max_step: usize,
     /// Sweeps of the continuous refinement.
     pub refine_sweeps: usize,
+    /// Passes that estimate a smooth spatial displacement field from the current
+    /// correspondence and take it out before the time warp is found again (eq. 6 for space
+    /// and time together; 0: the warp of one pass).
+    #[serde(default)]
+    pub displacement_passes: usize,
+    /// Width of the smooth displacement field: the Gaussian's standard deviation in normalised
+    /// time.
+    #[serde(default = "default_displacement_width")]
+    pub displacement_width: f64,
 }
+
+fn default_displacement_width() -> f64 {
+    DEFAULT_DISPLACEMENT_WIDTH
+}
+
+/// The default [`CorrespondenceParams::displacement_passes`]: one (see docs/core.md for the
+/// sweep; more passes fit generated style pairs closer still but make the analysis of
+/// performances less linear in the weights).
+pub const DEFAULT_DISPLACEMENT_PASSES: usize = 1;
+
+/// The default [`CorrespondenceParams::displacement_width`].
+pub const DEFAULT_DISPLACEMENT_WIDTH: f64 = 0.1;
 
 impl Default for CorrespondenceParams {
     fn default() -> Self {
@@ -49,6 +79,8 @@ impl Default for CorrespondenceParams {
             dp_samples: 64,
             max_step: 3,
             refine_sweeps: 3,
+            displacement_passes: DEFAULT_DISPLACEMENT_PASSES,
+            displacement_width: DEFAULT_DISPLACEMENT_WIDTH,
         }
     }
 }
@@ -246,6 +278,111 @@ pub fn correspond_with_lambda(
             prototype: m_proto,
         });
     }
+    let mut knots = warp_knots(reference, prototype, dims, params, lambda)?;
+    let mut scratch = vec![0.0; dims];
+    for _ in 0..params.displacement_passes {
+        // ξ(u) from the current map, smoothed, added to the reference: the time warp is then
+        // found against where the prototype's style puts it, not against the reference itself.
+        let mut shift = Vec::with_capacity(m_ref * dims);
+        map_cost(
+            reference,
+            prototype,
+            dims,
+            lambda,
+            (&knots.0, &knots.1),
+            0,
+            m_ref,
+            &mut scratch,
+            |k, _, w| {
+                shift.extend(
+                    w.iter()
+                        .zip(&reference[k * dims..(k + 1) * dims])
+                        .map(|(w, r)| w - r),
+                )
+            },
+        );
+        let smooth = smoothed(&shift, dims, params.displacement_width * (m_ref - 1) as f64);
+        let target: Vec<f64> = reference.iter().zip(&smooth).map(|(r, d)| r + d).collect();
+        knots = warp_knots(&target, prototype, dims, params, lambda)?;
+    }
+    let (knots_u, knots_s) = knots;
+    // The time map at every reference sample, and the warped prototype.
+    let mut time_map = Vec::with_capacity(m_ref);
+    let mut warped = Vec::with_capacity(m_ref * dims);
+    let cost = map_cost(
+        reference,
+        prototype,
+        dims,
+        lambda,
+        (&knots_u, &knots_s),
+        0,
+        m_ref,
+        &mut scratch,
+        |_, s, w| {
+            time_map.push(s);
+            warped.extend_from_slice(w);
+        },
+    );
+    Ok(Correspondence {
+        time_map,
+        warped,
+        cost,
+    })
+}
+
+/// Each coordinate of `curve` (samples × dims) smoothed by a Gaussian of `sigma` samples, the
+/// ends mirrored.
+fn smoothed(curve: &[f64], dims: usize, sigma: f64) -> Vec<f64> {
+    let n = curve.len() / dims.max(1);
+    if n < 2 || sigma.is_nan() || sigma <= 0.0 {
+        return curve.to_vec();
+    }
+    let half = ((3.0 * sigma).ceil() as usize).clamp(1, n - 1);
+    let kernel: Vec<f64> = (0..=half)
+        .map(|d| (-0.5 * (d as f64 / sigma).powi(2)).exp())
+        .collect();
+    let mirror = |i: isize| -> usize {
+        let last = (n - 1) as isize;
+        let mut i = i;
+        if i < 0 {
+            i = -i;
+        }
+        if i > last {
+            i = 2 * last - i;
+        }
+        i.clamp(0, last) as usize
+    };
+    let mut out = vec![0.0; curve.len()];
+    for k in 0..n {
+        let mut total = 0.0;
+        for (d, w) in kernel.iter().enumerate() {
+            let taps: &[isize] = if d == 0 { &[0] } else { &[-1, 1] };
+            for t in taps {
+                let j = mirror(k as isize + t * d as isize);
+                for c in 0..dims {
+                    out[k * dims + c] += w * curve[j * dims + c];
+                }
+                total += w;
+            }
+        }
+        for c in 0..dims {
+            out[k * dims + c] /= total;
+        }
+    }
+    out
+}
+
+/// The knots (u, s) of the time map of `prototype` onto `reference`: the dynamic programme on
+/// sub-sampled trajectories, then the continuous refinement.
+fn warp_knots(
+    reference: &[f64],
+    prototype: &[f64],
+    dims: usize,
+    params: &CorrespondenceParams,
+    lambda: f64,
+) -> Result<(Vec<f64>, Vec<f64>), CorrespondenceError> {
+    let m_ref = reference.len() / dims.max(1);
+    let m_proto = prototype.len() / dims.max(1);
     // 1. Dynamic programming on sub-sampled trajectories.
     let k = params.dp_samples.clamp(4, m_ref.min(m_proto).max(4));
     let sub_ref = resample_curve(reference, dims, k);
@@ -319,28 +456,7 @@ pub fn correspond_with_lambda(
             knots_s[i] = best_s;
         }
     }
-    // The time map at every reference sample, and the warped prototype.
-    let mut time_map = Vec::with_capacity(m_ref);
-    let mut warped = Vec::with_capacity(m_ref * dims);
-    let cost = map_cost(
-        reference,
-        prototype,
-        dims,
-        lambda,
-        (&knots_u, &knots_s),
-        0,
-        m_ref,
-        &mut scratch,
-        |_, s, w| {
-            time_map.push(s);
-            warped.extend_from_slice(w);
-        },
-    );
-    Ok(Correspondence {
-        time_map,
-        warped,
-        cost,
-    })
+    Ok((knots_u, knots_s))
 }
 
 #[cfg(test)]
@@ -396,6 +512,87 @@ mod tests {
             / 600.0)
             .sqrt();
         assert!(rms < 0.01, "{rms}");
+    }
+
+    #[test]
+    fn a_smooth_style_no_longer_bends_the_time_warp() {
+        // The prototype is the reference's shape along a known warp, plus a slow style of half
+        // the shape's amplitude: the warp must still be found.
+        let warp = |t: f64| t + 0.12 * (std::f64::consts::PI * t).sin();
+        let inverse = |s: f64| {
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if warp(mid) < s {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            0.5 * (lo + hi)
+        };
+        // A shape with some detail (a few turns), and a style slower than it.
+        let shape = |samples: usize, warp: &dyn Fn(f64) -> f64| -> Vec<f64> {
+            (0..samples)
+                .flat_map(|k| {
+                    let t = warp(k as f64 / (samples - 1) as f64);
+                    [(14.0 * t).sin(), (9.0 * t).cos(), (5.0 * t).sin()]
+                })
+                .collect()
+        };
+        let reference = shape(200, &|t| t);
+        let mut prototype = shape(200, &inverse);
+        for (k, row) in prototype.chunks_exact_mut(3).enumerate() {
+            let s = k as f64 / 199.0;
+            let style = 0.5 * (std::f64::consts::PI * s).sin();
+            row[0] += style;
+            row[1] -= 0.6 * style;
+        }
+        let warp_error = |passes: usize| {
+            let params = CorrespondenceParams {
+                displacement_passes: passes,
+                ..CorrespondenceParams::default()
+            };
+            let c = correspond(&reference, &prototype, 3, &params).unwrap();
+            assert!(c.time_map.windows(2).all(|w| w[1] > w[0]));
+            // ξ is still the whole difference: the warped prototype minus the reference.
+            let shift = c.spatial_shift(&reference);
+            for (k, s) in c.time_map.iter().enumerate() {
+                let mut p = [0.0; 3];
+                sample_at(&prototype, 3, *s, &mut p);
+                for d in 0..3 {
+                    assert!((reference[k * 3 + d] + shift[k * 3 + d] - p[d]).abs() < 1e-12);
+                }
+            }
+            c.time_map
+                .iter()
+                .enumerate()
+                .map(|(k, s)| (s - warp(k as f64 / 199.0)).abs())
+                .sum::<f64>()
+                / 200.0
+        };
+        let (one_pass, default) = (warp_error(0), warp_error(DEFAULT_DISPLACEMENT_PASSES));
+        // Measured: a mean 0.0097 of the duration off with the field, 0.0168 without.
+        assert!(
+            default < 0.7 * one_pass && default < 0.011,
+            "warp off by {default} with the displacement field, {one_pass} without"
+        );
+    }
+
+    #[test]
+    fn displacement_smoothing_keeps_constants_and_ignores_bad_widths() {
+        let curve: Vec<f64> = (0..50).flat_map(|k| [2.0, k as f64]).collect();
+        let smooth = smoothed(&curve, 2, 4.0);
+        for (k, row) in smooth.chunks_exact(2).enumerate() {
+            assert!((row[0] - 2.0).abs() < 1e-12);
+            // A line stays a line away from the mirrored ends.
+            if (12..38).contains(&k) {
+                assert!((row[1] - k as f64).abs() < 1e-9, "{k}: {}", row[1]);
+            }
+        }
+        assert_eq!(smoothed(&curve, 2, f64::NAN), curve);
+        assert_eq!(smoothed(&curve, 2, -1.0), curve);
+        assert_eq!(smoothed(&curve, 2, f64::INFINITY).len(), curve.len());
     }
 
     #[test]

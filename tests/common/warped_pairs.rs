@@ -115,6 +115,66 @@ pub fn invert(f: impl Fn(f64) -> f64, y: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
+/// The two kinds of pair no single λ of eq. 6 used to serve (issue 38).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// Local tempo differs by up to 3:1 between the two (warps of opposite sign, |a|π = 0.5),
+    /// their spatial deviations small (2 % of the path's amplitude).
+    Tempo,
+    /// Spatial styles about half the movement's amplitude (each coordinate's deviation up to
+    /// half its own amplitude), their tempos alike within 1.3:1.
+    Style,
+}
+
+/// Each coordinate's amplitude along [`path`]: half its range.
+fn amplitudes() -> [f64; 6] {
+    let mut lo = [f64::MAX; 6];
+    let mut hi = [f64::MIN; 6];
+    for k in 0..=200 {
+        for (c, v) in path(k as f64 / 200.0).into_iter().enumerate() {
+            lo[c] = lo[c].min(v);
+            hi[c] = hi[c].max(v);
+        }
+    }
+    std::array::from_fn(|c| 0.5 * (hi[c] - lo[c]))
+}
+
+/// Two performers of one path of `kind`, from `seed`.
+pub fn pair_of(kind: Kind, seed: u64) -> [Performer; 2] {
+    let mut noise = Noise(0x51ed_27a3_c0ff_ee01 ^ seed.wrapping_mul(0x2545_f491_4f6c_dd1d) | 1);
+    let first = 2.0 + 0.5 * noise.next();
+    let second = first * (1.0 + 0.25 * noise.next());
+    let amplitude = amplitudes();
+    let mut performer = |duration_s: f64, sign: f64| {
+        let (deviation_share, warp_a) = match kind {
+            // (1 + aπ) / (1 − aπ) = 3 where the two warps' rates differ most.
+            Kind::Tempo => (0.02, sign * 0.5 / std::f64::consts::PI),
+            Kind::Style => (0.5, 0.04 * noise.next()),
+        };
+        let mut deviation = [[0.0; 6]; 3];
+        for (k, row) in deviation.iter_mut().enumerate() {
+            for (c, v) in row.iter_mut().enumerate() {
+                // Σ_k over three harmonics: the first, of 75-100 % of the share and either
+                // sign, carries most of it.
+                let n = noise.next();
+                let size = if k == 0 {
+                    n.signum() * (0.75 + 0.25 * n.abs())
+                } else {
+                    n
+                };
+                *v = deviation_share * amplitude[c] * size / (k + 1) as f64;
+            }
+        }
+        Performer {
+            warp_a,
+            warp_c: 0.02 * noise.next(),
+            deviation,
+            duration_s,
+        }
+    };
+    [performer(first, 1.0), performer(second, -1.0)]
+}
+
 /// Two performers of one path, from `seed`.
 pub fn pair(seed: u64) -> [Performer; 2] {
     let mut noise = Noise(0x9e37_79b9_7f4a_7c15 ^ seed.wrapping_mul(0x2545_f491_4f6c_dd1d) | 1);
