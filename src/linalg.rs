@@ -1,6 +1,7 @@
 //! The project's linear algebra, through nalgebra: small dense solves (the robot's KKT steps,
-//! eqs. 18-19; the estimate's constrained normal equations) and the principal components of a
-//! point cloud (the page of eq. 11 and of handwriting's κ frame).
+//! eqs. 18-19; the estimate's constrained normal equations), the principal components of a
+//! point cloud (the page of eq. 11 and of handwriting's κ frame) and the rigid fit of root paths
+//! (Kabsch, for the alignment's turn about the vertical).
 
 use glam::DVec3;
 use nalgebra::allocator::Allocator;
@@ -82,9 +83,51 @@ pub fn principal_components(points: &[DVec3]) -> (DVec3, [f64; 3], [DVec3; 3]) {
     (mean, values, vectors)
 }
 
+/// The rotation (counter-clockwise, radians) that carries the centred 2-D points `from` best
+/// onto `to` in least squares (Kabsch: the SVD of their covariance, a reflection refused);
+/// `None` without a pair of points or when the SVD does not converge.
+pub(crate) fn kabsch_2d(from: &[[f64; 2]], to: &[[f64; 2]]) -> Option<f64> {
+    if from.is_empty() || from.len() != to.len() {
+        return None;
+    }
+    // H = Σ a bᵀ; H = U Σ Vᵀ gives R = V diag(1, det(V Uᵀ)) Uᵀ.
+    let mut h = nalgebra::Matrix2::zeros();
+    for (a, b) in from.iter().zip(to) {
+        h += nalgebra::Vector2::new(a[0], a[1]) * nalgebra::RowVector2::new(b[0], b[1]);
+    }
+    let svd = h.try_svd(true, true, f64::EPSILON, 0)?;
+    let (u, v_t) = (svd.u?, svd.v_t?);
+    let v = v_t.transpose();
+    let d = (v * u.transpose()).determinant().signum();
+    let rotation = v * nalgebra::Matrix2::new(1.0, 0.0, 0.0, d) * u.transpose();
+    Some(rotation[(1, 0)].atan2(rotation[(0, 0)]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn kabsch_finds_the_turn_between_two_point_sets() {
+        let from = [[1.0, 0.0], [0.0, 2.0], [-1.0, -0.5], [0.0, -1.5]];
+        for angle in [0.0f64, 0.7, -2.5, 3.1] {
+            let (s, c) = angle.sin_cos();
+            let to: Vec<[f64; 2]> = from
+                .iter()
+                .map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]])
+                .collect();
+            let found = kabsch_2d(&from, &to).unwrap();
+            assert!(
+                crate::align::wrap(found - angle).abs() < 1e-12,
+                "{angle}: {found}"
+            );
+        }
+        // A mirror image is not a rotation: the best rotation, not the reflection.
+        let mirrored: Vec<[f64; 2]> = from.iter().map(|p| [p[0], -p[1]]).collect();
+        assert!(kabsch_2d(&from, &mirrored).is_some());
+        assert!(kabsch_2d(&from, &from[..2]).is_none());
+        assert!(kabsch_2d(&[], &[]).is_none());
+    }
 
     #[test]
     fn kkt_solutions_satisfy_the_constraints_and_stationarity() {

@@ -753,7 +753,7 @@ fn real_sequences_learning_from_the_batch() {
         return;
     };
     // Every fifth pair in a debug build (42 sequences, a batch of two to four per template
-    // style: 90.5 %); 94.4 % over every pair.
+    // style: 90.5 %); 94.1 % over every pair (94.4 % before the ends were settled, issue 38).
     learning_holds(&data, Points::Evaluation);
 }
 
@@ -770,7 +770,7 @@ fn learning_holds(data: &std::path::Path, points: Points) {
 /// As [`real_sequences_learning_from_the_batch`], with the characteristic points the editor
 /// guesses from the point names and compares in their natural frame (the head, hands and toes
 /// relative to the hips, in the body's frame): what a researcher gets without choosing any.
-/// 699 of 735 (95.1 %) over every pair, 655 without learning (README: within the spread that
+/// 697 of 735 (94.8 %; 699 before the ends were settled) over every pair, 655 without learning (README: within the spread that
 /// neutral changes give, so the issue's 95 % is reached here but not shown to hold).
 #[test]
 fn real_sequences_learning_from_the_batch_with_the_guessed_points() {
@@ -784,10 +784,11 @@ fn real_sequences_learning_from_the_batch_with_the_guessed_points() {
 
 /// Held out: the same pairs of styles with other actions in their sequences (the 1000th and
 /// 2000th draws on, where every setting above was chosen on the first), learning from the
-/// batch with the evaluation's points and with the guessed ones. Over every pair: 670 and
-/// 672 of 735 (91.2 and 91.4 %; 632 and 653 without learning, against 652), guessed 669 and
-/// 683 (91.0, 92.9 %): 2-4 points below the first draw's 94.4 % (95.1 % guessed), which is
-/// how far the settings fit the draw they were chosen on.
+/// batch with the evaluation's points and with the guessed ones. Over every pair: 673 and
+/// 673 of 735 (91.6 %; 670 and 672 before the ends were settled; 632 and 653 without
+/// learning, against 652), guessed 669 and 679 (91.0, 92.4 %; 669, 683): 2-3 points below the
+/// first draw's 94.1 % (94.8 % guessed), which is how far the settings fit the draw they were
+/// chosen on.
 #[test]
 fn real_sequences_learning_from_the_batch_on_held_out_draws() {
     let Some(data) =

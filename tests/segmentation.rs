@@ -100,6 +100,23 @@ fn finds_the_boundaries_of_sloppy_performances() {
     );
 }
 
+/// Sloppier in the three ways held-out performances were (issue 38): the hand sways by 2 mm in
+/// the pauses, each coordinate's amplitude changes by its own ±12 %, and the coordinates reach
+/// their via points at different moments; otherwise as [`synth::SLOPPY`].
+#[test]
+fn finds_the_boundaries_of_sloppier_performances() {
+    let (right, total, sequences, perfect, wrong) = run(synth::SLOPPIER, 0..24, 3, false);
+    let (first, ..) = run(synth::SLOPPIER, 0..24, 3, true);
+    eprintln!("sloppier, eqs. 1-4 alone: {first} of {total}");
+    eprintln!("sloppier: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right");
+    for w in &wrong {
+        eprintln!("  {w}");
+    }
+    // docs/evaluation.md states 838 of 864 (97.0 %); 2 points of margin. The issue's goal,
+    // 99 %, is not reached.
+    assert!(right as f64 >= 0.95 * total as f64, "{right} of {total}");
+}
+
 /// The harsher performances (±30 % durations, ±25 % warps, ±20 % amplitudes, pauses up to
 /// 0.4 s, 1 mm noise): at least 97 %, as the issue asks.
 #[test]

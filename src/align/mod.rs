@@ -187,14 +187,10 @@ pub fn fit(reference: &[[f64; 2]], path: &[[f64; 2]], min_travel_m: f64) -> Plac
     let heading = if travel(&r, mr) < min_travel_m || travel(&p, mp) < min_travel_m {
         0.0
     } else {
-        // argmax over θ of Σ (R(θ) p̃)·r̃: θ = atan2(Σ p̃×r̃, Σ p̃·r̃).
-        let (mut dot, mut cross) = (0.0, 0.0);
-        for (a, b) in p.iter().zip(&r) {
-            let (a, b) = ([a[0] - mp[0], a[1] - mp[1]], [b[0] - mr[0], b[1] - mr[1]]);
-            dot += a[0] * b[0] + a[1] * b[1];
-            cross += a[0] * b[1] - a[1] * b[0];
-        }
-        cross.atan2(dot)
+        let centred = |v: &[[f64; 2]], m: [f64; 2]| -> Vec<[f64; 2]> {
+            v.iter().map(|q| [q[0] - m[0], q[1] - m[1]]).collect()
+        };
+        crate::linalg::kabsch_2d(&centred(&p, mp), &centred(&r, mr)).unwrap_or(0.0)
     };
     let rotated = Placement {
         heading_rad: heading,

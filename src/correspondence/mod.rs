@@ -472,25 +472,27 @@ mod tests {
             .collect()
     }
 
+    /// t in [0, 1] with `warp(t) = s`, for an increasing `warp` (bisection).
+    fn inverse_of(warp: impl Fn(f64) -> f64, s: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if warp(mid) < s {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     #[test]
     fn recovers_a_known_time_warp() {
         let reference = curve(200, |t| t);
-        let warp = |t: f64| t + 0.15 * (std::f64::consts::PI * t).sin(); // monotone, ends fixed
-                                                                         // prototype(s) = shape(s); reference(u) = shape(u) = prototype(u): with a warped prototype
-                                                                         // p(s) = shape(w⁻¹(s)), the map must be s = w(u).
-        let inverse = |s: f64| {
-            let (mut lo, mut hi) = (0.0, 1.0);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if warp(mid) < s {
-                    lo = mid
-                } else {
-                    hi = mid
-                }
-            }
-            0.5 * (lo + hi)
-        };
-        let prototype = curve(200, inverse);
+        // Monotone, ends fixed. With a warped prototype p(s) = shape(w⁻¹(s)) and the reference
+        // reference(u) = shape(u), the map must be s = w(u).
+        let warp = |t: f64| t + 0.15 * (std::f64::consts::PI * t).sin();
+        let prototype = curve(200, |s| inverse_of(warp, s));
         let params = CorrespondenceParams {
             lambda: 0.0,
             ..CorrespondenceParams::default()
@@ -519,18 +521,7 @@ mod tests {
         // The prototype is the reference's shape along a known warp, plus a slow style of half
         // the shape's amplitude: the warp must still be found.
         let warp = |t: f64| t + 0.12 * (std::f64::consts::PI * t).sin();
-        let inverse = |s: f64| {
-            let (mut lo, mut hi) = (0.0, 1.0);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if warp(mid) < s {
-                    lo = mid
-                } else {
-                    hi = mid
-                }
-            }
-            0.5 * (lo + hi)
-        };
+        let inverse = |s: f64| inverse_of(warp, s);
         // A shape with some detail (a few turns), and a style slower than it.
         let shape = |samples: usize, warp: &dyn Fn(f64) -> f64| -> Vec<f64> {
             (0..samples)

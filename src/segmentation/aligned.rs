@@ -184,7 +184,7 @@ pub fn segment_with_learned_templates(
     // A fine sample's frame (within the recording).
     let frame = |sample: usize| (sample * step).min(frames - 1);
     // Each primitive where it moves: a pause between two primitives belongs to neither.
-    let segments: Vec<Segment> = refined
+    let mut segments: Vec<Segment> = refined
         .levels
         .iter()
         .enumerate()
@@ -195,6 +195,8 @@ pub fn segment_with_learned_templates(
             delta: level.cost,
         })
         .collect();
+    // At the full rate, where each movement really starts and settles.
+    super::stops::extend_to_stops(&mut segments, &kin.velocity, dims);
     let b = &refined.boundary_confidence;
     let confidence = primitive_confidences(b, count);
     Ok(Segmentation {

@@ -25,6 +25,7 @@ pub mod learn;
 mod placement;
 mod refine;
 pub mod spotting;
+mod stops;
 
 pub use aligned::{segment, segment_with_learned_templates, segment_with_templates, Segmentation};
 

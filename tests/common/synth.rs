@@ -65,6 +65,15 @@ pub struct Performance {
     pub amplitude_jitter: f64,
     pub max_pause_s: f64,
     pub noise_m: f64,
+    /// Each coordinate's amplitude changed by its own factor in 1 ± this, per primitive.
+    pub axis_amplitude_jitter: f64,
+    /// Each coordinate of a move starts up to this share of the move later than the first and
+    /// arrives up to this share earlier than the last, on its own: the coordinates reach their
+    /// via points at different moments.
+    pub axis_desync: f64,
+    /// A slow sway of the hand (per coordinate, 0.4-1.2 Hz, this amplitude in metres), so that
+    /// it never holds still in the pauses.
+    pub sway_m: f64,
 }
 
 pub const CLEAN: Performance = Performance {
@@ -73,6 +82,9 @@ pub const CLEAN: Performance = Performance {
     amplitude_jitter: 0.0,
     max_pause_s: 0.0,
     noise_m: 0.0002,
+    axis_amplitude_jitter: 0.0,
+    axis_desync: 0.0,
+    sway_m: 0.0,
 };
 
 /// Another performer: durations ±20 %, each move's timing and velocity profile warped ±15 %,
@@ -83,6 +95,20 @@ pub const SLOPPY: Performance = Performance {
     amplitude_jitter: 0.1,
     max_pause_s: 0.3,
     noise_m: 0.0005,
+    axis_amplitude_jitter: 0.0,
+    axis_desync: 0.0,
+    sway_m: 0.0,
+};
+
+/// [`SLOPPY`] with the three ways of issue 38 in which held-out performances were sloppier: in
+/// the pauses the hand sways by about 2 mm, each coordinate's amplitude changes by its own
+/// ±12 %, and the coordinates of a move reach their via points at different moments (each up
+/// to a quarter of the move late to start and early to arrive).
+pub const SLOPPIER: Performance = Performance {
+    axis_amplitude_jitter: 0.12,
+    axis_desync: 0.25,
+    sway_m: 0.002,
+    ..SLOPPY
 };
 
 /// A harsher performer (for measuring, not asserting): ±30 %, ±25 %, ±20 %, 0.4 s, 1 mm.
@@ -92,6 +118,9 @@ pub const HARSH: Performance = Performance {
     amplitude_jitter: 0.2,
     max_pause_s: 0.4,
     noise_m: 0.001,
+    axis_amplitude_jitter: 0.0,
+    axis_desync: 0.0,
+    sway_m: 0.0,
 };
 
 /// The performed sequence: a motion with points `hand` and `shoulder` (fixed) and, per primitive,
@@ -136,27 +165,67 @@ pub fn perform(
         let start = hand.len() - 1;
         let duration = p.duration_s * (1.0 + rng.range(-how.duration_jitter, how.duration_jitter));
         let amp = 1.0 + rng.range(-how.amplitude_jitter, how.amplitude_jitter);
+        // Random numbers only for the properties a performance has, so that the other sets
+        // stay as they were.
+        let axis_amp = if how.axis_amplitude_jitter > 0.0 {
+            [0; 3].map(|_| 1.0 + rng.range(-how.axis_amplitude_jitter, how.axis_amplitude_jitter))
+        } else {
+            [1.0; 3]
+        };
         let total_share: f64 = p.moves.iter().map(|m| m.1).sum();
         for (d, share) in &p.moves {
             let warp = 1.0 + rng.range(-how.warp, how.warp);
             let frames = ((duration * share / total_share * warp * fps).round() as usize).max(4);
             let from = pos;
-            let to = [
-                from[0] + amp * d[0],
-                from[1] + amp * d[1],
-                from[2] + amp * d[2],
-            ];
+            let to = [0, 1, 2].map(|c| from[c] + amp * axis_amp[c] * d[c]);
             // A warped minimum-jerk profile: s -> s^g keeps the move's ends and reshapes it.
             let g = 1.0 + rng.range(-how.warp, how.warp);
+            // Each coordinate's own window of the move.
+            // The first to start starts with the move and the last to arrive ends it, so the
+            // move's (and the primitive's) true ends are where the hand starts and stops.
+            let windows = if how.axis_desync > 0.0 {
+                let mut w = [0; 3].map(|_| {
+                    (
+                        rng.range(0.0, how.axis_desync),
+                        1.0 - rng.range(0.0, how.axis_desync),
+                    )
+                });
+                let first = w.iter().map(|x| x.0).fold(f64::MAX, f64::min);
+                let last = w.iter().map(|x| x.1).fold(f64::MIN, f64::max);
+                for x in &mut w {
+                    *x = (x.0 - first, x.1 + 1.0 - last);
+                }
+                w
+            } else {
+                [(0.0, 1.0); 3]
+            };
             for i in 1..=frames {
-                let s = min_jerk((i as f64 / frames as f64).powf(g));
-                hand.push([0, 1, 2].map(|c| from[c] + s * (to[c] - from[c])));
+                let x = i as f64 / frames as f64;
+                hand.push([0, 1, 2].map(|c| {
+                    let (a, b) = windows[c];
+                    let s = min_jerk(((x - a) / (b - a)).clamp(0.0, 1.0).powf(g));
+                    from[c] + s * (to[c] - from[c])
+                }));
             }
             pos = to;
         }
         cuts.push((start, hand.len() - 1));
     }
     rest(&mut hand, (0.3 * fps) as usize, pos);
+    if how.sway_m > 0.0 {
+        let waves = [0; 3].map(|_| {
+            (
+                rng.range(0.4, 1.2) * std::f64::consts::TAU,
+                rng.range(0.0, std::f64::consts::TAU),
+            )
+        });
+        for (f, h) in hand.iter_mut().enumerate() {
+            let t = f as f64 / fps;
+            for c in 0..3 {
+                h[c] += how.sway_m * (waves[c].0 * t + waves[c].1).sin();
+            }
+        }
+    }
     let mut positions = Vec::with_capacity(hand.len() * 6);
     for h in &hand {
         for c in 0..3 {
