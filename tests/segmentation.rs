@@ -79,6 +79,24 @@ fn run(
     (right, total, sequences, perfect, wrong)
 }
 
+/// Three trials of each seed's library performed `how`, segmented with the refinement (and
+/// with eqs. 1-4 alone, printed beside): (right, total, sequences, sequences entirely right),
+/// the wrong boundaries printed.
+fn measured(
+    name: &str,
+    how: synth::Performance,
+    seeds: std::ops::Range<u64>,
+) -> (usize, usize, usize, usize) {
+    let (right, total, sequences, perfect, wrong) = run(how, seeds.clone(), 3, false);
+    let (first, ..) = run(how, seeds, 3, true);
+    eprintln!("{name}, eqs. 1-4 alone: {first} of {total}");
+    eprintln!("{name}: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right");
+    for w in &wrong {
+        eprintln!("  {w}");
+    }
+    (right, total, sequences, perfect)
+}
+
 /// Six primitives of 2-4 reaching moves, performed with other durations (±20 %), warped timing
 /// and velocity profiles (±15 %), other amplitudes (±10 %), pauses (0-0.3 s) and 0.5 mm noise,
 /// segmented from one clean hand-cut example each. At least 99 % of all boundaries (and every
@@ -86,13 +104,7 @@ fn run(
 /// and eqs. 1-4's alone, are printed.
 #[test]
 fn finds_the_boundaries_of_sloppy_performances() {
-    let (right, total, sequences, perfect, wrong) = run(synth::SLOPPY, 0..24, 3, false);
-    let (first, ..) = run(synth::SLOPPY, 0..24, 3, true);
-    eprintln!("sloppy, eqs. 1-4 alone: {first} of {total}");
-    eprintln!("sloppy: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right");
-    for w in &wrong {
-        eprintln!("  {w}");
-    }
+    let (right, total, sequences, perfect) = measured("sloppy", synth::SLOPPY, 0..24);
     assert!(right as f64 >= 0.99 * total as f64, "{right} of {total}");
     assert!(
         perfect as f64 >= 0.9 * sequences as f64,
@@ -105,13 +117,7 @@ fn finds_the_boundaries_of_sloppy_performances() {
 /// their via points at different moments; otherwise as [`synth::SLOPPY`].
 #[test]
 fn finds_the_boundaries_of_sloppier_performances() {
-    let (right, total, sequences, perfect, wrong) = run(synth::SLOPPIER, 0..24, 3, false);
-    let (first, ..) = run(synth::SLOPPIER, 0..24, 3, true);
-    eprintln!("sloppier, eqs. 1-4 alone: {first} of {total}");
-    eprintln!("sloppier: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right");
-    for w in &wrong {
-        eprintln!("  {w}");
-    }
+    let (right, total, ..) = measured("sloppier", synth::SLOPPIER, 0..24);
     // docs/evaluation.md states 838 of 864 (97.0 %); 2 points of margin. The issue's goal,
     // 99 %, is not reached.
     assert!(right as f64 >= 0.95 * total as f64, "{right} of {total}");
@@ -121,13 +127,7 @@ fn finds_the_boundaries_of_sloppier_performances() {
 /// 0.4 s, 1 mm noise): at least 97 %, as the issue asks.
 #[test]
 fn harsh_performances_are_mostly_right() {
-    let (right, total, sequences, perfect, wrong) = run(synth::HARSH, 0..12, 3, false);
-    let (first, ..) = run(synth::HARSH, 0..12, 3, true);
-    eprintln!("harsh, eqs. 1-4 alone: {first} of {total}");
-    eprintln!("harsh: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right");
-    for w in &wrong {
-        eprintln!("  {w}");
-    }
+    let (right, total, ..) = measured("harsh", synth::HARSH, 0..12);
     assert!(right as f64 >= 0.97 * total as f64, "{right} of {total}");
 }
 

@@ -415,16 +415,8 @@ fn align_row(ui: &mut egui::Ui, view: &PanelView) -> Option<(Command, Option<u64
                  and marker sets without a body stay where they were recorded",
             );
     });
-    let names: Vec<String> = view
-        .project
-        .prototypes
-        .iter()
-        .map(|e| {
-            std::path::Path::new(&e.path)
-                .file_name()
-                .map_or_else(|| e.path.clone(), |n| n.to_string_lossy().into_owned())
-        })
-        .collect();
+    // The names the prototypes list shows.
+    let names: Vec<String> = view.figures.iter().map(|f| f.motion.name.clone()).collect();
     if let Some(reason) = view.morph.alignment_reason(&names) {
         ui.weak(reason);
     }
