@@ -411,7 +411,17 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
             by_neighbour.push(neighbours.nearest(&m));
             if queries == "walk" {
                 walk_residuals.push(a.residual);
-            } else if a.residual > 5.0 {
+            } else {
+                // Walks to the left and right are explained no worse than 8.78 (the sad walk to
+                // the left, 47° off its facing; 97.1 when it was turned a quarter, before
+                // 2026-12-24), within 10 %.
+                assert!(
+                    a.residual <= 1.1 * 8.78,
+                    "{queries} {style}: residual {}",
+                    a.residual
+                );
+            }
+            if queries != "walk" && a.residual > 5.0 {
                 eprintln!(
                     "{queries} {style}: residual {:.2} ({} cycles, {:?})",
                     a.residual,

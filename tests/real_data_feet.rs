@@ -242,8 +242,8 @@ fn default_morph(protos: &[Motion], weights: &[f64], contacts: bool) -> Finished
 /// the lowest fifth); planting never moves a foot further in a frame than the prototypes' own
 /// feet move in a frame where they are low; unit weights give each prototype back within 1 mm;
 /// bones rigid; the root travels 98-114 % of the prototypes' mean path. The 120 fps ratios are
-/// printed beside the 30 fps ones: within 10 % for 3 (a) and 6 (b) of the 8 pairs, up to 36 %
-/// apart for the others (README).
+/// printed beside the 30 fps ones: within 10 % for 5 (a) and 7 (b) of the 8 pairs, up to 30 %
+/// apart for the others (docs/walks.md; asserted at those counts, and every pair within 40 %).
 #[test]
 fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
     use hstmm::quality::low_feet::{against_prototypes, largest_low_step_cm};
@@ -330,7 +330,7 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
             (at120.3 / at30.3 - 1.0).abs(),
         );
         eprintln!(
-            "{}: 120 fps against 30: (a) {:+.0} %, (b) {:+.0} %",
+            "{}: 120 fps against 30: (a) {:+.1} %, (b) {:+.1} %",
             at30.1,
             100.0 * (at120.2 / at30.2 - 1.0),
             100.0 * (at120.3 / at30.3 - 1.0)
@@ -343,5 +343,5 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
         "within 10 %: (a) {} of {n}, (b) {} of {n}",
         agree.0, agree.1
     );
-    assert!(agree.0 >= 3 && agree.1 >= 6, "{agree:?}");
+    assert!(agree.0 >= 5 && agree.1 >= 7, "{agree:?}");
 }

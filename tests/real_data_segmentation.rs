@@ -26,8 +26,9 @@
 //! With a movement no template holds put between two of their actions, the ends beside it
 //! and the other boundaries are measured (`real_sequences_with_an_unknown_movement_between_two_actions`).
 //!
-//! `cargo test --release --test real_data_segmentation -- --nocapture` prints the table the
-//! README quotes.
+//! Every evaluation runs over all 210 sequences in every build (3.5 min in the test profile on
+//! a 2-core machine) and asserts the figures docs/evaluation.md states within 2 points
+//! (`common::at_claim`); `cargo test --test real_data_segmentation -- --nocapture` prints them.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -379,29 +380,18 @@ fn learned_sets(batch: &[Item], p: &LearnParams, points: Points) -> Vec<Vec<Vec<
         .collect()
 }
 
-/// Per template style, its batch: one sequence per other style (every `stride`-th ordered
-/// pair), with hand-cut templates from the template style and `extra` more styles (the next
+/// Per template style, its batch: one sequence per other style, with hand-cut templates from the template style and `extra` more styles (the next
 /// ones after it that are not the sequence's).
 /// Sequence k's actions are the `draw + k`-th of [`actions_of`] (0: the draw the settings were
 /// chosen on).
-fn batches(
-    takes: &Takes,
-    extra: usize,
-    stride: usize,
-    points: Points,
-    draw: usize,
-) -> Vec<Vec<Item>> {
+fn batches(takes: &Takes, extra: usize, points: Points, draw: usize) -> Vec<Vec<Item>> {
     let params = SegmentationParams::default();
-    let (mut pair, mut sequences) = (0usize, 0usize);
+    let mut sequences = 0usize;
     let mut all = Vec::new();
     for ti in 0..STYLES.len() {
         let mut batch: Vec<Item> = Vec::new();
         for (si, _) in STYLES.iter().enumerate() {
             if ti == si {
-                continue;
-            }
-            pair += 1;
-            if pair % stride != 0 {
                 continue;
             }
             let template_styles: Vec<usize> = (0..STYLES.len())
@@ -465,12 +455,11 @@ struct Totals {
 
 /// Every ordered pair of styles (template style, sequence style), one sequence each, segmented
 /// from templates of the pair's template style and of `extra` more styles (the next ones
-/// after it that are not the sequence's). Every `debug_stride`-th pair in a debug build, to
-/// keep the test suite short. Prints the table the README quotes.
+/// after it that are not the sequence's): all 210, in every build, so that the figures
+/// docs/evaluation.md states are the ones CI checks. Prints the table the docs quote.
 fn across_styles(
     takes: &Takes,
     extra: usize,
-    debug_stride: usize,
     learning: Option<LearnParams>,
     points: Points,
     draw: usize,
@@ -487,11 +476,6 @@ fn across_styles(
     let mut wrong_alternatives: Vec<(bool, bool)> = Vec::new();
     // (wrong, counted) of boundaries right after a wrong one.
     let mut after_wrong = (0usize, 0usize);
-    let stride = if cfg!(debug_assertions) {
-        debug_stride
-    } else {
-        1
-    };
     let crop: Vec<Vec<Ends>> = takes
         .takes
         .iter()
@@ -500,10 +484,7 @@ fn across_styles(
     // (right, total) of boundaries where a template style's takes were cropped at the
     // sequence's poses on both sides, and of the others.
     let (mut agree, mut differ) = ((0usize, 0usize), (0usize, 0usize));
-    for (ti, batch) in batches(takes, extra, stride, points, draw)
-        .into_iter()
-        .enumerate()
-    {
+    for (ti, batch) in batches(takes, extra, points, draw).into_iter().enumerate() {
         // The template style's batch: each sequence with its hand-cut sets, and those it
         // learned from the others.
         let learned = match learning {
@@ -682,39 +663,30 @@ fn across_styles(
     }
 }
 
-/// Templates from one other style. The issue asks for 95 %; this is short of it (README).
-/// What is held here: the refinement does better than eqs. 1-4 alone, and not worse than
-/// measured when it was written.
+/// Templates from one other style. The issue asks for 95 %; this is short of it (docs).
+/// Held here, at the docs' figures: 654 of 735 right (89.0 %), against 192 (26.1 %) by
+/// eqs. 1-4 alone; waves told apart in 99 of 103 sequences.
 #[test]
 fn real_sequences_across_styles() {
     let Some(data) = common::shared_data("real_sequences_across_styles") else {
         return;
     };
-    // Every third pair in a debug build: 70 sequences, every style as template and sequence.
-    let t = across_styles(&load(&data), 0, 3, None, Points::Evaluation, 0);
-    assert!(t.sequences >= 50);
-    assert!(
-        t.right > t.first_right,
-        "{} vs {} of {}",
-        t.right,
-        t.first_right,
-        t.total
-    );
-    // 88.8 % over every pair (release), 82.9 % over the debug build's every third.
-    common::right_at_least(t.right, t.total, 0.78);
-    // Waves told apart: 99 of 103 (release), 33 of 35 (debug).
-    waves_told_apart(&t, 0.85);
+    let t = across_styles(&load(&data), 0, None, Points::Evaluation, 0);
+    assert_eq!(t.sequences, 210);
+    common::at_claim("templates from one style", t.right, t.total, 89.0);
+    common::at_claim("eqs. 1-4 alone", t.first_right, t.total, 26.1);
+    waves_told_apart(&t, 96.1);
     confidence_tells(&t);
 }
 
-/// Both waves' segments cover their own waves in at least `share` of the sequences with both.
-fn waves_told_apart(t: &Totals, share: f64) {
-    assert!(t.mirror_sequences > 0);
-    assert!(
-        t.mirror_apart as f64 >= share * t.mirror_sequences as f64,
-        "waves told apart in {} of {}",
+/// Both waves' segments cover their own waves in the sequences with both, as often as the docs
+/// say (`claimed_pct`, within 2 points).
+fn waves_told_apart(t: &Totals, claimed_pct: f64) {
+    common::at_claim(
+        "waves told apart",
         t.mirror_apart,
-        t.mirror_sequences
+        t.mirror_sequences,
+        claimed_pct,
     );
 }
 
@@ -735,12 +707,11 @@ fn real_sequences_from_three_template_styles() {
     let Some(data) = common::shared_data("real_sequences_from_three_template_styles") else {
         return;
     };
-    // Every seventh pair in a debug build (30 sequences): 99.0 %; 92.8 % over every pair.
-    let t = across_styles(&load(&data), 2, 7, None, Points::Evaluation, 0);
-    assert!(t.sequences >= 30);
-    common::right_at_least(t.right, t.total, 0.9);
-    // Waves told apart: 108 of 108 (release), 14 of 14 (debug).
-    waves_told_apart(&t, 0.9);
+    // 680 of 735 (92.5 %); waves told apart in 108 of 108.
+    let t = across_styles(&load(&data), 2, None, Points::Evaluation, 0);
+    assert_eq!(t.sequences, 210);
+    common::at_claim("templates from three styles", t.right, t.total, 92.5);
+    waves_told_apart(&t, 100.0);
     confidence_tells(&t);
 }
 
@@ -752,18 +723,23 @@ fn real_sequences_learning_from_the_batch() {
     let Some(data) = common::shared_data("real_sequences_learning_from_the_batch") else {
         return;
     };
-    // Every fifth pair in a debug build (42 sequences, a batch of two to four per template
-    // style: 90.5 %); 94.1 % over every pair (94.4 % before the ends were settled, issue 38).
-    learning_holds(&data, Points::Evaluation);
+    // 692 of 735 (94.1 %; 694 before the ends were settled, issue 38); waves 102 of 103.
+    learning_holds(&data, Points::Evaluation, 94.1);
 }
 
-/// Every fifth pair in a debug build, each template style's batch learning from itself with
-/// `points`: at least 85 % right, the waves told apart, doubtful boundaries wrong more often.
-fn learning_holds(data: &std::path::Path, points: Points) {
-    let t = across_styles(&load(data), 0, 5, Some(LearnParams::default()), points, 0);
-    assert!(t.sequences >= 40);
-    common::right_at_least(t.right, t.total, 0.85);
-    waves_told_apart(&t, 0.85);
+/// Every pair, each template style's batch learning from itself with `points`: `claimed_pct`
+/// right (within 2 points), the waves told apart in 102 of 103 sequences, doubtful boundaries
+/// wrong more often.
+fn learning_holds(data: &std::path::Path, points: Points, claimed_pct: f64) {
+    let t = across_styles(&load(data), 0, Some(LearnParams::default()), points, 0);
+    assert_eq!(t.sequences, 210);
+    common::at_claim(
+        &format!("learning from the batch, {points:?} points"),
+        t.right,
+        t.total,
+        claimed_pct,
+    );
+    waves_told_apart(&t, 99.0);
     confidence_tells(&t);
 }
 
@@ -779,7 +755,7 @@ fn real_sequences_learning_from_the_batch_with_the_guessed_points() {
     else {
         return;
     };
-    learning_holds(&data, Points::Guessed);
+    learning_holds(&data, Points::Guessed, 94.8);
 }
 
 /// Held out: the same pairs of styles with other actions in their sequences (the 1000th and
@@ -797,14 +773,21 @@ fn real_sequences_learning_from_the_batch_on_held_out_draws() {
         return;
     };
     let takes = load(&data);
-    for points in [Points::Evaluation, Points::Guessed] {
-        for draw in [1000, 2000] {
-            // Every seventh pair in a debug build (30 sequences).
-            let t = across_styles(&takes, 0, 7, Some(LearnParams::default()), points, draw);
-            eprintln!("{points:?}, draw {draw}: {} of {}", t.right, t.total);
-            assert!(t.sequences >= 30);
-            common::right_at_least(t.right, t.total, 0.85);
-        }
+    for (points, draw, claimed_pct) in [
+        (Points::Evaluation, 1000, 91.6),
+        (Points::Evaluation, 2000, 91.6),
+        (Points::Guessed, 1000, 91.0),
+        (Points::Guessed, 2000, 92.4),
+    ] {
+        let t = across_styles(&takes, 0, Some(LearnParams::default()), points, draw);
+        eprintln!("{points:?}, draw {draw}: {} of {}", t.right, t.total);
+        assert_eq!(t.sequences, 210);
+        common::at_claim(
+            &format!("held out, {points:?} points, draw {draw}"),
+            t.right,
+            t.total,
+            claimed_pct,
+        );
     }
 }
 
@@ -867,6 +850,10 @@ struct Transform {
     /// Whether κ (relative points in the body's frame) and its normalisation undo it, so that
     /// every boundary must stay.
     undone: bool,
+    /// What docs/evaluation.md states over every pair: % of boundaries where the recording as
+    /// made had them, and % right.
+    claimed_alike_pct: f64,
+    claimed_right_pct: f64,
 }
 
 /// Every position moved by `f(frame, point, [x, y, z])`; `None` makes the point missing there.
@@ -889,26 +876,36 @@ fn moved(m: &Motion, f: &mut dyn FnMut(usize, usize, [f64; 3]) -> Option<[f64; 3
 const TRANSFORMS: [Transform; 6] = [
     Transform {
         name: "turned 137° about the vertical and moved 3 m",
+        claimed_alike_pct: 100.0,
+        claimed_right_pct: 89.0,
         undone: true,
         apply: |m| common::concat::turned(m, 137.0, [3.0, -1.0]),
     },
     Transform {
         name: "a smaller figure (0.8 times the size)",
+        claimed_alike_pct: 100.0,
+        claimed_right_pct: 89.4,
         undone: true,
         apply: |m| moved(m, &mut |_, _, q| Some(q.map(|v| 0.8 * v))),
     },
     Transform {
         name: "at 120 fps",
+        claimed_alike_pct: 99.3,
+        claimed_right_pct: 87.6,
         undone: false,
         apply: |m| m.resample_to_rate(120.0).unwrap(),
     },
     Transform {
         name: "at 24 fps",
+        claimed_alike_pct: 96.6,
+        claimed_right_pct: 88.0,
         undone: false,
         apply: |m| m.resample_to_rate(24.0).unwrap(),
     },
     Transform {
         name: "5 mm of noise on every coordinate",
+        claimed_alike_pct: 98.1,
+        claimed_right_pct: 87.9,
         undone: false,
         apply: |m| {
             let mut rng = common::synth::Rng(7);
@@ -917,6 +914,8 @@ const TRANSFORMS: [Transform; 6] = [
     },
     Transform {
         name: "markers lost: 3 % of each point's frames, in runs of 1-8",
+        claimed_alike_pct: 99.0,
+        claimed_right_pct: 89.1,
         undone: false,
         apply: |m| {
             let n = m.point_count();
@@ -944,16 +943,15 @@ const TRANSFORMS: [Transform; 6] = [
 
 /// The evaluation's sequences turned, resized, resampled, jittered or with markers lost are
 /// segmented alike: a turn or a smaller figure keeps every boundary where the recording as
-/// made had it (within its tolerance, [`tolerance_s`], or right in both), the others at least
-/// 85 % of them, and each at least 95 % as many right. Templates from one other style; every pair in a release build, every
-/// fifteenth in a debug one (14 sequences).
+/// made had it (within its tolerance, [`tolerance_s`], or right in both), the others as many as
+/// the docs state (96.6-99.3 %), and each as many right as stated (87.6-89.4 %, as recorded
+/// 89.0 %), within 2 points. Templates from one other style, every pair.
 #[test]
 fn real_sequences_transformed_are_segmented_alike() {
     let Some(data) = common::shared_data("real_sequences_transformed_are_segmented_alike") else {
         return;
     };
-    let stride = if cfg!(debug_assertions) { 15 } else { 1 };
-    let items: Vec<Item> = batches(&load(&data), 0, stride, Points::Evaluation, 0)
+    let items: Vec<Item> = batches(&load(&data), 0, Points::Evaluation, 0)
         .into_iter()
         .flatten()
         .collect();
@@ -1032,17 +1030,11 @@ fn real_sequences_transformed_are_segmented_alike() {
             100.0 * alike as f64 / total as f64
         );
         assert_eq!(failed, 0, "{}", t.name);
-        let share = if t.undone { 1.0 } else { 0.85 };
-        assert!(
-            alike as f64 >= share * total as f64,
-            "{}: {alike} of {total}",
-            t.name
-        );
-        assert!(
-            right as f64 >= 0.95 * right_recorded as f64,
-            "{}: {right} right against {right_recorded}",
-            t.name
-        );
+        if t.undone {
+            assert_eq!(alike, total, "{}", t.name);
+        }
+        common::at_claim(t.name, alike, total, t.claimed_alike_pct);
+        common::at_claim(t.name, right, total, t.claimed_right_pct);
     }
 }
 
@@ -1058,9 +1050,9 @@ const UNKNOWN: [&str; 3] = [
 /// actions of each evaluation sequence. Every sample between the first primitive and the last
 /// belongs to one, so one of the two neighbours takes the movement on (or both share it):
 /// usually only one of the two ends beside it is right, and a cascade may move others.
-/// This measures how much (README); it holds that the ends beside the movement stay near
-/// that one in two and the other boundaries mostly right. Templates from one other style;
-/// every pair in a release build, every fifteenth in a debug one.
+/// This measures how much (docs/evaluation.md): 180 of the 420 ends beside the movement right
+/// (42.9 %), 447 of the 525 other boundaries (85.1 %), asserted within 2 points. Templates from
+/// one other style, every pair.
 #[test]
 fn real_sequences_with_an_unknown_movement_between_two_actions() {
     let Some(data) =
@@ -1068,7 +1060,6 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
     else {
         return;
     };
-    let stride = if cfg!(debug_assertions) { 15 } else { 1 };
     let takes = load(&data);
     let unknown: Vec<Motion> = UNKNOWN
         .iter()
@@ -1078,7 +1069,7 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
                 .1
         })
         .collect();
-    let items: Vec<Item> = batches(&takes, 0, stride, Points::Evaluation, 0)
+    let items: Vec<Item> = batches(&takes, 0, Points::Evaluation, 0)
         .into_iter()
         .flatten()
         .collect();
@@ -1153,9 +1144,9 @@ fn real_sequences_with_an_unknown_movement_between_two_actions() {
         doubtful_others.1,
         pct(doubtful_others)
     );
-    // 42.9 % and 85.1 % over every pair (release).
-    assert!(pct(beside) >= 30.0, "{beside:?}");
-    assert!(pct(others) >= 75.0, "{others:?}");
+    assert_eq!(items.len(), 210);
+    common::at_claim("ends beside the unknown movement", beside.0, beside.1, 42.9);
+    common::at_claim("other boundaries", others.0, others.1, 85.1);
     // The confidence notices: 43.3 % doubtful beside the movement against 24.4 % elsewhere.
     assert!(
         pct(doubtful_beside) > pct(doubtful_others),

@@ -61,7 +61,8 @@ pub fn frame_track(m: &Motion) -> Option<Vec<Placement>> {
 /// reference travels, in quarter turns: half a turn for a walk backwards against a walk
 /// forward, none for takes that travel the way they face alike (or hardly travel). Found as the
 /// difference between the whole-take fit of the root paths ([`super::fit`]) and the mean
-/// difference of the headings over normalised time, rounded to a quarter turn.
+/// difference of the headings over normalised time, rounded to a quarter turn when it is within
+/// [`MAX_TRAVEL_SKEW_RAD`] of one.
 fn travel_offset(
     reference: &Motion,
     reference_track: &[Placement],
@@ -94,8 +95,22 @@ fn travel_offset(
     }
     let facing_turn = s.atan2(c);
     let extra = super::wrap(turn - facing_turn);
-    (extra / FRAC_PI_2).round() * FRAC_PI_2
+    let quarters = (extra / FRAC_PI_2).round() * FRAC_PI_2;
+    // A walk that travels diagonally to the way it faces (as Bandai's walks to the left do, at
+    // 11-49° off) is no quarter turn from the reference: it is taken by the way it faces, as
+    // its body says, rather than turned a quarter by a few degrees either side of 45° (a sad
+    // walk to the left was, and `estimate` fitted it at a residual of 97).
+    if (extra - quarters).abs() <= MAX_TRAVEL_SKEW_RAD {
+        quarters
+    } else {
+        0.0
+    }
 }
+
+/// How far from a whole quarter turn the way of travel may differ between two takes for one to
+/// be turned by that quarter (an eighth of a quarter turn either side of it is still the same
+/// way: a walk backwards that drifts, a side step that leans).
+const MAX_TRAVEL_SKEW_RAD: f64 = std::f64::consts::FRAC_PI_8;
 
 /// `track` turned so that its local frame turns `offset_rad` more.
 fn turned_by(track: Vec<Placement>, offset_rad: f64) -> Vec<Placement> {
@@ -291,6 +306,64 @@ mod tests {
             pos.extend([x, 1.7, z]);
         }
         Motion::new("w", fps, names, pos, None).unwrap()
+    }
+
+    /// A walker that turns at `rate_rad_s` all along (straight at 0), walking forwards or
+    /// backwards for `frames` at 30 fps.
+    fn circling(rate_rad_s: f64, backwards: bool, frames: usize) -> Motion {
+        let names = ["Hips", "UpperLeg_L", "UpperLeg_R", "Head"]
+            .map(String::from)
+            .to_vec();
+        let fps = 30.0;
+        let (mut x, mut z, mut h) = (0.5, 0.5, 0.2);
+        let way = if backwards { -1.0 } else { 1.0 };
+        let mut pos = Vec::new();
+        for _ in 0..frames {
+            h += rate_rad_s / fps;
+            x += way * 1.0 / fps * h.cos();
+            z += way * 1.0 / fps * h.sin();
+            let (s, c) = h.sin_cos();
+            pos.extend([x, 0.95, z]);
+            pos.extend([x - 0.1 * c, 0.9, z - 0.1 * s]);
+            pos.extend([x + 0.1 * c, 0.9, z + 0.1 * s]);
+            pos.extend([x, 1.7, z]);
+        }
+        Motion::new("c", fps, names, pos, None).unwrap()
+    }
+
+    /// A walk backwards is half a turn from a walk forwards; a walk that travels 47° off the way
+    /// it faces (a diagonal walk) is no quarter turn from it, one that travels 80° off is.
+    #[test]
+    fn walks_backwards_and_sideways_are_turned_and_diagonal_ones_not() {
+        let straight = walker(0.0, 0.0, 240);
+        let offset = |m: &Motion| {
+            let (a, b) = (frame_track(&straight).unwrap(), frame_track(m).unwrap());
+            travel_offset(&straight, &a, m, &b)
+        };
+        let pi = std::f64::consts::PI;
+        assert_eq!(offset(&circling(0.0, false, 240)), 0.0);
+        assert!((offset(&circling(0.0, true, 240)).abs() - pi).abs() < 1e-9);
+        let crab = |skew_deg: f64| {
+            let mut m = circling(0.0, false, 240);
+            let hips = m.point_index("Hips").unwrap();
+            let (s, c) = skew_deg.to_radians().sin_cos();
+            let mut p = m.positions_m().to_vec();
+            let start = m.position(0, hips).unwrap();
+            for f in 0..m.frame_count() {
+                let root = m.position(f, hips).unwrap();
+                let (dx, dz) = (root[0] - start[0], root[2] - start[2]);
+                let (nx, nz) = (c * dx - s * dz, s * dx + c * dz);
+                for q in 0..m.point_count() {
+                    p[(f * m.point_count() + q) * 3] += nx - dx;
+                    p[(f * m.point_count() + q) * 3 + 2] += nz - dz;
+                }
+            }
+            let present = m.present().to_vec();
+            m = m.with_positions(p, present).unwrap();
+            offset(&m)
+        };
+        assert_eq!(crab(47.0), 0.0);
+        assert!((crab(80.0).abs() - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
     }
 
     #[test]

@@ -10,11 +10,11 @@
 //!   (for a morph: that joint's lowest height over all prototypes, so that prototypes and result
 //!   are measured against one floor; for a file alone, its own).
 //!
-//! The speed of a frame is the central difference of the joint's horizontal position over
-//! 1/30 s on either side (the nearest whole frames, at least one; shorter at the ends), so that
-//! it means the same at any rate: a 30 Hz capture and the same capture at 120 Hz measure alike;
-//! a clip's figure is the mean over its
-//! foot joints of each one's mean speed over its low frames. A morph is judged by the ratio of
+//! "Frames" are samples of the clip at a fixed 120 Hz ([`MEASURE_RATE_HZ`], linear between its
+//! own frames), so that the measures mean the same at any capture rate: a 30 Hz capture and the
+//! same capture at 120 Hz measure alike. The speed of a sample is the central difference of the
+//! joint's horizontal position over 1/30 s on either side (shorter at the ends); a clip's figure
+//! is the mean over its foot joints of each one's mean speed over its low samples. A morph is judged by the ratio of
 //! its figure to the prototypes' mean figure.
 
 use serde::Serialize;
@@ -60,21 +60,48 @@ pub fn foot_floors(motions: &[&Motion]) -> Vec<(String, f64)> {
     floors
 }
 
-/// Per frame, the horizontal speed of point `p` (m/s; `None` where it or a neighbour is missing)
-/// and its height.
+/// The measures sample every clip at this rate, Hz, whatever it was captured at: "its lowest
+/// 20 % of frames" is then its lowest fifth of the time, and a 30 Hz capture and the same
+/// capture at 120 Hz pick the same moments (on the clip's own frames a landing sampled at 30 Hz
+/// falls on either side of the threshold, which moved (a) by up to 18 % between the two).
+pub const MEASURE_RATE_HZ: f64 = 120.0;
+
+/// The position of point `p` at time `t_s`, linear between the frames either side (`None`
+/// where one of them lacks it).
+fn position_at(m: &Motion, p: usize, t_s: f64) -> Option<[f64; 3]> {
+    let last = m.frame_count().checked_sub(1)?;
+    let u = (t_s * m.fps()).clamp(0.0, last as f64);
+    let f0 = (u.floor() as usize).min(last);
+    let f1 = (f0 + 1).min(last);
+    let a = u - f0 as f64;
+    let x0 = m.position(f0, p)?;
+    if a <= 0.0 || f1 == f0 {
+        return Some(x0);
+    }
+    let x1 = m.position(f1, p)?;
+    Some(std::array::from_fn(|c| x0[c] + a * (x1[c] - x0[c])))
+}
+
+/// At every sample of [`MEASURE_RATE_HZ`] over the clip, the horizontal speed of point `p`
+/// (m/s, the central difference over [`SPEED_HALF_WINDOW_S`] either side, shorter at the ends;
+/// `None` where it or a neighbour is missing) and its height.
 fn speeds_and_heights(m: &Motion, p: usize) -> Vec<Option<(f64, f64)>> {
-    let n = m.frame_count();
-    let half = ((SPEED_HALF_WINDOW_S * m.fps()).round() as usize).max(1);
-    let ground = |f: usize| m.position(f, p).map(|x| crate::align::ground(m.up_axis, x));
-    (0..n)
-        .map(|f| {
-            let x = m.position(f, p)?;
-            let (a, b) = (f.saturating_sub(half), (f + half).min(n.saturating_sub(1)));
-            if a == b {
+    let duration_s = m.duration_s();
+    let samples = (duration_s * MEASURE_RATE_HZ + 1e-9).floor() as usize + 1;
+    let ground = |t: f64| position_at(m, p, t).map(|x| crate::align::ground(m.up_axis, x));
+    (0..samples)
+        .map(|k| {
+            let t = k as f64 / MEASURE_RATE_HZ;
+            let x = position_at(m, p, t)?;
+            let (ta, tb) = (
+                (t - SPEED_HALF_WINDOW_S).max(0.0),
+                (t + SPEED_HALF_WINDOW_S).min(duration_s),
+            );
+            if tb - ta <= 0.0 {
                 return None;
             }
-            let (ga, gb) = (ground(a)?, ground(b)?);
-            let speed = (gb[0] - ga[0]).hypot(gb[1] - ga[1]) * m.fps() / (b - a) as f64;
+            let (ga, gb) = (ground(ta)?, ground(tb)?);
+            let speed = (gb[0] - ga[0]).hypot(gb[1] - ga[1]) / (tb - ta);
             Some((speed, crate::align::height(m.up_axis, x)))
         })
         .collect()
@@ -224,6 +251,27 @@ mod tests {
             sliding.near_floor_cm_s.unwrap(),
         );
         assert!(b - a > 25.0 && b - a < 35.0, "{a} {b}");
+    }
+
+    /// One definition at every rate: the same steps captured at 30 Hz and resampled to 120 Hz
+    /// (or 60) measure alike, which on the clips' own frames they did not.
+    #[test]
+    fn a_capture_and_its_resampling_measure_alike() {
+        let at30 = stepping(11, 17, 1.7, 0.12);
+        let m30 = low_foot_speeds(&at30, None);
+        for fps in [60.0, 120.0] {
+            let other = low_foot_speeds(&at30.resample_to_rate(fps).unwrap(), None);
+            for (x, y) in [
+                (m30.lowest_fifth_cm_s, other.lowest_fifth_cm_s),
+                (m30.near_floor_cm_s, other.near_floor_cm_s),
+            ] {
+                let (x, y) = (x.unwrap(), y.unwrap());
+                assert!(
+                    (x - y).abs() < 1e-9 * x.max(1.0),
+                    "{fps} Hz: {x} against {y}"
+                );
+            }
+        }
     }
 
     #[test]

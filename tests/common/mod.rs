@@ -92,7 +92,25 @@ pub fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
     out
 }
 
+/// How far a percentage the docs claim may be from what a test measures: 2 points either way
+/// (issue 41). The real evaluations are deterministic, so a change beyond it is a change of the
+/// method and the figure in the docs must be measured again.
+pub const CLAIM_MARGIN_POINTS: f64 = 2.0;
+
+/// `right` of `total` (a share of boundaries, occurrences, ...) is within
+/// [`CLAIM_MARGIN_POINTS`] of the `claimed_pct` the docs state for `what`.
+#[allow(dead_code)]
+pub fn at_claim(what: &str, right: usize, total: usize, claimed_pct: f64) {
+    assert!(total > 0, "{what}: nothing counted");
+    let pct = 100.0 * right as f64 / total as f64;
+    assert!(
+        (pct - claimed_pct).abs() <= CLAIM_MARGIN_POINTS,
+        "{what}: {right} of {total} ({pct:.1} %), the docs claim {claimed_pct:.1} % (margin {CLAIM_MARGIN_POINTS} points)"
+    );
+}
+
 /// Asserts that at least `share` of `total` evaluated boundaries are right.
+#[allow(dead_code)]
 pub fn right_at_least(right: usize, total: usize, share: f64) {
     assert!(
         right as f64 >= share * total as f64,
