@@ -65,6 +65,9 @@ pub fn foot_floors(motions: &[&Motion]) -> Vec<(String, f64)> {
 /// capture at 120 Hz pick the same moments (on the clip's own frames a landing sampled at 30 Hz
 /// falls on either side of the threshold, which moved (a) by up to 18 % between the two).
 pub const MEASURE_RATE_HZ: f64 = 120.0;
+/// At most this many samples per frame of the clip (clips captured below 7.5 Hz are sampled
+/// more coarsely than [`MEASURE_RATE_HZ`]).
+const MAX_SAMPLES_PER_FRAME: usize = 16;
 
 /// The position of point `p` at time `t_s`, linear between the frames either side (`None`
 /// where one of them lacks it).
@@ -87,11 +90,20 @@ fn position_at(m: &Motion, p: usize, t_s: f64) -> Option<[f64; 3]> {
 /// `None` where it or a neighbour is missing) and its height.
 fn speeds_and_heights(m: &Motion, p: usize) -> Vec<Option<(f64, f64)>> {
     let duration_s = m.duration_s();
-    let samples = (duration_s * MEASURE_RATE_HZ + 1e-9).floor() as usize + 1;
+    // A clip captured slower than 120 / MAX_SAMPLES_PER_FRAME Hz is sampled at most that many
+    // times a frame: the samples stay bounded by the frames whatever rate a file claims.
+    let frames = m.frame_count();
+    let at_rate = (duration_s * MEASURE_RATE_HZ + 1e-9).floor() as usize + 1;
+    let bound = frames.saturating_mul(MAX_SAMPLES_PER_FRAME).max(1);
+    let (samples, step_s) = if at_rate <= bound {
+        (at_rate, 1.0 / MEASURE_RATE_HZ)
+    } else {
+        (bound, duration_s / (bound - 1).max(1) as f64)
+    };
     let ground = |t: f64| position_at(m, p, t).map(|x| crate::align::ground(m.up_axis, x));
     (0..samples)
         .map(|k| {
-            let t = k as f64 / MEASURE_RATE_HZ;
+            let t = k as f64 * step_s;
             let x = position_at(m, p, t)?;
             let (ta, tb) = (
                 (t - SPEED_HALF_WINDOW_S).max(0.0),
@@ -272,6 +284,27 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A file that claims a very slow rate is sampled at most 16 times a frame, not at 120 Hz
+    /// over its days: a bounded allocation, and still a measure.
+    #[test]
+    fn a_clip_at_an_absurdly_slow_rate_is_sampled_a_bounded_number_of_times() {
+        let mut slow = stepping(12, 18, 2.0, 0.0);
+        slow = Motion::new(
+            "slow",
+            1e-4,
+            slow.point_names().to_vec(),
+            slow.positions_m().to_vec(),
+            None,
+        )
+        .unwrap();
+        let toe = slow.point_index("Toe").unwrap();
+        assert_eq!(
+            speeds_and_heights(&slow, toe).len(),
+            16 * slow.frame_count()
+        );
+        assert!(low_foot_speeds(&slow, None).lowest_fifth_cm_s.is_some());
     }
 
     #[test]
