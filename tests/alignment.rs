@@ -78,8 +78,12 @@ fn arm_movements_are_morphed_where_they_were_recorded() {
         100.0 * worst(&errors),
         100.0 * worst(&forced)
     );
-    // docs/evaluation.md states 0.43 %; 10 % margin.
+    // docs/evaluation.md and the README state 0.43 % by default and 8.77 % forced; 10 % margin.
     assert!(worst(&errors) < 0.0048, "{errors:?}");
+    assert!(
+        (worst(&forced) / 0.0877 - 1.0).abs() <= 0.1,
+        "forced: {forced:?}"
+    );
 }
 
 #[test]

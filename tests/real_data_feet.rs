@@ -318,6 +318,13 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
                     assert!(worst < 1e-3, "{name}: prototype {k} back within {worst} m");
                 }
             }
+            if fps == 30.0 {
+                // The README states (a) 0.43-1.07 at 30 fps; 10 % margin.
+                assert!(
+                    (0.43 / 1.1..=1.07 * 1.1).contains(&a_on),
+                    "{name}: (a) {a_on}"
+                );
+            }
             ratios.push((fps, name, a_on, b_on));
         }
     }
