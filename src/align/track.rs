@@ -308,43 +308,44 @@ mod tests {
         Motion::new("w", fps, names, pos, None).unwrap()
     }
 
-    /// A walker that turns at `rate_rad_s` all along (straight at 0), walking forwards or
-    /// backwards for `frames` at 30 fps.
-    fn circling(rate_rad_s: f64, backwards: bool, frames: usize) -> Motion {
-        let names = ["Hips", "UpperLeg_L", "UpperLeg_R", "Head"]
-            .map(String::from)
-            .to_vec();
-        let fps = 30.0;
-        let (mut x, mut z, mut h) = (0.5, 0.5, 0.2);
+    /// A walker going straight along heading 0.2 rad, forwards or backwards, for `frames` at
+    /// 30 fps: the way the body faces is [`walker`]'s.
+    fn straight(backwards: bool, frames: usize) -> Motion {
         let way = if backwards { -1.0 } else { 1.0 };
-        let mut pos = Vec::new();
-        for _ in 0..frames {
-            h += rate_rad_s / fps;
-            x += way * 1.0 / fps * h.cos();
-            z += way * 1.0 / fps * h.sin();
-            let (s, c) = h.sin_cos();
-            pos.extend([x, 0.95, z]);
-            pos.extend([x - 0.1 * c, 0.9, z - 0.1 * s]);
-            pos.extend([x + 0.1 * c, 0.9, z + 0.1 * s]);
-            pos.extend([x, 1.7, z]);
+        let mut m = walker(0.2, 0.0, frames);
+        if backwards {
+            // Walked back along the same line: every frame's root goes the other way.
+            let hips = m.point_index("Hips").unwrap();
+            let start = m.position(0, hips).unwrap();
+            let mut p = m.positions_m().to_vec();
+            for f in 0..m.frame_count() {
+                let root = m.position(f, hips).unwrap();
+                for q in 0..m.point_count() {
+                    for c in [0, 2] {
+                        p[(f * m.point_count() + q) * 3 + c] += (way - 1.0) * (root[c] - start[c]);
+                    }
+                }
+            }
+            let present = m.present().to_vec();
+            m = m.with_positions(p, present).unwrap();
         }
-        Motion::new("c", fps, names, pos, None).unwrap()
+        m
     }
 
     /// A walk backwards is half a turn from a walk forwards; a walk that travels 47° off the way
     /// it faces (a diagonal walk) is no quarter turn from it, one that travels 80° off is.
     #[test]
     fn walks_backwards_and_sideways_are_turned_and_diagonal_ones_not() {
-        let straight = walker(0.0, 0.0, 240);
+        let reference = walker(0.0, 0.0, 240);
         let offset = |m: &Motion| {
-            let (a, b) = (frame_track(&straight).unwrap(), frame_track(m).unwrap());
-            travel_offset(&straight, &a, m, &b)
+            let (a, b) = (frame_track(&reference).unwrap(), frame_track(m).unwrap());
+            travel_offset(&reference, &a, m, &b)
         };
         let pi = std::f64::consts::PI;
-        assert_eq!(offset(&circling(0.0, false, 240)), 0.0);
-        assert!((offset(&circling(0.0, true, 240)).abs() - pi).abs() < 1e-9);
+        assert_eq!(offset(&straight(false, 240)), 0.0);
+        assert!((offset(&straight(true, 240)).abs() - pi).abs() < 1e-9);
         let crab = |skew_deg: f64| {
-            let mut m = circling(0.0, false, 240);
+            let mut m = straight(false, 240);
             let hips = m.point_index("Hips").unwrap();
             let (s, c) = skew_deg.to_radians().sin_cos();
             let mut p = m.positions_m().to_vec();
