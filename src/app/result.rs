@@ -67,6 +67,8 @@ pub struct Built {
     pub finishing: Finishing,
     /// The prototypes' cycles, when the model is built from them (lead-in, slots, lead-out).
     pub plan: Option<crate::cycles::CyclePlan>,
+    /// The prototypes' side of the independent foot measures, found once with the model.
+    pub feet: crate::quality::low_feet::LowFeetReference,
 }
 
 /// The model, or why it could not be built.
@@ -161,6 +163,8 @@ impl HstmmApp {
         let (align, contacts, rigid_edges) = (p.align, p.contacts, p.rigid_edges);
         let cycles = key.cycles.then_some(p.cycles);
         self.session.morph.job = Some(Job::spawn(key, total, move |progress| {
+            let feet =
+                crate::quality::low_feet::LowFeetReference::of(&motions.iter().collect::<Vec<_>>());
             // Prototypes at other rates (UNIPEN writers, mixed captures) are resampled to the
             // first one's, their cuts with them.
             let made = to_common_rate(&motions, &cuts)
@@ -187,6 +191,7 @@ impl HstmmApp {
                         model,
                         finishing,
                         plan,
+                        feet,
                     })
                 })
                 .map_err(|e| e.to_string());
@@ -268,10 +273,7 @@ impl HstmmApp {
                 self.session.morph.contacts = finished.contacts;
                 self.session.morph.boundaries = finished.boundaries;
                 self.session.morph.guards = finished.guards;
-                let prototypes: Vec<&crate::Motion> =
-                    self.session.figures.iter().map(|f| &f.motion).collect();
-                let feet =
-                    crate::quality::low_feet::against_prototypes(&finished.motion, &prototypes);
+                let feet = built.feet.against(&finished.motion);
                 self.session.morph.low_feet = feet.lowest_fifth_ratio.is_some().then_some(feet);
                 Ok(finished.motion)
             });

@@ -100,20 +100,21 @@ fn speeds_and_heights(m: &Motion, p: usize) -> Vec<Option<(f64, f64)>> {
     } else {
         (bound, duration_s / (bound - 1).max(1) as f64)
     };
-    let ground = |t: f64| position_at(m, p, t).map(|x| crate::align::ground(m.up_axis, x));
+    // Each sample interpolated once; speeds are differences over SPEED_HALF_WINDOW_S of them.
+    let at: Vec<Option<[f64; 3]>> = (0..samples)
+        .map(|k| position_at(m, p, k as f64 * step_s))
+        .collect();
+    let half = ((SPEED_HALF_WINDOW_S / step_s).round() as usize).max(1);
+    let ground = |k: usize| at[k].map(|x| crate::align::ground(m.up_axis, x));
     (0..samples)
         .map(|k| {
-            let t = k as f64 * step_s;
-            let x = position_at(m, p, t)?;
-            let (ta, tb) = (
-                (t - SPEED_HALF_WINDOW_S).max(0.0),
-                (t + SPEED_HALF_WINDOW_S).min(duration_s),
-            );
-            if tb - ta <= 0.0 {
+            let x = at[k]?;
+            let (a, b) = (k.saturating_sub(half), (k + half).min(samples - 1));
+            if a == b {
                 return None;
             }
-            let (ga, gb) = (ground(ta)?, ground(tb)?);
-            let speed = (gb[0] - ga[0]).hypot(gb[1] - ga[1]) / (tb - ta);
+            let (ga, gb) = (ground(a)?, ground(b)?);
+            let speed = (gb[0] - ga[0]).hypot(gb[1] - ga[1]) / ((b - a) as f64 * step_s);
             Some((speed, crate::align::height(m.up_axis, x)))
         })
         .collect()
@@ -202,27 +203,49 @@ pub struct LowFeetVsPrototypes {
     pub near_floor_ratio: Option<f64>,
 }
 
+/// What a result's measures are compared with: the prototypes' floors and their own measures,
+/// found once per set of prototypes (the editor keeps it with its model, so that a weight drag
+/// measures only the result).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LowFeetReference {
+    floors: Vec<(String, f64)>,
+    prototypes: Vec<LowFootSpeeds>,
+}
+
+impl LowFeetReference {
+    /// `prototypes` as recorded (heights are kept by the alignment).
+    pub fn of(prototypes: &[&Motion]) -> Self {
+        let floors = foot_floors(prototypes);
+        let prototypes = prototypes
+            .iter()
+            .map(|p| low_foot_speeds(p, Some(&floors)))
+            .collect();
+        Self { floors, prototypes }
+    }
+
+    /// Measures (a) and (b) of `result`, (b) against the prototypes' floor of every foot joint,
+    /// beside the prototypes'.
+    pub fn against(&self, result: &Motion) -> LowFeetVsPrototypes {
+        let r = low_foot_speeds(result, Some(&self.floors));
+        let ratio = |get: fn(&LowFootSpeeds) -> Option<f64>| -> Option<f64> {
+            let values: Option<Vec<f64>> = self.prototypes.iter().map(get).collect();
+            let values = values.filter(|v| !v.is_empty())?;
+            let mean = values.iter().sum::<f64>() / values.len() as f64;
+            (mean > 0.0).then(|| get(&r).map(|x| x / mean)).flatten()
+        };
+        LowFeetVsPrototypes {
+            lowest_fifth_ratio: ratio(|s| s.lowest_fifth_cm_s),
+            near_floor_ratio: ratio(|s| s.near_floor_cm_s),
+            result: r,
+            prototypes: self.prototypes.clone(),
+        }
+    }
+}
+
 /// Measures (a) and (b) of `result` and of `prototypes` (as recorded: heights are kept by the
 /// alignment), (b) against the prototypes' floor of every foot joint.
 pub fn against_prototypes(result: &Motion, prototypes: &[&Motion]) -> LowFeetVsPrototypes {
-    let floors = foot_floors(prototypes);
-    let own: Vec<LowFootSpeeds> = prototypes
-        .iter()
-        .map(|p| low_foot_speeds(p, Some(&floors)))
-        .collect();
-    let r = low_foot_speeds(result, Some(&floors));
-    let ratio = |get: fn(&LowFootSpeeds) -> Option<f64>| -> Option<f64> {
-        let values: Option<Vec<f64>> = own.iter().map(get).collect();
-        let values = values.filter(|v| !v.is_empty())?;
-        let mean = values.iter().sum::<f64>() / values.len() as f64;
-        (mean > 0.0).then(|| get(&r).map(|x| x / mean)).flatten()
-    };
-    LowFeetVsPrototypes {
-        lowest_fifth_ratio: ratio(|s| s.lowest_fifth_cm_s),
-        near_floor_ratio: ratio(|s| s.near_floor_cm_s),
-        result: r,
-        prototypes: own,
-    }
+    LowFeetReference::of(prototypes).against(result)
 }
 
 #[cfg(test)]
