@@ -390,7 +390,7 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
         hstmm::estimate::analyse_cycles(&model, &params, &plan, m, &local, &options).unwrap()
     };
     let neighbours = Neighbours::new(&prototypes);
-    let mut walk_residuals = Vec::new();
+    let (mut walk_residuals, mut side_residuals) = (Vec::new(), Vec::new());
     for (queries, name, (nearest_goal, weights_goal)) in [
         ("walk", "second takes", (12, 10)),
         ("walk-left", "walks to the left", (10, 9)),
@@ -412,11 +412,12 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
             if queries == "walk" {
                 walk_residuals.push(a.residual);
             } else {
-                // Walks to the left and right are explained no worse than 8.78 (the sad walk to
+                side_residuals.push(a.residual);
+                // Walks to the left and right are explained no worse than 7.30 (the sad walk to
                 // the left, 47° off its facing; 97.1 when it was turned a quarter, before
                 // 2026-12-24), within 10 %.
                 assert!(
-                    a.residual <= 1.1 * 8.78,
+                    a.residual <= 1.1 * 7.30,
                     "{queries} {style}: residual {}",
                     a.residual
                 );
@@ -445,18 +446,59 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     }
     let worst_walk = walk_residuals.iter().copied().fold(0.0, f64::max);
     eprintln!("largest residual of a second take {worst_walk:.3}");
+    eprintln!(
+        "walks to the left and right: residuals {:.2}-{:.2}",
+        side_residuals.iter().copied().fold(f64::INFINITY, f64::min),
+        side_residuals.iter().copied().fold(0.0, f64::max)
+    );
+    // Every style's run, dash and bow, and the slashes: how many are explained worse than every
+    // second take of a walk.
+    let mut clips = Vec::new();
     for action in ["run", "dash", "bow", "slash"] {
-        let m = read(format!(
-            "bandai-actions/data/dataset-1_{action}_normal_001.bvh"
-        ));
-        let r = analyse(&m).residual;
-        eprintln!("{action} (normal): residual {r:.3}");
-        if action != "run" {
-            assert!(
-                r > worst_walk,
-                "{action}: {r} against the walks' {worst_walk}"
-            );
+        for style in STYLES {
+            let path = data.join(format!(
+                "bandai-actions/data/dataset-1_{action}_{style}_001.bvh"
+            ));
+            if path.exists() {
+                let r = analyse(&read_file(&path).unwrap().1).residual;
+                clips.push((action, style, r));
+            }
         }
+    }
+    let above = |action: &str| {
+        let of: Vec<_> = clips.iter().filter(|c| c.0 == action).collect();
+        (of.iter().filter(|c| c.2 > worst_walk).count(), of.len())
+    };
+    for action in ["run", "dash", "bow", "slash"] {
+        let (a, n) = above(action);
+        let below: Vec<String> = clips
+            .iter()
+            .filter(|c| c.0 == action && c.2 <= worst_walk)
+            .map(|c| format!("{} {:.2}", c.1, c.2))
+            .collect();
+        eprintln!(
+            "{action}: {a} of {n} above every walk; not: {}",
+            below.join(", ")
+        );
+    }
+    for (action, style, r) in &clips {
+        if *style == "normal" {
+            eprintln!("{action} (normal): residual {r:.3}");
+            if *action != "run" {
+                assert!(
+                    *r > worst_walk,
+                    "{action}: {r} against the walks' {worst_walk}"
+                );
+            }
+        }
+    }
+    // docs/walks.md: 15 of 15 dashes, 10 of 15 bows, 8 of 15 runs, the 1 slash.
+    for (action, claimed) in [("run", 8), ("dash", 15), ("bow", 10), ("slash", 1)] {
+        let (a, n) = above(action);
+        assert!(
+            a.abs_diff(claimed) <= 1,
+            "{action}: {a} of {n} above every walk, the docs claim {claimed} (margin 1)"
+        );
     }
 }
 

@@ -16,12 +16,18 @@
 //!   height; here each coordinate is divided by its own spread over the prototypes' cycles
 //!   (σ_c in place of σ), so that a few centimetres of head height count as much as they tell.
 //!
+//! Every curve (the prototypes' cycles, the performance's, a clip and the stretches it is matched
+//! with) is compared on the spot: moved along the floor so that its body's mean place is the
+//! origin ([`Floor`]), since a second take's third cycle is not walked where the prototype's
+//! third was.
+//!
 //! The performance's weights are the cycles' weights summed (their mean); its residual is the
-//! energy the weights leave unexplained over the prototypes' own cycles' variation (one scale
-//! for every performance, so slow, small walks are not judged worse). Each cycle's energy of
-//! eq. 6 (in the same coordinates) to every one of a prototype's cycles says which prototype it
-//! is nearest in the model's own terms; the prototype nearest over all cycles is the other label
-//! offered ([`CycleAnalysis::nearest`]).
+//! energy the weights leave unexplained per sample over the prototypes' own cycles' variation
+//! per sample (one scale for every performance and for clips of any length, so slow, small
+//! walks are not judged worse and a long clip is not judged by its own stretches' travel). Each
+//! cycle's energy of eq. 6 (in the same coordinates) to every one of a prototype's cycles says
+//! which prototype it is nearest in the model's own terms; the prototype nearest over all cycles
+//! is the other label offered ([`CycleAnalysis::nearest`]).
 //!
 //! A performance that holds no two whole cycles (a clip of a second) is matched against every
 //! stretch of as many frames of each prototype's walk, from every eighth of a cycle on (a clip
@@ -34,7 +40,7 @@ use super::{fit, EstimateError, EstimateParams, Normal};
 use crate::correspondence::{correspond_with_lambda, resample_curve, CorrespondenceParams};
 use crate::cycles::{gait_cycles, CyclePlan};
 use crate::hierarchy::{normalise_segment, positions_in_order, HierarchicalModel, HierarchyParams};
-use crate::motion::Motion;
+use crate::motion::{Motion, UpAxis};
 
 /// One cycle of a performance, fitted.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -105,6 +111,143 @@ fn prototype_curve(model: &HierarchicalModel, l: usize, q: usize, times: &[f64])
     out
 }
 
+/// The indices of a point's two coordinates along the floor when `up` is up.
+fn floor_axes(up: UpAxis) -> [usize; 2] {
+    match up {
+        UpAxis::Y => [0, 2],
+        UpAxis::Z => [0, 1],
+    }
+}
+
+/// The least travel, over the figure's height, of a walk that tells which points go with the
+/// body (as the editor's walk in place takes a root travelling less than a third of its height
+/// to stay in place).
+const TRAVEL_OF_HEIGHT: f64 = 1.0 / 3.0;
+
+/// Where on the floor a curve is compared from: the points that go with the body, the floor's
+/// axes. A style is in how the body moves about itself, not in where on the floor a cycle was
+/// walked (a second take's third cycle is not where the prototype's third was), so every curve
+/// is compared moved along the floor to the origin.
+#[derive(Debug, Clone)]
+struct Floor {
+    axes: [usize; 2],
+    /// Per point: it goes with the body. A point that stays behind while the body walks away (a
+    /// BVH root left at the world origin) has its place on the floor left out of the comparison.
+    body: Vec<bool>,
+}
+
+impl Floor {
+    /// Of the prototypes' `walks` (`frames × dims` each, as recorded along the floor): a point
+    /// goes with the body when, in every walk, it travels from the first frame to the last at
+    /// least half as far as the point that travels furthest. A walk in which no point travels
+    /// [`TRAVEL_OF_HEIGHT`] of the figure's height (on the spot) decides nothing.
+    fn of(walks: &[Vec<f64>], dims: usize, up: UpAxis) -> Option<Self> {
+        if dims == 0 || dims % 3 != 0 {
+            return None;
+        }
+        let axes = floor_axes(up);
+        let up_index = 3 - axes[0] - axes[1];
+        let points = dims / 3;
+        let mut body = vec![true; points];
+        for walk in walks {
+            let frames = walk.len() / dims;
+            if frames < 2 {
+                continue;
+            }
+            let (first, last) = (&walk[..dims], &walk[(frames - 1) * dims..]);
+            let travel: Vec<f64> = (0..points)
+                .map(|i| {
+                    let d = |a: usize| last[3 * i + a] - first[3 * i + a];
+                    d(axes[0]).hypot(d(axes[1]))
+                })
+                .collect();
+            let furthest = travel.iter().copied().fold(0.0, f64::max);
+            let (lowest, highest) = walk
+                .chunks_exact(3)
+                .map(|point| point[up_index])
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+                    (lo.min(h), hi.max(h))
+                });
+            let height = (highest - lowest).max(0.0);
+            if furthest < TRAVEL_OF_HEIGHT * height {
+                continue;
+            }
+            for (b, t) in body.iter_mut().zip(&travel) {
+                *b &= *t >= 0.5 * furthest;
+            }
+        }
+        if !body.iter().any(|b| *b) {
+            body.iter_mut().for_each(|b| *b = true);
+        }
+        Some(Self { axes, body })
+    }
+
+    /// The shift along the floor that takes the body's points' mean place over `curve`'s
+    /// samples to the origin.
+    fn shift(&self, curve: &[f64]) -> [f64; 2] {
+        let dims = 3 * self.body.len();
+        let mut sum = [0.0; 2];
+        let mut count = 0.0;
+        for row in curve.chunks_exact(dims) {
+            for (point, _) in row.chunks_exact(3).zip(&self.body).filter(|(_, b)| **b) {
+                sum[0] += point[self.axes[0]];
+                sum[1] += point[self.axes[1]];
+                count += 1.0;
+            }
+        }
+        if count == 0.0 {
+            return [0.0; 2];
+        }
+        [sum[0] / count, sum[1] / count]
+    }
+
+    /// `curve` moved by `shift` along the floor, the places of points left behind zeroed.
+    fn moved(&self, mut curve: Vec<f64>, shift: [f64; 2]) -> Vec<f64> {
+        let dims = 3 * self.body.len();
+        for row in curve.chunks_exact_mut(dims) {
+            for (point, _) in row.chunks_exact_mut(3).zip(&self.body).filter(|(_, b)| **b) {
+                for (a, s) in self.axes.iter().zip(shift) {
+                    point[*a] -= s;
+                }
+            }
+        }
+        curve
+    }
+
+    /// `curve` moved so that its body is on the spot (its own shift).
+    fn on_the_spot(&self, curve: Vec<f64>) -> Vec<f64> {
+        let shift = self.shift(&curve);
+        self.moved(curve, shift)
+    }
+}
+
+/// [`Floor::on_the_spot`], or `curve` as it is where it holds no points of three coordinates.
+fn on_the_spot(floor: Option<&Floor>, curve: Vec<f64>) -> Vec<f64> {
+    match floor {
+        Some(f) => f.on_the_spot(curve),
+        None => curve,
+    }
+}
+
+/// Prototype `q`'s curve in primitive `l` at normalised times, moved along the floor as its
+/// curve over its own frames is moved to the spot (one shift at any times, so that a warped
+/// curve and the cycle it warps are in one place).
+fn prototype_on_the_spot(
+    model: &HierarchicalModel,
+    l: usize,
+    q: usize,
+    times: &[f64],
+    floor: Option<&Floor>,
+) -> Vec<f64> {
+    let curve = prototype_curve(model, l, q, times);
+    let Some(floor) = floor else {
+        return curve;
+    };
+    let own_frames = (model.primitives[l].aligned.frames[q].len() / model.dims.max(1)).max(2);
+    let shift = floor.shift(&prototype_curve(model, l, q, &even(own_frames)));
+    floor.moved(curve, shift)
+}
+
 /// `k` even normalised times.
 fn even(k: usize) -> Vec<f64> {
     (0..k).map(|j| j as f64 / (k - 1).max(1) as f64).collect()
@@ -164,13 +307,11 @@ struct Fitting {
     /// Per prototype, its time map from the reference's normalised time.
     time_maps: Vec<Vec<f64>>,
     durations_s: Vec<f64>,
-    /// The prototypes' mean variation (standardised): the residual's scale.
-    variation: f64,
 }
 
 impl Fitting {
     /// Primitive `l` of `model`.
-    fn slot(model: &HierarchicalModel, l: usize, spread: &[f64]) -> Self {
+    fn slot(model: &HierarchicalModel, l: usize, spread: &[f64], floor: Option<&Floor>) -> Self {
         let prim = &model.primitives[l];
         let a = &prim.aligned;
         let (k, p) = (a.samples, a.prototype_count());
@@ -180,7 +321,7 @@ impl Fitting {
         let warped: Vec<Vec<f64>> = time_maps
             .iter()
             .enumerate()
-            .map(|(q, map)| standardised(prototype_curve(model, l, q, map), spread))
+            .map(|(q, map)| standardised(prototype_on_the_spot(model, l, q, map, floor), spread))
             .collect();
         Self::new(
             model.dims,
@@ -241,8 +382,6 @@ impl Fitting {
         time_maps: Vec<Vec<f64>>,
         durations_s: Vec<f64>,
     ) -> Self {
-        let variation =
-            warped.iter().map(|w| variation(w, dims)).sum::<f64>() / warped.len().max(1) as f64;
         Self {
             dims,
             reference,
@@ -250,17 +389,18 @@ impl Fitting {
             warped,
             time_maps,
             durations_s,
-            variation,
         }
     }
 
     /// Fits `segment` (`frames × dims` of the performance: the model's points, rate and frame)
-    /// lasting `duration_s`: its weights and residual.
+    /// lasting `duration_s`: its weights and residual, the energy left per sample over
+    /// `variation_per_sample` (the prototypes' cycles', [`Cycles::variation_per_sample`]).
     fn fit(
         &self,
         segment: &[f64],
         duration_s: f64,
         spread: &[f64],
+        variation_per_sample: f64,
         correspondence: &CorrespondenceParams,
         options: &EstimateParams,
     ) -> Result<(Vec<f64>, f64), EstimateError> {
@@ -319,7 +459,8 @@ impl Fitting {
         let mut normal = Normal::zero(p, std::iter::once(0..p).collect());
         normal.add_term(&columns, &target);
         let weights = fit(&normal, options.convex).ok_or(EstimateError::Degenerate)?;
-        let residual = normal.energy(&weights) / self.variation.max(f64::MIN_POSITIVE);
+        let residual =
+            normal.energy(&weights) / (k as f64 * variation_per_sample).max(f64::MIN_POSITIVE);
         Ok((weights, residual))
     }
 }
@@ -333,26 +474,18 @@ struct Cycles {
     own: Vec<Vec<Vec<f64>>>,
     /// Per prototype, frames × dims.
     walks: Vec<Vec<f64>>,
+    /// How curves are put on the spot (none for curves of other points than 3-D ones).
+    floor: Option<Floor>,
+    /// The prototypes' cycles' mean variation about their means per sample (standardised):
+    /// the residual's one scale, for cycles and for clips of any length alike.
+    variation_per_sample: f64,
 }
 
 impl Cycles {
-    fn of(model: &HierarchicalModel, slots: usize) -> Self {
+    fn of(model: &HierarchicalModel, slots: usize, up: UpAxis) -> Self {
         let dims = model.dims;
         let p = model.prototype_count;
-        let raw: Vec<Vec<Vec<f64>>> = (1..=slots)
-            .map(|l| {
-                let k = model.primitives[l].aligned.samples;
-                (0..p)
-                    .map(|q| prototype_curve(model, l, q, &even(k)))
-                    .collect()
-            })
-            .collect();
-        let spread = spread_of(&raw.iter().flatten().cloned().collect::<Vec<_>>(), dims);
-        let own = raw
-            .into_iter()
-            .map(|slot| slot.into_iter().map(|c| standardised(c, &spread)).collect())
-            .collect();
-        let walks = (0..p)
+        let walks: Vec<Vec<f64>> = (0..p)
             .map(|q| {
                 let mut walk: Vec<f64> = Vec::new();
                 let mut last_cut = None;
@@ -370,7 +503,33 @@ impl Cycles {
                 walk
             })
             .collect();
-        Self { spread, own, walks }
+        let floor = Floor::of(&walks, dims, up);
+        let raw: Vec<Vec<Vec<f64>>> = (1..=slots)
+            .map(|l| {
+                let k = model.primitives[l].aligned.samples;
+                (0..p)
+                    .map(|q| prototype_on_the_spot(model, l, q, &even(k), floor.as_ref()))
+                    .collect()
+            })
+            .collect();
+        let spread = spread_of(&raw.iter().flatten().cloned().collect::<Vec<_>>(), dims);
+        let own: Vec<Vec<Vec<f64>>> = raw
+            .into_iter()
+            .map(|slot| slot.into_iter().map(|c| standardised(c, &spread)).collect())
+            .collect();
+        let curves: Vec<&Vec<f64>> = own.iter().flatten().collect();
+        let variation_per_sample = curves
+            .iter()
+            .map(|c| variation(c, dims) / (c.len() / dims).max(1) as f64)
+            .sum::<f64>()
+            / curves.len().max(1) as f64;
+        Self {
+            spread,
+            own,
+            walks,
+            floor,
+            variation_per_sample,
+        }
     }
 
     /// Per prototype, the least energy of eq. 6 (per sample, standardised) of `cycle`
@@ -405,7 +564,10 @@ impl Cycles {
     ) -> Result<(Vec<f64>, Vec<Vec<f64>>), EstimateError> {
         let frames = clip.len() / dims;
         let k = frames.clamp(8, 64);
-        let target = standardised(resample_curve(clip, dims, k), &self.spread);
+        let target = standardised(
+            on_the_spot(self.floor.as_ref(), resample_curve(clip, dims, k)),
+            &self.spread,
+        );
         let lambda = params.lambda * dims as f64;
         let step = (cycle_frames / 8).max(1);
         let mut energies = Vec::with_capacity(self.walks.len());
@@ -418,14 +580,20 @@ impl Cycles {
             let mut offset = 0;
             while offset + length <= total {
                 let window = &walk[offset * dims..(offset + length) * dims];
-                let window = standardised(resample_curve(window, dims, k), &self.spread);
+                let window = standardised(
+                    on_the_spot(self.floor.as_ref(), resample_curve(window, dims, k)),
+                    &self.spread,
+                );
                 let c = correspond_with_lambda(&window, &target, dims, params, lambda)?;
                 if c.cost / (k as f64) < best.0 {
                     best = (c.cost / k as f64, offset);
                 }
                 offset += step;
             }
-            stretches.push(walk[best.1 * dims..(best.1 + length) * dims].to_vec());
+            stretches.push(on_the_spot(
+                self.floor.as_ref(),
+                walk[best.1 * dims..(best.1 + length) * dims].to_vec(),
+            ));
             energies.push(best.0);
         }
         Ok((energies, stretches))
@@ -476,7 +644,8 @@ pub fn analyse_cycles(
     let dims = model.dims;
     let n = local.frame_count();
     let back = |f: usize| ((f as f64 / ratio).round() as usize).min(as_recorded.frame_count() - 1);
-    let cycles = Cycles::of(model, slots);
+    let up = in_model_frame.up_axis;
+    let cycles = Cycles::of(model, slots, up);
     let p = model.prototype_count;
     let mut fits = Vec::new();
     let whole = match gait_cycles(&recorded) {
@@ -486,13 +655,18 @@ pub fn analyse_cycles(
                 let l = 1
                     + (((k as f64 + 0.5) * slots as f64 / g.count() as f64) as usize)
                         .min(slots - 1);
-                let fitting = Fitting::slot(model, l, &cycles.spread);
-                let segment = &positions[s * dims..(e + 1) * dims];
+                let fitting = Fitting::slot(model, l, &cycles.spread, cycles.floor.as_ref());
+                let segment = on_the_spot(
+                    cycles.floor.as_ref(),
+                    positions[s * dims..(e + 1) * dims].to_vec(),
+                );
+                let segment = segment.as_slice();
                 let duration_s = (e - s) as f64 / model.fps;
                 let (weights, residual) = fitting.fit(
                     segment,
                     duration_s,
                     &cycles.spread,
+                    cycles.variation_per_sample,
                     &params.correspondence,
                     options,
                 )?;
@@ -532,10 +706,12 @@ pub fn analyse_cycles(
                 &cycles.spread,
                 &params.correspondence,
             );
+            let clip = on_the_spot(cycles.floor.as_ref(), positions.clone());
             let (weights, residual) = fitting.fit(
-                &positions,
+                &clip,
                 duration_s,
                 &cycles.spread,
+                cycles.variation_per_sample,
                 &params.correspondence,
                 options,
             )?;
@@ -570,4 +746,69 @@ pub fn analyse_cycles(
         energies,
         whole,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Four points (`frames × 12`), Y up: point 0 a root walking along z, point 1 a point
+    /// relative to it (not travelling), point 2 a BVH root left at the origin, point 3 a hand
+    /// walking with the root.
+    fn walk(frames: usize, speed: f64, start: f64) -> Vec<f64> {
+        (0..frames)
+            .flat_map(|f| {
+                let z = start + speed * f as f64;
+                let sway = (f as f64 * 0.3).sin();
+                [
+                    0.1 * sway,
+                    0.9,
+                    z, // root
+                    0.2,
+                    0.5 + 0.1 * sway,
+                    0.05, // relative
+                    0.0,
+                    0.0,
+                    0.0, // left at the origin
+                    0.3 + 0.05 * sway,
+                    1.0,
+                    z + 0.2 * sway, // hand
+                ]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn points_that_travel_with_the_body_are_told_from_those_that_stay() {
+        let floor = Floor::of(&[walk(60, 0.02, 0.0), walk(40, 0.03, 1.0)], 12, UpAxis::Y).unwrap();
+        assert_eq!(floor.axes, [0, 2]);
+        assert_eq!(floor.body, vec![true, false, false, true]);
+        // A walk on the spot decides nothing: every point counts.
+        let in_place = Floor::of(&[walk(60, 0.0, 0.0)], 12, UpAxis::Y).unwrap();
+        assert_eq!(in_place.body, vec![true; 4]);
+        // Curves of other than three coordinates a point are not moved.
+        assert!(Floor::of(&[vec![0.0; 20]], 4, UpAxis::Y).is_none());
+        assert_eq!(on_the_spot(None, vec![1.0, 2.0]), vec![1.0, 2.0]);
+    }
+
+    #[test]
+    fn a_cycle_is_compared_wherever_on_the_floor_it_was_walked() {
+        let floor = Floor::of(&[walk(60, 0.02, 0.0)], 12, UpAxis::Y).unwrap();
+        let here = floor.on_the_spot(walk(30, 0.02, 0.0));
+        let there = floor.on_the_spot(walk(30, 0.02, 4.0));
+        for (a, b) in here.iter().zip(&there) {
+            assert!((a - b).abs() < 1e-12, "{a} against {b}");
+        }
+        let raw = walk(30, 0.02, 4.0);
+        for (row, moved) in raw.chunks_exact(12).zip(there.chunks_exact(12)) {
+            // Heights kept; the relative point and the one left behind not moved.
+            for point in 0..4 {
+                assert_eq!(row[3 * point + 1], moved[3 * point + 1]);
+            }
+            assert_eq!(&row[3..9], &moved[3..9]);
+        }
+        // The body's points' mean place on the floor is the origin.
+        let [x, z] = floor.shift(&there);
+        assert!(x.abs() < 1e-12 && z.abs() < 1e-12, "{x} {z}");
+    }
 }
