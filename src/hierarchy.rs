@@ -579,6 +579,9 @@ impl HierarchicalModel {
     /// prototypes' with the primitive's weights.
     fn end_points(&self, weights: &[Vec<f64>], order: &[usize]) -> Vec<Trend> {
         let dims = self.dims;
+        // Where the segments so far end: blended (fractional frames) and as made.
+        let mut end_frames = 0.0;
+        let mut whole_frames = 0;
         order
             .iter()
             .map(|&q| {
@@ -596,8 +599,26 @@ impl HierarchicalModel {
                     }
                     duration_s += wp * prim.durations_s[p];
                 }
-                // A segment lasts at least two frames, however the durations extrapolate.
-                trend.frames = ((duration_s * self.fps).round().max(1.0) as usize) + 1;
+                // To the nearest whole frame; a tie (half and half of prototypes whose lengths
+                // differ by an odd number of frames) goes the way that keeps the sequence's end
+                // nearest the blended one, so ties do not all round up along the sequence. A
+                // segment lasts at least two frames, however the durations extrapolate.
+                let exact = (duration_s * self.fps).max(0.0);
+                end_frames += exact;
+                let below = exact.floor();
+                let intervals = if (exact - below - 0.5).abs() < TIE_FRAMES {
+                    let ahead = whole_frames as f64 + below + 1.0 - end_frames;
+                    if ahead > 0.0 {
+                        below
+                    } else {
+                        below + 1.0
+                    }
+                } else {
+                    exact.round()
+                };
+                let intervals = intervals.max(1.0) as usize;
+                whole_frames += intervals;
+                trend.frames = intervals + 1;
                 trend
             })
             .collect()
@@ -821,6 +842,9 @@ fn assemble(
         blended_segments,
     }
 }
+
+/// A segment's blended length this close to half a frame past a whole one is a tie (frames).
+const TIE_FRAMES: f64 = 1e-6;
 
 #[cfg(test)]
 mod tests {

@@ -420,3 +420,46 @@ fn rigid_edges_of_a_marker_figure_stay_rigid() {
     let worst = common::max_position_difference(&back.motion, &prototypes[1]);
     assert!(worst < 1e-3, "{worst} m");
 }
+
+/// Eq. 9 blends each primitive's duration, and each is made to the nearest whole frame; a half
+/// and half blend of prototypes whose primitives differ by an odd number of frames ties in
+/// every primitive, and the ties go alternately up and down, so the result ends where the
+/// blended durations add up to, within half a frame, at any rate (five primitives of 33 and 34
+/// frames last 167.5 frames: 168, not 5 × 34 = 170, as when every tie rounded up).
+#[test]
+fn the_blended_timing_does_not_drift_with_the_number_of_primitives() {
+    for fps in [30.0, 120.0] {
+        let scale = fps / 30.0;
+        let a = traced(5.0 * 33.0 / 30.0, fps, warp_a);
+        let b = traced(5.0 * 34.0 / 30.0, fps, warp_b);
+        let cuts = |m: &Motion| -> Vec<(usize, usize)> {
+            let n = m.frame_count() - 1;
+            (0..5).map(|k| (k * n / 5, (k + 1) * n / 5)).collect()
+        };
+        let model = HierarchicalModel::build(
+            &[a.clone(), b.clone()],
+            &[cuts(&a), cuts(&b)],
+            &HierarchyParams::default(),
+        )
+        .unwrap();
+        let order: Vec<usize> = (0..5).collect();
+        let s = model.synthesize(&[vec![0.5, 0.5]], &order).unwrap();
+        let blended_frames = 0.5 * (5.0 * 33.0 + 5.0 * 34.0) * scale;
+        assert!(
+            (s.frames as f64 - 1.0 - blended_frames).abs() <= 0.5,
+            "{fps} fps: {} frames for {blended_frames} blended",
+            s.frames
+        );
+        // Every boundary within half a frame of its blended time.
+        for (k, &b) in s.boundaries.iter().enumerate().take(5) {
+            let at = 0.5 * (33.0 + 34.0) * scale * k as f64;
+            assert!(
+                (b as f64 - at).abs() <= 0.5,
+                "{fps} fps: boundary {k} at {b}, {at} blended"
+            );
+        }
+        // Unit weights still give a prototype's own frames.
+        let one = model.synthesize(&[vec![1.0, 0.0]], &order).unwrap();
+        assert_eq!(one.frames, a.frame_count());
+    }
+}

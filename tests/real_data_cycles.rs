@@ -130,3 +130,62 @@ fn prototypes_of_other_step_counts_get_slots_by_phase_and_whole_cycles_at_the_en
         }
     }
 }
+
+/// The completed lead-in and lead-out meet the take with the standing foot where it stands: a
+/// gait is not exactly periodic, so the copy placed by the body's root would put it a centimetre
+/// or so off, a jump in one frame (at 120 fps, 1 m/s for 1/120 s while the foot stands); the
+/// copy is eased onto it. Over the 15 dataset-1 walks, the standing foot's step across each
+/// junction is no larger than the lowest foot point's largest step in the take's first (last)
+/// cycle: at most 0.70 of it (0.04-1.47 cm); before the easing 1.0-10.5 cm, up to 8.95 times.
+#[test]
+fn completed_cycles_meet_the_take_with_the_standing_foot_in_place() {
+    let Some(data) =
+        common::shared_data("completed_cycles_meet_the_take_with_the_standing_foot_in_place")
+    else {
+        return;
+    };
+    let mut worst: f64 = 0.0;
+    for style in common::BANDAI_STYLES {
+        let m = read_file(&data.join(format!("bandai-walk/data/dataset-1_walk_{style}_001.bvh")))
+            .unwrap()
+            .1;
+        let plan = CyclePlan::find(std::slice::from_ref(&m)).unwrap();
+        let x = plan.extensions[0];
+        let e = &plan.extend(std::slice::from_ref(&m)).unwrap()[0];
+        let feet: Vec<usize> = ["Foot_L", "Toes_L", "Foot_R", "Toes_R"]
+            .iter()
+            .map(|n| e.point_index(n).unwrap())
+            .collect();
+        // The lowest foot point at frame `f` and its step along the floor into frame `f`.
+        let step = |f: usize| -> f64 {
+            let p = *feet
+                .iter()
+                .min_by(|a, b| {
+                    e.position(f, **a).unwrap()[1].total_cmp(&e.position(f, **b).unwrap()[1])
+                })
+                .unwrap();
+            let (a, b) = (e.position(f - 1, p).unwrap(), e.position(f, p).unwrap());
+            (a[0] - b[0]).hypot(a[2] - b[2])
+        };
+        let n = m.frame_count();
+        let own = |range: std::ops::Range<usize>| {
+            range.map(|f| step(f + x.head_frames)).fold(0.0, f64::max)
+        };
+        let g = &plan.gaits[0];
+        let (first, last) = (g.touchdowns[1], g.touchdowns[g.touchdowns.len() - 2]);
+        for (junction, own_max) in [
+            (x.head_frames, own(1..first)),
+            (x.head_frames + n, own(last..n)),
+        ] {
+            if junction == 0 || junction >= e.frame_count() {
+                continue;
+            }
+            let s = step(junction);
+            eprintln!("{style}: junction {junction}: standing foot step {:.2} cm, own largest while standing {:.2} cm", 100.0 * s, 100.0 * own_max);
+            worst = worst.max(s / own_max.max(1e-9));
+        }
+    }
+    // Measured 0.70 (before the copies were eased onto the takes, 8.95: jumps of 1-10 cm).
+    eprintln!("worst junction step over the take's own: {worst:.2}");
+    assert!(worst <= 1.0, "a junction step {worst} times the take's own");
+}

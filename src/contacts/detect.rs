@@ -1,8 +1,9 @@
 //! Foot contacts found without a click: a foot point (heel, toe, ankle, foot, by name) touches
 //! the floor in a frame when it is low (within 4 % of the figure's height above the floor, the
 //! 2nd percentile of the feet's heights) and slow (below 15 % of the figure's height per second:
-//! 25 cm/s for a person), for at least 0.1 s. The thresholds are relative to the figure's size
-//! and the rate, so they hold in any unit and at any frame rate.
+//! 25 cm/s for a person, its speed taken over the 1/30 s before the frame), for at least 0.1 s.
+//! The thresholds are relative to the figure's size and in seconds, so they hold in any unit
+//! and at any frame rate: a capture and its resampling find the same contacts.
 
 use glam::DVec3;
 
@@ -59,18 +60,29 @@ pub(super) fn detect_with(m: &Samples, feet: &[usize], speed_factor: f64) -> (Ve
         .collect();
     let floor = low_percentile(&mut heights).unwrap_or(0.0);
     let min_frames = min_contact_frames(fps);
+    let span = speed_span_frames(fps);
     let per_foot = feet
         .iter()
         .map(|&p| {
             let mut on: Vec<bool> = (0..n)
                 .map(|f| {
-                    let before = if f == 0 { 1.min(n - 1) } else { f - 1 };
-                    let (Some(x), Some(prev)) = ((m.position)(f, p), (m.position)(before, p))
-                    else {
+                    // Over the span before the frame (after it in the first frames).
+                    let (from, to) = if f >= span {
+                        (f - span, f)
+                    } else {
+                        (f, (f + span).min(n - 1))
+                    };
+                    let (Some(here), Some(a), Some(b)) = (
+                        (m.position)(f, p),
+                        (m.position)(from, p),
+                        (m.position)(to, p),
+                    ) else {
                         return false;
                     };
-                    let speed = DVec3::from_array(x).distance(DVec3::from_array(prev)) * fps;
-                    height(x) - floor <= CONTACT_HEIGHT * size
+                    let frames_apart = to.abs_diff(from).max(1) as f64;
+                    let speed =
+                        DVec3::from_array(a).distance(DVec3::from_array(b)) * fps / frames_apart;
+                    height(here) - floor <= CONTACT_HEIGHT * size
                         && speed <= speed_factor * CONTACT_SPEED * size
                 })
                 .collect();
@@ -79,6 +91,16 @@ pub(super) fn detect_with(m: &Samples, feet: &[usize], speed_factor: f64) -> (Ve
         })
         .collect();
     (per_foot, floor)
+}
+
+/// The time a foot's speed is taken over (seconds): one frame of a 30 Hz capture, as many
+/// frames as make it at any other rate, so that a capture and its resampling find the same
+/// contacts and a 120 Hz capture's frame-to-frame jitter does not break them up.
+pub(super) const SPEED_SPAN_S: f64 = 1.0 / 30.0;
+
+/// [`SPEED_SPAN_S`] in frames at `fps` (at least one).
+pub(super) fn speed_span_frames(fps: f64) -> usize {
+    ((SPEED_SPAN_S * fps).round() as usize).max(1)
 }
 
 pub(super) fn min_contact_frames(fps: f64) -> usize {
@@ -115,6 +137,54 @@ pub fn runs(on: &[bool]) -> Vec<(usize, usize)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A foot that swings, stands 0.5 s and swings again, at `fps`, with `jitter_m` added to
+    /// every other frame along the floor.
+    fn contacts_of(fps: f64, jitter_m: f64) -> Vec<(f64, f64)> {
+        let frames = (1.5 * fps).round() as usize + 1;
+        let x = |t: f64| -> f64 {
+            // 1 m/s until 0.5 s, still until 1 s, 1 m/s after.
+            t.min(0.5) + (t - 1.0).max(0.0)
+        };
+        let position = |f: usize, _p: usize| -> Option<[f64; 3]> {
+            let t = f as f64 / fps;
+            let wobble = if f % 2 == 1 { jitter_m } else { 0.0 };
+            let lift = if (0.5..=1.0).contains(&t) { 0.0 } else { 0.2 };
+            Some([x(t) + wobble, lift, 0.0])
+        };
+        let samples = Samples {
+            frames,
+            fps,
+            up: UpAxis::Y,
+            size_m: 1.7,
+            position: &position,
+        };
+        let (on, _) = detect_with(&samples, &[0], 1.0);
+        runs(&on[0])
+            .into_iter()
+            .map(|(a, b)| (a as f64 / fps, b as f64 / fps))
+            .collect()
+    }
+
+    #[test]
+    fn a_capture_and_its_resampling_find_the_same_contacts() {
+        let at_30 = contacts_of(30.0, 0.0);
+        assert_eq!(at_30.len(), 1, "{at_30:?}");
+        for fps in [60.0, 120.0, 240.0] {
+            let other = contacts_of(fps, 0.0);
+            assert_eq!(other.len(), 1, "{fps}: {other:?}");
+            assert!(
+                (other[0].0 - at_30[0].0).abs() <= 1.0 / 30.0
+                    && (other[0].1 - at_30[0].1).abs() <= 1.0 / 30.0,
+                "{fps} fps: {other:?} against {at_30:?}"
+            );
+        }
+        // 3 mm of frame-to-frame jitter at 120 fps (36 cm/s over one frame) does not break the
+        // contact up: the speed is taken over 1/30 s.
+        let jittered = contacts_of(120.0, 0.003);
+        assert_eq!(jittered.len(), 1, "{jittered:?}");
+        assert!((jittered[0].1 - jittered[0].0) >= 0.4, "{jittered:?}");
+    }
 
     #[test]
     fn runs_and_short_runs() {

@@ -5,8 +5,8 @@
 //! - **Detection.** A foot point (heel, toe, ankle, foot, by name) touches the floor in a frame
 //!   when it is low (within 4 % of the figure's height above the floor, the 2nd percentile of
 //!   the feet's heights) and slow (below 15 % of the figure's height per second: 25 cm/s for a
-//!   person), for at least 0.1 s. The thresholds are relative to the figure's size and the
-//!   rate, so they hold in any unit and at any frame rate.
+//!   person, over the 1/30 s before the frame), for at least 0.1 s. The thresholds are
+//!   relative to the figure's size and in seconds, so they hold in any unit and at any rate.
 //! - **Transfer.** An output frame is a contact of a foot point when the weights of the
 //!   prototypes in contact at the frames it blends ([`HierarchicalModel::frame_sources`]) sum to
 //!   at least one half, and the result's own foot there is low and slower than twice the

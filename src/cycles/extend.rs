@@ -2,13 +2,17 @@
 //! before its first touchdown that the take does not hold are copied from its first cycle (the
 //! same phases one cycle later) and placed one cycle back, by the turn and shift on the floor
 //! that carries the body from where it stands one cycle into the take to where it stands at its
-//! first frame; the lead-out likewise from its last cycle, one cycle on. Skeletons move with
-//! their root joints, so the copies are the same poses and bones stay rigid.
+//! first frame; the lead-out likewise from its last cycle, one cycle on. A gait is not exactly
+//! periodic, so a copy placed so puts the standing foot up to 10 cm from where the take has it
+//! (measured on the Bandai walks); the copy is eased along the floor onto it over its frames,
+//! so the foot stays where it stands across the junction. Skeletons move with their root
+//! joints, so the copies are the same poses and bones stay rigid.
 
 use serde::Serialize;
 
 use super::events::GaitCycles;
-use crate::align::{frame_track, placed, Placement};
+use crate::align::{frame_track, ground, height, placed_frames, Placement};
+use crate::contacts::foot_points;
 use crate::motion::{Motion, MotionError};
 
 /// Frames added before and after a take.
@@ -61,6 +65,33 @@ fn then(a: &Placement, b: &Placement) -> Placement {
     }
 }
 
+/// A shift along the floor by `share` of `offset_m`.
+fn shifted(offset_m: [f64; 2], share: f64) -> Placement {
+    Placement {
+        heading_rad: 0.0,
+        offset_m: [share * offset_m[0], share * offset_m[1]],
+    }
+}
+
+/// Along the floor, how far the foot standing at frame `own` of `m` (its lowest foot point) is
+/// from where the copy puts it: at frame `copied`, one cycle away, moved by `placement`. A gait
+/// is not exactly periodic, so the copy placed by the body's root on the floor meets the take
+/// with the standing foot a centimetre or so off; the copy is eased onto it instead of jumping
+/// (a jump a foot makes in 1/120 s while it stands breaks the result's contacts at high rates).
+/// Nothing where `m` has no foot points.
+fn standing_foot_miss(m: &Motion, own: usize, copied: usize, placement: &Placement) -> [f64; 2] {
+    let up = m.up_axis;
+    let standing = foot_points(m)
+        .into_iter()
+        .filter_map(|p| Some((p, m.position(own, p)?, m.position(copied, p)?)))
+        .min_by(|a, b| height(up, a.1).total_cmp(&height(up, b.1)));
+    let Some((_, at, copy)) = standing else {
+        return [0.0, 0.0];
+    };
+    let (a, b) = (ground(up, at), placement.apply(ground(up, copy)));
+    [a[0] - b[0], a[1] - b[1]]
+}
+
 /// `m` with its lead-in and lead-out completed as `e` says (see the module).
 pub fn extended(m: &Motion, g: &GaitCycles, e: &Extension) -> Result<Motion, MotionError> {
     let n = m.frame_count();
@@ -74,14 +105,29 @@ pub fn extended(m: &Motion, g: &GaitCycles, e: &Extension) -> Result<Motion, Mot
         let first = td[1] - td[0];
         let copy = m.slice(td[0], first)?;
         let back = then(&track[0], &track[first].inverse());
-        out = placed(&copy, &back).concat(&out)?;
+        // The copy ends where frame `first` would come, moved back: its standing foot eased
+        // onto frame 0's over the copy.
+        let miss = standing_foot_miss(m, 0, first, &back);
+        let frames = copy.frame_count();
+        let eased = placed_frames(&copy, &|k| {
+            then(&shifted(miss, (k + 1) as f64 / (frames + 1) as f64), &back)
+        });
+        out = eased.concat(&out)?;
     }
     if e.tail_frames > 0 {
         let last = td[td.len() - 1] - td[td.len() - 2];
         let from = n - last;
         let copy = m.slice(from, from + e.tail_frames)?;
         let on = then(&track[n - 1], &track[n - 1 - last].inverse());
-        out = out.concat(&placed(&copy, &on))?;
+        let miss = standing_foot_miss(m, n - 1, n - 1 - last, &on);
+        let frames = copy.frame_count();
+        let eased = placed_frames(&copy, &|k| {
+            then(
+                &shifted(miss, 1.0 - (k + 1) as f64 / (frames + 1) as f64),
+                &on,
+            )
+        });
+        out = out.concat(&eased)?;
     }
     out.name = m.name.clone();
     Ok(out)
