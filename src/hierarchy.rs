@@ -579,12 +579,10 @@ impl HierarchicalModel {
     /// prototypes' with the primitive's weights.
     fn end_points(&self, weights: &[Vec<f64>], order: &[usize]) -> Vec<Trend> {
         let dims = self.dims;
-        // Where the segments so far end: blended (fractional frames) and as made.
-        let mut end_frames = 0.0;
-        let mut whole_frames = 0;
         order
             .iter()
-            .map(|&q| {
+            .enumerate()
+            .map(|(i, &q)| {
                 let prim = &self.primitives[q];
                 let mut trend = Trend {
                     start: vec![0.0; dims],
@@ -599,25 +597,20 @@ impl HierarchicalModel {
                     }
                     duration_s += wp * prim.durations_s[p];
                 }
-                // To the nearest whole frame; a tie (half and half of prototypes whose lengths
-                // differ by an odd number of frames) goes the way that keeps the sequence's end
-                // nearest the blended one, so ties do not all round up along the sequence. A
-                // segment lasts at least two frames, however the durations extrapolate.
+                // To the nearest whole frame. A tie (half and half of prototypes whose lengths
+                // differ by an odd number of frames) rounds down at even places in the order and
+                // up at odd ones: a run of ties alternates instead of all rounding up, so the
+                // sequence keeps the blended timing, and no segment's length depends on another
+                // one's weights (a drag re-blends only the segments it changes). A segment lasts
+                // at least two frames, however the durations extrapolate.
                 let exact = (duration_s * self.fps).max(0.0);
-                end_frames += exact;
                 let below = exact.floor();
                 let intervals = if (exact - below - 0.5).abs() < TIE_FRAMES {
-                    let ahead = whole_frames as f64 + below + 1.0 - end_frames;
-                    if ahead > 0.0 {
-                        below
-                    } else {
-                        below + 1.0
-                    }
+                    below + (i % 2) as f64
                 } else {
                     exact.round()
                 };
                 let intervals = intervals.max(1.0) as usize;
-                whole_frames += intervals;
                 trend.frames = intervals + 1;
                 trend
             })

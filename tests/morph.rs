@@ -461,5 +461,12 @@ fn the_blended_timing_does_not_drift_with_the_number_of_primitives() {
         // Unit weights still give a prototype's own frames.
         let one = model.synthesize(&[vec![1.0, 0.0]], &order).unwrap();
         assert_eq!(one.frames, a.frame_count());
+        // No segment's length depends on another one's weights: a drag of the first primitive
+        // leaves the others' lengths (and their cached blends) as they were.
+        let mut dragged = vec![vec![0.5, 0.5]; 5];
+        dragged[0] = vec![0.3, 0.7];
+        let d = model.synthesize(&dragged, &order).unwrap();
+        let lengths = |b: &[usize]| b.windows(2).map(|w| w[1] - w[0]).collect::<Vec<_>>();
+        assert_eq!(lengths(&d.boundaries)[1..], lengths(&s.boundaries)[1..]);
     }
 }
