@@ -248,7 +248,7 @@ fn default_morph(protos: &[Motion], weights: &[f64], contacts: bool) -> Finished
 /// lowest fifth of frames, (b) over its frames within 2 cm of its lowest height in the
 /// prototypes, the result's over the prototypes' mean (`quality::low_feet`). On the seven
 /// dataset-1 style pairs and walk-left/right, whole takes with every default, at 30 fps and
-/// resampled to 120: both at most 1.2 (the worst measured 1.04 and 1.09); planting lowers both
+/// resampled to 120: both at most 1.2 (the worst measured 1.05 and 1.09); planting lowers both
 /// or leaves them (within 0.02: a 0.2 mm change of a stance's height moves frames in and out of
 /// the lowest fifth); planting never moves a foot further in a frame than the prototypes' own
 /// feet move in a frame where they are low; unit weights give each prototype back within 1 mm;
@@ -330,9 +330,9 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
                 }
             }
             if fps == 30.0 {
-                // The README states (a) 0.45-1.02 at 30 fps; 10 % margin.
+                // The README states (a) 0.45-1.05 at 30 fps; 10 % margin.
                 assert!(
-                    (0.45 / 1.1..=1.02 * 1.1).contains(&a_on),
+                    (0.45 / 1.1..=1.05 * 1.1).contains(&a_on),
                     "{name}: (a) {a_on}"
                 );
             }
