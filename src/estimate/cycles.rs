@@ -37,6 +37,7 @@
 use serde::Serialize;
 
 use super::{fit, EstimateError, EstimateParams, Normal};
+use crate::align::{ground, height, with_ground};
 use crate::correspondence::{correspond_with_lambda, resample_curve, CorrespondenceParams};
 use crate::cycles::{gait_cycles, CyclePlan};
 use crate::hierarchy::{normalise_segment, positions_in_order, HierarchicalModel, HierarchyParams};
@@ -111,26 +112,18 @@ fn prototype_curve(model: &HierarchicalModel, l: usize, q: usize, times: &[f64])
     out
 }
 
-/// The indices of a point's two coordinates along the floor when `up` is up.
-fn floor_axes(up: UpAxis) -> [usize; 2] {
-    match up {
-        UpAxis::Y => [0, 2],
-        UpAxis::Z => [0, 1],
-    }
-}
-
 /// The least travel, over the figure's height, of a walk that tells which points go with the
 /// body (as the editor's walk in place takes a root travelling less than a third of its height
 /// to stay in place).
 const TRAVEL_OF_HEIGHT: f64 = 1.0 / 3.0;
 
-/// Where on the floor a curve is compared from: the points that go with the body, the floor's
-/// axes. A style is in how the body moves about itself, not in where on the floor a cycle was
+/// Where on the floor a curve is compared from: the points that go with the body, and which way
+/// is up. A style is in how the body moves about itself, not in where on the floor a cycle was
 /// walked (a second take's third cycle is not where the prototype's third was), so every curve
 /// is compared moved along the floor to the origin.
 #[derive(Debug, Clone)]
 struct Floor {
-    axes: [usize; 2],
+    up: UpAxis,
     /// Per point: it goes with the body. A point that stays behind while the body walks away (a
     /// BVH root left at the world origin) has its place on the floor left out of the comparison.
     body: Vec<bool>,
@@ -145,9 +138,8 @@ impl Floor {
         if dims == 0 || dims % 3 != 0 {
             return None;
         }
-        let axes = floor_axes(up);
-        let up_index = 3 - axes[0] - axes[1];
         let points = dims / 3;
+        let point = |row: &[f64], i: usize| [row[3 * i], row[3 * i + 1], row[3 * i + 2]];
         let mut body = vec![true; points];
         for walk in walks {
             let frames = walk.len() / dims;
@@ -157,14 +149,14 @@ impl Floor {
             let (first, last) = (&walk[..dims], &walk[(frames - 1) * dims..]);
             let travel: Vec<f64> = (0..points)
                 .map(|i| {
-                    let d = |a: usize| last[3 * i + a] - first[3 * i + a];
-                    d(axes[0]).hypot(d(axes[1]))
+                    let (a, b) = (ground(up, point(first, i)), ground(up, point(last, i)));
+                    (b[0] - a[0]).hypot(b[1] - a[1])
                 })
                 .collect();
             let furthest = travel.iter().copied().fold(0.0, f64::max);
             let (lowest, highest) = walk
                 .chunks_exact(3)
-                .map(|point| point[up_index])
+                .map(|p| height(up, [p[0], p[1], p[2]]))
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
                     (lo.min(h), hi.max(h))
                 });
@@ -179,7 +171,7 @@ impl Floor {
         if !body.iter().any(|b| *b) {
             body.iter_mut().for_each(|b| *b = true);
         }
-        Some(Self { axes, body })
+        Some(Self { up, body })
     }
 
     /// The shift along the floor that takes the body's points' mean place over `curve`'s
@@ -189,9 +181,10 @@ impl Floor {
         let mut sum = [0.0; 2];
         let mut count = 0.0;
         for row in curve.chunks_exact(dims) {
-            for (point, _) in row.chunks_exact(3).zip(&self.body).filter(|(_, b)| **b) {
-                sum[0] += point[self.axes[0]];
-                sum[1] += point[self.axes[1]];
+            for (p, _) in row.chunks_exact(3).zip(&self.body).filter(|(_, b)| **b) {
+                let g = ground(self.up, [p[0], p[1], p[2]]);
+                sum[0] += g[0];
+                sum[1] += g[1];
                 count += 1.0;
             }
         }
@@ -201,14 +194,15 @@ impl Floor {
         [sum[0] / count, sum[1] / count]
     }
 
-    /// `curve` moved by `shift` along the floor, the places of points left behind zeroed.
+    /// `curve` with its body's points moved back by `shift` along the floor (points left behind
+    /// stay where they are).
     fn moved(&self, mut curve: Vec<f64>, shift: [f64; 2]) -> Vec<f64> {
         let dims = 3 * self.body.len();
         for row in curve.chunks_exact_mut(dims) {
-            for (point, _) in row.chunks_exact_mut(3).zip(&self.body).filter(|(_, b)| **b) {
-                for (a, s) in self.axes.iter().zip(shift) {
-                    point[*a] -= s;
-                }
+            for (p, _) in row.chunks_exact_mut(3).zip(&self.body).filter(|(_, b)| **b) {
+                let x = [p[0], p[1], p[2]];
+                let g = ground(self.up, x);
+                p.copy_from_slice(&with_ground(self.up, x, [g[0] - shift[0], g[1] - shift[1]]));
             }
         }
         curve
@@ -229,23 +223,37 @@ fn on_the_spot(floor: Option<&Floor>, curve: Vec<f64>) -> Vec<f64> {
     }
 }
 
-/// Prototype `q`'s curve in primitive `l` at normalised times, moved along the floor as its
-/// curve over its own frames is moved to the spot (one shift at any times, so that a warped
-/// curve and the cycle it warps are in one place).
+/// The shift that puts prototype `q`'s curve in primitive `l`, over its own frames, on the spot
+/// (none without a floor). One shift serves the curve at any times, so that a warped curve and
+/// the cycle it warps are in one place.
+fn prototype_shift(
+    model: &HierarchicalModel,
+    l: usize,
+    q: usize,
+    floor: Option<&Floor>,
+) -> [f64; 2] {
+    let Some(floor) = floor else {
+        return [0.0; 2];
+    };
+    let own_frames = (model.primitives[l].aligned.frames[q].len() / model.dims.max(1)).max(2);
+    floor.shift(&prototype_curve(model, l, q, &even(own_frames)))
+}
+
+/// Prototype `q`'s curve in primitive `l` at normalised times, moved by `shift`
+/// ([`prototype_shift`]).
 fn prototype_on_the_spot(
     model: &HierarchicalModel,
     l: usize,
     q: usize,
     times: &[f64],
     floor: Option<&Floor>,
+    shift: [f64; 2],
 ) -> Vec<f64> {
     let curve = prototype_curve(model, l, q, times);
-    let Some(floor) = floor else {
-        return curve;
-    };
-    let own_frames = (model.primitives[l].aligned.frames[q].len() / model.dims.max(1)).max(2);
-    let shift = floor.shift(&prototype_curve(model, l, q, &even(own_frames)));
-    floor.moved(curve, shift)
+    match floor {
+        Some(floor) => floor.moved(curve, shift),
+        None => curve,
+    }
 }
 
 /// `k` even normalised times.
@@ -311,7 +319,7 @@ struct Fitting {
 
 impl Fitting {
     /// Primitive `l` of `model`.
-    fn slot(model: &HierarchicalModel, l: usize, spread: &[f64], floor: Option<&Floor>) -> Self {
+    fn slot(model: &HierarchicalModel, l: usize, cycles: &Cycles) -> Self {
         let prim = &model.primitives[l];
         let a = &prim.aligned;
         let (k, p) = (a.samples, a.prototype_count());
@@ -321,7 +329,11 @@ impl Fitting {
         let warped: Vec<Vec<f64>> = time_maps
             .iter()
             .enumerate()
-            .map(|(q, map)| standardised(prototype_on_the_spot(model, l, q, map, floor), spread))
+            .map(|(q, map)| {
+                let shift = cycles.shifts[l - 1][q];
+                let curve = prototype_on_the_spot(model, l, q, map, cycles.floor.as_ref(), shift);
+                standardised(curve, &cycles.spread)
+            })
             .collect();
         Self::new(
             model.dims,
@@ -476,6 +488,8 @@ struct Cycles {
     walks: Vec<Vec<f64>>,
     /// How curves are put on the spot (none for curves of other points than 3-D ones).
     floor: Option<Floor>,
+    /// `[slot - 1][prototype]`: the shift that puts the prototype's cycle on the spot.
+    shifts: Vec<Vec<[f64; 2]>>,
     /// The prototypes' cycles' mean variation about their means per sample (standardised):
     /// the residual's one scale, for cycles and for clips of any length alike.
     variation_per_sample: f64,
@@ -504,11 +518,21 @@ impl Cycles {
             })
             .collect();
         let floor = Floor::of(&walks, dims, up);
+        let shifts: Vec<Vec<[f64; 2]>> = (1..=slots)
+            .map(|l| {
+                (0..p)
+                    .map(|q| prototype_shift(model, l, q, floor.as_ref()))
+                    .collect()
+            })
+            .collect();
         let raw: Vec<Vec<Vec<f64>>> = (1..=slots)
             .map(|l| {
                 let k = model.primitives[l].aligned.samples;
                 (0..p)
-                    .map(|q| prototype_on_the_spot(model, l, q, &even(k), floor.as_ref()))
+                    .map(|q| {
+                        let shift = shifts[l - 1][q];
+                        prototype_on_the_spot(model, l, q, &even(k), floor.as_ref(), shift)
+                    })
                     .collect()
             })
             .collect();
@@ -528,6 +552,7 @@ impl Cycles {
             own,
             walks,
             floor,
+            shifts,
             variation_per_sample,
         }
     }
@@ -655,7 +680,7 @@ pub fn analyse_cycles(
                 let l = 1
                     + (((k as f64 + 0.5) * slots as f64 / g.count() as f64) as usize)
                         .min(slots - 1);
-                let fitting = Fitting::slot(model, l, &cycles.spread, cycles.floor.as_ref());
+                let fitting = Fitting::slot(model, l, &cycles);
                 let segment = on_the_spot(
                     cycles.floor.as_ref(),
                     positions[s * dims..(e + 1) * dims].to_vec(),
@@ -781,7 +806,7 @@ mod tests {
     #[test]
     fn points_that_travel_with_the_body_are_told_from_those_that_stay() {
         let floor = Floor::of(&[walk(60, 0.02, 0.0), walk(40, 0.03, 1.0)], 12, UpAxis::Y).unwrap();
-        assert_eq!(floor.axes, [0, 2]);
+        assert_eq!(floor.up, UpAxis::Y);
         assert_eq!(floor.body, vec![true, false, false, true]);
         // A walk on the spot decides nothing: every point counts.
         let in_place = Floor::of(&[walk(60, 0.0, 0.0)], 12, UpAxis::Y).unwrap();
@@ -810,5 +835,16 @@ mod tests {
         // The body's points' mean place on the floor is the origin.
         let [x, z] = floor.shift(&there);
         assert!(x.abs() < 1e-12 && z.abs() < 1e-12, "{x} {z}");
+        // With Z up the floor is x and y: the same walk with y and z swapped moves alike and
+        // keeps its heights.
+        let z_up = |c: Vec<f64>| -> Vec<f64> {
+            c.chunks_exact(3).flat_map(|p| [p[0], p[2], p[1]]).collect()
+        };
+        let floor_z = Floor::of(&[z_up(walk(60, 0.02, 0.0))], 12, UpAxis::Z).unwrap();
+        assert_eq!(floor_z.body, floor.body);
+        let moved_z = floor_z.on_the_spot(z_up(walk(30, 0.02, 4.0)));
+        for (a, b) in moved_z.iter().zip(&z_up(there.clone())) {
+            assert!((a - b).abs() < 1e-12, "{a} against {b}");
+        }
     }
 }
