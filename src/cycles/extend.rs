@@ -65,12 +65,31 @@ fn then(a: &Placement, b: &Placement) -> Placement {
     }
 }
 
-/// A shift along the floor by `share` of `offset_m`.
-fn shifted(offset_m: [f64; 2], share: f64) -> Placement {
-    Placement {
-        heading_rad: 0.0,
-        offset_m: [share * offset_m[0], share * offset_m[1]],
-    }
+/// Which end of a copy meets the take.
+#[derive(Clone, Copy)]
+enum Meets {
+    /// A lead-in's copy, before the take.
+    AtItsEnd,
+    /// A lead-out's copy, after it.
+    AtItsStart,
+}
+
+/// `copy` placed by `placement` and moved along the floor by a share of `miss` that grows to the
+/// whole of it towards the end that meets the take (and is none one frame beyond the other).
+fn eased(copy: &Motion, placement: &Placement, miss: [f64; 2], meets: Meets) -> Motion {
+    let frames = copy.frame_count();
+    placed_frames(copy, &|k| {
+        let towards_end = (k + 1) as f64 / (frames + 1) as f64;
+        let share = match meets {
+            Meets::AtItsEnd => towards_end,
+            Meets::AtItsStart => 1.0 - towards_end,
+        };
+        let shift = Placement {
+            heading_rad: 0.0,
+            offset_m: [share * miss[0], share * miss[1]],
+        };
+        then(&shift, placement)
+    })
 }
 
 /// Along the floor, how far the foot standing at frame `own` of `m` (its lowest foot point) is
@@ -108,11 +127,7 @@ pub fn extended(m: &Motion, g: &GaitCycles, e: &Extension) -> Result<Motion, Mot
         // The copy ends where frame `first` would come, moved back: its standing foot eased
         // onto frame 0's over the copy.
         let miss = standing_foot_miss(m, 0, first, &back);
-        let frames = copy.frame_count();
-        let eased = placed_frames(&copy, &|k| {
-            then(&shifted(miss, (k + 1) as f64 / (frames + 1) as f64), &back)
-        });
-        out = eased.concat(&out)?;
+        out = eased(&copy, &back, miss, Meets::AtItsEnd).concat(&out)?;
     }
     if e.tail_frames > 0 {
         let last = td[td.len() - 1] - td[td.len() - 2];
@@ -120,14 +135,7 @@ pub fn extended(m: &Motion, g: &GaitCycles, e: &Extension) -> Result<Motion, Mot
         let copy = m.slice(from, from + e.tail_frames)?;
         let on = then(&track[n - 1], &track[n - 1 - last].inverse());
         let miss = standing_foot_miss(m, n - 1, n - 1 - last, &on);
-        let frames = copy.frame_count();
-        let eased = placed_frames(&copy, &|k| {
-            then(
-                &shifted(miss, 1.0 - (k + 1) as f64 / (frames + 1) as f64),
-                &on,
-            )
-        });
-        out = out.concat(&eased)?;
+        out = out.concat(&eased(&copy, &on, miss, Meets::AtItsStart))?;
     }
     out.name = m.name.clone();
     Ok(out)
