@@ -16,10 +16,24 @@ fn kappa(p: &Performed) -> Vec<f64> {
 }
 
 /// Boundaries found right: within 5 % of the primitive's duration of the truth, or inside the
-/// pause between two primitives. Returns (right, total, descriptions of the wrong ones).
-fn check(found: &[Segment], truth: &Performed) -> (usize, usize, Vec<String>) {
+/// pause between two primitives. Returns (right, total, descriptions of the wrong ones, the
+/// most the hand moves between a wrong boundary and its truth, in metres).
+fn check(found: &[Segment], truth: &Performed) -> (usize, usize, Vec<String>, f64) {
+    let k = kappa(truth);
+    // The farthest κ gets from frame `a` on the way to frame `b` (either order).
+    let moved = |a: usize, b: usize| -> f64 {
+        let (lo, hi) = (a.min(b), a.max(b));
+        let at = |f: usize| &k[f * 3..f * 3 + 3];
+        (lo..=hi)
+            .map(|f| {
+                let (p, q) = (at(f), at(a));
+                (0..3).map(|c| (p[c] - q[c]).powi(2)).sum::<f64>().sqrt()
+            })
+            .fold(0.0, f64::max)
+    };
     let mut right = 0;
     let mut wrong = Vec::new();
+    let mut most_moved = 0.0_f64;
     for (l, seg) in found.iter().enumerate() {
         let (s, e) = truth.cuts[l];
         let tol = ((e - s) as f64 * 0.05).ceil() as usize;
@@ -30,10 +44,19 @@ fn check(found: &[Segment], truth: &Performed) -> (usize, usize, Vec<String>) {
         let end_ok = seg.end.abs_diff(e) <= tol || (seg.end >= e && seg.end <= e + pause_after);
         right += start_ok as usize + end_ok as usize;
         if !start_ok || !end_ok {
-            wrong.push(format!("primitive {l}: found {}..{}, true {s}..{e} (tol {tol}, pauses {pause_before}/{pause_after})", seg.start, seg.end));
+            let start_moved = if start_ok { 0.0 } else { moved(seg.start, s) };
+            let end_moved = if end_ok { 0.0 } else { moved(seg.end, e) };
+            most_moved = most_moved.max(start_moved).max(end_moved);
+            wrong.push(format!(
+                "primitive {l}: found {}..{}, true {s}..{e} (tol {tol}, pauses {pause_before}/{pause_after}; the hand moves {:.1} mm from the found start to the true one, {:.1} mm between the ends)",
+                seg.start,
+                seg.end,
+                1e3 * start_moved,
+                1e3 * end_moved
+            ));
         }
     }
-    (right, 2 * found.len(), wrong)
+    (right, 2 * found.len(), wrong, most_moved)
 }
 
 /// Segments `trials` performances of each of `libraries` primitive libraries.
@@ -42,10 +65,11 @@ fn run(
     seeds: std::ops::Range<u64>,
     trials: u64,
     first_stage_only: bool,
-) -> (usize, usize, usize, usize, Vec<String>) {
+) -> (usize, usize, usize, usize, Vec<String>, f64) {
     let fps = 120.0;
     let params = SegmentationParams::default();
     let (mut right, mut total, mut sequences, mut perfect, mut wrong) = (0, 0, 0, 0, Vec::new());
+    let mut most_moved = 0.0_f64;
     for seed in seeds {
         let prims = synth::library(6, 100 + seed);
         let order: Vec<usize> = (0..prims.len()).collect();
@@ -65,8 +89,9 @@ fn run(
                     .segments
             };
             assert_eq!(segments.len(), prims.len());
-            let (r, t, w) = check(&segments, &seq);
+            let (r, t, w, m) = check(&segments, &seq);
             right += r;
+            most_moved = most_moved.max(m);
             total += t;
             sequences += 1;
             perfect += w.is_empty() as usize;
@@ -76,25 +101,26 @@ fn run(
             );
         }
     }
-    (right, total, sequences, perfect, wrong)
+    (right, total, sequences, perfect, wrong, most_moved)
 }
 
 /// Three trials of each seed's library performed `how`, segmented with the refinement (and
-/// with eqs. 1-4 alone, printed beside): (right, total, sequences, sequences entirely right),
-/// the wrong boundaries printed.
+/// with eqs. 1-4 alone, printed beside): (right, total, sequences, sequences entirely right,
+/// the most the hand moves between a wrong boundary and its truth in metres), the wrong
+/// boundaries printed.
 fn measured(
     name: &str,
     how: synth::Performance,
     seeds: std::ops::Range<u64>,
-) -> (usize, usize, usize, usize) {
-    let (right, total, sequences, perfect, wrong) = run(how, seeds.clone(), 3, false);
+) -> (usize, usize, usize, usize, f64) {
+    let (right, total, sequences, perfect, wrong, most_moved) = run(how, seeds.clone(), 3, false);
     let (first, ..) = run(how, seeds, 3, true);
     eprintln!("{name}, eqs. 1-4 alone: {first} of {total}");
-    eprintln!("{name}: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right");
+    eprintln!("{name}: {right} of {total} boundaries right; {perfect} of {sequences} sequences entirely right; the hand moves at most {:.1} mm between a wrong boundary and its truth", 1e3 * most_moved);
     for w in &wrong {
         eprintln!("  {w}");
     }
-    (right, total, sequences, perfect)
+    (right, total, sequences, perfect, most_moved)
 }
 
 /// Six primitives of 2-4 reaching moves, performed with other durations (±20 %), warped timing
@@ -104,7 +130,7 @@ fn measured(
 /// and eqs. 1-4's alone, are printed.
 #[test]
 fn finds_the_boundaries_of_sloppy_performances() {
-    let (right, total, sequences, perfect) = measured("sloppy", synth::SLOPPY, 0..24);
+    let (right, total, sequences, perfect, _) = measured("sloppy", synth::SLOPPY, 0..24);
     assert!(right as f64 >= 0.99 * total as f64, "{right} of {total}");
     assert!(
         perfect as f64 >= 0.9 * sequences as f64,
@@ -114,13 +140,22 @@ fn finds_the_boundaries_of_sloppy_performances() {
 
 /// Sloppier in the three ways held-out performances were (issue 38): the hand sways by 2 mm in
 /// the pauses, each coordinate's amplitude changes by its own ±12 %, and the coordinates reach
-/// their via points at different moments; otherwise as [`synth::SLOPPY`].
+/// their via points at different moments; otherwise as [`synth::SLOPPY`]. Where a boundary is
+/// wrong, the hand moves little between it and the truth: at most 4.2 mm (measured; asserted
+/// within 10 %), about the sway's own 4 mm from one side to the other. Those truths are where
+/// a lagging coordinate's last (or a leading one's first) millimetres are still under way,
+/// which nothing in the hand's position or speed tells from the sway.
 #[test]
 fn finds_the_boundaries_of_sloppier_performances() {
-    let (right, total, ..) = measured("sloppier", synth::SLOPPIER, 0..24);
+    let (right, total, .., most_moved) = measured("sloppier", synth::SLOPPIER, 0..24);
     // docs/evaluation.md states 838 of 864 (97.0 %); 2 points of margin. The issue's goal,
     // 99 %, is not reached.
     assert!(right as f64 >= 0.95 * total as f64, "{right} of {total}");
+    assert!(
+        most_moved <= 1.1 * 0.0042,
+        "a wrong boundary {:.1} mm of the hand's movement from its truth",
+        1e3 * most_moved
+    );
 }
 
 /// The harsher performances (±30 % durations, ±25 % warps, ±20 % amplitudes, pauses up to
