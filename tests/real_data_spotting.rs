@@ -380,7 +380,7 @@ fn real_long_recordings_every_occurrence_found() {
     }
     assert!(t.recordings >= 30, "{} recordings", t.recordings);
     // Measured at the default settings (docs/evaluation.md): 87 of 90 found (96.7 %), 7
-    // false (7.4 % of occurrences), 216 of 312 boundaries right (69.2 %) against 260 of 312
+    // false (7.4 % of occurrences), 223 of 312 boundaries right (71.5 %) against 260 of 312
     // (83.3 %) for the same performances alone. The goals for false occurrences
     // (at most 5 %) and boundaries (within 2 points of the single sequences) are not met;
     // asserted here within 2 points of what is measured.
@@ -392,7 +392,7 @@ fn real_long_recordings_every_occurrence_found() {
     );
     assert!(share(t.false_ones, t.found + t.false_ones) <= 9.4);
     assert!(
-        share(t.right, t.total) >= 67.2,
+        share(t.right, t.total) >= 69.5,
         "boundaries {} of {} against {} of {} alone",
         t.right,
         t.total,

@@ -87,6 +87,20 @@ pub fn segment_with_learned_templates(
     fps: f64,
     params: &SegmentationParams,
 ) -> Result<Segmentation, SegmentationError> {
+    segment_within(sets, learned, kappa, dims, fps, params, None)
+}
+
+/// As [`segment_with_learned_templates`], each primitive searched for only within its range of
+/// frames (`[first, last]`, one per primitive) when `ranges` are given.
+pub(super) fn segment_within(
+    sets: &[Vec<Template>],
+    learned: &[Vec<Template>],
+    kappa: &[f64],
+    dims: usize,
+    fps: f64,
+    params: &SegmentationParams,
+    ranges: Option<&[(usize, usize)]>,
+) -> Result<Segmentation, SegmentationError> {
     let Some(first_set) = sets.first() else {
         return Err(SegmentationError::NoTemplates);
     };
@@ -130,7 +144,19 @@ pub fn segment_with_learned_templates(
     // the shortest template keeps a few samples.
     let coarse_rate_hz = coarse_rate_hz(sets, dims, rp);
     let coarse = Sampled::new(&kin, dims, fps, &every, &norm, coarse_rate_hz, rp);
-    let whole = vec![(0, coarse.samples - 1); count];
+    let last_sample = coarse.samples - 1;
+    let whole: Vec<(usize, usize)> = match ranges {
+        Some(r) if r.len() == count => r
+            .iter()
+            .map(|&(a, b)| {
+                (
+                    (a / coarse.step).min(last_sample),
+                    (b / coarse.step).min(last_sample),
+                )
+            })
+            .collect(),
+        _ => vec![(0, last_sample); count],
+    };
     // The full rate's features are made meanwhile on another core, and then (for the
     // adaptation) the placement positions alone give.
     let (rough, (fine, by_position)) = crate::parallel::join(

@@ -38,20 +38,20 @@
 //! two numbers per coarse sample (its unmatched cost and their running sum): time linear in
 //! the recording, and no cost matrix. Without the slowdown bound the labelling
 //! is the exact optimum a full cost matrix would give; with it, each cell keeps its cheapest
-//! path (the usual approximation of duration-bounded alignment). Each occurrence is then segmented by
-//! [`super::segment_with_learned_templates`] within its stretch (and a margin), with the same
-//! refinement, confidences and alternatives as `segment` gives a single performance.
+//! path (the usual approximation of duration-bounded alignment). Each path also keeps where it
+//! entered each primitive (a shared list, one entry per primitive). Each occurrence is then
+//! segmented as [`super::segment_with_learned_templates`] segments a single performance, with
+//! the same refinement, confidences and alternatives, within its stretch (and a margin), each
+//! primitive searched for near where the pass placed it ([`PLACEMENT_MARGIN`]) and anywhere in
+//! the window only where nothing fits there.
 
 use serde::{Deserialize, Serialize};
 
 mod stream;
 
-use super::aligned::{coarse_rate_hz, primitive_confidences, Sampled};
+use super::aligned::{coarse_rate_hz, primitive_confidences, segment_within, Sampled};
 use super::refine;
-use super::{
-    same_dims, segment_with_learned_templates, Segmentation, SegmentationError, SegmentationParams,
-    Template,
-};
+use super::{same_dims, Segmentation, SegmentationError, SegmentationParams, Template};
 
 /// Settings of spotting (on top of [`SegmentationParams`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -148,7 +148,7 @@ pub struct Spotting {
 }
 
 /// What the coarse pass found: primitives `first..=last` between samples `start..=end`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub(super) struct Found {
     pub(super) first: usize,
     pub(super) last: usize,
@@ -158,6 +158,8 @@ pub(super) struct Found {
     pub(super) cost: f64,
     /// The cost of its samples left unmatched.
     pub(super) unmatched: f64,
+    /// The sample it entered each of its levels at (`first..=last`).
+    pub(super) level_starts: Vec<usize>,
 }
 
 /// Every occurrence of `sets`' primitive sequence (each set one cut example, as for
@@ -245,7 +247,10 @@ pub fn spot(
                 .get(i + 1)
                 .map_or(frames, |n| middle(f, n))
                 .saturating_sub(1);
-            (*f, (a.saturating_sub(margin).max(lo), (b + margin).min(hi)))
+            (
+                f.clone(),
+                (a.saturating_sub(margin).max(lo), (b + margin).min(hi)),
+            )
         })
         .collect();
     let threads = crate::parallel::cores();
@@ -253,9 +258,12 @@ pub fn spot(
         let part: Vec<Vec<Template>> = sets.iter().map(|s| s[f.first..=f.last].to_vec()).collect();
         let window = &kappa[lo * dims..(hi + 1) * dims];
         let samples = (f.end - f.start + 1) as f64;
-        segment_with_learned_templates(&part, &[], window, dims, fps, params)
+        // Near the pass's placement; anywhere in the window where nothing fits there.
+        let ranges = placed_ranges(&f, step, (lo, hi));
+        segment_within(&part, &[], window, dims, fps, params, ranges.as_deref())
+            .or_else(|_| segment_within(&part, &[], window, dims, fps, params, None))
             .map(|mut s| {
-                let (front, back) = squeezed_ends(&s, &part, f, count, dims, fps);
+                let (front, back) = squeezed_ends(&s, &part, &f, count, dims, fps);
                 s = without_ends(s, front, back);
                 let f = Found {
                     first: f.first + front,
@@ -335,6 +343,35 @@ pub fn spot_primitive(
     Ok(found)
 }
 
+/// The refinement searches each primitive within this share of the length the streaming pass
+/// placed it over, either side of there (and two coarse samples more).
+const PLACEMENT_MARGIN: f64 = 0.5;
+
+/// Per primitive of a stretch, the frames of its window (`[lo, hi]` of the recording) the
+/// refinement searches it in: where the streaming pass placed it, widened by
+/// [`PLACEMENT_MARGIN`]. `None` when the pass's placement is incomplete.
+fn placed_ranges(f: &Found, step: usize, (lo, hi): (usize, usize)) -> Option<Vec<(usize, usize)>> {
+    let n = f.level_starts.len();
+    if n != f.last + 1 - f.first {
+        return None;
+    }
+    let ranges = (0..n)
+        .map(|q| {
+            let a = f.level_starts[q] * step;
+            let b = f
+                .level_starts
+                .get(q + 1)
+                .map_or((f.end + 1) * step, |&x| x * step);
+            let m = (PLACEMENT_MARGIN * b.saturating_sub(a) as f64) as usize + 2 * step;
+            (
+                a.saturating_sub(m).saturating_sub(lo).min(hi - lo),
+                (b + m).saturating_sub(lo).min(hi - lo),
+            )
+        })
+        .collect();
+    Some(ranges)
+}
+
 /// A partial occurrence's primitive at an open end performed more than this many times as
 /// fast as its fastest template is not evidence of it: the alignment squeezed it into a rest
 /// or a movement beside the occurrence, as no dearer than the charge for lacking it.
@@ -345,7 +382,7 @@ const EDGE_SPEEDUP: f64 = 3.0;
 fn squeezed_ends(
     s: &Segmentation,
     part: &[Vec<Template>],
-    f: Found,
+    f: &Found,
     count: usize,
     dims: usize,
     fps: f64,
@@ -408,4 +445,42 @@ fn unmatched_spans(occurrences: &[Occurrence], frames: usize) -> Vec<(usize, usi
         spans.push((next, frames - 1));
     }
     spans
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_primitive_is_searched_near_where_the_pass_placed_it() {
+        // Three primitives entered at coarse samples 10, 20 and 40, the last ending at 59; 3
+        // frames a sample; the window frames 20-200 of the recording.
+        let f = Found {
+            first: 0,
+            last: 2,
+            start: 10,
+            end: 59,
+            cost: 0.0,
+            unmatched: 0.0,
+            level_starts: vec![10, 20, 40],
+        };
+        let ranges = placed_ranges(&f, 3, (20, 200)).unwrap();
+        // Primitive 0 over frames 30-60: 15 + 6 frames either side, clipped at the window's
+        // start; frames of the window.
+        assert_eq!(ranges[0], (0, 60 + 21 - 20));
+        // Primitive 1 over frames 60-120, 36 either side; primitive 2 over 120-180, clipped.
+        assert_eq!(ranges[1], (60 - 36 - 20, 120 + 36 - 20));
+        assert_eq!(ranges[2], (120 - 36 - 20, 180));
+        // Every range holds the pass's placement of its primitive.
+        for (q, &(a, b)) in ranges.iter().enumerate() {
+            let start = f.level_starts[q] * 3 - 20;
+            assert!(a <= start && start <= b, "{q}: {a}..{b}");
+        }
+        // A placement that lacks a primitive gives no ranges.
+        let lacking = Found {
+            level_starts: vec![10, 20],
+            ..f
+        };
+        assert_eq!(placed_ranges(&lacking, 3, (20, 200)), None);
+    }
 }

@@ -27,6 +27,25 @@ impl Drop for Chain {
     }
 }
 
+/// Where a path entered each level of its occurrence, newest first.
+struct Entered {
+    sample: u32,
+    before: Option<Rc<Entered>>,
+}
+
+impl Drop for Entered {
+    /// Unlinks the list one entry at a time (as [`Chain`]).
+    fn drop(&mut self) {
+        let mut next = self.before.take();
+        while let Some(rc) = next {
+            match Rc::try_unwrap(rc) {
+                Ok(mut e) => next = e.before.take(),
+                Err(_) => break,
+            }
+        }
+    }
+}
+
 /// The least cost of a path through one template sample, and where its occurrence started.
 #[derive(Clone)]
 struct Cell {
@@ -40,6 +59,8 @@ struct Cell {
     /// yet): the primitive's duration so far, its pauses left out.
     moved_at: u32,
     before: Option<Rc<Chain>>,
+    /// The samples it entered its occurrence's levels at.
+    entered: Option<Rc<Entered>>,
 }
 
 const NOT_MOVED: u32 = u32::MAX;
@@ -52,6 +73,7 @@ const NO_CELL: Cell = Cell {
     charges: 0.0,
     moved_at: NOT_MOVED,
     before: None,
+    entered: None,
 };
 
 /// The streaming pass: the least-cost labelling of every coarse sample as unmatched or aligned
@@ -166,6 +188,7 @@ pub(super) fn stream(
                         end: i - 1,
                         cost: cell.cost - cell.cost_before - cell.charges,
                         unmatched: unmatched_before[i] - unmatched_before[cell.start as usize],
+                        level_starts: level_starts(cell),
                     },
                     before: cell.before.clone(),
                 });
@@ -190,6 +213,7 @@ pub(super) fn stream(
                     charges,
                     moved_at: NOT_MOVED,
                     before: unmatched_chain.clone(),
+                    entered: None,
                 }
             });
             let entry = match (from_level, from_unmatched) {
@@ -244,6 +268,10 @@ pub(super) fn stream(
                     Some(e) if j == 0 && e.cost < best => {
                         let mut c = e.clone();
                         c.cost += d;
+                        c.entered = Some(Rc::new(Entered {
+                            sample: i as u32,
+                            before: c.entered.take(),
+                        }));
                         c
                     }
                     _ if best.is_finite() => {
@@ -283,6 +311,7 @@ pub(super) fn stream(
                     cost: cell.cost - cell.cost_before - cell.charges,
                     unmatched: unmatched_before[coarse.samples]
                         - unmatched_before[cell.start as usize],
+                    level_starts: level_starts(cell),
                 },
                 before: cell.before.clone(),
             }));
@@ -291,9 +320,21 @@ pub(super) fn stream(
     let mut found = Vec::new();
     let mut at = chain.as_deref();
     while let Some(c) = at {
-        found.push(c.found);
+        found.push(c.found.clone());
         at = c.before.as_deref();
     }
     found.reverse();
     found
+}
+
+/// The samples a path entered its occurrence's levels at, in order.
+fn level_starts(cell: &Cell) -> Vec<usize> {
+    let mut starts = Vec::new();
+    let mut at = cell.entered.as_deref();
+    while let Some(e) = at {
+        starts.push(e.sample as usize);
+        at = e.before.as_deref();
+    }
+    starts.reverse();
+    starts
 }
