@@ -17,12 +17,16 @@ impl Drop for Chain {
     /// Unlinks the list one occurrence at a time: a session of many thousands of occurrences
     /// does not drop them recursively.
     fn drop(&mut self) {
-        let mut next = self.before.take();
-        while let Some(rc) = next {
-            match Rc::try_unwrap(rc) {
-                Ok(mut chain) => next = chain.before.take(),
-                Err(_) => break,
-            }
+        unlink(self.before.take(), |c| c.before.take());
+    }
+}
+
+/// Drops a shared list from `next` on one node at a time, as far as no other list holds it.
+fn unlink<T>(mut next: Option<Rc<T>>, before: fn(&mut T) -> Option<Rc<T>>) {
+    while let Some(rc) = next {
+        match Rc::try_unwrap(rc) {
+            Ok(mut node) => next = before(&mut node),
+            Err(_) => break,
         }
     }
 }
@@ -36,13 +40,7 @@ struct Entered {
 impl Drop for Entered {
     /// Unlinks the list one entry at a time (as [`Chain`]).
     fn drop(&mut self) {
-        let mut next = self.before.take();
-        while let Some(rc) = next {
-            match Rc::try_unwrap(rc) {
-                Ok(mut e) => next = e.before.take(),
-                Err(_) => break,
-            }
-        }
+        unlink(self.before.take(), |e| e.before.take());
     }
 }
 
