@@ -413,11 +413,11 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
                 walk_residuals.push(a.residual);
             } else {
                 side_residuals.push(a.residual);
-                // Walks to the left and right are explained no worse than 7.30 (the sad walk to
+                // Walks to the left and right are explained no worse than 7.31 (the sad walk to
                 // the left, 47° off its facing; 97.1 when it was turned a quarter, before
                 // 2026-12-24), within 10 %.
                 assert!(
-                    a.residual <= 1.1 * 7.30,
+                    a.residual <= 1.1 * 7.31,
                     "{queries} {style}: residual {}",
                     a.residual
                 );

@@ -248,13 +248,13 @@ fn default_morph(protos: &[Motion], weights: &[f64], contacts: bool) -> Finished
 /// lowest fifth of frames, (b) over its frames within 2 cm of its lowest height in the
 /// prototypes, the result's over the prototypes' mean (`quality::low_feet`). On the seven
 /// dataset-1 style pairs and walk-left/right, whole takes with every default, at 30 fps and
-/// resampled to 120: both at most 1.2 (the worst measured 1.05 and 1.09); planting lowers both
+/// resampled to 120: both at most 1.2 (the worst measured 1.04 and 1.09); planting lowers both
 /// or leaves them (within 0.02: a 0.2 mm change of a stance's height moves frames in and out of
 /// the lowest fifth); planting never moves a foot further in a frame than the prototypes' own
 /// feet move in a frame where they are low; unit weights give each prototype back within 1 mm;
-/// bones rigid; the root travels 98-114 % of the prototypes' mean path. The 120 fps ratios are
-/// printed beside the 30 fps ones: within 10 % for 7 (a) and 8 (b) of the 8 pairs, 11.5 % apart
-/// for the other (docs/walks.md; asserted at those counts, and every pair within 40 %).
+/// bones rigid; the root travels 98-114 % of the prototypes' mean path. The 120 fps ratios
+/// agree with the 30 fps ones within 10 % on every pair, as the issue asks (the worst measured
+/// 6.0 % for (a) and 8.3 % for (b), both walk-left/right; docs/walks.md).
 #[test]
 fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
     use hstmm::quality::low_feet::{against_prototypes, largest_low_step_cm};
@@ -330,9 +330,9 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
                 }
             }
             if fps == 30.0 {
-                // The README states (a) 0.45-1.05 at 30 fps; 10 % margin.
+                // The README states (a) 0.44-1.04 at 30 fps; 10 % margin.
                 assert!(
-                    (0.45 / 1.1..=1.05 * 1.1).contains(&a_on),
+                    (0.44 / 1.1..=1.04 * 1.1).contains(&a_on),
                     "{name}: (a) {a_on}"
                 );
             }
@@ -355,11 +355,13 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
         );
         agree.0 += usize::from(da <= 0.1);
         agree.1 += usize::from(db <= 0.1);
-        assert!(da <= 0.4 && db <= 0.4, "{}: rates disagree", at30.1);
     }
     eprintln!(
         "within 10 %: (a) {} of {n}, (b) {} of {n}",
         agree.0, agree.1
     );
-    assert!(agree.0 >= 7 && agree.1 >= 8, "{agree:?}");
+    assert!(
+        agree == (n, n),
+        "within 10 % of each other: {agree:?} of {n}"
+    );
 }

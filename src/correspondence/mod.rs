@@ -43,7 +43,7 @@ pub struct CorrespondenceParams {
     /// shift divided by the prototypes' spatial variance in eq. 6: a pure number, independent
     /// of units and size.
     pub lambda: f64,
-    /// Length of the sub-sampled trajectories of the dynamic programme.
+    /// Samples of the re-sampled trajectories of the dynamic programme, whatever their frames.
     pub dp_samples: usize,
     /// Longest step of the dynamic programme along either axis (slopes 1/max_step..max_step).
     pub max_step: usize,
@@ -87,6 +87,9 @@ impl Default for CorrespondenceParams {
 
 /// The default normalised λ of eq. 6 (see the module documentation for how it was chosen).
 pub const DEFAULT_LAMBDA: f64 = 1.0;
+
+/// The most samples the dynamic programme takes (its table grows with their square).
+pub const MAX_DP_SAMPLES: usize = 1024;
 
 /// The size σ² of a set of trajectories (each `samples × dims`) that eq. 6's spatial term is
 /// measured against: the mean over the trajectories of the mean squared distance of a
@@ -382,9 +385,11 @@ fn warp_knots(
     lambda: f64,
 ) -> Result<(Vec<f64>, Vec<f64>), CorrespondenceError> {
     let m_ref = reference.len() / dims.max(1);
-    let m_proto = prototype.len() / dims.max(1);
-    // 1. Dynamic programming on sub-sampled trajectories.
-    let k = params.dp_samples.clamp(4, m_ref.min(m_proto).max(4));
+    // 1. Dynamic programming on re-sampled trajectories, at the same number of samples however
+    // many frames the trajectories have: a cycle of 33 frames at 30 fps and its 133 at 120 fps
+    // get one time map (the samples were once capped at the frame count, so that a capture's
+    // short segments were matched more coarsely than the same segments at a higher rate).
+    let k = params.dp_samples.clamp(4, MAX_DP_SAMPLES);
     let sub_ref = resample_curve(reference, dims, k);
     let sub_proto = resample_curve(prototype, dims, k);
     let path = dtw(&sub_ref, &sub_proto, dims, lambda, params.max_step)?;
@@ -514,6 +519,48 @@ mod tests {
             / 600.0)
             .sqrt();
         assert!(rms < 0.01, "{rms}");
+    }
+
+    #[test]
+    fn a_short_segment_and_its_resampling_get_one_time_map() {
+        // One pair of curves at 30 and at 120 samples (a cycle of a second at 30 and 120 fps):
+        // the time maps agree at every common time, as the dynamic programme runs on the same
+        // number of samples for both.
+        let warp = |t: f64| t + 0.12 * (std::f64::consts::PI * t).sin();
+        let params = CorrespondenceParams::default();
+        // The programme runs on the same grid at either length: as many knots, more than the
+        // short curve's samples.
+        let knots: Vec<usize> = [30, 120]
+            .iter()
+            .map(|&n| {
+                let reference = curve(n, |t| t);
+                let prototype = curve(n, |s| inverse_of(warp, s));
+                warp_knots(&reference, &prototype, 3, &params, 0.0)
+                    .unwrap()
+                    .0
+                    .len()
+            })
+            .collect();
+        assert!(knots[0] == knots[1] && knots[0] > 30, "knots {knots:?}");
+        let maps: Vec<Vec<f64>> = [30, 120]
+            .iter()
+            .map(|&n| {
+                let reference = curve(n, |t| t);
+                let prototype = curve(n, |s| inverse_of(warp, s));
+                correspond(&reference, &prototype, 3, &params)
+                    .unwrap()
+                    .time_map
+            })
+            .collect();
+        let (coarse, fine) = (&maps[0], &maps[1]);
+        let worst = (0..30)
+            .map(|k| {
+                let u = k as f64 / 29.0;
+                let fine_at = fine[((u * 119.0).round() as usize).min(119)];
+                (coarse[k] - fine_at).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 0.01, "the maps differ by {worst} of the segment");
     }
 
     #[test]
