@@ -42,8 +42,8 @@
 //! entered each primitive (a shared list, one entry per primitive). Each occurrence is then
 //! segmented as [`super::segment_with_learned_templates`] segments a single performance, with
 //! the same refinement, confidences and alternatives, within its stretch (and a margin), each
-//! primitive searched for near where the pass placed it ([`PLACEMENT_MARGIN`]) and anywhere in
-//! the window only where nothing fits there.
+//! primitive searched for near where the pass placed it (within half the placed length either
+//! side) and anywhere in the window only where nothing fits there.
 
 use serde::{Deserialize, Serialize};
 
@@ -163,7 +163,7 @@ pub(super) struct Found {
 }
 
 /// Every occurrence of `sets`' primitive sequence (each set one cut example, as for
-/// [`segment_with_learned_templates`]) in a recording's κ. `progress` is told the frames the
+/// [`super::segment_with_learned_templates`]) in a recording's κ. `progress` is told the frames the
 /// streaming pass has gone through.
 pub fn spot(
     sets: &[Vec<Template>],
