@@ -581,32 +581,38 @@ impl HierarchicalModel {
         let dims = self.dims;
         order
             .iter()
-            .enumerate()
-            .map(|(i, &q)| {
+            .map(|&q| {
                 let prim = &self.primitives[q];
                 let mut trend = Trend {
                     start: vec![0.0; dims],
                     end: vec![0.0; dims],
                     frames: 0,
                 };
-                let mut duration_s = 0.0;
+                // The segment's ends as the weighted frames of the prototypes' own cuts.
+                let (mut start_frame, mut end_frame, mut duration_s) = (0.0, 0.0, 0.0);
                 for (p, &wp) in weights[q].iter().enumerate() {
                     for c in 0..dims {
                         trend.start[c] += wp * prim.starts[p * dims + c];
                         trend.end[c] += wp * prim.ends[p * dims + c];
                     }
+                    start_frame += wp * prim.cuts[p].0 as f64;
+                    end_frame += wp * prim.cuts[p].1 as f64;
                     duration_s += wp * prim.durations_s[p];
                 }
                 // To the nearest whole frame. A tie (half and half of prototypes whose lengths
-                // differ by an odd number of frames) rounds down at even places in the order and
-                // up at odd ones: a run of ties alternates instead of all rounding up, so the
-                // sequence keeps the blended timing, and no segment's length depends on another
-                // one's weights (a drag re-blends only the segments it changes). A segment lasts
-                // at least two frames, however the durations extrapolate.
+                // differ by an odd number of frames) is settled by rounding the segment's two
+                // ends instead: where segments follow one another in the prototypes' order with
+                // the same weights, one's end is the next one's start, so a run of ties keeps
+                // every boundary within half a frame of its blended time (ties of 33.5 frames
+                // alternate 34 and 33, also where a segment of whole frames comes between
+                // them). A segment's length depends on its own weights only (a drag re-blends
+                // only the segments it changes); unit weights give the prototype's own frames.
+                // A segment lasts at least two frames, however the durations extrapolate.
                 let exact = (duration_s * self.fps).max(0.0);
                 let below = exact.floor();
                 let intervals = if (exact - below - 0.5).abs() < TIE_FRAMES {
-                    below + (i % 2) as f64
+                    let whole = |frame: f64| (frame + 0.5 + TIE_FRAMES).floor();
+                    (whole(end_frame) - whole(start_frame)).clamp(below, below + 1.0)
                 } else {
                     exact.round()
                 };
@@ -836,7 +842,8 @@ fn assemble(
     }
 }
 
-/// A segment's blended length this close to half a frame past a whole one is a tie (frames).
+/// A segment's blended length this close to half a frame past a whole one is a tie, and a
+/// blended end frame this close below a half rounds up like the half itself (frames).
 const TIE_FRAMES: f64 = 1e-6;
 
 #[cfg(test)]

@@ -470,3 +470,32 @@ fn the_blended_timing_does_not_drift_with_the_number_of_primitives() {
         assert_eq!(lengths(&d.boundaries)[1..], lengths(&s.boundaries)[1..]);
     }
 }
+
+/// Ties that a segment of whole frames separates: half and half of cycles of 33 and 34, 33 and
+/// 35, then 34 and 33 frames is 33.5, 34 and 33.5. Rounding every tie by its place in the order
+/// (down at even places) made both 33 and the result a frame short; rounding the segments' ends
+/// keeps every boundary within half a frame of its blended time.
+#[test]
+fn ties_apart_keep_the_blended_timing() {
+    let fps = 30.0;
+    let a = traced(100.0 / fps, fps, warp_a);
+    let b = traced(102.0 / fps, fps, warp_b);
+    let model = HierarchicalModel::build(
+        &[a, b],
+        &[
+            vec![(0, 33), (33, 66), (66, 100)],
+            vec![(0, 34), (34, 69), (69, 102)],
+        ],
+        &HierarchyParams::default(),
+    )
+    .unwrap();
+    let s = model.synthesize(&[vec![0.5, 0.5]], &[0, 1, 2]).unwrap();
+    for (k, at) in [0.0, 33.5, 67.5, 101.0].into_iter().enumerate() {
+        let b = s.boundaries[k] as f64;
+        assert!(
+            (b - at).abs() <= 0.5,
+            "boundary {k} at {b}, {at} blended: {:?}",
+            s.boundaries
+        );
+    }
+}

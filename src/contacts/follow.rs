@@ -4,10 +4,13 @@
 //! dips below the floor or slides where every prototype's foot stands still. The position morph
 //! (section 2.3's linear combination of the feet's own trajectories, eq. 7) has the feet's paths
 //! right but stretches bones. So each leg is solved by two-bone IK and the ankle joint turned so
-//! that the foot lies along the position morph's foot (ankle to toes): bones keep their lengths,
-//! knees their bend, and the feet move as the weighted prototypes' feet do. Where the morph's
-//! foot is shorter or longer than the skeleton's, the foot is slid along its own line so that the
-//! end nearer its floor (the heel at a heel strike, the toes at a push-off; both in between) is
+//! that the foot points where the position morph's foot (ankle to toes) does along the floor and
+//! drops from ankle to toes as far as it does (not along its line: a blend of feet that point
+//! different ways is shorter along the floor, and the prototypes' foot laid along it would
+//! reach through the floor): bones keep their lengths, knees their bend, and the feet move as
+//! the weighted prototypes' feet do, at their heights. Where the morph's foot is shorter or
+//! longer along the floor than the skeleton's, the foot is slid along the floor so that the end
+//! nearer its floor (the heel at a heel strike, the toes at a push-off; both in between) is
 //! where the morph has it, so a foot on the floor is not pushed into it or dragged. Unit weights
 //! change nothing (the two morphs agree).
 //!
@@ -61,6 +64,28 @@ fn foot_tip(leg: &Leg, point: &dyn Fn(usize) -> DVec3) -> Option<DVec3> {
     (!tips.is_empty()).then(|| tips.iter().sum::<DVec3>() / tips.len() as f64)
 }
 
+/// The direction to lay a foot of `length` (metres) along the position morph's foot
+/// `ankle_to_tip` (metres), `up` the up vector: the morph's heading along the floor and its
+/// drop from ankle to toes, so that with the ankle where the morph has it the toes are at the
+/// morph's height too. The morph's foot is a blend of the prototypes' feet: where they point
+/// along the floor in different directions at the same moment (a walk to the left blended with
+/// one to the right) it is shorter along the floor than each, and laid along its own line a
+/// foot of the prototypes' length would point more steeply and go through the floor (1 cm,
+/// issue "Walks in step"). `None` for a foot of no length.
+fn foot_direction(ankle_to_tip: DVec3, length: f64, up: DVec3) -> Option<DVec3> {
+    if length <= 0.0 || !length.is_finite() {
+        return None;
+    }
+    let drop = ankle_to_tip.dot(up);
+    let along_floor = ankle_to_tip - drop * up;
+    let Some(heading) = along_floor.try_normalize() else {
+        return ankle_to_tip.try_normalize();
+    };
+    let drop = drop.clamp(-length, length);
+    let level = (length * length - drop * drop).max(0.0).sqrt();
+    (heading * level + up * drop).try_normalize()
+}
+
 /// Turns the legs of `poses` (one per frame of `sk`'s hierarchy: local translations in file
 /// units and rotations) so that each ankle and foot follow `morph` (the position morph of the
 /// same frames, metres, the skeleton's point order, `up` the motion's up axis). Legs without
@@ -112,7 +137,7 @@ pub fn follow_poses(
             let target = match (tip, morph_tip) {
                 (Some(tip), Some(morph_tip)) => {
                     let length = (tip - ankle * unit).length();
-                    let along = (morph_tip - morph_ankle).try_normalize();
+                    let along = foot_direction(morph_tip - morph_ankle, length, up);
                     let heel_up = (morph_ankle.dot(up) - ankle_floor).max(0.0);
                     let toes_up = (morph_tip.dot(up) - tip_floor).max(0.0);
                     let toes_anchor = heel_up / (heel_up + toes_up + ANCHOR_EPS_M);
@@ -132,7 +157,8 @@ pub fn follow_poses(
             let turn = match (tip, morph_tip) {
                 (Some(tip), Some(morph_tip)) => {
                     let own = (tip / unit - ankle).try_normalize();
-                    let wanted = (morph_tip - morph_ankle).try_normalize();
+                    let length = (tip - ankle * unit).length();
+                    let wanted = foot_direction(morph_tip - morph_ankle, length, up);
                     match (own, wanted) {
                         (Some(o), Some(w)) => DQuat::from_rotation_arc(o, w),
                         _ => DQuat::IDENTITY,
@@ -148,4 +174,43 @@ pub fn follow_poses(
         }
     }
     largest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two feet of 15 cm pitched 30° down that point 35° to either side of the heading: their
+    /// mean is shorter along the floor than either, and a foot of 15 cm laid along that mean
+    /// would point more steeply and reach 1 cm lower. The foot keeps the mean's drop instead.
+    #[test]
+    fn a_blended_foot_keeps_its_drop_to_the_toes() {
+        let (length, pitch, turn) = (0.15f64, 30f64.to_radians(), 35f64.to_radians());
+        let foot = |side: f64| {
+            DVec3::new(
+                length * pitch.cos() * (side * turn).sin(),
+                -length * pitch.sin(),
+                length * pitch.cos() * turn.cos(),
+            )
+        };
+        let mean = (foot(1.0) + foot(-1.0)) / 2.0;
+        let up = DVec3::Y;
+        let along = foot_direction(mean, length, up).unwrap();
+        assert!(
+            (length * along.dot(up) - mean.dot(up)).abs() < 1e-12,
+            "{along}"
+        );
+        assert!(along.x.abs() < 1e-12 && along.z > 0.0, "{along}");
+        // Laid along the mean itself, the toes would be 1 cm lower.
+        let steeper = length * mean.normalize().dot(up) - mean.dot(up);
+        assert!(steeper < -0.009, "{steeper}");
+        // One foot alone is laid exactly along itself.
+        let one = foot_direction(foot(1.0), length, up).unwrap();
+        assert!((one - foot(1.0) / length).length() < 1e-12);
+        // A drop longer than the foot points it straight down; no length, no direction.
+        let down = foot_direction(DVec3::new(0.01, -0.3, 0.0), length, up).unwrap();
+        assert!((down - DVec3::NEG_Y).length() < 1e-9, "{down}");
+        assert!(foot_direction(mean, 0.0, up).is_none());
+        assert!(foot_direction(mean, f64::NAN, up).is_none());
+    }
 }
