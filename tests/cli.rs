@@ -547,6 +547,43 @@ fn morph_command_writes_bvh_from_real_walks() {
     assert_eq!(j["joints"], 22);
 }
 
+/// A real Vicon gait capture names 14 markers it never recorded: `morph` leaves them out, says
+/// so in its JSON (and on the terminal) and cuts the walk into its cycles; the result has the
+/// 13 it did record. Before, it stopped at "point \"LKD1\" of prototype 0 has no valid sample".
+#[test]
+fn morph_leaves_out_markers_a_capture_never_recorded() {
+    let Some(data) = common::shared_data("morph_leaves_out_markers_a_capture_never_recorded")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("gait.trc");
+    let gait = data.join("c3d/sample_03/gait-raw.c3d");
+    let gait = gait.to_str().unwrap();
+    let o = hstmm(&[
+        "morph",
+        gait,
+        gait,
+        "--weights",
+        "0.5,0.5",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let left_out: Vec<&str> = j["left_out_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(left_out.len(), 14, "{left_out:?}");
+    assert!(left_out.contains(&"LHEE") && left_out.contains(&"RWRI"));
+    assert!(j["cycles"].is_object(), "{}", j["cycles_note"]);
+    assert_eq!(info_json(&out)["point_count"], 13);
+}
+
 #[test]
 fn morph_and_convert_write_gltf_by_the_extension() {
     let dir = tempfile::tempdir().unwrap();

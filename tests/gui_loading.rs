@@ -215,3 +215,43 @@ fn the_real_kick_trials_morph_through_the_mapping() {
     assert_eq!(rates, [60.0, 30.0], "each trial at its camera's rate");
     assert!(app.session.morph.result.is_some());
 }
+
+/// A real Vicon gait capture whose marker set names 14 markers it never recorded (heels, arms,
+/// the knee devices of Plug-in Gait): opened twice, its prototypes morph without them, the
+/// result lacks them, and the panel says which were left out (before, the morph failed on
+/// "point \"LKD1\" of prototype 0 has no valid sample").
+#[test]
+fn markers_a_capture_never_recorded_are_left_out_and_named() {
+    let Some(data) = common::shared_data("markers_a_capture_never_recorded_are_left_out_and_named")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let source = data.join("c3d/sample_03/gait-raw.c3d");
+    let paths: Vec<_> = ["first.c3d", "second.c3d"]
+        .iter()
+        .map(|name| {
+            let path = dir.path().join(name);
+            std::fs::copy(&source, &path).unwrap();
+            path
+        })
+        .collect();
+    let mut h = harness();
+    h.state_mut().open_paths(&paths);
+    h.state_mut().wait_for_background();
+    h.run();
+    h.state_mut().wait_for_background();
+    h.run();
+    let app = h.state();
+    assert!(
+        app.diagnostics.errors.is_empty(),
+        "{:?}",
+        app.diagnostics.errors
+    );
+    let result = &app.session.morph.result.as_ref().expect("a result").motion;
+    assert_eq!(result.point_count(), 27 - 14);
+    assert!(result.point_index("LHEE").is_none() && result.point_index("LANK").is_some());
+    let note = "14 points never recorded in some prototype left out: LKD1, LKD2, LHEE, LMAK, \
+                RKD1, RKD2, RHEE, RMAK, LSHO, LELB, LWRI, RSHO, RELB, RWRI";
+    assert!(h.query_by_label(note).is_some(), "the panel names them");
+}

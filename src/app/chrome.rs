@@ -331,6 +331,15 @@ impl HstmmApp {
                 format!("result ({:.1} s)", r.motion.duration_s()),
             );
         }
+        if let Some(note) = self
+            .session
+            .morph
+            .model
+            .as_ref()
+            .and_then(|(_, built)| built.left_out_note.as_ref())
+        {
+            ui.weak(note);
+        }
         let names = self.editor.project.primitive_names.join(" · ");
         if !names.is_empty() {
             ui.separator();

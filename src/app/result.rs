@@ -69,6 +69,8 @@ pub struct Built {
     pub plan: Option<crate::cycles::CyclePlan>,
     /// The prototypes' side of the independent foot measures, found once with the model.
     pub feet: crate::quality::low_feet::LowFeetReference,
+    /// What was said of points some prototype never recorded, left out of the model.
+    pub left_out_note: Option<String>,
 }
 
 /// The model, or why it could not be built.
@@ -165,10 +167,19 @@ impl HstmmApp {
         self.session.morph.job = Some(Job::spawn(key, total, move |progress| {
             let feet =
                 crate::quality::low_feet::LowFeetReference::of(&motions.iter().collect::<Vec<_>>());
-            // Prototypes at other rates (UNIPEN writers, mixed captures) are resampled to the
-            // first one's, their cuts with them.
-            let made = to_common_rate(&motions, &cuts)
-                .and_then(|(motions, cuts)| {
+            // Markers some prototype never recorded are left out of all of them; prototypes at
+            // other rates (UNIPEN writers, mixed captures) are resampled to the first one's,
+            // their cuts with them.
+            let recorded = crate::motion::recorded::with_recorded_points(motions)
+                .map_err(|e| format!("prototypes: {e}"));
+            let made = recorded
+                .and_then(|r| {
+                    let note = r.note();
+                    to_common_rate(&r.motions, &cuts)
+                        .map(|made| (made, note))
+                        .map_err(|e| e.to_string())
+                })
+                .and_then(|((motions, cuts), left_out_note)| {
                     // Walks laid out in cycles: lead-in and lead-out completed to whole cycles.
                     let Completed {
                         motions,
@@ -177,7 +188,8 @@ impl HstmmApp {
                     } = completed_cycles(motions, cuts, cycles);
                     // Bodies aligned (pen data is placed where it was written).
                     let prepared = crate::align::prepare(motions, align);
-                    let model = HierarchicalModel::build(&prepared.motions, &cuts, &params)?;
+                    let model = HierarchicalModel::build(&prepared.motions, &cuts, &params)
+                        .map_err(|e| e.to_string())?;
                     let mut finishing = Finishing::build(&prepared, &model, contacts);
                     if rigid_edges {
                         finishing = finishing.with_rigid_edges(&prepared);
@@ -192,9 +204,9 @@ impl HstmmApp {
                         finishing,
                         plan,
                         feet,
+                        left_out_note,
                     })
-                })
-                .map_err(|e| e.to_string());
+                });
             progress.store(total, std::sync::atomic::Ordering::Relaxed);
             made
         }));

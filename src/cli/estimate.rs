@@ -367,6 +367,13 @@ pub fn run(args: &EstimateArgs) -> Result<(), CliError> {
     for path in prototype_files {
         prototypes.push(args.read.read(path)?.1);
     }
+    // Markers some prototype never recorded are left out (as `morph` does).
+    let recorded = crate::motion::recorded::with_recorded_points(prototypes)
+        .map_err(|e| format!("prototypes: {e}"))?;
+    if let Some(note) = recorded.note() {
+        eprintln!("note: {note}");
+    }
+    let prototypes = recorded.motions;
     let cuts = parse::prototype_cuts(&args.cuts, &prototypes)?;
     let labels = args
         .labels

@@ -172,6 +172,9 @@ struct Summary {
     /// Foot skate judged without the contact detector: the feet's speed where they are low,
     /// the result's over the prototypes' (`quality::low_feet`).
     low_feet: crate::quality::low_feet::LowFeetVsPrototypes,
+    /// Points some prototype never recorded (no sample in any frame), left out of all of them
+    /// and of the result.
+    left_out_points: Vec<String>,
 }
 
 pub fn run(args: &MorphArgs) -> Result<(), CliError> {
@@ -179,6 +182,12 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
     for path in &args.prototypes {
         prototypes.push(args.read.read(path)?.1);
     }
+    // Markers a capture never recorded (no sample in any frame) are left out of every
+    // prototype: nothing can be blended from them.
+    let recorded = crate::motion::recorded::with_recorded_points(prototypes)
+        .map_err(|e| format!("prototypes: {e}"))?;
+    let left_out_note = recorded.note();
+    let (prototypes, left_out_points) = (recorded.motions, recorded.left_out);
     let cuts = parse::prototype_cuts(&args.cuts, &prototypes)?;
     let (prototypes, cuts) = to_common_rate(&prototypes, &cuts).map_err(|e| e.to_string())?;
     let weights = parse::weights(&args.weights)?;
@@ -325,6 +334,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             &result,
             &prototypes.iter().collect::<Vec<_>>(),
         ),
+        left_out_points,
     };
     if args.json {
         super::print_json(&summary)?;
@@ -337,6 +347,9 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             summary.fps
         );
         say!("{}", summary.alignment_reason);
+        if let Some(note) = &left_out_note {
+            say!("note: {note}");
+        }
         if let Some(note) = summary.contacts_note.as_ref().filter(|_| {
             matches!(
                 finishing.contacts,
