@@ -247,6 +247,26 @@ fn default_morph(protos: &[Motion], weights: &[f64], contacts: bool) -> Finished
         .unwrap()
 }
 
+/// The default morph of two prototypes at 0.5/0.5 with the feet planted, and the issue's
+/// measures (a) and (b) of it with planting and without.
+fn half_and_half(protos: &[Motion]) -> (Finished, [f64; 4]) {
+    use hstmm::quality::low_feet::against_prototypes;
+    let refs: Vec<&Motion> = protos.iter().collect();
+    let on = default_morph(protos, &[0.5, 0.5], true);
+    let off = default_morph(protos, &[0.5, 0.5], false);
+    let (r_on, r_off) = (
+        against_prototypes(&on.motion, &refs),
+        against_prototypes(&off.motion, &refs),
+    );
+    let measures = [
+        r_on.lowest_fifth_ratio.unwrap(),
+        r_on.near_floor_ratio.unwrap(),
+        r_off.lowest_fifth_ratio.unwrap(),
+        r_off.near_floor_ratio.unwrap(),
+    ];
+    (on, measures)
+}
+
 /// The measures of the issue, with no contact detector: (a) each foot joint's speed over its
 /// lowest fifth of frames, (b) over its frames within 2 cm of its lowest height in the
 /// prototypes, the result's over the prototypes' mean (`quality::low_feet`). On the seven
@@ -285,20 +305,7 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
                 a.file_stem().unwrap().to_string_lossy(),
                 b.file_stem().unwrap().to_string_lossy()
             );
-            let on = default_morph(&protos, &[0.5, 0.5], true);
-            let off = default_morph(&protos, &[0.5, 0.5], false);
-            let (r_on, r_off) = (
-                against_prototypes(&on.motion, &refs),
-                against_prototypes(&off.motion, &refs),
-            );
-            let (a_on, b_on) = (
-                r_on.lowest_fifth_ratio.unwrap(),
-                r_on.near_floor_ratio.unwrap(),
-            );
-            let (a_off, b_off) = (
-                r_off.lowest_fifth_ratio.unwrap(),
-                r_off.near_floor_ratio.unwrap(),
-            );
+            let (on, [a_on, b_on, a_off, b_off]) = half_and_half(&protos);
             let q = measure(&on.motion, None);
             let mean_path = protos
                 .iter()
@@ -420,7 +427,6 @@ fn at_30_fps(m: &Motion, first: usize) -> Motion {
 #[test]
 fn held_out_walks_and_runs_keep_their_feet() {
     use hstmm::cycles::{CycleChoice, Cycled};
-    use hstmm::quality::low_feet::against_prototypes;
     let Some(data) = common::shared_data("held_out_walks_and_runs_keep_their_feet") else {
         return;
     };
@@ -481,21 +487,7 @@ fn held_out_walks_and_runs_keep_their_feet() {
                 continue;
             }
             morphed += 1;
-            let refs: Vec<&Motion> = protos.iter().collect();
-            let on = default_morph(&protos, &[0.5, 0.5], true);
-            let off = default_morph(&protos, &[0.5, 0.5], false);
-            let (r_on, r_off) = (
-                against_prototypes(&on.motion, &refs),
-                against_prototypes(&off.motion, &refs),
-            );
-            let (a_on, b_on) = (
-                r_on.lowest_fifth_ratio.unwrap(),
-                r_on.near_floor_ratio.unwrap(),
-            );
-            let (a_off, b_off) = (
-                r_off.lowest_fifth_ratio.unwrap(),
-                r_off.near_floor_ratio.unwrap(),
-            );
+            let (on, [a_on, b_on, a_off, b_off]) = half_and_half(&protos);
             eprintln!(
                 "{set}: {name}: (a) {a_on:.2} (off {a_off:.2}), (b) {b_on:.2} (off {b_off:.2})"
             );
