@@ -189,3 +189,64 @@ fn completed_cycles_meet_the_take_with_the_standing_foot_in_place() {
     eprintln!("worst junction step over the take's own: {worst:.2}");
     assert!(worst <= 1.0, "a junction step {worst} times the take's own");
 }
+
+/// A marker capture loses markers now and then. The dataset-1 walks with the hips missing in every fifth frame and for 10 frames a third of the way in, and the
+/// ankles for 5 frames at the middle, are cyclic as they are whole, their touchdowns within a
+/// frame of the gapless take's (before, a take whose root missed one frame had "no root").
+#[test]
+fn marker_gaps_leave_the_cycles_as_they_are() {
+    let Some(data) = common::shared_data("marker_gaps_leave_the_cycles_as_they_are") else {
+        return;
+    };
+    for style in common::BANDAI_STYLES {
+        let m = read_file(&data.join(format!("bandai-walk/data/dataset-1_walk_{style}_001.bvh")))
+            .unwrap()
+            .1;
+        let Ok(whole) = gait_cycles(&m) else {
+            continue;
+        };
+        let n = m.frame_count();
+        let points = m.point_count();
+        let hips = m.point_index("Hips").unwrap();
+        let ankles = [
+            m.point_index("Foot_L").unwrap(),
+            m.point_index("Foot_R").unwrap(),
+        ];
+        let mut present = vec![true; n * points];
+        for f in 0..n {
+            let out = f % 5 == 0 || (n / 3..n / 3 + 10).contains(&f);
+            present[f * points + hips] = !out;
+            if (n / 2..n / 2 + 5).contains(&f) {
+                for &a in &ankles {
+                    present[f * points + a] = false;
+                }
+            }
+        }
+        let markers = hstmm::Motion::new(
+            &m.name,
+            m.fps(),
+            m.point_names().to_vec(),
+            m.positions_m().to_vec(),
+            Some(present),
+        )
+        .unwrap()
+        .with_skeleton(m.skeleton().unwrap().clone())
+        .unwrap();
+        let gapped = gait_cycles(&markers).unwrap_or_else(|e| panic!("{style}: {e}"));
+        assert_eq!(
+            gapped.touchdowns.len(),
+            whole.touchdowns.len(),
+            "{style}: {:?} against {:?}",
+            gapped.touchdowns,
+            whole.touchdowns
+        );
+        for (a, b) in gapped.touchdowns.iter().zip(&whole.touchdowns) {
+            assert!(
+                a.abs_diff(*b) <= 1,
+                "{style}: {:?} against {:?}",
+                gapped.touchdowns,
+                whole.touchdowns
+            );
+        }
+    }
+}

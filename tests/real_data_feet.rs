@@ -511,3 +511,53 @@ fn held_out_walks_and_runs_keep_their_feet() {
         );
     }
 }
+
+/// Walks that lose their root now and then (the hips missing in every fifth frame, the first
+/// among them, and for 10 frames a third of the way in, as a marker capture loses its pelvis
+/// markers) morph as the whole takes do: (a) within 5 % of theirs. Before, the lead-in was not
+/// completed where the first frame lacked the root while the cuts were, and the model refused
+/// the cuts.
+#[test]
+fn walks_with_gaps_in_their_root_morph_as_whole_ones() {
+    use hstmm::quality::low_feet::against_prototypes;
+    let Some(data) = common::shared_data("walks_with_gaps_in_their_root_morph_as_whole_ones")
+    else {
+        return;
+    };
+    let gapped = |m: &Motion| {
+        let (n, points) = (m.frame_count(), m.point_count());
+        let hips = m.point_index("Hips").unwrap();
+        let mut present = vec![true; n * points];
+        for f in 0..n {
+            if f % 5 == 0 || (n / 3..n / 3 + 10).contains(&f) {
+                present[f * points + hips] = false;
+            }
+        }
+        Motion::new(
+            &m.name,
+            m.fps(),
+            m.point_names().to_vec(),
+            m.positions_m().to_vec(),
+            Some(present),
+        )
+        .unwrap()
+        .with_skeleton(m.skeleton().unwrap().clone())
+        .unwrap()
+    };
+    for (a, b) in pairs(&data).into_iter().take(6) {
+        let protos = vec![read_file(&a).unwrap().1, read_file(&b).unwrap().1];
+        let refs: Vec<&Motion> = protos.iter().collect();
+        let with_gaps: Vec<Motion> = protos.iter().map(gapped).collect();
+        let whole = against_prototypes(&default_morph(&protos, &[0.5, 0.5], true).motion, &refs);
+        let gaps = against_prototypes(&default_morph(&with_gaps, &[0.5, 0.5], true).motion, &refs);
+        let (w, g) = (
+            whole.lowest_fifth_ratio.unwrap(),
+            gaps.lowest_fifth_ratio.unwrap(),
+        );
+        eprintln!("{a:?}: (a) {w:.3} whole, {g:.3} with gaps");
+        assert!(
+            (g / w - 1.0).abs() <= 0.05,
+            "{a:?}: (a) {g} with gaps, {w} whole"
+        );
+    }
+}

@@ -148,6 +148,23 @@ pub(crate) fn root_at(m: &Motion, pelvis: Option<usize>, f: usize) -> Option<[f6
     }
 }
 
+/// The root on the floor in every frame of `m` ([`root_at`]), bridged over the frames that
+/// lack it (linear inside, held at the ends: a marker capture loses its pelvis markers now and
+/// then); `None` when no frame has it.
+pub(crate) fn bridged_root_path(m: &Motion) -> Option<Vec<[f64; 2]>> {
+    let pelvis = pelvis(m);
+    let samples: Vec<Option<[f64; 2]>> = (0..m.frame_count())
+        .map(|f| root_at(m, pelvis, f))
+        .collect();
+    let present: Vec<bool> = samples.iter().map(Option::is_some).collect();
+    let axis = |k: usize| -> Option<Vec<f64>> {
+        let values: Vec<f64> = samples.iter().map(|s| s.map_or(0.0, |p| p[k])).collect();
+        crate::signal::bridge_gaps(&values, &present)
+    };
+    let (x, z) = (axis(0)?, axis(1)?);
+    Some(x.into_iter().zip(z).map(|(a, b)| [a, b]).collect())
+}
+
 /// `path` at `samples` evenly spaced normalised times.
 pub(crate) fn resampled(path: &[[f64; 2]], samples: usize) -> Vec<[f64; 2]> {
     if path.is_empty() {

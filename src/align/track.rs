@@ -12,8 +12,7 @@
 //! ([`super::placements`]); whether anything is aligned at all is [`super::decide`]'s choice.
 
 use super::{
-    blended, decide, pelvis, placed, placed_frames, placements, root_at, AlignDecision, AlignMode,
-    Placement,
+    blended, decide, placed, placed_frames, placements, AlignDecision, AlignMode, Placement,
 };
 use crate::hierarchy::FrameSource;
 use crate::motion::Motion;
@@ -40,21 +39,20 @@ pub struct Prepared {
 }
 
 /// Each frame's world_from_local of `m`: its root on the floor and the way it faces; `None`
-/// without a left/right pair or a root in every frame.
+/// without a left/right pair or without a root in any frame (a missing root is bridged).
 pub fn frame_track(m: &Motion) -> Option<Vec<Placement>> {
     let headings = super::heading_track(m)?;
-    let pelvis = pelvis(m);
-    let mut last = None;
-    let mut track = Vec::with_capacity(m.frame_count());
-    for (f, heading_rad) in headings.into_iter().enumerate() {
-        let root = root_at(m, pelvis, f).or(last)?;
-        last = Some(root);
-        track.push(Placement {
-            heading_rad,
-            offset_m: root,
-        });
-    }
-    Some(track)
+    let roots = super::bridged_root_path(m)?;
+    Some(
+        headings
+            .into_iter()
+            .zip(roots)
+            .map(|(heading_rad, offset_m)| Placement {
+                heading_rad,
+                offset_m,
+            })
+            .collect(),
+    )
 }
 
 /// How much more than facing `reference` the way it does `m` must turn to travel the way the

@@ -219,11 +219,9 @@ pub(crate) fn reaches(m: &Motion) -> Result<Reaches, NotCyclic> {
     let (left, right, foot) = left_then_right(m, &legs).ok_or(NotCyclic::NoLegs {
         motion: motion.clone(),
     })?;
-    let pelvis = crate::align::pelvis(m);
-    let root: Option<Vec<[f64; 2]>> = (0..n)
-        .map(|f| crate::align::root_at(m, pelvis, f))
-        .collect();
-    let root = root.ok_or(NotCyclic::NoRoot {
+    // A marker capture loses its pelvis markers now and then: the root is bridged over its
+    // gaps as the feet's reaches are (below), and only a take that never has one has no root.
+    let root = crate::align::bridged_root_path(m).ok_or(NotCyclic::NoRoot {
         motion: motion.clone(),
     })?;
     if n < 2 {
