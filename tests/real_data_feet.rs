@@ -561,3 +561,55 @@ fn walks_with_gaps_in_their_root_morph_as_whole_ones() {
         );
     }
 }
+
+/// The walks as joint positions, each written to TRC by the project's writer and read
+/// back (no skeleton, no edges, joint names no marker set knows, the BVH's root joint left at
+/// the world origin as a point): read Y up, their legs found from the points that keep their
+/// distances (`motion::stick_figure`), cut into cycles, aligned, and planted: both measures at
+/// most 1.2 (measured 0.44-1.03 and 0.57-1.05), planting never worse, the same within 0.1 as the
+/// BVH walks' rigid morphs. Before, the point at the origin made the reader take Z for up (the
+/// walker's distance from it spread more than its height), no leg was found, and the whole
+/// takes morphed out of step: (a) 6.06 on happy/sad.
+#[test]
+fn walks_as_joint_markers_morph_in_step() {
+    use hstmm::quality::low_feet::against_prototypes;
+    let Some(data) = common::shared_data("walks_as_joint_markers_morph_in_step") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let markers = |path: &Path| {
+        let m = read_file(path).unwrap().1;
+        let out = dir.path().join(format!("{}.trc", m.name));
+        hstmm::formats::write_file(&m, &out).unwrap();
+        let back = read_file(&out).unwrap().1;
+        assert!(back.skeleton().is_none() && back.edges.is_empty());
+        assert_eq!(back.up_axis, hstmm::motion::UpAxis::Y, "{}", m.name);
+        assert_eq!(hstmm::contacts::legs(&back).len(), 2, "{}", m.name);
+        back
+    };
+    for (a, b) in pairs(&data) {
+        let bvh = vec![read_file(&a).unwrap().1, read_file(&b).unwrap().1];
+        let trc = vec![markers(&a), markers(&b)];
+        let (_, [a_on, b_on, a_off, b_off]) = half_and_half(&trc);
+        let refs: Vec<&Motion> = bvh.iter().collect();
+        let rigid = against_prototypes(&default_morph(&bvh, &[0.5, 0.5], true).motion, &refs);
+        eprintln!(
+            "{a:?} as markers: (a) {a_on:.2} (off {a_off:.2}), (b) {b_on:.2} (off {b_off:.2}); as BVH (a) {:.2}, (b) {:.2}",
+            rigid.lowest_fifth_ratio.unwrap(),
+            rigid.near_floor_ratio.unwrap()
+        );
+        assert!(a_on <= 1.2 && b_on <= 1.2, "{a:?}: {a_on} {b_on}");
+        assert!(
+            a_on <= a_off + 0.02 && b_on <= b_off + 0.02,
+            "{a:?}: planting made feet move more"
+        );
+        assert!(
+            (a_on - rigid.lowest_fifth_ratio.unwrap()).abs() <= 0.1,
+            "{a:?}: (a) {a_on}"
+        );
+        assert!(
+            (b_on - rigid.near_floor_ratio.unwrap()).abs() <= 0.1,
+            "{a:?}: (b) {b_on}"
+        );
+    }
+}

@@ -72,10 +72,11 @@ pub fn display(motion: &Motion, p: [f64; 3]) -> DVec3 {
 }
 
 impl Figure {
-    /// A figure; a marker file without edges gets those of its known marker set.
+    /// A figure; a marker file without edges gets those of its known marker set, or the bones
+    /// of the skeleton its points were exported from ([`crate::motion::stick_figure`]).
     pub fn new(mut motion: Motion, index: usize) -> Self {
         if motion.edges.is_empty() {
-            motion.edges = crate::motion::marker_edges(motion.point_names());
+            motion.edges = crate::motion::stick_figure(&motion);
         }
         motion.edges = drop_long_edges(&motion);
         let detached = detached_points(&motion);

@@ -35,7 +35,12 @@ pub fn is_foot_name(name: &str) -> bool {
 
 fn is_knee_name(name: &str) -> bool {
     let n = name.to_ascii_lowercase();
-    n.contains("kne") || n.contains("knee")
+    // A skeleton's shank joint is its knee: `LowerLeg_L`, `LeftLeg` (not `LeftUpLeg`).
+    let bare = n.rsplit(':').next().unwrap_or(&n);
+    let shank = bare.contains("lowerleg")
+        || ((bare.starts_with("left") || bare.starts_with("right")) && bare.ends_with("leg"))
+            && !bare.contains("up");
+    n.contains("kne") || n.contains("knee") || shank
 }
 
 fn is_hip_name(name: &str) -> bool {
@@ -170,7 +175,7 @@ fn edge_legs(m: &Motion) -> Vec<Leg> {
     // A marker file without a stick figure gets its known marker set's.
     let known;
     let edges = if m.edges.is_empty() {
-        known = crate::motion::marker_edges(names);
+        known = crate::motion::stick_figure(m);
         &known
     } else {
         &m.edges

@@ -96,6 +96,74 @@ pub fn marker_edges(names: &[String]) -> Vec<[usize; 2]> {
     edges
 }
 
+/// A pair of points this rigid (the spread of their distance over its mean) is a bone.
+const RIGID_SPREAD: f64 = 0.01;
+
+/// At most this many frames, spread over the take, are compared.
+const RIGID_FRAMES: usize = 64;
+
+/// The stick figure of `m` when it carries none: its known marker set's edges
+/// ([`marker_edges`]), else the bones of a skeleton its points were exported from (joint
+/// positions written to TRC or CSV, with joint names no marker set knows): the spanning tree of
+/// the pairs of points whose distance hardly changes over the take (its spread within 1 % of
+/// its mean), the most rigid first. Markers on skin move against each other more than that, so
+/// a marker set without known names gets no edges.
+pub fn stick_figure(m: &super::Motion) -> Vec<[usize; 2]> {
+    let known = marker_edges(m.point_names());
+    if !known.is_empty() {
+        return known;
+    }
+    let (n, frames) = (m.point_count(), m.frame_count());
+    if n < 2 || frames == 0 {
+        return Vec::new();
+    }
+    let step = frames.div_ceil(RIGID_FRAMES).max(1);
+    let sampled: Vec<usize> = (0..frames).step_by(step).collect();
+    let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+    for a in 0..n {
+        for b in a + 1..n {
+            let d: Vec<f64> = sampled
+                .iter()
+                .filter_map(|&f| {
+                    let (p, q) = (m.position(f, a)?, m.position(f, b)?);
+                    Some((0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>().sqrt())
+                })
+                .collect();
+            if d.len() < 2 {
+                continue;
+            }
+            let mean = d.iter().sum::<f64>() / d.len() as f64;
+            if mean <= 1e-9 {
+                continue;
+            }
+            let spread =
+                (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / d.len() as f64).sqrt() / mean;
+            if spread <= RIGID_SPREAD {
+                pairs.push((spread, a, b));
+            }
+        }
+    }
+    // Kruskal: the most rigid pairs first, no cycles.
+    pairs.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let mut edges = Vec::new();
+    for (_, a, b) in pairs {
+        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+        if ra != rb {
+            parent[ra] = rb;
+            edges.push([a, b]);
+        }
+    }
+    edges
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

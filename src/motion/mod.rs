@@ -13,7 +13,7 @@ mod skeleton;
 pub mod up;
 
 pub use error::MotionError;
-pub use marker_sets::marker_edges;
+pub use marker_sets::{marker_edges, stick_figure};
 pub use skeleton::{Channel, Joint, Skeleton};
 
 use serde::{Deserialize, Serialize};
