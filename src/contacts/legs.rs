@@ -240,6 +240,23 @@ mod tests {
     use super::*;
 
     #[test]
+    fn skeleton_shank_joints_are_knees_and_thighs_are_not() {
+        for knee in [
+            "LKNE",
+            "A22:RKNE",
+            "LowerLeg_L",
+            "LeftLeg",
+            "mixamorig:RightLeg",
+            "l_knee",
+        ] {
+            assert!(is_knee_name(knee), "{knee}");
+        }
+        for other in ["UpperLeg_L", "LeftUpLeg", "RightUpperLeg", "LTHI", "Hips"] {
+            assert!(!is_knee_name(other), "{other}");
+        }
+    }
+
+    #[test]
     fn plug_in_gait_legs_come_from_the_marker_set() {
         let names: Vec<String> = [
             "LASI", "RASI", "LTHI", "LKNE", "LTIB", "LANK", "LHEE", "LTOE", "RTHI", "RKNE", "RANK",

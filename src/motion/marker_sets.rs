@@ -102,19 +102,22 @@ const RIGID_SPREAD: f64 = 0.01;
 /// At most this many frames, spread over the take, are compared.
 const RIGID_FRAMES: usize = 64;
 
+/// Point sets larger than this get no inferred figure (the pairs grow as the square).
+const RIGID_MAX_POINTS: usize = 256;
+
 /// The stick figure of `m` when it carries none: its known marker set's edges
 /// ([`marker_edges`]), else the bones of a skeleton its points were exported from (joint
 /// positions written to TRC or CSV, with joint names no marker set knows): the spanning tree of
 /// the pairs of points whose distance hardly changes over the take (its spread within 1 % of
 /// its mean), the most rigid first. Markers on skin move against each other more than that, so
-/// a marker set without known names gets no edges.
+/// a marker set without known names gets no edges; nor does a set of more than 256 points.
 pub fn stick_figure(m: &super::Motion) -> Vec<[usize; 2]> {
     let known = marker_edges(m.point_names());
     if !known.is_empty() {
         return known;
     }
     let (n, frames) = (m.point_count(), m.frame_count());
-    if n < 2 || frames == 0 {
+    if n < 2 || n > RIGID_MAX_POINTS || frames == 0 {
         return Vec::new();
     }
     let step = frames.div_ceil(RIGID_FRAMES).max(1);
@@ -166,6 +169,36 @@ pub fn stick_figure(m: &super::Motion) -> Vec<[usize; 2]> {
 
 #[cfg(test)]
 mod tests {
+    use crate::motion::Motion;
+
+    /// A three-joint chain exported as points (rigid links, the chain swinging) and a point
+    /// that moves on its own: the chain's two links, nothing to the loose point.
+    #[test]
+    fn joints_exported_as_points_get_their_bones() {
+        let mut positions = Vec::new();
+        for f in 0..40 {
+            let a = 0.05 * f as f64;
+            let hip = [0.0, 1.0, 0.02 * f as f64];
+            let knee = [hip[0] + 0.4 * a.sin(), hip[1] - 0.4 * a.cos(), hip[2]];
+            let ankle = [
+                knee[0] + 0.4 * (2.0 * a).sin(),
+                knee[1] - 0.4 * (2.0 * a).cos(),
+                knee[2],
+            ];
+            let loose = [0.3 * (0.3 * f as f64).sin(), 0.5, 0.1 * f as f64];
+            for p in [hip, knee, ankle, loose] {
+                positions.extend(p);
+            }
+        }
+        let names = ["Joint_A", "Joint_B", "Joint_C", "Thing"]
+            .map(String::from)
+            .to_vec();
+        let m = Motion::new("m", 30.0, names, positions, None).unwrap();
+        let mut edges = super::stick_figure(&m);
+        edges.sort_unstable();
+        assert_eq!(edges, [[0, 1], [1, 2]]);
+    }
+
     #[test]
     fn connects_known_markers_only() {
         let names: Vec<String> = ["A22:LKNE", "A22:LTIB", "A22:LANK", "NOSE"]
