@@ -117,7 +117,7 @@ pub fn stick_figure(m: &super::Motion) -> Vec<[usize; 2]> {
         return known;
     }
     let (n, frames) = (m.point_count(), m.frame_count());
-    if n < 2 || n > RIGID_MAX_POINTS || frames == 0 {
+    if !(2..=RIGID_MAX_POINTS).contains(&n) || frames == 0 {
         return Vec::new();
     }
     let step = frames.div_ceil(RIGID_FRAMES).max(1);
