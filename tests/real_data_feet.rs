@@ -613,3 +613,86 @@ fn walks_as_joint_markers_morph_in_step() {
         );
     }
 }
+
+/// Other exporters' joint names: happy/sad with the joints renamed as CMU's BVH files name
+/// them (`LeftUpLeg`, `LeftLeg`, `LeftFoot`, `LeftToeBase`, ...) and with Mixamo's
+/// `mixamorig:` prefix besides, each as BVH and written to TRC as joint positions: every one
+/// cut into cycles and planted, (a) and (b) within 0.03 of the Bandai-named BVH walks'.
+#[test]
+fn walks_named_as_other_exporters_name_them_morph_alike() {
+    use hstmm::quality::low_feet::against_prototypes;
+    let Some(data) = common::shared_data("walks_named_as_other_exporters_name_them_morph_alike")
+    else {
+        return;
+    };
+    const CMU: [(&str, &str); 16] = [
+        ("UpperLeg_L", "LeftUpLeg"),
+        ("LowerLeg_L", "LeftLeg"),
+        ("Foot_L", "LeftFoot"),
+        ("Toes_L", "LeftToeBase"),
+        ("UpperLeg_R", "RightUpLeg"),
+        ("LowerLeg_R", "RightLeg"),
+        ("Foot_R", "RightFoot"),
+        ("Toes_R", "RightToeBase"),
+        ("Shoulder_L", "LeftShoulder"),
+        ("UpperArm_L", "LeftArm"),
+        ("LowerArm_L", "LeftForeArm"),
+        ("Hand_L", "LeftHand"),
+        ("Shoulder_R", "RightShoulder"),
+        ("UpperArm_R", "RightArm"),
+        ("LowerArm_R", "RightForeArm"),
+        ("Hand_R", "RightHand"),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let styles = ["happy", "sad"];
+    let path = |s: &str| data.join(format!("bandai-walk/data/dataset-1_walk_{s}_001.bvh"));
+    let bandai: Vec<Motion> = styles
+        .iter()
+        .map(|s| read_file(&path(s)).unwrap().1)
+        .collect();
+    let refs: Vec<&Motion> = bandai.iter().collect();
+    let base = against_prototypes(&default_morph(&bandai, &[0.5, 0.5], true).motion, &refs);
+    for (exporter, prefix) in [("cmu", ""), ("mixamo", "mixamorig:")] {
+        for as_markers in [false, true] {
+            let renamed: Vec<Motion> = styles
+                .iter()
+                .map(|s| {
+                    let mut text = std::fs::read_to_string(path(s)).unwrap();
+                    for (from, to) in CMU {
+                        text = text.replace(from, to);
+                    }
+                    for word in ["ROOT ", "JOINT "] {
+                        text = text.replace(word, &format!("{word}{prefix}"));
+                    }
+                    let file = dir.path().join(format!("{exporter}_{s}.bvh"));
+                    std::fs::write(&file, text).unwrap();
+                    let m = read_file(&file).unwrap().1;
+                    if !as_markers {
+                        return m;
+                    }
+                    let trc = dir.path().join(format!("{exporter}_{s}.trc"));
+                    hstmm::formats::write_file(&m, &trc).unwrap();
+                    read_file(&trc).unwrap().1
+                })
+                .collect();
+            assert!(renamed[0]
+                .point_index(&format!("{prefix}LeftToeBase"))
+                .is_some());
+            let (_, [a_on, b_on, ..]) = half_and_half(&renamed);
+            eprintln!(
+                "{exporter} names{}: (a) {a_on:.3}, (b) {b_on:.3}; Bandai's {:.3}, {:.3}",
+                if as_markers { " as TRC" } else { "" },
+                base.lowest_fifth_ratio.unwrap(),
+                base.near_floor_ratio.unwrap()
+            );
+            assert!(
+                (a_on - base.lowest_fifth_ratio.unwrap()).abs() <= 0.03,
+                "{exporter} {as_markers}: (a) {a_on}"
+            );
+            assert!(
+                (b_on - base.near_floor_ratio.unwrap()).abs() <= 0.03,
+                "{exporter} {as_markers}: (b) {b_on}"
+            );
+        }
+    }
+}
