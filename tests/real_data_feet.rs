@@ -112,8 +112,8 @@ fn steps(m: &Motion, boundaries: &[usize]) -> (f64, f64) {
 /// In 0.5 morphs of real walks, whole and cut into three primitives with other weights each,
 /// feet skate at most 1.2 × the prototypes' mean skate and go at most 0.5 cm under their floor;
 /// bones keep their lengths within 0.1 %; the joins are no larger than the steps inside.
-/// Contacts off, the same morphs skate more. The figures docs/cli.md states (worst 1.06 with
-/// contacts; without, median 1.16 and worst 2.45) are asserted within 10 %.
+/// Contacts off, the same morphs skate more. The figures docs/cli.md states (worst 1.02 with
+/// contacts; without, median 1.12 and worst 2.42) are asserted within 10 %.
 #[test]
 fn real_walk_morphs_keep_their_feet_planted() {
     let Some(data) = common::shared_data("real_walk_morphs_keep_their_feet_planted") else {
@@ -185,13 +185,13 @@ fn real_walk_morphs_keep_their_feet_planted() {
         ratios_off[ratios_off.len() - 1]
     );
     let near = |x: f64, claimed: f64| (x / claimed - 1.0).abs() <= 0.1;
-    assert!(worst_ratio <= 1.1 * 1.06, "with contacts {worst_ratio}");
+    assert!(worst_ratio <= 1.1 * 1.02, "with contacts {worst_ratio}");
     assert!(
-        near(ratios_off[ratios_off.len() / 2], 1.16),
+        near(ratios_off[ratios_off.len() / 2], 1.12),
         "{ratios_off:?}"
     );
     assert!(
-        near(ratios_off[ratios_off.len() - 1], 2.45),
+        near(ratios_off[ratios_off.len() - 1], 2.42),
         "{ratios_off:?}"
     );
 }
