@@ -726,7 +726,20 @@ impl HierarchicalModel {
         like: &Motion,
     ) -> Result<Motion, MorphError> {
         let mut m = Motion::new(name, self.fps, self.point_names.clone(), positions, None)?;
-        m.edges = like.edges.clone();
+        // `like`'s stick figure on the model's points, by name: `like` may hold points the
+        // model left out (markers a prototype never recorded).
+        m.edges = if like.point_names() == self.point_names.as_slice() {
+            like.edges.clone()
+        } else {
+            let index = |p: usize| {
+                let name = like.point_names().get(p)?;
+                self.point_names.iter().position(|n| n == name)
+            };
+            like.edges
+                .iter()
+                .filter_map(|&[a, b]| Some([index(a)?, index(b)?]))
+                .collect()
+        };
         m.up_axis = like.up_axis;
         m.source_units = like.source_units.clone();
         Ok(m)

@@ -251,6 +251,24 @@ fn markers_a_capture_never_recorded_are_left_out_and_named() {
     let result = &app.session.morph.result.as_ref().expect("a result").motion;
     assert_eq!(result.point_count(), 27 - 14);
     assert!(result.point_index("LHEE").is_none() && result.point_index("LANK").is_some());
+    // The result's stick figure joins its own points, as the prototypes' joins theirs.
+    let names = |m: &hstmm::Motion, [a, b]: [usize; 2]| {
+        (m.point_names()[a].clone(), m.point_names()[b].clone())
+    };
+    let figure = &app.session.figures[0].motion;
+    let mut expected: Vec<(String, String)> = figure
+        .edges
+        .iter()
+        .map(|&e| names(figure, e))
+        .filter(|(a, b)| result.point_index(a).is_some() && result.point_index(b).is_some())
+        .collect();
+    let mut got: Vec<(String, String)> = result.edges.iter().map(|&e| names(result, e)).collect();
+    expected.sort();
+    got.sort();
+    assert!(
+        !got.is_empty() && got == expected,
+        "{got:?} against {expected:?}"
+    );
     let note = "14 points never recorded in some prototype left out: LKD1, LKD2, LHEE, LMAK, \
                 RKD1, RKD2, RHEE, RMAK, LSHO, LELB, LWRI, RSHO, RELB, RWRI";
     assert!(h.query_by_label(note).is_some(), "the panel names them");
