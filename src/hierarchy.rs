@@ -588,8 +588,9 @@ impl HierarchicalModel {
                     end: vec![0.0; dims],
                     frames: 0,
                 };
-                // The segment's ends as the weighted frames of the prototypes' own cuts.
-                let (mut start_frame, mut end_frame, mut duration_s) = (0.0, 0.0, 0.0);
+                // The segment's ends as the weighted frames of the prototypes' own cuts; its
+                // blended length (eq. 9's Σ w_p D_p, in frames) is the one less the other.
+                let (mut start_frame, mut end_frame) = (0.0, 0.0);
                 for (p, &wp) in weights[q].iter().enumerate() {
                     for c in 0..dims {
                         trend.start[c] += wp * prim.starts[p * dims + c];
@@ -597,7 +598,6 @@ impl HierarchicalModel {
                     }
                     start_frame += wp * prim.cuts[p].0 as f64;
                     end_frame += wp * prim.cuts[p].1 as f64;
-                    duration_s += wp * prim.durations_s[p];
                 }
                 // To the nearest whole frame. A tie (half and half of prototypes whose lengths
                 // differ by an odd number of frames) is settled by rounding the segment's two
@@ -608,7 +608,7 @@ impl HierarchicalModel {
                 // them). A segment's length depends on its own weights only (a drag re-blends
                 // only the segments it changes); unit weights give the prototype's own frames.
                 // A segment lasts at least two frames, however the durations extrapolate.
-                let exact = (duration_s * self.fps).max(0.0);
+                let exact = (end_frame - start_frame).max(0.0);
                 let below = exact.floor();
                 let intervals = if (exact - below - 0.5).abs() < TIE_FRAMES {
                     let whole = |frame: f64| (frame + 0.5 + TIE_FRAMES).floor();

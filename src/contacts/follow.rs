@@ -133,19 +133,21 @@ pub fn follow_poses(
             let morph_ankle = at(morph, points, f, leg.ankle);
             let tip = foot_tip(leg, &|p| point_in(sk, &joints, &world, p) * unit);
             let morph_tip = foot_tip(leg, &|p| at(morph, points, f, p));
-            // The skeleton's foot laid along the morph's, anchored at its lower end.
-            let target = match (tip, morph_tip) {
-                (Some(tip), Some(morph_tip)) => {
-                    let length = (tip - ankle * unit).length();
-                    let along = foot_direction(morph_tip - morph_ankle, length, up);
+            // The skeleton's foot (its tip, length and direction) laid along the morph's.
+            let foot = tip.zip(morph_tip).and_then(|(tip, morph_tip)| {
+                let length = (tip - ankle * unit).length();
+                foot_direction(morph_tip - morph_ankle, length, up)
+                    .map(|d| (tip, morph_tip, length, d))
+            });
+            // Anchored at its lower end.
+            let target = match foot {
+                Some((_, morph_tip, length, d)) => {
                     let heel_up = (morph_ankle.dot(up) - ankle_floor).max(0.0);
                     let toes_up = (morph_tip.dot(up) - tip_floor).max(0.0);
                     let toes_anchor = heel_up / (heel_up + toes_up + ANCHOR_EPS_M);
-                    along.map_or(morph_ankle, |d| {
-                        morph_ankle + toes_anchor * (morph_tip - length * d - morph_ankle)
-                    })
+                    morph_ankle + toes_anchor * (morph_tip - length * d - morph_ankle)
                 }
-                _ => morph_ankle,
+                None => morph_ankle,
             } / unit;
             let Some(solved) = bend.and_then(|b| ik::solve(hip, knee, ankle, target, b)) else {
                 continue;
@@ -154,18 +156,12 @@ pub fn follow_poses(
             let hip_rot = solved.thigh_rotation * world[h].1;
             let knee_rot = solved.shank_rotation * solved.thigh_rotation * world[k].1;
             // The foot turned to point where the position morph's does.
-            let turn = match (tip, morph_tip) {
-                (Some(tip), Some(morph_tip)) => {
-                    let own = (tip / unit - ankle).try_normalize();
-                    let length = (tip - ankle * unit).length();
-                    let wanted = foot_direction(morph_tip - morph_ankle, length, up);
-                    match (own, wanted) {
-                        (Some(o), Some(w)) => DQuat::from_rotation_arc(o, w),
-                        _ => DQuat::IDENTITY,
-                    }
-                }
-                _ => DQuat::IDENTITY,
-            };
+            let turn = foot
+                .and_then(|(tip, _, _, d)| {
+                    let own = (tip / unit - ankle).try_normalize()?;
+                    Some(DQuat::from_rotation_arc(own, d))
+                })
+                .unwrap_or(DQuat::IDENTITY);
             let ankle_rot = turn * world[a].1;
             let parent_rot = sk.joints[h].parent.map_or(DQuat::IDENTITY, |p| world[p].1);
             pose[h].1 = (parent_rot.inverse() * hip_rot).normalize();
