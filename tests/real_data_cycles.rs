@@ -206,32 +206,15 @@ fn marker_gaps_leave_the_cycles_as_they_are() {
             continue;
         };
         let n = m.frame_count();
-        let points = m.point_count();
         let hips = m.point_index("Hips").unwrap();
         let ankles = [
             m.point_index("Foot_L").unwrap(),
             m.point_index("Foot_R").unwrap(),
         ];
-        let mut present = vec![true; n * points];
-        for f in 0..n {
-            let out = f % 5 == 0 || (n / 3..n / 3 + 10).contains(&f);
-            present[f * points + hips] = !out;
-            if (n / 2..n / 2 + 5).contains(&f) {
-                for &a in &ankles {
-                    present[f * points + a] = false;
-                }
-            }
-        }
-        let markers = hstmm::Motion::new(
-            &m.name,
-            m.fps(),
-            m.point_names().to_vec(),
-            m.positions_m().to_vec(),
-            Some(present),
-        )
-        .unwrap()
-        .with_skeleton(m.skeleton().unwrap().clone())
-        .unwrap();
+        let markers = common::with_samples_missing(&m, |f, p| {
+            (p == hips && common::hips_missing_at(f, n))
+                || (ankles.contains(&p) && (n / 2..n / 2 + 5).contains(&f))
+        });
         let gapped = gait_cycles(&markers).unwrap_or_else(|e| panic!("{style}: {e}"));
         assert_eq!(
             gapped.touchdowns.len(),

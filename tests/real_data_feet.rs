@@ -525,24 +525,8 @@ fn walks_with_gaps_in_their_root_morph_as_whole_ones() {
         return;
     };
     let gapped = |m: &Motion| {
-        let (n, points) = (m.frame_count(), m.point_count());
-        let hips = m.point_index("Hips").unwrap();
-        let mut present = vec![true; n * points];
-        for f in 0..n {
-            if f % 5 == 0 || (n / 3..n / 3 + 10).contains(&f) {
-                present[f * points + hips] = false;
-            }
-        }
-        Motion::new(
-            &m.name,
-            m.fps(),
-            m.point_names().to_vec(),
-            m.positions_m().to_vec(),
-            Some(present),
-        )
-        .unwrap()
-        .with_skeleton(m.skeleton().unwrap().clone())
-        .unwrap()
+        let (n, hips) = (m.frame_count(), m.point_index("Hips").unwrap());
+        common::with_samples_missing(m, |f, p| p == hips && common::hips_missing_at(f, n))
     };
     for (a, b) in pairs(&data).into_iter().take(6) {
         let protos = vec![read_file(&a).unwrap().1, read_file(&b).unwrap().1];

@@ -157,3 +157,31 @@ pub fn shoulder_width(m: &hstmm::Motion) -> f64 {
     w.sort_by(f64::total_cmp);
     w[w.len() / 2]
 }
+
+/// `m` (a BVH take) with the samples `missing(frame, point)` names missing, its skeleton kept:
+/// a capture that loses markers now and then.
+pub fn with_samples_missing(
+    m: &hstmm::Motion,
+    missing: impl Fn(usize, usize) -> bool,
+) -> hstmm::Motion {
+    let points = m.point_count();
+    let present: Vec<bool> = (0..m.frame_count() * points)
+        .map(|s| !missing(s / points, s % points))
+        .collect();
+    hstmm::Motion::new(
+        &m.name,
+        m.fps(),
+        m.point_names().to_vec(),
+        m.positions_m().to_vec(),
+        Some(present),
+    )
+    .unwrap()
+    .with_skeleton(m.skeleton().unwrap().clone())
+    .unwrap()
+}
+
+/// Whether walk frame `f` of `n` lacks its hips in the gap tests: every fifth frame (the first
+/// among them) and 10 frames a third of the way in.
+pub fn hips_missing_at(f: usize, n: usize) -> bool {
+    f % 5 == 0 || (n / 3..n / 3 + 10).contains(&f)
+}
