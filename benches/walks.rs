@@ -68,14 +68,8 @@ fn walks(c: &mut Criterion) {
                     .plan
                     .as_ref()
                     .map_or(vec![0], |p| p.order(p.default_count(&weights)));
-                let finishing = Finishing::build(&prepared, &model, true).with_lead_crop(
-                    cycled
-                        .plan
-                        .map(|p| hstmm::cycles::LeadCrop {
-                            fractions: p.own_fractions(),
-                        })
-                        .unwrap(),
-                );
+                let finishing = Finishing::build(&prepared, &model, true)
+                    .with_lead_crop(cycled.plan.map(|p| p.lead_crop()).unwrap());
                 let s = model.synthesize(&weights, &order).unwrap();
                 finishing
                     .finish(&model, s, &weights, &order, &prepared.motions[0], None)
@@ -89,10 +83,7 @@ fn walks(c: &mut Criterion) {
     let plan = cycled.plan.clone().unwrap();
     let prepared = hstmm::align::prepare(cycled.motions, hstmm::align::AlignMode::Auto);
     let model = HierarchicalModel::build(&prepared.motions, &cycled.cuts, &params).unwrap();
-    let finishing =
-        Finishing::build(&prepared, &model, true).with_lead_crop(hstmm::cycles::LeadCrop {
-            fractions: plan.own_fractions(),
-        });
+    let finishing = Finishing::build(&prepared, &model, true).with_lead_crop(plan.lead_crop());
     let mut cache = SegmentCache::default();
     let mut k = 0usize;
     c.bench_function("two_10s_walks_weight_change_synthesis_and_finish", |b| {

@@ -30,6 +30,10 @@ pub struct Finishing {
     /// For prototypes completed to whole lead-in and lead-out cycles: how the result is cut
     /// back ([`Self::with_lead_crop`]).
     pub lead_crop: Option<LeadCrop>,
+    /// Per prototype, the root path of its own frames (metres; empty unless aligned frame by
+    /// frame and cut back by a [`LeadCrop`]), which a result of the default count of cycles
+    /// travels weighted.
+    pub own_paths_m: Vec<f64>,
     /// The legs of a rigid result, whose feet are put where the position morph puts them
     /// ([`crate::contacts::follow_poses`]).
     pub legs: Vec<Leg>,
@@ -72,12 +76,24 @@ impl Finishing {
             alignment_reason: prepared.decision.reason.clone(),
             rigid_edges: None,
             lead_crop: None,
+            own_paths_m: Vec::new(),
         }
     }
 
     /// Cuts results that run from the first primitive to the last back to `crop`'s share of
     /// them (the model's prototypes are cyclic takes completed to whole cycles).
     pub fn with_lead_crop(mut self, crop: LeadCrop) -> Self {
+        self.own_paths_m = match &self.alignment {
+            Alignment::Frames(tracks) if tracks.len() == crop.added_frames.len() => tracks
+                .iter()
+                .zip(&crop.added_frames)
+                .map(|(t, &(before, after))| {
+                    let own = t.get(before..t.len().saturating_sub(after)).unwrap_or(&[]);
+                    cumulative_path_m(own).last().copied().unwrap_or(0.0)
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
         self.lead_crop = Some(crop);
         self
     }
@@ -105,13 +121,43 @@ impl Finishing {
     ) -> Result<Finished, MorphError> {
         let expanded = model.expand_weights(weights)?;
         // The frames kept: all, or the weighted own share of a completed lead-in and lead-out
-        // (cut before anything else is done to the frames).
+        // (cut before anything else is done to the frames), moved to keep the weighted root
+        // path with the default count of cycles.
+        let mut sources = None;
         let last_primitive = model.primitives.len().saturating_sub(1);
         if let (Some(crop), Some(&0), Some(&l)) = (&self.lead_crop, order.first(), order.last()) {
             if l == last_primitive && order.len() >= 3 {
-                let (first, last) = crop.range(&synthesis.boundaries, &expanded[0], &expanded[l]);
-                if (first, last) != (0, synthesis.frames.saturating_sub(1)) {
-                    synthesis.crop(first, last, model.dims);
+                let (lead_in, lead_out) = (&expanded[0], &expanded[l]);
+                let keeps_path =
+                    !self.own_paths_m.is_empty() && crop.keeps_path(order.len() - 2, &expanded);
+                let (first, last) = if keeps_path {
+                    let all = model.frame_sources(&synthesis, order);
+                    let track = self
+                        .alignment
+                        .result_track(0, synthesis.frames, &all, &expanded)
+                        .unwrap_or_default();
+                    let target_m = crop.weighted_path_m(&self.own_paths_m, &expanded);
+                    let range = crop.range_keeping_path(
+                        &synthesis.boundaries,
+                        lead_in,
+                        lead_out,
+                        &cumulative_path_m(&track),
+                        target_m,
+                    );
+                    sources = Some(all);
+                    range
+                } else {
+                    crop.range(&synthesis.boundaries, lead_in, lead_out)
+                };
+                let whole = (first, last) == (0, synthesis.frames.saturating_sub(1));
+                let cropped = !whole && synthesis.crop(first, last, model.dims);
+                // The frames' sources, cut the same way: the first one starts the motion.
+                if let (Some(all), true) = (&mut sources, cropped) {
+                    all.truncate(last + 1);
+                    all.drain(..first);
+                    if let Some(s) = all.first_mut() {
+                        s.previous.clone_from(&s.frames);
+                    }
                 }
             }
         }
@@ -120,10 +166,10 @@ impl Finishing {
             || self.contacts.is_ok()
             || self.rigid_edges.is_some()
             || matches!(self.alignment, Alignment::Frames(_));
-        let sources = if needs_sources {
-            model.frame_sources(&synthesis, order)
-        } else {
-            Vec::new()
+        let sources = match sources {
+            Some(all) if all.len() == synthesis.frames => all,
+            _ if needs_sources => model.frame_sources(&synthesis, order),
+            _ => Vec::new(),
         };
         // Rigid: the forward kinematics of the blended rotations, the feet where the position
         // morph puts them.
@@ -193,6 +239,20 @@ impl Finishing {
             rigid_edges,
         })
     }
+}
+
+/// The path along `track`'s offsets from its first placement to each one (metres).
+fn cumulative_path_m(track: &[Placement]) -> Vec<f64> {
+    let mut total = 0.0;
+    let mut out = Vec::with_capacity(track.len());
+    for (k, p) in track.iter().enumerate() {
+        if k > 0 {
+            let q = track[k - 1].offset_m;
+            total += (p.offset_m[0] - q[0]).hypot(p.offset_m[1] - q[1]);
+        }
+        out.push(total);
+    }
+    out
 }
 
 /// `outer` after `inner`: world_from_local of a placement `inner` then moved by `outer`.

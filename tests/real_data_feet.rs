@@ -275,7 +275,8 @@ fn half_and_half(protos: &[Motion]) -> (Finished, [f64; 4]) {
 /// or leaves them (within 0.02: a 0.2 mm change of a stance's height moves frames in and out of
 /// the lowest fifth); planting never moves a foot further in a frame than the prototypes' own
 /// feet move in a frame where they are low; unit weights give each prototype back within 1 mm;
-/// bones rigid; the root travels 98-114 % of the prototypes' mean path. The 120 fps ratios
+/// bones rigid; the root travels the prototypes' mean path within 2 % (measured 99.7-101.8 %:
+/// lead-in and lead-out cut to hold what the weighted count of whole cycles misses). The 120 fps ratios
 /// agree with the 30 fps ones within 10 % on every pair for (a) (the worst measured 6.8 %,
 /// angry/musical) and on all but one for (b): walk-left/right's are 10.7 % apart, where the
 /// 120 fps result itself taken at 30 fps measures 0.82-0.87 against its 0.92 (printed for every
@@ -332,7 +333,7 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
             );
             assert!(q.bone_length_change_pct.unwrap() < 1e-6, "{name}: {q:?}");
             let path = q.root_path_m / mean_path;
-            assert!((0.95..=1.18).contains(&path), "{name}: root path {path}");
+            assert!((0.98..=1.02).contains(&path), "{name}: root path {path}");
             if fps == 30.0 {
                 for k in 0..2 {
                     let mut unit = vec![0.0, 0.0];
@@ -443,16 +444,16 @@ fn held_out_walks_and_runs_keep_their_feet() {
                 .iter()
                 .map(|s| (action("walk-left", s), action("walk-right", s)))
                 .collect(),
-            1.19,
-            1.11,
+            1.18,
+            1.12,
         ),
         (
             "second takes",
             (0..styles.len())
                 .map(|k| (walk(styles[k], 2), walk(styles[(k + 4) % styles.len()], 2)))
                 .collect(),
-            1.26,
-            1.06,
+            1.24,
+            1.09,
         ),
         (
             "runs",
@@ -464,13 +465,14 @@ fn held_out_walks_and_runs_keep_their_feet() {
                     )
                 })
                 .collect(),
-            1.49,
-            1.06,
+            1.47,
+            1.12,
         ),
     ];
     for (set, pairs, worst_a, worst_b) in sets {
         let (mut most_a, mut most_b, mut within, mut morphed, mut whole) =
             (0.0f64, 0.0f64, 0, 0, 0);
+        let (mut paths, mut paths_off) = ((f64::INFINITY, 0.0f64), Vec::new());
         for (a, b) in pairs {
             let protos = vec![read_file(&a).unwrap().1, read_file(&b).unwrap().1];
             let name = format!(
@@ -488,23 +490,44 @@ fn held_out_walks_and_runs_keep_their_feet() {
             }
             morphed += 1;
             let (on, [a_on, b_on, a_off, b_off]) = half_and_half(&protos);
+            let q = measure(&on.motion, None);
+            let mean_path = protos
+                .iter()
+                .map(|m| measure(m, None).root_path_m)
+                .sum::<f64>()
+                / 2.0;
+            let path = q.root_path_m / mean_path;
+            paths = (paths.0.min(path), paths.1.max(path));
+            if !(0.98..=1.02).contains(&path) {
+                paths_off.push(format!("{name}: {:.1} %", 100.0 * path));
+            }
             eprintln!(
-                "{set}: {name}: (a) {a_on:.2} (off {a_off:.2}), (b) {b_on:.2} (off {b_off:.2})"
+                "{set}: {name}: (a) {a_on:.2} (off {a_off:.2}), (b) {b_on:.2} (off {b_off:.2}), root path {:.1} %",
+                100.0 * path
             );
             assert!(
                 a_on <= a_off + 0.02 && b_on <= b_off + 0.02,
                 "{name}: planting made feet move more: (a) {a_on} against {a_off}, (b) {b_on} against {b_off}"
             );
-            let q = measure(&on.motion, None);
             assert!(q.bone_length_change_pct.unwrap() < 1e-6, "{name}: {q:?}");
             most_a = most_a.max(a_on);
             most_b = most_b.max(b_on);
             within += usize::from(a_on <= 1.2 && b_on <= 1.2);
         }
         eprintln!(
-            "{set}: {morphed} pairs morphed in cycles ({whole} left whole), both measures at most 1.2 on {within}; worst (a) {most_a:.2}, (b) {most_b:.2}"
+            "{set}: {morphed} pairs morphed in cycles ({whole} left whole), both measures at most 1.2 on {within}; worst (a) {most_a:.2}, (b) {most_b:.2}; root path {:.1}-{:.1} %",
+            100.0 * paths.0,
+            100.0 * paths.1
         );
         assert!(morphed >= 10, "{set}: {morphed} pairs");
+        // The runs of sad and masculinity (5 and 2 cycles of about 23 frames) travel 113.9 %:
+        // their weighted count, 3.5, rounds to 4 cycles, and with lead-in and lead-out cropped
+        // to two frames each the result still goes further than the mean.
+        let paths_off_allowed = usize::from(set == "runs");
+        assert!(
+            paths_off.len() <= paths_off_allowed,
+            "{set}: root paths more than 2 % off the mean: {paths_off:?}"
+        );
         assert!(
             most_a <= 1.1 * worst_a && most_b <= 1.1 * worst_b,
             "{set}: worst (a) {most_a}, (b) {most_b}"

@@ -121,10 +121,10 @@ pub fn root_path(m: &Motion) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// The hips or pelvis point, by name.
+/// The hips or pelvis point, by name (after a namespace such as Mixamo's `mixamorig:`).
 pub(crate) fn pelvis(m: &Motion) -> Option<usize> {
     m.point_names().iter().position(|n| {
-        let n = n.to_ascii_lowercase();
+        let n = n.rsplit(':').next().unwrap_or(n).to_ascii_lowercase();
         n == "hips" || n == "hip" || n.contains("pelvis") || n.ends_with("_hips")
     })
 }
@@ -369,6 +369,28 @@ mod tests {
             pos.extend([hips[0] - across[0], 1.45, hips[1] - across[1]]);
         }
         Motion::new("w", 30.0, names, pos, None).unwrap()
+    }
+
+    #[test]
+    fn the_hips_are_found_by_name_also_in_a_namespace() {
+        let rename = |names: [&str; 3]| {
+            let m = walker(0.0, [0.0, 0.0], 4);
+            let positions = m.positions_m().to_vec();
+            Motion::new("w", 30.0, names.map(String::from).to_vec(), positions, None).unwrap()
+        };
+        assert_eq!(
+            pelvis(&rename(["Hips", "Shoulder_L", "Shoulder_R"])),
+            Some(0)
+        );
+        // Mixamo's joints: until 2026-12-24 its hips went unfound and the root was the
+        // points' centroid.
+        let mixamo = [
+            "mixamorig:Hips",
+            "mixamorig:LeftShoulder",
+            "mixamorig:RightShoulder",
+        ];
+        assert_eq!(pelvis(&rename(mixamo)), Some(0));
+        assert_eq!(pelvis(&rename(["Spine", "Shoulder_L", "Shoulder_R"])), None);
     }
 
     #[test]

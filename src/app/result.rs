@@ -195,9 +195,7 @@ impl HstmmApp {
                         finishing = finishing.with_rigid_edges(&prepared);
                     }
                     if let Some(plan) = &plan {
-                        finishing = finishing.with_lead_crop(crate::cycles::LeadCrop {
-                            fractions: plan.own_fractions(),
-                        });
+                        finishing = finishing.with_lead_crop(plan.lead_crop());
                     }
                     Ok(Built {
                         model,

@@ -199,6 +199,19 @@ impl CyclePlan {
         slot_order(self.slots, cycles)
     }
 
+    /// How a result is cut back to the prototypes' own lead-in and lead-out.
+    pub fn lead_crop(&self) -> LeadCrop {
+        LeadCrop {
+            fractions: self.own_fractions(),
+            added_frames: self
+                .extensions
+                .iter()
+                .map(|e| (e.head_frames, e.tail_frames))
+                .collect(),
+            cycle_counts: self.gaits.iter().map(GaitCycles::count).collect(),
+        }
+    }
+
     /// Per prototype, the fraction of its completed lead-in and lead-out that is its own
     /// frames (1 where nothing was added).
     pub fn own_fractions(&self) -> Vec<(f64, f64)> {
@@ -214,29 +227,36 @@ impl CyclePlan {
 /// list for all primitives, or one per primitive of lead-in, slots and lead-out), rounded, at
 /// least one.
 pub fn weighted_count(counts: &[usize], weights: &[Vec<f64>]) -> usize {
-    let slots = counts.iter().copied().max().unwrap_or(1);
-    let rows: Vec<&Vec<f64>> = if weights.len() == slots + 2 {
-        weights[1..=slots].iter().collect()
-    } else {
-        weights.iter().collect()
-    };
-    let count: f64 = counts
+    let count: f64 = mean_slot_weights(counts, weights)
         .iter()
-        .enumerate()
-        .map(|(q, &n)| {
-            let w = rows
-                .iter()
-                .map(|r| r.get(q).copied().unwrap_or(0.0))
-                .sum::<f64>()
-                / rows.len().max(1) as f64;
-            w * n as f64
-        })
+        .zip(counts)
+        .map(|(w, &n)| w * n as f64)
         .sum();
     if count.is_finite() {
         (count.round().max(1.0) as usize).min(MAX_CYCLES)
     } else {
         1
     }
+}
+
+/// Per prototype of `counts` cycles, the mean of its weight over the slots' weight lists
+/// (`weights`: one list for all primitives, or one per primitive of lead-in, slots and
+/// lead-out); 0 where a list is short.
+fn mean_slot_weights(counts: &[usize], weights: &[Vec<f64>]) -> Vec<f64> {
+    let slots = counts.iter().copied().max().unwrap_or(1);
+    let rows: Vec<&Vec<f64>> = if weights.len() == slots + 2 {
+        weights[1..=slots].iter().collect()
+    } else {
+        weights.iter().collect()
+    };
+    (0..counts.len())
+        .map(|q| {
+            rows.iter()
+                .map(|r| r.get(q).copied().unwrap_or(0.0))
+                .sum::<f64>()
+                / rows.len().max(1) as f64
+        })
+        .collect()
 }
 
 /// The order of primitives of a result of `cycles` cycles from `slots` slots: lead-in (0), slot
@@ -250,17 +270,44 @@ pub fn slot_order(slots: usize, cycles: usize) -> Vec<usize> {
 }
 
 /// Where a result of the extended prototypes is cut: the weighted prototypes' own share of its
-/// lead-in and lead-out.
+/// lead-in and lead-out ([`Self::range`]), and with the default count of cycles moved so that
+/// the result travels the weighted prototypes' own root path ([`Self::range_keeping_path`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LeadCrop {
     /// Per prototype, the own fraction of lead-in and lead-out ([`CyclePlan::own_fractions`]).
     pub fractions: Vec<(f64, f64)>,
+    /// Per prototype, the frames added before and after its own ([`Extension`]).
+    pub added_frames: Vec<(usize, usize)>,
+    /// Per prototype, its whole cycles: a result of their weighted count ([`weighted_count`],
+    /// the default) keeps the weighted prototypes' root path ([`Self::keeps_path`]).
+    pub cycle_counts: Vec<usize>,
 }
 
 impl LeadCrop {
+    /// Whether a result of `cycles` cycles with `weights` (one list, or one per primitive)
+    /// is cut to travel the weighted prototypes' own root path: when it has the default count,
+    /// whose whole cycles of blended strides cover that path only to within half a cycle or so
+    /// (prototypes of long and of short strides). Another count is the one chosen, and its
+    /// lead-in and lead-out are the weighted own shares ([`Self::range`]).
+    pub fn keeps_path(&self, cycles: usize, weights: &[Vec<f64>]) -> bool {
+        !self.cycle_counts.is_empty() && cycles == weighted_count(&self.cycle_counts, weights)
+    }
+
+    /// The root path the result of `weights` (one list, or one per primitive) is to travel:
+    /// the prototypes' own root paths (`own_paths_m`, over their own frames) weighted as the
+    /// count of cycles weights their counts.
+    pub fn weighted_path_m(&self, own_paths_m: &[f64], weights: &[Vec<f64>]) -> f64 {
+        mean_slot_weights(&self.cycle_counts, weights)
+            .iter()
+            .zip(own_paths_m)
+            .map(|(w, p)| w * p)
+            .sum()
+    }
+
     /// The frames `first..=last` of a synthesis with segment `boundaries` (first frame of each
     /// segment, then the last frame) to keep, the first segment's weights `lead_in` and the last
-    /// one's `lead_out`.
+    /// one's `lead_out`. At least two frames of each are kept (the first segment's last frame is
+    /// the second one's first).
     pub fn range(&self, boundaries: &[usize], lead_in: &[f64], lead_out: &[f64]) -> (usize, usize) {
         let share = |weights: &[f64], pick: fn(&(f64, f64)) -> f64| -> f64 {
             weights
@@ -270,17 +317,83 @@ impl LeadCrop {
                 .sum::<f64>()
                 .clamp(0.0, 1.0)
         };
-        let (Some(&end), true) = (boundaries.last(), boundaries.len() >= 3) else {
+        let Some((b1, before_last, end)) = lead_ends(boundaries) else {
             return (0, boundaries.last().copied().unwrap_or(0));
         };
-        let (b1, before_last) = (boundaries[1], boundaries[boundaries.len() - 2]);
         let keep_in = (share(lead_in, |f| f.0) * b1 as f64).round() as usize;
         let keep_out = (share(lead_out, |f| f.1) * (end - before_last) as f64).round() as usize;
         (
-            b1 - keep_in.min(b1),
-            before_last + keep_out.min(end - before_last),
+            b1 - keep_in.clamp(1, b1),
+            before_last + keep_out.clamp(1, end - before_last),
         )
     }
+
+    /// [`Self::range`] with its two ends moved within lead-in and lead-out so that the frames
+    /// kept travel `target_m`: `path_m[f]` is the root's path from frame 0 to frame `f` of the
+    /// synthesis (metres, non-decreasing). What the shared crop travels too far or too short is
+    /// taken half from each end, the rest from the other end where one runs out of frames. An
+    /// end stays where [`Self::range`] puts it unless a move comes nearer the target, so a crop
+    /// that already travels it (unit weights) is the same.
+    pub fn range_keeping_path(
+        &self,
+        boundaries: &[usize],
+        lead_in: &[f64],
+        lead_out: &[f64],
+        path_m: &[f64],
+        target_m: f64,
+    ) -> (usize, usize) {
+        let (first, last) = self.range(boundaries, lead_in, lead_out);
+        let Some((b1, before_last, end)) = lead_ends(boundaries) else {
+            return (first, last);
+        };
+        if path_m.len() != end + 1 || !target_m.is_finite() || path_m.iter().any(|p| !p.is_finite())
+        {
+            return (first, last);
+        }
+        // The paths of the kept lead-in and lead-out, and the most each can hold.
+        let (kept_in, kept_out) = (
+            path_m[b1] - path_m[first],
+            path_m[last] - path_m[before_last],
+        );
+        let (most_in, most_out) = (path_m[b1] - path_m[0], path_m[end] - path_m[before_last]);
+        let excess = kept_in + kept_out + path_m[before_last] - path_m[b1] - target_m;
+        let want_in = (kept_in - 0.5 * excess).clamp(0.0, most_in);
+        let want_out = (kept_out - (excess - (kept_in - want_in))).clamp(0.0, most_out);
+        let want_in = (kept_in - (excess - (kept_out - want_out))).clamp(0.0, most_in);
+        // The frame nearest each wanted path, moving only for a nearer one.
+        let nearest = |from: usize,
+                       frames: std::ops::RangeInclusive<usize>,
+                       path: &dyn Fn(usize) -> f64,
+                       want: f64| {
+            let mut best = (from, (path(from) - want).abs());
+            for f in frames {
+                let miss = (path(f) - want).abs();
+                if miss < best.1 - 1e-9 {
+                    best = (f, miss);
+                }
+            }
+            best.0
+        };
+        (
+            nearest(first, 0..=b1 - 1, &|f| path_m[b1] - path_m[f], want_in),
+            nearest(
+                last,
+                before_last + 1..=end,
+                &|f| path_m[f] - path_m[before_last],
+                want_out,
+            ),
+        )
+    }
+}
+
+/// The lead-in's last frame, the lead-out's first and the last frame of a synthesis with
+/// segment `boundaries`, when it has a lead-in, a lead-out and something between them.
+fn lead_ends(boundaries: &[usize]) -> Option<(usize, usize, usize)> {
+    let (&end, true) = (boundaries.last()?, boundaries.len() >= 3) else {
+        return None;
+    };
+    let (b1, before_last) = (boundaries[1], boundaries[boundaries.len() - 2]);
+    (b1 >= 1 && before_last < end && b1 <= before_last).then_some((b1, before_last, end))
 }
 
 #[cfg(test)]
@@ -349,11 +462,47 @@ mod tests {
     fn the_crop_keeps_the_weighted_own_share_of_lead_in_and_lead_out() {
         let crop = LeadCrop {
             fractions: vec![(0.25, 1.0), (1.0, 0.5)],
+            added_frames: vec![(30, 0), (0, 10)],
+            cycle_counts: vec![2, 2],
         };
         // Segments: lead-in 0..40, cycles, lead-out 100..120.
         let b = [0, 40, 70, 100, 120];
         assert_eq!(crop.range(&b, &[1.0, 0.0], &[1.0, 0.0]), (30, 120));
         assert_eq!(crop.range(&b, &[0.0, 1.0], &[0.0, 1.0]), (0, 110));
         assert_eq!(crop.range(&b, &[0.5, 0.5], &[0.5, 0.5]), (15, 115));
+    }
+
+    #[test]
+    fn the_crop_with_the_default_count_travels_the_weighted_path_and_a_chosen_count_does_not() {
+        let crop = LeadCrop {
+            fractions: vec![(0.5, 0.5), (0.5, 0.5)],
+            added_frames: vec![(20, 10), (20, 10)],
+            cycle_counts: vec![4, 6],
+        };
+        assert!(crop.keeps_path(5, &[vec![0.5, 0.5]]));
+        assert!(!crop.keeps_path(6, &[vec![0.5, 0.5]]) && crop.keeps_path(6, &[vec![0.0, 1.0]]));
+        // Own paths 3 and 5 m: half and half travels 4 m, three quarters of the second 4.5 m.
+        assert!((crop.weighted_path_m(&[3.0, 5.0], &[vec![0.5, 0.5]]) - 4.0).abs() < 1e-12);
+        assert!((crop.weighted_path_m(&[3.0, 5.0], &[vec![0.25, 0.75]]) - 4.5).abs() < 1e-12);
+        // 1 cm a frame: lead-in 0..=40, lead-out 100..=120; the shared crop keeps 20 and 10
+        // frames of them, 0.9 m in all.
+        let b = [0, 40, 70, 100, 120];
+        let path: Vec<f64> = (0..=120).map(|f| 0.01 * f as f64).collect();
+        let w = [0.5, 0.5];
+        assert_eq!(crop.range(&b, &w, &w), (20, 110));
+        let keep = |target_m: f64| crop.range_keeping_path(&b, &w, &w, &path, target_m);
+        assert_eq!(keep(0.9), (20, 110), "the shared crop already travels it");
+        assert_eq!(keep(1.1), (10, 120), "10 cm more at each end");
+        assert_eq!(
+            keep(0.7),
+            (30, 101),
+            "the lead-out runs out: the rest from the lead-in"
+        );
+        assert_eq!(keep(1.5), (0, 120), "at most the whole of both");
+        assert_eq!(keep(f64::NAN), (20, 110));
+        // Standing still over the lead-in: no frame there comes nearer, so it stays shared.
+        let still: Vec<f64> = (0..=120).map(|f| 0.01 * f.max(40) as f64 - 0.4).collect();
+        let (first, last) = crop.range_keeping_path(&b, &w, &w, &still, 1.0);
+        assert_eq!((first, last), (20, 120));
     }
 }

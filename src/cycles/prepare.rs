@@ -103,9 +103,7 @@ impl Cycled {
 
     /// How a result is cut back to the prototypes' own lead-in and lead-out.
     pub fn lead_crop(&self) -> Option<LeadCrop> {
-        self.plan.as_ref().map(|plan| LeadCrop {
-            fractions: plan.own_fractions(),
-        })
+        self.plan.as_ref().map(|plan| plan.lead_crop())
     }
 
     /// The cycles for a report, with the result's count for `weights`.
