@@ -810,7 +810,8 @@ fn morph_command_maps_the_karate_kick_columns() {
 }
 
 /// `quality --json` on real walks (feet found by name, bones rigid, a path travelled) and on a
-/// pen path (no feet: said so); `morph --json` of two walks is rigid in every format.
+/// pen path (no feet: said so); `morph --json` of two walks is rigid in every format and goes
+/// as far as they do.
 #[test]
 fn quality_of_real_walks_and_a_rigid_morph_in_every_format() {
     let Some(data) = common::shared_data("quality_of_real_walks_and_a_rigid_morph_in_every_format")
@@ -868,6 +869,10 @@ fn quality_of_real_walks_and_a_rigid_morph_in_every_format() {
         assert_eq!(j["rigid"], true, "{ext}");
         let change = j["quality"]["bone_length_change_pct"].as_f64().unwrap();
         assert!(change < 0.1, "{ext}: {change}");
+        // Cut into cycles with the default count: as far as the two walks go (100.0 %
+        // measured; 99.8 % before lead-in and lead-out were cut to keep it).
+        let ratio = j["root_path_ratio"].as_f64().unwrap();
+        assert!((ratio - 1.0).abs() < 0.01, "{ext}: root path {ratio}");
     }
 }
 

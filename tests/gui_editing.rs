@@ -592,6 +592,14 @@ fn presets_and_the_barycentric_pad_set_weights() {
             assert!((x - 1.0 / 3.0).abs() < 1e-12);
         }
     }
+    // The demo's walkers travel: the panel says how far the result goes against them
+    // (7.99 m, 99.8 %, measured).
+    let (path_m, ratio) = h.state().session.morph.root_path.unwrap();
+    assert!(
+        path_m > 7.0 && (ratio - 1.0).abs() < 0.02,
+        "{path_m} m, {ratio}"
+    );
+    h.get_by_label_contains("of the weighted prototypes'");
     h.snapshot("weights_panel");
 }
 

@@ -44,6 +44,9 @@ pub struct MorphState {
     /// The result's feet where they are low against the prototypes', measured without the
     /// contact detector (`crate::quality::low_feet`; `None`: no feet).
     pub low_feet: Option<crate::quality::low_feet::LowFeetVsPrototypes>,
+    /// Bodies that travel: the result's root path (m) and its ratio to the weighted
+    /// prototypes' own (`crate::quality::root_path_ratio`).
+    pub root_path: Option<(f64, f64)>,
 }
 
 impl MorphState {
@@ -69,6 +72,8 @@ pub struct Built {
     pub plan: Option<crate::cycles::CyclePlan>,
     /// The prototypes' side of the independent foot measures, found once with the model.
     pub feet: crate::quality::low_feet::LowFeetReference,
+    /// Each prototype's root path as recorded, m (`crate::quality::root_path_m`).
+    pub prototype_paths_m: Vec<f64>,
     /// What was said of points some prototype never recorded, left out of the model.
     pub left_out_note: Option<String>,
 }
@@ -167,6 +172,8 @@ impl HstmmApp {
         self.session.morph.job = Some(Job::spawn(key, total, move |progress| {
             let feet =
                 crate::quality::low_feet::LowFeetReference::of(&motions.iter().collect::<Vec<_>>());
+            let prototype_paths_m: Vec<f64> =
+                motions.iter().map(crate::quality::root_path_m).collect();
             // Markers some prototype never recorded are left out of all of them; prototypes at
             // other rates (UNIPEN writers, mixed captures) are resampled to the first one's,
             // their cuts with them.
@@ -202,6 +209,7 @@ impl HstmmApp {
                         finishing,
                         plan,
                         feet,
+                        prototype_paths_m,
                         left_out_note,
                     })
                 });
@@ -285,6 +293,19 @@ impl HstmmApp {
                 self.session.morph.guards = finished.guards;
                 let feet = built.feet.against(&finished.motion);
                 self.session.morph.low_feet = feet.lowest_fifth_ratio.is_some().then_some(feet);
+                self.session.morph.root_path =
+                    match (&built.finishing.alignment, model.expand_weights(&p.weights)) {
+                        (crate::align::Alignment::Frames(_), Ok(lists)) => {
+                            let path_m = crate::quality::root_path_m(&finished.motion);
+                            crate::quality::root_path_ratio(
+                                path_m,
+                                &built.prototype_paths_m,
+                                &crate::quality::played_weights(&lists, &order),
+                            )
+                            .map(|ratio| (path_m, ratio))
+                        }
+                        _ => None,
+                    };
                 Ok(finished.motion)
             });
         let made = made.and_then(|m| match self.result_pen(m.frame_count()) {

@@ -107,6 +107,21 @@ impl WeightsState {
                  they do, below 1 less",
             );
         }
+        // How far the result travels against the weighted prototypes (bodies that travel).
+        if let Some((path_m, ratio)) = view.morph.root_path {
+            ui.label(
+                egui::RichText::new(format!(
+                    "root path {path_m:.2} m: {:.1} % of the weighted prototypes'",
+                    100.0 * ratio
+                ))
+                .small(),
+            )
+            .on_hover_text(
+                "The hips' path along the floor against the prototypes' own paths, each \
+                 weighted by its weight over the primitives played. With the default number \
+                 of cycles the lead-in and lead-out are cut to go as far as they do",
+            );
+        }
         // Why the feet are left alone, when the prototypes have none to plant.
         let finishing = view.morph.model.as_ref().map(|(_, built)| &built.finishing);
         // Marker figures only: a skeleton's result is rigid by forward kinematics, pen data

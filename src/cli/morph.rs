@@ -172,6 +172,10 @@ struct Summary {
     /// Foot skate judged without the contact detector: the feet's speed where they are low,
     /// the result's over the prototypes' (`quality::low_feet`).
     low_feet: crate::quality::low_feet::LowFeetVsPrototypes,
+    /// Bodies that travel (aligned frame by frame): the result's root path over the
+    /// prototypes' own, weighted by each one's weight over the primitives played
+    /// (`quality::root_path_ratio`); 1 goes as far as they do.
+    root_path_ratio: Option<f64>,
     /// Points some prototype never recorded (no sample in any frame), left out of all of them
     /// and of the result.
     left_out_points: Vec<String>,
@@ -284,6 +288,17 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         .expand_weights(&weights)
         .map(|lists| lists.iter().flatten().any(|w| !(0.0..=1.0).contains(w)))
         .unwrap_or(false);
+    let root_path_ratio = match (&prepared.alignment, model.expand_weights(&weights)) {
+        (align::Alignment::Frames(_), Ok(lists)) => crate::quality::root_path_ratio(
+            quality.root_path_m,
+            &prototypes
+                .iter()
+                .map(crate::quality::root_path_m)
+                .collect::<Vec<_>>(),
+            &crate::quality::played_weights(&lists, &order),
+        ),
+        _ => None,
+    };
     let summary = Summary {
         out: args.out.display().to_string(),
         format: written,
@@ -334,6 +349,7 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             &result,
             &prototypes.iter().collect::<Vec<_>>(),
         ),
+        root_path_ratio,
         left_out_points,
     };
     if args.json {
@@ -347,6 +363,13 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
             summary.fps
         );
         say!("{}", summary.alignment_reason);
+        if let Some(ratio) = summary.root_path_ratio {
+            say!(
+                "root path {:.2} m, {:.1} % of the weighted prototypes' own",
+                summary.quality.root_path_m,
+                100.0 * ratio
+            );
+        }
         if let Some(note) = &left_out_note {
             say!("note: {note}");
         }

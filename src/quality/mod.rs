@@ -38,6 +38,55 @@ pub struct Quality {
     pub heading_change_deg: f64,
 }
 
+/// The horizontal path length of `m`'s root (the hips or pelvis by name, else the points'
+/// centroid), m: [`Quality::root_path_m`].
+pub fn root_path_m(m: &Motion) -> f64 {
+    path_length_m(&crate::align::root_path(m))
+}
+
+fn path_length_m(path: &[[f64; 2]]) -> f64 {
+    path.windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum()
+}
+
+/// A morph's root path against its prototypes': `result_path_m` over the prototypes' own
+/// root paths ([`root_path_m`]) weighted by `weights` (one per prototype, each prototype's
+/// weight over the primitives played, [`played_weights`]). 1 travels as far as the weighted
+/// prototypes do. `None` where they do not travel (a weighted path under 1 mm) or the numbers
+/// are not finite.
+pub fn root_path_ratio(
+    result_path_m: f64,
+    prototype_paths_m: &[f64],
+    weights: &[f64],
+) -> Option<f64> {
+    let weighted: f64 = prototype_paths_m
+        .iter()
+        .zip(weights)
+        .map(|(p, w)| p * w)
+        .sum();
+    let ratio = result_path_m / weighted;
+    (weighted > 1e-3 && ratio.is_finite()).then_some(ratio)
+}
+
+/// Each prototype's weight averaged over the primitives `order` plays (`weights`: one list
+/// per primitive of the model); empty when `order` is empty or names a primitive not there.
+pub fn played_weights(weights: &[Vec<f64>], order: &[usize]) -> Vec<f64> {
+    let Some(first) = order.first().and_then(|&q| weights.get(q)) else {
+        return Vec::new();
+    };
+    let mut mean = vec![0.0; first.len()];
+    for &q in order {
+        let Some(w) = weights.get(q) else {
+            return Vec::new();
+        };
+        for (m, v) in mean.iter_mut().zip(w) {
+            *m += v / order.len() as f64;
+        }
+    }
+    mean
+}
+
 /// A point's height (along the up axis).
 fn height(m: &Motion, p: [f64; 3]) -> f64 {
     crate::align::height(m.up_axis, p)
@@ -156,10 +205,7 @@ pub fn measure(m: &Motion, floor: Option<f64>) -> Quality {
     }
     // The root: the hips or pelvis by name, else the centroid of the points.
     let root = crate::align::root_path(m);
-    q.root_path_m = root
-        .windows(2)
-        .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
-        .sum();
+    q.root_path_m = path_length_m(&root);
     // Heading from the direction of travel over half-second windows.
     let lag = ((0.5 * m.fps()) as usize).max(1);
     let headings: Vec<f64> = root
@@ -257,5 +303,28 @@ mod tests {
         let q = measure(&no_feet, None);
         assert!(q.contacts_note.unwrap().contains("foot"));
         assert_eq!(q.skate_mean_cm_s, None);
+    }
+
+    #[test]
+    fn the_root_path_is_judged_against_the_weighted_prototypes_over_the_primitives_played() {
+        // Primitive 0 half and half, primitive 1 all the second: played 0, 1, 1.
+        let weights = [vec![0.5, 0.5], vec![0.0, 1.0]];
+        let played = played_weights(&weights, &[0, 1, 1]);
+        assert!((played[0] - 1.0 / 6.0).abs() < 1e-12 && (played[1] - 5.0 / 6.0).abs() < 1e-12);
+        assert!(played_weights(&weights, &[0, 2]).is_empty());
+        assert!(played_weights(&weights, &[]).is_empty());
+        // 3 m and 6 m: half and half goes 4.5 m.
+        let ratio = root_path_ratio(4.5, &[3.0, 6.0], &[0.5, 0.5]).unwrap();
+        assert!((ratio - 1.0).abs() < 1e-12);
+        assert!((root_path_ratio(5.4, &[3.0, 6.0], &[0.5, 0.5]).unwrap() - 1.2).abs() < 1e-12);
+        assert_eq!(
+            root_path_ratio(0.5, &[0.0, 0.0], &[0.5, 0.5]),
+            None,
+            "standing still"
+        );
+        assert_eq!(root_path_ratio(f64::NAN, &[3.0, 6.0], &[0.5, 0.5]), None);
+        // The path measured: the walker goes 1 m/s for 2 s.
+        let m = walker(30.0, 61, 0.0, 0.0);
+        assert!((root_path_m(&m) - 2.0).abs() < 1e-9);
     }
 }
