@@ -247,6 +247,17 @@ fn default_morph(protos: &[Motion], weights: &[f64], contacts: bool) -> Finished
         .unwrap()
 }
 
+/// A root path of `path_m` over the prototypes' mean root path (`quality`'s: the hips' path
+/// along the floor as recorded).
+fn of_mean_path(path_m: f64, protos: &[Motion]) -> f64 {
+    let mean_m = protos
+        .iter()
+        .map(|m| measure(m, None).root_path_m)
+        .sum::<f64>()
+        / protos.len() as f64;
+    path_m / mean_m
+}
+
 /// The default morph of two prototypes at 0.5/0.5 with the feet planted, and the issue's
 /// measures (a) and (b) of it with planting and without.
 fn half_and_half(protos: &[Motion]) -> (Finished, [f64; 4]) {
@@ -308,11 +319,7 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
             );
             let (on, [a_on, b_on, a_off, b_off]) = half_and_half(&protos);
             let q = measure(&on.motion, None);
-            let mean_path = protos
-                .iter()
-                .map(|m| measure(m, None).root_path_m)
-                .sum::<f64>()
-                / 2.0;
+            let path = of_mean_path(q.root_path_m, &protos);
             let step = on.contacts.as_ref().unwrap().largest_correction_step_cm;
             let own_step = refs
                 .iter()
@@ -320,7 +327,7 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
                 .fold(0.0, f64::max);
             eprintln!(
                 "{name}: (a) {a_on:.2} (off {a_off:.2}), (b) {b_on:.2} (off {b_off:.2}), root path {:.1} %, largest correction step {step:.2} cm (prototypes' low feet {own_step:.2} cm)",
-                100.0 * q.root_path_m / mean_path
+                100.0 * path
             );
             assert!(a_on <= 1.2 && b_on <= 1.2, "{name}: {a_on} {b_on}");
             assert!(
@@ -332,7 +339,6 @@ fn walks_morphed_in_step_keep_their_feet_by_measures_without_the_detector() {
                 "{name}: a pop of {step} cm, the feet's own {own_step}"
             );
             assert!(q.bone_length_change_pct.unwrap() < 1e-6, "{name}: {q:?}");
-            let path = q.root_path_m / mean_path;
             assert!((0.98..=1.02).contains(&path), "{name}: root path {path}");
             if fps == 30.0 {
                 for k in 0..2 {
@@ -491,12 +497,7 @@ fn held_out_walks_and_runs_keep_their_feet() {
             morphed += 1;
             let (on, [a_on, b_on, a_off, b_off]) = half_and_half(&protos);
             let q = measure(&on.motion, None);
-            let mean_path = protos
-                .iter()
-                .map(|m| measure(m, None).root_path_m)
-                .sum::<f64>()
-                / 2.0;
-            let path = q.root_path_m / mean_path;
+            let path = of_mean_path(q.root_path_m, &protos);
             paths = (paths.0.min(path), paths.1.max(path));
             if !(0.98..=1.02).contains(&path) {
                 paths_off.push(format!("{name}: {:.1} %", 100.0 * path));
