@@ -98,6 +98,28 @@ impl Finishing {
         self
     }
 
+    /// For bodies that travel (aligned frame by frame), a result's root path `result_path_m`
+    /// against the prototypes' own root paths (`prototype_paths_m`), each weighted by its
+    /// weight over the primitives `order` plays ([`crate::quality::root_path_ratio`]).
+    pub fn root_path_ratio(
+        &self,
+        model: &HierarchicalModel,
+        weights: &[Vec<f64>],
+        order: &[usize],
+        result_path_m: f64,
+        prototype_paths_m: &[f64],
+    ) -> Option<f64> {
+        let Alignment::Frames(_) = self.alignment else {
+            return None;
+        };
+        let lists = model.expand_weights(weights).ok()?;
+        crate::quality::root_path_ratio(
+            result_path_m,
+            prototype_paths_m,
+            &crate::quality::played_weights(&lists, order),
+        )
+    }
+
     /// Keeps the rigid edges of a marker figure rigid (prototypes without a shared skeleton,
     /// whose results are made rigid by forward kinematics instead).
     pub fn with_rigid_edges(mut self, prepared: &Prepared) -> Self {

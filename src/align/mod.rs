@@ -121,6 +121,13 @@ pub fn root_path(m: &Motion) -> Vec<[f64; 2]> {
         .collect()
 }
 
+/// The length of a path along the floor, m (the sum of its steps).
+pub(crate) fn path_length_m(path: &[[f64; 2]]) -> f64 {
+    path.windows(2)
+        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+        .sum()
+}
+
 /// The hips or pelvis point, by name (after a namespace such as Mixamo's `mixamorig:`).
 pub(crate) fn pelvis(m: &Motion) -> Option<usize> {
     m.point_names().iter().position(|n| {

@@ -70,12 +70,9 @@ fn travel_offset(
     use std::f64::consts::FRAC_PI_2;
     let min_travel_m = 0.2 * super::figure_height(m);
     let (a, b) = (super::root_path(reference), super::root_path(m));
-    let travel = |p: &[[f64; 2]]| {
-        p.windows(2)
-            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-            .sum::<f64>()
-    };
-    if travel(&a) < 2.0 * min_travel_m || travel(&b) < 2.0 * min_travel_m {
+    if super::path_length_m(&a) < 2.0 * min_travel_m
+        || super::path_length_m(&b) < 2.0 * min_travel_m
+    {
         return 0.0;
     }
     let turn = super::fit(&a, &b, min_travel_m).heading_rad;

@@ -293,19 +293,11 @@ impl HstmmApp {
                 self.session.morph.guards = finished.guards;
                 let feet = built.feet.against(&finished.motion);
                 self.session.morph.low_feet = feet.lowest_fifth_ratio.is_some().then_some(feet);
-                self.session.morph.root_path =
-                    match (&built.finishing.alignment, model.expand_weights(&p.weights)) {
-                        (crate::align::Alignment::Frames(_), Ok(lists)) => {
-                            let path_m = crate::quality::root_path_m(&finished.motion);
-                            crate::quality::root_path_ratio(
-                                path_m,
-                                &built.prototype_paths_m,
-                                &crate::quality::played_weights(&lists, &order),
-                            )
-                            .map(|ratio| (path_m, ratio))
-                        }
-                        _ => None,
-                    };
+                let path_m = crate::quality::root_path_m(&finished.motion);
+                self.session.morph.root_path = built
+                    .finishing
+                    .root_path_ratio(model, &p.weights, &order, path_m, &built.prototype_paths_m)
+                    .map(|ratio| (path_m, ratio));
                 Ok(finished.motion)
             });
         let made = made.and_then(|m| match self.result_pen(m.frame_count()) {

@@ -288,17 +288,16 @@ pub fn run(args: &MorphArgs) -> Result<(), CliError> {
         .expand_weights(&weights)
         .map(|lists| lists.iter().flatten().any(|w| !(0.0..=1.0).contains(w)))
         .unwrap_or(false);
-    let root_path_ratio = match (&prepared.alignment, model.expand_weights(&weights)) {
-        (align::Alignment::Frames(_), Ok(lists)) => crate::quality::root_path_ratio(
-            quality.root_path_m,
-            &prototypes
-                .iter()
-                .map(crate::quality::root_path_m)
-                .collect::<Vec<_>>(),
-            &crate::quality::played_weights(&lists, &order),
-        ),
-        _ => None,
-    };
+    let root_path_ratio = finishing.root_path_ratio(
+        &model,
+        &weights,
+        &order,
+        quality.root_path_m,
+        &prototypes
+            .iter()
+            .map(crate::quality::root_path_m)
+            .collect::<Vec<_>>(),
+    );
     let summary = Summary {
         out: args.out.display().to_string(),
         format: written,

@@ -41,13 +41,7 @@ pub struct Quality {
 /// The horizontal path length of `m`'s root (the hips or pelvis by name, else the points'
 /// centroid), m: [`Quality::root_path_m`].
 pub fn root_path_m(m: &Motion) -> f64 {
-    path_length_m(&crate::align::root_path(m))
-}
-
-fn path_length_m(path: &[[f64; 2]]) -> f64 {
-    path.windows(2)
-        .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
-        .sum()
+    crate::align::path_length_m(&crate::align::root_path(m))
 }
 
 /// A morph's root path against its prototypes': `result_path_m` over the prototypes' own
@@ -205,7 +199,7 @@ pub fn measure(m: &Motion, floor: Option<f64>) -> Quality {
     }
     // The root: the hips or pelvis by name, else the centroid of the points.
     let root = crate::align::root_path(m);
-    q.root_path_m = path_length_m(&root);
+    q.root_path_m = crate::align::path_length_m(&root);
     // Heading from the direction of travel over half-second windows.
     let lag = ((0.5 * m.fps()) as usize).max(1);
     let headings: Vec<f64> = root
