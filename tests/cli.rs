@@ -1317,7 +1317,8 @@ fn morph_cuts_walks_into_cycles_and_reports_the_feet() {
 
 /// `estimate` of whole walks analyses them cycle by cycle: each cycle's weights and the
 /// prototype it is nearest to, the label by the nearest prototype (eq. 6's energy) with the
-/// most-weighted label beside it; `--label-by weights` uses the weights.
+/// most-weighted label beside it, the roots' travel compared; `--label-by weights` uses the
+/// weights.
 #[test]
 fn estimate_analyses_walks_cycle_by_cycle() {
     let Some(data) = common::shared_data("estimate_analyses_walks_cycle_by_cycle") else {
@@ -1346,6 +1347,8 @@ fn estimate_analyses_walks_cycle_by_cycle() {
     assert_eq!(p["label"], "sad");
     assert_eq!(p["cycles"]["label_by"], "nearest");
     assert_eq!(p["cycles"]["nearest"], 1);
+    // Walks are aligned frame by frame: the roots' travel is compared beside the points.
+    assert_eq!(p["cycles"]["travel"], true);
     let cycles = p["cycles"]["cycles"].as_array().unwrap();
     assert!(cycles.len() >= 4, "{cycles:?}");
     for c in cycles {

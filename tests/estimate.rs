@@ -357,7 +357,7 @@ fn print_confusion(title: &str, found: &[usize]) {
 /// styles, first takes the prototypes (whole, cut into cycles as the CLI and the editor cut
 /// them), then second takes of the same walk, and walks to the left and to the right (other
 /// takes, which travel other ways), as queries. The prototype nearest in eq. 6's energy is the
-/// own style for 13 of 15 second takes (the most-weighted prototype for 11, the nearest
+/// own style for 13 of 15 second takes (the most-weighted prototype for 10, the nearest
 /// neighbour on summary statistics for 11), and for 11 and 12 of 15 walks to the left and right
 /// (nearest neighbour 5 and 6). Dashes, bows and slashes are explained worse than every walk
 /// (residuals); a run of 0.8 s is not (it is no whole cycle, and runs are gaits too).
@@ -385,10 +385,19 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
         convex: true,
         ..EstimateParams::default()
     };
-    let analyse = |m: &Motion| {
+    // With the roots' travel compared beside the bodies (the CLI's and the editor's way), or
+    // without it.
+    let analyse_with = |m: &Motion, with_travel: bool| {
         let local = prepared.alignment.performance(&prepared.world[0], m);
-        hstmm::estimate::analyse_cycles(&model, &params, &plan, m, &local, &options).unwrap()
+        let track = prepared.alignment.performance_track(&prepared.world[0], m);
+        let travel =
+            hstmm::estimate::Travel::of(prepared.alignment.prototype_tracks(), track.as_deref())
+                .filter(|_| with_travel);
+        assert_eq!(travel.is_some(), with_travel, "walks have tracks");
+        hstmm::estimate::analyse_cycles(&model, &params, &plan, m, &local, travel, &options)
+            .unwrap()
     };
+    let analyse = |m: &Motion| analyse_with(m, true);
     let neighbours = Neighbours::new(&prototypes);
     let (mut walk_residuals, mut side_residuals) = (Vec::new(), Vec::new());
     for (queries, name, (nearest_goal, weights_goal)) in [
@@ -413,16 +422,16 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
                 walk_residuals.push(a.residual);
             } else {
                 side_residuals.push(a.residual);
-                // Walks to the left and right are explained no worse than 7.31 (the sad walk to
-                // the left, 47° off its facing; 97.1 when it was turned a quarter, before
-                // 2026-12-24), within 10 %.
+                // Walks to the left and right are explained no worse than 4.69 (the sad walk to
+                // the left, 47° off its facing; 7.31 before the roots' travel was compared, 97.1
+                // when it was turned a quarter), within 10 %.
                 assert!(
-                    a.residual <= 1.1 * 7.31,
+                    a.residual <= 1.1 * 4.69,
                     "{queries} {style}: residual {}",
                     a.residual
                 );
             }
-            if queries != "walk" && a.residual > 5.0 {
+            if queries != "walk" && a.residual > 3.0 {
                 eprintln!(
                     "{queries} {style}: residual {:.2} ({} cycles, {:?})",
                     a.residual,
@@ -492,8 +501,26 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
             }
         }
     }
-    // docs/walks.md: 15 of 15 dashes, 10 of 15 bows, 8 of 15 runs, the 1 slash.
-    for (action, claimed) in [("run", 8), ("dash", 15), ("bow", 10), ("slash", 1)] {
+    // Without the roots' travel, 10 bows of 15 were above every walk (docs/walks.md): a bow
+    // stands on the spot while every walk goes on.
+    let worst_walk_without = STYLES
+        .iter()
+        .map(|s| analyse_with(&walk(s, 2), false).residual)
+        .fold(0.0, f64::max);
+    let bows_without = STYLES
+        .iter()
+        .filter(|s| {
+            let path = data.join(format!("bandai-actions/data/dataset-1_bow_{s}_001.bvh"));
+            analyse_with(&read_file(&path).unwrap().1, false).residual > worst_walk_without
+        })
+        .count();
+    eprintln!(
+        "without the travel: {bows_without} bows of 15 above every walk (largest {worst_walk_without:.3})"
+    );
+    assert!(bows_without.abs_diff(10) <= 1, "{bows_without} bows");
+    assert!(above("bow").0 > bows_without);
+    // docs/walks.md: 15 of 15 dashes, 13 of 15 bows, 8 of 15 runs, the 1 slash.
+    for (action, claimed) in [("run", 8), ("dash", 15), ("bow", 13), ("slash", 1)] {
         let (a, n) = above(action);
         assert!(
             a.abs_diff(claimed) <= 1,

@@ -192,6 +192,11 @@ fn walks_of_other_step_counts_are_cut_into_cycles_on_a_stage() {
     h.run();
     let analysis = h.state().session.analysis.as_ref().unwrap();
     assert_eq!(analysis.nearest, Some(0), "{}", analysis.how);
+    assert!(
+        analysis.how.contains("the root's travel compared"),
+        "{}",
+        analysis.how
+    );
     assert!(analysis.outcome.as_ref().unwrap().primitives.len() >= 3);
     assert!(
         h.state().diagnostics.errors.is_empty(),

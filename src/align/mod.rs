@@ -28,6 +28,7 @@ pub use decision::{
     decide, root_extent_m, AlignDecision, AlignMode, AlignReason, MIN_TRAVEL_HEIGHTS,
 };
 pub use heading::{has_heading, heading_track, hip_pair, side_pair, wrap};
+pub(crate) use track::track_at;
 pub use track::{frame_track, prepare, Alignment, Prepared};
 
 /// Samples of a root path the fit compares (by normalised time).

@@ -164,7 +164,7 @@ pub fn prepare(prototypes: Vec<Motion>, mode: AlignMode) -> Prepared {
 }
 
 /// The placement of `track` at fractional frame `x`.
-fn track_at(track: &[Placement], x: f64) -> Placement {
+pub(crate) fn track_at(track: &[Placement], x: f64) -> Placement {
     let (i, j, t) = crate::time_axis::bracket(track.len(), x);
     let (a, b) = (track[i], track[j]);
     Placement {
@@ -201,14 +201,34 @@ impl Alignment {
         match self {
             Alignment::None => performance.clone(),
             Alignment::Whole(_) => super::to_reference(reference, performance),
-            Alignment::Frames(tracks) => match (frame_track(performance), tracks.first()) {
-                (Some(t), Some(first)) => {
-                    let offset = travel_offset(reference, first, performance, &t);
-                    let t = turned_by(t, offset);
-                    placed_frames(performance, &|f| t[f].inverse())
-                }
-                _ => super::to_reference(reference, performance),
+            Alignment::Frames(_) => match self.performance_track(reference, performance) {
+                Some(t) => placed_frames(performance, &|f| t[f].inverse()),
+                None => super::to_reference(reference, performance),
             },
+        }
+    }
+
+    /// With alignment frame by frame, the performance's world_from_local per frame as
+    /// [`Self::performance`] takes it out (turned as the prototypes' are against the first);
+    /// `None` otherwise, or where the performance has no track.
+    pub fn performance_track(
+        &self,
+        reference: &Motion,
+        performance: &Motion,
+    ) -> Option<Vec<Placement>> {
+        let Alignment::Frames(tracks) = self else {
+            return None;
+        };
+        let t = frame_track(performance)?;
+        let offset = travel_offset(reference, tracks.first()?, performance, &t);
+        Some(turned_by(t, offset))
+    }
+
+    /// With alignment frame by frame, each prototype's world_from_local per frame.
+    pub fn prototype_tracks(&self) -> Option<&[Vec<Placement>]> {
+        match self {
+            Alignment::Frames(tracks) => Some(tracks),
+            _ => None,
         }
     }
 

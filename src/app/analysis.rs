@@ -242,6 +242,13 @@ impl HstmmApp {
             Some(first) => alignment.performance(&first.motion, &recorded),
             None => recorded.clone(),
         };
+        // The roots' travel, with the bodies aligned frame by frame.
+        let performance_track = self
+            .session
+            .figures
+            .first()
+            .and_then(|first| alignment.performance_track(&first.motion, &recorded));
+        let prototype_tracks = alignment.prototype_tracks().map(<[_]>::to_vec);
         let (motions, cuts) = super::result::prototypes_and_cuts(&self.session.figures, p);
         let names: Vec<String> = motions.iter().map(|m| m.name.clone()).collect();
         let points = match (p.characteristic_points.is_empty(), motions.first()) {
@@ -265,6 +272,10 @@ impl HstmmApp {
                         plan,
                         &recorded,
                         &performance,
+                        crate::estimate::Travel::of(
+                            prototype_tracks.as_deref(),
+                            performance_track.as_deref(),
+                        ),
                         &options,
                     ),
                     &names,
@@ -356,10 +367,15 @@ fn cycle_outcome(
         })
         .collect();
     let how = format!(
-        "{} cycles; nearest in eq. 6 energy: {} (the label), most weighted: {}{}",
+        "{} cycles; nearest in eq. 6 energy: {} (the label), most weighted: {}{}{}",
         a.cycles.len(),
         name(a.nearest()),
         name(most_weighted(&a.weights)),
+        if a.travel {
+            "; the root's travel compared"
+        } else {
+            ""
+        },
         a.whole
             .as_ref()
             .map(|w| format!("; fitted as one clip ({w})"))

@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::parse;
 use crate::estimate::{
     analyse_cycles, estimate, label, segment_and_estimate, EstimateParams, LabelValue, Labels,
-    PrimitiveEstimate,
+    PrimitiveEstimate, Travel,
 };
 use crate::hierarchy::{to_common_rate, HierarchicalModel, HierarchyParams};
 use crate::motion::Motion;
@@ -104,6 +104,9 @@ struct CyclesOutput {
     /// Why the performance was fitted as one clip (no two whole cycles).
     #[serde(skip_serializing_if = "Option::is_none")]
     whole: Option<String>,
+    /// The roots' travel along the floor was compared beside the points (bodies aligned frame
+    /// by frame).
+    travel: bool,
     cycles: Vec<CycleOutput>,
 }
 
@@ -262,12 +265,16 @@ fn analyse_by_cycles(
     let local = prepared
         .alignment
         .performance(&prepared.world[0], performance);
+    let track = prepared
+        .alignment
+        .performance_track(&prepared.world[0], performance);
     let a = analyse_cycles(
         &setup.model,
         &setup.params,
         plan,
         performance,
         &local,
+        Travel::of(prepared.alignment.prototype_tracks(), track.as_deref()),
         options,
     )
     .map_err(|e| e.to_string())?;
@@ -326,6 +333,7 @@ fn analyse_by_cycles(
             weights_label: weights_label.map(|(v, _)| v),
             energies: a.energies.clone(),
             whole: a.whole.clone(),
+            travel: a.travel,
             cycles,
         }),
     })

@@ -36,9 +36,12 @@
 
 use serde::Serialize;
 
+use super::travel::{self, points_with_the_root, Travel, TravelModel};
 use super::{fit, EstimateError, EstimateParams, Normal};
-use crate::align::{ground, height, with_ground};
-use crate::correspondence::{correspond_with_lambda, resample_curve, CorrespondenceParams};
+use crate::align::{ground, height, with_ground, Placement};
+use crate::correspondence::{
+    correspond_with_lambda, resample_curve, sample_at, CorrespondenceParams,
+};
 use crate::cycles::{gait_cycles, CyclePlan};
 use crate::hierarchy::{normalise_segment, positions_in_order, HierarchicalModel, HierarchyParams};
 use crate::motion::{Motion, UpAxis};
@@ -73,6 +76,8 @@ pub struct CycleAnalysis {
     pub energies: Vec<f64>,
     /// Why the performance was taken as one clip (no two whole cycles).
     pub whole: Option<String>,
+    /// The roots' travel was compared beside the points ([`super::travel`]).
+    pub travel: bool,
 }
 
 impl CycleAnalysis {
@@ -315,6 +320,9 @@ struct Fitting {
     /// Per prototype, its time map from the reference's normalised time.
     time_maps: Vec<Vec<f64>>,
     durations_s: Vec<f64>,
+    /// Per prototype, its root's travel at the reference's times (one value a sample, scaled
+    /// as [`TravelModel::scaled`]); none without a track.
+    travel: Option<Vec<Vec<f64>>>,
 }
 
 impl Fitting {
@@ -335,21 +343,30 @@ impl Fitting {
                 standardised(curve, &cycles.spread)
             })
             .collect();
-        Self::new(
-            model.dims,
-            a.reference.clone(),
-            prim.effective_lambda,
+        let travel = cycles.travel.as_ref().map(|t| {
+            time_maps
+                .iter()
+                .zip(&t.cycles[l - 1])
+                .map(|(map, own)| t.scaled_values(read_at(own, 1, map)))
+                .collect()
+        });
+        Self {
+            dims: model.dims,
+            reference: a.reference.clone(),
+            effective_lambda: prim.effective_lambda,
             warped,
             time_maps,
-            prim.durations_s.clone(),
-        )
+            durations_s: prim.durations_s.clone(),
+            travel,
+        }
     }
 
     /// Stretches of the prototypes (one each, `frames × dims` with posture, the model's units)
     /// lasting `duration_s`, already in phase: their mean is the reference, their time maps the
-    /// identity.
+    /// identity. `travel`: their roots' (one value a frame, scaled), when known.
     fn stretches(
         stretches: &[Vec<f64>],
+        travel: Option<&[Vec<f64>]>,
         dims: usize,
         duration_s: f64,
         spread: &[f64],
@@ -376,40 +393,27 @@ impl Fitting {
             .iter()
             .map(|s| standardised(resample_curve(s, dims, k), spread))
             .collect();
-        Self::new(
-            dims,
-            reference,
-            crate::correspondence::effective_lambda(params, variance),
-            warped,
-            vec![even(k); stretches.len()],
-            vec![duration_s; stretches.len()],
-        )
-    }
-
-    fn new(
-        dims: usize,
-        reference: Vec<f64>,
-        effective_lambda: f64,
-        warped: Vec<Vec<f64>>,
-        time_maps: Vec<Vec<f64>>,
-        durations_s: Vec<f64>,
-    ) -> Self {
         Self {
             dims,
             reference,
-            effective_lambda,
+            effective_lambda: crate::correspondence::effective_lambda(params, variance),
             warped,
-            time_maps,
-            durations_s,
+            time_maps: vec![even(k); stretches.len()],
+            durations_s: vec![duration_s; stretches.len()],
+            travel: travel.map(|t| t.iter().map(|c| resample_curve(c, 1, k)).collect()),
         }
     }
 
     /// Fits `segment` (`frames × dims` of the performance: the model's points, rate and frame)
-    /// lasting `duration_s`: its weights and residual, the energy left per sample over
-    /// `variation_per_sample` (the prototypes' cycles', [`Cycles::variation_per_sample`]).
+    /// lasting `duration_s`, its root travelling `segment_travel` (one value a frame, scaled as the
+    /// prototypes'; compared where both are known): its weights and residual, the energy left
+    /// per sample over `variation_per_sample` (the prototypes' cycles',
+    /// [`Cycles::variation_per_sample`]).
+    #[allow(clippy::too_many_arguments)]
     fn fit(
         &self,
         segment: &[f64],
+        segment_travel: Option<&[f64]>,
         duration_s: f64,
         spread: &[f64],
         variation_per_sample: f64,
@@ -451,8 +455,13 @@ impl Fitting {
         let mean_duration =
             (self.durations_s.iter().sum::<f64>() / p.max(1) as f64).max(f64::MIN_POSITIVE);
         let scale = (k as f64 / 3.0).sqrt() * time;
-        let features = |w: &[f64], map: &[f64], d: f64| -> Vec<f64> {
+        let travels = match (&self.travel, segment_travel) {
+            (Some(prototypes), Some(t)) => Some((prototypes, read_at(t, 1, &own.time_map))),
+            _ => None,
+        };
+        let features = |w: &[f64], travel: Option<&[f64]>, map: &[f64], d: f64| -> Vec<f64> {
             let mut f = w.to_vec();
+            f.extend_from_slice(travel.unwrap_or_default());
             f.extend(
                 map.iter()
                     .enumerate()
@@ -463,11 +472,18 @@ impl Fitting {
         };
         let columns: Vec<(usize, Vec<f64>)> = (0..p)
             .map(|q| {
-                let column = features(&self.warped[q], &self.time_maps[q], self.durations_s[q]);
+                let travel = travels.as_ref().map(|(t, _)| t[q].as_slice());
+                let column = features(
+                    &self.warped[q],
+                    travel,
+                    &self.time_maps[q],
+                    self.durations_s[q],
+                );
                 (q, column)
             })
             .collect();
-        let target = features(&warped, &own.time_map, duration_s);
+        let travel = travels.as_ref().map(|(_, t)| t.as_slice());
+        let target = features(&warped, travel, &own.time_map, duration_s);
         let mut normal = Normal::zero(p, std::iter::once(0..p).collect());
         normal.add_term(&columns, &target);
         let weights = fit(&normal, options.convex).ok_or(EstimateError::Degenerate)?;
@@ -490,13 +506,47 @@ struct Cycles {
     floor: Option<Floor>,
     /// `[slot - 1][prototype]`: the shift that puts the prototype's cycle on the spot.
     shifts: Vec<Vec<[f64; 2]>>,
-    /// The prototypes' cycles' mean variation about their means per sample (standardised):
-    /// the residual's one scale, for cycles and for clips of any length alike.
+    /// The prototypes' cycles' mean variation about their means per sample (standardised, the
+    /// travel's with it): the residual's one scale, for cycles and for clips of any length
+    /// alike.
     variation_per_sample: f64,
+    /// The prototypes' roots' travel, with bodies aligned frame by frame.
+    travel: Option<TravelModel>,
+}
+
+/// `curve` (`frames × dims` on [0, 1]) at normalised `times`.
+fn read_at(curve: &[f64], dims: usize, times: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; times.len() * dims];
+    if curve.len() < 2 * dims {
+        if let Some(first) = curve.get(..dims) {
+            out.chunks_exact_mut(dims)
+                .for_each(|row| row.copy_from_slice(first));
+        }
+        return out;
+    }
+    for (row, &s) in out.chunks_exact_mut(dims).zip(times) {
+        sample_at(curve, dims, s, row);
+    }
+    out
+}
+
+/// A clip's nearest stretches of the prototypes' walks ([`Cycles::nearest_stretches`]).
+struct NearestStretches {
+    /// Per prototype, the least energy of eq. 6 to a stretch of its walk.
+    energies: Vec<f64>,
+    /// Per prototype, that stretch (`frames × dims`, on the spot).
+    stretches: Vec<Vec<f64>>,
+    /// Per prototype, the stretch's first frame in its walk and its frames.
+    ranges: Vec<(usize, usize)>,
 }
 
 impl Cycles {
-    fn of(model: &HierarchicalModel, slots: usize, up: UpAxis) -> Self {
+    fn of(
+        model: &HierarchicalModel,
+        slots: usize,
+        up: UpAxis,
+        tracks: Option<&[Vec<Placement>]>,
+    ) -> Self {
         let dims = model.dims;
         let p = model.prototype_count;
         let walks: Vec<Vec<f64>> = (0..p)
@@ -541,12 +591,30 @@ impl Cycles {
             .into_iter()
             .map(|slot| slot.into_iter().map(|c| standardised(c, &spread)).collect())
             .collect();
+        // The tracks' walks must be the points' walks frame for frame.
+        let travel = tracks
+            .and_then(|t| TravelModel::of(model, slots, t, points_with_the_root(&walks, dims, up)))
+            .filter(|t| {
+                t.walks
+                    .iter()
+                    .zip(&walks)
+                    .all(|(track, walk)| track.len() * dims == walk.len())
+            });
+        let per_sample =
+            |c: &Vec<f64>, dims: usize| variation(c, dims) / (c.len() / dims).max(1) as f64;
         let curves: Vec<&Vec<f64>> = own.iter().flatten().collect();
-        let variation_per_sample = curves
-            .iter()
-            .map(|c| variation(c, dims) / (c.len() / dims).max(1) as f64)
-            .sum::<f64>()
-            / curves.len().max(1) as f64;
+        let mut variation_per_sample =
+            curves.iter().map(|c| per_sample(c, dims)).sum::<f64>() / curves.len().max(1) as f64;
+        if let Some(t) = &travel {
+            let scaled: Vec<Vec<f64>> = t
+                .cycles
+                .iter()
+                .flatten()
+                .map(|c| t.scaled_values(c.clone()))
+                .collect();
+            variation_per_sample +=
+                scaled.iter().map(|c| per_sample(c, 1)).sum::<f64>() / scaled.len().max(1) as f64;
+        }
         Self {
             spread,
             own,
@@ -554,6 +622,7 @@ impl Cycles {
             floor,
             shifts,
             variation_per_sample,
+            travel,
         }
     }
 
@@ -579,14 +648,14 @@ impl Cycles {
 
     /// For a clip (`frames × dims`, the model's units), per prototype the least energy (as
     /// [`Self::energies`]) to a stretch of its walk as long as the clip (all of it when the clip
-    /// is longer), and that stretch.
+    /// is longer), that stretch, and its first frame and length in the walk.
     fn nearest_stretches(
         &self,
         clip: &[f64],
         dims: usize,
         cycle_frames: usize,
         params: &CorrespondenceParams,
-    ) -> Result<(Vec<f64>, Vec<Vec<f64>>), EstimateError> {
+    ) -> Result<NearestStretches, EstimateError> {
         let frames = clip.len() / dims;
         let k = frames.clamp(8, 64);
         let target = standardised(
@@ -597,6 +666,7 @@ impl Cycles {
         let step = (cycle_frames / 8).max(1);
         let mut energies = Vec::with_capacity(self.walks.len());
         let mut stretches = Vec::with_capacity(self.walks.len());
+        let mut ranges = Vec::with_capacity(self.walks.len());
         for walk in &self.walks {
             let total = walk.len() / dims;
             // A clip longer than the walk is compared with all of it.
@@ -620,21 +690,28 @@ impl Cycles {
                 walk[best.1 * dims..(best.1 + length) * dims].to_vec(),
             ));
             energies.push(best.0);
+            ranges.push((best.1, length));
         }
-        Ok((energies, stretches))
+        Ok(NearestStretches {
+            energies,
+            stretches,
+            ranges,
+        })
     }
 }
 
 /// Analyses `performance` cycle by cycle against `model`, built from the prototypes `plan`
 /// cut into cycles (lead-in, M slots, lead-out) with `params`. `as_recorded` finds the
 /// performance's cycles; `in_model_frame` (the same frames, in the frame the model's
-/// prototypes were brought to) is fitted.
+/// prototypes were brought to) is fitted, with the roots' `travel` where the bodies were aligned
+/// frame by frame (and the travel is then not in their points).
 pub fn analyse_cycles(
     model: &HierarchicalModel,
     params: &HierarchyParams,
     plan: &CyclePlan,
     as_recorded: &Motion,
     in_model_frame: &Motion,
+    travel: Option<Travel<'_>>,
     options: &EstimateParams,
 ) -> Result<CycleAnalysis, EstimateError> {
     for value in [options.time_weight, options.displacement_weight] {
@@ -670,7 +747,18 @@ pub fn analyse_cycles(
     let n = local.frame_count();
     let back = |f: usize| ((f as f64 / ratio).round() as usize).min(as_recorded.frame_count() - 1);
     let up = in_model_frame.up_axis;
-    let cycles = Cycles::of(model, slots, up);
+    let cycles = Cycles::of(model, slots, up, travel.map(|t| t.prototypes));
+    // The performance's track at the model's rate, when the prototypes' travel is compared.
+    let own_track = match (&cycles.travel, travel) {
+        (Some(_), Some(t)) if t.performance.len() == as_recorded.frame_count() => {
+            Some(travel::at_rate(t.performance, ratio, n))
+        }
+        _ => None,
+    };
+    let own_travel = |s: usize, e: usize| -> Option<Vec<f64>> {
+        let t = cycles.travel.as_ref()?;
+        Some(t.scaled(own_track.as_ref()?.get(s..=e)?))
+    };
     let p = model.prototype_count;
     let mut fits = Vec::new();
     let whole = match gait_cycles(&recorded) {
@@ -689,6 +777,7 @@ pub fn analyse_cycles(
                 let duration_s = (e - s) as f64 / model.fps;
                 let (weights, residual) = fitting.fit(
                     segment,
+                    own_travel(s, e).as_deref(),
                     duration_s,
                     &cycles.spread,
                     cycles.variation_per_sample,
@@ -721,11 +810,24 @@ pub fn analyse_cycles(
                 .map(|l| model.primitives[l].aligned.frames[0].len() / dims)
                 .sum::<usize>()
                 / slots;
-            let (energies, stretches) =
-                cycles.nearest_stretches(&positions, dims, mean_cycle, &params.correspondence)?;
+            let NearestStretches {
+                energies,
+                stretches,
+                ranges,
+            } = cycles.nearest_stretches(&positions, dims, mean_cycle, &params.correspondence)?;
             let duration_s = (n - 1) as f64 / model.fps;
+            let stretch_travel: Option<Vec<Vec<f64>>> = cycles.travel.as_ref().and_then(|t| {
+                t.walks
+                    .iter()
+                    .zip(&ranges)
+                    .map(|(walk, &(first, length))| {
+                        Some(t.scaled(walk.get(first..first + length)?))
+                    })
+                    .collect()
+            });
             let fitting = Fitting::stretches(
                 &stretches,
+                stretch_travel.as_deref(),
                 dims,
                 duration_s,
                 &cycles.spread,
@@ -734,6 +836,7 @@ pub fn analyse_cycles(
             let clip = on_the_spot(cycles.floor.as_ref(), positions.clone());
             let (weights, residual) = fitting.fit(
                 &clip,
+                own_travel(0, n - 1).as_deref(),
                 duration_s,
                 &cycles.spread,
                 cycles.variation_per_sample,
@@ -770,6 +873,7 @@ pub fn analyse_cycles(
         residual,
         energies,
         whole,
+        travel: own_track.is_some(),
     })
 }
 

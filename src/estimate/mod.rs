@@ -31,8 +31,10 @@
 //! analysed cycle by cycle instead ([`analyse_cycles`]).
 
 mod cycles;
+mod travel;
 
 pub use cycles::{analyse_cycles, CycleAnalysis, CycleFit};
+pub use travel::Travel;
 
 use serde::Serialize;
 
