@@ -76,7 +76,7 @@ pub struct CycleAnalysis {
     pub energies: Vec<f64>,
     /// Why the performance was taken as one clip (no two whole cycles).
     pub whole: Option<String>,
-    /// The roots' travel was compared beside the points ([`super::travel`]).
+    /// The roots' travel was compared beside the points ([`super::Travel`]).
     pub travel: bool,
 }
 
@@ -747,12 +747,12 @@ pub fn analyse_cycles(
     let n = local.frame_count();
     let back = |f: usize| ((f as f64 / ratio).round() as usize).min(as_recorded.frame_count() - 1);
     let up = in_model_frame.up_axis;
+    // The roots' travel is compared where the performance's track covers its frames and the
+    // prototypes' their cycles (and then the residual's scale takes it in).
+    let travel = travel.filter(|t| t.performance.len() == as_recorded.frame_count());
     let cycles = Cycles::of(model, slots, up, travel.map(|t| t.prototypes));
-    // The performance's track at the model's rate, when the prototypes' travel is compared.
     let own_track = match (&cycles.travel, travel) {
-        (Some(_), Some(t)) if t.performance.len() == as_recorded.frame_count() => {
-            Some(travel::at_rate(t.performance, ratio, n))
-        }
+        (Some(_), Some(t)) => Some(travel::at_rate(t.performance, ratio, n)),
         _ => None,
     };
     let own_travel = |s: usize, e: usize| -> Option<Vec<f64>> {

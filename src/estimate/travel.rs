@@ -59,6 +59,9 @@ pub(super) fn along_path(track: &[Placement]) -> Vec<f64> {
     gone
 }
 
+/// The least spread of the prototypes' travel over their cycles.
+const MIN_SPREAD_M: f64 = 1e-3;
+
 /// The prototypes' roots' travel as the fit compares it.
 pub(super) struct TravelModel {
     /// Per prototype, its track over its walk's frames: its distinct whole cycles one after
@@ -114,15 +117,18 @@ impl TravelModel {
                     .collect()
             })
             .collect();
-        // Each cycle's travel has mean 0, so the spread is the root of the mean square.
+        // Each cycle's travel has mean 0, so the spread is the root of the mean square (at
+        // least a millimetre, so that prototypes that hardly go anywhere do not blow a
+        // performance's jitter up).
         let values: Vec<f64> = cycles.iter().flatten().flatten().copied().collect();
-        let spread =
-            (values.iter().map(|v| v * v).sum::<f64>() / values.len().max(1) as f64).sqrt();
+        let spread = (values.iter().map(|v| v * v).sum::<f64>() / values.len().max(1) as f64)
+            .sqrt()
+            .max(MIN_SPREAD_M);
         let weight = (body_points.max(1) as f64).sqrt();
         Some(Self {
             walks,
             cycles,
-            scale: (spread / weight).max(1e-12),
+            scale: spread / weight,
         })
     }
 
