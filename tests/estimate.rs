@@ -359,8 +359,9 @@ fn print_confusion(title: &str, found: &[usize]) {
 /// takes, which travel other ways), as queries. The prototype nearest in eq. 6's energy is the
 /// own style for 13 of 15 second takes (the most-weighted prototype for 10, the nearest
 /// neighbour on summary statistics for 11), and for 11 and 12 of 15 walks to the left and right
-/// (nearest neighbour 5 and 6). Dashes, bows and slashes are explained worse than every walk
-/// (residuals); a run of 0.8 s is not (it is no whole cycle, and runs are gaits too).
+/// (nearest neighbour 5 and 6). Dashes, slashes and 13 of 15 bows are explained worse than
+/// every walk (residuals, with the roots' travel compared; 10 bows without it); 8 of 15 runs
+/// are (runs are gaits too, most of them jogs with a walk's stride).
 #[test]
 fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     use hstmm::cycles::{CycleChoice, Cycled};
