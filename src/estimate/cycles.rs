@@ -36,7 +36,7 @@
 
 use serde::Serialize;
 
-use super::travel::{self, points_with_the_root, Travel, TravelModel};
+use super::travel::{self, Travel, TravelModel};
 use super::{fit, EstimateError, EstimateParams, Normal};
 use crate::align::{ground, height, with_ground, Placement};
 use crate::correspondence::{
@@ -159,14 +159,7 @@ impl Floor {
                 })
                 .collect();
             let furthest = travel.iter().copied().fold(0.0, f64::max);
-            let (lowest, highest) = walk
-                .chunks_exact(3)
-                .map(|p| height(up, [p[0], p[1], p[2]]))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
-                    (lo.min(h), hi.max(h))
-                });
-            let height = (highest - lowest).max(0.0);
-            if furthest < TRAVEL_OF_HEIGHT * height {
+            if furthest < TRAVEL_OF_HEIGHT * height_span_m([walk.as_slice()], up) {
                 continue;
             }
             for (b, t) in body.iter_mut().zip(&travel) {
@@ -218,6 +211,37 @@ impl Floor {
         let shift = self.shift(&curve);
         self.moved(curve, shift)
     }
+}
+
+/// From the lowest to the highest of the points of `curves` (3-D points, `x, y, z` each), m.
+fn height_span_m<'a>(curves: impl IntoIterator<Item = &'a [f64]>, up: UpAxis) -> f64 {
+    let (lowest, highest) = curves
+        .into_iter()
+        .flat_map(|c| c.chunks_exact(3))
+        .map(|p| height(up, [p[0], p[1], p[2]]))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+            (lo.min(h), hi.max(h))
+        });
+    (highest - lowest).max(0.0)
+}
+
+/// Of walks in the root's frame frame by frame (3-D points), how many points go with the root:
+/// along the floor they stay within the figure's height of it in every frame (a BVH root left
+/// at the world origin goes metres away as the body walks off).
+fn points_with_the_root(walks: &[Vec<f64>], dims: usize, up: UpAxis) -> usize {
+    if dims == 0 || dims % 3 != 0 {
+        return 1;
+    }
+    let points = dims / 3;
+    let figure_m = height_span_m(walks.iter().map(Vec::as_slice), up);
+    let mut with = vec![true; points];
+    for row in walks.iter().flat_map(|w| w.chunks_exact(dims)) {
+        for (w, p) in with.iter_mut().zip(row.chunks_exact(3)) {
+            let g = ground(up, [p[0], p[1], p[2]]);
+            *w &= g[0].hypot(g[1]) <= figure_m;
+        }
+    }
+    with.iter().filter(|w| **w).count().max(1)
 }
 
 /// [`Floor::on_the_spot`], or `curve` as it is where it holds no points of three coordinates.
@@ -549,17 +573,26 @@ impl Cycles {
     ) -> Self {
         let dims = model.dims;
         let p = model.prototype_count;
-        let walks: Vec<Vec<f64>> = (0..p)
+        // Per prototype, the slots of its distinct cycles (a cycle repeated over slots once).
+        let walk_slots: Vec<Vec<usize>> = (0..p)
             .map(|q| {
-                let mut walk: Vec<f64> = Vec::new();
-                let mut last_cut = None;
+                let mut kept: Vec<usize> = Vec::new();
                 for l in 1..=slots {
-                    let prim = &model.primitives[l];
-                    if last_cut == Some(prim.cuts[q]) {
-                        continue;
+                    let cut = model.primitives[l].cuts[q];
+                    if kept.last().map(|&k| model.primitives[k].cuts[q]) != Some(cut) {
+                        kept.push(l);
                     }
-                    last_cut = Some(prim.cuts[q]);
-                    let n = prim.aligned.frames[q].len() / dims;
+                }
+                kept
+            })
+            .collect();
+        let walks: Vec<Vec<f64>> = walk_slots
+            .iter()
+            .enumerate()
+            .map(|(q, kept)| {
+                let mut walk: Vec<f64> = Vec::new();
+                for &l in kept {
+                    let n = model.primitives[l].aligned.frames[q].len() / dims;
                     let c = prototype_curve(model, l, q, &even(n));
                     let skip = usize::from(!walk.is_empty());
                     walk.extend_from_slice(&c[skip * dims..]);
@@ -593,7 +626,10 @@ impl Cycles {
             .collect();
         // The tracks' walks must be the points' walks frame for frame.
         let travel = tracks
-            .and_then(|t| TravelModel::of(model, slots, t, points_with_the_root(&walks, dims, up)))
+            .and_then(|t| {
+                let body_points = points_with_the_root(&walks, dims, up);
+                TravelModel::of(model, slots, &walk_slots, t, body_points)
+            })
             .filter(|t| {
                 t.walks
                     .iter()
@@ -918,6 +954,21 @@ mod tests {
         // Curves of other than three coordinates a point are not moved.
         assert!(Floor::of(&[vec![0.0; 20]], 4, UpAxis::Y).is_none());
         assert_eq!(on_the_spot(None, vec![1.0, 2.0]), vec![1.0, 2.0]);
+    }
+
+    #[test]
+    fn a_point_left_at_the_origin_does_not_go_with_the_root() {
+        // Y up, two points a frame in the root's frame: a hip beside the root, and a point left
+        // at the world origin, 0.4 m behind the root a frame.
+        let walk: Vec<f64> = (0..10)
+            .flat_map(|f| [0.1, 1.0, 0.0, 0.0, 0.0, -0.4 * f as f64])
+            .collect();
+        assert_eq!(points_with_the_root(&[walk], 6, UpAxis::Y), 1);
+        // Both stay beside it.
+        let still: Vec<f64> = (0..10)
+            .flat_map(|_| [0.1, 1.0, 0.0, 0.0, 0.0, 0.2])
+            .collect();
+        assert_eq!(points_with_the_root(&[still], 6, UpAxis::Y), 2);
     }
 
     #[test]

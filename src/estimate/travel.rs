@@ -5,9 +5,8 @@
 //! cycle, frame by frame. A bow performed on the spot or a run of a longer stride is then not
 //! explained by walks as well as a walk is.
 
-use crate::align::{ground, height, track_at, Placement};
+use crate::align::{track_at, Placement};
 use crate::hierarchy::HierarchicalModel;
-use crate::motion::UpAxis;
 
 /// What the root did, for analysis with bodies aligned frame by frame.
 #[derive(Debug, Clone, Copy)]
@@ -77,31 +76,28 @@ pub(super) struct TravelModel {
 }
 
 impl TravelModel {
-    /// Of the prototypes' `tracks` (the frames the model was built from), `None` when a cycle
-    /// reaches past a track.
+    /// Of the prototypes' `tracks` (the frames the model was built from), their walks laid out
+    /// as `walk_slots` (per prototype, the slots of its distinct cycles in order); `None` when a
+    /// cycle reaches past a track.
     pub(super) fn of(
         model: &HierarchicalModel,
         slots: usize,
+        walk_slots: &[Vec<usize>],
         tracks: &[Vec<Placement>],
         body_points: usize,
     ) -> Option<Self> {
         let p = model.prototype_count;
-        if tracks.len() != p {
+        if tracks.len() != p || walk_slots.len() != p {
             return None;
         }
         let mut walks = Vec::with_capacity(p);
-        for (q, track) in tracks.iter().enumerate() {
+        for (q, (track, walk_slots)) in tracks.iter().zip(walk_slots).enumerate() {
             let mut walk: Vec<Placement> = Vec::new();
-            let mut last_cut = None;
-            for l in 1..=slots {
+            for &l in walk_slots {
                 let (s, e) = model.primitives[l].cuts[q];
                 if e >= track.len() || s > e {
                     return None;
                 }
-                if last_cut == Some((s, e)) {
-                    continue;
-                }
-                last_cut = Some((s, e));
                 let skip = usize::from(!walk.is_empty());
                 walk.extend_from_slice(&track[s + skip.min(e - s)..=e]);
             }
@@ -112,11 +108,11 @@ impl TravelModel {
                 (0..p)
                     .map(|q| {
                         let (s, e) = model.primitives[l].cuts[q];
-                        along_path(&tracks[q][s..=e])
+                        Some(along_path(tracks[q].get(s..=e)?))
                     })
-                    .collect()
+                    .collect::<Option<Vec<_>>>()
             })
-            .collect();
+            .collect::<Option<Vec<_>>>()?;
         // Each cycle's travel has mean 0, so the spread is the root of the mean square (at
         // least a millimetre, so that prototypes that hardly go anywhere do not blow a
         // performance's jitter up).
@@ -143,32 +139,6 @@ impl TravelModel {
         travel.iter_mut().for_each(|v| *v /= self.scale);
         travel
     }
-}
-
-/// Of walks in the root's frame frame by frame (3-D points), how many points go with the root:
-/// along the floor they stay within the figure's height of it in every frame (a BVH root left
-/// at the world origin goes metres away as the body walks off).
-pub(super) fn points_with_the_root(walks: &[Vec<f64>], dims: usize, up: UpAxis) -> usize {
-    if dims == 0 || dims % 3 != 0 {
-        return 1;
-    }
-    let points = dims / 3;
-    let (lowest, highest) = walks
-        .iter()
-        .flat_map(|w| w.chunks_exact(3))
-        .map(|p| height(up, [p[0], p[1], p[2]]))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
-            (lo.min(h), hi.max(h))
-        });
-    let figure_m = (highest - lowest).max(0.0);
-    let mut with = vec![true; points];
-    for row in walks.iter().flat_map(|w| w.chunks_exact(dims)) {
-        for (w, p) in with.iter_mut().zip(row.chunks_exact(3)) {
-            let g = ground(up, [p[0], p[1], p[2]]);
-            *w &= g[0].hypot(g[1]) <= figure_m;
-        }
-    }
-    with.iter().filter(|w| **w).count().max(1)
 }
 
 #[cfg(test)]
@@ -200,21 +170,6 @@ mod tests {
         // Standing still: nothing.
         let still = along([0.0, 0.0], 0.3);
         assert!(along_path(&still).iter().all(|g| g.abs() < 1e-15));
-    }
-
-    #[test]
-    fn a_point_left_at_the_origin_does_not_go_with_the_root() {
-        // Y up, two points a frame in the root's frame: a hip beside the root, and a point left
-        // at the world origin, 0.4 m behind the root a frame.
-        let walk: Vec<f64> = (0..10)
-            .flat_map(|f| [0.1, 1.0, 0.0, 0.0, 0.0, -0.4 * f as f64])
-            .collect();
-        assert_eq!(points_with_the_root(&[walk], 6, UpAxis::Y), 1);
-        // Both stay beside it.
-        let still: Vec<f64> = (0..10)
-            .flat_map(|_| [0.1, 1.0, 0.0, 0.0, 0.0, 0.2])
-            .collect();
-        assert_eq!(points_with_the_root(&[still], 6, UpAxis::Y), 2);
     }
 
     #[test]
