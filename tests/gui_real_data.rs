@@ -197,7 +197,17 @@ fn walks_of_other_step_counts_are_cut_into_cycles_on_a_stage() {
         "{}",
         analysis.how
     );
-    assert!(analysis.outcome.as_ref().unwrap().primitives.len() >= 3);
+    let e = analysis.outcome.as_ref().unwrap();
+    assert!(e.primitives.len() >= 3);
+    // Two prototypes span little: this take lies further from their best blend than they
+    // lie from their mean (residual 2.03 when measured), and the panel says so rather than
+    // "explained 0 %".
+    assert!(e.residual >= 1.0, "residual {}", e.residual);
+    h.get_by_label_contains("outside every blend");
+    assert!(h.query_by_label_contains("explained").is_none());
+    // The prototypes' sequence of cycles is no movement a recording repeats: no search for
+    // occurrences of it (which would find none).
+    h.get_by_label_contains("Occurrences: not searched (prototypes in cycles)");
     assert!(
         h.state().diagnostics.errors.is_empty(),
         "{:?}",

@@ -96,17 +96,35 @@ impl Analysis {
             }
             Ok(e) => {
                 if let Some(best) = analysis.nearest.or_else(|| most_weighted(&e.weights)) {
-                    ui.label(format!(
-                        "most like {}; explained {:.0} % (residual {:.3}); {}",
-                        names.get(best).map_or("?", |n| n.0.as_str()),
-                        100.0 * e.explained,
-                        e.residual,
-                        analysis.how
-                    ))
-                    .on_hover_text(
-                        "Residual: the part of the performance's variation (eq. 6 energy of \
-                         its fields, over its own spatial variation) that no weights explain",
-                    );
+                    let name = names.get(best).map_or("?", |n| n.0.as_str());
+                    // A residual of 1 or more is not "explained 0 %": the performance lies
+                    // outside what any blend of the prototypes reaches, which is worth saying.
+                    let fit = if e.residual < 1.0 {
+                        format!(
+                            "explained {:.0} % (residual {:.3})",
+                            100.0 * e.explained,
+                            e.residual
+                        )
+                    } else if analysis.nearest.is_some() {
+                        // Cycle by cycle: over the prototypes' cycles' variation.
+                        format!(
+                            "outside every blend (residual {:.3}: further from the best one \
+                             than the prototypes' cycles are from their mean)",
+                            e.residual
+                        )
+                    } else {
+                        format!(
+                            "outside every blend (residual {:.3}: the best one leaves more \
+                             than the performance's own variation)",
+                            e.residual
+                        )
+                    };
+                    ui.label(format!("most like {name}; {fit}; {}", analysis.how))
+                        .on_hover_text(
+                            "Residual: the energy no weights explain, over the prototypes' own \
+                             variation (of their cycles about their mean for walks and runs; \
+                             the performance's own spatial variation, eq. 6, otherwise)",
+                        );
                 }
                 weight_bars(ui, &e.weights, &names);
                 // The actions before the per-primitive rows, which may be many.

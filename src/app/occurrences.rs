@@ -30,6 +30,8 @@ pub struct Occurrences {
     pub found: Outcome,
     /// The one that is the performance analysed (`None`: the whole recording).
     pub chosen: Option<usize>,
+    /// Not searched: the prototypes are cut into gait cycles.
+    cyclic: bool,
     job: Option<Job<Outcome, ()>>,
 }
 
@@ -44,11 +46,24 @@ impl Occurrences {
         };
         let params = p.segmentation;
         let whole = recording.clone();
-        let (found, job) = if motions.is_empty() || p.primitive_names.len() < 2 {
+        // Prototypes cut into gait cycles hold as many cycles as they were walked: their
+        // sequence (lead-in, cycles, lead-out) is no movement a recording repeats, and a
+        // walk of any number of steps is analysed cycle by cycle instead.
+        let too_few = motions.is_empty() || p.primitive_names.len() < 2;
+        let cyclic = !too_few
+            && app
+                .session
+                .morph
+                .model
+                .as_ref()
+                .is_some_and(|(_, built)| built.plan.is_some());
+        let (found, job) = if too_few {
             (
                 Err("a model of two or more primitives is needed".into()),
                 None,
             )
+        } else if cyclic {
+            (Err("not searched (prototypes in cycles)".into()), None)
         } else {
             let job = Job::spawn((), 1, move |progress| {
                 let found = find(&motions, &cuts, &points, &whole, &params);
@@ -62,6 +77,7 @@ impl Occurrences {
             path,
             found,
             chosen: None,
+            cyclic,
             job,
         }
     }
@@ -91,7 +107,14 @@ impl Occurrences {
                         ui.ctx()
                             .request_repaint_after(std::time::Duration::from_millis(100));
                     }
-                    ui.label(format!("Occurrences: {message}"));
+                    let label = ui.label(format!("Occurrences: {message}"));
+                    if self.cyclic {
+                        label.on_hover_text(
+                            "Prototypes cut into gait cycles are no sequence a recording \
+                             repeats: the whole recording is analysed cycle by cycle, however \
+                             many steps it takes",
+                        );
+                    }
                 });
                 return None;
             }
