@@ -1349,6 +1349,7 @@ fn estimate_analyses_walks_cycle_by_cycle() {
     assert_eq!(p["cycles"]["nearest"], 1);
     // Walks are aligned frame by frame: the roots' travel is compared beside the points.
     assert_eq!(p["cycles"]["travel"], true);
+    assert_eq!(p["cycles"]["support"], true, "walks have feet");
     let cycles = p["cycles"]["cycles"].as_array().unwrap();
     assert!(cycles.len() >= 4, "{cycles:?}");
     for c in cycles {

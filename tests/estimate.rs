@@ -357,11 +357,12 @@ fn print_confusion(title: &str, found: &[usize]) {
 /// styles, first takes the prototypes (whole, cut into cycles as the CLI and the editor cut
 /// them), then second takes of the same walk, and walks to the left and to the right (other
 /// takes, which travel other ways), as queries. The prototype nearest in eq. 6's energy is the
-/// own style for 13 of 15 second takes (the most-weighted prototype for 10, the nearest
-/// neighbour on summary statistics for 11), and for 11 and 12 of 15 walks to the left and right
+/// own style for 13 of 15 second takes (the most-weighted prototype for 11, the nearest
+/// neighbour on summary statistics for 11), and for 12 and 11 of 15 walks to the left and right
 /// (nearest neighbour 5 and 6). Dashes, slashes and 13 of 15 bows are explained worse than
-/// every walk (residuals, with the roots' travel compared; 10 bows without it); 8 of 15 runs
-/// are (runs are gaits too, most of them jogs with a walk's stride).
+/// every walk (residuals, with the roots' travel and the feet's support compared; 10 bows
+/// without the travel); so are 14 of 15 runs (8 before the feet's support was compared: runs
+/// are gaits too, most of them jogs with a walk's stride, told apart by their flight).
 #[test]
 fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     use hstmm::cycles::{CycleChoice, Cycled};
@@ -395,8 +396,12 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
             hstmm::estimate::Travel::of(prepared.alignment.prototype_tracks(), track.as_deref())
                 .filter(|_| with_travel);
         assert_eq!(travel.is_some(), with_travel, "walks have tracks");
-        hstmm::estimate::analyse_cycles(&model, &params, &plan, m, &local, travel, &options)
-            .unwrap()
+        let a =
+            hstmm::estimate::analyse_cycles(&model, &params, &plan, m, &local, travel, &options)
+                .unwrap();
+        // The feet are placed in the world by the tracks the travel comes with.
+        assert_eq!(a.support, with_travel, "walks have feet");
+        a
     };
     let analyse = |m: &Motion| analyse_with(m, true);
     let neighbours = Neighbours::new(&prototypes);
@@ -420,7 +425,7 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
             by_weights.push(most_weighted(&a.weights).unwrap());
             by_neighbour.push(neighbours.nearest(&m));
             if queries == "walk" {
-                walk_residuals.push(a.residual);
+                walk_residuals.push((style, a.residual));
             } else {
                 side_residuals.push(a.residual);
                 // Walks to the left and right are explained no worse than 4.69 (the sad walk to
@@ -454,8 +459,13 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
         assert!(e >= nearest_goal, "{name}: {e} of 15 by energy");
         assert!(w >= weights_goal, "{name}: {w} of 15 by weights");
     }
-    let worst_walk = walk_residuals.iter().copied().fold(0.0, f64::max);
+    let worst_walk = walk_residuals.iter().map(|w| w.1).fold(0.0, f64::max);
     eprintln!("largest residual of a second take {worst_walk:.3}");
+    let listed: Vec<String> = walk_residuals
+        .iter()
+        .map(|(s, r)| format!("{s} {r:.2}"))
+        .collect();
+    eprintln!("second takes' residuals: {}", listed.join(", "));
     eprintln!(
         "walks to the left and right: residuals {:.2}-{:.2}",
         side_residuals.iter().copied().fold(f64::INFINITY, f64::min),
@@ -520,8 +530,8 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     );
     assert!(bows_without.abs_diff(10) <= 1, "{bows_without} bows");
     assert!(above("bow").0 > bows_without);
-    // docs/walks.md: 15 of 15 dashes, 13 of 15 bows, 8 of 15 runs, the 1 slash.
-    for (action, claimed) in [("run", 8), ("dash", 15), ("bow", 13), ("slash", 1)] {
+    // docs/walks.md: 15 of 15 dashes, 13 of 15 bows, 14 of 15 runs, the 1 slash.
+    for (action, claimed) in [("run", 14), ("dash", 15), ("bow", 13), ("slash", 1)] {
         let (a, n) = above(action);
         assert!(
             a.abs_diff(claimed) <= 1,

@@ -385,12 +385,17 @@ fn cycle_outcome(
         })
         .collect();
     let how = format!(
-        "{} cycles; nearest in eq. 6 energy: {} (the label), most weighted: {}{}{}",
+        "{} cycles; nearest in eq. 6 energy: {} (the label), most weighted: {}{}{}{}",
         a.cycles.len(),
         name(a.nearest()),
         name(most_weighted(&a.weights)),
         if a.travel {
             "; the root's travel compared"
+        } else {
+            ""
+        },
+        if a.support {
+            "; the feet's support compared"
         } else {
             ""
         },

@@ -107,6 +107,8 @@ struct CyclesOutput {
     /// The roots' travel along the floor was compared beside the points (bodies aligned frame
     /// by frame).
     travel: bool,
+    /// The feet's support was compared too: the share of each cycle with no foot on the floor.
+    support: bool,
     cycles: Vec<CycleOutput>,
 }
 
@@ -334,6 +336,7 @@ fn analyse_by_cycles(
             energies: a.energies.clone(),
             whole: a.whole.clone(),
             travel: a.travel,
+            support: a.support,
             cycles,
         }),
     })

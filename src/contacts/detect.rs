@@ -40,6 +40,55 @@ pub fn detect(m: &Motion, feet: &[usize]) -> (Vec<Vec<bool>>, f64) {
     detect_with(&samples, feet, 1.0)
 }
 
+/// Per frame of `positions` (`frames × dims`, 3-D points in metres, `up` up, at `fps`), whether
+/// none of the points `feet` touches the floor (the module's rule, the figure's height taken
+/// from the points as [`crate::align::figure_height`] takes it): a run's flight, which a walk
+/// has not. `None` in a frame where no foot point is known (missing or not finite).
+pub fn airborne(
+    positions: &[f64],
+    dims: usize,
+    fps: f64,
+    up: UpAxis,
+    feet: &[usize],
+) -> Vec<Option<bool>> {
+    let frames = positions.len().checked_div(dims).unwrap_or(0);
+    let points = dims / 3;
+    let at = |f: usize, p: usize| -> Option<[f64; 3]> {
+        let i = f * dims + 3 * p;
+        let x = positions.get(i..i + 3)?;
+        x.iter().all(|v| v.is_finite()).then(|| [x[0], x[1], x[2]])
+    };
+    let step = (frames / 50).max(1);
+    let mut spans: Vec<f64> = (0..frames)
+        .step_by(step)
+        .filter_map(|f| {
+            let hs: Vec<f64> = (0..points)
+                .filter_map(|p| at(f, p).map(|x| crate::align::height(up, x)))
+                .collect();
+            let lo = hs.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = hs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            (hi > lo).then_some(hi - lo)
+        })
+        .collect();
+    spans.sort_by(f64::total_cmp);
+    let samples = Samples {
+        frames,
+        fps,
+        up,
+        size_m: spans.get(spans.len() / 2).copied().unwrap_or(1.0),
+        position: &at,
+    };
+    let feet: Vec<usize> = feet.iter().copied().filter(|&p| p < points).collect();
+    let (on, _) = detect_with(&samples, &feet, 1.0);
+    (0..frames)
+        .map(|f| {
+            feet.iter()
+                .any(|&p| at(f, p).is_some())
+                .then(|| !on.iter().any(|foot| foot[f]))
+        })
+        .collect()
+}
+
 /// The samples contacts are found in: a motion's, or a result's positions as they are made.
 pub(super) struct Samples<'a> {
     pub frames: usize,
@@ -184,6 +233,64 @@ mod tests {
         let jittered = contacts_of(120.0, 0.003);
         assert_eq!(jittered.len(), 1, "{jittered:?}");
         assert!((jittered[0].1 - jittered[0].0) >= 0.4, "{jittered:?}");
+    }
+
+    /// A figure of a head and two feet (Y up, 1.7 m tall, 30 fps) moving 1.5 m/s: each foot
+    /// stands still on the floor while the body passes over it and swings 0.1 m up and at
+    /// twice the speed between. `stance` is the share of each step a foot stands: over a half
+    /// the stances overlap (a walk), under a half there are flights (a run).
+    fn gait(stance: f64, frames: usize) -> Vec<f64> {
+        let (fps, speed, period_s) = (30.0, 1.5, 1.0);
+        let foot = |t: f64, phase: f64| -> [f64; 3] {
+            // Where the foot is along its cycle: standing, then swinging ahead.
+            let cycles = t / period_s + phase;
+            let (whole, u) = (cycles.floor(), cycles.fract());
+            let step = speed * period_s;
+            if u < stance {
+                [whole * step, 0.0, 0.0]
+            } else {
+                let swing = (u - stance) / (1.0 - stance);
+                let lift = 0.1 * (std::f64::consts::PI * swing).sin();
+                [whole * step + swing * step, lift, 0.0]
+            }
+        };
+        (0..frames)
+            .flat_map(|f| {
+                let t = f as f64 / fps;
+                let (l, r) = (foot(t, 0.0), foot(t, 0.5));
+                [[speed * t, 1.7, 0.0], l, r]
+            })
+            .flatten()
+            .collect()
+    }
+
+    #[test]
+    fn a_run_is_airborne_between_its_steps_and_a_walk_never() {
+        let frames = 90;
+        let walk = airborne(&gait(0.6, frames), 9, 30.0, UpAxis::Y, &[1, 2]);
+        assert_eq!(walk.len(), frames);
+        assert!(walk.iter().all(|a| *a == Some(false)), "{walk:?}");
+        let run = airborne(&gait(0.3, frames), 9, 30.0, UpAxis::Y, &[1, 2]);
+        let share = run.iter().filter(|a| **a == Some(true)).count() as f64 / frames as f64;
+        // Each foot stands 30 % of its cycle, so 40 % of the frames have neither down.
+        assert!((share - 0.4).abs() < 0.1, "{share}: {run:?}");
+        // No frames, none; a foot index beyond the points is ignored.
+        assert!(airborne(&[], 9, 30.0, UpAxis::Y, &[1]).is_empty());
+        let beyond = airborne(&gait(0.6, 10), 9, 30.0, UpAxis::Y, &[1, 2, 7]);
+        assert!(beyond.iter().all(|a| *a == Some(false)));
+        // Frames where neither foot is known are not taken for flights.
+        let mut gaps = gait(0.6, 30);
+        for f in 10..15 {
+            for c in 3..9 {
+                gaps[f * 9 + c] = f64::NAN;
+            }
+        }
+        let with_gaps = airborne(&gaps, 9, 30.0, UpAxis::Y, &[1, 2]);
+        assert!(
+            with_gaps[10..15].iter().all(Option::is_none),
+            "{with_gaps:?}"
+        );
+        assert_eq!(with_gaps[20], Some(false));
     }
 
     #[test]

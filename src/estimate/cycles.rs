@@ -21,6 +21,10 @@
 //! origin ([`Floor`]), since a second take's third cycle is not walked where the prototype's
 //! third was.
 //!
+//! Where the bodies were aligned frame by frame, two curves the points do not hold are compared
+//! beside them: how far the root goes along the floor (`estimate::travel`) and the share of the
+//! cycle with no foot on the floor (`estimate::support`, what tells a run from a walk).
+//!
 //! The performance's weights are the cycles' weights summed (their mean); its residual is the
 //! energy the weights leave unexplained per sample over the prototypes' own cycles' variation
 //! per sample (one scale for every performance and for clips of any length, so slow, small
@@ -36,6 +40,7 @@
 
 use serde::Serialize;
 
+use super::support::{self, SupportModel};
 use super::travel::{self, Travel, TravelModel};
 use super::{fit, EstimateError, EstimateParams, Normal};
 use crate::align::{ground, height, with_ground, Placement};
@@ -78,6 +83,9 @@ pub struct CycleAnalysis {
     pub whole: Option<String>,
     /// The roots' travel was compared beside the points ([`super::Travel`]).
     pub travel: bool,
+    /// The feet's support was compared too: the share of each cycle with no foot on the floor
+    /// (with the travel, where the prototypes' feet can be placed in the world).
+    pub support: bool,
 }
 
 impl CycleAnalysis {
@@ -347,6 +355,9 @@ struct Fitting {
     /// Per prototype, its root's travel at the reference's times (one value a sample, scaled
     /// as [`TravelModel::scaled`]); none without a track.
     travel: Option<Vec<Vec<f64>>>,
+    /// Per prototype, its airborne share (scaled as [`SupportModel::scaled`]); none without
+    /// feet.
+    support: Option<Vec<f64>>,
 }
 
 impl Fitting {
@@ -374,6 +385,12 @@ impl Fitting {
                 .map(|(map, own)| t.scaled_values(read_at(own, 1, map)))
                 .collect()
         });
+        let support = cycles.support.as_ref().map(|s| {
+            s.cycles[l - 1]
+                .iter()
+                .map(|&share| s.scaled(share))
+                .collect()
+        });
         Self {
             dims: model.dims,
             reference: a.reference.clone(),
@@ -382,15 +399,18 @@ impl Fitting {
             time_maps,
             durations_s: prim.durations_s.clone(),
             travel,
+            support,
         }
     }
 
     /// Stretches of the prototypes (one each, `frames × dims` with posture, the model's units)
     /// lasting `duration_s`, already in phase: their mean is the reference, their time maps the
-    /// identity. `travel`: their roots' (one value a frame, scaled), when known.
+    /// identity. `travel`: their roots' (one value a frame, scaled), when known; `support`:
+    /// their airborne shares (scaled), when known.
     fn stretches(
         stretches: &[Vec<f64>],
         travel: Option<&[Vec<f64>]>,
+        support: Option<Vec<f64>>,
         dims: usize,
         duration_s: f64,
         spread: &[f64],
@@ -425,12 +445,14 @@ impl Fitting {
             time_maps: vec![even(k); stretches.len()],
             durations_s: vec![duration_s; stretches.len()],
             travel: travel.map(|t| t.iter().map(|c| resample_curve(c, 1, k)).collect()),
+            support,
         }
     }
 
     /// Fits `segment` (`frames × dims` of the performance: the model's points, rate and frame)
     /// lasting `duration_s`, its root travelling `segment_travel` (one value a frame, scaled as the
-    /// prototypes'; compared where both are known): its weights and residual, the energy left
+    /// prototypes'; compared where both are known), its feet off the floor for the share
+    /// `segment_support` (scaled; likewise): its weights and residual, the energy left
     /// per sample over `variation_per_sample` (the prototypes' cycles',
     /// [`Cycles::variation_per_sample`]).
     #[allow(clippy::too_many_arguments)]
@@ -438,6 +460,7 @@ impl Fitting {
         &self,
         segment: &[f64],
         segment_travel: Option<&[f64]>,
+        segment_support: Option<f64>,
         duration_s: f64,
         spread: &[f64],
         variation_per_sample: f64,
@@ -483,9 +506,21 @@ impl Fitting {
             (Some(prototypes), Some(t)) => Some((prototypes, read_at(t, 1, &own.time_map))),
             _ => None,
         };
-        let features = |w: &[f64], travel: Option<&[f64]>, map: &[f64], d: f64| -> Vec<f64> {
+        // The airborne share is one more coordinate of every sample (constant over the cycle).
+        let supports = match (&self.support, segment_support) {
+            (Some(prototypes), Some(own)) => Some((prototypes, own)),
+            _ => None,
+        };
+        let per_sample = (k as f64).sqrt();
+        let features = |w: &[f64],
+                        travel: Option<&[f64]>,
+                        support: Option<f64>,
+                        map: &[f64],
+                        d: f64|
+         -> Vec<f64> {
             let mut f = w.to_vec();
             f.extend_from_slice(travel.unwrap_or_default());
+            f.extend(support.map(|s| s * per_sample));
             f.extend(
                 map.iter()
                     .enumerate()
@@ -497,9 +532,11 @@ impl Fitting {
         let columns: Vec<(usize, Vec<f64>)> = (0..p)
             .map(|q| {
                 let travel = travels.as_ref().map(|(t, _)| t[q].as_slice());
+                let support = supports.map(|(s, _)| s[q]);
                 let column = features(
                     &self.warped[q],
                     travel,
+                    support,
                     &self.time_maps[q],
                     self.durations_s[q],
                 );
@@ -507,7 +544,13 @@ impl Fitting {
             })
             .collect();
         let travel = travels.as_ref().map(|(_, t)| t.as_slice());
-        let target = features(&warped, travel, &own.time_map, duration_s);
+        let target = features(
+            &warped,
+            travel,
+            supports.map(|(_, own)| own),
+            &own.time_map,
+            duration_s,
+        );
         let mut normal = Normal::zero(p, std::iter::once(0..p).collect());
         normal.add_term(&columns, &target);
         let weights = fit(&normal, options.convex).ok_or(EstimateError::Degenerate)?;
@@ -536,6 +579,9 @@ struct Cycles {
     variation_per_sample: f64,
     /// The prototypes' roots' travel, with bodies aligned frame by frame.
     travel: Option<TravelModel>,
+    /// The prototypes' feet's support, where their feet can be placed in the world (with the
+    /// travel).
+    support: Option<SupportModel>,
 }
 
 /// `curve` (`frames × dims` on [0, 1]) at normalised `times`.
@@ -651,6 +697,12 @@ impl Cycles {
             variation_per_sample +=
                 scaled.iter().map(|c| per_sample(c, 1)).sum::<f64>() / scaled.len().max(1) as f64;
         }
+        // The feet are placed in the world by the tracks the travel holds: without it the
+        // bodies' frames may follow the root frame by frame, and their feet's speeds are not
+        // theirs.
+        let support = travel
+            .as_ref()
+            .and_then(|t| SupportModel::of(model, slots, &walk_slots, &walks, Some(&t.walks), up));
         Self {
             spread,
             own,
@@ -659,6 +711,7 @@ impl Cycles {
             shifts,
             variation_per_sample,
             travel,
+            support,
         }
     }
 
@@ -795,6 +848,17 @@ pub fn analyse_cycles(
         let t = cycles.travel.as_ref()?;
         Some(t.scaled(own_track.as_ref()?.get(s..=e)?))
     };
+    // The performance's feet as recorded (the world's frame), at the model's rate.
+    let own_airborne: Option<Vec<Option<bool>>> = cycles.support.as_ref().and_then(|s| {
+        let world = positions_in_order(&recorded, &model.point_names, 0).ok()?;
+        Some(crate::contacts::airborne(
+            &world, dims, model.fps, up, &s.feet,
+        ))
+    });
+    let own_support = |s: usize, e: usize| -> Option<f64> {
+        let model = cycles.support.as_ref()?;
+        Some(model.scaled(support::share(own_airborne.as_ref()?.get(s..=e)?)))
+    };
     let p = model.prototype_count;
     let mut fits = Vec::new();
     let whole = match gait_cycles(&recorded) {
@@ -814,6 +878,7 @@ pub fn analyse_cycles(
                 let (weights, residual) = fitting.fit(
                     segment,
                     own_travel(s, e).as_deref(),
+                    own_support(s, e),
                     duration_s,
                     &cycles.spread,
                     cycles.variation_per_sample,
@@ -861,9 +926,19 @@ pub fn analyse_cycles(
                     })
                     .collect()
             });
+            let stretch_support: Option<Vec<f64>> = cycles.support.as_ref().and_then(|s| {
+                s.walks
+                    .iter()
+                    .zip(&ranges)
+                    .map(|(walk, &(first, length))| {
+                        Some(s.scaled(support::share(walk.get(first..first + length)?)))
+                    })
+                    .collect()
+            });
             let fitting = Fitting::stretches(
                 &stretches,
                 stretch_travel.as_deref(),
+                stretch_support,
                 dims,
                 duration_s,
                 &cycles.spread,
@@ -873,6 +948,7 @@ pub fn analyse_cycles(
             let (weights, residual) = fitting.fit(
                 &clip,
                 own_travel(0, n - 1).as_deref(),
+                own_support(0, n - 1),
                 duration_s,
                 &cycles.spread,
                 cycles.variation_per_sample,
@@ -910,6 +986,7 @@ pub fn analyse_cycles(
         energies,
         whole,
         travel: own_track.is_some(),
+        support: own_airborne.is_some(),
     })
 }
 

@@ -31,6 +31,7 @@
 //! analysed cycle by cycle instead ([`analyse_cycles`]).
 
 mod cycles;
+mod support;
 mod travel;
 
 pub use cycles::{analyse_cycles, CycleAnalysis, CycleFit};
