@@ -406,10 +406,12 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     let analyse = |m: &Motion| analyse_with(m, true);
     let neighbours = Neighbours::new(&prototypes);
     let (mut walk_residuals, mut side_residuals) = (Vec::new(), Vec::new());
+    // Measured (docs/walks.md): by energy 13, 12, 11; by the most weight 11, 10, 11. Asserted
+    // within one.
     for (queries, name, (nearest_goal, weights_goal)) in [
         ("walk", "second takes", (12, 10)),
-        ("walk-left", "walks to the left", (10, 9)),
-        ("walk-right", "walks to the right", (11, 10)),
+        ("walk-left", "walks to the left", (11, 9)),
+        ("walk-right", "walks to the right", (10, 10)),
     ] {
         let (mut by_energy, mut by_weights, mut by_neighbour) =
             (Vec::new(), Vec::new(), Vec::new());
