@@ -312,12 +312,24 @@ pub fn to_reference(reference: &Motion, performance: &Motion) -> Motion {
 /// The figure's height: the median over (up to 50 sampled) frames of its points' vertical
 /// extent (for the travel threshold here and the contact thresholds of `crate::quality`).
 pub fn figure_height(m: &Motion) -> f64 {
-    let step = (m.frame_count() / 50).max(1);
-    let mut hs: Vec<f64> = (0..m.frame_count())
+    figure_height_of(m.frame_count(), m.point_count(), m.up_axis, &|f, p| {
+        m.position(f, p)
+    })
+}
+
+/// [`figure_height`] of `frames` frames of `points` points, each known or not.
+pub(crate) fn figure_height_of(
+    frames: usize,
+    points: usize,
+    up: UpAxis,
+    position: &dyn Fn(usize, usize) -> Option<[f64; 3]>,
+) -> f64 {
+    let step = (frames / 50).max(1);
+    let mut hs: Vec<f64> = (0..frames)
         .step_by(step)
         .filter_map(|f| {
-            let ys: Vec<f64> = (0..m.point_count())
-                .filter_map(|p| m.position(f, p).map(|x| height(m.up_axis, x)))
+            let ys: Vec<f64> = (0..points)
+                .filter_map(|p| position(f, p).map(|x| height(up, x)))
                 .collect();
             let lo = ys.iter().cloned().fold(f64::INFINITY, f64::min);
             let hi = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max);

@@ -58,24 +58,11 @@ pub fn airborne(
         let x = positions.get(i..i + 3)?;
         x.iter().all(|v| v.is_finite()).then(|| [x[0], x[1], x[2]])
     };
-    let step = (frames / 50).max(1);
-    let mut spans: Vec<f64> = (0..frames)
-        .step_by(step)
-        .filter_map(|f| {
-            let hs: Vec<f64> = (0..points)
-                .filter_map(|p| at(f, p).map(|x| crate::align::height(up, x)))
-                .collect();
-            let lo = hs.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = hs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            (hi > lo).then_some(hi - lo)
-        })
-        .collect();
-    spans.sort_by(f64::total_cmp);
     let samples = Samples {
         frames,
         fps,
         up,
-        size_m: spans.get(spans.len() / 2).copied().unwrap_or(1.0),
+        size_m: crate::align::figure_height_of(frames, points, up, &at),
         position: &at,
     };
     let feet: Vec<usize> = feet.iter().copied().filter(|&p| p < points).collect();
