@@ -40,7 +40,7 @@ pub fn detect(m: &Motion, feet: &[usize]) -> (Vec<Vec<bool>>, f64) {
     detect_with(&samples, feet, 1.0)
 }
 
-/// Per frame of `positions` (`frames × dims`, 3-D points in metres, `up` up, at `fps`), whether
+/// Per frame of `positions` (`frames × dims`, 3-D points in any unit, `up` up, at `fps`), whether
 /// none of the points `feet` touches the floor (the module's rule, the figure's height taken
 /// from the points as [`crate::align::figure_height`] takes it): a run's flight, which a walk
 /// has not. `None` in a frame where no foot point is known (missing or not finite).
