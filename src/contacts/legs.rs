@@ -60,7 +60,12 @@ fn is_hip_name(name: &str) -> bool {
 
 /// The points that are feet, by name.
 pub fn foot_points(m: &Motion) -> Vec<usize> {
-    m.point_names()
+    foot_points_named(m.point_names())
+}
+
+/// Of points named `names`, those that are feet ([`is_foot_name`]).
+pub fn foot_points_named(names: &[String]) -> Vec<usize> {
+    names
         .iter()
         .enumerate()
         .filter(|(_, n)| is_foot_name(n))

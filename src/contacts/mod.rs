@@ -42,7 +42,7 @@ use detect::{detect_with, drop_short_runs, min_contact_frames, Samples};
 use fade::fade_between_contacts;
 
 pub use follow::follow_poses;
-pub use legs::{foot_points, is_foot_name, legs, Leg};
+pub use legs::{foot_points, foot_points_named, is_foot_name, legs, Leg};
 
 use glam::DVec3;
 use serde::Serialize;

@@ -702,7 +702,7 @@ impl Cycles {
         // theirs.
         let support = travel
             .as_ref()
-            .and_then(|t| SupportModel::of(model, slots, &walk_slots, &walks, Some(&t.walks), up));
+            .and_then(|t| SupportModel::of(model, slots, &walk_slots, &walks, &t.walks, up));
         Self {
             spread,
             own,

@@ -15,17 +15,6 @@ use crate::motion::UpAxis;
 /// up.
 const MIN_SPREAD: f64 = 0.05;
 
-/// The model's foot points (by name, `contacts::is_foot_name`); none when it has no feet.
-pub(super) fn foot_points(model: &HierarchicalModel) -> Vec<usize> {
-    model
-        .point_names
-        .iter()
-        .enumerate()
-        .filter(|(_, n)| crate::contacts::is_foot_name(n))
-        .map(|(i, _)| i)
-        .collect()
-}
-
 /// The share of `airborne` frames among those whose feet are known (0 when none is).
 pub(super) fn share(airborne: &[Option<bool>]) -> f64 {
     let known = airborne.iter().flatten().count();
@@ -33,11 +22,8 @@ pub(super) fn share(airborne: &[Option<bool>]) -> f64 {
 }
 
 /// `walk` (`frames × dims`, 3-D points in the frames the bodies were aligned to) placed in the
-/// world by its `track` (world_from_local a frame), or as it is without one.
-fn in_world(walk: &[f64], dims: usize, up: UpAxis, track: Option<&[Placement]>) -> Vec<f64> {
-    let Some(track) = track else {
-        return walk.to_vec();
-    };
+/// world by its `track` (world_from_local a frame).
+fn in_world(walk: &[f64], dims: usize, up: UpAxis, track: &[Placement]) -> Vec<f64> {
     let mut out = walk.to_vec();
     for (row, placement) in out.chunks_exact_mut(dims).zip(track) {
         for p in row.chunks_exact_mut(3) {
@@ -64,26 +50,31 @@ pub(super) struct SupportModel {
 
 impl SupportModel {
     /// Of the prototypes' `walks` (`frames × dims`, their distinct cycles one after another as
-    /// `walk_slots` lays them out, in the aligned frames) placed by `tracks` (the same frames'
-    /// world_from_local, when aligned frame by frame); `None` without foot points or 3-D points.
+    /// `walk_slots` lays them out, in the frames the bodies were aligned to frame by frame)
+    /// placed by `tracks` (the same frames' world_from_local); `None` without foot points or
+    /// 3-D points.
     pub(super) fn of(
         model: &HierarchicalModel,
         slots: usize,
         walk_slots: &[Vec<usize>],
         walks: &[Vec<f64>],
-        tracks: Option<&[Vec<Placement>]>,
+        tracks: &[Vec<Placement>],
         up: UpAxis,
     ) -> Option<Self> {
         let dims = model.dims;
-        let feet = foot_points(model);
-        if feet.is_empty() || dims == 0 || dims % 3 != 0 || walks.len() != walk_slots.len() {
+        let feet = crate::contacts::foot_points_named(&model.point_names);
+        if feet.is_empty()
+            || dims == 0
+            || dims % 3 != 0
+            || walks.len() != walk_slots.len()
+            || tracks.len() != walks.len()
+        {
             return None;
         }
         let airborne: Vec<Vec<Option<bool>>> = walks
             .iter()
-            .enumerate()
-            .map(|(q, walk)| {
-                let track = tracks.and_then(|t| t.get(q)).map(Vec::as_slice);
+            .zip(tracks)
+            .map(|(walk, track)| {
                 let world = in_world(walk, dims, up, track);
                 crate::contacts::airborne(&world, dims, model.fps, up, &feet)
             })
@@ -141,16 +132,12 @@ mod tests {
             heading_rad: std::f64::consts::FRAC_PI_2,
             offset_m: [2.0, 0.0],
         }];
-        let world = in_world(&[1.0, 0.5, 0.0], 3, UpAxis::Y, Some(&track));
+        let world = in_world(&[1.0, 0.5, 0.0], 3, UpAxis::Y, &track);
         let expected = with_ground(UpAxis::Y, [1.0, 0.5, 0.0], track[0].apply([1.0, 0.0]));
         for (a, b) in world.iter().zip(&expected) {
             assert!((a - b).abs() < 1e-12, "{world:?} against {expected:?}");
         }
         assert!((world[1] - 0.5).abs() < 1e-12, "heights are kept");
-        assert_eq!(
-            in_world(&[1.0, 0.5, 0.0], 3, UpAxis::Y, None),
-            vec![1.0, 0.5, 0.0]
-        );
     }
 
     #[test]
