@@ -11,8 +11,9 @@ mod common;
 use common::gui::{harness, load};
 use eframe::egui;
 use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
 use hstmm::app::occurrences::row_text;
-use hstmm::app::Demo;
+use hstmm::app::{Demo, HstmmApp};
 use hstmm::demo::kata::heian_shodan;
 use hstmm::estimate::{label, LabelValue, Labels};
 use hstmm::Motion;
@@ -122,17 +123,32 @@ fn a_long_recording_lists_its_occurrences_and_one_becomes_the_performance() {
         .nth(2)
         .unwrap()
         .click();
-    h.run();
+    // Taken in one frame; the model and the search then run in the background.
+    h.step();
     let after = &h.state().editor.project;
     assert_eq!(after.prototypes.len(), before.prototypes.len() + 1);
     let added = after.prototypes.last().unwrap();
     assert_eq!(added.cuts, found[2].cuts);
     assert_eq!(added.path, path.to_string_lossy());
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    // The prototypes changed: the recording is searched again with the added one's templates
+    // too, and the occurrence analysed is still the one chosen.
+    let searched = |h: &Harness<'_, HstmmApp>| {
+        let o = &h.state().session.analysis.as_ref().unwrap().occurrences;
+        let found = o.found.as_ref().map(Vec::len).map_err(String::clone);
+        (o.searched_prototypes(), found, o.chosen)
+    };
+    h.state_mut().wait_for_background();
+    h.state_mut().wait_for_analysis();
     h.run();
+    let n = before.prototypes.len();
+    assert_eq!(searched(&h), (Some(n + 1), Ok(3), Some(1)));
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.step();
     assert_eq!(h.state().editor.project, before, "one undo removes it");
     h.state_mut().wait_for_background();
+    h.state_mut().wait_for_analysis();
     h.run();
+    assert_eq!(searched(&h), (Some(n), Ok(3), Some(1)));
     h.get_by_label(&second).scroll_to_me();
     h.run();
     h.snapshot("occurrences_panel");

@@ -201,11 +201,7 @@ impl HstmmApp {
 
     /// The performance read from `path` joins the scene and its analysis starts.
     pub(super) fn start_analysis(&mut self, path: &Path, motion: crate::Motion) {
-        let occurrences = Occurrences::start(
-            self,
-            path.to_path_buf(),
-            std::sync::Arc::new(motion.clone()),
-        );
+        let occurrences = Occurrences::new(path.to_path_buf(), std::sync::Arc::new(motion.clone()));
         let mut figure = Figure::new(motion, 5);
         figure.color = [0.85, 0.85, 0.85, 1.0];
         self.session.analysis = Some(Analysis {
@@ -225,6 +221,7 @@ impl HstmmApp {
     /// Takes a finished estimate, and starts one in the background when the model has changed
     /// since the last (cutting the performance and refining its cuts takes seconds).
     pub(super) fn update_analysis(&mut self) {
+        self.refresh_occurrences();
         let Some(analysis) = self.session.analysis.as_mut() else {
             return;
         };
@@ -327,6 +324,11 @@ impl HstmmApp {
     pub fn wait_for_analysis(&mut self) {
         self.wait_for_loading();
         self.update_analysis();
+        if let Some(analysis) = self.session.analysis.as_mut() {
+            analysis.occurrences.update(true);
+        }
+        // A search superseded while it ran gives way to one with the prototypes as they are.
+        self.refresh_occurrences();
         if let Some(analysis) = self.session.analysis.as_mut() {
             analysis.occurrences.update(true);
             if let Some(job) = analysis.job.take() {

@@ -21,6 +21,18 @@ const STRIP_PX: f32 = 22.0;
 /// What the background search gives.
 type Outcome = Result<Vec<Found>, String>;
 
+/// What a search depends on: the prototypes and their cuts, whether they are laid out in
+/// cycles, the characteristic points and the segmentation settings (not λ, the alignment or
+/// the feet: spotting does not use them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchKey {
+    prototypes: Vec<(super::sources::PrototypeKey, Vec<(usize, usize)>)>,
+    primitives: usize,
+    cyclic: bool,
+    points: Vec<String>,
+    params: crate::segmentation::SegmentationParams,
+}
+
 /// The occurrences in one recording.
 pub struct Occurrences {
     /// The recording as opened, whole.
@@ -30,55 +42,67 @@ pub struct Occurrences {
     pub found: Outcome,
     /// The one that is the performance analysed (`None`: the whole recording).
     pub chosen: Option<usize>,
+    /// The chosen one's frames, to find it again in a new search.
+    chosen_frames: Option<(usize, usize)>,
     /// Not searched: the prototypes are cut into gait cycles.
     cyclic: bool,
+    /// What the occurrences were (or are being) found with; `None`: not yet searched.
+    searched: Option<SearchKey>,
     job: Option<Job<Outcome, ()>>,
+    /// The running search's prototypes have changed since it started: its result is dropped
+    /// and a new search starts (one search at a time, however fast the cuts are edited).
+    superseded: bool,
 }
 
 impl Occurrences {
-    /// Starts the search for `recording`'s occurrences of the prototypes' primitives.
-    pub fn start(app: &HstmmApp, path: PathBuf, recording: Arc<Motion>) -> Self {
-        let p = &app.editor.project;
-        let (motions, cuts) = super::result::prototypes_and_cuts(&app.session.figures, p);
-        let points = match (p.characteristic_points.is_empty(), motions.first()) {
-            (true, Some(first)) => crate::editor::auto_segment::default_points(first),
-            _ => p.characteristic_points.clone(),
-        };
-        let params = p.segmentation;
-        let whole = recording.clone();
-        // Prototypes cut into gait cycles hold as many cycles as they were walked: their
-        // sequence (lead-in, cycles, lead-out) is no movement a recording repeats, and a
-        // walk of any number of steps is analysed cycle by cycle instead.
-        let too_few = motions.is_empty() || p.primitive_names.len() < 2;
-        let cyclic = !too_few
-            && app
-                .session
-                .morph
-                .model
-                .as_ref()
-                .is_some_and(|(_, built)| built.plan.is_some());
-        let (found, job) = if too_few {
-            (
-                Err("a model of two or more primitives is needed".into()),
-                None,
-            )
-        } else if cyclic {
-            (Err("not searched (prototypes in cycles)".into()), None)
-        } else {
-            let job = Job::spawn((), 1, move |progress| {
-                let found = find(&motions, &cuts, &points, &whole, &params);
-                progress.store(1, std::sync::atomic::Ordering::Relaxed);
-                found
-            });
-            (Err("finding the occurrences…".into()), Some(job))
-        };
+    /// `recording`'s occurrences, not searched yet ([`HstmmApp::refresh_occurrences`] starts
+    /// the search, and starts it again whenever the project's primitives change).
+    pub fn new(path: PathBuf, recording: Arc<Motion>) -> Self {
         Self {
             recording,
             path,
-            found,
+            found: Err("waiting for the prototypes".into()),
             chosen: None,
-            cyclic,
-            job,
+            chosen_frames: None,
+            cyclic: false,
+            searched: None,
+            job: None,
+            superseded: false,
+        }
+    }
+
+    /// How many prototypes' templates the occurrences were (or are being) found with; `None`:
+    /// not searched yet.
+    pub fn searched_prototypes(&self) -> Option<usize> {
+        self.searched.as_ref().map(|k| k.prototypes.len())
+    }
+
+    /// Marks occurrence `k` as the performance analysed.
+    pub fn choose(&mut self, k: usize) {
+        self.chosen = Some(k);
+        self.chosen_frames = self
+            .found
+            .as_ref()
+            .ok()
+            .and_then(|f| f.get(k))
+            .map(|o| (o.start, o.end));
+    }
+
+    /// Takes a finished search's `outcome`: the chosen occurrence is the new one that covers
+    /// most of the one chosen before (none when none covers half of it).
+    fn take(&mut self, outcome: Outcome) {
+        if std::mem::take(&mut self.superseded) {
+            return;
+        }
+        self.found = outcome;
+        self.chosen = self.chosen_frames.and_then(|(start, end)| {
+            let found = self.found.as_ref().ok()?;
+            let overlap = |o: &Found| (o.end.min(end) + 1).saturating_sub(o.start.max(start));
+            let (k, best) = found.iter().enumerate().max_by_key(|(_, o)| overlap(o))?;
+            (2 * overlap(best) > end - start + 1).then_some(k)
+        });
+        if self.chosen.is_none() {
+            self.chosen_frames = None;
         }
     }
 
@@ -86,13 +110,14 @@ impl Occurrences {
     pub fn update(&mut self, wait: bool) {
         if wait {
             if let Some(job) = self.job.take() {
-                self.found = job
-                    .wait()
-                    .unwrap_or_else(|| Err("the search stopped".into()));
+                self.take(
+                    job.wait()
+                        .unwrap_or_else(|| Err("the search stopped".into())),
+                );
             }
         }
         if let Some(((), outcome)) = Job::take_finished(&mut self.job) {
-            self.found = outcome.unwrap_or_else(|| Err("the search stopped".into()));
+            self.take(outcome.unwrap_or_else(|| Err("the search stopped".into())));
         }
     }
 
@@ -125,10 +150,13 @@ impl Occurrences {
             self.recording.duration_s(),
             found.len()
         ))
-        .on_hover_text(
+        .on_hover_text(format!(
             "Every performance of the prototypes' primitives in order (segmentation::spotting), \
-             numbered in time; confidence: how much cheaper it is than time nothing explains",
-        );
+             numbered in time; confidence: how much cheaper it is than time nothing explains. \
+             Found with the templates of {} prototypes as they are cut; searched again when \
+             they change",
+            self.searched_prototypes().unwrap_or(0)
+        ));
         let mut action = self.strip(ui, found);
         for (k, o) in found.iter().enumerate() {
             ui.horizontal(|ui| {
@@ -219,6 +247,81 @@ pub fn row_text(k: usize, o: &Found, fps: f64, primitives: usize) -> String {
 }
 
 impl HstmmApp {
+    /// What a search for occurrences would be made with now.
+    fn occurrence_key(&self) -> SearchKey {
+        let p = &self.editor.project;
+        SearchKey {
+            prototypes: self
+                .session
+                .sources
+                .iter()
+                .zip(&p.prototypes)
+                .map(|(k, e)| (k.clone(), e.cuts.clone()))
+                .collect(),
+            primitives: p.primitive_names.len(),
+            cyclic: crate::editor::cycle_layout::is_cycle_layout(p),
+            points: p.characteristic_points.clone(),
+            params: p.segmentation,
+        }
+    }
+
+    /// Searches the recording under analysis for occurrences of the prototypes' primitives,
+    /// in the background, unless it was searched (or is being searched) with them as they are:
+    /// after an edit of the prototypes, their cuts or their layout in cycles, the strip shows
+    /// what the new ones find.
+    pub(super) fn refresh_occurrences(&mut self) {
+        let key = self.occurrence_key();
+        let Some(occurrences) = self.session.analysis.as_ref().map(|a| &a.occurrences) else {
+            return;
+        };
+        if occurrences.searched.as_ref() == Some(&key) {
+            return;
+        }
+        if occurrences.job.is_some() {
+            // One search at a time: this one's result will be dropped, then a new one starts.
+            if let Some(a) = self.session.analysis.as_mut() {
+                a.occurrences.superseded = true;
+            }
+            return;
+        }
+        let p = &self.editor.project;
+        let (motions, cuts) = super::result::prototypes_and_cuts(&self.session.figures, p);
+        let points = match (p.characteristic_points.is_empty(), motions.first()) {
+            (true, Some(first)) => crate::editor::auto_segment::default_points(first),
+            _ => p.characteristic_points.clone(),
+        };
+        let params = p.segmentation;
+        let whole = occurrences.recording.clone();
+        // Prototypes cut into gait cycles hold as many cycles as they were walked: their
+        // sequence (lead-in, cycles, lead-out) is no movement a recording repeats, and a
+        // walk of any number of steps is analysed cycle by cycle instead.
+        let too_few = motions.is_empty() || key.primitives < 2;
+        let cyclic = !too_few && key.cyclic;
+        let (found, job) = if too_few {
+            (
+                Err("a model of two or more primitives is needed".into()),
+                None,
+            )
+        } else if cyclic {
+            (Err("not searched (prototypes in cycles)".into()), None)
+        } else {
+            let job = Job::spawn((), 1, move |progress| {
+                let found = find(&motions, &cuts, &points, &whole, &params);
+                progress.store(1, std::sync::atomic::Ordering::Relaxed);
+                found
+            });
+            (Err("finding the occurrences…".into()), Some(job))
+        };
+        let Some(occurrences) = self.session.analysis.as_mut().map(|a| &mut a.occurrences) else {
+            return;
+        };
+        occurrences.found = found;
+        occurrences.chosen = None;
+        occurrences.cyclic = cyclic;
+        occurrences.searched = Some(key);
+        occurrences.job = job;
+    }
+
     /// Makes occurrence `k` of the recording under analysis the performance analysed (its
     /// frames and half a second either side).
     pub fn analyse_occurrence(&mut self, k: usize) {
@@ -234,7 +337,7 @@ impl HstmmApp {
         match r.slice(start, end) {
             Ok(mut part) => {
                 part.name = format!("{} #{} ({start}-{end})", r.name, k + 1);
-                occurrences.chosen = Some(k);
+                occurrences.choose(k);
                 analysis.restart(part);
                 self.update_analysis();
                 self.layout();
