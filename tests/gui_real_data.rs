@@ -208,6 +208,13 @@ fn walks_of_other_step_counts_are_cut_into_cycles_on_a_stage() {
     // The prototypes' sequence of cycles is no movement a recording repeats: no search for
     // occurrences of it (which would find none).
     h.get_by_label_contains("Occurrences: not searched (prototypes in cycles)");
+    // Cycles off: whole takes, one primitive each; the recording is looked at again with the
+    // prototypes as they now are, and the panel says why nothing is searched.
+    h.state_mut().set_cycles(CycleChoice::Off);
+    h.state_mut().wait_for_background();
+    h.state_mut().wait_for_analysis();
+    h.run();
+    h.get_by_label_contains("Occurrences: a model of two or more primitives is needed");
     assert!(
         h.state().diagnostics.errors.is_empty(),
         "{:?}",

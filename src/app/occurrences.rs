@@ -25,7 +25,7 @@ type Outcome = Result<Vec<Found>, String>;
 /// cycles, the characteristic points and the segmentation settings (not λ, the alignment or
 /// the feet: spotting does not use them).
 #[derive(Debug, Clone, PartialEq)]
-pub struct SearchKey {
+struct SearchKey {
     prototypes: Vec<(super::sources::PrototypeKey, Vec<(usize, usize)>)>,
     primitives: usize,
     cyclic: bool,
@@ -251,13 +251,7 @@ impl HstmmApp {
     fn occurrence_key(&self) -> SearchKey {
         let p = &self.editor.project;
         SearchKey {
-            prototypes: self
-                .session
-                .sources
-                .iter()
-                .zip(&p.prototypes)
-                .map(|(k, e)| (k.clone(), e.cuts.clone()))
-                .collect(),
+            prototypes: self.sources_and_cuts(),
             primitives: p.primitive_names.len(),
             cyclic: crate::editor::cycle_layout::is_cycle_layout(p),
             points: p.characteristic_points.clone(),
@@ -270,6 +264,9 @@ impl HstmmApp {
     /// after an edit of the prototypes, their cuts or their layout in cycles, the strip shows
     /// what the new ones find.
     pub(super) fn refresh_occurrences(&mut self) {
+        if self.session.analysis.is_none() {
+            return;
+        }
         let key = self.occurrence_key();
         let Some(occurrences) = self.session.analysis.as_ref().map(|a| &a.occurrences) else {
             return;

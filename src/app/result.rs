@@ -96,17 +96,22 @@ pub struct ModelKey {
 }
 
 impl HstmmApp {
+    /// Each prototype's source and cuts, in order: what a model (and a search for
+    /// occurrences) is made of.
+    pub(super) fn sources_and_cuts(&self) -> Vec<(PrototypeKey, Vec<(usize, usize)>)> {
+        self.session
+            .sources
+            .iter()
+            .zip(&self.editor.project.prototypes)
+            .map(|(k, e)| (k.clone(), e.cuts.clone()))
+            .collect()
+    }
+
     /// What the model depends on: the prototypes, their cuts and λ (not the weights).
     fn model_key(&self) -> ModelKey {
         let p = &self.editor.project;
         ModelKey {
-            prototypes: self
-                .session
-                .sources
-                .iter()
-                .zip(&p.prototypes)
-                .map(|(k, e)| (k.clone(), e.cuts.clone()))
-                .collect(),
+            prototypes: self.sources_and_cuts(),
             frames: self
                 .session
                 .figures
