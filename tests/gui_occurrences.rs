@@ -149,6 +149,26 @@ fn a_long_recording_lists_its_occurrences_and_one_becomes_the_performance() {
     h.state_mut().wait_for_analysis();
     h.run();
     assert_eq!(searched(&h), (Some(n), Ok(3), Some(1)));
+    // Redo, undo and redo again while the first of those searches runs: it is overtaken, then
+    // current again, and its result is kept (one search at a time).
+    for shift in [true, false, true] {
+        let modifiers = egui::Modifiers {
+            shift,
+            ..egui::Modifiers::COMMAND
+        };
+        h.key_press_modifiers(modifiers, egui::Key::Z);
+        h.step();
+    }
+    h.state_mut().wait_for_background();
+    h.state_mut().wait_for_analysis();
+    h.run();
+    assert_eq!(searched(&h), (Some(n + 1), Ok(3), Some(1)));
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.step();
+    h.state_mut().wait_for_background();
+    h.state_mut().wait_for_analysis();
+    h.run();
+    assert_eq!(searched(&h), (Some(n), Ok(3), Some(1)));
     h.get_by_label(&second).scroll_to_me();
     h.run();
     h.snapshot("occurrences_panel");

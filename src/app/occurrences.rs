@@ -268,19 +268,18 @@ impl HstmmApp {
             return;
         }
         let key = self.occurrence_key();
-        let Some(occurrences) = self.session.analysis.as_ref().map(|a| &a.occurrences) else {
+        let Some(occurrences) = self.session.analysis.as_mut().map(|a| &mut a.occurrences) else {
             return;
         };
-        if occurrences.searched.as_ref() == Some(&key) {
+        // The one running (or done) is for the prototypes as they are, even if they changed
+        // and changed back while it ran.
+        let current = occurrences.searched.as_ref() == Some(&key);
+        if current || occurrences.job.is_some() {
+            // One search at a time: an overtaken one's result is dropped, then a new one starts.
+            occurrences.superseded = !current && occurrences.job.is_some();
             return;
         }
-        if occurrences.job.is_some() {
-            // One search at a time: this one's result will be dropped, then a new one starts.
-            if let Some(a) = self.session.analysis.as_mut() {
-                a.occurrences.superseded = true;
-            }
-            return;
-        }
+        let occurrences = &*occurrences;
         let p = &self.editor.project;
         let (motions, cuts) = super::result::prototypes_and_cuts(&self.session.figures, p);
         let points = match (p.characteristic_points.is_empty(), motions.first()) {
