@@ -133,7 +133,19 @@ fn a_long_recording_lists_its_occurrences_and_one_becomes_the_performance() {
     // The prototypes changed: the recording is searched again with the added one's templates
     // too, and the occurrence analysed is still the one chosen.
     let searched = |h: &Harness<'_, HstmmApp>| {
-        let o = &h.state().session.analysis.as_ref().unwrap().occurrences;
+        let analysis = h.state().session.analysis.as_ref().unwrap();
+        let o = &analysis.occurrences;
+        // The performance analysed is the chosen occurrence as this search found it.
+        if let (Ok(found), Some(k)) = (&o.found, o.chosen) {
+            let r = &o.recording;
+            let (a, b) = hstmm::editor::occurrences::stretch(&found[k], r.frame_count(), r.fps());
+            assert_eq!(
+                analysis.figure.motion.frame_count(),
+                b - a,
+                "{:?}",
+                found[k]
+            );
+        }
         let found = o.found.as_ref().map(Vec::len).map_err(String::clone);
         (o.searched_prototypes(), found, o.chosen)
     };

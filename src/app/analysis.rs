@@ -226,6 +226,11 @@ impl HstmmApp {
             return;
         };
         analysis.occurrences.update(false);
+        if let Some(k) = analysis.occurrences.take_reslice() {
+            // The occurrence analysed, found again at other frames by a new search.
+            self.analyse_occurrence(k);
+            return;
+        }
         if let Some((key, outcome)) = Job::take_finished(&mut analysis.job) {
             analysis.take(key, outcome);
         }
@@ -331,6 +336,10 @@ impl HstmmApp {
         self.refresh_occurrences();
         if let Some(analysis) = self.session.analysis.as_mut() {
             analysis.occurrences.update(true);
+        }
+        // The occurrence analysed, found again at other frames: sliced again.
+        self.update_analysis();
+        if let Some(analysis) = self.session.analysis.as_mut() {
             if let Some(job) = analysis.job.take() {
                 let outcome = job.wait();
                 analysis.take(job.key, outcome);

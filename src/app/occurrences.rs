@@ -44,6 +44,8 @@ pub struct Occurrences {
     pub chosen: Option<usize>,
     /// The chosen one's frames, to find it again in a new search.
     chosen_frames: Option<(usize, usize)>,
+    /// The chosen one, found again by a new search at other frames (not yet sliced again).
+    reslice: Option<usize>,
     /// Not searched: the prototypes are cut into gait cycles.
     cyclic: bool,
     /// What the occurrences were (or are being) found with; `None`: not yet searched.
@@ -64,6 +66,7 @@ impl Occurrences {
             found: Err("waiting for the prototypes".into()),
             chosen: None,
             chosen_frames: None,
+            reslice: None,
             cyclic: false,
             searched: None,
             job: None,
@@ -101,9 +104,21 @@ impl Occurrences {
             let (k, best) = found.iter().enumerate().max_by_key(|(_, o)| overlap(o))?;
             (2 * overlap(best) > end - start + 1).then_some(k)
         });
+        // Found again at other frames: the performance analysed is sliced again from them.
+        let moved = self.chosen.and_then(|k| {
+            let o = self.found.as_ref().ok()?.get(k)?;
+            (self.chosen_frames != Some((o.start, o.end))).then_some(k)
+        });
+        self.reslice = moved;
         if self.chosen.is_none() {
             self.chosen_frames = None;
         }
+    }
+
+    /// The chosen occurrence when a new search found it at other frames (once): the
+    /// performance analysed is then sliced again ([`HstmmApp::analyse_occurrence`]).
+    pub fn take_reslice(&mut self) -> Option<usize> {
+        self.reslice.take()
     }
 
     /// Takes the finished search; `wait`: blocks until it is (tests, scripted runs).
@@ -373,5 +388,50 @@ impl HstmmApp {
             entry,
             equal_weights: false,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn found(frames: &[(usize, usize)]) -> Outcome {
+        Ok(frames
+            .iter()
+            .map(|&(start, end)| Found {
+                start,
+                end,
+                confidence: 0.5,
+                partial: false,
+                first_primitive: 0,
+                cuts: vec![(start, end)],
+            })
+            .collect())
+    }
+
+    #[test]
+    fn a_new_search_keeps_the_chosen_occurrence_and_says_when_it_moved() {
+        let recording =
+            Motion::new("r", 30.0, vec!["p".into()], vec![0.0; 3 * 1000], None).unwrap();
+        let mut o = Occurrences::new(PathBuf::from("r.trc"), Arc::new(recording));
+        o.take(found(&[(0, 99), (200, 399), (600, 799)]));
+        assert_eq!((o.chosen, o.take_reslice()), (None, None));
+        o.choose(1);
+        // The same frames again: chosen, nothing to slice again.
+        o.take(found(&[(0, 99), (200, 399), (600, 799)]));
+        assert_eq!((o.chosen, o.take_reslice()), (Some(1), None));
+        // One more occurrence before it and its ends moved: still the one covering it, and
+        // sliced again once.
+        o.take(found(&[(0, 49), (60, 99), (210, 409), (600, 799)]));
+        assert_eq!((o.chosen, o.take_reslice()), (Some(2), Some(2)));
+        assert_eq!(o.take_reslice(), None);
+        o.choose(2);
+        // None covers half of it: nothing chosen.
+        o.take(found(&[(0, 99), (380, 500)]));
+        assert_eq!((o.chosen, o.take_reslice()), (None, None));
+        // An overtaken search's result is dropped.
+        o.superseded = true;
+        o.take(found(&[(210, 409)]));
+        assert_eq!(o.found.as_ref().map(Vec::len), Ok(2));
     }
 }
