@@ -359,10 +359,12 @@ fn print_confusion(title: &str, found: &[usize]) {
 /// takes, which travel other ways), as queries. The prototype nearest in eq. 6's energy is the
 /// own style for 13 of 15 second takes (the most-weighted prototype for 11, the nearest
 /// neighbour on summary statistics for 11), and for 12 and 11 of 15 walks to the left and right
-/// (nearest neighbour 5 and 6). Dashes, slashes and 13 of 15 bows are explained worse than
-/// every walk (residuals, with the roots' travel and the feet's support compared; 10 bows
-/// without the travel); so are 14 of 15 runs (8 before the feet's support was compared: runs
-/// are gaits too, most of them jogs with a walk's stride, told apart by their flight).
+/// (nearest neighbour 5 and 6). Dashes, slashes and 15 of 15 bows are explained worse than
+/// every walk (residuals, with the roots' travel and the feet's support compared; 13 bows
+/// before the support counted double support, a figure standing having both feet down
+/// throughout; 10 without the travel); so are 14 of 15 runs (8 before the feet's support was
+/// compared: runs are gaits too, most of them jogs with a walk's stride, told apart by their
+/// flight).
 #[test]
 fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     use hstmm::cycles::{CycleChoice, Cycled};
@@ -430,11 +432,11 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
                 walk_residuals.push((style, a.residual));
             } else {
                 side_residuals.push(a.residual);
-                // Walks to the left and right are explained no worse than 4.69 (the sad walk to
+                // Walks to the left and right are explained no worse than 4.97 (the sad walk to
                 // the left, 47° off its facing; 7.31 before the roots' travel was compared, 97.1
                 // when it was turned a quarter), within 10 %.
                 assert!(
-                    a.residual <= 1.1 * 4.69,
+                    a.residual <= 1.1 * 4.97,
                     "{queries} {style}: residual {}",
                     a.residual
                 );
@@ -498,8 +500,13 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
             .filter(|c| c.0 == action && c.2 <= worst_walk)
             .map(|c| format!("{} {:.2}", c.1, c.2))
             .collect();
+        let least = clips
+            .iter()
+            .filter(|c| c.0 == action)
+            .map(|c| c.2)
+            .fold(f64::INFINITY, f64::min);
         eprintln!(
-            "{action}: {a} of {n} above every walk; not: {}",
+            "{action}: {a} of {n} above every walk (least residual {least:.2}); not: {}",
             below.join(", ")
         );
     }
@@ -532,8 +539,16 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     );
     assert!(bows_without.abs_diff(10) <= 1, "{bows_without} bows");
     assert!(above("bow").0 > bows_without);
-    // docs/walks.md: 15 of 15 dashes, 13 of 15 bows, 14 of 15 runs, the 1 slash.
-    for (action, claimed) in [("run", 14), ("dash", 15), ("bow", 13), ("slash", 1)] {
+    // A bow stands on both feet throughout, which no walk does: the least bow is explained at
+    // 3.51 (docs/walks.md), within 10 %, against the walks' 0.96.
+    let least_bow = clips
+        .iter()
+        .filter(|c| c.0 == "bow")
+        .map(|c| c.2)
+        .fold(f64::INFINITY, f64::min);
+    assert!(least_bow >= 0.9 * 3.51, "least bow {least_bow}");
+    // docs/walks.md: 15 of 15 dashes, 15 of 15 bows, 14 of 15 runs, the 1 slash.
+    for (action, claimed) in [("run", 14), ("dash", 15), ("bow", 15), ("slash", 1)] {
         let (a, n) = above(action);
         assert!(
             a.abs_diff(claimed) <= 1,

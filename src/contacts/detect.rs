@@ -40,17 +40,19 @@ pub fn detect(m: &Motion, feet: &[usize]) -> (Vec<Vec<bool>>, f64) {
     detect_with(&samples, feet, 1.0)
 }
 
-/// Per frame of `positions` (`frames × dims`, 3-D points in any unit, `up` up, at `fps`), whether
-/// none of the points `feet` touches the floor (the module's rule, the figure's height taken
-/// from the points as [`crate::align::figure_height`] takes it): a run's flight, which a walk
-/// has not. `None` in a frame where no foot point is known (missing or not finite).
-pub fn airborne(
+/// Per frame of `positions` (`frames × dims`, 3-D points in any unit, `up` up, at `fps`), how
+/// many of the `feet` (each a group of foot points: a left foot's ankle and toes, say) have a
+/// point on the floor (the module's rule, the figure's height taken from the points as
+/// [`crate::align::figure_height`] takes it): 0 in a run's flight, which a walk has not; every
+/// foot while standing or in a walk's double support. `None` in a frame where no foot point is
+/// known (missing or not finite); indices beyond the points are ignored.
+pub fn feet_down(
     positions: &[f64],
     dims: usize,
     fps: f64,
     up: UpAxis,
-    feet: &[usize],
-) -> Vec<Option<bool>> {
+    feet: &[Vec<usize>],
+) -> Vec<Option<usize>> {
     let frames = positions.len().checked_div(dims).unwrap_or(0);
     let points = dims / 3;
     let at = |f: usize, p: usize| -> Option<[f64; 3]> {
@@ -65,13 +67,26 @@ pub fn airborne(
         size_m: crate::align::figure_height_of(frames, points, up, &at),
         position: &at,
     };
-    let feet: Vec<usize> = feet.iter().copied().filter(|&p| p < points).collect();
-    let (on, _) = detect_with(&samples, &feet, 1.0);
+    let feet: Vec<Vec<usize>> = feet
+        .iter()
+        .map(|foot| foot.iter().copied().filter(|&p| p < points).collect())
+        .collect();
+    let all: Vec<usize> = feet.iter().flatten().copied().collect();
+    let (on, _) = detect_with(&samples, &all, 1.0);
+    // `on` follows `all`: each foot's points are the next `foot.len()` rows.
+    let mut rows = Vec::with_capacity(feet.len());
+    let mut next = 0;
+    for foot in &feet {
+        rows.push(next..next + foot.len());
+        next += foot.len();
+    }
     (0..frames)
         .map(|f| {
-            feet.iter()
-                .any(|&p| at(f, p).is_some())
-                .then(|| !on.iter().any(|foot| foot[f]))
+            all.iter().any(|&p| at(f, p).is_some()).then(|| {
+                rows.iter()
+                    .filter(|r| on[(*r).clone()].iter().any(|point| point[f]))
+                    .count()
+            })
         })
         .collect()
 }
@@ -252,19 +267,28 @@ mod tests {
     }
 
     #[test]
-    fn a_run_is_airborne_between_its_steps_and_a_walk_never() {
+    fn a_run_has_flights_between_its_steps_and_a_walk_double_support() {
         let frames = 90;
-        let walk = airborne(&gait(0.6, frames), 9, 30.0, UpAxis::Y, &[1, 2]);
+        let sides = [vec![1], vec![2]];
+        let share = |down: &[Option<usize>], n: usize| {
+            down.iter().filter(|d| **d == Some(n)).count() as f64 / down.len() as f64
+        };
+        let walk = feet_down(&gait(0.6, frames), 9, 30.0, UpAxis::Y, &sides);
         assert_eq!(walk.len(), frames);
-        assert!(walk.iter().all(|a| *a == Some(false)), "{walk:?}");
-        let run = airborne(&gait(0.3, frames), 9, 30.0, UpAxis::Y, &[1, 2]);
-        let share = run.iter().filter(|a| **a == Some(true)).count() as f64 / frames as f64;
+        assert!(walk.iter().all(|d| d.is_some_and(|n| n > 0)), "{walk:?}");
+        // Each foot stands 60 % of its cycle, half a cycle apart: both 20 % of the frames.
+        assert!((share(&walk, 2) - 0.2).abs() < 0.1, "{walk:?}");
+        let run = feet_down(&gait(0.3, frames), 9, 30.0, UpAxis::Y, &sides);
         // Each foot stands 30 % of its cycle, so 40 % of the frames have neither down.
-        assert!((share - 0.4).abs() < 0.1, "{share}: {run:?}");
+        assert!((share(&run, 0) - 0.4).abs() < 0.1, "{run:?}");
+        assert_eq!(share(&run, 2), 0.0, "{run:?}");
+        // Both feet as one group: never more than one down.
+        let one = feet_down(&gait(0.6, frames), 9, 30.0, UpAxis::Y, &[vec![1, 2]]);
+        assert!(one.iter().all(|d| *d == Some(1)), "{one:?}");
         // No frames, none; a foot index beyond the points is ignored.
-        assert!(airborne(&[], 9, 30.0, UpAxis::Y, &[1]).is_empty());
-        let beyond = airborne(&gait(0.6, 10), 9, 30.0, UpAxis::Y, &[1, 2, 7]);
-        assert!(beyond.iter().all(|a| *a == Some(false)));
+        assert!(feet_down(&[], 9, 30.0, UpAxis::Y, &[vec![1]]).is_empty());
+        let beyond = feet_down(&gait(0.6, 10), 9, 30.0, UpAxis::Y, &[vec![1, 7], vec![2]]);
+        assert!(beyond.iter().all(|d| d.is_some_and(|n| n > 0)));
         // Frames where neither foot is known are not taken for flights.
         let mut gaps = gait(0.6, 30);
         for f in 10..15 {
@@ -272,12 +296,12 @@ mod tests {
                 gaps[f * 9 + c] = f64::NAN;
             }
         }
-        let with_gaps = airborne(&gaps, 9, 30.0, UpAxis::Y, &[1, 2]);
+        let with_gaps = feet_down(&gaps, 9, 30.0, UpAxis::Y, &sides);
         assert!(
             with_gaps[10..15].iter().all(Option::is_none),
             "{with_gaps:?}"
         );
-        assert_eq!(with_gaps[20], Some(false));
+        assert!(with_gaps[20].is_some_and(|n| n > 0));
     }
 
     #[test]

@@ -37,7 +37,7 @@ mod follow;
 mod ik;
 mod legs;
 
-pub use detect::{airborne, detect, runs};
+pub use detect::{detect, feet_down, runs};
 use detect::{detect_with, drop_short_runs, min_contact_frames, Samples};
 use fade::fade_between_contacts;
 

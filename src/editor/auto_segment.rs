@@ -9,6 +9,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::features::{key_features, parse_point_specs, reduced_trajectory};
+use crate::motion::names::{side_and_part, Side};
 use crate::motion::Motion;
 use crate::segmentation::learn::{self, LearnParams};
 use crate::segmentation::{
@@ -275,52 +276,11 @@ pub fn segment_prototypes(
         .collect())
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Side {
-    Left,
-    Right,
-}
-
 const HAND: &[&str] = &["fin", "hand", "han", "wrist", "wr"];
 const SHOULDER: &[&str] = &["shoulder", "sho", "clavicle", "clav"];
 const FOOT: &[&str] = &["toe", "foot", "ank", "ankle", "heel", "hee"];
 const ROOT: &[&str] = &["hips", "pelvis", "lasi", "sacr", "root", "hip"];
 const HEAD: &[&str] = &["head", "fhd", "forehead"];
-
-/// Side and the rest of a point name, lower case without separators: `RFIN` → (Right, "fin"),
-/// `Hand_L` → (Left, "hand"), `LeftFoot` → (Left, "foot").
-fn side_and_part(name: &str) -> (Option<Side>, String) {
-    let lower = name.to_ascii_lowercase();
-    let tokens: Vec<&str> = lower
-        .split(|c: char| !c.is_ascii_alphanumeric())
-        .filter(|t| !t.is_empty())
-        .collect();
-    let joined: String = tokens.concat();
-    for (word, side) in [("right", Side::Right), ("left", Side::Left)] {
-        if joined.contains(word) {
-            return (Some(side), joined.replacen(word, "", 1));
-        }
-    }
-    if tokens.len() > 1 {
-        for (letter, side) in [("r", Side::Right), ("l", Side::Left)] {
-            if tokens.first() == Some(&letter) || tokens.last() == Some(&letter) {
-                let rest: String = tokens.iter().filter(|t| **t != letter).copied().collect();
-                return (Some(side), rest);
-            }
-        }
-    }
-    // A marker name with a side letter in front: RFIN, LSHO, RHand.
-    let starts_upper_part =
-        name.len() > 1 && name[1..].starts_with(|c: char| c.is_ascii_uppercase());
-    if starts_upper_part {
-        for (letter, side) in [('r', Side::Right), ('l', Side::Left)] {
-            if joined.starts_with(letter) {
-                return (Some(side), joined[1..].to_string());
-            }
-        }
-    }
-    (None, joined)
-}
 
 fn find(motion: &Motion, side: Option<Side>, part: &[&str]) -> Option<String> {
     let parsed: Vec<(Option<Side>, String)> = motion
@@ -469,11 +429,6 @@ mod tests {
 
     #[test]
     fn names_of_marker_sets_and_skeletons_are_recognised() {
-        assert_eq!(side_and_part("RFIN"), (Some(Side::Right), "fin".into()));
-        assert_eq!(side_and_part("Hand_L"), (Some(Side::Left), "hand".into()));
-        assert_eq!(side_and_part("LeftFoot"), (Some(Side::Left), "foot".into()));
-        assert_eq!(side_and_part("RHand"), (Some(Side::Right), "hand".into()));
-        assert_eq!(side_and_part("Hips").0, None);
         let vicon = motion(&[
             "LFHD", "RFHD", "LSHO", "RSHO", "LFIN", "RFIN", "LASI", "RTOE", "LTOE",
         ]);

@@ -40,7 +40,7 @@
 
 use serde::Serialize;
 
-use super::support::{self, SupportModel};
+use super::support::{Shares, SupportModel};
 use super::travel::{self, Travel, TravelModel};
 use super::{fit, EstimateError, EstimateParams, Normal};
 use crate::align::{ground, height, with_ground, Placement};
@@ -355,9 +355,9 @@ struct Fitting {
     /// Per prototype, its root's travel at the reference's times (one value a sample, scaled
     /// as [`TravelModel::scaled`]); none without a track.
     travel: Option<Vec<Vec<f64>>>,
-    /// Per prototype, its airborne share (scaled as [`SupportModel::scaled`]); none without
-    /// feet.
-    support: Option<Vec<f64>>,
+    /// Per prototype, its support's shares (scaled as [`SupportModel::scaled`]); none
+    /// without feet.
+    support: Option<Vec<Shares>>,
 }
 
 impl Fitting {
@@ -388,7 +388,7 @@ impl Fitting {
         let support = cycles.support.as_ref().map(|s| {
             s.cycles[l - 1]
                 .iter()
-                .map(|&share| s.scaled(share))
+                .map(|&shares| s.scaled_shares(shares))
                 .collect()
         });
         Self {
@@ -406,11 +406,11 @@ impl Fitting {
     /// Stretches of the prototypes (one each, `frames × dims` with posture, the model's units)
     /// lasting `duration_s`, already in phase: their mean is the reference, their time maps the
     /// identity. `travel`: their roots' (one value a frame, scaled), when known; `support`:
-    /// their airborne shares (scaled), when known.
+    /// their support's shares (scaled), when known.
     fn stretches(
         stretches: &[Vec<f64>],
         travel: Option<&[Vec<f64>]>,
-        support: Option<Vec<f64>>,
+        support: Option<Vec<Shares>>,
         dims: usize,
         duration_s: f64,
         spread: &[f64],
@@ -451,7 +451,7 @@ impl Fitting {
 
     /// Fits `segment` (`frames × dims` of the performance: the model's points, rate and frame)
     /// lasting `duration_s`, its root travelling `segment_travel` (one value a frame, scaled as the
-    /// prototypes'; compared where both are known), its feet off the floor for the share
+    /// prototypes'; compared where both are known), its feet's support in the shares
     /// `segment_support` (scaled; likewise): its weights and residual, the energy left
     /// per sample over `variation_per_sample` (the prototypes' cycles',
     /// [`Cycles::variation_per_sample`]).
@@ -460,7 +460,7 @@ impl Fitting {
         &self,
         segment: &[f64],
         segment_travel: Option<&[f64]>,
-        segment_support: Option<f64>,
+        segment_support: Option<Shares>,
         duration_s: f64,
         spread: &[f64],
         variation_per_sample: f64,
@@ -506,7 +506,8 @@ impl Fitting {
             (Some(prototypes), Some(t)) => Some((prototypes, read_at(t, 1, &own.time_map))),
             _ => None,
         };
-        // The airborne share is one more coordinate of every sample (constant over the cycle).
+        // Each share of the support is one more coordinate of every sample (constant over the
+        // cycle).
         let supports = match (&self.support, segment_support) {
             (Some(prototypes), Some(own)) => Some((prototypes, own)),
             _ => None,
@@ -514,13 +515,13 @@ impl Fitting {
         let per_sample = (k as f64).sqrt();
         let features = |w: &[f64],
                         travel: Option<&[f64]>,
-                        support: Option<f64>,
+                        support: Option<Shares>,
                         map: &[f64],
                         d: f64|
          -> Vec<f64> {
             let mut f = w.to_vec();
             f.extend_from_slice(travel.unwrap_or_default());
-            f.extend(support.map(|s| s * per_sample));
+            f.extend(support.iter().flatten().map(|s| s * per_sample));
             f.extend(
                 map.iter()
                     .enumerate()
@@ -849,15 +850,15 @@ pub fn analyse_cycles(
         Some(t.scaled(own_track.as_ref()?.get(s..=e)?))
     };
     // The performance's feet as recorded (the world's frame), at the model's rate.
-    let own_airborne: Option<Vec<Option<bool>>> = cycles.support.as_ref().and_then(|s| {
+    let own_down: Option<Vec<Option<usize>>> = cycles.support.as_ref().and_then(|s| {
         let world = positions_in_order(&recorded, &model.point_names, 0).ok()?;
-        Some(crate::contacts::airborne(
+        Some(crate::contacts::feet_down(
             &world, dims, model.fps, up, &s.feet,
         ))
     });
-    let own_support = |s: usize, e: usize| -> Option<f64> {
+    let own_support = |s: usize, e: usize| -> Option<Shares> {
         let model = cycles.support.as_ref()?;
-        Some(model.scaled(support::share(own_airborne.as_ref()?.get(s..=e)?)))
+        Some(model.scaled(own_down.as_ref()?.get(s..=e)?))
     };
     let p = model.prototype_count;
     let mut fits = Vec::new();
@@ -926,12 +927,12 @@ pub fn analyse_cycles(
                     })
                     .collect()
             });
-            let stretch_support: Option<Vec<f64>> = cycles.support.as_ref().and_then(|s| {
+            let stretch_support: Option<Vec<Shares>> = cycles.support.as_ref().and_then(|s| {
                 s.walks
                     .iter()
                     .zip(&ranges)
                     .map(|(walk, &(first, length))| {
-                        Some(s.scaled(support::share(walk.get(first..first + length)?)))
+                        Some(s.scaled(walk.get(first..first + length)?))
                     })
                     .collect()
             });
@@ -986,7 +987,7 @@ pub fn analyse_cycles(
         energies,
         whole,
         travel: own_track.is_some(),
-        support: own_airborne.is_some(),
+        support: own_down.is_some(),
     })
 }
 

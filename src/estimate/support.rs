@@ -1,24 +1,50 @@
-//! The feet's support in the analysis of walks. Walking and running differ by what holds the
-//! body up: a walk always has a foot on the floor, a run has a flight in every step with none.
-//! The points of a cycle do not show it (a jog moves its limbs much as a brisk walk does), so
-//! the fit of a cycle (eqs. 5-7) compares, beside them, the share of the cycle's frames with no
-//! foot on the floor (`contacts::airborne`), as one more coordinate of every sample in its own
-//! spread over the prototypes' cycles. A run is then not explained by walks as well as a walk
-//! is.
+//! The feet's support in the analysis of walks: what holds the body up, in the gait's phases.
+//! A walk always has a foot on the floor and both for a share of every step (double support),
+//! a run has a flight in every step with none, and a figure standing (a bow, a wave) has both
+//! feet down throughout. The points of a cycle do not show it (a jog moves its limbs much as a
+//! brisk walk does, and a figure bowing in a slow walk's posture is as far from it as the walk's
+//! own movement), so the fit of a cycle (eqs. 5-7) compares, beside them, the shares of the
+//! cycle's frames with no foot on the floor and with every foot on it (`contacts::feet_down`,
+//! the feet grouped by side by their names), each one more coordinate of every sample in its
+//! own spread over the prototypes' cycles. A run, or a figure standing, is then not explained
+//! by walks as well as a walk is.
 
 use crate::align::{ground, with_ground, Placement};
 use crate::hierarchy::HierarchicalModel;
+use crate::motion::names::{side_and_part, Side};
 use crate::motion::UpAxis;
 
-/// The least spread of the prototypes' airborne shares over their cycles: a twentieth of a
-/// cycle, so that prototypes that all keep a foot down do not blow a performance's odd frame
-/// up.
+/// The least spread of the prototypes' shares over their cycles: a twentieth of a cycle, so
+/// that prototypes that all keep a foot down do not blow a performance's odd frame up.
 const MIN_SPREAD: f64 = 0.05;
 
-/// The share of `airborne` frames among those whose feet are known (0 when none is).
-pub(super) fn share(airborne: &[Option<bool>]) -> f64 {
-    let known = airborne.iter().flatten().count();
-    airborne.iter().filter(|a| **a == Some(true)).count() as f64 / known.max(1) as f64
+/// What is compared of a stretch's support: the shares of its frames with no foot down and
+/// with every foot down (the latter 0 when the feet are one group), among the frames whose
+/// feet are known (0 when none is).
+pub(super) type Shares = [f64; 2];
+
+/// The shares of `down` (per frame, how many of `feet` feet are on the floor).
+fn shares(down: &[Option<usize>], feet: usize) -> Shares {
+    let known = down.iter().flatten().count().max(1) as f64;
+    let with = |n: usize| down.iter().filter(|d| **d == Some(n)).count() as f64 / known;
+    [with(0), if feet > 1 { with(feet) } else { 0.0 }]
+}
+
+/// The foot points `feet` of points named `names` grouped into feet: left and right by their
+/// names when both sides have points (those of neither side left out), else all as one.
+fn by_side(names: &[String], feet: &[usize]) -> Vec<Vec<usize>> {
+    let side = |s: Side| -> Vec<usize> {
+        feet.iter()
+            .copied()
+            .filter(|&p| names.get(p).and_then(|n| side_and_part(n).0) == Some(s))
+            .collect()
+    };
+    let (left, right) = (side(Side::Left), side(Side::Right));
+    if left.is_empty() || right.is_empty() {
+        vec![feet.to_vec()]
+    } else {
+        vec![left, right]
+    }
 }
 
 /// `walk` (`frames × dims`, 3-D points in the frames the bodies were aligned to) placed in the
@@ -37,15 +63,15 @@ fn in_world(walk: &[f64], dims: usize, up: UpAxis, track: &[Placement]) -> Vec<f
 
 /// The prototypes' support as the fit compares it.
 pub(super) struct SupportModel {
-    /// The model's foot points.
-    pub(super) feet: Vec<usize>,
-    /// Per prototype, each frame of its walk (as the analysis lays it out): no foot down
-    /// (`None`: no foot known).
-    pub(super) walks: Vec<Vec<Option<bool>>>,
-    /// `[slot - 1][prototype]`: the cycle's airborne share.
-    pub(super) cycles: Vec<Vec<f64>>,
-    /// The shares' spread over the prototypes' cycles (at least [`MIN_SPREAD`]).
-    pub(super) spread: f64,
+    /// The model's foot points, by foot.
+    pub(super) feet: Vec<Vec<usize>>,
+    /// Per prototype, each frame of its walk (as the analysis lays it out): how many feet are
+    /// down (`None`: no foot known).
+    pub(super) walks: Vec<Vec<Option<usize>>>,
+    /// `[slot - 1][prototype]`: the cycle's shares.
+    pub(super) cycles: Vec<Vec<Shares>>,
+    /// Each share's spread over the prototypes' cycles (at least [`MIN_SPREAD`]).
+    pub(super) spread: Shares,
 }
 
 impl SupportModel {
@@ -62,8 +88,8 @@ impl SupportModel {
         up: UpAxis,
     ) -> Option<Self> {
         let dims = model.dims;
-        let feet = crate::contacts::foot_points_named(&model.point_names);
-        if feet.is_empty()
+        let points = crate::contacts::foot_points_named(&model.point_names);
+        if points.is_empty()
             || dims == 0
             || dims % 3 != 0
             || walks.len() != walk_slots.len()
@@ -71,20 +97,21 @@ impl SupportModel {
         {
             return None;
         }
-        let airborne: Vec<Vec<Option<bool>>> = walks
+        let feet = by_side(&model.point_names, &points);
+        let down: Vec<Vec<Option<usize>>> = walks
             .iter()
             .zip(tracks)
             .map(|(walk, track)| {
                 let world = in_world(walk, dims, up, track);
-                crate::contacts::airborne(&world, dims, model.fps, up, &feet)
+                crate::contacts::feet_down(&world, dims, model.fps, up, &feet)
             })
             .collect();
         // Each kept cycle's frames in its walk; a slot that repeats a cycle takes the kept
         // one's.
-        let mut cycles = vec![vec![0.0; walks.len()]; slots];
+        let mut cycles = vec![vec![[0.0; 2]; walks.len()]; slots];
         for (q, kept) in walk_slots.iter().enumerate() {
             let mut at = 0usize;
-            let mut last_share = 0.0;
+            let mut last_shares = [0.0; 2];
             let mut next_kept = kept.iter().peekable();
             for l in 1..=slots {
                 if next_kept.peek() == Some(&&l) {
@@ -93,30 +120,36 @@ impl SupportModel {
                     let frames = e.checked_sub(s)? + 1;
                     // After the first, a cycle's first frame is the one before's last.
                     let first = at.saturating_sub(usize::from(at > 0));
-                    let range = airborne[q].get(first..first + frames)?;
-                    last_share = share(range);
+                    let range = down[q].get(first..first + frames)?;
+                    last_shares = shares(range, feet.len());
                     at = first + frames;
                 }
-                cycles[l - 1][q] = last_share;
+                cycles[l - 1][q] = last_shares;
             }
         }
-        let values: Vec<f64> = cycles.iter().flatten().copied().collect();
-        let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
-        let spread = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
-            / values.len().max(1) as f64)
-            .sqrt()
-            .max(MIN_SPREAD);
+        let spread = [0, 1].map(|i| {
+            let values: Vec<f64> = cycles.iter().flatten().map(|s| s[i]).collect();
+            let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
+            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len().max(1) as f64)
+                .sqrt()
+                .max(MIN_SPREAD)
+        });
         Some(Self {
             feet,
-            walks: airborne,
+            walks: down,
             cycles,
             spread,
         })
     }
 
-    /// An airborne share as compared.
-    pub(super) fn scaled(&self, share: f64) -> f64 {
-        share / self.spread
+    /// The shares of `down` (frames of a walk: how many feet are down) as compared.
+    pub(super) fn scaled(&self, down: &[Option<usize>]) -> Shares {
+        self.scaled_shares(shares(down, self.feet.len()))
+    }
+
+    /// Shares as compared: each over its spread.
+    pub(super) fn scaled_shares(&self, shares: Shares) -> Shares {
+        [shares[0] / self.spread[0], shares[1] / self.spread[1]]
     }
 }
 
@@ -141,14 +174,25 @@ mod tests {
     }
 
     #[test]
-    fn the_share_counts_frames_with_no_foot_down() {
-        assert_eq!(
-            share(&[Some(true), Some(false), Some(false), Some(true)]),
-            0.5
-        );
+    fn the_shares_count_frames_with_no_foot_and_every_foot_down() {
+        let down = [Some(0), Some(1), Some(2), Some(2)];
+        assert_eq!(shares(&down, 2), [0.25, 0.5]);
+        // One foot group: never every foot of two.
+        assert_eq!(shares(&[Some(0), Some(1)], 1), [0.5, 0.0]);
         // Frames with no foot known do not count.
-        assert_eq!(share(&[Some(true), None, Some(false), None]), 0.5);
-        assert_eq!(share(&[]), 0.0);
-        assert_eq!(share(&[None, None]), 0.0);
+        assert_eq!(shares(&[Some(0), None, Some(2), None], 2), [0.5, 0.5]);
+        assert_eq!(shares(&[], 2), [0.0, 0.0]);
+        assert_eq!(shares(&[None, None], 2), [0.0, 0.0]);
+    }
+
+    #[test]
+    fn feet_are_grouped_by_side_when_both_sides_have_points() {
+        let names: Vec<String> = ["Hips", "Foot_L", "Toe_L", "Foot_R", "Toe_R", "Foot"]
+            .map(String::from)
+            .to_vec();
+        assert_eq!(by_side(&names, &[1, 2, 3, 4, 5]), [vec![1, 2], vec![3, 4]]);
+        assert_eq!(by_side(&names, &[1, 2, 5]), [vec![1, 2, 5]]);
+        let markers: Vec<String> = ["LANK", "RANK", "LTOE", "RTOE"].map(String::from).to_vec();
+        assert_eq!(by_side(&markers, &[0, 1, 2, 3]), [vec![0, 2], vec![1, 3]]);
     }
 }

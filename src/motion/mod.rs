@@ -7,6 +7,7 @@
 
 mod error;
 mod marker_sets;
+pub mod names;
 pub mod recorded;
 mod resample;
 mod skeleton;
