@@ -107,7 +107,8 @@ struct CyclesOutput {
     /// The roots' travel along the floor was compared beside the points (bodies aligned frame
     /// by frame).
     travel: bool,
-    /// The feet's support was compared too: the share of each cycle with no foot on the floor.
+    /// The feet's support was compared too: the shares of each cycle with no foot on the floor
+    /// and with both feet on it.
     support: bool,
     cycles: Vec<CycleOutput>,
 }

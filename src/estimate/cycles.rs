@@ -22,8 +22,9 @@
 //! third was.
 //!
 //! Where the bodies were aligned frame by frame, two curves the points do not hold are compared
-//! beside them: how far the root goes along the floor (`estimate::travel`) and the share of the
-//! cycle with no foot on the floor (`estimate::support`, what tells a run from a walk).
+//! beside them: how far the root goes along the floor (`estimate::travel`) and the shares of the
+//! cycle with no foot on the floor and with both feet on it (`estimate::support`, what tells a
+//! run and a figure standing from a walk).
 //!
 //! The performance's weights are the cycles' weights summed (their mean); its residual is the
 //! energy the weights leave unexplained per sample over the prototypes' own cycles' variation
@@ -83,8 +84,9 @@ pub struct CycleAnalysis {
     pub whole: Option<String>,
     /// The roots' travel was compared beside the points ([`super::Travel`]).
     pub travel: bool,
-    /// The feet's support was compared too: the share of each cycle with no foot on the floor
-    /// (with the travel, where the prototypes' feet can be placed in the world).
+    /// The feet's support was compared too: the shares of each cycle with no foot on the floor
+    /// and with both feet on it (with the travel, where the prototypes' feet can be placed in
+    /// the world).
     pub support: bool,
 }
 
