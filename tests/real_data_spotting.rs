@@ -1,7 +1,7 @@
 //! Spotting (`segmentation::spotting`) on long recordings built from real Bandai takes
 //! (issue "Every occurrence in long recordings").
 //!
-//! Each of 30 recordings holds three performances of one sequence of four or five different
+//! Each of 120 recordings holds three performances of one sequence of four or five different
 //! actions, each performance in another style, none in the template's style; before every
 //! piece a rest (the last pose held 0.5-3 s) and, after the first and third performance,
 //! another action that the sequence does not hold (nor one of its group: walks forward in any
@@ -54,8 +54,10 @@ const POINTS: [&str; 5] = [
 ];
 const DIMS: usize = POINTS.len() * 3;
 
-/// Recordings of the evaluation (about two per style of the first performance).
-const RECORDINGS: usize = 30;
+/// Recordings of the evaluation (about eight per style of the first performance, the template
+/// in up to nine other styles; 30 until 2026-12-25, when four sets of 30 ranged from 6 to 8
+/// false occurrences and from 69.9 % to 79.8 % of boundaries right).
+const RECORDINGS: usize = 120;
 
 fn kappa(m: &Motion) -> Vec<f64> {
     let specs = parse_point_specs(m, &POINTS).unwrap();
@@ -350,7 +352,7 @@ fn real_long_recordings_every_occurrence_found() {
     };
     let takes = load(&data);
     let mut t = Totals::default();
-    // Draws whose actions cannot be found in every style are left out: 30 that can.
+    // Draws whose actions cannot be found in every style are left out: 120 that can.
     for r in 0..2 * RECORDINGS {
         if t.recordings == RECORDINGS {
             break;
@@ -378,26 +380,26 @@ fn real_long_recordings_every_occurrence_found() {
     for n in &t.notes {
         println!("  {n}");
     }
-    assert!(t.recordings >= 30, "{} recordings", t.recordings);
-    // Measured at the default settings (docs/evaluation.md): 87 of 90 found (96.7 %), 7
-    // false (7.4 % of occurrences), 223 of 312 boundaries right (71.5 %) against 260 of 312
-    // (83.3 %) for the same performances alone. The issue's goals for false occurrences
+    assert!(t.recordings >= RECORDINGS, "{} recordings", t.recordings);
+    // Measured at the default settings (docs/evaluation.md): 353 of 360 found (98.1 %), 29
+    // false (7.6 % of occurrences), 957 of 1,254 boundaries right (76.3 %) against 1,094 of
+    // 1,254 (87.2 %) for the same performances alone. The issue's goals for false occurrences
     // (at most 5 %) and boundaries (within 2 points of the single sequences) are not met;
     // asserted here within 2 points of what is measured.
     assert!(
-        share(t.found, t.performances) >= 94.7,
+        share(t.found, t.performances) >= 96.1,
         "{} of {} found",
         t.found,
         t.performances
     );
-    assert!(share(t.false_ones, t.found + t.false_ones) <= 9.4);
+    assert!(share(t.false_ones, t.found + t.false_ones) <= 9.6);
     assert!(
-        share(t.right, t.total) >= 69.5,
+        share(t.right, t.total) >= 74.3,
         "boundaries {} of {} against {} of {} alone",
         t.right,
         t.total,
         t.single_right,
         t.single_total
     );
-    assert!(share(t.single_right, t.single_total) >= 81.3);
+    assert!(share(t.single_right, t.single_total) >= 85.2);
 }
