@@ -192,13 +192,13 @@ fn other_takes_among_other_movements_are_found_and_the_others_are_not() {
         all_notes.extend(notes.into_iter().map(|n| format!("seed {seed}: {n}")));
     }
     eprintln!("found {hits} of {takes}, {falses} false, boundaries {right} of {total}");
-    // Measured at the default settings: 24 of 24 found, 8 false (the other movements are
-    // moves of the template's own kind, and 8 of their 12 are taken for occurrences: the
-    // issue's goal is none), 228 of 240 boundaries right (95.0 %; single sloppy
-    // performances: at least 99 %, tests/segmentation.rs). Asserted within 2 points and one
-    // false occurrence.
+    // Measured at the default settings: 24 of 24 found, 5 false (the other movements are
+    // moves of the template's own kind, and 5 of their 12 are taken for occurrences: the
+    // issue's goal is none; 8 before an occurrence had to perform half the primitives), 229
+    // of 240 boundaries right (95.4 %; single sloppy performances: at least 99 %,
+    // tests/segmentation.rs). Asserted within 2 points and one false occurrence.
     assert_eq!(hits, takes, "{all_notes:#?}");
-    assert!(falses <= 9, "{all_notes:#?}");
+    assert!(falses <= 6, "{all_notes:#?}");
     assert!(
         right as f64 >= 0.93 * total as f64,
         "{right} of {total}: {all_notes:#?}"
