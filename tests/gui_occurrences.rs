@@ -2,7 +2,8 @@
 //! of other skill levels performing the kata one after another, with rests and the return to
 //! the ready stance between them, opened as one performance; the panel lists three
 //! occurrences on a strip, one is chosen as the performance that is analysed, another is added
-//! as a prototype and undone; a snapshot of the panel.
+//! as a prototype and undone; a snapshot of the panel, and one with a stretch found and not
+//! kept outlined.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -15,6 +16,7 @@ use egui_kittest::Harness;
 use hstmm::app::occurrences::row_text;
 use hstmm::app::{Demo, HstmmApp};
 use hstmm::demo::kata::heian_shodan;
+use hstmm::editor::occurrences::Rejected;
 use hstmm::estimate::{label, LabelValue, Labels};
 use hstmm::Motion;
 
@@ -184,4 +186,22 @@ fn a_long_recording_lists_its_occurrences_and_one_becomes_the_performance() {
     h.get_by_label(&second).scroll_to_me();
     h.run();
     h.snapshot("occurrences_panel");
+    // A stretch a search found and did not keep (spotting's `dropped`; none in this session)
+    // is outlined on the strip, counted in the header, and says why on hover.
+    let rest = (found[0].end + 1, found[1].start - 1);
+    h.state_mut()
+        .session
+        .analysis
+        .as_mut()
+        .unwrap()
+        .occurrences
+        .rejected
+        .push(Rejected {
+            start: rest.0,
+            end: rest.1,
+            why: "performs 1 of the template's 5 primitives, at least 3 needed".into(),
+        });
+    h.run();
+    h.get_by_label_contains("(1 more found and not kept, outlined)");
+    h.snapshot("occurrences_panel_rejected");
 }

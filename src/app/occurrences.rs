@@ -12,14 +12,14 @@ use eframe::egui;
 use super::jobs::Job;
 use super::panel::Action;
 use super::HstmmApp;
-use crate::editor::occurrences::{find, Found};
+use crate::editor::occurrences::{find, Found, Rejected};
 use crate::Motion;
 
 /// Height of the strip (points).
 const STRIP_PX: f32 = 22.0;
 
-/// What the background search gives.
-type Outcome = Result<Vec<Found>, String>;
+/// What the background search gives: the occurrences, and the stretches found and not kept.
+type Outcome = Result<(Vec<Found>, Vec<Rejected>), String>;
 
 /// What a search depends on: the prototypes and their cuts, whether they are laid out in
 /// cycles, the characteristic points and the segmentation settings (not λ, the alignment or
@@ -39,7 +39,9 @@ pub struct Occurrences {
     pub recording: Arc<Motion>,
     pub path: PathBuf,
     /// In time order, or why there are none.
-    pub found: Outcome,
+    pub found: Result<Vec<Found>, String>,
+    /// Stretches the search found and did not keep, with why.
+    pub rejected: Vec<Rejected>,
     /// The one that is the performance analysed (`None`: the whole recording).
     pub chosen: Option<usize>,
     /// The chosen one's frames, to find it again in a new search.
@@ -64,6 +66,7 @@ impl Occurrences {
             recording,
             path,
             found: Err("waiting for the prototypes".into()),
+            rejected: Vec::new(),
             chosen: None,
             chosen_frames: None,
             reslice: None,
@@ -97,7 +100,10 @@ impl Occurrences {
         if std::mem::take(&mut self.superseded) {
             return;
         }
-        self.found = outcome;
+        (self.found, self.rejected) = match outcome {
+            Ok((found, rejected)) => (Ok(found), rejected),
+            Err(e) => (Err(e), Vec::new()),
+        };
         self.chosen = self.chosen_frames.and_then(|(start, end)| {
             let found = self.found.as_ref().ok()?;
             let overlap = |o: &Found| (o.end.min(end) + 1).saturating_sub(o.start.max(start));
@@ -160,8 +166,12 @@ impl Occurrences {
             }
         };
         let fps = self.recording.fps();
+        let rejected = match self.rejected.len() {
+            0 => String::new(),
+            n => format!(" ({n} more found and not kept, outlined)"),
+        };
         ui.label(format!(
-            "Occurrences in the recording ({:.1} s): {}",
+            "Occurrences in the recording ({:.1} s): {}{rejected}",
             self.recording.duration_s(),
             found.len()
         ))
@@ -169,7 +179,8 @@ impl Occurrences {
             "Every performance of the prototypes' primitives in order (segmentation::spotting), \
              numbered in time; confidence: how much cheaper it is than time nothing explains. \
              Found with the templates of {} prototypes as they are cut; searched again when \
-             they change",
+             they change. A stretch outlined on the strip was found and not kept (hover it for \
+             why)",
             self.searched_prototypes().unwrap_or(0)
         ));
         let mut action = self.strip(ui, found);
@@ -234,6 +245,36 @@ impl Occurrences {
             );
             boxes.push(r);
         }
+        // Stretches found and not kept: outlined, with why on hover.
+        let mut hovered_why = None;
+        for o in &self.rejected {
+            let r = egui::Rect::from_min_max(
+                egui::pos2(x_of(o.start), rect.top() + 4.0),
+                egui::pos2(
+                    x_of(o.end + 1).max(x_of(o.start) + 2.0),
+                    rect.bottom() - 4.0,
+                ),
+            );
+            painter.rect_stroke(
+                r,
+                2.0,
+                egui::Stroke::new(1.0, visuals.weak_text_color()),
+                egui::StrokeKind::Inside,
+            );
+            if response
+                .hover_pos()
+                .is_some_and(|p| r.x_range().contains(p.x))
+            {
+                hovered_why = Some(format!(
+                    "Frames {}-{}: found and not kept, {}",
+                    o.start, o.end, o.why
+                ));
+            }
+        }
+        let response = match hovered_why {
+            Some(why) => response.on_hover_text(why),
+            None => response,
+        };
         let clicked = response
             .interact_pointer_pos()
             .filter(|_| response.clicked())?;
@@ -327,6 +368,7 @@ impl HstmmApp {
             return;
         };
         occurrences.found = found;
+        occurrences.rejected = Vec::new();
         occurrences.chosen = None;
         occurrences.cyclic = cyclic;
         occurrences.searched = Some(key);
@@ -396,7 +438,7 @@ mod tests {
     use super::*;
 
     fn found(frames: &[(usize, usize)]) -> Outcome {
-        Ok(frames
+        let found = frames
             .iter()
             .map(|&(start, end)| Found {
                 start,
@@ -406,7 +448,13 @@ mod tests {
                 first_primitive: 0,
                 cuts: vec![(start, end)],
             })
-            .collect())
+            .collect();
+        let rejected = vec![Rejected {
+            start: 900,
+            end: 950,
+            why: "performs 1 of the template's 3 primitives".into(),
+        }];
+        Ok((found, rejected))
     }
 
     #[test]
@@ -416,6 +464,7 @@ mod tests {
         let mut o = Occurrences::new(PathBuf::from("r.trc"), Arc::new(recording));
         o.take(found(&[(0, 99), (200, 399), (600, 799)]));
         assert_eq!((o.chosen, o.take_reslice()), (None, None));
+        assert_eq!(o.rejected.len(), 1, "the stretch not kept is listed apart");
         o.choose(1);
         // The same frames again: chosen, nothing to slice again.
         o.take(found(&[(0, 99), (200, 399), (600, 799)]));

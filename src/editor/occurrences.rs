@@ -25,15 +25,25 @@ pub struct Found {
     pub cuts: Vec<(usize, usize)>,
 }
 
-/// Every occurrence of the prototypes' primitive sequence in `recording`, in time order: each
-/// prototype's hand cuts are one template set, κ made of `points` (as the editor segments).
+/// A stretch the search found and did not keep (`spotting::Spotting::dropped`): its frames and
+/// why (its primitives not performed there, or no segmentation of it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rejected {
+    pub start: usize,
+    pub end: usize,
+    pub why: String,
+}
+
+/// Every occurrence of the prototypes' primitive sequence in `recording`, in time order, and
+/// the stretches found and not kept: each prototype's hand cuts are one template set, κ made of
+/// `points` (as the editor segments).
 pub fn find(
     prototypes: &[Motion],
     cuts: &[Vec<(usize, usize)>],
     points: &[String],
     recording: &Motion,
     params: &SegmentationParams,
-) -> Result<Vec<Found>, String> {
+) -> Result<(Vec<Found>, Vec<Rejected>), String> {
     let (sequence, dims) = kappa(recording, points)?;
     let mut sets = Vec::new();
     for (prototype, prototype_cuts) in prototypes.iter().zip(cuts) {
@@ -59,7 +69,16 @@ pub fn find(
         &|_| {},
     )
     .map_err(|e| format!("{}: {e}", recording.name))?;
-    Ok(spotted
+    let rejected = spotted
+        .dropped
+        .iter()
+        .map(|&((start, end), ref why)| Rejected {
+            start,
+            end,
+            why: why.clone(),
+        })
+        .collect();
+    let found = spotted
         .occurrences
         .iter()
         .map(|o| {
@@ -78,7 +97,8 @@ pub fn find(
                     .collect(),
             }
         })
-        .collect())
+        .collect();
+    Ok((found, rejected))
 }
 
 /// The stretch of the recording an occurrence is analysed in: its frames and half a second
