@@ -143,7 +143,8 @@ pub struct Spotting {
     /// Frames `[start, end]` (inclusive) outside every occurrence.
     pub unmatched: Vec<(usize, usize)>,
     /// Stretches the coarse pass found that the refinement could not segment, or whose
-    /// refinement performs fewer than half the template's primitives ([`performed`]), and why.
+    /// refinement performs fewer than half the template's primitives (a primitive squeezed or
+    /// mostly at rest is not performed), and why.
     pub dropped: Vec<((usize, usize), String)>,
     pub frames: usize,
 }
