@@ -31,8 +31,9 @@ pub fn side_and_part(name: &str) -> (Option<Side>, String) {
         }
     }
     // A marker name with a side letter in front: RFIN, LSHO, RHand.
-    let starts_upper_part =
-        name.len() > 1 && name[1..].starts_with(|c: char| c.is_ascii_uppercase());
+    let starts_upper_part = name
+        .get(1..)
+        .is_some_and(|rest| rest.starts_with(|c: char| c.is_ascii_uppercase()));
     if starts_upper_part {
         for (letter, side) in [('r', Side::Right), ('l', Side::Left)] {
             if joined.starts_with(letter) {
@@ -54,5 +55,9 @@ mod tests {
         assert_eq!(side_and_part("LeftFoot"), (Some(Side::Left), "foot".into()));
         assert_eq!(side_and_part("RHand"), (Some(Side::Right), "hand".into()));
         assert_eq!(side_and_part("Hips").0, None);
+        // A name that starts with a letter of more than one byte is read, not cut inside it.
+        assert_eq!(side_and_part("ÄRM").0, None);
+        assert_eq!(side_and_part("é").0, None);
+        assert_eq!(side_and_part("").0, None);
     }
 }
