@@ -219,15 +219,16 @@ impl Occurrences {
         painter.rect_filled(rect, 2.0, visuals.extreme_bg_color);
         let frames = self.recording.frame_count().max(1) as f32;
         let x_of = |frame: usize| rect.left() + rect.width() * frame as f32 / frames;
+        // Frames `start..=end` as a box `inset` points inside the strip, at least 2 wide.
+        let span = |start: usize, end: usize, inset: f32| {
+            egui::Rect::from_min_max(
+                egui::pos2(x_of(start), rect.top() + inset),
+                egui::pos2(x_of(end + 1).max(x_of(start) + 2.0), rect.bottom() - inset),
+            )
+        };
         let mut boxes = Vec::new();
         for (k, o) in found.iter().enumerate() {
-            let r = egui::Rect::from_min_max(
-                egui::pos2(x_of(o.start), rect.top() + 2.0),
-                egui::pos2(
-                    x_of(o.end + 1).max(x_of(o.start) + 2.0),
-                    rect.bottom() - 2.0,
-                ),
-            );
+            let r = span(o.start, o.end, 2.0);
             // Surer occurrences are drawn more opaque.
             let alpha = (80.0 + 175.0 * o.confidence.clamp(0.0, 1.0)) as u8;
             let fill = if self.chosen == Some(k) {
@@ -248,13 +249,7 @@ impl Occurrences {
         // Stretches found and not kept: outlined, with why on hover.
         let mut hovered_why = None;
         for o in &self.rejected {
-            let r = egui::Rect::from_min_max(
-                egui::pos2(x_of(o.start), rect.top() + 4.0),
-                egui::pos2(
-                    x_of(o.end + 1).max(x_of(o.start) + 2.0),
-                    rect.bottom() - 4.0,
-                ),
-            );
+            let r = span(o.start, o.end, 4.0);
             painter.rect_stroke(
                 r,
                 2.0,

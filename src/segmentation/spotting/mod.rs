@@ -395,6 +395,12 @@ fn placed_ranges(f: &Found, step: usize, (lo, hi): (usize, usize)) -> Option<Vec
 /// or a movement beside the occurrence, as no dearer than the charge for lacking it.
 const EDGE_SPEEDUP: f64 = 3.0;
 
+/// Whether `seg` lasts less than its shortest template's `shortest_frames` over
+/// [`EDGE_SPEEDUP`].
+fn squeezed_into(seg: &Segment, shortest_frames: f64) -> bool {
+    ((seg.end - seg.start) as f64) * EDGE_SPEEDUP < shortest_frames
+}
+
 /// How many primitives at the open front and back of a partial occurrence's segmentation are
 /// squeezed ([`EDGE_SPEEDUP`]), keeping at least half the template's.
 fn squeezed_ends(
@@ -409,7 +415,7 @@ fn squeezed_ends(
         let shortest = shortest_template_frames(part, k, dims, fps);
         s.segments
             .get(k)
-            .is_some_and(|seg| ((seg.end - seg.start) as f64) * EDGE_SPEEDUP < shortest)
+            .is_some_and(|seg| squeezed_into(seg, shortest))
     };
     let n = s.segments.len();
     let keep = count.div_ceil(2);
@@ -445,8 +451,7 @@ fn performed(
     segments
         .iter()
         .filter(|seg| {
-            let squeezed =
-                ((seg.end - seg.start) as f64) * EDGE_SPEEDUP < shortest_frames(seg.primitive);
+            let squeezed = squeezed_into(seg, shortest_frames(seg.primitive));
             let frames = seg.end + 1 - seg.start;
             let resting = at_rest
                 .get(seg.start..=seg.end)
