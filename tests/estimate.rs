@@ -407,6 +407,7 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     };
     let analyse = |m: &Motion| analyse_with(m, true);
     let neighbours = Neighbours::new(&prototypes);
+    let cores = hstmm::parallel::cores();
     let (mut walk_residuals, mut side_residuals) = (Vec::new(), Vec::new());
     // Measured (docs/walks.md): by energy 13, 12, 11; by the most weight 11, 10, 11. Asserted
     // within one.
@@ -417,17 +418,21 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     ] {
         let (mut by_energy, mut by_weights, mut by_neighbour) =
             (Vec::new(), Vec::new(), Vec::new());
-        for style in STYLES {
+        // Analysed on every core, read in order.
+        let analysed = hstmm::parallel::map(STYLES.to_vec(), cores, |style| {
             let m = match queries {
                 "walk" => walk(style, 2),
                 kind => read(format!(
                     "bandai-actions/data/dataset-1_{kind}_{style}_001.bvh"
                 )),
             };
-            let a = analyse(&m);
+            (analyse(&m), neighbours.nearest(&m))
+        })
+        .expect("no analysis panicked");
+        for (style, (a, nearest)) in STYLES.into_iter().zip(analysed) {
             by_energy.push(a.nearest().unwrap());
             by_weights.push(most_weighted(&a.weights).unwrap());
-            by_neighbour.push(neighbours.nearest(&m));
+            by_neighbour.push(nearest);
             if queries == "walk" {
                 walk_residuals.push((style, a.residual));
             } else {
@@ -477,18 +482,21 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     );
     // Every style's run, dash and bow, and the slashes: how many are explained worse than every
     // second take of a walk.
-    let mut clips = Vec::new();
-    for action in ["run", "dash", "bow", "slash"] {
-        for style in STYLES {
+    let present: Vec<(&str, &str, std::path::PathBuf)> = ["run", "dash", "bow", "slash"]
+        .into_iter()
+        .flat_map(|action| STYLES.into_iter().map(move |style| (action, style)))
+        .map(|(action, style)| {
             let path = data.join(format!(
                 "bandai-actions/data/dataset-1_{action}_{style}_001.bvh"
             ));
-            if path.exists() {
-                let r = analyse(&read_file(&path).unwrap().1).residual;
-                clips.push((action, style, r));
-            }
-        }
-    }
+            (action, style, path)
+        })
+        .filter(|(_, _, path)| path.exists())
+        .collect();
+    let clips: Vec<(&str, &str, f64)> = hstmm::parallel::map(present, cores, |(a, s, path)| {
+        (a, s, analyse(&read_file(&path).unwrap().1).residual)
+    })
+    .expect("no analysis panicked");
     let above = |action: &str| {
         let of: Vec<_> = clips.iter().filter(|c| c.0 == action).collect();
         (of.iter().filter(|c| c.2 > worst_walk).count(), of.len())
@@ -523,17 +531,19 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     }
     // Without the roots' travel, 10 bows of 15 were above every walk (docs/walks.md): a bow
     // stands on the spot while every walk goes on.
-    let worst_walk_without = STYLES
-        .iter()
-        .map(|s| analyse_with(&walk(s, 2), false).residual)
+    let without = |m: Motion| analyse_with(&m, false).residual;
+    let worst_walk_without = hstmm::parallel::map(STYLES.to_vec(), cores, |s| without(walk(s, 2)))
+        .expect("no analysis panicked")
+        .into_iter()
         .fold(0.0, f64::max);
-    let bows_without = STYLES
-        .iter()
-        .filter(|s| {
-            let path = data.join(format!("bandai-actions/data/dataset-1_bow_{s}_001.bvh"));
-            analyse_with(&read_file(&path).unwrap().1, false).residual > worst_walk_without
-        })
-        .count();
+    let bows_without = hstmm::parallel::map(STYLES.to_vec(), cores, |s| {
+        let path = data.join(format!("bandai-actions/data/dataset-1_bow_{s}_001.bvh"));
+        without(read_file(&path).unwrap().1)
+    })
+    .expect("no analysis panicked")
+    .into_iter()
+    .filter(|&r| r > worst_walk_without)
+    .count();
     eprintln!(
         "without the travel: {bows_without} bows of 15 above every walk (largest {worst_walk_without:.3})"
     );

@@ -346,13 +346,12 @@ fn learned_sets(batch: &[Item], p: &LearnParams, points: Points) -> Vec<Vec<Vec<
         .map(|i| points.kappa(&i.sequence.motion))
         .unzip();
     let fps = |i: usize| batch[i].sequence.motion.fps();
-    let found: Vec<_> = batch
-        .iter()
-        .enumerate()
-        .map(|(i, item)| {
-            segment_with_templates(&item.sets, &kappas[i], dims[i], fps(i), &params).ok()
-        })
-        .collect();
+    let found: Vec<_> = hstmm::parallel::map(
+        batch.iter().enumerate().collect(),
+        hstmm::parallel::cores(),
+        |(i, item)| segment_with_templates(&item.sets, &kappas[i], dims[i], fps(i), &params).ok(),
+    )
+    .expect("no segmentation panicked");
     let first_round = found
         .iter()
         .zip(batch)
@@ -491,15 +490,20 @@ fn across_styles(
             Some(p) => learned_sets(&batch, &p, points),
             None => vec![Vec::new(); batch.len()],
         };
-        for (item, more) in batch.iter().zip(learned) {
+        // Segmented on every core, tallied in order (the evaluations are deterministic).
+        let outcomes = hstmm::parallel::map(
+            batch.iter().zip(learned).collect(),
+            hstmm::parallel::cores(),
+            |(item, more)| evaluate(&item.sets, &more, &item.sequence, &item.actions, points),
+        )
+        .expect("no evaluation panicked");
+        for (item, o) in batch.iter().zip(outcomes) {
             let Item {
                 si,
                 template_styles,
-                sequence,
                 actions,
-                sets,
+                ..
             } = item;
-            let o = evaluate(sets, &more, sequence, actions, points);
             sequences += 1;
             let si = *si;
             right += o.right;
@@ -957,9 +961,11 @@ fn real_sequences_transformed_are_segmented_alike() {
         .collect();
     // Per sequence and boundary as recorded: how far from the truth it was found (s), how far
     // it may be, and whether it was right.
-    let recorded: Vec<Vec<(f64, f64, bool)>> = items
-        .iter()
-        .map(|item| {
+    // Sequences are segmented on every core (the evaluations are deterministic, so the
+    // figures do not depend on it).
+    let cores = hstmm::parallel::cores();
+    let recorded: Vec<Vec<(f64, f64, bool)>> =
+        hstmm::parallel::map(items.iter().collect(), cores, |item| {
             let o = evaluate(
                 &item.sets,
                 &[],
@@ -976,7 +982,7 @@ fn real_sequences_transformed_are_segmented_alike() {
                 .map(|(b, (&e, g))| (e as f64 / fps, boundary_tolerance_s(cuts, b, fps), g.1))
                 .collect()
         })
-        .collect();
+        .expect("no evaluation panicked");
     let total: usize = recorded.iter().map(Vec::len).sum();
     let right_recorded = recorded.iter().flatten().filter(|r| r.2).count();
     eprintln!(
@@ -984,46 +990,53 @@ fn real_sequences_transformed_are_segmented_alike() {
         items.len()
     );
     for t in &TRANSFORMS {
-        let (mut right, mut alike, mut failed) = (0usize, 0usize, 0usize);
-        for (item, recorded) in items.iter().zip(&recorded) {
-            let motion = (t.apply)(&item.sequence.motion);
-            let ratio = motion.fps() / item.sequence.motion.fps();
-            let last = motion.frame_count() - 1;
-            let map = |f: usize| ((f as f64 * ratio).round() as usize).min(last);
-            let sequence = Joined {
-                cuts: item
-                    .sequence
-                    .cuts
+        // Per sequence: boundaries right, boundaries alike, whether it failed.
+        let each = hstmm::parallel::map(
+            items.iter().zip(&recorded).collect(),
+            cores,
+            |(item, recorded)| {
+                let motion = (t.apply)(&item.sequence.motion);
+                let ratio = motion.fps() / item.sequence.motion.fps();
+                let last = motion.frame_count() - 1;
+                let map = |f: usize| ((f as f64 * ratio).round() as usize).min(last);
+                let sequence = Joined {
+                    cuts: item
+                        .sequence
+                        .cuts
+                        .iter()
+                        .map(|&(a, b)| (map(a), map(b)))
+                        .collect(),
+                    motion,
+                };
+                let o = evaluate(
+                    &item.sets,
+                    &[],
+                    &sequence,
+                    &item.actions,
+                    Points::Evaluation,
+                );
+                if o.errors.is_empty() {
+                    return (o.right, 0, 1);
+                }
+                let fps = sequence.motion.fps();
+                // Alike: within the tolerance of where it was found as recorded, or right in both
+                // (anywhere in the rest between two actions is right).
+                let alike = o
+                    .errors
                     .iter()
-                    .map(|&(a, b)| (map(a), map(b)))
-                    .collect(),
-                motion,
-            };
-            let o = evaluate(
-                &item.sets,
-                &[],
-                &sequence,
-                &item.actions,
-                Points::Evaluation,
-            );
-            right += o.right;
-            if o.errors.is_empty() {
-                failed += 1;
-                continue;
-            }
-            let fps = sequence.motion.fps();
-            // Alike: within the tolerance of where it was found as recorded, or right in both
-            // (anywhere in the rest between two actions is right).
-            alike += o
-                .errors
-                .iter()
-                .zip(&o.graded)
-                .zip(recorded)
-                .filter(|((&e, g), &(e0, tol, ok0))| {
-                    (e as f64 / fps - e0).abs() <= tol || (g.1 && ok0)
-                })
-                .count();
-        }
+                    .zip(&o.graded)
+                    .zip(recorded)
+                    .filter(|((&e, g), &(e0, tol, ok0))| {
+                        (e as f64 / fps - e0).abs() <= tol || (g.1 && ok0)
+                    })
+                    .count();
+                (o.right, alike, 0)
+            },
+        )
+        .expect("no evaluation panicked");
+        let (right, alike, failed) = each.iter().fold((0usize, 0usize, 0usize), |t, e| {
+            (t.0 + e.0, t.1 + e.1, t.2 + e.2)
+        });
         eprintln!(
             "{}: {alike} of {total} boundaries where as recorded ({:.1} %), {right} right (as recorded {right_recorded}), {failed} sequences failed",
             t.name,
