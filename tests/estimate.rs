@@ -407,7 +407,6 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     };
     let analyse = |m: &Motion| analyse_with(m, true);
     let neighbours = Neighbours::new(&prototypes);
-    let cores = hstmm::parallel::cores();
     let (mut walk_residuals, mut side_residuals) = (Vec::new(), Vec::new());
     // Measured (docs/walks.md): by energy 13, 12, 11; by the most weight 11, 10, 11. Asserted
     // within one.
@@ -419,7 +418,7 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
         let (mut by_energy, mut by_weights, mut by_neighbour) =
             (Vec::new(), Vec::new(), Vec::new());
         // Analysed on every core, read in order.
-        let analysed = hstmm::parallel::map(STYLES.to_vec(), cores, |style| {
+        let analysed = common::on_every_core(STYLES.to_vec(), |style| {
             let m = match queries {
                 "walk" => walk(style, 2),
                 kind => read(format!(
@@ -427,8 +426,7 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
                 )),
             };
             (analyse(&m), neighbours.nearest(&m))
-        })
-        .expect("no analysis panicked");
+        });
         for (style, (a, nearest)) in STYLES.into_iter().zip(analysed) {
             by_energy.push(a.nearest().unwrap());
             by_weights.push(most_weighted(&a.weights).unwrap());
@@ -493,10 +491,9 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
         })
         .filter(|(_, _, path)| path.exists())
         .collect();
-    let clips: Vec<(&str, &str, f64)> = hstmm::parallel::map(present, cores, |(a, s, path)| {
+    let clips: Vec<(&str, &str, f64)> = common::on_every_core(present, |(a, s, path)| {
         (a, s, analyse(&read_file(&path).unwrap().1).residual)
-    })
-    .expect("no analysis panicked");
+    });
     let above = |action: &str| {
         let of: Vec<_> = clips.iter().filter(|c| c.0 == action).collect();
         (of.iter().filter(|c| c.2 > worst_walk).count(), of.len())
@@ -532,15 +529,13 @@ fn real_walks_are_recognised_cycle_by_cycle_above_the_nearest_neighbour() {
     // Without the roots' travel, 10 bows of 15 were above every walk (docs/walks.md): a bow
     // stands on the spot while every walk goes on.
     let without = |m: Motion| analyse_with(&m, false).residual;
-    let worst_walk_without = hstmm::parallel::map(STYLES.to_vec(), cores, |s| without(walk(s, 2)))
-        .expect("no analysis panicked")
+    let worst_walk_without = common::on_every_core(STYLES.to_vec(), |s| without(walk(s, 2)))
         .into_iter()
         .fold(0.0, f64::max);
-    let bows_without = hstmm::parallel::map(STYLES.to_vec(), cores, |s| {
+    let bows_without = common::on_every_core(STYLES.to_vec(), |s| {
         let path = data.join(format!("bandai-actions/data/dataset-1_bow_{s}_001.bvh"));
         without(read_file(&path).unwrap().1)
     })
-    .expect("no analysis panicked")
     .into_iter()
     .filter(|&r| r > worst_walk_without)
     .count();

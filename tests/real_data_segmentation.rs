@@ -346,12 +346,9 @@ fn learned_sets(batch: &[Item], p: &LearnParams, points: Points) -> Vec<Vec<Vec<
         .map(|i| points.kappa(&i.sequence.motion))
         .unzip();
     let fps = |i: usize| batch[i].sequence.motion.fps();
-    let found: Vec<_> = hstmm::parallel::map(
-        batch.iter().enumerate().collect(),
-        hstmm::parallel::cores(),
-        |(i, item)| segment_with_templates(&item.sets, &kappas[i], dims[i], fps(i), &params).ok(),
-    )
-    .expect("no segmentation panicked");
+    let found: Vec<_> = common::on_every_core(batch.iter().enumerate().collect(), |(i, item)| {
+        segment_with_templates(&item.sets, &kappas[i], dims[i], fps(i), &params).ok()
+    });
     let first_round = found
         .iter()
         .zip(batch)
@@ -491,12 +488,10 @@ fn across_styles(
             None => vec![Vec::new(); batch.len()],
         };
         // Segmented on every core, tallied in order (the evaluations are deterministic).
-        let outcomes = hstmm::parallel::map(
-            batch.iter().zip(learned).collect(),
-            hstmm::parallel::cores(),
-            |(item, more)| evaluate(&item.sets, &more, &item.sequence, &item.actions, points),
-        )
-        .expect("no evaluation panicked");
+        let outcomes =
+            common::on_every_core(batch.iter().zip(learned).collect(), |(item, more)| {
+                evaluate(&item.sets, &more, &item.sequence, &item.actions, points)
+            });
         for (item, o) in batch.iter().zip(outcomes) {
             let Item {
                 si,
@@ -961,11 +956,8 @@ fn real_sequences_transformed_are_segmented_alike() {
         .collect();
     // Per sequence and boundary as recorded: how far from the truth it was found (s), how far
     // it may be, and whether it was right.
-    // Sequences are segmented on every core (the evaluations are deterministic, so the
-    // figures do not depend on it).
-    let cores = hstmm::parallel::cores();
     let recorded: Vec<Vec<(f64, f64, bool)>> =
-        hstmm::parallel::map(items.iter().collect(), cores, |item| {
+        common::on_every_core(items.iter().collect(), |item| {
             let o = evaluate(
                 &item.sets,
                 &[],
@@ -981,8 +973,7 @@ fn real_sequences_transformed_are_segmented_alike() {
                 .enumerate()
                 .map(|(b, (&e, g))| (e as f64 / fps, boundary_tolerance_s(cuts, b, fps), g.1))
                 .collect()
-        })
-        .expect("no evaluation panicked");
+        });
     let total: usize = recorded.iter().map(Vec::len).sum();
     let right_recorded = recorded.iter().flatten().filter(|r| r.2).count();
     eprintln!(
@@ -991,10 +982,8 @@ fn real_sequences_transformed_are_segmented_alike() {
     );
     for t in &TRANSFORMS {
         // Per sequence: boundaries right, boundaries alike, whether it failed.
-        let each = hstmm::parallel::map(
-            items.iter().zip(&recorded).collect(),
-            cores,
-            |(item, recorded)| {
+        let each =
+            common::on_every_core(items.iter().zip(&recorded).collect(), |(item, recorded)| {
                 let motion = (t.apply)(&item.sequence.motion);
                 let ratio = motion.fps() / item.sequence.motion.fps();
                 let last = motion.frame_count() - 1;
@@ -1031,9 +1020,7 @@ fn real_sequences_transformed_are_segmented_alike() {
                     })
                     .count();
                 (o.right, alike, 0)
-            },
-        )
-        .expect("no evaluation panicked");
+            });
         let (right, alike, failed) = each.iter().fold((0usize, 0usize, 0usize), |t, e| {
             (t.0 + e.0, t.1 + e.1, t.2 + e.2)
         });

@@ -185,3 +185,11 @@ pub fn with_samples_missing(
 pub fn hips_missing_at(f: usize, n: usize) -> bool {
     f % 5 == 0 || (n / 3..n / 3 + 10).contains(&f)
 }
+
+/// `items` mapped through `f` on every core (`hstmm::parallel::map`), in their order: the
+/// evaluations are deterministic, so their tallies do not depend on it. A panic in `f` (an
+/// assertion) fails the test.
+pub fn on_every_core<T: Send, R: Send>(items: Vec<T>, f: impl Fn(T) -> R + Sync) -> Vec<R> {
+    hstmm::parallel::map(items, hstmm::parallel::cores(), f)
+        .expect("a worker panicked (its message is above)")
+}
