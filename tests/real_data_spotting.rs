@@ -199,6 +199,10 @@ struct Totals {
     total: usize,
     single_right: usize,
     single_total: usize,
+    /// The boundaries of the performances found, and how many of them the same performances
+    /// alone get right (the issue's comparison: "boundaries of the occurrences found").
+    found_total: usize,
+    found_single_right: usize,
     recordings: usize,
     notes: Vec<String>,
 }
@@ -265,14 +269,16 @@ fn evaluate(takes: &[Vec<Motion>], r: usize, t: &mut Totals) {
         );
         let ak = kappa(&alone.motion);
         let arest = at_rest(&ak, DIMS, fps);
+        let mut single_right = 0;
         if let Ok(single) = segment_with_templates(&sets, &ak, DIMS, fps, &params) {
             for (b, &f) in single.boundary_frames().iter().enumerate() {
                 let truth = alone.cuts[b + 1].0;
                 let tol = boundary_tolerance_s(&alone.cuts, b, fps);
-                t.single_right +=
+                single_right +=
                     right_at(f, truth, tol, fps, rest_around(&arest, truth, fps)) as usize;
             }
         }
+        t.single_right += single_right;
         t.single_total += rec.actions.len() - 1;
         let Some((i, _)) = best else {
             t.notes.push(format!(
@@ -284,6 +290,8 @@ fn evaluate(takes: &[Vec<Motion>], r: usize, t: &mut Totals) {
         };
         used[i] = true;
         t.found += 1;
+        t.found_single_right += single_right;
+        t.found_total += rec.actions.len() - 1;
         let o = &found.occurrences[i];
         let frames = o.segmentation.boundary_frames();
         // Boundary b lies between primitives b and b + 1 of the template.
@@ -363,7 +371,7 @@ fn real_long_recordings_every_occurrence_found() {
     println!(
         "spotting: {} recordings, {} of {} performances found ({:.1} %), {} false ({:.1} % of \
          occurrences); boundaries right {} of {} ({:.1} %), the same performances alone {} of {} \
-         ({:.1} %)",
+         ({:.1} %); of the performances found, {} of {} ({:.1} %) against {} alone ({:.1} %)",
         t.recordings,
         t.found,
         t.performances,
@@ -375,7 +383,12 @@ fn real_long_recordings_every_occurrence_found() {
         share(t.right, t.total),
         t.single_right,
         t.single_total,
-        share(t.single_right, t.single_total)
+        share(t.single_right, t.single_total),
+        t.right,
+        t.found_total,
+        share(t.right, t.found_total),
+        t.found_single_right,
+        share(t.found_single_right, t.found_total)
     );
     for n in &t.notes {
         println!("  {n}");
@@ -383,9 +396,10 @@ fn real_long_recordings_every_occurrence_found() {
     assert!(t.recordings >= RECORDINGS, "{} recordings", t.recordings);
     // Measured at the default settings (docs/evaluation.md): 347 of 360 found (96.4 %), 19
     // false (5.2 % of occurrences), 947 of 1,254 boundaries right (75.5 %) against 1,094 of
-    // 1,254 (87.2 %) for the same performances alone. The issue's goals for false occurrences
-    // (at most 5 %) and boundaries (within 2 points of the single sequences) are not met;
-    // asserted here within 2 points of what is measured.
+    // 1,254 (87.2 %) for the same performances alone; of the 347 found, 947 of their 1,206
+    // boundaries (78.5 %) against 1,051 (87.1 %) alone. The issue's goals for false
+    // occurrences (at most 5 %) and boundaries (within 2 points of the single sequences) are
+    // not met; asserted here within 2 points of what is measured.
     assert!(
         share(t.found, t.performances) >= 94.4,
         "{} of {} found",
@@ -400,6 +414,13 @@ fn real_long_recordings_every_occurrence_found() {
         t.total,
         t.single_right,
         t.single_total
+    );
+    assert!(
+        share(t.right, t.found_total) >= 76.5,
+        "boundaries of the performances found {} of {} against {} alone",
+        t.right,
+        t.found_total,
+        t.found_single_right
     );
     assert!(share(t.single_right, t.single_total) >= 85.2);
 }
